@@ -1,0 +1,405 @@
+"""Workspace model, JSON loader and validation (format ``hvff-workspace/1``).
+
+A workspace is a walled rectangle ``[0, W] x [0, H]`` (metres, origin bottom-left,
+x right, y up) with polygonal obstacles, a robot start pose and a goal. The file
+format is a contract that other tools rely on; see the README's "Workspace format".
+
+Validation happens here, before anything reaches pymunk: every problem raises
+:class:`WorkspaceError` naming the file, the field path, the problem, the value
+and the fix.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from shapely.geometry import Point, Polygon
+from shapely.validation import explain_validity
+
+FORMAT_TAG = "hvff-workspace/1"
+"""The only accepted value of a workspace file's ``format`` field."""
+
+DEFAULT_ROBOT_DIAMETER_M = 0.5
+"""Robot diameter used when a file omits ``robot_diameter_m`` [m]."""
+
+_TOP_KEYS_REQUIRED = ("format", "name", "size_m", "start", "goal", "obstacles")
+_TOP_KEYS_OPTIONAL = ("description", "robot_diameter_m")
+_WORKSPACE_DIR = "workspaces"
+
+
+class WorkspaceError(ValueError):
+    """A workspace file or object is invalid.
+
+    The message reads ``<source>: <field path>: <problem> (got <value>); <fix>``.
+    """
+
+    def __init__(self, source: str, field_path: str, problem: str, value: Any, fix: str) -> None:
+        self.source = source
+        self.field_path = field_path
+        self.problem = problem
+        self.value = value
+        self.fix = fix
+        shown = repr(value)
+        if len(shown) > 120:
+            shown = shown[:117] + "..."
+        super().__init__(f"{source}: {field_path}: {problem} (got {shown}); {fix}")
+
+
+@dataclass(frozen=True)
+class StartPose:
+    """Nominal start pose of the robot.
+
+    Attributes:
+        x: Position x [m].
+        y: Position y [m].
+        heading_deg: Heading, counter-clockwise from +x [deg] (degrees only at the file edge).
+    """
+
+    x: float
+    y: float
+    heading_deg: float
+
+    @property
+    def heading_rad(self) -> float:
+        """Heading [rad]."""
+        return math.radians(self.heading_deg)
+
+
+@dataclass(frozen=True)
+class GoalPoint:
+    """Goal position.
+
+    Attributes:
+        x: Position x [m].
+        y: Position y [m].
+    """
+
+    x: float
+    y: float
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A simple polygon obstacle (either winding, concave allowed).
+
+    Attributes:
+        vertices: The polygon's vertices [m], not closed (the last is joined to the first).
+        known: Whether the obstacle is on the robot's a-priori map. Unknown obstacles are
+            physically present and sensed, but no policy may read them from a map.
+    """
+
+    vertices: tuple[tuple[float, float], ...]
+    known: bool = True
+
+    @property
+    def polygon(self) -> Polygon:
+        """The obstacle as a shapely polygon."""
+        return Polygon(self.vertices)
+
+    def edges(self) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+        """The polygon's edges as ``((x0, y0), (x1, y1))`` pairs, closing edge included."""
+        v = self.vertices
+        return [(v[i], v[(i + 1) % len(v)]) for i in range(len(v))]
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """An immutable, validated workspace.
+
+    Build one with :func:`load_workspace` or :meth:`Workspace.from_dict`; both validate.
+
+    Attributes:
+        name: Short name, used in env ids (``HVFF-<name>-v0``).
+        description: Free text; shipped workspaces say what they reconstruct.
+        size_m: Field size ``(W, H)`` [m]; the rectangle ``[0, W] x [0, H]`` is walled.
+        robot_diameter_m: Robot diameter [m] (also the differential drive's wheel base).
+        start: Nominal start pose.
+        goal: Goal position.
+        obstacles: The obstacles, known and unknown.
+        source: Where it came from (file path or ``"<dict>"``); used in error messages.
+    """
+
+    name: str
+    description: str
+    size_m: tuple[float, float]
+    robot_diameter_m: float
+    start: StartPose
+    goal: GoalPoint
+    obstacles: tuple[Obstacle, ...]
+    source: str = field(default="<dict>", compare=False)
+
+    @property
+    def width_m(self) -> float:
+        """Field width W [m]."""
+        return self.size_m[0]
+
+    @property
+    def height_m(self) -> float:
+        """Field height H [m]."""
+        return self.size_m[1]
+
+    @property
+    def diagonal_m(self) -> float:
+        """Field diagonal [m]: the largest possible robot-goal distance."""
+        return math.hypot(*self.size_m)
+
+    @property
+    def robot_radius_m(self) -> float:
+        """Robot radius [m]."""
+        return 0.5 * self.robot_diameter_m
+
+    @property
+    def known_obstacles(self) -> tuple[Obstacle, ...]:
+        """Obstacles on the a-priori map."""
+        return tuple(o for o in self.obstacles if o.known)
+
+    @property
+    def unknown_obstacles(self) -> tuple[Obstacle, ...]:
+        """Obstacles that are physically present but not on the a-priori map."""
+        return tuple(o for o in self.obstacles if not o.known)
+
+    def wall_segments(self) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+        """The four boundary walls as segments, counter-clockwise from the origin."""
+        w, h = self.size_m
+        c = [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]
+        return [(c[i], c[(i + 1) % 4]) for i in range(4)]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The workspace as a JSON-ready dict in format ``hvff-workspace/1``."""
+        return {
+            "format": FORMAT_TAG,
+            "name": self.name,
+            "description": self.description,
+            "size_m": [self.size_m[0], self.size_m[1]],
+            "robot_diameter_m": self.robot_diameter_m,
+            "start": {"x": self.start.x, "y": self.start.y, "heading_deg": self.start.heading_deg},
+            "goal": {"x": self.goal.x, "y": self.goal.y},
+            "obstacles": [
+                {"vertices": [[x, y] for x, y in o.vertices], "known": o.known}
+                for o in self.obstacles
+            ],
+        }
+
+    def to_json(self, indent: int | None = 2) -> str:
+        """The workspace as JSON text; ``Workspace.from_json(ws.to_json()) == ws``."""
+        return json.dumps(self.to_dict(), indent=indent)
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str = "<dict>") -> Workspace:
+        """Validate ``data`` (a parsed workspace file) and build a workspace.
+
+        Raises:
+            WorkspaceError: naming ``source``, the field, the problem, the value and the fix.
+        """
+        return _parse(data, source)
+
+    @classmethod
+    def from_json(cls, text: str, source: str = "<json>") -> Workspace:
+        """Parse and validate JSON text.
+
+        Raises:
+            WorkspaceError: if the text is not JSON or not a valid workspace.
+        """
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise WorkspaceError(
+                source, "<file>", f"not valid JSON: {exc.msg} at line {exc.lineno}",
+                text[:60], "fix the JSON syntax",
+            ) from None
+        return _parse(data, source)
+
+
+def shipped_workspace_names() -> list[str]:
+    """Names of the workspaces shipped with the package, sorted."""
+    folder = resources.files("hvff_gym") / _WORKSPACE_DIR
+    return sorted(p.name[: -len(".json")] for p in folder.iterdir() if p.name.endswith(".json"))
+
+
+def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
+    """Load a shipped workspace by name (e.g. ``"SPSet08"``) or a workspace file by path.
+
+    A :class:`Workspace` is returned unchanged, so callers can accept all three.
+
+    Raises:
+        WorkspaceError: if the name is unknown, the file cannot be read, or it is invalid.
+    """
+    if isinstance(name_or_path, Workspace):
+        return name_or_path
+    text_name = str(name_or_path)
+    shipped = shipped_workspace_names()
+    if isinstance(name_or_path, str) and text_name in shipped:
+        ref = resources.files("hvff_gym") / _WORKSPACE_DIR / f"{text_name}.json"
+        return Workspace.from_json(ref.read_text(encoding="utf-8"), source=f"{text_name}.json")
+    path = Path(name_or_path)
+    if not path.exists():
+        looks_like_path = path.suffix == ".json" or "/" in text_name or "\\" in text_name
+        if looks_like_path:
+            raise WorkspaceError(
+                text_name, "<file>", "no such file", text_name,
+                "check the path, or give a shipped name: " + ", ".join(shipped),
+            )
+        raise WorkspaceError(
+            "<name>", "workspace", "unknown workspace name", text_name,
+            "use a shipped name (" + ", ".join(shipped) + ") or a path to a .json file",
+        )
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise WorkspaceError(
+            str(path), "<file>", f"cannot read file: {exc}", text_name,
+            "check that it is a readable UTF-8 JSON file",
+        ) from None
+    return Workspace.from_json(text, source=str(path))
+
+
+# --------------------------------------------------------------------------- parsing
+
+
+def _type_name(value: Any) -> str:
+    return type(value).__name__
+
+
+def _number(value: Any, src: str, path: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise WorkspaceError(src, path, f"expected a number, found {_type_name(value)}", value,
+                             "write a plain JSON number")
+    out = float(value)
+    if not math.isfinite(out):
+        raise WorkspaceError(src, path, "number is not finite", value,
+                             "use a finite number of metres or degrees")
+    return out
+
+
+def _mapping(value: Any, src: str, path: str, required: tuple[str, ...],
+             optional: tuple[str, ...] = ()) -> Mapping[str, Any]:
+    if not isinstance(value, Mapping):
+        raise WorkspaceError(src, path, f"expected an object, found {_type_name(value)}", value,
+                             f"write an object with keys {list(required + optional)}")
+    where = path if path else "<top level>"
+    for key in required:
+        if key not in value:
+            raise WorkspaceError(src, f"{path}.{key}" if path else key, "missing required key",
+                                 sorted(value.keys()), f"add '{key}' to {where}")
+    allowed = set(required) | set(optional)
+    for key in value:
+        if key not in allowed:
+            raise WorkspaceError(src, f"{path}.{key}" if path else str(key), "unknown key", key,
+                                 f"remove it; {where} accepts only {sorted(allowed)}")
+    return value
+
+
+def _point(value: Any, src: str, path: str) -> tuple[float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise WorkspaceError(src, path, "expected a point [x, y]", value,
+                             "write two numbers, e.g. [1.0, 2.5]")
+    return (_number(value[0], src, f"{path}[0]"), _number(value[1], src, f"{path}[1]"))
+
+
+def _parse(data: Any, src: str) -> Workspace:
+    top = _mapping(data, src, "", _TOP_KEYS_REQUIRED, _TOP_KEYS_OPTIONAL)
+    if top["format"] != FORMAT_TAG:
+        raise WorkspaceError(src, "format", "unsupported format tag", top["format"],
+                             f"set \"format\": \"{FORMAT_TAG}\"")
+    name = top["name"]
+    if not isinstance(name, str) or not name or not all(c.isalnum() or c in "_-" for c in name):
+        raise WorkspaceError(src, "name", "name must be a non-empty string of letters, digits, "
+                             "'-' or '_'", name, "pick a name usable in an env id, e.g. \"MyRoom\"")
+    description = top.get("description", "")
+    if not isinstance(description, str):
+        raise WorkspaceError(src, "description", f"expected a string, found "
+                             f"{_type_name(description)}", description, "write free text in quotes")
+
+    size = _point(top["size_m"], src, "size_m")
+    for i, s in enumerate(size):
+        if s <= 0.0:
+            raise WorkspaceError(src, f"size_m[{i}]", "field size must be positive", s,
+                                 "give width and height in metres, e.g. [16.0, 16.0]")
+    width, height = size
+    diameter = _number(top.get("robot_diameter_m", DEFAULT_ROBOT_DIAMETER_M), src,
+                       "robot_diameter_m")
+    if not 0.0 < diameter < min(size):
+        raise WorkspaceError(src, "robot_diameter_m", "robot diameter must be positive and "
+                             "smaller than the field", diameter, "use e.g. 0.5")
+    radius = 0.5 * diameter
+
+    s = _mapping(top["start"], src, "start", ("x", "y", "heading_deg"))
+    start = StartPose(_number(s["x"], src, "start.x"), _number(s["y"], src, "start.y"),
+                      _number(s["heading_deg"], src, "start.heading_deg"))
+    g = _mapping(top["goal"], src, "goal", ("x", "y"))
+    goal = GoalPoint(_number(g["x"], src, "goal.x"), _number(g["y"], src, "goal.y"))
+
+    raw_obstacles = top["obstacles"]
+    if not isinstance(raw_obstacles, list):
+        raise WorkspaceError(src, "obstacles", f"expected a list, found "
+                             f"{_type_name(raw_obstacles)}", raw_obstacles,
+                             "write a list of {\"vertices\": [...]} objects (it may be empty)")
+    obstacles = tuple(_obstacle(o, src, f"obstacles[{i}]", width, height)
+                      for i, o in enumerate(raw_obstacles))
+
+    for label, x, y in (("start", start.x, start.y), ("goal", goal.x, goal.y)):
+        _check_free_point(src, label, x, y, radius, width, height, obstacles)
+    if math.hypot(goal.x - start.x, goal.y - start.y) < 1e-9:
+        raise WorkspaceError(src, "goal", "goal equals start", [goal.x, goal.y],
+                             "move the goal away from the start")
+    return Workspace(name=name, description=description, size_m=(width, height),
+                     robot_diameter_m=diameter, start=start, goal=goal, obstacles=obstacles,
+                     source=src)
+
+
+def _obstacle(value: Any, src: str, path: str, width: float, height: float) -> Obstacle:
+    o = _mapping(value, src, path, ("vertices",), ("known",))
+    known = o.get("known", True)
+    if not isinstance(known, bool):
+        raise WorkspaceError(src, f"{path}.known", f"expected true or false, found "
+                             f"{_type_name(known)}", known, "write true or false")
+    raw = o["vertices"]
+    vpath = f"{path}.vertices"
+    if not isinstance(raw, list):
+        raise WorkspaceError(src, vpath, f"expected a list of points, found {_type_name(raw)}",
+                             raw, "write [[x0, y0], [x1, y1], [x2, y2], ...]")
+    vertices = tuple(_point(p, src, f"{vpath}[{k}]") for k, p in enumerate(raw))
+    if len(vertices) >= 2 and vertices[0] == vertices[-1]:
+        vertices = vertices[:-1]  # tolerate an explicitly closed ring
+    if len(vertices) < 3:
+        raise WorkspaceError(src, vpath, f"a polygon needs at least 3 vertices, found "
+                             f"{len(vertices)}", raw, "give 3 or more distinct points")
+    for k, (x, y) in enumerate(vertices):
+        if not (0.0 <= x <= width and 0.0 <= y <= height):
+            raise WorkspaceError(src, f"{vpath}[{k}]", f"vertex outside the field "
+                                 f"[0, {width:g}] x [0, {height:g}]", [x, y],
+                                 "move it inside size_m")
+    poly = Polygon(vertices)
+    if not poly.is_valid:
+        raise WorkspaceError(src, vpath, f"polygon is not simple ({explain_validity(poly)})",
+                             raw, "reorder the vertices so that edges do not cross or repeat")
+    if poly.area < 1e-9:
+        raise WorkspaceError(src, vpath, "polygon has zero area", raw,
+                             "give vertices that are not all on one line")
+    return Obstacle(vertices=vertices, known=known)
+
+
+def _check_free_point(src: str, label: str, x: float, y: float, radius: float, width: float,
+                      height: float, obstacles: tuple[Obstacle, ...]) -> None:
+    if not (radius <= x <= width - radius and radius <= y <= height - radius):
+        raise WorkspaceError(src, label, f"{label} is closer than the robot radius "
+                             f"({radius:g} m) to a wall", [x, y],
+                             f"keep {label} within [{radius:g}, W-{radius:g}] x "
+                             f"[{radius:g}, H-{radius:g}]")
+    p = Point(x, y)
+    for i, o in enumerate(obstacles):
+        poly = o.polygon
+        if poly.contains(p):
+            raise WorkspaceError(src, label, f"{label} is inside obstacles[{i}]", [x, y],
+                                 f"move {label} out of the obstacle")
+        d = poly.exterior.distance(p)
+        if d < radius:
+            raise WorkspaceError(src, label, f"{label} is {d:.3f} m from obstacles[{i}], closer "
+                                 f"than the robot radius {radius:g} m", [x, y],
+                                 f"move {label} at least {radius:g} m away from every obstacle")
