@@ -28,3 +28,7 @@ __all__ = [
     "load_workspace",
     "shipped_workspace_names",
 ]
+
+from hvff_gym.envs import register_envs
+
+register_envs()

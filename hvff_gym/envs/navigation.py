@@ -1,0 +1,489 @@
+"""NavigationEnv: a differential-drive robot with a range-sensor ring in a pymunk workspace."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, fields
+from typing import Any, Literal, TypeVar
+
+import gymnasium as gym
+import numpy as np
+import shapely
+from gymnasium import spaces
+
+from hvff_gym.envs.limits import default_max_episode_steps
+from hvff_gym.known_map import KnownMap
+from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
+from hvff_gym.sim.world import World
+from hvff_gym.workspace import Workspace, load_workspace
+
+Overlay = Callable[[Any], None]
+"""An overlay draws on a :class:`hvff_gym.render.Canvas` (world coordinates, metres)."""
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Weights of the named reward terms (``info["rewards"]`` shows each weighted term).
+
+    Attributes:
+        progress_per_m: Reward per metre of decrease in distance to the goal.
+        collision: Reward for a step with a contact (a penalty: negative).
+        success: Reward for reaching the goal.
+        time_per_step: Reward per step (a penalty: negative).
+    """
+
+    progress_per_m: float = 1.0
+    collision: float = -10.0
+    success: float = 10.0
+    time_per_step: float = -0.01
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value)):
+                raise ValueError(f"RewardConfig.{f.name} must be a finite number, got {value!r}")
+
+
+_Config = TypeVar("_Config", DriveConfig, RangeSensorConfig, RewardConfig)
+
+
+def _as_config(value: _Config | Mapping[str, Any] | None, cls: type[_Config],
+               arg: str) -> _Config:
+    """Accept a config dataclass, a dict of its fields (as from YAML), or None (defaults)."""
+    if value is None:
+        return cls()
+    if isinstance(value, cls):
+        return value
+    if isinstance(value, Mapping):
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(value) - names)
+        if unknown:
+            raise ValueError(f"NavigationEnv({arg}=...): unknown key(s) {unknown} for "
+                             f"{cls.__name__}; valid keys are {sorted(names)}")
+        return cls(**value)
+    raise TypeError(f"NavigationEnv({arg}=...) must be a {cls.__name__} or a dict, got "
+                    f"{type(value).__name__}")
+
+
+class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
+    """## Description
+
+    A circular differential-drive robot must reach a goal in a walled 2-D workspace with
+    polygonal obstacles, some of them concave traps, sensing its surroundings with a ring of
+    range sensors. It reproduces the navigation problem of *Autonomous Mobile Robot
+    Navigation Using Hybrid Virtual Force Field Concept* (HVFF); the workspaces are
+    reconstructions of that paper's search spaces (see each workspace's description). The
+    world is simulated in pymunk: walls and obstacles are static segments, the robot a
+    dynamic disc driven through joints with bounded force, so contacts hold and the robot
+    never passes through a wall. Contacts are reported by pymunk's collision handling.
+
+    Scripted policies (VFF, HVFF) and learned ones act through the same interface. The
+    robot's localisation is assumed solved, as in the paper: pose and goal are in ``info``.
+    The a-priori map that a policy may use (bounds, *known* obstacles, robot and sensor
+    geometry) is ``env.unwrapped.known_map``; unknown obstacles are only sensed.
+
+    ## Action Space
+
+    ``Box(-1, 1, (2,), float32)``: left and right wheel speed as a fraction of
+    ``drive.max_wheel_speed_mps`` (v_max, default 0.5 m/s). The wheels follow the command
+    within ``drive.max_wheel_accel_mps2`` (default 1 m/s^2). Finite actions outside
+    ``[-1, 1]`` are clipped; an action containing NaN or inf raises ``ValueError`` and
+    leaves the env unchanged.
+
+    ## Observation Space
+
+    ``Box(low, high, (N + 5,), float32)`` with N the number of rays (default 24):
+
+    | Index     | Observation                                         | Unit | Min | Max |
+    |-----------|-----------------------------------------------------|------|-----|-----|
+    | 0 .. N-1  | range of ray k / ``sensor.max_range_m``             | -    | 0   | 1   |
+    | N         | distance to goal / field diagonal                   | -    | 0   | 1   |
+    | N + 1     | sin of goal bearing in the robot frame              | -    | -1  | 1   |
+    | N + 2     | cos of goal bearing in the robot frame              | -    | -1  | 1   |
+    | N + 3     | forward speed / v_max (clipped)                     | -    | -1  | 1   |
+    | N + 4     | turn rate / (2 v_max / wheel base) (clipped)        | -    | -1  | 1   |
+
+    Ray k points at ``sensor.ray_angles_rad[k]`` from the heading (default: every 15 deg,
+    ray 0 straight ahead, counter-clockwise). Ranges are measured from the robot's centre;
+    a ray that hits nothing reads 1. Sensor noise and dropout, when configured, are drawn
+    from the env's ``np_random``. The goal bearing is counter-clockwise positive.
+
+    ## Rewards
+
+    The reward is the sum of named terms, weighted by ``reward`` (a :class:`RewardConfig`);
+    ``info["rewards"]`` holds each weighted term:
+
+    - ``progress``: ``progress_per_m`` (1.0) times the decrease in goal distance [m];
+    - ``collision``: ``collision`` (-10) on a step with any contact;
+    - ``success``: ``success`` (+10) on the step that reaches the goal;
+    - ``time``: ``time_per_step`` (-0.01) on every step.
+
+    ## Starting State
+
+    The workspace's start pose, jittered with ``np_random``: position uniformly within
+    ``start_jitter_m`` (0.25 m) and heading within ``+-heading_jitter_deg`` (15 deg),
+    redrawn until collision-free; so ``reset(seed=k)`` is trial k. Both jitters may be 0.
+    ``reset(options={"start": (x, y, heading_deg), "goal": (x, y)})`` places either exactly
+    (no jitter); a start or goal outside the field or in collision raises ``ValueError``.
+
+    ## Episode End
+
+    - Termination: the robot's centre is within ``goal_radius_m`` (0.3 m) of the goal
+      (``info["is_success"] = True``).
+    - Termination: a contact with a wall or obstacle, unless ``collision="continue"``.
+    - Truncation: ``max_episode_steps`` steps. The default fits a path three times the
+      start-goal distance at 0.25 m/s, rounded up to 100 steps (2,300 for SPSet08). The
+      registered ids pass it to ``gym.make`` (``TimeLimit``); the env also enforces it
+      itself, so ``HVFF-Custom-v0`` and direct construction truncate too.
+
+    ## Arguments
+
+    ```python
+    import gymnasium as gym
+    import hvff_gym
+
+    env = gym.make("HVFF-SPSet08-v0", render_mode="rgb_array")
+    env = gym.make("HVFF-Custom-v0", workspace="path/to/room.json",
+                   sensor={"num_rays": 32, "noise_std_m": 0.02}, collision="continue")
+    ```
+
+    - ``workspace``: a shipped name, a path to a workspace file, or a ``Workspace``.
+    - ``render_mode``: ``"rgb_array"`` (no display needed) or ``"human"`` (a window).
+    - ``drive``, ``sensor``, ``reward``: a config dataclass or a dict of its fields.
+    - ``goal_radius_m``, ``collision`` (``"terminate"`` or ``"continue"``),
+      ``start_jitter_m``, ``heading_jitter_deg``, ``max_episode_steps`` (None: default above),
+      ``render_long_side_px`` (512).
+
+    ## Version History
+
+    - v0: initial release.
+
+    ## Notes
+
+    - Info keys: ``pose`` (x, y, heading_rad), ``goal`` (x, y), ``distance_to_goal``,
+      ``is_success``, ``collision`` (a contact this step), ``collisions`` (steps with a
+      contact so far), ``path_length_m``, ``clearance_m`` (rim to nearest edge now),
+      ``min_clearance_m`` (its minimum over the episode), ``time_s``, ``rewards``.
+    - The physics allows a small overlap during contact (a few mm at v_max; at most 0.07 m at
+      5 m/s), reported as a negative ``clearance_m``.
+    - Pickling keeps the robot's pose and velocities and rebuilds the pymunk space: contact
+      impulses cached inside pymunk are not kept, so an unpickled env pressed against a
+      wall may differ from the original in the last bits.
+    """
+
+    metadata: dict[str, Any] = {  # noqa: RUF012 - Gymnasium's convention; copied per instance
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": 10,
+    }
+
+    _steps: int
+    _collisions: int
+    _path_length: float
+    _success: bool
+    _distance: float
+    _min_clearance: float
+
+    def __init__(
+        self,
+        workspace: str | Workspace = "SPSet08",
+        render_mode: Literal["human", "rgb_array"] | None = None,
+        *,
+        drive: DriveConfig | Mapping[str, Any] | None = None,
+        sensor: RangeSensorConfig | Mapping[str, Any] | None = None,
+        reward: RewardConfig | Mapping[str, Any] | None = None,
+        goal_radius_m: float = 0.3,
+        collision: Literal["terminate", "continue"] = "terminate",
+        start_jitter_m: float = 0.25,
+        heading_jitter_deg: float = 15.0,
+        max_episode_steps: int | None = None,
+        render_long_side_px: int = 512,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
+                             f"None, got {render_mode!r}")
+        if collision not in ("terminate", "continue"):
+            raise ValueError(f"collision must be 'terminate' or 'continue', got {collision!r}")
+        for name, value in (("goal_radius_m", goal_radius_m), ("start_jitter_m", start_jitter_m),
+                            ("heading_jitter_deg", heading_jitter_deg)):
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        if goal_radius_m <= 0:
+            raise ValueError(f"goal_radius_m must be > 0, got {goal_radius_m!r}")
+        self.workspace: Workspace = load_workspace(workspace)
+        self.drive = _as_config(drive, DriveConfig, "drive")
+        self.sensor = _as_config(sensor, RangeSensorConfig, "sensor")
+        self.reward_config = _as_config(reward, RewardConfig, "reward")
+        self.goal_radius_m = float(goal_radius_m)
+        self.collision_mode = collision
+        self.start_jitter_m = float(start_jitter_m)
+        self.heading_jitter_deg = float(heading_jitter_deg)
+        if max_episode_steps is None:
+            max_episode_steps = default_max_episode_steps(self.workspace, self.drive)
+        if not isinstance(max_episode_steps, int) or max_episode_steps < 1:
+            raise ValueError(f"max_episode_steps must be an int >= 1 or None, got "
+                             f"{max_episode_steps!r}")
+        self.max_episode_steps = max_episode_steps
+        self.render_mode = render_mode
+        self.render_long_side_px = int(render_long_side_px)
+        self.metadata = {**self.metadata, "render_fps": 1.0 / self.drive.control_dt_s}
+
+        self.known_map = KnownMap.from_workspace(self.workspace, self.sensor, self.drive,
+                                                 self.goal_radius_m)
+        self.world = World(self.workspace, self.drive, self.sensor)
+        # Point-in-obstacle tests for start and goal placement (known and unknown).
+        self._solid = shapely.union_all([o.polygon for o in self.workspace.obstacles])
+        shapely.prepare(self._solid)
+
+        n = self.sensor.num_rays
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        low = np.concatenate([np.zeros(n), [0.0, -1.0, -1.0, -1.0, -1.0]]).astype(np.float32)
+        high = np.ones(n + 5, dtype=np.float32)
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+
+        self._v_max = self.drive.max_wheel_speed_mps
+        self._omega_max = self.known_map.max_turn_rate_rad_s
+        self._inv_range = 1.0 / self.sensor.max_range_m
+        self._inv_diag = 1.0 / self.workspace.diagonal_m
+        self.overlays: list[Overlay] = []
+        self._renderer: Any = None
+        self._goal = (self.workspace.goal.x, self.workspace.goal.y)
+        self._start_xy = (self.workspace.start.x, self.workspace.start.y)
+        self._ranges = np.full(n, self.sensor.max_range_m)
+        self._trail: list[tuple[float, float]] = []
+        self._reset_episode_state()
+
+    # ------------------------------------------------------------------ Gymnasium API
+
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode; see the class docstring's Starting State."""
+        super().reset(seed=seed)
+        options = dict(options) if options else {}
+        unknown = sorted(set(options) - {"start", "goal"})
+        if unknown:
+            raise ValueError(f"reset(options=...): unknown key(s) {unknown}; valid keys are "
+                             f"'start' (x, y, heading_deg) and 'goal' (x, y)")
+        goal = (self.workspace.goal.x, self.workspace.goal.y)
+        if "goal" in options:
+            gx, gy = self._parse_point(options["goal"], "goal", 2)
+            self._check_free(gx, gy, "goal")
+            goal = (gx, gy)
+        if "start" in options:
+            x, y, heading_deg = self._parse_point(options["start"], "start", 3)
+            self._check_free(x, y, "start")
+            heading = math.radians(heading_deg)
+        else:
+            x, y, heading = self._draw_start()
+        if math.hypot(goal[0] - x, goal[1] - y) <= self.goal_radius_m:
+            raise ValueError(f"reset(options=...): start ({x:g}, {y:g}) is already within "
+                             f"goal_radius_m of the goal {goal}; move one of them")
+        self._goal = goal
+        self._start_xy = (x, y)
+        self.world.reset(x, y, heading)
+        self._reset_episode_state()
+        self._ranges = self.world.ranges(self.np_random)
+        self._distance = self._goal_distance()
+        clearance = self.world.clearance_m()
+        self._min_clearance = clearance
+        obs = self._observation()
+        info = self._info(clearance, {"progress": 0.0, "collision": 0.0, "success": 0.0,
+                                      "time": 0.0}, False, False)
+        if self.render_mode == "human":
+            self.render()
+        return obs, info
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Advance one control step (``drive.control_dt_s``); see Episode End."""
+        if type(action) is np.ndarray and action.shape == (2,):
+            left, right = float(action[0]), float(action[1])
+        else:
+            flat = np.asarray(action, dtype=np.float64).reshape(-1)
+            if flat.shape != (2,):
+                raise ValueError(f"action must have 2 elements (left, right), got shape "
+                                 f"{np.shape(action)}")
+            left, right = float(flat[0]), float(flat[1])
+        if not (math.isfinite(left) and math.isfinite(right)):
+            raise ValueError(f"action must be finite, got {action!r}; check the policy's output")
+        # Documented: finite out-of-range actions are clipped to [-1, 1].
+        left = min(max(left, -1.0), 1.0) * self._v_max
+        right = min(max(right, -1.0), 1.0) * self._v_max
+
+        # Simulate.
+        x0, y0, _ = self.world.pose
+        collided = self.world.step((left, right))
+        x, y, _ = self.world.pose
+        self._path_length += math.hypot(x - x0, y - y0)
+        self._trail.append((x, y))
+        self._steps += 1
+        if collided:
+            self._collisions += 1
+
+        # Observe.
+        self._ranges = self.world.ranges(self.np_random)
+        previous = self._distance
+        self._distance = self._goal_distance()
+        clearance = self.world.clearance_m()
+        self._min_clearance = min(self._min_clearance, clearance)
+        obs = self._observation()
+
+        # Reward, end of episode.
+        reached = self._distance <= self.goal_radius_m
+        self._success = self._success or reached
+        w = self.reward_config
+        rewards = {
+            "progress": w.progress_per_m * (previous - self._distance),
+            "collision": w.collision if collided else 0.0,
+            "success": w.success if reached else 0.0,
+            "time": w.time_per_step,
+        }
+        reward = rewards["progress"] + rewards["collision"] + rewards["success"] + rewards["time"]
+        terminated = reached or (collided and self.collision_mode == "terminate")
+        truncated = not terminated and self._steps >= self.max_episode_steps
+        info = self._info(clearance, rewards, collided, reached)
+        if self.render_mode == "human":
+            self.render()
+        return obs, float(reward), terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        """Draw the workspace, robot, rays, trail and overlays (see ``add_overlay``)."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode="
+                            "'rgb_array' or 'human' to gym.make")
+            return None
+        from hvff_gym.render import Renderer, Scene
+
+        if self._renderer is None:
+            mode: Literal["human", "rgb_array"] = (
+                "human" if self.render_mode == "human" else "rgb_array")
+            self._renderer = Renderer(self.workspace, mode,
+                                      self.metadata["render_fps"], self.render_long_side_px)
+        x, y, heading = self.world.pose
+        directions = self.world.ray_directions()
+        hit = self._ranges < self.sensor.max_range_m
+        scene = Scene(
+            robot_xy=(x, y), robot_heading_rad=heading, goal_xy=self._goal,
+            goal_radius_m=self.goal_radius_m, start_xy=self._start_xy, ray_origin_xy=(x, y),
+            ray_end_xy=np.array([x, y]) + directions * self._ranges[:, None], ray_hit=hit,
+            trail_xy=np.asarray(self._trail, dtype=np.float64).reshape(-1, 2),
+            collided=self._collisions > 0,
+        )
+        frame: np.ndarray | None = self._renderer.render(scene, self.overlays)
+        return frame
+
+    def close(self) -> None:
+        """Close the window, if any; safe to call more than once."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # ------------------------------------------------------------------ overlays
+
+    def add_overlay(self, overlay: Overlay) -> None:
+        """Draw ``overlay(canvas)`` on top of every frame, after the env's own drawing.
+
+        The canvas draws in world coordinates (metres), so policies can show their state
+        without knowing about pygame or the env's internals.
+        """
+        self.overlays.append(overlay)
+
+    def remove_overlay(self, overlay: Overlay) -> None:
+        """Stop drawing ``overlay``."""
+        self.overlays.remove(overlay)
+
+    # ------------------------------------------------------------------ internals
+
+    def _reset_episode_state(self) -> None:
+        self._steps = 0
+        self._collisions = 0
+        self._path_length = 0.0
+        self._success = False
+        self._distance = 0.0
+        self._min_clearance = math.inf
+        self._trail = [self._start_xy]
+
+    def _goal_distance(self) -> float:
+        x, y, _ = self.world.pose
+        return math.hypot(self._goal[0] - x, self._goal[1] - y)
+
+    def _observation(self) -> np.ndarray:
+        n = self.sensor.num_rays
+        x, y, heading = self.world.pose
+        v, omega = self.world.velocity
+        bearing = math.atan2(self._goal[1] - y, self._goal[0] - x) - heading
+        obs = np.empty(n + 5, dtype=np.float32)
+        obs[:n] = self._ranges * self._inv_range
+        obs[n] = min(self._distance * self._inv_diag, 1.0)
+        obs[n + 1] = math.sin(bearing)
+        obs[n + 2] = math.cos(bearing)
+        obs[n + 3] = min(max(v / self._v_max, -1.0), 1.0)
+        obs[n + 4] = min(max(omega / self._omega_max, -1.0), 1.0)
+        return obs
+
+    def _info(self, clearance: float, rewards: dict[str, float], collided: bool,
+              reached: bool) -> dict[str, Any]:
+        return {
+            "pose": self.world.pose,
+            "goal": self._goal,
+            "distance_to_goal": self._distance,
+            "is_success": reached,
+            "collision": collided,
+            "collisions": self._collisions,
+            "path_length_m": self._path_length,
+            "clearance_m": clearance,
+            "min_clearance_m": self._min_clearance,
+            "time_s": self._steps * self.drive.control_dt_s,
+            "rewards": rewards,
+        }
+
+    def _parse_point(self, value: Any, key: str, size: int) -> tuple[float, ...]:
+        form = "(x, y, heading_deg)" if size == 3 else "(x, y)"
+        try:
+            out = tuple(float(v) for v in value)
+        except (TypeError, ValueError):
+            raise ValueError(f"reset(options={{'{key}': ...}}) must be {form}, got "
+                             f"{value!r}") from None
+        if len(out) != size or not all(math.isfinite(v) for v in out):
+            raise ValueError(f"reset(options={{'{key}': ...}}) must be {size} finite numbers "
+                             f"{form}, got {value!r}")
+        return out
+
+    def _is_free(self, x: float, y: float) -> bool:
+        r = self.workspace.robot_radius_m
+        w, h = self.workspace.size_m
+        if not (r <= x <= w - r and r <= y <= h - r):
+            return False
+        if self.world.caster.min_distance(x, y) < r:
+            return False
+        return not bool(shapely.contains_xy(self._solid, x, y))
+
+    def _check_free(self, x: float, y: float, key: str) -> None:
+        if not self._is_free(x, y):
+            raise ValueError(f"reset(options={{'{key}': ...}}): ({x:g}, {y:g}) is outside the "
+                             f"field or the robot (radius {self.workspace.robot_radius_m:g} m) "
+                             f"would overlap an obstacle or wall there; choose a free point")
+
+    def _draw_start(self) -> tuple[float, float, float]:
+        s = self.workspace.start
+        rng = self.np_random
+        for _ in range(100):
+            radius = self.start_jitter_m * math.sqrt(rng.random())
+            angle = 2.0 * math.pi * rng.random()
+            x = s.x + radius * math.cos(angle)
+            y = s.y + radius * math.sin(angle)
+            heading = s.heading_rad + math.radians(self.heading_jitter_deg) * (
+                2.0 * rng.random() - 1.0)
+            if self._is_free(x, y):
+                return x, y, heading
+        return s.x, s.y, s.heading_rad  # the nominal start is validated collision-free
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_renderer"] = None  # pygame surfaces and windows do not pickle
+        state["_solid"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._solid = shapely.union_all([o.polygon for o in self.workspace.obstacles])
+        shapely.prepare(self._solid)
+

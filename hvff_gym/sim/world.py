@@ -1,0 +1,258 @@
+"""The pymunk world: static walls and obstacles, a differential-drive robot, contacts.
+
+This layer knows nothing of Gymnasium, policies or pygame.
+
+How the robot is driven: a kinematic *control body* carries the commanded velocity and is
+joined to the robot by a ``PivotJoint`` and a ``GearJoint`` with ``max_bias = 0`` and a finite
+``max_force`` (the technique of pymunk's ``examples/tank.py``). The joints pull the robot's
+linear and angular velocity toward the command with bounded force, so contacts with walls win
+and the robot cannot be driven through them. Overwriting ``body.velocity`` before each step
+instead lets the robot pass through walls (measured with pymunk 7.4).
+
+Obstacles and walls are static ``Segment`` shapes: a ``Poly`` would take the convex hull and
+erase the concave traps the benchmark is about.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pymunk
+
+from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
+from hvff_gym.sim.sensor import (
+    RayCaster,
+    apply_noise,
+    pymunk_ranges,
+    workspace_segments,
+)
+from hvff_gym.workspace import Workspace
+
+ROBOT_COLLISION_TYPE = 1
+"""pymunk collision type of the robot's shape."""
+STATIC_COLLISION_TYPE = 2
+"""pymunk collision type of walls and obstacles."""
+ROBOT_CATEGORY = 0b01
+"""ShapeFilter category bit of the robot (so range queries can skip it)."""
+STATIC_CATEGORY = 0b10
+"""ShapeFilter category bit of walls and obstacles."""
+RAY_FILTER = pymunk.ShapeFilter(mask=STATIC_CATEGORY)
+"""Query filter that sees walls and obstacles, never the robot."""
+_SET_VELOCITY = pymunk.Body.velocity.fset
+_SET_ANGULAR_VELOCITY = pymunk.Body.angular_velocity.fset
+
+
+def _raw_space_step(space: pymunk.Space) -> Callable[[float], None]:
+    """``cpSpaceStep`` bound to ``space``, or ``space.step`` if pymunk's internals moved.
+
+    Safe only for a space that is never modified from inside a step (no ``add_later`` or
+    post-step callbacks), which holds for :class:`World`.
+    """
+    try:
+        from pymunk._chipmunk import lib
+
+        handle = space._space
+        step = lib.cpSpaceStep
+    except (ImportError, AttributeError):  # pragma: no cover - other pymunk layouts
+        return space.step
+    return lambda dt: step(handle, dt)
+
+
+class World:
+    """A workspace simulated in pymunk, with one robot and its range sensor.
+
+    Args:
+        workspace: The validated workspace.
+        drive: Drive and stepping parameters.
+        sensor: Range sensor geometry and noise.
+
+    The ``Space`` is rebuilt by every :meth:`reset`, so an episode never depends on the one
+    before it. Pickling stores the robot's state and rebuilds the space.
+    """
+
+    def __init__(self, workspace: Workspace, drive: DriveConfig | None = None,
+                 sensor: RangeSensorConfig | None = None) -> None:
+        self.workspace = workspace
+        self.drive = drive if drive is not None else DriveConfig()
+        self.sensor = sensor if sensor is not None else RangeSensorConfig()
+        self.radius_m = workspace.robot_radius_m
+        self.wheel_base_m = workspace.robot_diameter_m
+        self.segments = workspace_segments(workspace)
+        self.caster = RayCaster(self.segments, workspace.size_m, self.sensor.max_range_m)
+        self._ray_angles = self.sensor.ray_angles_rad
+        self.in_contact = False
+        self.pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
+        """Robot pose ``(x [m], y [m], heading [rad])``, heading wrapped to (-pi, pi]."""
+        self.velocity: tuple[float, float] = (0.0, 0.0)
+        """Measured forward speed [m/s] and turn rate [rad/s] of the robot body."""
+        self.reset(workspace.start.x, workspace.start.y, workspace.start.heading_rad)
+
+    # ------------------------------------------------------------------ construction
+
+    def _build_space(self) -> None:
+        space = pymunk.Space()
+        space.iterations = 20
+        # Defaults are tuned for pixels; in metres they would allow 0.1 m of overlap.
+        space.collision_slop = 0.001
+        static = space.static_body
+        for x0, y0, x1, y1 in self.segments:
+            seg = pymunk.Segment(static, (x0, y0), (x1, y1), 0.0)
+            seg.collision_type = STATIC_COLLISION_TYPE
+            seg.filter = pymunk.ShapeFilter(categories=STATIC_CATEGORY)
+            seg.friction = 0.3
+            seg.elasticity = 0.0
+            space.add(seg)
+        mass = self.drive.robot_mass_kg
+        body = pymunk.Body(mass, pymunk.moment_for_circle(mass, 0.0, self.radius_m))
+        shape = pymunk.Circle(body, self.radius_m)
+        shape.collision_type = ROBOT_COLLISION_TYPE
+        shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY, mask=STATIC_CATEGORY)
+        shape.friction = 0.3
+        shape.elasticity = 0.0
+        control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        pivot = pymunk.PivotJoint(control, body, (0.0, 0.0), (0.0, 0.0))
+        pivot.max_bias = 0.0  # correct velocity only, never pull toward the control body
+        pivot.max_force = self.drive.max_drive_force_n
+        gear = pymunk.GearJoint(control, body, 0.0, 1.0)
+        gear.max_bias = 0.0
+        gear.max_force = self.drive.max_drive_torque_nm
+        space.add(body, shape, control, pivot, gear)
+        space.on_collision(ROBOT_COLLISION_TYPE, STATIC_COLLISION_TYPE,
+                           pre_solve=self._on_contact)
+        self.space = space
+        self.body = body
+        self.shape = shape
+        self.control = control
+
+    def _on_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        self.in_contact = True
+
+    def reset(self, x_m: float, y_m: float, heading_rad: float) -> None:
+        """Rebuild the space and place the robot at rest at the given pose."""
+        self._build_space()
+        self.body.position = (x_m, y_m)
+        self.body.angle = heading_rad
+        self.control.position = (x_m, y_m)
+        self.control.angle = heading_rad
+        self.space.reindex_shapes_for_body(self.body)
+        self._wheel_l = self._wheel_r = 0.0
+        self._control_omega = 0.0
+        self.in_contact = False
+        self._update_state()
+
+    # ------------------------------------------------------------------ stepping
+
+    def step(self, wheel_cmd_mps: tuple[float, float]) -> bool:
+        """Advance one control step with the commanded wheel speeds (left, right) [m/s].
+
+        The wheel speeds ramp toward the command within the acceleration limit at every
+        physics substep. The command must already be finite and within ``+-v_max``.
+
+        Returns:
+            True if the robot touched a wall or obstacle during the step (pymunk contact).
+        """
+        drive = self.drive
+        dv_max = drive.max_wheel_accel_mps2 * drive.physics_dt_s
+        left, right = self._wheel_l, self._wheel_r
+        cmd_l, cmd_r = float(wheel_cmd_mps[0]), float(wheel_cmd_mps[1])
+        base = self.wheel_base_m
+        body, control, space, dt = self.body, self.control, self.space, drive.physics_dt_s
+        # Property setters called directly skip pymunk's per-attribute __setattr__ hook, and
+        # the raw step skips Space.step's bookkeeping for bodies added or removed during a
+        # step, which this world never does; together they halve the cost of a control step.
+        set_velocity = _SET_VELOCITY
+        set_angular_velocity = _SET_ANGULAR_VELOCITY
+        raw_step = _raw_space_step(space)
+        omega_set = self._control_omega
+        touched = False
+        for _ in range(drive.substeps):
+            d = cmd_l - left
+            left += dv_max if d > dv_max else (-dv_max if d < -dv_max else d)
+            d = cmd_r - right
+            right += dv_max if d > dv_max else (-dv_max if d < -dv_max else d)
+            v = 0.5 * (left + right)
+            angle = body.angle
+            set_velocity(control, (v * math.cos(angle), v * math.sin(angle)))
+            omega = (right - left) / base
+            if omega != omega_set:
+                set_angular_velocity(control, omega)
+                omega_set = omega
+            self.in_contact = False
+            raw_step(dt)
+            touched = touched or self.in_contact
+        self._control_omega = omega_set
+        self._wheel_l, self._wheel_r = left, right
+        self._update_state()
+        return touched
+
+    def _update_state(self) -> None:
+        body = self.body
+        x, y = body.position
+        a = body.angle
+        c, s = math.cos(a), math.sin(a)
+        vx, vy = body.velocity
+        self.pose = (x, y, math.atan2(s, c))
+        self.velocity = (vx * c + vy * s, body.angular_velocity)
+
+    @property
+    def wheel_speeds_mps(self) -> tuple[float, float]:
+        """Current left and right wheel speeds [m/s] (after the acceleration limit)."""
+        return self._wheel_l, self._wheel_r
+
+    def ray_directions(self) -> np.ndarray:
+        """World-frame unit vectors of the rays, shape ``(N, 2)``."""
+        angles = self._ray_angles + self.pose[2]
+        return np.stack((np.cos(angles), np.sin(angles)), axis=1)
+
+    def ranges(self, rng: np.random.Generator | None = None) -> np.ndarray:
+        """Range readings [m] from the robot's centre, with noise drawn from ``rng``.
+
+        Noise and dropout apply only when configured and an ``rng`` is given.
+        """
+        x, y, heading = self.pose
+        out = self.caster.cast(x, y, heading, self._ray_angles)
+        if rng is not None and self.sensor.is_noisy:
+            apply_noise(out, self.sensor, rng)
+        return out
+
+    def reference_ranges(self) -> np.ndarray:
+        """Noise-free ranges from pymunk's own ray queries (the test reference)."""
+        x, y, _ = self.pose
+        return pymunk_ranges(self.space, (x, y), self.ray_directions(),
+                             self.sensor.max_range_m, RAY_FILTER)
+
+    def clearance_m(self) -> float:
+        """Distance from the robot's rim to the nearest wall or obstacle edge [m].
+
+        Negative when the robot overlaps a segment (penetration depth).
+        """
+        x, y, _ = self.pose
+        return self.caster.min_distance(x, y) - self.radius_m
+
+    # ------------------------------------------------------------------ pickling
+
+    def __getstate__(self) -> dict[str, Any]:
+        body, control = self.body, self.control
+        state = {k: v for k, v in self.__dict__.items()
+                 if k not in ("space", "body", "shape", "control")}
+        state["_bodies"] = (
+            (tuple(body.position), body.angle, tuple(body.velocity), body.angular_velocity),
+            (tuple(control.position), control.angle, tuple(control.velocity),
+             control.angular_velocity),
+        )
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        bodies = state.pop("_bodies")
+        self.__dict__.update(state)
+        self._build_space()
+        for b, (pos, angle, vel, omega) in zip((self.body, self.control), bodies, strict=True):
+            b.position = pos
+            b.angle = angle
+            b.velocity = vel
+            b.angular_velocity = omega
+        self.space.reindex_shapes_for_body(self.body)
+        self._update_state()
