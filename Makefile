@@ -1,0 +1,42 @@
+# Two commands for a new user (see README): `make bench` and `make test`.
+# Both create .venv if it is missing and install what they need into it.
+
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+PIP    := $(PY) -m pip
+EXTRAS := rl,plot,bench
+
+.PHONY: bench test lint perf example clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install --upgrade pip
+
+# torch first, pinned, so that stable-baselines3 does not pull a multi-GB CUDA build.
+$(VENV)/.installed: $(PY) pyproject.toml
+	$(PIP) install torch==2.13.0
+	$(PIP) install -e ".[$(EXTRAS)]"
+	touch $@
+
+$(VENV)/.installed-dev: $(VENV)/.installed
+	$(PIP) install -e ".[$(EXTRAS),dev]"
+	touch $@
+
+# The main job. Until the benchmark exists it runs the example episode and writes its picture.
+bench: $(VENV)/.installed
+	$(PY) examples/run_episode.py --workspace SPSet01 --out examples/out
+
+test: $(VENV)/.installed-dev lint
+	$(PY) -m pytest
+
+lint: $(VENV)/.installed-dev
+	$(PY) -m ruff check .
+	$(PY) -m mypy
+
+# Throughput figures for the README's Performance section.
+perf: $(VENV)/.installed
+	$(PY) benchmarks/perf_env.py
+
+clean:
+	rm -rf $(VENV) examples/out .pytest_cache .mypy_cache .ruff_cache

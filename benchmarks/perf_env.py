@@ -1,0 +1,96 @@
+"""Throughput of the env, measured beside LunarLander-v3 in the same run.
+
+    python benchmarks/perf_env.py [--steps 20000] [--workspace SPSet08]
+
+Prints steps/s of ``gym.make(...)`` envs (with the wrappers gym.make adds, no rendering,
+random actions, resets included), reset time, and ``rgb_array`` frame time. The machines are
+shared and noisy, so the figure to quote is the ratio to LunarLander-v3 measured alongside.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import time
+from collections.abc import Callable
+
+import gymnasium as gym
+import numpy as np
+
+import hvff_gym
+
+
+def steps_per_s(env: gym.Env, steps: int, seed: int = 0) -> float:
+    """Steps per second over ``steps`` random-action steps, resetting at episode end."""
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(steps)]
+    start = time.perf_counter()
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+    return steps / (time.perf_counter() - start)
+
+
+def median_ms(fn: Callable[[], object], repeats: int) -> float:
+    """Median wall time of ``fn()`` [ms]."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return 1e3 * statistics.median(times)
+
+
+def main() -> None:
+    """Measure and print."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=20_000)
+    parser.add_argument("--workspace", default="SPSet08")
+    parser.add_argument("--rounds", type=int, default=3, help="alternating rounds; best kept")
+    args = parser.parse_args()
+
+    ours_id = hvff_gym.envs.env_id(args.workspace)
+    ours = gym.make(ours_id)
+    try:
+        peer: gym.Env | None = gym.make("LunarLander-v3")
+    except gym.error.DependencyNotInstalled:
+        peer = None
+        print("LunarLander-v3 needs box2d: pip install 'hvff-gym[bench]'")
+
+    # Alternate the two so that both see the same machine load; keep each one's best round.
+    ours_rates, peer_rates = [], []
+    for _ in range(args.rounds):
+        ours_rates.append(steps_per_s(ours, args.steps))
+        if peer is not None:
+            peer_rates.append(steps_per_s(peer, args.steps))
+
+    reset_ms = median_ms(lambda: ours.reset(), 200)
+    render_env = gym.make(ours_id, render_mode="rgb_array")
+    render_env.reset(seed=0)
+    for _ in range(300):  # a realistic trail behind the robot
+        render_env.step(np.array([0.6, 0.5], dtype=np.float32))
+    render_env.render()  # first frame builds the cached background
+    frame_ms = median_ms(render_env.render, 100)
+    frame = render_env.render()
+    shape = getattr(frame, "shape", None)
+
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python "
+          f"{platform.python_version()}")
+    best = max(ours_rates)
+    print(f"{ours_id:22s} {best:10,.0f} steps/s  (rounds: "
+          + ", ".join(f"{r:,.0f}" for r in ours_rates) + ")")
+    if peer_rates:
+        peer_best = max(peer_rates)
+        print(f"{'LunarLander-v3':22s} {peer_best:10,.0f} steps/s  (rounds: "
+              + ", ".join(f"{r:,.0f}" for r in peer_rates) + ")")
+        print(f"ratio {ours_id} / LunarLander-v3: {best / peer_best:.2f}")
+    print(f"reset: {reset_ms:.3f} ms (median of 200)")
+    print(f"rgb_array frame {shape}: {frame_ms:.2f} ms (median of 100)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,82 @@
+"""Run one episode and write a picture of it (PNG of the last frame, and a GIF).
+
+    python examples/run_episode.py --workspace SPSet01 --out examples/out
+
+The robot is driven by ``potential_field_heuristic``, a pure potential field on the range
+readings: it reaches the goal in open fields and gets trapped by concave obstacles, which
+is the problem the paper's HVFF sets out to solve.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import hvff_gym
+from hvff_gym.envs.heuristic import potential_field_heuristic
+
+
+def run(workspace: str, out_dir: Path, seed: int, gif_every: int) -> Path:
+    """Run one episode of the heuristic on ``workspace``; return the PNG's path."""
+    env = gym.make(hvff_gym.envs.env_id(workspace), render_mode="rgb_array")
+    obs, info = env.reset(seed=seed)
+    sensor = env.unwrapped.sensor  # type: ignore[attr-defined]
+    frames = [env.render()]
+    steps, terminated, truncated = 0, False, False
+    while not (terminated or truncated):
+        obs, _, terminated, truncated, info = env.step(potential_field_heuristic(obs, sensor))
+        steps += 1
+        if steps % gif_every == 0:
+            frames.append(env.render())
+    last = env.render()
+    assert isinstance(last, np.ndarray)
+    frames.append(last)
+    env.close()
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    png = out_dir / f"{workspace}.png"
+    _save_png(last, png)
+    gif = _save_gif([f for f in frames if f is not None], out_dir / f"{workspace}.gif")
+    outcome = ("reached the goal" if info["is_success"] else
+               "collided" if info["collision"] else "timed out")
+    print(f"{workspace}: {outcome} after {steps} steps ({info['time_s']:.1f} s), "
+          f"path {info['path_length_m']:.2f} m, {info['distance_to_goal']:.2f} m from the goal")
+    print(f"wrote {png}" + (f" and {gif}" if gif else ""))
+    return png
+
+
+def _save_png(frame: np.ndarray, path: Path) -> None:
+    import os
+
+    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+    import pygame
+
+    pygame.image.save(pygame.surfarray.make_surface(frame.swapaxes(0, 1)), str(path))
+
+
+def _save_gif(frames: list[np.ndarray], path: Path) -> Path | None:
+    try:
+        from PIL import Image
+    except ImportError:  # the GIF needs the "plot" extra; the PNG does not
+        return None
+    images = [Image.fromarray(f) for f in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=100, loop=0)
+    return path
+
+
+def main() -> None:
+    """Parse arguments and run."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workspace", default="SPSet01", choices=hvff_gym.shipped_workspace_names())
+    parser.add_argument("--out", type=Path, default=Path("examples/out"))
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--gif-every", type=int, default=5, help="steps between GIF frames")
+    args = parser.parse_args()
+    run(args.workspace, args.out, args.seed, args.gif_every)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,120 @@
+"""The range sensor: fast caster vs pymunk vs an analytic intersection, noise, config."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import hvff_gym
+from hvff_gym.sim.config import RangeSensorConfig
+from hvff_gym.sim.sensor import apply_noise
+from hvff_gym.sim.world import World
+
+
+def analytic_ranges(segments: np.ndarray, x: float, y: float, angles: np.ndarray,
+                    max_range_m: float) -> np.ndarray:
+    """Ray-segment intersection written out plainly, one ray and one segment at a time."""
+    out = []
+    for a in angles:
+        dx, dy = math.cos(a), math.sin(a)
+        best = max_range_m
+        for x0, y0, x1, y1 in segments:
+            ex, ey = x1 - x0, y1 - y0
+            denom = dx * ey - dy * ex
+            if abs(denom) < 1e-15:
+                continue
+            t = ((x0 - x) * ey - (y0 - y) * ex) / denom
+            u = ((x0 - x) * dy - (y0 - y) * dx) / denom
+            if t >= 0 and 0 <= u <= 1:
+                best = min(best, t)
+        out.append(best)
+    return np.array(out)
+
+
+def _free_poses(world: World, count: int, seed: int) -> list[tuple[float, float, float]]:
+    rng = np.random.default_rng(seed)
+    w, h = world.workspace.size_m
+    polygons = [o.polygon for o in world.workspace.obstacles]
+    from shapely.geometry import Point
+
+    poses: list[tuple[float, float, float]] = []
+    while len(poses) < count:
+        x, y = rng.uniform(0.3, w - 0.3), rng.uniform(0.3, h - 0.3)
+        if world.caster.min_distance(x, y) > world.radius_m and not any(
+                p.contains(Point(x, y)) for p in polygons):
+            poses.append((x, y, rng.uniform(-math.pi, math.pi)))
+    return poses
+
+
+@pytest.mark.parametrize("name", hvff_gym.shipped_workspace_names())
+def test_fast_caster_matches_pymunk_and_analytic_to_1e6(name: str) -> None:
+    world = World(hvff_gym.load_workspace(name))
+    hits = 0
+    for x, y, heading in _free_poses(world, 60, seed=1):
+        world.reset(x, y, heading)
+        fast = world.ranges()
+        reference = world.reference_ranges()
+        angles = world.sensor.ray_angles_rad + world.pose[2]
+        exact = analytic_ranges(world.segments, x, y, angles, world.sensor.max_range_m)
+        np.testing.assert_allclose(fast, reference, rtol=0, atol=1e-6)
+        np.testing.assert_allclose(fast, exact, rtol=0, atol=1e-6)
+        hits += int((fast < world.sensor.max_range_m).sum())
+    assert hits > 100  # the comparison covered real hits, not only max-range misses
+
+
+def test_known_geometry_reads_exact_distances() -> None:
+    ws = hvff_gym.Workspace.from_dict({
+        "format": "hvff-workspace/1", "name": "Box", "size_m": [10.0, 6.0],
+        "start": {"x": 2.0, "y": 3.0, "heading_deg": 0.0}, "goal": {"x": 9.0, "y": 5.0},
+        "obstacles": [{"vertices": [[5.0, 2.0], [6.0, 2.0], [6.0, 4.0], [5.0, 4.0]],
+                       "known": False}],
+    })
+    world = World(ws, sensor=RangeSensorConfig(num_rays=4, max_range_m=10.0))
+    world.reset(2.0, 3.0, 0.0)
+    # Ahead: the unknown box at x = 5; left: wall y = 6; behind: wall x = 0; right: y = 0.
+    np.testing.assert_allclose(world.ranges(), [3.0, 3.0, 2.0, 3.0], atol=1e-12)
+    world.reset(2.0, 3.0, math.pi / 2)
+    np.testing.assert_allclose(world.ranges(), [3.0, 2.0, 3.0, 3.0], atol=1e-12)
+
+
+def test_rays_beyond_max_range_read_max_range_and_never_see_the_robot() -> None:
+    ws = hvff_gym.load_workspace(hvff_gym.shipped_workspace_names()[0])
+    world = World(ws, sensor=RangeSensorConfig(num_rays=36, max_range_m=0.3))
+    world.reset(ws.start.x, ws.start.y, 0.0)
+    # The start is at least 0.75 m from everything: a 0.3 m ring sees nothing, not itself.
+    np.testing.assert_array_equal(world.ranges(), 0.3)
+    np.testing.assert_array_equal(world.reference_ranges(), 0.3)
+
+
+def test_field_of_view_spreads_rays_inclusive() -> None:
+    cfg = RangeSensorConfig(num_rays=5, fov_deg=180.0)
+    np.testing.assert_allclose(np.degrees(cfg.ray_angles_rad), [-90, -45, 0, 45, 90])
+    ring = RangeSensorConfig(num_rays=4)
+    np.testing.assert_allclose(np.degrees(ring.ray_angles_rad), [0, 90, 180, 270])
+
+
+def test_noise_and_dropout_are_seeded_and_clipped() -> None:
+    cfg = RangeSensorConfig(num_rays=2000, max_range_m=4.0, noise_std_m=0.05,
+                            dropout_prob=0.2)
+    base = np.full(2000, 2.0)
+    a = apply_noise(base.copy(), cfg, np.random.default_rng(7))
+    b = apply_noise(base.copy(), cfg, np.random.default_rng(7))
+    np.testing.assert_array_equal(a, b)
+    dropped = a == 4.0
+    assert 0.15 < dropped.mean() < 0.25
+    kept = a[~dropped]
+    assert abs(kept.std() - 0.05) < 0.01
+    assert abs(kept.mean() - 2.0) < 0.01
+    near = apply_noise(np.full(1000, 0.01), RangeSensorConfig(noise_std_m=0.5),
+                       np.random.default_rng(0))
+    assert near.min() == 0.0 and near.max() <= 4.0
+
+
+@pytest.mark.parametrize("field,value", [("num_rays", 0), ("fov_deg", 400.0),
+                                         ("max_range_m", -1.0), ("noise_std_m", math.inf),
+                                         ("dropout_prob", 1.5)])
+def test_sensor_config_rejects_bad_values(field: str, value: float) -> None:
+    with pytest.raises(ValueError, match=field):
+        RangeSensorConfig(**{field: value})

@@ -1,0 +1,161 @@
+"""The pymunk world: kinematics of the differential drive, contacts, no tunnelling."""
+
+from __future__ import annotations
+
+import math
+import pickle
+
+import numpy as np
+import pytest
+from shapely.geometry import Point
+
+import hvff_gym
+from hvff_gym.sim.config import DriveConfig
+from hvff_gym.sim.world import World
+
+OPEN_FIELD = hvff_gym.Workspace.from_dict({
+    "format": "hvff-workspace/1", "name": "Open", "size_m": [20.0, 20.0],
+    "start": {"x": 10.0, "y": 10.0, "heading_deg": 0.0}, "goal": {"x": 18.0, "y": 18.0},
+    "obstacles": [],
+})
+
+# Overlap allowed while pressing against a wall at full speed: documented in the README and
+# the env's Notes. Measured worst cases: 0.006 m at 0.5 m/s, 0.074 m at 5 m/s.
+PENETRATION_TOL_M = {0.5: 0.01, 2.0: 0.04, 5.0: 0.08}
+
+
+def _instant_drive(v_max: float = 0.5) -> DriveConfig:
+    # An acceleration limit high enough to reach the command in one substep isolates the
+    # kinematics from the ramp.
+    return DriveConfig(max_wheel_speed_mps=v_max, max_wheel_accel_mps2=1e4)
+
+
+def test_equal_wheel_speeds_cover_2v_in_2s() -> None:
+    world = World(OPEN_FIELD, _instant_drive())
+    world.reset(5.0, 10.0, 0.0)
+    v = 0.4
+    # The drive joint's bounded force needs one substep to bring the body up to speed from
+    # rest; measure from the first control step on.
+    world.step((v, v))
+    x0 = world.pose[0]
+    for _ in range(20):  # 20 control steps of 0.1 s
+        world.step((v, v))
+    x, y, heading = world.pose
+    assert x - x0 == pytest.approx(2 * v, rel=1e-4)
+    assert y == pytest.approx(10.0, abs=1e-6)
+    assert heading == pytest.approx(0.0, abs=1e-6)
+    assert world.velocity[0] == pytest.approx(v, rel=1e-3)
+
+
+def test_opposite_wheel_speeds_turn_on_the_spot_at_2v_over_b() -> None:
+    world = World(OPEN_FIELD, _instant_drive())
+    world.reset(10.0, 10.0, 0.0)
+    v = 0.3
+    world.step((-v, v))
+    rate = 2 * v / world.wheel_base_m
+    assert world.velocity[1] == pytest.approx(rate, rel=1e-4)
+    h0 = world.pose[2]
+    for _ in range(5):
+        world.step((-v, v))
+    x, y, heading = world.pose
+    assert heading - h0 == pytest.approx(rate * 0.5, rel=1e-4)  # 5 steps of 0.1 s
+    assert math.hypot(x - 10.0, y - 10.0) < 1e-3
+
+
+def test_acceleration_limit_ramps_the_wheels() -> None:
+    world = World(OPEN_FIELD)  # default: 1 m/s^2
+    world.reset(5.0, 10.0, 0.0)
+    world.step((0.5, 0.5))
+    assert world.wheel_speeds_mps == pytest.approx((0.1, 0.1))
+    for _ in range(10):
+        world.step((0.5, 0.5))
+    assert world.wheel_speeds_mps == pytest.approx((0.5, 0.5))
+
+
+def test_free_motion_reports_no_contact_and_wall_contact_does() -> None:
+    world = World(OPEN_FIELD)
+    world.reset(10.0, 10.0, 0.0)
+    assert not any(world.step((0.5, 0.5)) for _ in range(30))
+    world.reset(10.0, 1.0, -math.pi / 2)
+    contacts = [world.step((0.5, 0.5)) for _ in range(30)]
+    assert any(contacts)
+    assert world.clearance_m() > -PENETRATION_TOL_M[0.5]
+
+
+def _approach_poses(workspace: hvff_gym.Workspace, standoff_m: float
+                    ) -> list[tuple[float, float, float]]:
+    """A free pose facing the midpoint of every wall and obstacle edge, from outside."""
+    r = workspace.robot_radius_m
+    w, h = workspace.size_m
+    polygons = [o.polygon for o in workspace.obstacles]
+    world = World(workspace)
+    poses = []
+    edges = [e for o in workspace.obstacles for e in o.edges()] + workspace.wall_segments()
+    for (x0, y0), (x1, y1) in edges:
+        mx, my = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+        length = math.hypot(x1 - x0, y1 - y0)
+        nx, ny = -(y1 - y0) / length, (x1 - x0) / length
+        for sign in (1.0, -1.0):
+            px, py = mx + sign * nx * (r + standoff_m), my + sign * ny * (r + standoff_m)
+            inside = any(p.contains(Point(px, py)) for p in polygons)
+            if (r < px < w - r and r < py < h - r and not inside
+                    and world.caster.min_distance(px, py) > r + 0.01):
+                poses.append((px, py, math.atan2(-sign * ny, -sign * nx)))
+    return poses
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("v_max", sorted(PENETRATION_TOL_M))
+@pytest.mark.parametrize("name", hvff_gym.shipped_workspace_names())
+def test_full_speed_into_every_edge_never_tunnels(name: str, v_max: float) -> None:
+    workspace = hvff_gym.load_workspace(name)
+    polygons = [o.polygon for o in workspace.obstacles]
+    w, h = workspace.size_m
+    drive = DriveConfig(max_wheel_speed_mps=v_max, max_wheel_accel_mps2=max(1.0, 4 * v_max))
+    world = World(workspace, drive)
+    poses = _approach_poses(workspace, standoff_m=0.4)
+    assert len(poses) >= len(workspace.wall_segments())
+    worst = math.inf
+    for x, y, heading in poses:
+        world.reset(x, y, heading)
+        contact = False
+        for _ in range(15):  # 1.5 s: reaches v_max and presses on
+            contact = world.step((v_max, v_max)) or contact
+            worst = min(worst, world.clearance_m())
+        rx, ry, _ = world.pose
+        assert 0.0 < rx < w and 0.0 < ry < h, (x, y, heading, world.pose)
+        assert not any(p.contains(Point(rx, ry)) for p in polygons), (x, y, heading)
+        assert contact, f"drove at ({x:.2f}, {y:.2f}) heading {heading:.2f} but never touched"
+    assert worst > -PENETRATION_TOL_M[v_max]
+
+
+def test_pickle_round_trip_continues_identically() -> None:
+    world = World(OPEN_FIELD)
+    world.reset(3.0, 4.0, 0.5)
+    for _ in range(7):
+        world.step((0.5, 0.2))
+    clone = pickle.loads(pickle.dumps(world))
+    assert clone.pose == world.pose
+    assert clone.wheel_speeds_mps == world.wheel_speeds_mps
+    for _ in range(20):
+        world.step((0.1, 0.5))
+        clone.step((0.1, 0.5))
+    assert clone.pose == world.pose  # bitwise, not approx
+    np.testing.assert_array_equal(clone.ranges(), world.ranges())
+
+
+def test_reset_rebuilds_the_space() -> None:
+    world = World(OPEN_FIELD)
+    first = world.space
+    world.reset(5.0, 5.0, 0.0)
+    assert world.space is not first
+    assert world.pose == (5.0, 5.0, 0.0)
+    assert world.velocity == (0.0, 0.0)
+
+
+@pytest.mark.parametrize("field,value", [("max_wheel_speed_mps", 0.0),
+                                         ("physics_dt_s", float("nan")),
+                                         ("control_dt_s", 0.05 + 1e-3)])
+def test_drive_config_rejects_bad_values(field: str, value: float) -> None:
+    with pytest.raises(ValueError, match=field):
+        DriveConfig(**{field: value})
