@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
@@ -27,6 +28,11 @@ FORMAT_TAG = "hvff-workspace/1"
 
 DEFAULT_ROBOT_DIAMETER_M = 0.5
 """Robot diameter used when a file omits ``robot_diameter_m`` [m]."""
+
+MAX_FIELD_SIZE_M = 1000.0
+"""Largest accepted field width or height [m]. Far beyond any indoor scene; it keeps
+coordinates well away from float overflow in shapely (which then answers nonsense) and
+keeps the sensor's spatial grid small."""
 
 _TOP_KEYS_REQUIRED = ("format", "name", "size_m", "start", "goal", "obstacles")
 _TOP_KEYS_OPTIONAL = ("description", "robot_diameter_m")
@@ -45,10 +51,21 @@ class WorkspaceError(ValueError):
         self.problem = problem
         self.value = value
         self.fix = fix
+        super().__init__(f"{source}: {field_path}: {problem} (got {_short_repr(value)}); {fix}")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # The default rebuilds from ``self.args`` (the message alone), which fails; vector
+        # envs and benchmark workers pickle exceptions across processes.
+        return (type(self), (self.source, self.field_path, self.problem, self.value, self.fix))
+
+
+def _short_repr(value: Any, limit: int = 120) -> str:
+    # repr() itself can fail on garbage: ints beyond the str conversion limit, deep nesting.
+    try:
         shown = repr(value)
-        if len(shown) > 120:
-            shown = shown[:117] + "..."
-        super().__init__(f"{source}: {field_path}: {problem} (got {shown}); {fix}")
+    except (ValueError, RecursionError):
+        shown = f"<unprintable {type(value).__name__}>"
+    return shown if len(shown) <= limit else shown[: limit - 3] + "..."
 
 
 @dataclass(frozen=True)
@@ -209,17 +226,28 @@ class Workspace:
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
+            lines = exc.doc.splitlines() or [""]
+            line = lines[min(exc.lineno, len(lines)) - 1]
+            near = line[max(0, exc.colno - 41): exc.colno + 40]  # one-line files can be long
             raise WorkspaceError(
-                source, "<file>", f"not valid JSON: {exc.msg} at line {exc.lineno}",
-                text[:60], "fix the JSON syntax",
+                source, "<file>",
+                f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}",
+                near.strip(), "fix the JSON syntax",
             ) from None
+        except RecursionError:
+            raise WorkspaceError(source, "<file>", "JSON nested too deeply to parse",
+                                 text[:60], "a workspace file nests at most 4 levels") from None
+        except ValueError as exc:  # e.g. an integer beyond Python's digit limit
+            raise WorkspaceError(source, "<file>", f"JSON value cannot be read: {exc}",
+                                 text[:60], "write plain numbers of a sensible size") from None
         return _parse(data, source)
 
 
 def shipped_workspace_names() -> list[str]:
     """Names of the workspaces shipped with the package, sorted."""
     folder = resources.files("hvff_gym") / _WORKSPACE_DIR
-    return sorted(p.name[: -len(".json")] for p in folder.iterdir() if p.name.endswith(".json"))
+    return sorted(p.name[: -len(".json")] for p in folder.iterdir()
+                  if p.name.endswith(".json") and p.is_file())
 
 
 def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
@@ -232,14 +260,23 @@ def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
     """
     if isinstance(name_or_path, Workspace):
         return name_or_path
+    if not isinstance(name_or_path, (str, os.PathLike)):
+        raise TypeError(f"load_workspace() takes a shipped name, a path or a Workspace, "
+                        f"not {type(name_or_path).__name__}")
     text_name = str(name_or_path)
     shipped = shipped_workspace_names()
     if isinstance(name_or_path, str) and text_name in shipped:
         ref = resources.files("hvff_gym") / _WORKSPACE_DIR / f"{text_name}.json"
         return Workspace.from_json(ref.read_text(encoding="utf-8"), source=f"{text_name}.json")
+    looks_like_path = isinstance(name_or_path, os.PathLike) or (
+        text_name.endswith(".json") or "/" in text_name or "\\" in text_name)
     path = Path(name_or_path)
-    if not path.exists():
-        looks_like_path = path.suffix == ".json" or "/" in text_name or "\\" in text_name
+    try:
+        # Path("") is "."; an empty name is a name, not the working directory.
+        exists = bool(text_name) and path.exists()
+    except OSError:  # e.g. a name too long for the file system
+        exists = False
+    if not exists:
         if looks_like_path:
             raise WorkspaceError(
                 text_name, "<file>", "no such file", text_name,
@@ -249,12 +286,24 @@ def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
             "<name>", "workspace", "unknown workspace name", text_name,
             "use a shipped name (" + ", ".join(shipped) + ") or a path to a .json file",
         )
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
+    if path.is_dir():
         raise WorkspaceError(
-            str(path), "<file>", f"cannot read file: {exc}", text_name,
-            "check that it is a readable UTF-8 JSON file",
+            str(path), "<file>", "is a directory, not a workspace file", text_name,
+            "give the path of a .json file inside it",
+        )
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise WorkspaceError(
+            str(path), "<file>", f"cannot read file: {exc.strerror or exc}", text_name,
+            "check that the file exists and is readable",
+        ) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise WorkspaceError(
+            str(path), "<file>", f"not UTF-8 text (byte offset {exc.start})",
+            raw[max(0, exc.start - 10): exc.start + 10], "save the file as UTF-8",
         ) from None
     return Workspace.from_json(text, source=str(path))
 
@@ -270,7 +319,11 @@ def _number(value: Any, src: str, path: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise WorkspaceError(src, path, f"expected a number, found {_type_name(value)}", value,
                              "write a plain JSON number")
-    out = float(value)
+    try:
+        out = float(value)
+    except OverflowError:  # an int literal beyond the float range
+        raise WorkspaceError(src, path, "number is out of range", value,
+                             "use a number of metres or degrees of a sensible size") from None
     if not math.isfinite(out):
         raise WorkspaceError(src, path, "number is not finite", value,
                              "use a finite number of metres or degrees")
@@ -279,14 +332,15 @@ def _number(value: Any, src: str, path: str) -> float:
 
 def _mapping(value: Any, src: str, path: str, required: tuple[str, ...],
              optional: tuple[str, ...] = ()) -> Mapping[str, Any]:
-    if not isinstance(value, Mapping):
-        raise WorkspaceError(src, path, f"expected an object, found {_type_name(value)}", value,
-                             f"write an object with keys {list(required + optional)}")
     where = path if path else "<top level>"
+    if not isinstance(value, Mapping):
+        raise WorkspaceError(src, where, f"expected an object, found {_type_name(value)}", value,
+                             f"write an object with keys {list(required + optional)}")
     for key in required:
         if key not in value:
+            # key=str: from_dict may see keys of mixed types, which do not sort together.
             raise WorkspaceError(src, f"{path}.{key}" if path else key, "missing required key",
-                                 sorted(value.keys()), f"add '{key}' to {where}")
+                                 sorted(value.keys(), key=str), f"add '{key}' to {where}")
     allowed = set(required) | set(optional)
     for key in value:
         if key not in allowed:
@@ -295,31 +349,37 @@ def _mapping(value: Any, src: str, path: str, required: tuple[str, ...],
     return value
 
 
-def _point(value: Any, src: str, path: str) -> tuple[float, float]:
+def _point(value: Any, src: str, path: str, what: str = "a point [x, y]",
+           example: str = "[1.0, 2.5]") -> tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise WorkspaceError(src, path, "expected a point [x, y]", value,
-                             "write two numbers, e.g. [1.0, 2.5]")
+        raise WorkspaceError(src, path, f"expected {what}", value,
+                             f"write two numbers, e.g. {example}")
     return (_number(value[0], src, f"{path}[0]"), _number(value[1], src, f"{path}[1]"))
 
 
 def _parse(data: Any, src: str) -> Workspace:
-    top = _mapping(data, src, "", _TOP_KEYS_REQUIRED, _TOP_KEYS_OPTIONAL)
-    if top["format"] != FORMAT_TAG:
-        raise WorkspaceError(src, "format", "unsupported format tag", top["format"],
+    # The format tag first: a file of another format is best told so, not that its keys
+    # are unknown.
+    if isinstance(data, Mapping) and "format" in data and data["format"] != FORMAT_TAG:
+        raise WorkspaceError(src, "format", "unsupported format tag", data["format"],
                              f"set \"format\": \"{FORMAT_TAG}\"")
+    top = _mapping(data, src, "", _TOP_KEYS_REQUIRED, _TOP_KEYS_OPTIONAL)
     name = top["name"]
-    if not isinstance(name, str) or not name or not all(c.isalnum() or c in "_-" for c in name):
-        raise WorkspaceError(src, "name", "name must be a non-empty string of letters, digits, "
-                             "'-' or '_'", name, "pick a name usable in an env id, e.g. \"MyRoom\"")
+    if not isinstance(name, str) or not name or not all(
+            (c.isascii() and c.isalnum()) or c in "_-" for c in name):
+        raise WorkspaceError(src, "name", "name must be a non-empty string of ASCII letters, "
+                             "digits, '-' or '_'", name,
+                             "pick a name usable in an env id, e.g. \"MyRoom\"")
     description = top.get("description", "")
     if not isinstance(description, str):
         raise WorkspaceError(src, "description", f"expected a string, found "
                              f"{_type_name(description)}", description, "write free text in quotes")
 
-    size = _point(top["size_m"], src, "size_m")
-    for i, s in enumerate(size):
-        if s <= 0.0:
-            raise WorkspaceError(src, f"size_m[{i}]", "field size must be positive", s,
+    size = _point(top["size_m"], src, "size_m", "the field size [W, H]", "[16.0, 16.0]")
+    for i, extent in enumerate(size):
+        if not 0.0 < extent <= MAX_FIELD_SIZE_M:
+            raise WorkspaceError(src, f"size_m[{i}]", f"field size must be positive and at "
+                                 f"most {MAX_FIELD_SIZE_M:g} m", extent,
                                  "give width and height in metres, e.g. [16.0, 16.0]")
     width, height = size
     diameter = _number(top.get("robot_diameter_m", DEFAULT_ROBOT_DIAMETER_M), src,
@@ -336,7 +396,7 @@ def _parse(data: Any, src: str) -> Workspace:
     goal = GoalPoint(_number(g["x"], src, "goal.x"), _number(g["y"], src, "goal.y"))
 
     raw_obstacles = top["obstacles"]
-    if not isinstance(raw_obstacles, list):
+    if not isinstance(raw_obstacles, (list, tuple)):
         raise WorkspaceError(src, "obstacles", f"expected a list, found "
                              f"{_type_name(raw_obstacles)}", raw_obstacles,
                              "write a list of {\"vertices\": [...]} objects (it may be empty)")
@@ -361,7 +421,7 @@ def _obstacle(value: Any, src: str, path: str, width: float, height: float) -> O
                              f"{_type_name(known)}", known, "write true or false")
     raw = o["vertices"]
     vpath = f"{path}.vertices"
-    if not isinstance(raw, list):
+    if not isinstance(raw, (list, tuple)):
         raise WorkspaceError(src, vpath, f"expected a list of points, found {_type_name(raw)}",
                              raw, "write [[x0, y0], [x1, y1], [x2, y2], ...]")
     vertices = tuple(_point(p, src, f"{vpath}[{k}]") for k, p in enumerate(raw))
@@ -370,6 +430,13 @@ def _obstacle(value: Any, src: str, path: str, width: float, height: float) -> O
     if len(vertices) < 3:
         raise WorkspaceError(src, vpath, f"a polygon needs at least 3 vertices, found "
                              f"{len(vertices)}", raw, "give 3 or more distinct points")
+    for k in range(len(vertices)):
+        # shapely accepts repeated points, but they make zero-length edges for the
+        # sensor and pymunk.
+        if vertices[k] == vertices[k - 1]:
+            raise WorkspaceError(src, f"{vpath}[{k}]", f"repeats vertex "
+                                 f"{(k - 1) % len(vertices)}", list(vertices[k]),
+                                 "remove the duplicate point")
     for k, (x, y) in enumerate(vertices):
         if not (0.0 <= x <= width and 0.0 <= y <= height):
             raise WorkspaceError(src, f"{vpath}[{k}]", f"vertex outside the field "
