@@ -24,13 +24,15 @@ def run(workspace: str, out_dir: Path, seed: int, gif_every: int) -> Path:
     env = gym.make(hvff_gym.envs.env_id(workspace), render_mode="rgb_array")
     obs, info = env.reset(seed=seed)
     sensor = env.unwrapped.sensor  # type: ignore[attr-defined]
-    frames = [env.render()]
+    frames: list[np.ndarray] = []
     steps, terminated, truncated = 0, False, False
     while not (terminated or truncated):
         obs, _, terminated, truncated, info = env.step(potential_field_heuristic(obs, sensor))
         steps += 1
         if steps % gif_every == 0:
-            frames.append(env.render())
+            frame = env.render()
+            assert isinstance(frame, np.ndarray)
+            frames.append(frame)
     last = env.render()
     assert isinstance(last, np.ndarray)
     frames.append(last)
@@ -39,7 +41,7 @@ def run(workspace: str, out_dir: Path, seed: int, gif_every: int) -> Path:
     out_dir.mkdir(parents=True, exist_ok=True)
     png = out_dir / f"{workspace}.png"
     _save_png(last, png)
-    gif = _save_gif([f for f in frames if f is not None], out_dir / f"{workspace}.gif")
+    gif = _save_gif(frames, out_dir / f"{workspace}.gif")
     outcome = ("reached the goal" if info["is_success"] else
                "collided" if info["collision"] else "timed out")
     print(f"{workspace}: {outcome} after {steps} steps ({info['time_s']:.1f} s), "
@@ -70,7 +72,8 @@ def _save_gif(frames: list[np.ndarray], path: Path) -> Path | None:
 def main() -> None:
     """Parse arguments and run."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--workspace", default="SPSet01", choices=hvff_gym.shipped_workspace_names())
+    parser.add_argument("--workspace", default="SPSet01",
+                        choices=hvff_gym.shipped_workspace_names())
     parser.add_argument("--out", type=Path, default=Path("examples/out"))
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--gif-every", type=int, default=5, help="steps between GIF frames")

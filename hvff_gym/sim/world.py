@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import pymunk
@@ -41,8 +41,11 @@ STATIC_CATEGORY = 0b10
 """ShapeFilter category bit of walls and obstacles."""
 RAY_FILTER = pymunk.ShapeFilter(mask=STATIC_CATEGORY)
 """Query filter that sees walls and obstacles, never the robot."""
-_SET_VELOCITY = pymunk.Body.velocity.fset
-_SET_ANGULAR_VELOCITY = pymunk.Body.angular_velocity.fset
+# pymunk's stubs type these properties as overloaded methods; they are plain properties.
+_SET_VELOCITY = cast(Callable[[pymunk.Body, Any], None],
+                     cast(property, pymunk.Body.velocity).fset)
+_SET_ANGULAR_VELOCITY = cast(Callable[[pymunk.Body, float], None],
+                             cast(property, pymunk.Body.angular_velocity).fset)
 
 
 def _raw_space_step(space: pymunk.Space) -> Callable[[float], None]:

@@ -87,7 +87,7 @@ def test_reaching_the_goal_terminates_with_success() -> None:
     env = NavigationEnv(OPEN)
     env.reset(options={"start": (7.0, 8.0, 0.0)})
     for _ in range(40):
-        _, reward, terminated, truncated, info = env.step(np.array([1.0, 1.0], dtype=np.float32))
+        _, _, terminated, truncated, info = env.step(np.array([1.0, 1.0], dtype=np.float32))
         if terminated:
             break
     assert terminated and not truncated
@@ -173,7 +173,7 @@ def test_config_dicts_are_validated() -> None:
         NavigationEnv(OPEN, sensor={"rays": 12})
     with pytest.raises(ValueError, match="collision"):
         NavigationEnv(OPEN, collision="ignore")  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match="RewardConfig.success"):
+    with pytest.raises(ValueError, match=r"RewardConfig\.success"):
         NavigationEnv(OPEN, reward=RewardConfig(success=math.nan))
     env = NavigationEnv(OPEN, sensor={"num_rays": 8, "fov_deg": 180.0})
     assert env.observation_space.shape == (13,)
