@@ -132,7 +132,7 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
       (``info["is_success"] = True``).
     - Termination: a contact with a wall or obstacle, unless ``collision="continue"``.
     - Truncation: ``max_episode_steps`` steps. The default fits a path three times the
-      start-goal distance at 0.25 m/s, rounded up to 100 steps (2,300 for SPSet08). The
+      start-goal distance at 0.25 m/s, rounded up to 100 steps (1,600 for SPSet08). The
       registered ids pass it to ``gym.make`` (``TimeLimit``); the env also enforces it
       itself, so ``HVFF-Custom-v0`` and direct construction truncate too.
 

@@ -46,6 +46,12 @@ _SET_VELOCITY = cast(Callable[[pymunk.Body, Any], None],
                      cast(property, pymunk.Body.velocity).fset)
 _SET_ANGULAR_VELOCITY = cast(Callable[[pymunk.Body, float], None],
                              cast(property, pymunk.Body.angular_velocity).fset)
+_SET_COLLISION_TYPE = cast(Callable[[pymunk.Shape, int], None],
+                           cast(property, pymunk.Shape.collision_type).fset)
+_SET_FILTER = cast(Callable[[pymunk.Shape, pymunk.ShapeFilter], None],
+                   cast(property, pymunk.Shape.filter).fset)
+_SET_FRICTION = cast(Callable[[pymunk.Shape, float], None],
+                     cast(property, pymunk.Shape.friction).fset)
 
 
 def _raw_space_step(space: pymunk.Space) -> Callable[[float], None]:
@@ -101,13 +107,17 @@ class World:
         # Defaults are tuned for pixels; in metres they would allow 0.1 m of overlap.
         space.collision_slop = 0.001
         static = space.static_body
+        # Rebuilt at every reset, so built lean: the property setters called directly skip
+        # pymunk's per-attribute hook (a third of the reset time), and one add() call.
+        static_filter = pymunk.ShapeFilter(categories=STATIC_CATEGORY)
+        segments = []
         for x0, y0, x1, y1 in self.segments:
             seg = pymunk.Segment(static, (x0, y0), (x1, y1), 0.0)
-            seg.collision_type = STATIC_COLLISION_TYPE
-            seg.filter = pymunk.ShapeFilter(categories=STATIC_CATEGORY)
-            seg.friction = 0.3
-            seg.elasticity = 0.0
-            space.add(seg)
+            _SET_COLLISION_TYPE(seg, STATIC_COLLISION_TYPE)
+            _SET_FILTER(seg, static_filter)
+            _SET_FRICTION(seg, 0.3)
+            segments.append(seg)
+        space.add(*segments)
         mass = self.drive.robot_mass_kg
         body = pymunk.Body(mass, pymunk.moment_for_circle(mass, 0.0, self.radius_m))
         shape = pymunk.Circle(body, self.radius_m)

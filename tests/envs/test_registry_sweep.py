@@ -32,7 +32,10 @@ def test_every_shipped_workspace_and_custom_is_registered() -> None:
 
 
 @pytest.mark.parametrize("ident", IDS)
-def test_gymnasium_check_env(ident: str) -> None:
+def test_gymnasium_check_env(ident: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    # check_env also builds the env with render_mode="human", which opens a pygame window:
+    # give SDL its off-screen driver so that no display is needed.
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
     env = gym.make(ident)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
