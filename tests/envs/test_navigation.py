@@ -220,12 +220,18 @@ def test_heuristic_reaches_the_goal_around_a_convex_box() -> None:
     assert successes == 5
 
 
-@settings(max_examples=25, deadline=None)
-@given(st.lists(st.tuples(st.floats(-1.5, 1.5), st.floats(-1.5, 1.5)), min_size=1,
+_ENVS = {name: NavigationEnv(name, collision="continue")
+         for name in hvff_gym.shipped_workspace_names()}
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.sampled_from(sorted(_ENVS)),
+       st.lists(st.tuples(st.floats(-1.5, 1.5), st.floats(-1.5, 1.5)), min_size=1,
                 max_size=60), st.integers(0, 2**16))
-def test_random_actions_never_penetrate_or_produce_nan(actions: list[tuple[float, float]],
+def test_random_actions_never_penetrate_or_produce_nan(name: str,
+                                                       actions: list[tuple[float, float]],
                                                        seed: int) -> None:
-    env = NavigationEnv("SPSet07", collision="continue")
+    env = _ENVS[name]
     obs, _ = env.reset(seed=seed)
     for a in actions:
         for _ in range(5):  # hold each action 0.5 s so the robot gets somewhere
