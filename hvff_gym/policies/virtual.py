@@ -16,7 +16,7 @@ The paper's pieces and where they are:
   :func:`place_virtual_obstacle` is Step 5.
 * ``T_nso`` (Section 4.1.4.1): :func:`find_narrow_openings` and
   :func:`narrow_opening_index`.
-* The VGC (Sections 4.1.3-4.1.4.2): :class:`VisibilityGraph` and
+* The VGC (Sections 4.1.3-4.1.4.2): :class:`~hvff_gym.visibility.VisibilityGraph` and
   :func:`virtual_goal_chain`. A shortest path on the visibility graph of the inflated known
   obstacles is the backtracking chain of the paper with every condition met at once: each
   virtual goal is next to an obstacle vertex at clearance ``d`` (a node of the graph), each
@@ -39,17 +39,22 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-import numpy.typing as npt
 import shapely
-from shapely.geometry import LineString, MultiLineString, Point, Polygon, box
+from shapely.geometry import LineString, MultiLineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
-from shapely.geometry.polygon import orient
-from shapely.ops import nearest_points, substring, unary_union
+from shapely.ops import substring, unary_union
 
 from hvff_gym.known_map import KnownMap
-
-Point2 = tuple[float, float]
-"""A point ``(x, y)`` [m]."""
+from hvff_gym.visibility import (
+    EPS_M,
+    FreeSpace,
+    Point2,
+    VisibilityGraph,
+    as_point,
+    check_point,
+    lines_in,
+    polygons_in,
+)
 
 Placement = Literal["robot", "mouth"]
 """Where the virtual obstacle goes on the line of sight (Section 4.1.1): ``"robot"`` right next
@@ -64,56 +69,21 @@ leaves the robot's centre at most one diameter from each side, where the repulsi
 sides is strong enough to stop VFF (Section 4.1.4.1: "the orifice is wide enough [but] the
 robot might still find it difficult to maneuver its way unaided")."""
 
-VIRTUAL_GOAL_CLEARANCE_DIAMETERS = 1.0
-"""Default clearance ``d`` of a virtual goal from every known obstacle and wall, in robot
-diameters. The paper asks ``d >= 0.5 dia_robot`` (Section 4.1.4.2), the least at which the robot
-fits; at exactly that the robot touches the obstacle when it stands on the virtual goal, and
-VFF's repulsion pushes it off before it gets there. One diameter leaves half a diameter
-between the robot's edge and the obstacle."""
-
-_EPS_M = 1e-6  # geometric tolerance [m]: far below any robot, far above float noise at 1 km
-_NODE_QUAD_SEGS = 2  # arc vertices every 45 deg around an inflated obstacle's corners
-_BLOCK_QUAD_SEGS = 16  # radius inflation: within 0.2 % of the radius of a true disc
 
 
 # ------------------------------------------------------------------------------ helpers
 
 
-def _xy(p: Sequence[float]) -> Point2:
-    return (float(p[0]), float(p[1]))
 
 
-def _polygons(geom: BaseGeometry) -> list[Polygon]:
-    if geom.is_empty:
-        return []
-    if isinstance(geom, Polygon):
-        return [geom]
-    return [g for g in getattr(geom, "geoms", []) if isinstance(g, Polygon) and not g.is_empty]
 
 
-def _lines(geom: BaseGeometry) -> list[LineString]:
-    if geom.is_empty:
-        return []
-    if isinstance(geom, LineString):
-        return [geom]
-    out: list[LineString] = []
-    for g in getattr(geom, "geoms", []):
-        out.extend(_lines(g))
-    return out
 
 
 def _segment(a: Point2, b: Point2) -> LineString:
     return LineString([a, b])
 
 
-def _check_point(label: str, p: Sequence[float]) -> Point2:
-    try:
-        x, y = float(p[0]), float(p[1])
-    except (TypeError, ValueError, IndexError):
-        raise ValueError(f"{label} must be a point (x, y) in metres, got {p!r}") from None
-    if not (math.isfinite(x) and math.isfinite(y)) or len(p) != 2:
-        raise ValueError(f"{label} must be a finite point (x, y) in metres, got {p!r}")
-    return (x, y)
 
 
 # ------------------------------------------------------------------------------ Step II
@@ -199,19 +169,19 @@ def _pockets_of(hull: Polygon, solid: BaseGeometry, indices: tuple[int, ...],
                 min_depth_m: float, min_mouth_m: float) -> list[Pocket]:
     hull_ring = hull.exterior
     out: list[Pocket] = []
-    for comp in _polygons(hull.difference(solid)):
-        if comp.area < _EPS_M:
+    for comp in polygons_in(hull.difference(solid)):
+        if comp.area < EPS_M:
             continue
-        shared = _lines(comp.exterior.intersection(hull_ring.buffer(_EPS_M, quad_segs=1)))
+        shared = lines_in(comp.exterior.intersection(hull_ring.buffer(EPS_M, quad_segs=1)))
         if not shared:
             continue  # an enclosed hole: no mouth, the robot cannot get in
-        merged = _lines(shapely.line_merge(MultiLineString(shared)))
+        merged = lines_in(shapely.line_merge(MultiLineString(shared)))
         # A pocket meets the hull boundary in one stretch (p to p'); should float noise
         # split it, the longest stretch is the mouth.
         mouth_run = max(merged, key=lambda g: g.length)
         # The tolerance band clips the stretch a hair short: its ends are pocket vertices.
         corners = np.asarray(comp.exterior.coords)
-        p, q = (_xy(corners[np.argmin(np.hypot(*(corners - np.asarray(end)).T))])
+        p, q = (as_point(corners[np.argmin(np.hypot(*(corners - np.asarray(end)).T))])
                 for end in (mouth_run.coords[0], mouth_run.coords[-1]))
         if math.dist(p, q) < min_mouth_m:
             continue
@@ -266,7 +236,7 @@ def find_pockets(known_map: KnownMap, min_depth_m: float | None = None,
 
 def pocket_containing(pockets: Sequence[Pocket], point: Sequence[float]) -> Pocket | None:
     """The first pocket that contains ``point`` (its closure), or ``None``."""
-    p = Point(_check_point("point", point))
+    p = Point(check_point("point", point))
     return next((k for k in pockets if k.polygon.intersects(p)), None)
 
 
@@ -301,8 +271,8 @@ def mouth_crossings(pockets: Sequence[Pocket], robot: Sequence[float],
     at any point along ``p-p'`` it implies that the robot's natural trajectory is in the
     direction of a trap."
     """
-    o = _check_point("robot", robot)
-    g = _check_point("goal", goal)
+    o = check_point("robot", robot)
+    g = check_point("goal", goal)
     sight = _segment(o, g) if o != g else LineString([o, o])
     out: list[MouthCrossing] = []
     for pocket in pockets:
@@ -310,11 +280,11 @@ def mouth_crossings(pockets: Sequence[Pocket], robot: Sequence[float],
         if hit.is_empty:
             continue
         s = min(sight.project(Point(c)) for c in shapely.get_coordinates(hit))
-        point = _xy(sight.interpolate(s).coords[0])
+        point = as_point(sight.interpolate(s).coords[0])
         # Past the crossing (by 1 um, so that grazing the mouth's own corner does not count),
         # does the line of sight meet the obstacles framing the pocket?
-        blocked = sight.length - s > _EPS_M and pocket.frame.intersects(
-            substring(sight, s + _EPS_M, sight.length))
+        blocked = sight.length - s > EPS_M and pocket.frame.intersects(
+            substring(sight, s + EPS_M, sight.length))
         out.append(MouthCrossing(pocket=pocket, point=point, distance_m=float(s),
                                  entering=_enters(pocket, o, g), blocked=bool(blocked)))
     return tuple(sorted(out, key=lambda c: c.distance_m))
@@ -332,13 +302,13 @@ def _enters(pocket: Pocket, robot: Point2, goal: Point2) -> bool:
 
 def _robot_trapped_inside(pocket: Pocket, robot: Point2, goal: Point2) -> bool:
     """Whether ``robot`` is inside ``pocket`` and its line of sight meets the pocket's frame."""
-    if not pocket.polygon.buffer(-_EPS_M).contains(Point(robot)):
+    if not pocket.polygon.buffer(-EPS_M).contains(Point(robot)):
         return False
     hit = LineString([robot, goal]).intersection(pocket.frame)
     if hit.is_empty:
         return False
     # Leaving exactly through a corner of the mouth grazes the frame in a point: not blocked.
-    return hit.length > 0.0 or any(min(math.dist(_xy(c), m) for m in pocket.mouth) >= _EPS_M
+    return hit.length > 0.0 or any(min(math.dist(as_point(c), m) for m in pocket.mouth) >= EPS_M
                                    for c in shapely.get_coordinates(hit))
 
 
@@ -354,8 +324,8 @@ def line_of_sight_index(pockets: Sequence[Pocket], robot: Sequence[float],
     Crossing a mouth on the way out, or into a pocket that holds the goal in plain sight, is no
     trap and does not count; :func:`mouth_crossings` lists every crossing.
     """
-    o = _check_point("robot", robot)
-    g = _check_point("goal", goal)
+    o = check_point("robot", robot)
+    g = check_point("goal", goal)
     if any(c.entering and c.blocked for c in mouth_crossings(pockets, o, g)):
         return 1
     return int(any(_robot_trapped_inside(k, o, g) for k in pockets))
@@ -406,8 +376,8 @@ def place_virtual_obstacle(known_map: KnownMap, robot: Sequence[float], goal: Se
     """
     if placement not in _PLACEMENTS:
         raise ValueError(f"placement must be one of {_PLACEMENTS}, got {placement!r}")
-    o = _check_point("robot", robot)
-    g = _check_point("goal", goal)
+    o = check_point("robot", robot)
+    g = check_point("goal", goal)
     if o == g:
         raise ValueError(f"robot and goal coincide at {o}: there is no line of sight")
     crossing = [c for c in mouth_crossings([pocket], o, g) if c.entering]
@@ -492,9 +462,9 @@ def find_narrow_openings(known_map: KnownMap,
             continue
         seg = shapely.shortest_line(a, b)
         others = [polys[k] for k in range(len(polys)) if k not in indices]
-        if any(o.distance(seg) < _EPS_M for o in others):  # a third obstacle closes it
+        if any(o.distance(seg) < EPS_M for o in others):  # a third obstacle closes it
             continue
-        p, q = (_xy(c) for c in seg.coords)
+        p, q = (as_point(c) for c in seg.coords)
         out.append(NarrowOpening(segment=(p, q), width_m=float(gap), obstacle_indices=indices,
                                  wall=wall))
     return tuple(out)
@@ -503,14 +473,14 @@ def find_narrow_openings(known_map: KnownMap,
 def narrow_opening_crossings(openings: Sequence[NarrowOpening], robot: Sequence[float],
                              goal: Sequence[float]) -> tuple[NarrowOpening, ...]:
     """The openings the robot-goal segment passes through (robot and goal on opposite sides)."""
-    o = _check_point("robot", robot)
-    g = _check_point("goal", goal)
+    o = check_point("robot", robot)
+    g = check_point("goal", goal)
     sight = _segment(o, g)
     out = []
     for opening in openings:
         hit = shapely.get_coordinates(sight.intersection(opening.line))
         # Meeting the opening only at an end means touching an obstacle, not passing through.
-        if any(min(math.dist(_xy(c), e) for e in opening.segment) > _EPS_M for c in hit):
+        if any(min(math.dist(as_point(c), e) for e in opening.segment) > EPS_M for c in hit):
             out.append(opening)
     return tuple(out)
 
@@ -523,239 +493,6 @@ def narrow_opening_index(openings: Sequence[NarrowOpening], robot: Sequence[floa
 
 
 # ------------------------------------------------------------------------------ VGC
-
-
-class FreeSpace:
-    """Obstacles and walls of a field, with the segment and clearance checks of the VGC.
-
-    A segment is visible when it keeps the robot radius from every obstacle and wall: it
-    misses the obstacles inflated by the radius (minus 1 um, so that touching is allowed;
-    the round inflation is within 0.2 % of the radius) and stays that far inside the walls.
-
-    Args:
-        obstacles: The obstacles (polygons); HVFF passes the known ones only.
-        size_m: Field size ``(W, H)`` [m]; the rectangle ``[0, W] x [0, H]`` is walled.
-        robot_radius_m: Robot radius [m].
-
-    Raises:
-        ValueError: for a non-positive size or radius.
-    """
-
-    def __init__(self, obstacles: Sequence[Polygon], size_m: tuple[float, float],
-                 robot_radius_m: float) -> None:
-        w, h = float(size_m[0]), float(size_m[1])
-        if not (w > 0.0 and h > 0.0 and math.isfinite(w) and math.isfinite(h)):
-            raise ValueError(f"size_m must be two finite numbers > 0, got {size_m!r}")
-        if not (robot_radius_m > 0.0 and math.isfinite(robot_radius_m)):
-            raise ValueError(f"robot_radius_m must be a finite number > 0, got "
-                             f"{robot_radius_m!r}")
-        self.size_m = (w, h)
-        self.robot_radius_m = float(robot_radius_m)
-        self.obstacles: BaseGeometry = unary_union(list(obstacles))
-        pad = max(w, h)  # the frame reaches far beyond any inflation we take of it
-        self.walls: BaseGeometry = box(-pad, -pad, w + pad, h + pad).difference(
-            box(0.0, 0.0, w, h))
-        self.solid: BaseGeometry = unary_union([self.obstacles, self.walls])
-        self.blocked: BaseGeometry = self.solid.buffer(self.robot_radius_m - _EPS_M,
-                                                       quad_segs=_BLOCK_QUAD_SEGS)
-        shapely.prepare(self.solid)
-        shapely.prepare(self.blocked)
-
-    @classmethod
-    def from_known_map(cls, known_map: KnownMap) -> FreeSpace:
-        """The free space of ``known_map``'s known obstacles."""
-        return cls([o.polygon for o in known_map.obstacles], known_map.size_m,
-                   known_map.robot_radius_m)
-
-    def is_visible(self, a: Sequence[float], b: Sequence[float]) -> bool:
-        """Whether the segment ``a-b`` keeps the robot radius from every obstacle and wall.
-
-        An end point closer than the radius to an obstacle or wall (a robot pressed against
-        it) does not make every segment from it invisible: it is first pushed straight out,
-        away from the nearest obstacle point, to the radius (+ 1 um).
-        """
-        pa = _check_point("a", a)
-        pb = _check_point("b", b)
-        return bool(self.visible_from(pa, np.array([pb], dtype=np.float64))[0])
-
-    def clearance(self, p: Sequence[float], include_walls: bool = False) -> float:
-        """Distance from ``p`` to the nearest obstacle [m] (0 inside one, ``inf`` if there is
-        none); with ``include_walls`` also to the field walls."""
-        q = Point(_check_point("p", p))
-        if include_walls:
-            return float(self.solid.distance(q))
-        return float(self.obstacles.distance(q)) if not self.obstacles.is_empty else math.inf
-
-    def pushed_out(self, p: Point2) -> Point2:
-        """``p`` itself if it keeps the robot radius from everything, else the point at the
-        radius (+ 1 um) straight out from the nearest obstacle or wall point (``p`` itself if
-        it is inside an obstacle, where "out" is undefined)."""
-        gap = self.solid.distance(Point(p))
-        if gap >= self.robot_radius_m or gap <= 0.0:
-            return p
-        near = nearest_points(self.solid, Point(p))[0]
-        ux, uy = (p[0] - near.x) / gap, (p[1] - near.y) / gap
-        out = self.robot_radius_m + _EPS_M
-        return (near.x + out * ux, near.y + out * uy)
-
-    def visible_from(self, a: Point2, targets: npt.NDArray[np.float64],
-                     targets_clear: bool = False) -> npt.NDArray[np.bool_]:
-        """Visibility of each row of ``targets`` ``(N, 2)`` from ``a``, vectorised.
-
-        ``targets_clear=True`` promises that every target keeps the robot radius (graph
-        nodes do), which skips their clearance test.
-        """
-        if len(targets) == 0:
-            return np.zeros(0, dtype=bool)
-        ends = np.array(targets, dtype=np.float64)
-        if not targets_clear:
-            ends = np.array([self.pushed_out(_xy(e)) for e in ends], dtype=np.float64)
-        start = np.broadcast_to(np.asarray(self.pushed_out(a), dtype=np.float64), ends.shape)
-        geoms = shapely.linestrings(np.stack((start, ends), axis=1))
-        return np.asarray(~shapely.intersects(self.blocked, geoms), dtype=bool)
-
-
-class VisibilityGraph:
-    """Visibility graph of the inflated obstacles inside the walled field, for virtual goals.
-
-    Nodes sit at the convex corners of the obstacles (and walls) inflated by ``clearance_m``
-    (a round inflation with a vertex every 45 degrees, simplified), 1 um outside it, so every
-    node keeps at least ``clearance_m`` from every obstacle and wall. Corners of one
-    obstacle's inflation that fall inside another's are dropped with it. Edges join points that
-    see each other (:meth:`FreeSpace.is_visible`: the robot radius kept from everything). The
-    static part (nodes, node-node edges, all-pairs shortest paths by Floyd-Warshall) is
-    computed once; :meth:`shortest_path` then tests only the segments from its two end points
-    to the nodes, and equals Dijkstra on the graph with those two points added.
-
-    Why the path is short: around a convex corner the nodes lie on the circle of radius
-    ``clearance_m``, so a path through them is inscribed in the round inflation and no longer
-    than the shortest path that keeps ``clearance_m`` everywhere; its chords dip to
-    ``clearance_m * cos(22.5 deg)`` near a corner and to the robot radius where a straight
-    edge passes an obstacle.
-
-    Args:
-        obstacles: The obstacles (polygons). The HVFF policy passes the known ones only; an
-            oracle may pass all of them.
-        size_m: Field size ``(W, H)`` [m]; the rectangle ``[0, W] x [0, H]`` is walled.
-        robot_radius_m: Robot radius [m].
-        clearance_m: Node clearance ``d`` [m], at least the robot radius (the paper's
-            ``d >= 0.5 dia_robot``); default :data:`VIRTUAL_GOAL_CLEARANCE_DIAMETERS` robot
-            diameters.
-
-    Raises:
-        ValueError: for a non-positive size or radius, or a clearance below the radius.
-    """
-
-    def __init__(self, obstacles: Sequence[Polygon], size_m: tuple[float, float],
-                 robot_radius_m: float, clearance_m: float | None = None) -> None:
-        self.free_space = FreeSpace(obstacles, size_m, robot_radius_m)
-        d = 2.0 * VIRTUAL_GOAL_CLEARANCE_DIAMETERS * robot_radius_m if clearance_m is None \
-            else float(clearance_m)
-        if not (d >= robot_radius_m and math.isfinite(d)):
-            raise ValueError(f"clearance_m must be at least the robot radius "
-                             f"{robot_radius_m:g} m (Section 4.1.4.2: d >= 0.5 dia_robot), got "
-                             f"{clearance_m!r}")
-        self.clearance_m = d
-        self.nodes = self._make_nodes(d)
-        n = len(self.nodes)
-        dist = np.full((n, n), np.inf)
-        np.fill_diagonal(dist, 0.0)
-        if n > 1:
-            i, j = np.triu_indices(n, k=1)
-            ok = ~shapely.intersects(self.free_space.blocked, shapely.linestrings(
-                np.stack((self.nodes[i], self.nodes[j]), axis=1)))
-            lengths = np.hypot(*(self.nodes[i[ok]] - self.nodes[j[ok]]).T)
-            dist[i[ok], j[ok]] = lengths
-            dist[j[ok], i[ok]] = lengths
-        self.num_edges = int(np.isfinite(dist).sum() - n) // 2
-        self._dist, self._next = _floyd_warshall(dist)
-        self._goal_cache: tuple[Point2, npt.NDArray[np.bool_], npt.NDArray[np.float64]] | None \
-            = None
-
-    @classmethod
-    def from_known_map(cls, known_map: KnownMap,
-                       clearance_m: float | None = None) -> VisibilityGraph:
-        """The graph of ``known_map``'s known obstacles (what HVFF may use)."""
-        return cls([o.polygon for o in known_map.obstacles], known_map.size_m,
-                   known_map.robot_radius_m, clearance_m)
-
-    def _make_nodes(self, d: float) -> npt.NDArray[np.float64]:
-        solid = self.free_space.solid
-        grown = solid.buffer(d + _EPS_M, quad_segs=_NODE_QUAD_SEGS)
-        grown = grown.simplify(0.01 * d, preserve_topology=True)
-        w, h = self.free_space.size_m
-        points: list[npt.NDArray[np.float64]] = []
-        for poly in _polygons(grown):
-            poly = orient(poly, 1.0)  # material on the left of every ring
-            for ring in (poly.exterior, *poly.interiors):
-                c = np.asarray(ring.coords)[:-1]
-                e0 = c - np.roll(c, 1, axis=0)
-                e1 = np.roll(c, -1, axis=0) - c
-                convex = e0[:, 0] * e1[:, 1] - e0[:, 1] * e1[:, 0] > 0.0
-                points.append(c[convex])
-        pts = np.concatenate(points) if points else np.zeros((0, 2))
-        inside = (pts[:, 0] > 0) & (pts[:, 0] < w) & (pts[:, 1] > 0) & (pts[:, 1] < h)
-        pts = pts[inside]
-        # Simplification may leave a vertex a hair inside another obstacle's inflation.
-        clear = shapely.distance(solid, shapely.points(pts)) >= d
-        return np.asarray(pts[clear], dtype=np.float64)
-
-    def is_visible(self, a: Sequence[float], b: Sequence[float]) -> bool:
-        """See :meth:`FreeSpace.is_visible`."""
-        return self.free_space.is_visible(a, b)
-
-    def clearance(self, p: Sequence[float], include_walls: bool = False) -> float:
-        """See :meth:`FreeSpace.clearance`."""
-        return self.free_space.clearance(p, include_walls)
-
-    def shortest_path(self, a: Sequence[float], b: Sequence[float]) -> tuple[Point2, ...] | None:
-        """The shortest path ``(a, nodes..., b)`` from ``a`` to ``b`` on the graph, or ``None``.
-
-        ``(a, b)`` if ``b`` is visible from ``a``. The segments from ``b`` to the nodes are
-        cached, so repeated queries to the same goal test only those from ``a``.
-        """
-        pa = _check_point("a", a)
-        pb = _check_point("b", b)
-        if self.free_space.is_visible(pa, pb):
-            return (pa, pb)
-        if len(self.nodes) == 0:
-            return None
-        if self._goal_cache is not None and self._goal_cache[0] == pb:
-            vis_b, len_b = self._goal_cache[1], self._goal_cache[2]
-        else:
-            vis_b = self.free_space.visible_from(pb, self.nodes, targets_clear=True)
-            len_b = np.hypot(*(self.nodes - np.asarray(pb)).T)
-            self._goal_cache = (pb, vis_b, len_b)
-        vis_a = self.free_space.visible_from(pa, self.nodes, targets_clear=True)
-        ia, ib = np.flatnonzero(vis_a), np.flatnonzero(vis_b)
-        if len(ia) == 0 or len(ib) == 0:
-            return None
-        len_a = np.hypot(*(self.nodes[ia] - np.asarray(pa)).T)
-        total = len_a[:, None] + self._dist[np.ix_(ia, ib)] + len_b[ib][None, :]
-        k = int(np.argmin(total))
-        if not np.isfinite(total.flat[k]):
-            return None
-        i, j = int(ia[k // len(ib)]), int(ib[k % len(ib)])
-        chain = [i]
-        while chain[-1] != j:
-            chain.append(int(self._next[chain[-1], j]))
-        return (pa, *(_xy(self.nodes[c]) for c in chain), pb)
-
-
-def _floyd_warshall(dist: npt.NDArray[np.float64]
-                    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
-    """All-pairs shortest paths and the next hop on each (numpy, O(n^3) vectorised)."""
-    n = dist.shape[0]
-    d = dist.copy()
-    nxt = np.tile(np.arange(n, dtype=np.int64), (n, 1))
-    nxt[~np.isfinite(d)] = -1
-    for k in range(n):
-        alt = d[:, k:k + 1] + d[k:k + 1, :]
-        better = alt < d - 1e-12
-        if better.any():
-            d = np.where(better, alt, d)
-            nxt = np.where(better, nxt[:, k:k + 1], nxt)
-    return d, nxt
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ from hvff_gym import geometry as geo
 from hvff_gym.known_map import KnownMap
 from hvff_gym.policies import virtual as vr
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
+from hvff_gym.visibility import VisibilityGraph
 from hvff_gym.workspace import Obstacle
 
 TOL = 1e-9
@@ -280,7 +281,7 @@ def test_narrow_opening_width_bounds() -> None:
 def test_virtual_goal_chain_on_every_shipped_workspace(name: str) -> None:
     ws, km = _shipped(name)
     robot, goal = (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y)
-    graph = vr.VisibilityGraph.from_known_map(km)
+    graph = VisibilityGraph.from_known_map(km)
     assert graph.clearance_m == pytest.approx(km.robot_diameter_m)
     chain = vr.virtual_goal_chain(graph, robot, goal)
     assert chain is not None
@@ -319,14 +320,14 @@ def test_virtual_goal_chain_on_every_shipped_workspace(name: str) -> None:
 
 def test_chain_is_empty_when_the_goal_is_in_sight_and_none_when_walled_off() -> None:
     km = _known_map(_ws((8.0, 8.0), (1.0, 1.0), (7.0, 7.0), [_rect(3.0, 5.0, 5.0, 7.0)]))
-    graph = vr.VisibilityGraph.from_known_map(km)
+    graph = VisibilityGraph.from_known_map(km)
     chain = vr.virtual_goal_chain(graph, (1.0, 1.0), (7.0, 2.0))
     assert chain is not None and chain.virtual_goals == ()
     assert chain.length_m == pytest.approx(math.dist((1.0, 1.0), (7.0, 2.0)))
     # A wall across the field with a 0.4 m gap (narrower than the 0.5 m robot): no path.
     walled = _known_map(_ws((8.0, 8.0), (1.0, 1.0), (7.0, 7.0),
                             [_rect(0.0, 3.9, 3.8, 4.1), _rect(4.2, 3.9, 8.0, 4.1)]))
-    assert vr.virtual_goal_chain(vr.VisibilityGraph.from_known_map(walled), (1.0, 1.0),
+    assert vr.virtual_goal_chain(VisibilityGraph.from_known_map(walled), (1.0, 1.0),
                                  (7.0, 7.0)) is None
 
 
@@ -338,7 +339,7 @@ def test_chain_passes_a_gap_too_narrow_for_a_node() -> None:
     km = _known_map(_ws((8.0, 8.0), (1.0, 1.0), (7.0, 7.0),
                         [_rect(0.0, 3.9, 3.6, 4.1), _rect(4.4, 3.9, 8.0, 4.1)]))
     for d in (None, km.robot_radius_m):
-        chain = vr.virtual_goal_chain(vr.VisibilityGraph.from_known_map(km, d), (1.0, 1.0),
+        chain = vr.virtual_goal_chain(VisibilityGraph.from_known_map(km, d), (1.0, 1.0),
                                       (7.0, 7.0))
         assert chain is not None
         legs = [(a, b) for a, b in itertools.pairwise(chain.path)
@@ -351,7 +352,7 @@ def test_chain_passes_a_gap_too_narrow_for_a_node() -> None:
 
 def test_query_from_a_robot_pressed_against_an_obstacle() -> None:
     _, km = _shipped("Fig2-UTrap")
-    graph = vr.VisibilityGraph.from_known_map(km)
+    graph = VisibilityGraph.from_known_map(km)
     # Robot centre 0.24 m below the U's bottom-left arm tip (y = 6.5): 1 cm inside the radius.
     pressed = (6.35, 6.5 - 0.24)
     assert vr.clearance(km, pressed) == pytest.approx(0.24)
@@ -386,8 +387,8 @@ def test_visibility_and_clearance_checks() -> None:
 def test_arguments_are_validated() -> None:
     _, km = _shipped("Fig2-UTrap")
     with pytest.raises(ValueError, match=r"d >= 0.5 dia_robot"):
-        vr.VisibilityGraph.from_known_map(km, clearance_m=0.2)
+        VisibilityGraph.from_known_map(km, clearance_m=0.2)
     with pytest.raises(ValueError, match="robot_radius_m"):
-        vr.VisibilityGraph([], (8.0, 8.0), 0.0)
+        VisibilityGraph([], (8.0, 8.0), 0.0)
     with pytest.raises(ValueError, match="finite point"):
         vr.is_visible(km, (math.nan, 1.0), (2.0, 2.0))
