@@ -1,5 +1,34 @@
-"""Scripted policies that act from the observation, ``info`` and the a-priori map only."""
+"""Scripted policies that act from the observation, ``info`` and the a-priori map only.
+
+- ``vff``: :class:`VFFPolicy`, sensors only (section 3.1);
+- ``hvff``: :class:`HVFFPolicy`, sensors and the known obstacles (sections 4-5);
+- ``hvff+``: :class:`HVFFPlusPolicy`, as ``hvff``, re-planning with sensed obstacles on a
+  stall (beyond the paper);
+- ``oracle``: :class:`PathFollowerPolicy`, every obstacle, known or not: an upper bound that
+  cheats on knowledge.
+"""
+
+from __future__ import annotations
 
 from hvff_gym.policies.base import Policy, ScriptedPolicy
+from hvff_gym.policies.hvff import HVFFParams, HVFFPlusPolicy, HVFFPolicy, StallParams
+from hvff_gym.policies.oracle import PathFollowerPolicy
+from hvff_gym.policies.vff import VFFParams, VFFPolicy
 
-__all__ = ["Policy", "ScriptedPolicy"]
+SCRIPTED_POLICIES: dict[str, type[ScriptedPolicy]] = {
+    cls.name: cls for cls in (VFFPolicy, HVFFPolicy, HVFFPlusPolicy, PathFollowerPolicy)
+}
+"""Every shipped scripted policy by its short name; build one with ``cls.from_env(env)``."""
+
+__all__ = [
+    "SCRIPTED_POLICIES",
+    "HVFFParams",
+    "HVFFPlusPolicy",
+    "HVFFPolicy",
+    "PathFollowerPolicy",
+    "Policy",
+    "ScriptedPolicy",
+    "StallParams",
+    "VFFParams",
+    "VFFPolicy",
+]

@@ -8,14 +8,10 @@ the one cell at the hit point gains ``increment`` (capped at ``max_value``) and 
 the beam crossed lose ``decrement`` (floored at 0), so evidence builds up where the beams
 keep ending and fades where they pass through.
 
-Beam traversal: each beam is sampled at half-cell spacing from the robot to its end and
-the samples are mapped to cells, all beams at once (two ``(N, K)`` arrays, K = 81 for a
-4 m beam in 0.1 m cells), with no per-cell Python loop. Repeated cells need no dedupe
-(see :meth:`CertaintyGrid.update`). The price against an exact DDA: cells that a beam
-only clips at a corner, over a chord shorter than half a cell, can be missed; over 300
-random beams that was 12 % of the crossed cells, all with chords under 0.05 m. Missing
-them only skips a decrement (the map stays slightly more cautious); the update stays at
-about 0.1 ms for 24 beams.
+Beam traversal is exact: each beam walks every cell it passes through (Amanatides and Woo's
+voxel traversal, compiled with numba in ``_grid_kernel``), about 10 us for 24 beams of 4 m
+in 0.1 m cells. An earlier numpy version sampled the beams at half-cell spacing; it took
+about 100 us and missed the cells a beam clips at a corner (12 % of crossed cells).
 """
 
 from __future__ import annotations
@@ -23,6 +19,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from hvff_gym.policies import _grid_kernel
 
 
 class CertaintyGrid:
@@ -75,21 +73,13 @@ class CertaintyGrid:
         self.cols = max(1, math.ceil(width / self.cell_m - 1e-9))
         self.rows = max(1, math.ceil(height / self.cell_m - 1e-9))
         self._inv_cell = 1.0 / self.cell_m
-        # Beams start inside the field and are at most max_beam_m long, so a margin of that
-        # many cells (plus one for rounding) holds every sample: no bounds test per sample.
-        # The margin is storage only; `values` is the field's interior.
-        self._pad = math.ceil(self.max_beam_m * self._inv_cell) + 1
-        self._padded = np.zeros((self.rows + 2 * self._pad, self.cols + 2 * self._pad),
-                                dtype=np.int32)
-        self._stride = self._padded.shape[1]
-        self._flat = self._padded.reshape(-1)
-        self.values: np.ndarray = self._padded[self._pad:self._pad + self.rows,
-                                               self._pad:self._pad + self.cols]
-        """``(rows, cols)`` certainty values (a view; write through :meth:`update`)."""
-        self._last_cell = np.array([self.cols - 1.0, self.rows - 1.0])
-        self._hit_weights = np.array([1, self._stride], dtype=np.intp)
-        step = 0.5 * self.cell_m
-        self._samples_m = np.arange(math.ceil(self.max_beam_m / step) + 1) * step
+        self.values: np.ndarray = np.zeros((self.rows, self.cols), dtype=np.int32)
+        """``(rows, cols)`` certainty values (updated in place by :meth:`update`)."""
+        # Per-scan stamps instead of per-scan clearing: a cell whose stamp equals the scan
+        # number was hit (or crossed) in this scan.
+        self._hit_stamp = np.zeros((self.rows, self.cols), dtype=np.int64)
+        self._cross_stamp = np.zeros((self.rows, self.cols), dtype=np.int64)
+        self._scan = 0
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -98,7 +88,7 @@ class CertaintyGrid:
 
     def reset(self) -> None:
         """Forget everything: all certainty values back to 0."""
-        self._padded.fill(0)
+        self.values.fill(0)
 
     def cell_index(self, x: float, y: float) -> tuple[int, int]:
         """The ``(row, col)`` of the cell holding world point ``(x, y)``, clipped to the grid."""
@@ -156,34 +146,14 @@ class CertaintyGrid:
                              f"{hit.shape[0]} hit flags; pass one flag per beam")
         if ends.shape[0] == 0:
             return
+        beam_ends = ends
         dx = ends[:, 0] - ox
         dy = ends[:, 1] - oy
         length = np.hypot(dx, dy)
-        inv_length = 1.0 / np.maximum(length, 1e-12)
-        # Sample k of a beam sits k h from the robot. Instead of dropping the samples past
-        # the beam's end (a boolean compress, the slowest step), clamp them onto its last
-        # crossed point: repeats are harmless (see the assignment below). That point is the
-        # end itself for a beam without a hit, and a micrometre short of the hit point
-        # otherwise (in the hit cell, restored below, or in the cell just before it).
-        s = np.minimum(self._samples_m[None, :], (length - 1e-6 * hit)[:, None])
-        # In cell units, shifted by the margin: every sample is then positive (it is at most
-        # max_beam_m outside the field), so astype's truncation is a floor. x and y are
-        # separate (N, K) arrays: an (N, K, 2) broadcast is several times slower.
-        inv = self._inv_cell
-        scale = inv_length * inv
-        cols = ((dx * scale)[:, None] * s + (ox * inv + self._pad)).astype(np.intp)
-        crossed = ((dy * scale)[:, None] * s + (oy * inv + self._pad)).astype(np.intp)
-        crossed *= self._stride
-        crossed += cols
-
-        # Hit points lie on obstacle and wall surfaces, the field's walls at x = W or
-        # y = H exactly: clamp them into the border cells.
-        hit_cells = np.minimum(np.maximum(np.floor(ends[hit] * self._inv_cell), 0.0),
-                               self._last_cell).astype(np.intp) @ self._hit_weights
-        hit_cells += self._pad * (self._stride + 1)
-        flat = self._flat
-        before = flat[hit_cells]
-        # Fancy assignment with repeated indices writes the same value for each repeat,
-        # so a cell crossed (or hit) by several beams changes once, deterministically.
-        flat[crossed] = np.maximum(flat[crossed] - self.decrement, 0)
-        flat[hit_cells] = np.minimum(before + self.increment, self.max_value)
+        if (length > self.max_beam_m).any():
+            scale = np.minimum(1.0, self.max_beam_m / np.maximum(length, 1e-12))
+            beam_ends = np.stack((ox + dx * scale, oy + dy * scale), axis=1)
+        self._scan += 1
+        _grid_kernel.update_grid(self.values, self._hit_stamp, self._cross_stamp, self._scan,
+                                 ox, oy, np.ascontiguousarray(ends), beam_ends, hit,
+                                 self.cell_m, self.increment, self.decrement, self.max_value)

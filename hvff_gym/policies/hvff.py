@@ -1,0 +1,455 @@
+"""The Hybrid Virtual Force Field (HVFF): VFF + Virtual Obstacle + Virtual Goal Concepts.
+
+The paper's Steps I-V (section 5) on the robot's sensors and a-priori map:
+
+* Step I: the workspace is the env's ``KnownMap`` (bounds, known obstacles).
+* Step II: at construction, the areas prone to local minima are mapped automatically:
+  the concave pockets of each known obstacle and of each group of obstacles closer than the
+  robot's diameter, each with its mouth ``p-p'``
+  (:func:`~hvff_gym.policies.virtual.find_pockets`), and the narrow openings between
+  obstacles (:func:`~hvff_gym.policies.virtual.find_narrow_openings`).
+* Step III: at the start of an episode, ``I_LS`` (does the line of sight ``o-o'`` from robot
+  to goal cross a mouth going into a trap?) and ``T_nso`` (are robot and goal on opposite
+  sides of a narrow opening?). Neither: Step IV, plain VFF.
+* VOC (sections 4.1.1-4.1.2): if ``I_LS = 1``, a virtual obstacle is placed on the line of
+  sight right next to the robot (the paper's default; ``virtual_obstacle_placement="mouth"``
+  puts it on ``p-p'``, the farthest the paper allows) and ``f_voc = 1``. It repels exactly
+  like sensed cells of the certainty grid (Models 22-25).
+* VGC (sections 4.1.3-4.1.4.2): if ``f_voc = 1`` or ``T_nso = 1``, virtual goals are placed
+  by backtracking from the real goal around the intervening known obstacles: the inner
+  nodes of the shortest path on the visibility graph of the known obstacles inflated by the
+  virtual-goal clearance ``d`` (see :mod:`hvff_gym.policies.virtual` for why that chain meets
+  every condition of section 4.1.4.2).
+* Step V: VFF attracts toward the current virtual goal, moving on when it is reached or when
+  a later one (or the real goal) comes into sight of the robot; the real goal last. "In
+  sight" here means the segment keeps the virtual-goal clearance ``d`` from the known
+  obstacles, not just the robot radius: a sight line that grazes both sides of a narrow gap
+  diagonally is one VFF cannot follow.
+  Unknown obstacles are avoided by the VFF from the sensors alone.
+
+:class:`HVFFPlusPolicy` (``"hvff+"``) goes beyond the paper: it detects a local minimum
+from lack of progress and re-runs Steps II-V with the obstacles sensed so far (certainty
+grid cells above a threshold) added to the map, which lets it escape traps it was not told
+about. Its effect is reported separately from the paper's HVFF.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon, box
+
+from hvff_gym.known_map import KnownMap
+from hvff_gym.policies.base import Info
+from hvff_gym.policies.vff import Vector, VFFParams, VFFPolicy
+from hvff_gym.policies.virtual import (
+    NarrowOpening,
+    Placement,
+    Pocket,
+    VirtualObstacle,
+    find_narrow_openings,
+    find_pockets,
+    line_of_sight_index,
+    mouth_crossings,
+    narrow_opening_index,
+    place_virtual_obstacle,
+    pocket_containing,
+    virtual_goal_chain,
+)
+from hvff_gym.visibility import FreeSpace, VisibilityGraph
+from hvff_gym.workspace import Obstacle
+
+
+@dataclass(frozen=True)
+class HVFFParams:
+    """Parameters of :class:`HVFFPolicy`.
+
+    Attributes:
+        vff: The underlying VFF's parameters (section 3.1).
+        virtual_obstacle_placement: ``"robot"``: on the line of sight right next to the
+            robot (the paper's choice, Figs 3a-3b); ``"mouth"``: on the mouth ``p-p'``, the
+            farthest the paper allows (section 4.1.1).
+        virtual_goal_clearance_m: Clearance ``d`` of each virtual goal from every known
+            obstacle [m]; None: one robot diameter. The paper asks ``d >= 0.5 dia_robot``
+            (section 4.1.4.2); at exactly that the robot touches the obstacle when it stands
+            on the virtual goal, and VFF's repulsion keeps it from getting there.
+        virtual_goal_reached_m: A virtual goal counts as reached within this distance of
+            the robot's centre [m]. Ours, 0.5: the repulsion of the obstacle it skirts keeps
+            the robot a little off it; moving on early is harmless because the next one is
+            in sight (that is how the chain was built).
+        virtual_obstacle_certainty: Certainty of each point of the rasterised virtual
+            obstacle. Ours: the grid's cap (15), so it repels like a solidly sensed wall.
+        sight_check_every: Check every this many steps whether a later virtual goal or the
+            goal is in sight (a vectorised shapely test, about 0.1 ms). Ours, 2: moving on
+            0.1 s late is nothing next to the seconds between virtual goals, and it halves
+            the cost.
+    """
+
+    vff: VFFParams = field(default_factory=VFFParams)
+    virtual_obstacle_placement: Placement = "robot"
+    virtual_goal_clearance_m: float | None = None
+    virtual_goal_reached_m: float = 0.5
+    virtual_obstacle_certainty: float = 15.0
+    sight_check_every: int = 2
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.vff, VFFParams):
+            raise TypeError(f"HVFFParams.vff must be a VFFParams, got {type(self.vff).__name__}")
+        if self.virtual_obstacle_placement not in ("robot", "mouth"):
+            raise ValueError(f"HVFFParams.virtual_obstacle_placement must be 'robot' or "
+                             f"'mouth', got {self.virtual_obstacle_placement!r}")
+        d = self.virtual_goal_clearance_m
+        if d is not None and not (math.isfinite(d) and d > 0):
+            raise ValueError(f"HVFFParams.virtual_goal_clearance_m must be > 0 or None, got "
+                             f"{d!r}")
+        for name in ("virtual_goal_reached_m", "virtual_obstacle_certainty"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"HVFFParams.{name} must be a finite number > 0, got "
+                                 f"{value!r}")
+        if not isinstance(self.sight_check_every, int) or self.sight_check_every < 1:
+            raise ValueError(f"HVFFParams.sight_check_every must be an int >= 1, got "
+                             f"{self.sight_check_every!r}")
+
+
+@dataclass(frozen=True)
+class StallParams:
+    """Local-minimum detection and re-planning of :class:`HVFFPlusPolicy` (beyond the paper).
+
+    Attributes:
+        window_s: Length of the window over which progress is judged [s]. Ours, 15: long
+            enough that VFF's slow swing around a convex obstacle is not mistaken for a trap.
+        min_displacement_m: A stall is less net displacement than this over the window [m].
+            Ours, 1.0: two robot diameters.
+        sensed_certainty: Grid cells at or above this certainty become obstacles on the
+            re-planning map. Ours, 6: hit at least twice, so one noisy reading is not a wall.
+        cooldown_s: Least time between two re-plans [s]. Ours: the window length.
+        max_replans: Re-plans per episode at most. Ours, 8.
+    """
+
+    window_s: float = 15.0
+    min_displacement_m: float = 1.0
+    sensed_certainty: int = 6
+    cooldown_s: float = 15.0
+    max_replans: int = 8
+
+
+@dataclass(frozen=True)
+class HVFFPlan:
+    """The outcome of Steps II-III and the VOC/VGC at one (re-)planning.
+
+    Attributes:
+        robot: Robot position when planned [m].
+        goal: The real goal [m].
+        i_ls: ``I_LS``: the line of sight enters a trap (section 4.1.2.1).
+        t_nso: ``T_nso``: robot and goal on opposite sides of a narrow opening (4.1.4.1).
+        f_voc: Whether the virtual obstacle module was activated.
+        virtual_obstacle: The virtual obstacle, if any.
+        virtual_goals: The virtual goals in the order the robot visits them.
+        pockets: The pockets (Step II) the plan was made with.
+        openings: The narrow openings (Step II).
+        replanned: Whether this plan came from a stall (``hvff+``) rather than the start.
+    """
+
+    robot: Vector
+    goal: Vector
+    i_ls: int
+    t_nso: int
+    f_voc: int
+    virtual_obstacle: VirtualObstacle | None
+    virtual_goals: tuple[Vector, ...]
+    pockets: tuple[Pocket, ...] = field(repr=False)
+    openings: tuple[NarrowOpening, ...] = field(repr=False)
+    replanned: bool = False
+
+
+class HVFFPolicy(VFFPolicy):
+    """HVFF navigation (paper sections 4-5): VFF plus virtual obstacles and virtual goals.
+
+    Args:
+        known_map: The a-priori map (known obstacles only).
+        params: Tuning; see :class:`HVFFParams`.
+
+    Attributes:
+        hvff_params: The HVFF parameters (``params`` holds the VFF ones).
+        pockets: Step II's pockets of the a-priori map, each with its mouth.
+        openings: Step II's narrow openings.
+        plan: The current :class:`HVFFPlan` (None before ``reset``).
+        target_index: Index of the current virtual goal; ``len(virtual_goals)`` once the
+            real goal is the target.
+    """
+
+    name = "hvff"
+
+    def __init__(self, known_map: KnownMap, params: HVFFParams | None = None) -> None:
+        params = params if params is not None else HVFFParams()
+        if not isinstance(params, HVFFParams):
+            raise TypeError(f"HVFFPolicy(params=...) must be an HVFFParams, got "
+                            f"{type(params).__name__}")
+        super().__init__(known_map, params.vff)
+        self.hvff_params = params
+        self._map_for(known_map)
+        self.plan: HVFFPlan | None = None
+        self.target_index = 0
+        self._vo_points = np.zeros((0, 2))
+        self._vo_certainty = np.zeros(0)
+        self._steps = 0
+
+    def _map_for(self, known_map: KnownMap) -> None:
+        """Step II on ``known_map``: pockets, openings and the visibility graph."""
+        self.planning_map = known_map
+        self.pockets = find_pockets(known_map)
+        self.openings = find_narrow_openings(known_map)
+        d = self.hvff_params.virtual_goal_clearance_m
+        self.graph = VisibilityGraph.from_known_map(known_map, clearance_m=d)
+        # Moving on to a later virtual goal needs a wider sight line than placing one: a
+        # segment that just keeps the robot radius may run diagonally through a narrow gap,
+        # which VFF's repulsion from both sides will not let the robot follow. So a later
+        # target counts as in sight when the segment keeps the clearance d.
+        self.sight = FreeSpace([o.polygon for o in known_map.obstacles], known_map.size_m,
+                               self.graph.clearance_m)
+
+    # ------------------------------------------------------------------ planning
+
+    def make_plan(self, robot: Vector, goal: Vector, force_goals: bool = False,
+                  replanned: bool = False) -> HVFFPlan:
+        """Steps III and V's set-up: I_LS, T_nso, the virtual obstacle and virtual goals.
+
+        Args:
+            robot: Robot position [m].
+            goal: The real goal [m].
+            force_goals: Place virtual goals even if neither I_LS nor T_nso calls for them
+                (``hvff+`` after a stall: the stall is the evidence of a trap).
+            replanned: Recorded in the plan.
+        """
+        km = self.planning_map
+        i_ls = line_of_sight_index(self.pockets, robot, goal)
+        t_nso = narrow_opening_index(self.openings, robot, goal)
+        vo = None
+        if i_ls:
+            pocket = self._trap_pocket(robot, goal)
+            if pocket is not None:
+                placement = self.hvff_params.virtual_obstacle_placement
+                if placement == "mouth" and pocket_containing([pocket], robot) is not None:
+                    placement = "robot"  # inside the pocket already: only "robot" applies
+                vo = place_virtual_obstacle(km, robot, goal, pocket, placement)
+        f_voc = int(vo is not None)
+        goals: tuple[Vector, ...] = ()
+        if f_voc or t_nso or force_goals:
+            chain = virtual_goal_chain(self.graph, robot, goal)
+            if chain is None:
+                # At clearance d the goal may be walled off; the paper's minimum (the radius)
+                # is the last resort before plain VFF.
+                fallback = VisibilityGraph.from_known_map(km, clearance_m=km.robot_radius_m)
+                chain = virtual_goal_chain(fallback, robot, goal)
+            if chain is not None:
+                goals = tuple(chain.virtual_goals)
+        return HVFFPlan(robot=robot, goal=goal, i_ls=i_ls, t_nso=t_nso, f_voc=f_voc,
+                        virtual_obstacle=vo, virtual_goals=goals, pockets=self.pockets,
+                        openings=self.openings, replanned=replanned)
+
+    def _trap_pocket(self, robot: Vector, goal: Vector) -> Pocket | None:
+        for crossing in mouth_crossings(self.pockets, robot, goal):
+            if crossing.entering and crossing.blocked:
+                return crossing.pocket
+        return pocket_containing(self.pockets, robot)
+
+    def _adopt(self, plan: HVFFPlan) -> None:
+        self.plan = plan
+        self.target_index = 0
+        # Sight-line end points, checked every step: the virtual goals (graph nodes, already
+        # at clearance d) and the goal, pushed out of the clearance band once here.
+        self._sight_targets = np.array([*plan.virtual_goals, self.sight.pushed_out(plan.goal)],
+                                       dtype=np.float64).reshape(-1, 2)
+        vo = plan.virtual_obstacle
+        if vo is None:
+            self._vo_points = np.zeros((0, 2))
+            self._vo_certainty = np.zeros(0)
+            return
+        # Rasterise the virtual obstacle into points one grid cell apart, each acting as a
+        # fully certain cell (Models 22-25).
+        (ax, ay), (bx, by) = vo.segment
+        n = max(2, math.ceil(math.hypot(bx - ax, by - ay) / self.params.cell_m) + 1)
+        t = np.linspace(0.0, 1.0, n)
+        self._vo_points = np.stack((ax + t * (bx - ax), ay + t * (by - ay)), axis=1)
+        self._vo_certainty = np.full(n, self.hvff_params.virtual_obstacle_certainty)
+
+    # ------------------------------------------------------------------ Policy API
+
+    def reset(self, observation: np.ndarray, info: Info) -> None:
+        """New episode: empty grid; Steps III-V planned from the start pose and goal."""
+        super().reset(observation, info)
+        self._steps = 0
+        x, y, _ = info["pose"]
+        gx, gy = info["goal"]
+        self._adopt(self.make_plan((float(x), float(y)), (float(gx), float(gy))))
+
+    def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
+        """Step V: VFF toward the current virtual goal (or the goal), with the VO's push."""
+        self._steps += 1
+        return super().act(observation, info)
+
+    # ------------------------------------------------------------------ VFF hooks
+
+    def current_target(self, observation: np.ndarray, info: Info) -> Vector:
+        """The current virtual goal, advanced when reached or when a later one is in sight."""
+        plan = self.plan
+        gx, gy = info["goal"]
+        goal = (float(gx), float(gy))
+        if plan is None or plan.goal != goal:  # no reset, or a new goal: plan now
+            x, y, _ = info["pose"]
+            self._adopt(self.make_plan((float(x), float(y)), goal))
+            plan = self.plan
+            assert plan is not None
+        goals = plan.virtual_goals
+        if self.target_index >= len(goals):
+            return goal
+        x, y, _ = info["pose"]
+        robot = (float(x), float(y))
+        reach = self.hvff_params.virtual_goal_reached_m
+        while self.target_index < len(goals) and math.dist(robot, goals[self.target_index]) \
+                < reach:
+            self.target_index += 1
+        if (self.target_index < len(goals)
+                and self._steps % self.hvff_params.sight_check_every == 0):
+            # The farthest of the later virtual goals (the real goal last) in sight wins.
+            later = self._sight_targets[self.target_index + 1:]
+            seen = self.sight.visible_from(robot, later, targets_clear=True)
+            if seen.any():
+                self.target_index += 1 + int(np.flatnonzero(seen)[-1])
+        if self.target_index >= len(goals):
+            return goal
+        return goals[self.target_index]
+
+    def extra_sources(self, x: float, y: float, heading_rad: float
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """The virtual obstacle's points, until the robot moves on from the first virtual
+        goal: its job is to keep the robot off its initial course into the trap."""
+        if self.target_index == 0 and self._vo_points.shape[0]:
+            return self._vo_points, self._vo_certainty
+        return np.zeros((0, 2)), np.zeros(0)
+
+    # ------------------------------------------------------------------ drawing
+
+    def draw(self, canvas: Any) -> None:
+        """VFF's overlay plus pockets, mouths, the virtual obstacle and the virtual goals."""
+        for pocket in self.pockets:
+            canvas.polygon(list(pocket.polygon.exterior.coords), (230, 159, 0, 50))
+            canvas.line(pocket.mouth[0], pocket.mouth[1], (230, 159, 0), width_px=2)
+        for opening in self.openings:
+            canvas.line(opening.segment[0], opening.segment[1], (86, 180, 233), width_px=1)
+        plan = self.plan
+        if plan is not None:
+            if plan.virtual_obstacle is not None and self.target_index == 0:
+                a, b = plan.virtual_obstacle.segment
+                canvas.line(a, b, (204, 0, 102), width_px=4)
+            chain = [plan.robot, *plan.virtual_goals, plan.goal]
+            canvas.polyline(chain, (204, 121, 167, 140), width_px=1)
+            for k, vg in enumerate(plan.virtual_goals):
+                colour = (204, 121, 167) if k >= self.target_index else (180, 180, 180)
+                canvas.marker(vg, colour, size_px=6, shape="o")
+                canvas.text((vg[0] + 0.15, vg[1] + 0.15), f"VG{k + 1}", colour, size_px=13)
+        super().draw(canvas)
+
+
+class HVFFPlusPolicy(HVFFPolicy):
+    """HVFF plus stall detection and re-planning with sensed obstacles (beyond the paper).
+
+    When the robot's net displacement over ``stall.window_s`` stays below
+    ``stall.min_displacement_m`` (a local minimum: the classic symptom), Steps II-V are re-run
+    on the a-priori map with the obstacles sensed so far (certainty grid cells at or above
+    ``stall.sensed_certainty``, as polygons) added, and virtual goals are placed from the
+    robot's position whatever I_LS says. Only sensor data is added: the unknown obstacles are
+    never read from a map.
+
+    Args:
+        known_map: The a-priori map (known obstacles only).
+        params: HVFF tuning.
+        stall: Stall detection and re-planning; see :class:`StallParams`.
+    """
+
+    name = "hvff+"
+
+    def __init__(self, known_map: KnownMap, params: HVFFParams | None = None,
+                 stall: StallParams | None = None) -> None:
+        super().__init__(known_map, params)
+        self.stall = stall if stall is not None else StallParams()
+        self.base_map = known_map
+        dt = known_map.drive.control_dt_s
+        self._window_steps = max(1, round(self.stall.window_s / dt))
+        self._cooldown_steps = max(1, round(self.stall.cooldown_s / dt))
+        self._history: deque[Vector] = deque(maxlen=self._window_steps + 1)
+        self._last_plan_step = 0
+        self.replans = 0
+
+    def reset(self, observation: np.ndarray, info: Info) -> None:
+        """New episode: back to the a-priori map, no history."""
+        if self.planning_map is not self.base_map:
+            self._map_for(self.base_map)
+        super().reset(observation, info)
+        self._history.clear()
+        self._last_plan_step = 0
+        self.replans = 0
+
+    def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
+        """Detect a stall, re-plan if one is found, then act as HVFF."""
+        x, y, _ = info["pose"]
+        robot = (float(x), float(y))
+        self._history.append(robot)
+        if self._stalled():
+            self._replan(robot, info)
+        return super().act(observation, info)
+
+    def _stalled(self) -> bool:
+        s = self.stall
+        if len(self._history) <= self._window_steps or self.replans >= s.max_replans:
+            return False
+        if self._steps - self._last_plan_step < self._cooldown_steps:
+            return False
+        return math.dist(self._history[0], self._history[-1]) < s.min_displacement_m
+
+    def _replan(self, robot: Vector, info: Info) -> None:
+        sensed = self.sensed_obstacles()
+        km = dataclasses.replace(self.base_map,
+                                 obstacles=self.base_map.obstacles + tuple(sensed))
+        self._map_for(km)
+        gx, gy = info["goal"]
+        self._adopt(self.make_plan(robot, (float(gx), float(gy)), force_goals=True,
+                                   replanned=True))
+        self.replans += 1
+        self._last_plan_step = self._steps
+        self._history.clear()
+
+    def sensed_obstacles(self) -> list[Obstacle]:
+        """Certainty-grid cells at or above the threshold, merged into simple polygons.
+
+        Cells within the robot's radius of each other are merged (the robot cannot pass
+        between them), then simplified to a tenth of the radius so the visibility graph
+        stays small.
+        """
+        g = self.grid
+        rows, cols = np.nonzero(g.values >= self.stall.sensed_certainty)
+        if rows.size == 0:
+            return []
+        c = g.cell_m
+        w, h = self.base_map.size_m
+        cells = shapely.box(cols * c, rows * c, (cols + 1) * c, (rows + 1) * c)
+        half_gap = 0.5 * self.base_map.robot_radius_m
+        merged = shapely.union_all(shapely.buffer(cells, half_gap, quad_segs=1))
+        merged = merged.buffer(-half_gap, quad_segs=1).intersection(box(0.0, 0.0, w, h))
+        out = []
+        for poly in getattr(merged, "geoms", [merged]):
+            if not isinstance(poly, Polygon) or poly.area < c * c:
+                continue
+            simple = Polygon(poly.exterior).simplify(0.1 * self.base_map.robot_radius_m)
+            if isinstance(simple, Polygon) and simple.is_valid and not simple.is_empty:
+                coords = tuple((float(px), float(py)) for px, py in simple.exterior.coords[:-1])
+                if len(coords) >= 3:
+                    out.append(Obstacle(vertices=coords, known=True))
+        return out

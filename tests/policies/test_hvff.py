@@ -1,0 +1,183 @@
+"""HVFF and HVFF+: the paper's claim (Table 2), the VOC/VGC state, the map boundary."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import hvff_gym
+from hvff_gym.envs import env_id
+from hvff_gym.known_map import KnownMap
+from hvff_gym.policies import SCRIPTED_POLICIES, HVFFParams, HVFFPlusPolicy, HVFFPolicy
+from hvff_gym.policies.vff import VFFPolicy
+from hvff_gym.visibility import FreeSpace
+
+TRIALS = 15  # the paper's Table 2 rates are out of 15 runs (93.3 % = 14/15)
+
+
+def run_episode(env: gym.Env, policy: HVFFPolicy | VFFPolicy, seed: int
+                ) -> tuple[dict, bool, list[tuple[float, float, float]]]:
+    """One episode; returns the last info, whether any step had a contact, the poses."""
+    obs, info = env.reset(seed=seed)
+    policy.reset(obs, info)
+    poses = [info["pose"]]
+    touched = False
+    terminated = truncated = False
+    while not (terminated or truncated):
+        obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
+        touched = touched or info["collision"]
+        poses.append(info["pose"])
+    return info, touched, poses
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", hvff_gym.shipped_workspace_names())
+def test_hvff_reaches_the_goal_in_15_of_15_trials(name: str) -> None:
+    env = gym.make(env_id(name))
+    policy = HVFFPolicy.from_env(env)
+    outcomes = []
+    for seed in range(TRIALS):
+        info, touched, _ = run_episode(env, policy, seed)
+        outcomes.append((seed, bool(info["is_success"]), touched))
+    failures = [o for o in outcomes if not o[1] or o[2]]
+    assert failures == []
+
+
+def _plan_for(name: str) -> tuple[HVFFPolicy, dict]:
+    env = gym.make(env_id(name), start_jitter_m=0.0, heading_jitter_deg=0.0)
+    policy = HVFFPolicy.from_env(env)
+    obs, info = env.reset(seed=0)
+    policy.reset(obs, info)
+    return policy, info
+
+
+def test_fig2_utrap_triggers_the_voc_with_the_obstacle_next_to_the_robot() -> None:
+    policy, _info = _plan_for("Fig2-UTrap")
+    plan = policy.plan
+    assert plan is not None
+    assert (plan.i_ls, plan.f_voc, plan.t_nso) == (1, 1, 0)
+    vo = plan.virtual_obstacle
+    assert vo is not None and vo.placement == "robot"
+    # Start (8, 1.5), goal (8, 14.5): the line of sight is x = 8; the VO sits one robot
+    # diameter (0.5 m) up it, spanning one diameter to either side.
+    assert vo.centre == pytest.approx((8.0, 2.0))
+    assert sorted(vo.segment) == [pytest.approx((7.5, 2.0)), pytest.approx((8.5, 2.0))]
+    assert len(plan.virtual_goals) >= 1
+    # The VO repels like sensed cells until the first virtual goal is left behind.
+    points, certainty = policy.extra_sources(8.0, 1.5, math.pi / 2)
+    assert points.shape[0] >= 10 and (certainty == 15.0).all()
+
+
+def test_mouth_placement_puts_the_virtual_obstacle_on_p_p() -> None:
+    env = gym.make("HVFF-Fig2-UTrap-v0", start_jitter_m=0.0, heading_jitter_deg=0.0)
+    policy = HVFFPolicy.from_env(env, params=HVFFParams(virtual_obstacle_placement="mouth"))
+    obs, info = env.reset(seed=0)
+    policy.reset(obs, info)
+    vo = policy.plan.virtual_obstacle  # type: ignore[union-attr]
+    assert vo is not None and vo.placement == "mouth"
+    assert vo.segment == vo.pocket.mouth
+    assert vo.centre[0] == pytest.approx(8.0)
+
+
+@pytest.mark.parametrize("name", hvff_gym.shipped_workspace_names())
+def test_virtual_goals_keep_clearance_and_see_each_other(name: str) -> None:
+    policy, _info = _plan_for(name)
+    plan = policy.plan
+    assert plan is not None
+    km = policy.known_map
+    free = FreeSpace([o.polygon for o in km.obstacles], km.size_m, km.robot_radius_m)
+    for vg in plan.virtual_goals:
+        assert free.clearance(vg) >= 0.5 * km.robot_diameter_m
+    # Backtracking order: the first placed is seen from the goal, each from the one before,
+    # and the robot sees the last one placed (the first it visits).
+    chain = [plan.goal, *reversed(plan.virtual_goals), plan.robot]
+    for a, b in itertools.pairwise(chain):
+        assert free.is_visible(a, b), (a, b)
+    if plan.i_ls or plan.t_nso:
+        assert plan.virtual_goals, "a trap on the line of sight must get virtual goals"
+
+
+def test_plain_vff_where_no_trap_and_no_narrow_opening() -> None:
+    ws = hvff_gym.Workspace.from_dict({
+        "format": "hvff-workspace/1", "name": "Box", "size_m": [10.0, 10.0],
+        "start": {"x": 2.0, "y": 2.0, "heading_deg": 45.0}, "goal": {"x": 8.0, "y": 8.0},
+        "obstacles": [{"vertices": [[4.5, 6.5], [5.5, 6.5], [5.5, 7.5], [4.5, 7.5]]}],
+    })
+    env = gym.make("HVFF-Custom-v0", workspace=ws)
+    hvff, vff = HVFFPolicy.from_env(env), VFFPolicy.from_env(env)
+    _, _, poses_h = run_episode(env, hvff, 3)
+    assert hvff.plan is not None and hvff.plan.virtual_goals == ()
+    assert hvff.plan.virtual_obstacle is None
+    _, _, poses_v = run_episode(env, vff, 3)
+    assert poses_h == poses_v  # Step IV: exactly the VFF
+
+
+def test_same_seed_same_trajectory() -> None:
+    env = gym.make("HVFF-SPSet06-v0")
+    a = run_episode(env, HVFFPolicy.from_env(env), 4)[2]
+    b = run_episode(env, HVFFPolicy.from_env(env), 4)[2]
+    assert a == b
+
+
+def _with_unknown_bar(known: bool) -> hvff_gym.Workspace:
+    base = hvff_gym.load_workspace("Fig2-UTrap").to_dict()
+    base["obstacles"].append({"vertices": [[2.0, 6.0], [4.0, 6.0], [4.0, 6.3], [2.0, 6.3]],
+                              "known": known})
+    return hvff_gym.Workspace.from_dict(base)
+
+
+def test_policy_never_sees_unknown_obstacles() -> None:
+    plain = gym.make("HVFF-Custom-v0", workspace="Fig2-UTrap")
+    hidden = gym.make("HVFF-Custom-v0", workspace=_with_unknown_bar(False))
+    shown = gym.make("HVFF-Custom-v0", workspace=_with_unknown_bar(True))
+    km_plain: KnownMap = plain.unwrapped.known_map
+    km_hidden: KnownMap = hidden.unwrapped.known_map
+    assert km_hidden == km_plain  # the unknown bar is not on the map it is built from
+    p_plain, p_hidden, p_shown = (HVFFPolicy.from_env(e) for e in (plain, hidden, shown))
+    assert len(p_hidden.graph.nodes) == len(p_plain.graph.nodes)
+    assert len(p_shown.graph.nodes) > len(p_plain.graph.nodes)  # the test could fail
+
+
+def test_overlay_draws_pockets_virtual_goals_and_forces() -> None:
+    env = gym.make("HVFF-SPSet08-v0", render_mode="rgb_array")
+    policy = HVFFPolicy.from_env(env)
+    obs, info = env.reset(seed=0)
+    policy.reset(obs, info)
+    for _ in range(5):
+        obs, *_, info = env.step(policy.act(obs, info))
+    plain = env.render()
+    env.unwrapped.add_overlay(policy.draw)
+    drawn = env.render()
+    assert plain is not None and drawn is not None
+    assert (plain != drawn).any(axis=2).mean() > 0.01
+
+
+def test_hvff_plus_escapes_a_trap_that_is_not_on_the_map() -> None:
+    # Fig2's U, but unknown: the paper's HVFF has no map of it and is trapped like VFF;
+    # hvff+ notices the stall and re-plans with what it sensed.
+    ws = hvff_gym.load_workspace("Fig2-UTrap").to_dict()
+    for o in ws["obstacles"]:
+        o["known"] = False
+    env = gym.make("HVFF-Custom-v0", workspace=hvff_gym.Workspace.from_dict(ws))
+    paper, plus = HVFFPolicy.from_env(env), HVFFPlusPolicy.from_env(env)
+    for seed in range(3):
+        info_p, _, _ = run_episode(env, paper, seed)
+        info_q, touched, _ = run_episode(env, plus, seed)
+        assert not info_p["is_success"] and info_p["distance_to_goal"] > 2.0
+        assert info_q["is_success"] and not touched
+        assert plus.replans >= 1
+
+
+def test_policy_registry_names() -> None:
+    assert sorted(SCRIPTED_POLICIES) == ["hvff", "hvff+", "oracle", "vff"]
+    env = gym.make("HVFF-SPSet01-v0")
+    obs, info = env.reset(seed=0)
+    for cls in SCRIPTED_POLICIES.values():
+        policy = cls.from_env(env)
+        policy.reset(obs, info)
+        action = policy.act(obs, info)
+        assert action.dtype == np.float32 and env.action_space.contains(action)
