@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip
 EXTRAS := rl,plot,bench
 
-.PHONY: bench test lint perf example clean
+.PHONY: bench test lint perf clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -37,6 +37,7 @@ lint: $(VENV)/.installed-dev
 # Throughput figures for the README's Performance section.
 perf: $(VENV)/.installed
 	$(PY) benchmarks/perf_env.py
+	$(PY) benchmarks/perf_policies.py
 
 clean:
 	rm -rf $(VENV) examples/out .pytest_cache .mypy_cache .ruff_cache

@@ -16,14 +16,13 @@ from numba import njit
 
 @njit(cache=True)
 def update_grid(values: np.ndarray, hit_stamp: np.ndarray, cross_stamp: np.ndarray,
-                step: int, ox: float, oy: float, ends: np.ndarray, beam_ends: np.ndarray,
-                hit: np.ndarray,
+                step: int, ox: float, oy: float, ends: np.ndarray, hit: np.ndarray,
+                max_beam_m: float,
                 cell_m: float, increment: int, decrement: int,
                 max_value: int) -> None:  # pragma: no cover - compiled
     """One scan: hit cells gain ``increment`` (capped), crossed cells lose ``decrement``.
 
-    ``ends`` locate the hit cells; ``beam_ends`` are where the traversal stops (the same
-    points, or nearer ones for beams longer than the grid's beam limit).
+    A beam longer than ``max_beam_m`` is traversed only that far (its hit cell still counts).
     A cell changes at most once per scan and a cell both hit and crossed counts as hit;
     ``step`` is a fresh stamp for this scan (the stamps replace per-scan clearing). A beam's
     own end cell is crossed when it did not hit. Hit points outside the grid count in the
@@ -42,8 +41,13 @@ def update_grid(values: np.ndarray, hit_stamp: np.ndarray, cross_stamp: np.ndarr
     c0 = math.floor(ox * inv)
     r0 = math.floor(oy * inv)
     for k in range(n):
-        ex = beam_ends[k, 0]
-        ey = beam_ends[k, 1]
+        ex = ends[k, 0]
+        ey = ends[k, 1]
+        length = math.hypot(ex - ox, ey - oy)
+        clipped = length > max_beam_m
+        if clipped:
+            ex = ox + (ex - ox) * (max_beam_m / length)
+            ey = oy + (ey - oy) * (max_beam_m / length)
         c1 = math.floor(ex * inv)
         r1 = math.floor(ey * inv)
         dx = ex - ox
@@ -71,8 +75,7 @@ def update_grid(values: np.ndarray, hit_stamp: np.ndarray, cross_stamp: np.ndarr
         remaining = abs(c1 - c0) + abs(r1 - r0)
         while True:
             is_end = remaining == 0
-            if is_end and hit[k] and beam_ends[k, 0] == ends[k, 0] \
-                    and beam_ends[k, 1] == ends[k, 1]:
+            if is_end and hit[k] and not clipped:
                 break  # the hit cell gains below, it is not crossed
             if 0 <= r < rows and 0 <= c < cols and hit_stamp[r, c] != step \
                     and cross_stamp[r, c] != step:

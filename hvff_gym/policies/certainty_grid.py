@@ -146,14 +146,7 @@ class CertaintyGrid:
                              f"{hit.shape[0]} hit flags; pass one flag per beam")
         if ends.shape[0] == 0:
             return
-        beam_ends = ends
-        dx = ends[:, 0] - ox
-        dy = ends[:, 1] - oy
-        length = np.hypot(dx, dy)
-        if (length > self.max_beam_m).any():
-            scale = np.minimum(1.0, self.max_beam_m / np.maximum(length, 1e-12))
-            beam_ends = np.stack((ox + dx * scale, oy + dy * scale), axis=1)
         self._scan += 1
         _grid_kernel.update_grid(self.values, self._hit_stamp, self._cross_stamp, self._scan,
-                                 ox, oy, np.ascontiguousarray(ends), beam_ends, hit,
+                                 ox, oy, np.ascontiguousarray(ends), hit, self.max_beam_m,
                                  self.cell_m, self.increment, self.decrement, self.max_value)

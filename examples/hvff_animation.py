@@ -1,0 +1,80 @@
+"""Run HVFF on a workspace and write an animation (GIF) with its internal state drawn.
+
+    python examples/hvff_animation.py --workspace SPSet08 --out examples/out
+
+The overlay shows what HVFF computed: the pockets of the known obstacles (orange) and their
+mouths p-p', the virtual obstacle next to the start (magenta bar), the virtual goals VG1..n
+(grey once passed), the certainty grid in the active window, and the attractive (green),
+repulsive (red) and resultant (blue) forces.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import hvff_gym
+from hvff_gym.policies import SCRIPTED_POLICIES
+
+
+def run(workspace: str, policy_name: str, out_dir: Path, seed: int, every: int) -> None:
+    """Run one episode, save ``<workspace>-<policy>.gif`` and its last frame as PNG."""
+    env = gym.make(hvff_gym.envs.env_id(workspace), render_mode="rgb_array")
+    policy = SCRIPTED_POLICIES[policy_name].from_env(env)
+    env.unwrapped.add_overlay(policy.draw)  # type: ignore[attr-defined]
+    obs, info = env.reset(seed=seed)
+    policy.reset(obs, info)
+    frames: list[np.ndarray] = []
+    steps, terminated, truncated = 0, False, False
+    while not (terminated or truncated):
+        obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
+        steps += 1
+        if steps % every == 0 or terminated or truncated:
+            frame = env.render()
+            assert isinstance(frame, np.ndarray)
+            frames.append(frame)
+    env.close()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    stem = out_dir / f"{workspace}-{policy_name}"
+    _save(frames, stem)
+    outcome = "reached the goal" if info["is_success"] else (
+        "collided" if info["collision"] else "timed out")
+    print(f"{policy_name} on {workspace}: {outcome} after {steps} steps, path "
+          f"{info['path_length_m']:.2f} m; wrote {stem}.gif and {stem}.png")
+
+
+def _save(frames: list[np.ndarray], stem: Path) -> None:
+    import os
+
+    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+    import pygame
+
+    pygame.image.save(pygame.surfarray.make_surface(frames[-1].swapaxes(0, 1)),
+                      f"{stem}.png")
+    try:
+        from PIL import Image
+    except ImportError:  # the GIF needs the "plot" extra (pillow); the PNG does not
+        return
+    images = [Image.fromarray(f).quantize(colors=128) for f in frames]
+    images[0].save(f"{stem}.gif", save_all=True, append_images=images[1:], duration=80,
+                   loop=0, optimize=True)
+
+
+def main() -> None:
+    """Parse arguments and run."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workspace", default="SPSet08",
+                        choices=hvff_gym.shipped_workspace_names())
+    parser.add_argument("--policy", default="hvff", choices=sorted(SCRIPTED_POLICIES))
+    parser.add_argument("--out", type=Path, default=Path("examples/out"))
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--every", type=int, default=8, help="steps between GIF frames")
+    args = parser.parse_args()
+    run(args.workspace, args.policy, args.out, args.seed, args.every)
+
+
+if __name__ == "__main__":
+    main()
