@@ -15,6 +15,7 @@ import time
 
 import gymnasium as gym
 import numpy as np
+from perf_env import steps_per_s  # beside this script
 
 import hvff_gym
 from hvff_gym.policies import SCRIPTED_POLICIES
@@ -42,20 +43,6 @@ def time_policy(name: str, ident: str, episodes: int) -> tuple[np.ndarray, float
     return np.asarray(durations), steps / wall, successes
 
 
-def env_alone(ident: str, steps: int) -> float:
-    """Steps/s of the env with random actions (resets included)."""
-    env = gym.make(ident)
-    env.reset(seed=0)
-    env.action_space.seed(0)
-    actions = [env.action_space.sample() for _ in range(steps)]
-    start = time.perf_counter()
-    for a in actions:
-        _, _, terminated, truncated, _ = env.step(a)
-        if terminated or truncated:
-            env.reset()
-    return steps / (time.perf_counter() - start)
-
-
 def main() -> None:
     """Measure and print."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -63,7 +50,7 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=5)
     args = parser.parse_args()
     ident = hvff_gym.envs.env_id(args.workspace)
-    baseline = env_alone(ident, 20_000)
+    baseline = steps_per_s(gym.make(ident), 20_000)
     print(f"{ident}, {args.episodes} episodes per policy")
     print(f"{'policy':8s} {'act median':>11s} {'act p99':>9s} {'env+policy':>12s} "
           f"{'ratio to env':>12s} {'success':>8s}")
