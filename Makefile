@@ -23,9 +23,10 @@ $(VENV)/.installed-dev: $(VENV)/.installed
 	$(PIP) install -e ".[$(EXTRAS),dev]"
 	touch $@
 
-# The main job. Until the benchmark exists it runs the example episode and writes its picture.
+# The main job: Table 2 reproduced (every scripted policy, 7 workspaces x 15 trials) into results/.
 bench: $(VENV)/.installed
-	$(PY) examples/run_episode.py --workspace SPSet01 --out examples/out
+	$(VENV)/bin/hvff-bench
+	cat results/table.md
 
 test: $(VENV)/.installed-dev lint
 	$(PY) -m pytest

@@ -1,0 +1,148 @@
+"""``hvff-bench``: every policy on every workspace over seeded trials, with a report.
+
+    hvff-bench [--workspaces SPSet01,SPSet02,my_room.json] [--policies hvff,vff]
+               [--trials 15] [--out results/] [--jobs N] [--seed S]
+
+Defaults: the paper's Table 2 workspaces, every scripted policy, 15 trials, ``results/``,
+one process per core, seed 0. Writes ``table.md``, ``metrics.md``, ``summary.json``,
+``episodes.csv`` and ``figures/`` into ``--out`` (see the README, "Benchmark: hvff-bench").
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from hvff_gym.bench import TABLE2_WORKSPACES
+from hvff_gym.bench.registry import (
+    BenchInputError,
+    WorkspaceSpec,
+    make_env,
+    resolve_workspaces,
+    validate_policy,
+)
+from hvff_gym.policies import SCRIPTED_POLICIES
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def _int(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+
+
+def _names(text: str) -> list[str]:
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError("expected a comma-separated list of names")
+    return names
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command-line parser."""
+    parser = argparse.ArgumentParser(
+        prog="hvff-bench", description="Run policies on workspaces over seeded trials and "
+        "write table.md, metrics.md, summary.json, episodes.csv and figures/.")
+    parser.add_argument("--workspaces", type=_names, default=list(TABLE2_WORKSPACES),
+                        help="comma-separated shipped names or workspace file paths "
+                        f"(default: Table 2's {','.join(TABLE2_WORKSPACES)})")
+    parser.add_argument("--policies", type=_names, default=list(SCRIPTED_POLICIES),
+                        help="comma-separated scripted names (" + ", ".join(SCRIPTED_POLICIES)
+                        + "), ppo:<model.zip> or <module>:<Class> (default: every scripted)")
+    parser.add_argument("--trials", type=_positive_int, default=15,
+                        help="trials per (workspace, policy); trial k is reset(seed=S+k)")
+    parser.add_argument("--out", type=Path, default=Path("results"),
+                        help="output folder (default: results/)")
+    parser.add_argument("--jobs", type=_positive_int, default=os.cpu_count() or 1,
+                        help="worker processes (default: the number of cores)")
+    parser.add_argument("--seed", type=_int, default=0, help="base seed S (default 0)")
+    return parser
+
+
+def _prepare_out(parser: argparse.ArgumentParser, out: Path) -> None:
+    """Create ``out`` and ``out/figures`` and check that they are writable."""
+    try:
+        (out / "figures").mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as exc:
+        parser.error(f"--out {out}: cannot write there ({exc.strerror or exc}); give a "
+                     f"writable folder")
+
+
+def _env_config(spec: WorkspaceSpec) -> dict[str, Any]:
+    env = make_env(spec)
+    try:
+        u: Any = env.unwrapped
+        return {"source": spec.workspace.source, "max_episode_steps": u.max_episode_steps,
+                "goal_radius_m": u.goal_radius_m, "start_jitter_m": u.start_jitter_m,
+                "heading_jitter_deg": u.heading_jitter_deg, "collision": u.collision_mode,
+                "sensor": dataclasses.asdict(u.sensor), "drive": dataclasses.asdict(u.drive)}
+    finally:
+        env.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``hvff-bench``; returns 0, exits with 2 on bad input."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        workspaces = resolve_workspaces(args.workspaces)
+        for spec in args.policies:
+            validate_policy(spec)
+    except BenchInputError as exc:
+        parser.error(str(exc))
+    if len(set(args.policies)) != len(args.policies):
+        parser.error("--policies: a policy is given twice")
+    _prepare_out(parser, args.out)
+
+    # Imported here so that `hvff-bench --help` and input errors stay fast.
+    from hvff_gym.bench import figures, report, runner
+
+    tasks = runner.make_tasks(workspaces, args.policies, args.trials, args.seed)
+    start = time.perf_counter()
+    with runner.progress_bar(len(tasks)) as bar:
+        runs = runner.run_tasks(tasks, args.jobs, progress=lambda _run: bar.update())
+    names = [w.key for w in workspaces]
+    summary = report.summarise(runs, names, args.policies)
+    out: Path = args.out
+    for spec in workspaces:
+        trial0 = [r for r in runs if r.episode.workspace == spec.key and r.episode.trial == 0]
+        figures.workspace_figure(out / "figures" / figures.figure_name(spec.key),
+                                 spec.workspace, trial0)
+    figures.success_figure(out / "figures" / "success.png", summary, args.policies)
+    config = {
+        "workspaces": names, "policies": args.policies, "trials": args.trials,
+        "seed": args.seed, "trial_seed": "reset(seed=seed + k) for trial k",
+        "env": {spec.key: _env_config(spec) for spec in workspaces},
+        "jobs": args.jobs, "cpu_count": os.cpu_count(),
+        "wall_time_s": time.perf_counter() - start,
+    }
+    report.write_text(out / "episodes.csv", report.episodes_csv([r.episode for r in runs]))
+    report.write_text(out / "metrics.md", report.metrics_md(summary))
+    report.write_text(out / "summary.json", report.summary_json(summary, config))
+    # Last, so that a table.md present means the run completed.
+    report.write_text(out / "table.md", report.table_md(summary, args.policies, config))
+    print(f"hvff-bench: {len(runs)} episodes in {config['wall_time_s']:.1f} s; wrote "
+          f"{out}/table.md, metrics.md, summary.json, episodes.csv, figures/", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

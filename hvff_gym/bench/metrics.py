@@ -1,0 +1,137 @@
+"""Per-episode metrics and their aggregates over the trials of one (workspace, policy).
+
+Outcomes are exclusive: ``collision`` (any contact; the env terminates on it), else
+``success`` (goal reached), else ``timeout`` (truncated at the step limit). Path length,
+path efficiency, time to goal and smoothness are averaged over the *successful* episodes
+only (a robot stuck in a trap has a meaningless path length); they are ``None`` when no
+episode succeeded. Decision times are wall-clock, so they (and only they) vary between runs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+WILSON_Z = 1.959963984540054
+"""Standard-normal quantile of a two-sided 95 % interval."""
+
+
+@dataclass(frozen=True)
+class Episode:
+    """What one episode measured.
+
+    Attributes:
+        workspace: Workspace name.
+        policy: Policy spec.
+        trial: Trial index k.
+        seed: ``reset(seed=...)`` of the trial, ``S + k``.
+        start_x_m, start_y_m, start_heading_rad: The jittered start pose.
+        outcome: ``"success"``, ``"collision"`` or ``"timeout"``.
+        steps: Control steps taken.
+        path_length_m: Distance driven [m].
+        reference_length_m: The oracle's shortest feasible length from this start minus the
+            goal radius [m] (None if the workspace has none at the oracle's margin).
+        path_efficiency: ``reference_length_m / path_length_m`` if successful, else None.
+        time_to_goal_s: Simulated time to the goal if successful [s], else None.
+        smoothness_rad_per_m: Total absolute heading change / path length [rad/m].
+        min_clearance_m: Smallest distance between the robot's edge and any obstacle [m].
+        final_distance_m: Distance to the goal at the end [m].
+        decision_ms_median, decision_ms_p99: Wall-clock time of ``policy.act`` [ms].
+    """
+
+    workspace: str
+    policy: str
+    trial: int
+    seed: int
+    start_x_m: float
+    start_y_m: float
+    start_heading_rad: float
+    outcome: str
+    steps: int
+    path_length_m: float
+    reference_length_m: float | None
+    path_efficiency: float | None
+    time_to_goal_s: float | None
+    smoothness_rad_per_m: float | None
+    min_clearance_m: float
+    final_distance_m: float
+    decision_ms_median: float
+    decision_ms_p99: float
+
+    def row(self) -> dict[str, Any]:
+        """The episode as a flat dict (a row of ``episodes.csv``)."""
+        return asdict(self)
+
+
+@dataclass
+class EpisodeRun:
+    """An episode's metrics plus what the report needs beyond them (not written to CSV).
+
+    Attributes:
+        episode: The metrics.
+        decision_ms: Every step's decision time [ms].
+        trajectory: The robot's positions ``(T, 2)`` [m] (trial 0 only, else empty).
+        virtual_goals: HVFF's initial virtual goals (trial 0 of an HVFF policy).
+        virtual_obstacle: HVFF's initial virtual obstacle segment, if any.
+    """
+
+    episode: Episode
+    decision_ms: np.ndarray
+    trajectory: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    virtual_goals: list[tuple[float, float]] = field(default_factory=list)
+    virtual_obstacle: tuple[tuple[float, float], tuple[float, float]] | None = None
+
+
+def wilson_interval(successes: int, trials: int, z: float = WILSON_Z) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (95 % by default)."""
+    if trials <= 0:
+        raise ValueError(f"wilson_interval: trials must be >= 1, got {trials}")
+    p = successes / trials
+    denom = 1.0 + z * z / trials
+    centre = (p + z * z / (2 * trials)) / denom
+    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def smoothness_rad_per_m(headings_rad: np.ndarray, path_length_m: float) -> float | None:
+    """Mean absolute heading change per metre: ``sum |wrap(dh)| / path length``."""
+    if path_length_m <= 1e-9 or headings_rad.size < 2:
+        return None
+    dh = np.diff(headings_rad)
+    dh = np.arctan2(np.sin(dh), np.cos(dh))
+    return float(np.sum(np.abs(dh)) / path_length_m)
+
+
+def _mean(values: list[float]) -> float | None:
+    return float(np.mean(values)) if values else None
+
+
+def aggregate(runs: list[EpisodeRun]) -> dict[str, Any]:
+    """The ``summary.json`` entry of one (workspace, policy) from its episodes' runs."""
+    eps = [r.episode for r in runs]
+    n = len(eps)
+    ok = [e for e in eps if e.outcome == "success"]
+    lo, hi = wilson_interval(len(ok), n)
+    lengths = [e.path_length_m for e in ok]
+    effs = [e.path_efficiency for e in ok if e.path_efficiency is not None]
+    smooth = [e.smoothness_rad_per_m for e in ok if e.smoothness_rad_per_m is not None]
+    times = np.concatenate([r.decision_ms for r in runs]) if runs else np.zeros(0)
+    return {
+        "trials": n,
+        "successes": len(ok),
+        "success_rate": len(ok) / n,
+        "success_ci95": [lo, hi],
+        "collision_rate": sum(e.outcome == "collision" for e in eps) / n,
+        "timeout_rate": sum(e.outcome == "timeout" for e in eps) / n,
+        "path_length_m": _mean(lengths),
+        "path_length_std_m": float(np.std(lengths, ddof=1)) if len(lengths) > 1 else None,
+        "path_efficiency": _mean(effs),
+        "time_to_goal_s": _mean([e.time_to_goal_s for e in ok if e.time_to_goal_s is not None]),
+        "smoothness_rad_per_m": _mean(smooth),
+        "min_clearance_m": min(e.min_clearance_m for e in eps),
+        "decision_ms_median": float(np.median(times)) if times.size else None,
+        "decision_ms_p99": float(np.percentile(times, 99)) if times.size else None,
+    }

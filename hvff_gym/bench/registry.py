@@ -1,0 +1,175 @@
+"""Workspaces and policies by name, as the benchmark's command line spells them.
+
+A workspace is a shipped name (``SPSet08``) or a path to a workspace file. A policy is
+
+- a scripted policy's short name (:data:`hvff_gym.policies.SCRIPTED_POLICIES`: ``vff``,
+  ``hvff``, ``hvff+``, ``oracle``);
+- ``ppo:path/to/model.zip``: a Stable-Baselines3 PPO model, acting deterministically;
+- ``package.module:ClassName``: a third-party class with ``from_env(env)`` (or a constructor
+  taking the env's ``known_map``) and ``reset(obs, info)`` / ``act(obs, info)``.
+
+Every problem raises :class:`BenchInputError` with a one-line message naming the valid
+choices, and a "did you mean" for a near miss.
+"""
+
+from __future__ import annotations
+
+import difflib
+import importlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from hvff_gym.policies import SCRIPTED_POLICIES
+from hvff_gym.policies.base import Info, Policy
+from hvff_gym.workspace import Workspace, WorkspaceError, load_workspace, shipped_workspace_names
+
+PPO_PREFIX = "ppo:"
+"""Prefix of a policy spec that names a saved Stable-Baselines3 PPO model."""
+
+
+class BenchInputError(ValueError):
+    """A workspace or policy given to the benchmark is unknown or unusable (one line)."""
+
+
+def did_you_mean(value: str, choices: list[str]) -> str:
+    """``" did you mean 'x'?"`` for the closest of ``choices`` (difflib), or ``""``."""
+    close = difflib.get_close_matches(value, choices, n=1, cutoff=0.5)
+    if not close:
+        close = [c for c in choices if c.lower() == value.lower()]
+    return f" did you mean '{close[0]}'?" if close else ""
+
+
+# ------------------------------------------------------------------------------ workspaces
+
+
+@dataclass(frozen=True)
+class WorkspaceSpec:
+    """A resolved workspace.
+
+    Attributes:
+        key: The name used in every output (the workspace's ``name``).
+        workspace: The loaded, validated workspace.
+        shipped: Whether it is a shipped one (then its registered env id is used).
+    """
+
+    key: str
+    workspace: Workspace
+    shipped: bool
+
+
+def resolve_workspaces(values: list[str]) -> list[WorkspaceSpec]:
+    """Load every workspace given by name or path; names must be unique.
+
+    Raises:
+        BenchInputError: an unknown name (with the valid ones), an unreadable or invalid file
+            (the :class:`~hvff_gym.WorkspaceError` message), or two workspaces with one name.
+    """
+    shipped = shipped_workspace_names()
+    specs: list[WorkspaceSpec] = []
+    for value in values:
+        is_path = value.endswith(".json") or "/" in value or "\\" in value or Path(value).exists()
+        if value not in shipped and not is_path:
+            raise BenchInputError(f"unknown workspace '{value}';{did_you_mean(value, shipped)} "
+                                  f"valid names: {', '.join(shipped)} (or a path to a .json file)")
+        try:
+            ws = load_workspace(value)
+        except WorkspaceError as exc:
+            raise BenchInputError(str(exc)) from None
+        specs.append(WorkspaceSpec(key=ws.name, workspace=ws, shipped=value in shipped))
+    keys = [s.key for s in specs]
+    duplicates = sorted({k for k in keys if keys.count(k) > 1})
+    if duplicates:
+        raise BenchInputError(f"workspace name(s) given twice: {', '.join(duplicates)}; each "
+                              f"workspace's 'name' must be unique in one run")
+    return specs
+
+
+def make_env(spec: WorkspaceSpec) -> gym.Env:
+    """The env of a workspace with the package's default settings (start jitter, sensor)."""
+    from hvff_gym.envs import CUSTOM_ENV_ID, env_id
+
+    if spec.shipped:
+        return gym.make(env_id(spec.key))
+    return gym.make(CUSTOM_ENV_ID, workspace=spec.workspace)
+
+
+# ------------------------------------------------------------------------------ policies
+
+
+class SB3Policy:
+    """A saved Stable-Baselines3 PPO model as a benchmark policy (deterministic actions).
+
+    Args:
+        path: The ``.zip`` written by ``model.save``.
+    """
+
+    def __init__(self, path: str) -> None:
+        from stable_baselines3 import PPO  # lazily: torch is heavy and optional
+
+        self.model = PPO.load(path, device="cpu")
+
+    def reset(self, observation: np.ndarray, info: Info) -> None:
+        """Nothing to forget: the model is feed-forward."""
+
+    def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
+        """``model.predict(observation, deterministic=True)``."""
+        action, _ = self.model.predict(observation, deterministic=True)
+        return np.asarray(action, dtype=np.float32)
+
+
+def _import_class(spec: str) -> type:
+    module_name, _, attr = spec.partition(":")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise BenchInputError(f"policy '{spec}': cannot import module '{module_name}' ({exc}); "
+                              f"check that it is on PYTHONPATH") from None
+    cls = getattr(module, attr, None)
+    if not isinstance(cls, type):
+        raise BenchInputError(f"policy '{spec}': module '{module_name}' has no class '{attr}'")
+    if not (callable(getattr(cls, "reset", None)) and callable(getattr(cls, "act", None))):
+        raise BenchInputError(f"policy '{spec}': class '{attr}' needs reset(obs, info) and "
+                              f"act(obs, info) methods")
+    return cls
+
+
+def validate_policy(spec: str) -> None:
+    """Check a policy spec without building anything heavy (SB3 is not imported).
+
+    Raises:
+        BenchInputError: unknown name (with "did you mean"), missing model file, bad plugin.
+    """
+    if spec in SCRIPTED_POLICIES:
+        return
+    if spec.startswith(PPO_PREFIX):
+        path = Path(spec[len(PPO_PREFIX):])
+        if not path.is_file():
+            raise BenchInputError(f"policy '{spec}': no model file '{path}'; give the .zip "
+                                  f"written by PPO.save")
+        return
+    if ":" in spec:
+        _import_class(spec)
+        return
+    names = sorted(SCRIPTED_POLICIES)
+    raise BenchInputError(f"unknown policy '{spec}';{did_you_mean(spec, names)} valid names: "
+                          f"{', '.join(names)}, ppo:<model.zip> or <module>:<Class>")
+
+
+def make_policy(spec: str, env: gym.Env) -> Policy:
+    """Build the policy named by ``spec`` for ``env`` (see the module docstring)."""
+    validate_policy(spec)
+    if spec in SCRIPTED_POLICIES:
+        return SCRIPTED_POLICIES[spec].from_env(env)
+    if spec.startswith(PPO_PREFIX):
+        return SB3Policy(spec[len(PPO_PREFIX):])
+    cls: Any = _import_class(spec)
+    if callable(getattr(cls, "from_env", None)):
+        policy = cls.from_env(env)
+    else:
+        unwrapped: Any = env.unwrapped
+        policy = cls(unwrapped.known_map)
+    return policy

@@ -1,0 +1,170 @@
+"""The benchmark's text outputs: ``table.md``, ``metrics.md``, ``summary.json``, ``episodes.csv``.
+
+Every file is written to a temporary name in the output folder and moved into place with
+``os.replace``, so an interrupted run never leaves a half-written file under a final name.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import platform
+import tempfile
+from collections.abc import Callable
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from hvff_gym.bench.metrics import Episode, EpisodeRun, aggregate
+
+SUMMARY_FORMAT = "hvff-bench-summary/1"
+"""Value of ``summary.json``'s ``format`` key; bumped on an incompatible change."""
+
+PAPER_COLUMNS: tuple[str, ...] = ("Geisler's GA", "Hermanu's GA", "Sedighi's GA", "HVFF")
+"""Methods of the paper's Table 2 (the paper spells the second "Hermami")."""
+
+PAPER_TABLE2: dict[str, tuple[float, float, float, float]] = {
+    "SPSet01": (100, 93.3, 93.3, 100),
+    "SPSet02": (0, 86.7, 100, 100),
+    "SPSet04": (53, 80, 100, 100),
+    "SPSet05": (0, 100, 100, 100),
+    "SPSet06": (0, 20, 100, 100),
+    "SPSet07": (0, 0, 86.7, 100),
+    "SPSet08": (0, 0, 73.3, 100),
+}
+"""Success rates [%] reported in the paper's Table 2, per workspace, in PAPER_COLUMNS order."""
+
+_VERSIONED = ("hvff-gym", "gymnasium", "numpy", "pymunk", "shapely", "numba")
+
+
+def atomic_write(path: Path, write: Callable[[str], None]) -> None:
+    """Call ``write(tmp_name)`` for a temporary file next to ``path``, then rename it."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (UTF-8)."""
+    def write(tmp: str) -> None:
+        Path(tmp).write_text(text, encoding="utf-8")
+
+    atomic_write(path, write)
+
+
+def versions() -> dict[str, str]:
+    """Versions of Python, the platform and the packages that decide the results."""
+    out = {"python": platform.python_version(), "platform": platform.platform()}
+    for name in _VERSIONED:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def summarise(runs: list[EpisodeRun], workspaces: list[str],
+              policies: list[str]) -> dict[str, dict[str, dict[str, Any]]]:
+    """``{workspace: {policy: aggregate}}`` in the given order."""
+    groups: dict[tuple[str, str], list[EpisodeRun]] = {}
+    for run in runs:
+        groups.setdefault((run.episode.workspace, run.episode.policy), []).append(run)
+    return {w: {p: aggregate(groups[w, p]) for p in policies} for w in workspaces}
+
+
+def _clean(value: Any) -> Any:
+    """NaN and inf to None, recursively, so the JSON is standard."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    return value
+
+
+def summary_json(summary: dict[str, Any], config: dict[str, Any]) -> str:
+    """The ``summary.json`` text (schema in the README, "Benchmark: hvff-bench")."""
+    doc = {"format": SUMMARY_FORMAT, "workspaces": summary, "config": config,
+           "versions": versions()}
+    return json.dumps(_clean(doc), indent=2) + "\n"
+
+
+def _pct(rate: float) -> str:
+    return f"{100 * rate:.1f}"
+
+
+def _paper(value: float) -> str:
+    return f"{value:g}"
+
+
+def table_md(summary: dict[str, Any], policies: list[str], config: dict[str, Any]) -> str:
+    """Table 2's layout: success rate [%] per workspace and policy, then the paper's values."""
+    paper = [f"{m} (reported in the paper)" for m in PAPER_COLUMNS]
+    lines = [
+        f"Success rate [%] over {config['trials']} trials (trial k = reset(seed={config['seed']}"
+        f"+k), default start jitter); success = goal reached without contact. The last "
+        f"{len(paper)} columns are the paper's Table 2 as reported there, not measured here.",
+        "",
+        "| workspace | " + " | ".join(policies) + " | " + " | ".join(paper) + " |",
+        "|---|" + "---:|" * (len(policies) + len(paper)),
+    ]
+    for w, cells in summary.items():
+        measured = [_pct(cells[p]["success_rate"]) for p in policies]
+        reported = [_paper(v) for v in PAPER_TABLE2[w]] if w in PAPER_TABLE2 else [""] * 4
+        lines.append(f"| {w} | " + " | ".join(measured + reported) + " |")
+    lines += ["", f"Wall time {config['wall_time_s']:.1f} s on a machine with "
+              f"{config['cpu_count']} cores, --jobs {config['jobs']}."]
+    return "\n".join(lines) + "\n"
+
+
+def _fmt(value: Any, digits: int = 3) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.{digits}f}"
+    return str(value)
+
+
+def metrics_md(summary: dict[str, Any]) -> str:
+    """One table of every aggregate metric per (workspace, policy)."""
+    head = ("| workspace | policy | success [%] (95% Wilson) | collision [%] | timeout [%] "
+            "| path [m] (std) | efficiency | time to goal [s] | smoothness [rad/m] "
+            "| min clearance [m] | decision median / p99 [ms] |")
+    lines = [
+        "Path length, efficiency, time to goal and smoothness are over successful episodes. "
+        "Efficiency = (oracle's shortest feasible length - goal radius) / path length. "
+        "Decision times are wall-clock and vary between runs.",
+        "", head, "|---|---|" + "---:|" * 9,
+    ]
+    for w, cells in summary.items():
+        for p, m in cells.items():
+            lo, hi = m["success_ci95"]
+            lines.append(
+                f"| {w} | {p} | {_pct(m['success_rate'])} ({_pct(lo)}-{_pct(hi)}) "
+                f"| {_pct(m['collision_rate'])} | {_pct(m['timeout_rate'])} "
+                f"| {_fmt(m['path_length_m'], 2)} ({_fmt(m['path_length_std_m'], 2)}) "
+                f"| {_fmt(m['path_efficiency'])} | {_fmt(m['time_to_goal_s'], 1)} "
+                f"| {_fmt(m['smoothness_rad_per_m'])} | {_fmt(m['min_clearance_m'])} "
+                f"| {_fmt(m['decision_ms_median'])} / {_fmt(m['decision_ms_p99'])} |")
+    return "\n".join(lines) + "\n"
+
+
+def episodes_csv(episodes: list[Episode]) -> str:
+    """One row per episode with every metric (empty cell = not applicable)."""
+    buf = io.StringIO()
+    fields = list(Episode.__dataclass_fields__)
+    writer = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
+    writer.writeheader()
+    for e in episodes:
+        writer.writerow({k: ("" if v is None else repr(v) if isinstance(v, float) else v)
+                         for k, v in e.row().items()})
+    return buf.getvalue()

@@ -1,0 +1,52 @@
+"""Third-party policies for the plugin tests (imported by dotted path, ``bench_plugin:...``)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from hvff_gym.known_map import KnownMap
+from hvff_gym.policies import PathFollowerPolicy
+
+
+class FromEnvPolicy:
+    """Wraps the oracle, built with ``from_env(env)``."""
+
+    def __init__(self, inner: PathFollowerPolicy) -> None:
+        self.inner = inner
+
+    @classmethod
+    def from_env(cls, env: gym.Env) -> FromEnvPolicy:
+        """Build from the env, as the scripted policies do."""
+        return cls(PathFollowerPolicy.from_env(env))
+
+    def reset(self, observation: np.ndarray, info: dict[str, Any]) -> None:
+        """Delegate."""
+        self.inner.reset(observation, info)
+
+    def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """Delegate."""
+        return self.inner.act(observation, info)
+
+
+class KnownMapPolicy:
+    """Built from the known map alone; spins in place, so every episode times out."""
+
+    def __init__(self, known_map: KnownMap) -> None:
+        self.known_map = known_map
+
+    def reset(self, observation: np.ndarray, info: dict[str, Any]) -> None:
+        """Nothing to forget."""
+
+    def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """Turn on the spot."""
+        return np.array([-1.0, 1.0], dtype=np.float32)
+
+
+class NoAct:
+    """Lacks ``act``: rejected before anything runs."""
+
+    def reset(self, observation: np.ndarray, info: dict[str, Any]) -> None:
+        """Nothing."""

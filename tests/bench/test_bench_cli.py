@@ -1,0 +1,168 @@
+"""hvff-bench end to end: outputs, the summary.json schema, --jobs identity, bad input."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+
+import hvff_gym
+from hvff_gym.bench import RUN_KEYS, TIMING_KEYS
+from hvff_gym.bench.cli import main
+from hvff_gym.bench.metrics import Episode, wilson_interval
+from hvff_gym.bench.report import PAPER_COLUMNS, SUMMARY_FORMAT
+
+AGGREGATE_KEYS = {
+    "trials", "successes", "success_rate", "success_ci95", "collision_rate", "timeout_rate",
+    "path_length_m", "path_length_std_m", "path_efficiency", "time_to_goal_s",
+    "smoothness_rad_per_m", "min_clearance_m", "decision_ms_median", "decision_ms_p99",
+}
+"""The documented keys of one (workspace, policy) entry of summary.json (README)."""
+
+
+def _summary(out: Path) -> dict:
+    return json.loads((out / "summary.json").read_text())
+
+
+def _without_timing(summary: dict) -> dict:
+    cells = {w: {p: {k: v for k, v in m.items() if k not in TIMING_KEYS}
+                 for p, m in by_policy.items()} for w, by_policy in summary["workspaces"].items()}
+    config = {k: v for k, v in summary["config"].items() if k not in RUN_KEYS}
+    return {"workspaces": cells, "config": config}
+
+
+def _csv_without_timing(out: Path) -> list[dict[str, str]]:
+    with (out / "episodes.csv").open() as f:
+        return [{k: v for k, v in row.items() if k not in TIMING_KEYS} for row in csv.DictReader(f)]
+
+
+def test_every_output_exists(tiny_runs: dict[int, Path]) -> None:
+    out = tiny_runs[2]
+    for name in ("table.md", "metrics.md", "summary.json", "episodes.csv", "figures/SPSet01.png",
+                 "figures/Fig3b-TouchingPair.png", "figures/success.png"):
+        assert (out / name).stat().st_size > 0, name
+    assert not list(out.glob(".*.tmp")), "temporary files left behind"
+    assert (out / "figures" / "success.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_summary_follows_the_schema(tiny_runs: dict[int, Path]) -> None:
+    s = _summary(tiny_runs[2])
+    assert s["format"] == SUMMARY_FORMAT
+    assert set(s) == {"format", "workspaces", "config", "versions"}
+    assert list(s["workspaces"]) == ["SPSet01", "Fig3b-TouchingPair"]
+    for by_policy in s["workspaces"].values():
+        assert list(by_policy) == ["hvff", "oracle"]
+        for m in by_policy.values():
+            assert set(m) == AGGREGATE_KEYS
+            assert m["trials"] == 2
+            assert 0.0 <= m["success_rate"] <= 1.0
+            assert m["success_rate"] + m["collision_rate"] + m["timeout_rate"] == pytest.approx(1)
+            lo, hi = m["success_ci95"]
+            assert lo <= m["success_rate"] <= hi
+            # Both policies solve both workspaces; the oracle's path is the reference.
+            assert m["success_rate"] == 1.0
+            assert 0.8 < m["path_efficiency"] < 1.1
+            assert m["decision_ms_median"] > 0
+    c = s["config"]
+    assert c["trials"] == 2 and c["seed"] == 0 and c["jobs"] == 2
+    assert c["env"]["SPSet01"]["start_jitter_m"] == 0.25
+    assert c["env"]["SPSet01"]["sensor"]["num_rays"] == 24
+    assert s["versions"]["hvff-gym"] == hvff_gym.__version__
+
+
+def test_jobs_do_not_change_results(tiny_runs: dict[int, Path]) -> None:
+    assert _without_timing(_summary(tiny_runs[1])) == _without_timing(_summary(tiny_runs[2]))
+    rows = _csv_without_timing(tiny_runs[1])
+    assert rows == _csv_without_timing(tiny_runs[2])
+    assert len(rows) == 8
+    assert set(rows[0]) | TIMING_KEYS == set(Episode.__dataclass_fields__)
+    assert [r["seed"] for r in rows[:2]] == ["0", "1"]
+
+
+def test_table_has_the_paper_columns(tiny_runs: dict[int, Path]) -> None:
+    table = (tiny_runs[1] / "table.md").read_text()
+    for method in PAPER_COLUMNS:
+        assert f"{method} (reported in the paper)" in table
+    assert "| SPSet01 | 100.0 | 100.0 | 100 | 93.3 | 93.3 | 100 |" in table
+    assert "| Fig3b-TouchingPair | 100.0 | 100.0 |  |  |  |  |" in table
+    assert "cores, --jobs 1." in table.splitlines()[-1]
+
+
+def test_seed_shifts_the_trials(tmp_path: Path) -> None:
+    assert main(["--workspaces", "SPSet01", "--policies", "oracle", "--trials", "1",
+                 "--seed", "7", "--jobs", "1", "--out", str(tmp_path)]) == 0
+    with (tmp_path / "episodes.csv").open() as f:
+        assert [r["seed"] for r in csv.DictReader(f)] == ["7"]
+
+
+def test_custom_workspace_file(tmp_path: Path) -> None:
+    data = hvff_gym.load_workspace("Fig3b-TouchingPair").to_dict()
+    data["name"] = "MyRoom"
+    data["obstacles"][0]["known"] = False
+    path = tmp_path / "my_room.json"
+    path.write_text(json.dumps(data))
+    out = tmp_path / "out"
+    assert main(["--workspaces", str(path), "--policies", "oracle,vff", "--trials", "1",
+                 "--jobs", "1", "--out", str(out)]) == 0
+    s = _summary(out)
+    assert s["workspaces"]["MyRoom"]["oracle"]["success_rate"] == 1.0
+    assert s["config"]["env"]["MyRoom"]["source"] == str(path)
+    assert (out / "figures" / "MyRoom.png").exists()
+
+
+def _fails(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return err
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["--trials", "0"], "--trials: must be >= 1, got 0"),
+    (["--jobs", "-1"], "--jobs: must be >= 1, got -1"),
+    (["--trials", "many"], "expected an integer >= 1, got 'many'"),
+    (["--policies", "hvf"], "unknown policy 'hvf'; did you mean 'hvff'?"),
+    (["--policies", "Oracle"], "did you mean 'oracle'?"),
+    (["--workspaces", "SPSet1"], "unknown workspace 'SPSet1'; did you mean 'SPSet01'?"),
+    (["--workspaces", "missing.json"], "missing.json: <file>: no such file"),
+    (["--policies", "ppo:nowhere.zip"], "no model file 'nowhere.zip'"),
+    (["--policies", "no_such_module:X"], "cannot import module 'no_such_module'"),
+    (["--policies", "bench_plugin:Nope"], "has no class 'Nope'"),
+    (["--policies", "bench_plugin:NoAct"], "needs reset(obs, info) and act(obs, info)"),
+    (["--policies", "hvff,hvff"], "a policy is given twice"),
+])
+def test_bad_arguments(capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str],
+                       message: str) -> None:
+    err = _fails(capsys, [*argv, "--out", str(tmp_path / "out")])
+    assert message in err
+    assert not (tmp_path / "out").exists(), "nothing is written on bad input"
+
+
+def test_invalid_workspace_file(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    data = hvff_gym.load_workspace("SPSet01").to_dict()
+    data["obstacles"][0]["vertices"] = [[3, 3], [5, 5], [5, 3], [3, 5]]
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(data))
+    err = _fails(capsys, ["--workspaces", str(path), "--out", str(tmp_path / "out")])
+    assert f"{path}: obstacles[0].vertices: polygon is not simple" in err
+    (tmp_path / "junk.json").write_bytes(b"\xff\xfe")
+    err = _fails(capsys, ["--workspaces", str(tmp_path / "junk.json")])
+    assert "not UTF-8 text" in err
+
+
+def test_unwritable_out(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    err = _fails(capsys, ["--trials", "1", "--out", str(blocker / "out")])
+    assert f"--out {blocker / 'out'}: cannot write there" in err
+
+
+def test_wilson_interval() -> None:
+    # Reference values: Wilson (1927) / statsmodels proportion_confint(method="wilson").
+    assert wilson_interval(15, 15) == pytest.approx((0.7961, 1.0), abs=1e-4)
+    assert wilson_interval(0, 15) == pytest.approx((0.0, 0.2039), abs=1e-4)
+    assert wilson_interval(7, 15) == pytest.approx((0.2481, 0.6988), abs=1e-4)

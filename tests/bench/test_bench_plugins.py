@@ -1,0 +1,45 @@
+"""Third-party policies by dotted path, and SB3 models by ``ppo:model.zip``."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from hvff_gym.bench.cli import main
+
+
+def _run(tmp_path: Path, policy: str) -> dict:
+    out = tmp_path / "out"
+    assert main(["--workspaces", "Fig3b-TouchingPair", "--policies", policy, "--trials", "1",
+                 "--jobs", "1", "--out", str(out)]) == 0
+    return json.loads((out / "summary.json").read_text())["workspaces"]["Fig3b-TouchingPair"]
+
+
+def test_plugin_with_from_env(tmp_path: Path) -> None:
+    cell = _run(tmp_path, "bench_plugin:FromEnvPolicy")["bench_plugin:FromEnvPolicy"]
+    assert cell["success_rate"] == 1.0
+
+
+def test_plugin_built_from_known_map(tmp_path: Path) -> None:
+    cell = _run(tmp_path, "bench_plugin:KnownMapPolicy")["bench_plugin:KnownMapPolicy"]
+    assert cell["timeout_rate"] == 1.0
+    assert cell["path_length_m"] is None  # over successful episodes only: none
+
+
+@pytest.mark.slow
+def test_ppo_model(tmp_path: Path) -> None:
+    gym = pytest.importorskip("gymnasium")
+    sb3 = pytest.importorskip("stable_baselines3")
+    env = gym.make("HVFF-Fig3b-TouchingPair-v0")
+    model = sb3.PPO("MlpPolicy", env, n_steps=64, batch_size=32, n_epochs=1, seed=0,
+                    policy_kwargs={"net_arch": [8]}, device="cpu")
+    model.learn(64)
+    path = tmp_path / "tiny.zip"
+    model.save(path)
+    spec = f"ppo:{path}"
+    cell = _run(tmp_path, spec)[spec]
+    assert cell["trials"] == 1
+    assert cell["success_rate"] == 0.0  # 64 steps of training do not reach a goal 13 m away
+    assert cell["decision_ms_median"] > 0
