@@ -10,6 +10,7 @@ simulator, never the unknown obstacles.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any, Protocol, TypeVar, runtime_checkable
 
 import gymnasium as gym
@@ -108,3 +109,48 @@ class ScriptedPolicy:
 def wrap_angle(angle_rad: float) -> float:
     """``angle_rad`` wrapped to ``(-pi, pi]``."""
     return math.atan2(math.sin(angle_rad), math.cos(angle_rad))
+
+
+@dataclass(frozen=True)
+class Rollout:
+    """One episode of a policy in an env.
+
+    Attributes:
+        info: The last ``info``.
+        poses: Every pose ``(x, y, heading_rad)``, the reset pose first, ``(T + 1, 3)``.
+        actions: Every action taken, ``(T, 2)``.
+        collided: Whether any step had a contact.
+        terminated: Whether the episode ended by termination (goal or collision).
+        truncated: Whether it ended by the step limit.
+    """
+
+    info: Info
+    poses: np.ndarray
+    actions: np.ndarray
+    collided: bool
+    terminated: bool
+    truncated: bool
+
+    @property
+    def success(self) -> bool:
+        """The goal reached with no contact during the episode."""
+        return bool(self.info["is_success"]) and not self.collided
+
+
+def rollout(env: gym.Env, policy: Policy, seed: int | None = None,
+            options: dict[str, Any] | None = None) -> Rollout:
+    """Run one episode: ``env.reset(seed, options)``, ``policy.reset``, then ``act``/``step``."""
+    obs, info = env.reset(seed=seed, options=options)
+    policy.reset(obs, info)
+    poses = [info["pose"]]
+    actions = []
+    collided = terminated = truncated = False
+    while not (terminated or truncated):
+        action = policy.act(obs, info)
+        actions.append(action)
+        obs, _, terminated, truncated, info = env.step(action)
+        collided = collided or bool(info["collision"])
+        poses.append(info["pose"])
+    return Rollout(info=info, poses=np.asarray(poses, dtype=np.float64),
+                   actions=np.asarray(actions, dtype=np.float32).reshape(-1, 2),
+                   collided=collided, terminated=terminated, truncated=truncated)

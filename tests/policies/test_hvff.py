@@ -13,6 +13,7 @@ import hvff_gym
 from hvff_gym.envs import env_id
 from hvff_gym.known_map import KnownMap
 from hvff_gym.policies import SCRIPTED_POLICIES, HVFFParams, HVFFPlusPolicy, HVFFPolicy
+from hvff_gym.policies.base import rollout
 from hvff_gym.policies.vff import VFFPolicy
 from hvff_gym.visibility import FreeSpace
 
@@ -22,16 +23,8 @@ TRIALS = 15  # the paper's Table 2 rates are out of 15 runs (93.3 % = 14/15)
 def run_episode(env: gym.Env, policy: HVFFPolicy | VFFPolicy, seed: int
                 ) -> tuple[dict, bool, list[tuple[float, float, float]]]:
     """One episode; returns the last info, whether any step had a contact, the poses."""
-    obs, info = env.reset(seed=seed)
-    policy.reset(obs, info)
-    poses = [info["pose"]]
-    touched = False
-    terminated = truncated = False
-    while not (terminated or truncated):
-        obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
-        touched = touched or info["collision"]
-        poses.append(info["pose"])
-    return info, touched, poses
+    run = rollout(env, policy, seed=seed)
+    return run.info, run.collided, [tuple(p) for p in run.poses]
 
 
 @pytest.mark.slow

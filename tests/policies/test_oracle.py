@@ -16,7 +16,7 @@ from shapely.geometry import LineString
 import hvff_gym
 from hvff_gym import geometry
 from hvff_gym.envs.navigation import NavigationEnv
-from hvff_gym.policies.base import Policy
+from hvff_gym.policies.base import Policy, rollout
 from hvff_gym.policies.oracle import (
     DEFAULT_MARGIN_M,
     PathFollowerPolicy,
@@ -57,16 +57,8 @@ def run_episode(env: gym.Env, policy: PathFollowerPolicy, seed: int | None = Non
                 options: dict[str, Any] | None = None) -> tuple[dict[str, Any], bool,
                                                                np.ndarray]:
     """One episode: its last info, whether any step had a contact, and the poses driven."""
-    obs, info = env.reset(seed=seed, options=options)
-    policy.reset(obs, info)
-    collided = False
-    poses = [info["pose"]]
-    while True:
-        obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
-        collided = collided or info["collision"]
-        poses.append(info["pose"])
-        if terminated or truncated:
-            return info, collided, np.array(poses)
+    run = rollout(env, policy, seed=seed, options=options)
+    return run.info, run.collided, run.poses
 
 
 @pytest.mark.slow

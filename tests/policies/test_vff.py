@@ -12,7 +12,7 @@ import pytest
 
 import hvff_gym  # noqa: F401 - registers the envs
 from hvff_gym.envs.navigation import NavigationEnv
-from hvff_gym.policies.base import Info
+from hvff_gym.policies.base import Info, rollout
 from hvff_gym.policies.vff import VFFParams, VFFPolicy
 
 TRAPS = ["SPSet05", "SPSet06", "SPSet07", "SPSet08", "Fig2-UTrap", "Fig3a-Star",
@@ -36,17 +36,8 @@ def policy(params: VFFParams | None = None) -> VFFPolicy:
 def run_episode(env: gym.Env, pol: VFFPolicy, seed: int = 0
                 ) -> tuple[np.ndarray, list[np.ndarray], Info, bool]:
     """Positions (T+1, 2), actions, last info and whether the episode terminated."""
-    obs, info = env.reset(seed=seed)
-    pol.reset(obs, info)
-    positions = [info["pose"][:2]]
-    actions = []
-    terminated = truncated = False
-    while not (terminated or truncated):
-        action = pol.act(obs, info)
-        actions.append(action)
-        obs, _, terminated, truncated, info = env.step(action)
-        positions.append(info["pose"][:2])
-    return np.asarray(positions), actions, info, terminated
+    run = rollout(env, pol, seed=seed)
+    return run.poses[:, :2], list(run.actions), run.info, run.terminated
 
 
 # ---------------------------------------------------------------------- forces
