@@ -16,6 +16,7 @@ import gymnasium as gym
 
 import hvff_gym
 from hvff_gym.policies import SCRIPTED_POLICIES
+from hvff_gym.policies.base import rollout
 
 POLICIES = ("vff", "hvff", "hvff+", "oracle")
 
@@ -40,15 +41,10 @@ def run(job: tuple[str, str, int, bool]) -> tuple[str, str, int, int, int]:
     policy = SCRIPTED_POLICIES[policy_name].from_env(env)
     ok = collided = timed_out = 0
     for seed in range(trials):
-        obs, info = env.reset(seed=seed)
-        policy.reset(obs, info)
-        terminated = truncated = touched = False
-        while not (terminated or truncated):
-            obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
-            touched = touched or info["collision"]
-        ok += bool(info["is_success"]) and not touched
-        collided += touched
-        timed_out += truncated
+        run = rollout(env, policy, seed=seed)
+        ok += run.success
+        collided += run.collided
+        timed_out += run.truncated
     return workspace, policy_name, ok, collided, timed_out
 
 
