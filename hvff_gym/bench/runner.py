@@ -92,6 +92,9 @@ def run_episode(task: Task) -> EpisodeRun:
     """Run one episode and measure it (see :class:`~hvff_gym.bench.metrics.Episode`)."""
     env, policy = _env_and_policy(task)
     obs, info = env.reset(seed=task.seed)
+    seed_policy = getattr(policy, "seed", None)
+    if callable(seed_policy):
+        seed_policy(task.seed)  # a GA's run is seeded by the trial, as the env is
     policy.reset(obs, info)
     x0, y0, h0 = (float(v) for v in info["pose"])
     goals, segment = _initial_plan(policy) if task.trial == 0 else ([], None)

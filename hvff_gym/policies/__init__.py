@@ -5,29 +5,35 @@
 - ``hvff+``: :class:`HVFFPlusPolicy`, as ``hvff``, re-planning with sensed obstacles on a
   stall (beyond the paper);
 - ``oracle``: :class:`PathFollowerPolicy`, every obstacle, known or not: an upper bound that
-  cheats on knowledge.
+  cheats on knowledge;
+- ``ga-geisler``, ``ga-sedighi``: :class:`GeislerGAPolicy`, :class:`SedighiGAPolicy`, the
+  paper's Table 2 genetic-algorithm baselines rebuilt (plan on the known map, then track).
 """
 
 from __future__ import annotations
 
 from hvff_gym.policies.base import Policy, ScriptedPolicy
+from hvff_gym.policies.ga import GeislerGAPolicy, SedighiGAPolicy
 from hvff_gym.policies.hvff import HVFFParams, HVFFPlusPolicy, HVFFPolicy, StallParams
 from hvff_gym.policies.oracle import PathFollowerPolicy
 from hvff_gym.policies.vff import VFFParams, VFFPolicy
 
 SCRIPTED_POLICIES: dict[str, type[ScriptedPolicy]] = {
-    cls.name: cls for cls in (VFFPolicy, HVFFPolicy, HVFFPlusPolicy, PathFollowerPolicy)
+    cls.name: cls for cls in (VFFPolicy, HVFFPolicy, HVFFPlusPolicy, PathFollowerPolicy,
+                              GeislerGAPolicy, SedighiGAPolicy)
 }
 """Every shipped scripted policy by its short name; build one with ``cls.from_env(env)``."""
 
 __all__ = [
     "SCRIPTED_POLICIES",
+    "GeislerGAPolicy",
     "HVFFParams",
     "HVFFPlusPolicy",
     "HVFFPolicy",
     "PathFollowerPolicy",
     "Policy",
     "ScriptedPolicy",
+    "SedighiGAPolicy",
     "StallParams",
     "VFFParams",
     "VFFPolicy",

@@ -166,7 +166,8 @@ def test_hvff_plus_escapes_a_trap_that_is_not_on_the_map() -> None:
 
 
 def test_policy_registry_names() -> None:
-    assert sorted(SCRIPTED_POLICIES) == ["hvff", "hvff+", "oracle", "vff"]
+    assert sorted(SCRIPTED_POLICIES) == ["ga-geisler", "ga-sedighi", "hvff", "hvff+", "oracle",
+                                         "vff"]
     env = gym.make("HVFF-SPSet01-v0")
     obs, info = env.reset(seed=0)
     for cls in SCRIPTED_POLICIES.values():

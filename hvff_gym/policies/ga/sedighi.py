@@ -1,0 +1,253 @@
+"""Sedighi et al. (2004): a genetic algorithm over via points, moving in any direction.
+
+Encoding. A chromosome is a variable-length list of via cells anywhere in the grid; the path
+is the polyline ``start, via_1, ..., via_m, goal`` through the cells' centres, so (unlike
+Geisler and Manikas's row-by-row encoding, :mod:`hvff_gym.policies.ga.geisler`) it may move
+in any direction, back toward the start's row included.
+
+Fitness (minimised), in cells: ``blocked_penalty * (blocked samples on the segments) +
+length + turn_weight * turns``, where a segment is checked on the grid by a sampled
+supercover (:meth:`~hvff_gym.policies.ga.grid.PlanningGrid.segment_blocked`) and a turn is a
+via point at which the heading changes by more than ``turn_threshold_rad``. A path is
+feasible iff no segment crosses a blocked cell. Each distinct segment is checked once per
+run (a dict cache), which keeps a run to a fraction of a second.
+
+Operators: tournament selection, one-point crossover of the via lists (a cut in each
+parent, so children change length), mutations (move a via point by a few cells, insert a
+via point near a segment's midpoint, delete a via point), and elitism. The initial
+population has random walks of visible hops (each segment feasible, the last one toward
+the goal perhaps not) and random via points (0 to ``max_initial_vias`` free cells).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hvff_gym.policies.ga.geisler import GAResult
+from hvff_gym.policies.ga.grid import Cell, PlanningGrid
+
+
+@dataclass(frozen=True)
+class SedighiParams:
+    """Parameters of :func:`plan_sedighi`.
+
+    Attributes:
+        population_size: Chromosomes per generation.
+        generations: Largest number of generations.
+        stall_generations: Stop once the best chromosome is feasible and has not improved
+            for this many generations.
+        tournament_size: Chromosomes drawn per tournament selection.
+        crossover_rate: Probability that two parents are recombined.
+        move_rate: Probability that a child has one via point moved.
+        move_cells: Largest move of a via point per axis [cells].
+        insert_rate: Probability that a child gets a via point inserted (a free cell within
+            ``insert_radius_fraction`` of the segment's length from its midpoint).
+        insert_radius_fraction: See ``insert_rate``.
+        repair_rate: Probability that an insertion targets a blocked segment (if the
+            child has one) rather than a random one: the "improved" operator that lets the
+            GA bend a path around an obstacle it crosses.
+        delete_rate: Probability that a child loses a via point.
+        max_initial_vias: Largest number of via points of an initial chromosome.
+        walk_fraction: Share of the initial population drawn as random walks of visible
+            hops (:func:`_walk`); the rest are 0 to ``max_initial_vias`` random free cells.
+        walk_tries: Random cells tried per hop of such a walk.
+        max_vias: Longest via list allowed.
+        elite: Best chromosomes copied unchanged into the next generation.
+        blocked_penalty: Cost of one blocked segment sample [cells of length].
+        turn_weight: Cost of one turn [cells of length].
+        turn_threshold_rad: Heading change above which a via point counts as a turn [rad].
+    """
+
+    population_size: int = 40
+    generations: int = 100
+    stall_generations: int = 25
+    tournament_size: int = 3
+    crossover_rate: float = 0.8
+    move_rate: float = 0.6
+    move_cells: int = 4
+    insert_rate: float = 0.3
+    insert_radius_fraction: float = 0.5
+    repair_rate: float = 0.7
+    delete_rate: float = 0.2
+    max_initial_vias: int = 10
+    walk_fraction: float = 0.5
+    walk_tries: int = 40
+    max_vias: int = 16
+    elite: int = 2
+    blocked_penalty: float = 20.0
+    turn_weight: float = 1.0
+    turn_threshold_rad: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.population_size < 4 or self.generations < 1 or self.stall_generations < 1:
+            raise ValueError(f"SedighiParams: population_size >= 4, generations >= 1 and "
+                             f"stall_generations >= 1 needed, got {self}")
+        if not 1 <= self.tournament_size <= self.population_size:
+            raise ValueError(f"SedighiParams: tournament_size must be in [1, population_size]"
+                             f", got {self.tournament_size}")
+        if not 0 <= self.elite < self.population_size:
+            raise ValueError(f"SedighiParams: elite must be in [0, population_size), got "
+                             f"{self.elite}")
+        if not 0 <= self.max_initial_vias <= self.max_vias:
+            raise ValueError(f"SedighiParams: need 0 <= max_initial_vias <= max_vias, got "
+                             f"{self.max_initial_vias} and {self.max_vias}")
+        for name in ("crossover_rate", "move_rate", "insert_rate", "delete_rate", "repair_rate",
+                     "walk_fraction"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f"SedighiParams: {name} must be in [0, 1], got "
+                                 f"{getattr(self, name)!r}")
+
+
+Chromosome = tuple[Cell, ...]
+"""The via cells, start and goal excluded."""
+
+
+class _Evaluator:
+    """Fitness of chromosomes with a per-run cache of segment checks."""
+
+    def __init__(self, grid: PlanningGrid, start: Cell, goal: Cell, p: SedighiParams) -> None:
+        self.grid, self.start, self.goal, self.p = grid, start, goal, p
+        self._segments: dict[tuple[Cell, Cell], int] = {}
+
+    def blocked(self, a: Cell, b: Cell) -> int:
+        key = (a, b) if a <= b else (b, a)
+        hit = self._segments.get(key)
+        if hit is None:
+            hit = self._segments[key] = self.grid.segment_blocked(a, b)
+        return hit
+
+    def cost(self, vias: Chromosome) -> tuple[float, int]:
+        """``(fitness, blocked samples)`` of a chromosome."""
+        pts = (self.start, *vias, self.goal)
+        blocked = 0
+        length = 0.0
+        turns = 0
+        heading: float | None = None
+        for a, b in itertools.pairwise(pts):
+            if a == b:
+                continue
+            blocked += self.blocked(a, b)
+            dr, dc = b[0] - a[0], b[1] - a[1]
+            length += math.hypot(dr, dc)
+            h = math.atan2(dr, dc)
+            if heading is not None:
+                turn = abs(math.atan2(math.sin(h - heading), math.cos(h - heading)))
+                turns += turn > self.p.turn_threshold_rad
+            heading = h
+        p = self.p
+        return p.blocked_penalty * blocked + length + p.turn_weight * turns, blocked
+
+
+def _random_free(rng: np.random.Generator, grid: PlanningGrid) -> Cell:
+    r, c = grid.free_cells[int(rng.integers(grid.free_cells.shape[0]))].tolist()
+    return (r, c)
+
+
+def _near_free(rng: np.random.Generator, grid: PlanningGrid, centre: tuple[float, float],
+               radius: float) -> Cell:
+    """A random free cell within ``radius`` cells (per axis) of ``centre``, else any."""
+    rows, cols = grid.shape
+    for _ in range(8):
+        r = int(np.clip(round(centre[0] + rng.uniform(-radius, radius)), 0, rows - 1))
+        c = int(np.clip(round(centre[1] + rng.uniform(-radius, radius)), 0, cols - 1))
+        if grid.free[r, c]:
+            return (r, c)
+    return _random_free(rng, grid)
+
+
+def _walk(rng: np.random.Generator, ev: _Evaluator, p: SedighiParams) -> Chromosome:
+    """A random walk of visible hops from the start: each via is the first of up to
+    ``walk_tries`` random free cells that the previous point sees (a feasible segment);
+    the walk stops once the goal is in sight or after ``max_initial_vias`` hops."""
+    vias: list[Cell] = []
+    here = ev.start
+    for _ in range(p.max_initial_vias):
+        if ev.blocked(here, ev.goal) == 0:
+            break
+        for _ in range(p.walk_tries):
+            cell = _random_free(rng, ev.grid)
+            if cell != here and ev.blocked(here, cell) == 0:
+                vias.append(cell)
+                here = cell
+                break
+    return tuple(vias)
+
+
+def _mutate(rng: np.random.Generator, vias: list[Cell], ev: _Evaluator,
+            p: SedighiParams) -> list[Cell]:
+    grid = ev.grid
+    if vias and rng.random() < p.move_rate:
+        i = int(rng.integers(len(vias)))
+        vias[i] = _near_free(rng, grid, vias[i], p.move_cells)
+    if len(vias) < p.max_vias and rng.random() < p.insert_rate:
+        pts = [ev.start, *vias, ev.goal]
+        bad = [k for k in range(len(pts) - 1) if ev.blocked(pts[k], pts[k + 1])]
+        if bad and rng.random() < p.repair_rate:
+            i = bad[int(rng.integers(len(bad)))]
+        else:
+            i = int(rng.integers(len(pts) - 1))
+        a, b = pts[i], pts[i + 1]
+        mid = (0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]))
+        reach = max(2.0, p.insert_radius_fraction * math.hypot(b[0] - a[0], b[1] - a[1]))
+        vias.insert(i, _near_free(rng, grid, mid, reach))
+    if vias and rng.random() < p.delete_rate:
+        del vias[int(rng.integers(len(vias)))]
+    return vias
+
+
+def plan_sedighi(grid: PlanningGrid, start: Cell, goal: Cell, rng: np.random.Generator,
+                 params: SedighiParams | None = None) -> GAResult:
+    """Run the via-point GA from cell ``start`` to cell ``goal``.
+
+    Args:
+        grid: The known map's occupancy grid.
+        start: Start cell ``(row, col)``.
+        goal: Goal cell.
+        rng: The run's random generator (the run is deterministic given its state).
+        params: GA parameters (:class:`SedighiParams` defaults if None).
+    """
+    p = params or SedighiParams()
+    ev = _Evaluator(grid, start, goal, p)
+    n_walk = round(p.walk_fraction * p.population_size)
+    pop: list[Chromosome] = [_walk(rng, ev, p) for _ in range(n_walk)]
+    pop += [tuple(_random_free(rng, grid) for _ in range(int(rng.integers(
+        p.max_initial_vias + 1)))) for _ in range(p.population_size - n_walk)]
+    scored = [ev.cost(c) for c in pop]
+    costs = np.array([s[0] for s in scored])
+    best_cost, stall, gen = float(costs.min()), 0, 0
+    n_child = p.population_size - p.elite
+    for gen in range(1, p.generations + 1):  # noqa: B007 - gen is read after the loop
+        order = np.argsort(costs, kind="stable")
+        nxt: list[Chromosome] = [pop[int(i)] for i in order[:p.elite]]
+        draws = rng.integers(p.population_size, size=(2 * n_child, p.tournament_size))
+        winners = draws[np.arange(2 * n_child), np.argmin(costs[draws], axis=1)].tolist()
+        for k in range(n_child):
+            a, b = pop[winners[2 * k]], pop[winners[2 * k + 1]]
+            if rng.random() < p.crossover_rate:
+                child = list(a[:int(rng.integers(len(a) + 1))]) + list(
+                    b[int(rng.integers(len(b) + 1)):])
+            else:
+                child = list(a)
+            child = _mutate(rng, child, ev, p)[:p.max_vias]
+            nxt.append(tuple(child))
+        pop = nxt
+        scored = [ev.cost(c) for c in pop]
+        costs = np.array([s[0] for s in scored])
+        current = float(costs.min())
+        if current < best_cost - 1e-9:
+            best_cost, stall = current, 0
+        else:
+            stall += 1
+        if stall >= p.stall_generations and scored[int(np.argmin(costs))][1] == 0:
+            break
+    b = int(np.argmin(costs))
+    cells = [start]
+    for c in (*pop[b], goal):
+        if c != cells[-1]:
+            cells.append(c)
+    return GAResult(cells=cells, feasible=scored[b][1] == 0, cost=float(costs[b]),
+                    generations_run=gen)
