@@ -11,6 +11,7 @@ and the fix.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -186,6 +187,16 @@ class Workspace:
         w, h = self.size_m
         c = [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]
         return [(c[i], c[(i + 1) % 4]) for i in range(4)]
+
+    def with_map_hidden(self) -> Workspace:
+        """This workspace with every obstacle unknown (no a-priori map), named ``<name>-Hidden``.
+
+        The obstacles are physically unchanged; policies only meet them through the sensors.
+        """
+        return dataclasses.replace(
+            self, name=f"{self.name}-Hidden",
+            description=f"{self.name} with every obstacle unknown. {self.description}",
+            obstacles=tuple(dataclasses.replace(o, known=False) for o in self.obstacles))
 
     def to_dict(self) -> dict[str, Any]:
         """The workspace as a JSON-ready dict in format ``hvff-workspace/1``."""

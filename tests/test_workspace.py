@@ -638,3 +638,12 @@ def test_property_garbage_json_text_raises_only_workspace_error(text: str) -> No
     with pytest.raises(WorkspaceError) as info:
         Workspace.from_json(text, source="text.json")
     assert str(info.value).startswith("text.json: ")
+
+
+def test_with_map_hidden_keeps_the_geometry_and_drops_the_map() -> None:
+    ws = load_workspace(shipped_workspace_names()[0])
+    hidden = ws.with_map_hidden()
+    assert hidden.name == f"{ws.name}-Hidden"
+    assert [o.vertices for o in hidden.obstacles] == [o.vertices for o in ws.obstacles]
+    assert hidden.known_obstacles == () and len(hidden.unknown_obstacles) == len(ws.obstacles)
+    assert Workspace.from_json(hidden.to_json()) == hidden

@@ -23,6 +23,7 @@ from hvff_gym.bench import TABLE2_WORKSPACES
 from hvff_gym.bench.registry import (
     BenchInputError,
     WorkspaceSpec,
+    hide_maps,
     make_env,
     resolve_workspaces,
     validate_policy,
@@ -72,6 +73,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--jobs", type=_positive_int, default=os.cpu_count() or 1,
                         help="worker processes (default: the number of cores)")
     parser.add_argument("--seed", type=_int, default=0, help="base seed S (default 0)")
+    parser.add_argument("--hide-map", action="store_true",
+                        help="mark every obstacle unknown, so no policy has an a-priori map "
+                        "(the workspaces are renamed <name>-Hidden)")
     return parser
 
 
@@ -104,6 +108,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         workspaces = resolve_workspaces(args.workspaces)
+        if args.hide_map:
+            workspaces = hide_maps(workspaces)
         for spec in args.policies:
             validate_policy(spec)
     except BenchInputError as exc:
@@ -130,6 +136,7 @@ def main(argv: list[str] | None = None) -> int:
     config = {
         "workspaces": names, "policies": args.policies, "trials": args.trials,
         "seed": args.seed, "trial_seed": "reset(seed=seed + k) for trial k",
+        "hide_map": args.hide_map,
         "env": {spec.key: _env_config(spec) for spec in workspaces},
         "jobs": args.jobs, "cpu_count": os.cpu_count(),
         "wall_time_s": time.perf_counter() - start,

@@ -88,6 +88,15 @@ def resolve_workspaces(values: list[str]) -> list[WorkspaceSpec]:
     return specs
 
 
+def hide_maps(specs: list[WorkspaceSpec]) -> list[WorkspaceSpec]:
+    """Every workspace with its obstacles marked unknown (``--hide-map``), as custom envs."""
+    out = []
+    for spec in specs:
+        ws = spec.workspace.with_map_hidden()
+        out.append(WorkspaceSpec(key=ws.name, workspace=ws, shipped=False))
+    return out
+
+
 def make_env(spec: WorkspaceSpec) -> gym.Env:
     """The env of a workspace with the package's default settings (start jitter, sensor)."""
     from hvff_gym.envs import CUSTOM_ENV_ID, env_id

@@ -112,6 +112,18 @@ def test_custom_workspace_file(tmp_path: Path) -> None:
     assert (out / "figures" / "MyRoom.png").exists()
 
 
+def test_hide_map_takes_the_a_priori_map_away(tmp_path: Path) -> None:
+    # Fig2's U unknown: HVFF has no pocket to plan around and is trapped like VFF; hvff+
+    # re-plans with what it sensed and gets out.
+    assert main(["--workspaces", "Fig2-UTrap", "--policies", "hvff,hvff+", "--trials", "1",
+                 "--hide-map", "--jobs", "1", "--out", str(tmp_path)]) == 0
+    s = _summary(tmp_path)
+    assert list(s["workspaces"]) == ["Fig2-UTrap-Hidden"] and s["config"]["hide_map"] is True
+    cells = s["workspaces"]["Fig2-UTrap-Hidden"]
+    assert cells["hvff"]["success_rate"] == 0.0 and cells["hvff"]["timeout_rate"] == 1.0
+    assert cells["hvff+"]["success_rate"] == 1.0
+
+
 def _fails(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
     with pytest.raises(SystemExit) as info:
         main(argv)
