@@ -1,11 +1,13 @@
 """hvff_gym: a Gymnasium benchmark for mobile-robot navigation after the HVFF paper.
 
 ``import hvff_gym`` registers ``HVFF-<Name>-v0`` for every shipped workspace and
-``HVFF-Custom-v0``; it imports neither pygame nor torch.
+``HVFF-Custom-v0`` and ``HVFF-Random-v0`` (a procedural workspace per episode, see
+:func:`generate_workspace`); it imports neither pygame nor torch.
 """
 
 from __future__ import annotations
 
+from hvff_gym.procedural import GenerationError, ProceduralParams, generate_workspace
 from hvff_gym.workspace import (
     GoalPoint,
     Obstacle,
@@ -19,12 +21,15 @@ from hvff_gym.workspace import (
 __version__ = "0.1.0"
 
 __all__ = [
+    "GenerationError",
     "GoalPoint",
     "Obstacle",
+    "ProceduralParams",
     "StartPose",
     "Workspace",
     "WorkspaceError",
     "__version__",
+    "generate_workspace",
     "load_workspace",
     "shipped_workspace_names",
 ]

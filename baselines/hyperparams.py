@@ -1,0 +1,259 @@
+"""Hyperparameter files in rl-zoo3's YAML format: loading, validation, safe parsing.
+
+A file maps env ids to a mapping of settings (see ``baselines/hyperparams/ppo.yml``):
+``n_envs``, ``n_timesteps``, ``policy``, ``policy_kwargs`` (a string such as
+``"dict(net_arch=[64, 64])"``), ``normalize`` (``true``/``false`` or a ``dict(...)`` string of
+``VecNormalize`` arguments), ``env_kwargs`` (a mapping) and the algorithm's own arguments
+(``n_steps``, ``batch_size``, ``gamma``, ``learning_rate``, ``ent_coef``, ...).
+``learning_rate`` and ``clip_range`` may be ``"lin_<value>"``: decay linearly to zero.
+
+Files are read with PyYAML's ``safe_load`` when PyYAML is installed (``pip install
+'hvff-gym[rl]'`` pulls it in). Without it, a small reader handles the subset our files use
+(a mapping of mappings; scalars, JSON-style ``[...]``/``{...}`` values and quoted strings;
+``&anchor`` on an entry and ``<<: *anchor`` merges; ``#`` comments) and refuses anything else
+with the line number, so a file never means one thing to PyYAML and another to us.
+
+``policy_kwargs`` strings are never passed to ``eval``: :func:`parse_kwargs_string` walks the
+Python syntax tree and accepts only literals, lists, tuples, dicts, ``dict(key=...)`` calls
+and a fixed set of names (``nn.ReLU``, ``nn.Tanh``, ... resolved to ``torch.nn`` classes).
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import re
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+SPECIAL_KEYS = ("n_envs", "n_timesteps", "policy", "policy_kwargs", "normalize", "env_kwargs")
+"""Keys handled by the training script itself; all others go to the algorithm."""
+
+ACTIVATIONS = ("ReLU", "Tanh", "ELU", "LeakyReLU", "SiLU", "GELU")
+"""``torch.nn`` activation classes a ``policy_kwargs`` string may name as ``nn.<Name>``."""
+
+
+class HyperparamsError(ValueError):
+    """A hyperparameter file or value is invalid; the message says where and how to fix it."""
+
+
+# ------------------------------------------------------------------------------ reading
+
+
+def load_file(path: str | Path) -> dict[str, dict[str, Any]]:
+    """Read a hyperparameter file: ``{env_id: {key: value}}``.
+
+    Raises:
+        HyperparamsError: if the file is missing, malformed, or not a mapping of mappings.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise HyperparamsError(f"{path}: cannot read hyperparameter file ({exc.strerror or exc});"
+                               f" pass --conf an existing .yml file") from None
+    try:
+        import yaml  # type: ignore[import-untyped, unused-ignore]
+    except ImportError:
+        data: Any = read_yaml_subset(text, str(path))
+    else:
+        try:
+            data = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise HyperparamsError(f"{path}: not valid YAML: {exc}") from None
+    if not isinstance(data, dict) or not all(isinstance(v, dict) for v in data.values()):
+        raise HyperparamsError(f"{path}: expected a mapping of env ids to mappings of "
+                               f"hyperparameters, as in baselines/hyperparams/ppo.yml")
+    return {str(k): dict(v) for k, v in data.items()}
+
+
+_KEY_LINE = re.compile(r"^(?P<indent> *)(?P<key>[A-Za-z0-9_.<-]+):(?:\s+(?P<value>.*))?$")
+
+
+def _strip_comment(line: str) -> str:
+    # A '#' starts a comment at line start or after a space, outside quotes.
+    quote = ""
+    for i, ch in enumerate(line):
+        if quote:
+            if ch == quote:
+                quote = ""
+        elif ch in "\"'":
+            quote = ch
+        elif ch == "#" and (i == 0 or line[i - 1] in " \t"):
+            return line[:i].rstrip()
+    return line.rstrip()
+
+
+def _scalar(text: str, where: str) -> Any:
+    if text.startswith("'") and text.endswith("'") and len(text) >= 2:
+        return text[1:-1].replace("''", "'")
+    try:
+        return json.loads(text)  # numbers, true/false/null, "strings", [...] and {...}
+    except json.JSONDecodeError:
+        pass
+    if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.\-]*", text) and text not in (
+            "True", "False", "yes", "no", "on", "off", "Yes", "No", "None", "~"):
+        return text  # a plain word such as MlpPolicy
+    raise HyperparamsError(f"{where}: value {text!r} is outside the YAML subset read without "
+                           f"PyYAML; quote it, write it as JSON, or pip install pyyaml")
+
+
+def read_yaml_subset(text: str, source: str = "<yaml>") -> dict[str, dict[str, Any]]:
+    """Parse the YAML subset described in the module docstring (no PyYAML needed).
+
+    Raises:
+        HyperparamsError: naming the line of anything outside the subset.
+    """
+    out: dict[str, dict[str, Any]] = {}
+    anchors: dict[str, dict[str, Any]] = {}
+    current: dict[str, Any] | None = None
+    merged: set[str] = set()  # keys that came from a merge: explicit keys override them
+    for number, raw in enumerate(text.splitlines(), start=1):
+        where = f"{source}:{number}"
+        line = _strip_comment(raw)
+        if not line.strip():
+            continue
+        if "\t" in line[: len(line) - len(line.lstrip())]:
+            raise HyperparamsError(f"{where}: tab in indentation; indent with spaces")
+        m = _KEY_LINE.match(line)
+        if m is None:
+            raise HyperparamsError(f"{where}: expected 'key: value', got {raw.strip()!r}")
+        indent, key, value = len(m["indent"]), m["key"], m["value"]
+        if indent == 0:
+            if key in out:
+                raise HyperparamsError(f"{where}: duplicate entry {key!r}")
+            current, merged = {}, set()
+            out[key] = current
+            if value:
+                if not re.fullmatch(r"&[A-Za-z0-9_-]+", value):
+                    raise HyperparamsError(f"{where}: an entry line holds only 'env-id:' or "
+                                           f"'env-id: &anchor', got {value!r}")
+                anchors[value[1:]] = current
+            continue
+        if current is None or indent != 2:
+            raise HyperparamsError(f"{where}: settings are indented by two spaces under an "
+                                   f"env id; nested blocks are not supported without PyYAML "
+                                   f"(write nested mappings as {{...}} on one line)")
+        if value is None:
+            raise HyperparamsError(f"{where}: {key!r} has no value on its line; nested blocks "
+                                   f"are not supported without PyYAML (write nested mappings "
+                                   f"as {{...}} on one line)")
+        if key == "<<":
+            if not value.startswith("*") or value[1:] not in anchors:
+                raise HyperparamsError(f"{where}: '<<:' needs a defined '*anchor', got "
+                                       f"{value!r} (defined: {sorted(anchors)})")
+            for k, v in anchors[value[1:]].items():
+                if k not in current or k in merged:
+                    current[k] = v
+                    merged.add(k)
+            continue
+        if key in current and key not in merged:
+            raise HyperparamsError(f"{where}: duplicate key {key!r}")
+        current[key] = _scalar(value, where)
+        merged.discard(key)
+    return out
+
+
+# ------------------------------------------------------------------------------ safe parsing
+
+
+def _resolve_name(node: ast.expr, where: str) -> Any:
+    if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+            and node.value.id == "nn" and node.attr in ACTIVATIONS):
+        import torch.nn
+
+        return getattr(torch.nn, node.attr)
+    if isinstance(node, ast.Name) and node.id in ("True", "False", "None"):
+        return {"True": True, "False": False, "None": None}[node.id]
+    shown = ast.unparse(node)
+    raise HyperparamsError(f"{where}: name {shown!r} is not allowed; use literals, dict(...), "
+                           f"[...] and nn.<{'|'.join(ACTIVATIONS)}>")
+
+
+def _literal(node: ast.expr, where: str) -> Any:
+    if isinstance(node, ast.Constant) and isinstance(node.value, (int, float, str, bool,
+                                                                  type(None))):
+        return node.value
+    if (isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd))
+            and isinstance(node.operand, ast.Constant)
+            and isinstance(node.operand.value, (int, float))):
+        return -node.operand.value if isinstance(node.op, ast.USub) else node.operand.value
+    if isinstance(node, ast.List):
+        return [_literal(e, where) for e in node.elts]
+    if isinstance(node, ast.Tuple):
+        return tuple(_literal(e, where) for e in node.elts)
+    if isinstance(node, ast.Dict):
+        if any(k is None for k in node.keys):
+            raise HyperparamsError(f"{where}: '**' unpacking is not allowed")
+        return {_literal(k, where): _literal(v, where)  # type: ignore[arg-type]
+                for k, v in zip(node.keys, node.values, strict=True)}
+    if isinstance(node, ast.Call):
+        if not (isinstance(node.func, ast.Name) and node.func.id == "dict") or node.args:
+            raise HyperparamsError(f"{where}: only dict(key=value, ...) calls are allowed, got "
+                                   f"{ast.unparse(node)!r}")
+        if any(kw.arg is None for kw in node.keywords):
+            raise HyperparamsError(f"{where}: '**' unpacking is not allowed")
+        return {str(kw.arg): _literal(kw.value, where) for kw in node.keywords}
+    return _resolve_name(node, where)
+
+
+def parse_kwargs_string(value: str | Mapping[str, Any] | None,
+                        where: str = "policy_kwargs") -> dict[str, Any]:
+    """Turn an rl-zoo style ``"dict(net_arch=[64, 64], activation_fn=nn.Tanh)"`` into a dict.
+
+    A mapping is returned as a dict, None as ``{}``. Nothing is evaluated: see the module
+    docstring for what is accepted.
+
+    Raises:
+        HyperparamsError: for a syntax error or anything outside the accepted forms.
+    """
+    if value is None:
+        return {}
+    if isinstance(value, Mapping):
+        return dict(value)
+    if not isinstance(value, str):
+        raise HyperparamsError(f"{where}: expected a string such as \"dict(net_arch=[64, 64])\","
+                               f" got {value!r}")
+    try:
+        tree = ast.parse(value.strip(), mode="eval")
+    except SyntaxError as exc:
+        raise HyperparamsError(f"{where}: not a Python expression ({exc.msg}): {value!r}"
+                               ) from None
+    result = _literal(tree.body, where)
+    if not isinstance(result, dict):
+        raise HyperparamsError(f"{where}: expected dict(...) or {{...}}, got {value!r}")
+    return result
+
+
+def schedule(value: Any, where: str) -> float | Callable[[float], float]:
+    """A number, or ``"lin_<x>"``: a schedule decaying linearly from x to 0 (rl-zoo's form)."""
+    if isinstance(value, str):
+        if value.startswith("lin_"):
+            try:
+                start = float(value[4:])
+            except ValueError:
+                raise HyperparamsError(f"{where}: bad linear schedule {value!r}; write e.g. "
+                                       f"lin_3.0e-4") from None
+            return _Linear(start)
+        try:
+            return float(value)  # PyYAML reads 3e-4 (no dot) as a string
+        except ValueError:
+            raise HyperparamsError(f"{where}: expected a number or 'lin_<number>', got "
+                                   f"{value!r}") from None
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    raise HyperparamsError(f"{where}: expected a number or 'lin_<number>', got {value!r}")
+
+
+class _Linear:
+    """``progress_remaining * start`` (SB3 passes progress remaining, 1 -> 0); picklable."""
+
+    def __init__(self, start: float) -> None:
+        self.start = start
+
+    def __call__(self, progress_remaining: float) -> float:
+        return progress_remaining * self.start
+
+    def __repr__(self) -> str:
+        return f"lin_{self.start:g}"

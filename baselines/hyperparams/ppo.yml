@@ -1,0 +1,50 @@
+# PPO hyperparameters in rl-zoo3's format: one entry per env id.
+# Read by baselines/train.py (python -m baselines.train --algo ppo --env <id>).
+# Untuned starting points (part 1 of the PPO issue); no model has been trained with them yet.
+#
+# Specialists: one per Table 2 workspace, 2M steps each. Episodes last up to 1,600 steps
+# (SPSet08), hence gamma 0.995 (a horizon of ~200 steps) and rollouts of 8 x 512 steps.
+# Values are written so that PyYAML and the reader without PyYAML agree (floats with a dot
+# and a signed exponent, nested mappings as JSON on one line).
+
+HVFF-SPSet01-v0: &specialist
+  n_envs: 8
+  n_timesteps: 2000000
+  policy: MlpPolicy
+  policy_kwargs: "dict(net_arch=dict(pi=[128, 128], vf=[128, 128]), log_std_init=-0.5)"
+  normalize: true
+  env_kwargs: {}
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.995
+  gae_lambda: 0.95
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.001
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+
+HVFF-SPSet02-v0:
+  <<: *specialist
+
+HVFF-SPSet04-v0:
+  <<: *specialist
+
+HVFF-SPSet05-v0:
+  <<: *specialist
+
+HVFF-SPSet06-v0:
+  <<: *specialist
+
+HVFF-SPSet07-v0:
+  <<: *specialist
+
+HVFF-SPSet08-v0:
+  <<: *specialist
+
+# Generalist: a new procedural workspace every episode (up to 2,800 steps), 5M steps.
+HVFF-Random-v0:
+  <<: *specialist
+  n_timesteps: 5000000
+  env_kwargs: {"procedural": {"difficulty": 0.5}}

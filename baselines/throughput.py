@@ -1,0 +1,57 @@
+"""Print the stepping throughput of DummyVecEnv and SubprocVecEnv on hvff_gym envs.
+
+```sh
+python -m baselines.throughput [--env HVFF-SPSet08-v0 HVFF-Random-v0] [--n-envs 8] \\
+    [--steps 20000]
+```
+
+Steps the vectorised envs (``baselines.train.make_vec_env``, so with ``VecMonitor``) with
+uniform random actions and prints env steps per second (all envs together); ``--steps`` is
+the total over all envs. No policy is involved: this is the ceiling the env sets on training.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+from baselines.train import VecKind, make_vec_env
+
+
+def measure(env_id: str, vec: VecKind, n_envs: int, steps: int, seed: int = 0) -> float:
+    """Env steps per second of ``n_envs`` copies of ``env_id`` under ``vec``."""
+    venv = make_vec_env(env_id, n_envs, seed, None, vec)
+    try:
+        venv.reset()
+        rng = np.random.default_rng(seed)
+        n_calls = max(steps // n_envs, 1)
+        actions = rng.uniform(-1.0, 1.0, (n_calls, n_envs, 2)).astype(np.float32)
+        start = time.perf_counter()
+        for a in actions:
+            venv.step(a)
+        return n_calls * n_envs / (time.perf_counter() - start)
+    finally:
+        venv.close()
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Measure and print a table."""
+    p = argparse.ArgumentParser(prog="python -m baselines.throughput")
+    p.add_argument("--env", nargs="+", default=["HVFF-SPSet08-v0", "HVFF-Random-v0"])
+    p.add_argument("--n-envs", type=int, default=8)
+    p.add_argument("--steps", type=int, default=20_000)
+    args = p.parse_args(argv)
+    print(f"| env | DummyVecEnv [steps/s] | SubprocVecEnv [steps/s] |  ({args.n_envs} envs, "
+          f"{args.steps} steps)")
+    print("|---|---|---|")
+    for env_id in args.env:
+        dummy = measure(env_id, "dummy", args.n_envs, args.steps)
+        sub = measure(env_id, "subproc", args.n_envs, args.steps)
+        print(f"| {env_id} | {dummy:,.0f} | {sub:,.0f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,312 @@
+"""Train a Stable-Baselines3 agent on an hvff_gym env with rl-zoo3 style hyperparameters.
+
+```sh
+python -m baselines.train --algo ppo --env HVFF-SPSet08-v0 [--n-timesteps N] [--seed S] \\
+    [--vec dummy|subproc] [--log-dir runs/] [--conf baselines/hyperparams/ppo.yml] \\
+    [--hyperparams n_envs:2 'policy_kwargs:"dict(net_arch=[16])"']
+```
+
+Writes to ``<log-dir>/<algo>/<env-id>_<seed>/``: ``model.zip``, ``vecnormalize.pkl`` (when
+``normalize``), ``hyperparams.json`` (the settings used), ``monitor.csv`` (training episodes,
+with ``is_success``), ``evaluations.npz`` and ``best_model.zip`` (``EvalCallback``, which
+also logs ``eval/success_rate`` from ``info["is_success"]``), ``checkpoints/``, ``progress.csv``
+and TensorBoard event files when tensorboard is installed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import sys
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from baselines.hyperparams import (
+    SPECIAL_KEYS,
+    HyperparamsError,
+    load_file,
+    parse_kwargs_string,
+    schedule,
+)
+
+DEFAULT_CONF_DIR = Path(__file__).resolve().parent / "hyperparams"
+"""Where ``<algo>.yml`` is looked up when ``conf`` is not given."""
+
+ALGOS = ("ppo",)
+"""Algorithms this script trains (the hyperparameter file is ``<algo>.yml``)."""
+
+EVAL_SEED_OFFSET = 10_000
+"""The evaluation env is seeded ``seed + EVAL_SEED_OFFSET``: episodes unseen in training."""
+
+VecKind = Literal["dummy", "subproc"]
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """What :func:`train` produced.
+
+    Attributes:
+        run_dir: The run's folder.
+        model_path: The final model (``model.zip``).
+        vecnormalize_path: The ``VecNormalize`` statistics, or None without ``normalize``.
+        timesteps: Environment steps trained.
+        seconds: Wall time of ``learn`` [s].
+    """
+
+    run_dir: Path
+    model_path: Path
+    vecnormalize_path: Path | None
+    timesteps: int
+    seconds: float
+
+    @property
+    def timesteps_per_s(self) -> float:
+        """Training throughput, evaluation and checkpoints included [steps/s]."""
+        return self.timesteps / self.seconds if self.seconds > 0 else float("nan")
+
+
+def load_hyperparams(env_id: str, conf: str | Path | None = None, algo: str = "ppo",
+                     overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The settings for ``env_id`` from ``conf`` (default ``hyperparams/<algo>.yml``).
+
+    ``overrides`` replace single keys (as ``--hyperparams key:value``).
+
+    Raises:
+        HyperparamsError: if the file has no entry for ``env_id`` (listing those it has).
+    """
+    path = Path(conf) if conf is not None else DEFAULT_CONF_DIR / f"{algo}.yml"
+    table = load_file(path)
+    if env_id not in table:
+        raise HyperparamsError(f"{path}: no entry for {env_id!r}; entries: {sorted(table)}. "
+                               f"Add one, or pass --conf another file")
+    params = dict(table[env_id])
+    params.update(overrides or {})
+    return params
+
+
+def _make_env_fn(env_id: str, env_kwargs: Mapping[str, Any]) -> Callable[[], Any]:
+    """A picklable env factory (SubprocVecEnv sends it to its workers)."""
+    return _EnvFactory(env_id, dict(env_kwargs))
+
+
+class _EnvFactory:
+    def __init__(self, env_id: str, env_kwargs: dict[str, Any]) -> None:
+        self.env_id = env_id
+        self.env_kwargs = env_kwargs
+
+    def __call__(self) -> Any:
+        import gymnasium as gym
+
+        import hvff_gym  # noqa: F401 - registers the ids in a fresh worker process
+
+        return gym.make(self.env_id, **self.env_kwargs)
+
+
+def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: Mapping[str, Any] | None,
+                 vec: VecKind = "dummy", monitor_path: Path | None = None) -> Any:
+    """``n_envs`` copies of ``env_id`` in a ``VecMonitor`` (logging ``is_success``), seeded.
+
+    Env ``i`` is seeded ``seed + i`` at its first reset.
+    """
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor
+
+    if vec not in ("dummy", "subproc"):
+        raise ValueError(f"vec must be 'dummy' or 'subproc', got {vec!r}")
+    if not (isinstance(n_envs, int) and n_envs >= 1):
+        raise HyperparamsError(f"n_envs must be an int >= 1, got {n_envs!r}")
+    fns = [_make_env_fn(env_id, env_kwargs or {}) for _ in range(n_envs)]
+    venv = DummyVecEnv(fns) if vec == "dummy" else SubprocVecEnv(fns)
+    venv.seed(seed)
+    return VecMonitor(venv, str(monitor_path) if monitor_path else None,
+                      info_keywords=("is_success",))
+
+
+def _algo_kwargs(params: Mapping[str, Any], algo_cls: type) -> dict[str, Any]:
+    import inspect
+
+    valid = set(inspect.signature(algo_cls).parameters) - {
+        "policy", "env", "policy_kwargs", "seed", "verbose", "tensorboard_log",
+        "_init_setup_model"}
+    kwargs = {k: v for k, v in params.items() if k not in SPECIAL_KEYS}
+    unknown = sorted(set(kwargs) - valid)
+    if unknown:
+        raise HyperparamsError(f"unknown hyperparameter(s) {unknown} for {algo_cls.__name__}; "
+                               f"valid: {sorted(valid | set(SPECIAL_KEYS))}")
+    for key in ("learning_rate", "clip_range"):
+        if key in kwargs:
+            kwargs[key] = schedule(kwargs[key], key)
+    return kwargs
+
+
+def _normalize_kwargs(value: Any) -> dict[str, Any] | None:
+    if value is False or value is None:
+        return None
+    if value is True:
+        return {}
+    return parse_kwargs_string(value, "normalize")
+
+
+def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, seed: int = 0,
+          vec: VecKind = "dummy", log_dir: str | Path = "runs", conf: str | Path | None = None,
+          overrides: Mapping[str, Any] | None = None, eval_freq: int = 50_000,
+          n_eval_episodes: int = 10, save_freq: int = 250_000, progress_bar: bool = True,
+          verbose: int = 1, device: str = "cpu") -> TrainResult:
+    """Train ``algo`` on ``env_id`` with the settings from ``conf``; see the module docstring.
+
+    Args:
+        env_id: A registered id, e.g. ``"HVFF-SPSet08-v0"``.
+        algo: ``"ppo"``.
+        n_timesteps: Steps to train (default: the file's ``n_timesteps``).
+        seed: Seeds torch, numpy, the algorithm and the envs (env i: ``seed + i``).
+        vec: ``"dummy"`` (one process) or ``"subproc"`` (one process per env).
+        log_dir: Parent folder; the run goes to ``<log_dir>/<algo>/<env_id>_<seed>``.
+        conf: Hyperparameter file (default ``baselines/hyperparams/<algo>.yml``).
+        overrides: Replace single hyperparameters.
+        eval_freq: Evaluate every this many env steps (all envs together); 0 disables.
+        n_eval_episodes: Episodes per evaluation.
+        save_freq: Checkpoint every this many env steps; 0 disables.
+        progress_bar: Show SB3's tqdm + rich progress bar.
+        verbose: 0 silent, 1 SB3's training log on stdout.
+        device: Torch device; MLP policies run fastest on the CPU.
+
+    Raises:
+        HyperparamsError: for a missing entry or an invalid hyperparameter.
+    """
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import (
+        BaseCallback,
+        CheckpointCallback,
+        EvalCallback,
+    )
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.utils import set_random_seed
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    params = load_hyperparams(env_id, conf, algo, overrides)
+    total = int(n_timesteps if n_timesteps is not None else params.get("n_timesteps", 0))
+    if total < 1:
+        raise HyperparamsError(f"n_timesteps must be >= 1, got {total}; give --n-timesteps")
+    n_envs = int(params.get("n_envs", 1))
+    env_kwargs = params.get("env_kwargs") or {}
+    if not isinstance(env_kwargs, Mapping):
+        raise HyperparamsError(f"env_kwargs must be a mapping, got {env_kwargs!r}")
+    policy_kwargs = parse_kwargs_string(params.get("policy_kwargs"))
+    norm_kwargs = _normalize_kwargs(params.get("normalize", False))
+    algo_kwargs = _algo_kwargs(params, PPO)
+
+    run_dir = Path(log_dir) / algo / f"{env_id}_{seed}"
+    run_dir.mkdir(parents=True, exist_ok=True)
+    used = {**params, "n_timesteps": total, "seed": seed, "vec": vec, "algo": algo,
+            "env_id": env_id}
+    (run_dir / "hyperparams.json").write_text(json.dumps(used, indent=2, default=repr))
+
+    set_random_seed(seed)
+    train_env = make_vec_env(env_id, n_envs, seed, env_kwargs, vec, run_dir / "monitor.csv")
+    eval_env = make_vec_env(env_id, 1, seed + EVAL_SEED_OFFSET, env_kwargs, "dummy")
+    if norm_kwargs is not None:
+        train_env = VecNormalize(train_env, **norm_kwargs)
+        # Evaluation uses the training statistics (EvalCallback copies them) and raw rewards.
+        eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
+                                **{k: v for k, v in norm_kwargs.items()
+                                   if k not in ("training", "norm_reward")})
+
+    formats = ["stdout"] if verbose else []
+    formats.append("csv")
+    if importlib.util.find_spec("tensorboard") is not None:
+        formats.append("tensorboard")
+    elif verbose:
+        print("tensorboard is not installed: skipping TensorBoard logs "
+              "(pip install tensorboard); progress.csv has the same scalars")
+
+    model = PPO(params.get("policy", "MlpPolicy"), train_env, policy_kwargs=policy_kwargs,
+                seed=seed, verbose=verbose, device=device, **algo_kwargs)
+    model.set_logger(configure(str(run_dir), formats))
+
+    callbacks: list[BaseCallback] = []
+    if save_freq > 0:
+        callbacks.append(CheckpointCallback(max(save_freq // n_envs, 1),
+                                            str(run_dir / "checkpoints"), name_prefix="model",
+                                            save_vecnormalize=norm_kwargs is not None))
+    if eval_freq > 0:
+        callbacks.append(EvalCallback(eval_env, n_eval_episodes=n_eval_episodes,
+                                      eval_freq=max(eval_freq // n_envs, 1),
+                                      log_path=str(run_dir), best_model_save_path=str(run_dir),
+                                      deterministic=True, verbose=verbose))
+    start = time.perf_counter()
+    try:
+        model.learn(total, callback=callbacks, progress_bar=progress_bar)
+        seconds = time.perf_counter() - start
+        model_path = run_dir / "model.zip"
+        model.save(model_path)
+        norm_path: Path | None = None
+        if norm_kwargs is not None:
+            norm_path = run_dir / "vecnormalize.pkl"
+            train_env.save(str(norm_path))
+    finally:
+        train_env.close()
+        eval_env.close()
+    return TrainResult(run_dir, model_path, norm_path, int(model.num_timesteps), seconds)
+
+
+def _parse_override(text: str) -> tuple[str, Any]:
+    key, sep, raw = text.partition(":")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"--hyperparams takes key:value, got {text!r}")
+    try:
+        value: Any = json.loads(raw)
+    except json.JSONDecodeError:
+        value = raw  # a bare string, e.g. policy:MlpPolicy
+    return key, value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command-line interface."""
+    p = argparse.ArgumentParser(prog="python -m baselines.train", description=__doc__.split(
+        "\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--algo", choices=ALGOS, default="ppo")
+    p.add_argument("--env", required=True, help="registered env id, e.g. HVFF-SPSet08-v0")
+    p.add_argument("--n-timesteps", type=int, default=None,
+                   help="steps to train (default: the file's n_timesteps)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--vec", choices=("dummy", "subproc"), default="dummy")
+    p.add_argument("--log-dir", default="runs")
+    p.add_argument("--conf", default=None, help="hyperparameter file (default: "
+                   "baselines/hyperparams/<algo>.yml)")
+    p.add_argument("--hyperparams", nargs="*", type=_parse_override, default=[],
+                   metavar="KEY:VALUE", help="override single hyperparameters (JSON values)")
+    p.add_argument("--eval-freq", type=int, default=50_000, help="env steps; 0 disables")
+    p.add_argument("--eval-episodes", type=int, default=10)
+    p.add_argument("--save-freq", type=int, default=250_000, help="env steps; 0 disables")
+    p.add_argument("--no-progress-bar", action="store_true")
+    p.add_argument("--verbose", type=int, default=1)
+    p.add_argument("--device", default="cpu")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> TrainResult:
+    """Run the command line; returns what was trained."""
+    args = build_parser().parse_args(argv)
+    try:
+        result = train(args.env, algo=args.algo, n_timesteps=args.n_timesteps, seed=args.seed,
+                       vec=args.vec, log_dir=args.log_dir, conf=args.conf,
+                       overrides=dict(args.hyperparams), eval_freq=args.eval_freq,
+                       n_eval_episodes=args.eval_episodes, save_freq=args.save_freq,
+                       progress_bar=not args.no_progress_bar, verbose=args.verbose,
+                       device=args.device)
+    except HyperparamsError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
+    print(f"trained {result.timesteps} steps in {result.seconds:.1f} s "
+          f"({result.timesteps_per_s:.0f} steps/s); saved {result.model_path}"
+          + (f" and {result.vecnormalize_path}" if result.vecnormalize_path else ""))
+    return result
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,127 @@
+"""RandomNavigationEnv: NavigationEnv on a new procedural workspace every episode."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, Literal
+
+import numpy as np
+import shapely
+
+from hvff_gym.envs import random_max_episode_steps
+from hvff_gym.envs.navigation import NavigationEnv, _as_config
+from hvff_gym.known_map import KnownMap
+from hvff_gym.procedural import ProceduralParams, generate_workspace
+from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
+from hvff_gym.sim.world import World
+from hvff_gym.workspace import Workspace
+
+_SEED_BOUND = 2**31
+"""Workspace seeds are drawn from ``[0, _SEED_BOUND)``."""
+
+
+class RandomNavigationEnv(NavigationEnv):
+    """## Description
+
+    :class:`~hvff_gym.envs.navigation.NavigationEnv` on a procedural workspace
+    (:func:`hvff_gym.procedural.generate_workspace`) drawn anew on every ``reset``: concave
+    U and V traps, stars, walls with gaps and convex clutter on a 16 x 16 m field, always
+    solvable through passages at least 1 m wide. For training policies that generalise
+    beyond the shipped workspaces.
+
+    ## Action Space, Observation Space, Rewards
+
+    As ``NavigationEnv``; the spaces do not depend on the workspace. The goal-distance
+    observation is normalised by the field diagonal, fixed by ``procedural.size_m``.
+
+    ## Starting State
+
+    Each ``reset`` draws a workspace seed from ``np_random`` and generates that workspace
+    (``info["workspace_seed"]``; ``generate_workspace(seed, params)`` rebuilds it), then
+    jitters its start as ``NavigationEnv`` does. So ``reset(seed=k)`` always gives the same
+    workspace and start, and later resets without a seed continue the sequence.
+    ``options={"start": ..., "goal": ...}`` apply to the new workspace: to place them in a
+    known one, look at ``reset(seed=k)`` first, then pass ``reset(seed=k, options=...)``.
+
+    ## Episode End
+
+    As ``NavigationEnv``; the step limit is fixed for the field (:func:`random_max_episode_steps`,
+    2,800 steps on 16 x 16 m).
+
+    ## Arguments
+
+    ```python
+    import gymnasium as gym
+    import hvff_gym
+
+    env = gym.make("HVFF-Random-v0", procedural={"difficulty": 0.8, "obstacle_count": [4, 8]})
+    ```
+
+    - ``procedural``: a :class:`~hvff_gym.procedural.ProceduralParams` or a dict of its fields.
+    - every other ``NavigationEnv`` argument except ``workspace``.
+
+    ## Version History
+
+    - v0: initial release.
+
+    ## Notes
+
+    - Generating a workspace takes about 20-30 ms (median), so a reset costs as much as a few
+      hundred steps; with 2,800-step episodes this is a few percent of training time.
+    - Before the first ``reset``, ``workspace`` is the one of seed 0.
+    - The renderer is rebuilt on each reset (it caches the static workspace drawing); in
+      ``human`` mode that reopens the window.
+    """
+
+    def __init__(
+        self,
+        render_mode: Literal["human", "rgb_array"] | None = None,
+        *,
+        procedural: ProceduralParams | Mapping[str, Any] | None = None,
+        drive: DriveConfig | Mapping[str, Any] | None = None,
+        sensor: RangeSensorConfig | Mapping[str, Any] | None = None,
+        max_episode_steps: int | None = None,
+        **kwargs: Any,
+    ) -> None:
+        if "workspace" in kwargs:
+            raise ValueError("RandomNavigationEnv draws its own workspaces: drop workspace=..., "
+                             "or use HVFF-Custom-v0 for a fixed one")
+        self.procedural = ProceduralParams.from_mapping(
+            dict(procedural) if isinstance(procedural, Mapping) else procedural)
+        drive_config = _as_config(drive, DriveConfig, "drive")
+        if max_episode_steps is None:
+            max_episode_steps = random_max_episode_steps(self.procedural, drive_config)
+        self.workspace_seed = 0
+        super().__init__(generate_workspace(0, self.procedural), render_mode, drive=drive,
+                         sensor=sensor, max_episode_steps=max_episode_steps, **kwargs)
+
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Draw a new workspace, then start an episode in it; see Starting State."""
+        # Seed first (Gymnasium's reset), so the workspace is drawn from the seeded np_random;
+        # NavigationEnv.reset with seed=None then keeps that generator.
+        super(NavigationEnv, self).reset(seed=seed)
+        self.workspace_seed = int(self.np_random.integers(_SEED_BOUND))
+        self._set_workspace(generate_workspace(self.workspace_seed, self.procedural))
+        return super().reset(seed=None, options=options)
+
+    def _set_workspace(self, workspace: Workspace) -> None:
+        """Rebuild everything NavigationEnv.__init__ derives from the workspace."""
+        self.workspace = workspace
+        self.known_map = KnownMap.from_workspace(workspace, self.sensor, self.drive,
+                                                 self.goal_radius_m)
+        self.world = World(workspace, self.drive, self.sensor)
+        self._solid = shapely.union_all([o.polygon for o in workspace.obstacles])
+        shapely.prepare(self._solid)
+        self._inv_diag = 1.0 / workspace.diagonal_m
+        self._goal = (workspace.goal.x, workspace.goal.y)
+        self._start_xy = (workspace.start.x, workspace.start.y)
+        if self._renderer is not None:  # it caches the static drawing of the old workspace
+            self._renderer.close()
+            self._renderer = None
+
+    def _info(self, clearance: float, rewards: dict[str, float], collided: bool,
+              reached: bool) -> dict[str, Any]:
+        info = super()._info(clearance, rewards, collided, reached)
+        info["workspace_seed"] = self.workspace_seed
+        return info

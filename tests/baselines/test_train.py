@@ -1,0 +1,153 @@
+"""baselines: the hyperparameter file, its safe parsing, and a smoke run of the training."""
+
+from __future__ import annotations
+
+import csv
+import inspect
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import hvff_gym  # noqa: F401 - registers the ids
+from baselines import hyperparams as hp
+from baselines import train as tr
+
+# baselines imports stable_baselines3 only inside functions: skip here, not on import.
+pytest.importorskip("stable_baselines3")
+
+PPO_YML = Path(tr.DEFAULT_CONF_DIR) / "ppo.yml"
+TABLE2_IDS = [f"HVFF-SPSet0{k}-v0" for k in (1, 2, 4, 5, 6, 7, 8)]
+TINY = ["n_envs:2", "n_steps:64", "batch_size:64", "n_epochs:1",
+        'policy_kwargs:"dict(net_arch=[16])"']
+
+
+# ------------------------------------------------------------------------------ the file
+
+
+def test_ppo_yml_has_the_table2_specialists_and_the_generalist() -> None:
+    table = hp.load_file(PPO_YML)
+    assert set(table) == {*TABLE2_IDS, "HVFF-Random-v0"}
+    assert all(gym.spec(env_id) is not None for env_id in table)
+    for env_id in TABLE2_IDS:
+        assert table[env_id]["n_timesteps"] == 2_000_000
+    assert table["HVFF-Random-v0"]["n_timesteps"] == 5_000_000
+    assert table["HVFF-Random-v0"]["env_kwargs"] == {"procedural": {"difficulty": 0.5}}
+    from stable_baselines3 import PPO
+
+    valid = set(inspect.signature(PPO.__init__).parameters)
+    for env_id, entry in table.items():
+        assert {"n_envs", "policy", "policy_kwargs", "normalize"} <= set(entry), env_id
+        assert set(entry) - set(hp.SPECIAL_KEYS) <= valid, env_id
+        kwargs = hp.parse_kwargs_string(entry["policy_kwargs"])
+        assert kwargs["net_arch"] == {"pi": [128, 128], "vf": [128, 128]}
+        assert entry["n_steps"] * entry["n_envs"] % entry["batch_size"] == 0
+
+
+def test_yaml_subset_reader_agrees_with_pyyaml() -> None:
+    yaml = pytest.importorskip("yaml")
+    text = PPO_YML.read_text()
+    assert hp.read_yaml_subset(text) == yaml.safe_load(text)
+
+
+def test_yaml_subset_reader_merges_anchors_and_refuses_what_it_cannot_read() -> None:
+    text = "a: &base\n  x: 1\n  y: [1, 2]\nb:\n  <<: *base\n  x: 3.0e-4  # comment\n"
+    assert hp.read_yaml_subset(text) == {"a": {"x": 1, "y": [1, 2]},
+                                         "b": {"x": 3e-4, "y": [1, 2]}}
+    with pytest.raises(hp.HyperparamsError, match=r"<yaml>:2: .*nested blocks"):
+        hp.read_yaml_subset("a:\n  env_kwargs:\n    procedural: 1\n")
+    with pytest.raises(hp.HyperparamsError, match="outside the YAML subset"):
+        hp.read_yaml_subset("a:\n  policy: yes\n")
+
+
+# ------------------------------------------------------------------------------ safe parsing
+
+
+def test_policy_kwargs_strings_parse_without_eval() -> None:
+    import torch.nn
+
+    out = hp.parse_kwargs_string("dict(net_arch=dict(pi=[64], vf=[64]), activation_fn=nn.Tanh,"
+                                 " log_std_init=-0.5, ortho_init=False)")
+    assert out == {"net_arch": {"pi": [64], "vf": [64]}, "activation_fn": torch.nn.Tanh,
+                   "log_std_init": -0.5, "ortho_init": False}
+    assert hp.parse_kwargs_string("{'norm_obs': True}") == {"norm_obs": True}
+    for bad in ("__import__('os').system('true')", "dict(x=open('f'))", "dict(**{'a': 1})",
+                "nn.Module.__subclasses__()", "[1, 2]", "dict(x=os.sep)"):
+        with pytest.raises(hp.HyperparamsError):
+            hp.parse_kwargs_string(bad)
+
+
+def test_linear_schedules() -> None:
+    lin = hp.schedule("lin_3.0e-4", "learning_rate")
+    assert callable(lin) and lin(1.0) == pytest.approx(3e-4) and lin(0.5) == pytest.approx(1.5e-4)
+    assert hp.schedule("3e-4", "learning_rate") == pytest.approx(3e-4)
+    with pytest.raises(hp.HyperparamsError, match="learning_rate"):
+        hp.schedule("fast", "learning_rate")
+
+
+def test_unknown_entries_and_hyperparameters_are_reported(tmp_path: Path) -> None:
+    with pytest.raises(hp.HyperparamsError, match="no entry for 'HVFF-Nope-v0'"):
+        tr.load_hyperparams("HVFF-Nope-v0")
+    with pytest.raises(hp.HyperparamsError, match=r"unknown hyperparameter\(s\) \['n_step'\]"):
+        tr.train("HVFF-SPSet08-v0", n_timesteps=64, log_dir=tmp_path,
+                 overrides={"n_step": 64}, progress_bar=False, verbose=0)
+
+
+# ------------------------------------------------------------------------------ training
+
+
+def test_smoke_training_saves_a_model_that_loads_and_acts(tmp_path: Path) -> None:
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    result = tr.main(["--algo", "ppo", "--env", "HVFF-SPSet08-v0", "--n-timesteps", "256",
+                      "--seed", "3", "--log-dir", str(tmp_path), "--eval-freq", "128",
+                      "--eval-episodes", "1", "--save-freq", "128", "--verbose", "0",
+                      "--hyperparams", *TINY])
+    run = tmp_path / "ppo" / "HVFF-SPSet08-v0_3"
+    assert result.run_dir == run and result.timesteps == 256
+    assert result.model_path == run / "model.zip" and result.model_path.exists()
+    assert result.vecnormalize_path == run / "vecnormalize.pkl"
+    assert sorted(p.name for p in (run / "checkpoints").iterdir()) == [
+        "model_128_steps.zip", "model_256_steps.zip",
+        "model_vecnormalize_128_steps.pkl", "model_vecnormalize_256_steps.pkl"]
+    # EvalCallback recorded success (from info["is_success"]), the monitor logs it too.
+    evals = np.load(run / "evaluations.npz")
+    assert evals["successes"].shape == (2, 1)
+    with (run / "monitor.csv").open() as f:
+        next(f)  # the JSON header line
+        assert "is_success" in next(csv.reader(f))
+
+    model = PPO.load(result.model_path, device="cpu")
+    assert model.policy.mlp_extractor.policy_net[0].out_features == 16
+    venv = VecNormalize.load(str(result.vecnormalize_path),
+                             DummyVecEnv([lambda: gym.make("HVFF-SPSet08-v0")]))
+    venv.training = False
+    obs = venv.reset()
+    for _ in range(5):
+        action, _ = model.predict(obs, deterministic=True)
+        assert action.shape == (1, 2) and np.all(np.abs(action) <= 1.0)
+        obs, _, _, _ = venv.step(action)
+    venv.close()
+
+
+def test_same_seed_same_model(tmp_path: Path) -> None:
+    from stable_baselines3 import PPO
+
+    def run(log: Path) -> dict:
+        r = tr.main(["--env", "HVFF-SPSet01-v0", "--n-timesteps", "128", "--seed", "1",
+                     "--log-dir", str(log), "--eval-freq", "0", "--save-freq", "0",
+                     "--verbose", "0", "--no-progress-bar", "--hyperparams", *TINY])
+        return PPO.load(r.model_path, device="cpu").policy.state_dict()
+
+    a, b = run(tmp_path / "a"), run(tmp_path / "b")
+    assert all(np.array_equal(a[k].numpy(), b[k].numpy()) for k in a)
+
+
+@pytest.mark.slow
+def test_generalist_trains_with_subprocess_envs(tmp_path: Path) -> None:
+    result = tr.main(["--env", "HVFF-Random-v0", "--n-timesteps", "256", "--vec", "subproc",
+                      "--log-dir", str(tmp_path), "--eval-freq", "0", "--save-freq", "0",
+                      "--verbose", "0", "--no-progress-bar", "--hyperparams", *TINY])
+    assert result.timesteps == 256 and result.model_path.exists()
