@@ -28,6 +28,24 @@ import numpy as np
 from hvff_gym.policies.ga.grid import Cell, PlanningGrid
 
 
+def check_ga_sizes(params: object, population_size: int, generations: int,
+                   stall_generations: int, tournament_size: int, elite: int) -> None:
+    """Validate the counts every GA's parameters share; the message names ``params``' class.
+
+    Raises:
+        ValueError: naming the field, the value and the allowed range.
+    """
+    name = type(params).__name__
+    if population_size < 4 or generations < 1 or stall_generations < 1:
+        raise ValueError(f"{name}: population_size >= 4, generations >= 1 and "
+                         f"stall_generations >= 1 needed, got {params}")
+    if not 1 <= tournament_size <= population_size:
+        raise ValueError(f"{name}: tournament_size must be in [1, population_size], got "
+                         f"{tournament_size}")
+    if not 0 <= elite < population_size:
+        raise ValueError(f"{name}: elite must be in [0, population_size), got {elite}")
+
+
 @dataclass(frozen=True)
 class GeislerParams:
     """Parameters of :func:`plan_geisler`.
@@ -62,15 +80,8 @@ class GeislerParams:
     blocked_penalty: float = 100.0
 
     def __post_init__(self) -> None:
-        if self.population_size < 4 or self.generations < 1 or self.stall_generations < 1:
-            raise ValueError(f"GeislerParams: population_size >= 4, generations >= 1 and "
-                             f"stall_generations >= 1 needed, got {self}")
-        if not 1 <= self.tournament_size <= self.population_size:
-            raise ValueError(f"GeislerParams: tournament_size must be in [1, population_size]"
-                             f", got {self.tournament_size}")
-        if not 0 <= self.elite < self.population_size:
-            raise ValueError(f"GeislerParams: elite must be in [0, population_size), got "
-                             f"{self.elite}")
+        check_ga_sizes(self, self.population_size, self.generations, self.stall_generations,
+                       self.tournament_size, self.elite)
         for name in ("crossover_rate", "mutation_rate", "shift_fraction", "line_fraction"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"GeislerParams: {name} must be in [0, 1], got "

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hvff_gym.policies.ga.geisler import GAResult
+from hvff_gym.policies.ga.geisler import GAResult, check_ga_sizes
 from hvff_gym.policies.ga.grid import Cell, PlanningGrid
 
 
@@ -83,15 +83,8 @@ class SedighiParams:
     turn_threshold_rad: float = 0.1
 
     def __post_init__(self) -> None:
-        if self.population_size < 4 or self.generations < 1 or self.stall_generations < 1:
-            raise ValueError(f"SedighiParams: population_size >= 4, generations >= 1 and "
-                             f"stall_generations >= 1 needed, got {self}")
-        if not 1 <= self.tournament_size <= self.population_size:
-            raise ValueError(f"SedighiParams: tournament_size must be in [1, population_size]"
-                             f", got {self.tournament_size}")
-        if not 0 <= self.elite < self.population_size:
-            raise ValueError(f"SedighiParams: elite must be in [0, population_size), got "
-                             f"{self.elite}")
+        check_ga_sizes(self, self.population_size, self.generations, self.stall_generations,
+                       self.tournament_size, self.elite)
         if not 0 <= self.max_initial_vias <= self.max_vias:
             raise ValueError(f"SedighiParams: need 0 <= max_initial_vias <= max_vias, got "
                              f"{self.max_initial_vias} and {self.max_vias}")
