@@ -112,6 +112,10 @@ def make_env(spec: WorkspaceSpec) -> gym.Env:
 class SB3Policy:
     """A saved Stable-Baselines3 PPO model as a benchmark policy (deterministic actions).
 
+    A model trained with ``normalize`` (``VecNormalize``) acts on normalised observations:
+    when a ``vecnormalize.pkl`` lies beside the ``.zip`` (as ``baselines.train`` writes it),
+    its statistics normalise every observation first, frozen, as at evaluation.
+
     Args:
         path: The ``.zip`` written by ``model.save``.
     """
@@ -120,12 +124,22 @@ class SB3Policy:
         from stable_baselines3 import PPO  # lazily: torch is heavy and optional
 
         self.model = PPO.load(path, device="cpu")
+        self.normalizer: Any = None
+        stats = Path(path).with_name("vecnormalize.pkl")
+        if stats.exists():
+            import pickle
+
+            with stats.open("rb") as f:
+                self.normalizer = pickle.load(f)  # a VecNormalize; no env is needed to apply it
+            self.normalizer.training = False
 
     def reset(self, observation: np.ndarray, info: Info) -> None:
         """Nothing to forget: the model is feed-forward."""
 
     def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
-        """``model.predict(observation, deterministic=True)``."""
+        """``model.predict(observation, deterministic=True)``, normalised first if trained so."""
+        if self.normalizer is not None:
+            observation = self.normalizer.normalize_obs(observation)
         action, _ = self.model.predict(observation, deterministic=True)
         return np.asarray(action, dtype=np.float32)
 

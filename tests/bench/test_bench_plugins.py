@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from hvff_gym.bench.cli import main
@@ -43,3 +44,27 @@ def test_ppo_model(tmp_path: Path) -> None:
     assert cell["trials"] == 1
     assert cell["success_rate"] == 0.0  # 64 steps of training do not reach a goal 13 m away
     assert cell["decision_ms_median"] > 0
+
+
+@pytest.mark.slow
+def test_ppo_model_with_vecnormalize_normalises_observations(tmp_path: Path) -> None:
+    gym = pytest.importorskip("gymnasium")
+    sb3 = pytest.importorskip("stable_baselines3")
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from hvff_gym.bench.registry import SB3Policy
+
+    venv = VecNormalize(DummyVecEnv([lambda: gym.make("HVFF-Fig3b-TouchingPair-v0")]))
+    model = sb3.PPO("MlpPolicy", venv, n_steps=64, batch_size=32, n_epochs=1, seed=0,
+                    policy_kwargs={"net_arch": [8]}, device="cpu")
+    model.learn(64)
+    model.save(tmp_path / "model.zip")
+    venv.save(str(tmp_path / "vecnormalize.pkl"))
+    policy = SB3Policy(str(tmp_path / "model.zip"))
+    assert policy.normalizer is not None and policy.normalizer.training is False
+    obs, info = gym.make("HVFF-Fig3b-TouchingPair-v0").reset(seed=0)
+    expected = np.clip((obs - venv.obs_rms.mean) / np.sqrt(venv.obs_rms.var + venv.epsilon),
+                       -venv.clip_obs, venv.clip_obs)
+    np.testing.assert_allclose(policy.normalizer.normalize_obs(obs), expected, rtol=1e-6)
+    want, _ = model.predict(expected.astype(np.float32), deterministic=True)
+    np.testing.assert_allclose(policy.act(obs, info), want, rtol=1e-6)
