@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -26,6 +26,7 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon, box
 
 from hvff_gym import geometry as geo
+from hvff_gym._config import coerce_config
 from hvff_gym.workspace import DEFAULT_ROBOT_DIAMETER_M, Workspace
 
 PASSAGE_MARGIN_M = 0.25
@@ -116,19 +117,7 @@ class ProceduralParams:
         Raises:
             ValueError: naming unknown keys and listing the valid ones.
         """
-        if value is None:
-            return cls()
-        if isinstance(value, cls):
-            return value
-        if isinstance(value, dict):
-            names = {f.name for f in fields(cls)}
-            unknown = sorted(set(value) - names)
-            if unknown:
-                raise ValueError(f"procedural=...: unknown key(s) {unknown} for "
-                                 f"ProceduralParams; valid keys are {sorted(names)}")
-            return cls(**value)
-        raise TypeError(f"procedural=... must be a ProceduralParams or a dict, got "
-                        f"{type(value).__name__}")
+        return coerce_config(value, cls, "procedural=...")
 
 
 class GenerationError(RuntimeError):

@@ -5,13 +5,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields
-from typing import Any, Literal, TypeVar
+from typing import Any, Literal
 
 import gymnasium as gym
 import numpy as np
 import shapely
 from gymnasium import spaces
 
+from hvff_gym._config import coerce_config
 from hvff_gym.envs.limits import default_max_episode_steps
 from hvff_gym.known_map import KnownMap
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
@@ -42,27 +43,6 @@ class RewardConfig:
             value = getattr(self, f.name)
             if not (isinstance(value, (int, float)) and math.isfinite(value)):
                 raise ValueError(f"RewardConfig.{f.name} must be a finite number, got {value!r}")
-
-
-_Config = TypeVar("_Config", DriveConfig, RangeSensorConfig, RewardConfig)
-
-
-def _as_config(value: _Config | Mapping[str, Any] | None, cls: type[_Config],
-               arg: str) -> _Config:
-    """Accept a config dataclass, a dict of its fields (as from YAML), or None (defaults)."""
-    if value is None:
-        return cls()
-    if isinstance(value, cls):
-        return value
-    if isinstance(value, Mapping):
-        names = {f.name for f in fields(cls)}
-        unknown = sorted(set(value) - names)
-        if unknown:
-            raise ValueError(f"NavigationEnv({arg}=...): unknown key(s) {unknown} for "
-                             f"{cls.__name__}; valid keys are {sorted(names)}")
-        return cls(**value)
-    raise TypeError(f"NavigationEnv({arg}=...) must be a {cls.__name__} or a dict, got "
-                    f"{type(value).__name__}")
 
 
 class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -210,9 +190,9 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         if goal_radius_m <= 0:
             raise ValueError(f"goal_radius_m must be > 0, got {goal_radius_m!r}")
         self.workspace: Workspace = load_workspace(workspace)
-        self.drive = _as_config(drive, DriveConfig, "drive")
-        self.sensor = _as_config(sensor, RangeSensorConfig, "sensor")
-        self.reward_config = _as_config(reward, RewardConfig, "reward")
+        self.drive = coerce_config(drive, DriveConfig, "NavigationEnv(drive=...)")
+        self.sensor = coerce_config(sensor, RangeSensorConfig, "NavigationEnv(sensor=...)")
+        self.reward_config = coerce_config(reward, RewardConfig, "NavigationEnv(reward=...)")
         self.goal_radius_m = float(goal_radius_m)
         self.collision_mode = collision
         self.start_jitter_m = float(start_jitter_m)

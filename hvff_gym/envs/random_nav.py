@@ -8,8 +8,9 @@ from typing import Any, Literal
 import numpy as np
 import shapely
 
+from hvff_gym._config import coerce_config
 from hvff_gym.envs import random_max_episode_steps
-from hvff_gym.envs.navigation import NavigationEnv, _as_config
+from hvff_gym.envs.navigation import NavigationEnv
 from hvff_gym.known_map import KnownMap
 from hvff_gym.procedural import ProceduralParams, generate_workspace
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
@@ -88,7 +89,7 @@ class RandomNavigationEnv(NavigationEnv):
                              "or use HVFF-Custom-v0 for a fixed one")
         self.procedural = ProceduralParams.from_mapping(
             dict(procedural) if isinstance(procedural, Mapping) else procedural)
-        drive_config = _as_config(drive, DriveConfig, "drive")
+        drive_config = coerce_config(drive, DriveConfig, "NavigationEnv(drive=...)")
         if max_episode_steps is None:
             max_episode_steps = random_max_episode_steps(self.procedural, drive_config)
         self.workspace_seed = 0
