@@ -154,7 +154,8 @@ def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, see
           vec: VecKind = "dummy", log_dir: str | Path = "runs", conf: str | Path | None = None,
           overrides: Mapping[str, Any] | None = None, eval_freq: int = 50_000,
           n_eval_episodes: int = 10, save_freq: int = 250_000, progress_bar: bool = True,
-          verbose: int = 1, device: str = "cpu") -> TrainResult:
+          verbose: int = 1, device: str = "cpu", stop_success_rate: float | None = None,
+          stop_after_evals: int = 2, torch_threads: int | None = None) -> TrainResult:
     """Train ``algo`` on ``env_id`` with the settings from ``conf``; see the module docstring.
 
     Args:
@@ -172,6 +173,10 @@ def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, see
         progress_bar: Show SB3's tqdm + rich progress bar.
         verbose: 0 silent, 1 SB3's training log on stdout.
         device: Torch device; MLP policies run fastest on the CPU.
+        stop_success_rate: Stop early once ``stop_after_evals`` evaluations in a row reach
+            this success rate (needs ``eval_freq`` > 0); None trains ``n_timesteps``.
+        stop_after_evals: See ``stop_success_rate``.
+        torch_threads: ``torch.set_num_threads`` (1 lets two runs share two cores).
 
     Raises:
         HyperparamsError: for a missing entry or an invalid hyperparameter.
@@ -188,6 +193,13 @@ def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, see
     from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import VecNormalize
 
+    if stop_success_rate is not None and not (0.0 < stop_success_rate <= 1.0 and eval_freq > 0):
+        raise ValueError(f"stop_success_rate must be in (0, 1] with eval_freq > 0, got "
+                         f"{stop_success_rate!r} (eval_freq {eval_freq})")
+    if torch_threads is not None:
+        import torch
+
+        torch.set_num_threads(int(torch_threads))
     params = load_hyperparams(env_id, conf, algo, overrides)
     total = int(n_timesteps if n_timesteps is not None else params.get("n_timesteps", 0))
     if total < 1:
@@ -237,7 +249,10 @@ def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, see
         callbacks.append(EvalCallback(eval_env, n_eval_episodes=n_eval_episodes,
                                       eval_freq=max(eval_freq // n_envs, 1),
                                       log_path=str(run_dir), best_model_save_path=str(run_dir),
-                                      deterministic=True, verbose=verbose))
+                                      deterministic=True, verbose=verbose,
+                                      callback_after_eval=None if stop_success_rate is None
+                                      else _StopOnSuccess(stop_success_rate, stop_after_evals,
+                                                          verbose)))
     start = time.perf_counter()
     try:
         model.learn(total, callback=callbacks, progress_bar=progress_bar)
@@ -252,6 +267,38 @@ def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, see
         train_env.close()
         eval_env.close()
     return TrainResult(run_dir, model_path, norm_path, int(model.num_timesteps), seconds)
+
+
+def _stop_on_success_cls() -> type:
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class StopOnSuccess(BaseCallback):
+        """Stop training when the last ``evals`` evaluations all reached ``rate`` success."""
+
+        def __init__(self, rate: float, evals: int, verbose: int) -> None:
+            super().__init__(verbose)
+            self.rate = rate
+            self.evals = evals
+            self.streak = 0
+
+        def _on_step(self) -> bool:
+            successes = getattr(self.parent, "evaluations_successes", [])
+            if not successes:
+                return True
+            last = float(sum(successes[-1])) / max(len(successes[-1]), 1)
+            self.streak = self.streak + 1 if last >= self.rate else 0
+            if self.streak >= self.evals:
+                if self.verbose:
+                    print(f"stopping: {self.streak} evaluations in a row at success >= "
+                          f"{self.rate:.2f} after {self.num_timesteps} steps")
+                return False
+            return True
+
+    return StopOnSuccess
+
+
+def _StopOnSuccess(rate: float, evals: int, verbose: int) -> Any:  # noqa: N802 - a factory
+    return _stop_on_success_cls()(rate, evals, verbose)
 
 
 def _parse_override(text: str) -> tuple[str, Any]:
@@ -286,6 +333,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress-bar", action="store_true")
     p.add_argument("--verbose", type=int, default=1)
     p.add_argument("--device", default="cpu")
+    p.add_argument("--stop-success-rate", type=float, default=None, metavar="RATE",
+                   help="stop early once --stop-after-evals evaluations in a row reach RATE")
+    p.add_argument("--stop-after-evals", type=int, default=2)
+    p.add_argument("--torch-threads", type=int, default=None,
+                   help="torch.set_num_threads (1 lets two runs share two cores)")
     return p
 
 
@@ -298,7 +350,9 @@ def main(argv: Sequence[str] | None = None) -> TrainResult:
                        overrides=dict(args.hyperparams), eval_freq=args.eval_freq,
                        n_eval_episodes=args.eval_episodes, save_freq=args.save_freq,
                        progress_bar=not args.no_progress_bar, verbose=args.verbose,
-                       device=args.device)
+                       device=args.device, stop_success_rate=args.stop_success_rate,
+                       stop_after_evals=args.stop_after_evals,
+                       torch_threads=args.torch_threads)
     except HyperparamsError as exc:
         print(f"error: {exc}", file=sys.stderr)
         raise SystemExit(2) from None

@@ -9,11 +9,11 @@
 
 HVFF-SPSet01-v0: &specialist
   n_envs: 8
-  n_timesteps: 2000000
+  n_timesteps: 1500000
   policy: MlpPolicy
   policy_kwargs: "dict(net_arch=dict(pi=[128, 128], vf=[128, 128]), log_std_init=-0.5)"
   normalize: true
-  env_kwargs: {}
+  env_kwargs: {"reward": {"progress_metric": "geodesic"}}
   n_steps: 512
   batch_size: 256
   n_epochs: 10
@@ -46,5 +46,5 @@ HVFF-SPSet08-v0:
 # Generalist: a new procedural workspace every episode (up to 2,800 steps), 5M steps.
 HVFF-Random-v0:
   <<: *specialist
-  n_timesteps: 5000000
-  env_kwargs: {"procedural": {"difficulty": 0.5}}
+  n_timesteps: 3000000
+  env_kwargs: {"procedural": {"difficulty": 0.5}, "reward": {"progress_metric": "geodesic"}}

@@ -21,11 +21,14 @@ from typing import Any
 
 from hvff_gym.bench import TABLE2_WORKSPACES
 from hvff_gym.bench.registry import (
+    SHIPPED_PPO,
     BenchInputError,
     WorkspaceSpec,
+    check_policy_workspaces,
     hide_maps,
     make_env,
     resolve_workspaces,
+    shipped_ppo_available,
     validate_policy,
 )
 from hvff_gym.policies import SCRIPTED_POLICIES
@@ -55,6 +58,14 @@ def _names(text: str) -> list[str]:
     return names
 
 
+def default_policies() -> list[str]:
+    """Every scripted policy, then ``ppo`` and ``ppo-general`` if they can run here."""
+    policies = list(SCRIPTED_POLICIES)
+    if shipped_ppo_available():
+        policies += list(SHIPPED_PPO)
+    return policies
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The command-line parser."""
     parser = argparse.ArgumentParser(
@@ -63,9 +74,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--workspaces", type=_names, default=list(TABLE2_WORKSPACES),
                         help="comma-separated shipped names or workspace file paths "
                         f"(default: Table 2's {','.join(TABLE2_WORKSPACES)})")
-    parser.add_argument("--policies", type=_names, default=list(SCRIPTED_POLICIES),
+    parser.add_argument("--policies", type=_names, default=None,
                         help="comma-separated scripted names (" + ", ".join(SCRIPTED_POLICIES)
-                        + "), ppo:<model.zip> or <module>:<Class> (default: every scripted)")
+                        + "), ppo (the shipped specialist of each workspace), ppo-general "
+                        "(the shipped generalist), ppo:<model.zip> or <module>:<Class> "
+                        "(default: every scripted one, plus ppo and ppo-general when "
+                        "stable-baselines3 is installed and the models are present)")
     parser.add_argument("--trials", type=_positive_int, default=15,
                         help="trials per (workspace, policy); trial k is reset(seed=S+k)")
     parser.add_argument("--out", type=Path, default=Path("results"),
@@ -106,12 +120,15 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``hvff-bench``; returns 0, exits with 2 on bad input."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.policies is None:
+        args.policies = default_policies()
     try:
         workspaces = resolve_workspaces(args.workspaces)
         if args.hide_map:
             workspaces = hide_maps(workspaces)
         for spec in args.policies:
             validate_policy(spec)
+        check_policy_workspaces(args.policies, workspaces)
     except BenchInputError as exc:
         parser.error(str(exc))
     if len(set(args.policies)) != len(args.policies):

@@ -4,6 +4,10 @@ A workspace is a shipped name (``SPSet08``) or a path to a workspace file. A pol
 
 - a scripted policy's short name (:data:`hvff_gym.policies.SCRIPTED_POLICIES`: ``vff``,
   ``hvff``, ``hvff+``, ``oracle``);
+- ``ppo``: the shipped PPO *specialist* of each workspace (trained on that workspace
+  alone), ``ppo-general``: the shipped PPO *generalist* (trained on ``HVFF-Random-v0``,
+  never on a benchmark workspace); both read from :func:`models_dir` and need the ``rl``
+  extra (stable-baselines3);
 - ``ppo:path/to/model.zip``: a Stable-Baselines3 PPO model, acting deterministically;
 - ``package.module:ClassName``: a third-party class with ``from_env(env)`` (or a constructor
   taking the env's ``known_map``) and ``reset(obs, info)`` / ``act(obs, info)``.
@@ -16,6 +20,8 @@ from __future__ import annotations
 
 import difflib
 import importlib
+import importlib.util
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -29,6 +35,20 @@ from hvff_gym.workspace import Workspace, WorkspaceError, load_workspace, shippe
 
 PPO_PREFIX = "ppo:"
 """Prefix of a policy spec that names a saved Stable-Baselines3 PPO model."""
+
+PPO_SPECIALIST = "ppo"
+"""The shipped PPO specialists: ``<models_dir>/ppo/HVFF-<workspace>-v0/model.zip``."""
+
+PPO_GENERALIST = "ppo-general"
+"""The shipped PPO generalist: ``<models_dir>/ppo/HVFF-Random-v0/model.zip``."""
+
+SHIPPED_PPO = (PPO_SPECIALIST, PPO_GENERALIST)
+
+MODELS_DIR_ENV = "HVFF_GYM_MODELS"
+"""Environment variable that overrides where the shipped models are looked up."""
+
+_GENERALIST_ENV_ID = "HVFF-Random-v0"
+HIDDEN_SUFFIX = "-Hidden"
 
 
 class BenchInputError(ValueError):
@@ -109,6 +129,74 @@ def make_env(spec: WorkspaceSpec) -> gym.Env:
 # ------------------------------------------------------------------------------ policies
 
 
+def models_dir() -> Path:
+    """Where ``ppo`` and ``ppo-general`` are read from: ``$HVFF_GYM_MODELS``, else the
+    repository's ``baselines/models`` beside the ``hvff_gym`` package (a clone or an
+    editable install; a wheel does not carry the models)."""
+    override = os.environ.get(MODELS_DIR_ENV)
+    if override:
+        return Path(override)
+    return Path(__file__).resolve().parents[2] / "baselines" / "models"
+
+
+def shipped_model_path(policy: str, workspace_name: str | None = None) -> Path:
+    """The ``model.zip`` of ``ppo`` (for ``workspace_name``) or ``ppo-general``."""
+    if policy == PPO_GENERALIST:
+        env = _GENERALIST_ENV_ID
+    elif policy == PPO_SPECIALIST:
+        if workspace_name is None:
+            raise ValueError("the ppo specialist needs a workspace name")
+        # PPO reads only its sensors and the goal, never the map: a --hide-map workspace
+        # is the same task to it, so it uses the specialist of the workspace it hides.
+        env = f"HVFF-{workspace_name.removesuffix(HIDDEN_SUFFIX)}-v0"
+    else:
+        raise ValueError(f"not a shipped PPO policy: {policy!r}; use one of {SHIPPED_PPO}")
+    return models_dir() / "ppo" / env / "model.zip"
+
+
+def specialist_workspaces() -> list[str]:
+    """The workspaces that have a shipped PPO specialist, sorted."""
+    root = models_dir() / "ppo"
+    if not root.is_dir():
+        return []
+    names = []
+    for d in root.iterdir():
+        if (d / "model.zip").is_file() and d.name.startswith("HVFF-") and d.name.endswith(
+                "-v0") and d.name != _GENERALIST_ENV_ID:
+            names.append(d.name[len("HVFF-"):-len("-v0")])
+    return sorted(names)
+
+
+def rl_available() -> bool:
+    """Whether stable-baselines3 is importable (the ``rl`` extra)."""
+    return importlib.util.find_spec("stable_baselines3") is not None
+
+
+def shipped_ppo_available() -> bool:
+    """Whether ``ppo`` and ``ppo-general`` can run: SB3 installed and the models present."""
+    return (rl_available() and shipped_model_path(PPO_GENERALIST).is_file()
+            and bool(specialist_workspaces()))
+
+
+def check_policy_workspaces(policies: list[str], workspaces: list[WorkspaceSpec]) -> None:
+    """Check that each ``ppo`` specialist exists for every workspace it will run on.
+
+    Raises:
+        BenchInputError: naming the workspaces without a specialist and those with one.
+    """
+    if PPO_SPECIALIST not in policies:
+        return
+    missing = [w.key for w in workspaces
+               if not shipped_model_path(PPO_SPECIALIST, w.key).is_file()]
+    if missing:
+        have = specialist_workspaces()
+        raise BenchInputError(
+            f"policy 'ppo' has no shipped specialist for workspace(s) {', '.join(missing)} "
+            f"(looked in {models_dir() / 'ppo'}); specialists exist for "
+            f"{', '.join(have) or 'none'}; use ppo-general, or train one with "
+            f"python -m baselines.train --env HVFF-<name>-v0")
+
+
 class SB3Policy:
     """A saved Stable-Baselines3 PPO model as a benchmark policy (deterministic actions).
 
@@ -168,6 +256,14 @@ def validate_policy(spec: str) -> None:
     """
     if spec in SCRIPTED_POLICIES:
         return
+    if spec in SHIPPED_PPO:
+        if not rl_available():
+            raise BenchInputError(f"policy '{spec}' needs stable-baselines3: pip install "
+                                  f"'hvff_gym[rl]' (and torch==2.13.0 first for the CPU wheel)")
+        if spec == PPO_GENERALIST and not shipped_model_path(spec).is_file():
+            raise BenchInputError(f"policy '{spec}': no model at {shipped_model_path(spec)}; "
+                                  f"set {MODELS_DIR_ENV} to the folder holding ppo/")
+        return
     if spec.startswith(PPO_PREFIX):
         path = Path(spec[len(PPO_PREFIX):])
         if not path.is_file():
@@ -177,7 +273,7 @@ def validate_policy(spec: str) -> None:
     if ":" in spec:
         _import_class(spec)
         return
-    names = sorted(SCRIPTED_POLICIES)
+    names = sorted(SCRIPTED_POLICIES) + list(SHIPPED_PPO)
     raise BenchInputError(f"unknown policy '{spec}';{did_you_mean(spec, names)} valid names: "
                           f"{', '.join(names)}, ppo:<model.zip> or <module>:<Class>")
 
@@ -187,6 +283,11 @@ def make_policy(spec: str, env: gym.Env) -> Policy:
     validate_policy(spec)
     if spec in SCRIPTED_POLICIES:
         return SCRIPTED_POLICIES[spec].from_env(env)
+    if spec == PPO_SPECIALIST:
+        unwrapped_env: Any = env.unwrapped
+        return SB3Policy(str(shipped_model_path(spec, unwrapped_env.workspace.name)))
+    if spec == PPO_GENERALIST:
+        return SB3Policy(str(shipped_model_path(spec)))
     if spec.startswith(PPO_PREFIX):
         return SB3Policy(spec[len(PPO_PREFIX):])
     cls: Any = _import_class(spec)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import os
 import sys
 import time
 from collections.abc import Callable, Iterator
@@ -145,12 +146,18 @@ def make_tasks(workspaces: list[WorkspaceSpec], policies: list[str], trials: int
     return [Task(w, p, k, seed + k) for w in workspaces for p in policies for k in range(trials)]
 
 
+def _init_worker() -> None:
+    """One thread per worker for torch (a PPO policy): ``jobs`` workers share the cores."""
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    os.environ.setdefault("MKL_NUM_THREADS", "1")
+
+
 def _completed(tasks: list[Task], jobs: int) -> Iterator[tuple[int, EpisodeRun]]:
     if jobs == 1:
         for i, task in enumerate(tasks):
             yield i, run_episode(task)
         return
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
+    with ProcessPoolExecutor(max_workers=jobs, initializer=_init_worker) as pool:
         futures = {pool.submit(run_episode, t): i for i, t in enumerate(tasks)}
         for future in as_completed(futures):
             yield futures[future], future.result()

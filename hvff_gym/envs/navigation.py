@@ -13,6 +13,7 @@ import shapely
 from gymnasium import spaces
 
 from hvff_gym._config import coerce_config
+from hvff_gym.distance_field import GoalDistanceField
 from hvff_gym.envs.limits import default_max_episode_steps
 from hvff_gym.known_map import KnownMap
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
@@ -31,15 +32,26 @@ class RewardConfig:
         collision: Reward for a step with a contact (a penalty: negative).
         success: Reward for reaching the goal.
         time_per_step: Reward per step (a penalty: negative).
+        progress_metric: Which distance ``progress`` measures: ``"euclidean"`` (straight
+            line, the paper's attraction, which leads into traps) or ``"geodesic"``
+            (collision-free path length, :class:`~hvff_gym.distance_field.GoalDistanceField`,
+            a potential-based shaping that points out of traps; the shipped PPO agents
+            train with it).
     """
 
     progress_per_m: float = 1.0
     collision: float = -10.0
     success: float = 10.0
     time_per_step: float = -0.01
+    progress_metric: Literal["euclidean", "geodesic"] = "euclidean"
 
     def __post_init__(self) -> None:
+        if self.progress_metric not in ("euclidean", "geodesic"):
+            raise ValueError(f"RewardConfig.progress_metric must be 'euclidean' or 'geodesic', "
+                             f"got {self.progress_metric!r}")
         for f in fields(self):
+            if f.name == "progress_metric":
+                continue
             value = getattr(self, f.name)
             if not (isinstance(value, (int, float)) and math.isfinite(value)):
                 raise ValueError(f"RewardConfig.{f.name} must be a finite number, got {value!r}")
@@ -93,7 +105,9 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
     The reward is the sum of named terms, weighted by ``reward`` (a :class:`RewardConfig`);
     ``info["rewards"]`` holds each weighted term:
 
-    - ``progress``: ``progress_per_m`` (1.0) times the decrease in goal distance [m];
+    - ``progress``: ``progress_per_m`` (1.0) times the decrease in goal distance [m], the
+      straight-line distance or, with ``reward={"progress_metric": "geodesic"}``, the
+      collision-free path length (computed once per workspace and goal, all obstacles);
     - ``collision``: ``collision`` (-10) on a step with any contact;
     - ``success``: ``success`` (+10) on the step that reaches the goal;
     - ``time``: ``time_per_step`` (-0.01) on every step.
@@ -230,6 +244,8 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._start_xy = (self.workspace.start.x, self.workspace.start.y)
         self._ranges = np.full(n, self.sensor.max_range_m)
         self._trail: list[tuple[float, float]] = []
+        self._field: GoalDistanceField | None = None
+        self._progress_m = 0.0
         self._reset_episode_state()
 
     # ------------------------------------------------------------------ Gymnasium API
@@ -263,6 +279,7 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._reset_episode_state()
         self._ranges = self.world.ranges(self.np_random)
         self._distance = self._goal_distance()
+        self._progress_m = self._progress_distance(math.inf)
         clearance = self.world.clearance_m()
         self._min_clearance = clearance
         obs = self._observation()
@@ -300,8 +317,9 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
 
         # Observe.
         self._ranges = self.world.ranges(self.np_random)
-        previous = self._distance
+        previous = self._progress_m
         self._distance = self._goal_distance()
+        self._progress_m = self._progress_distance(previous)
         clearance = self.world.clearance_m()
         self._min_clearance = min(self._min_clearance, clearance)
         obs = self._observation()
@@ -311,7 +329,7 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._success = self._success or reached
         w = self.reward_config
         rewards = {
-            "progress": w.progress_per_m * (previous - self._distance),
+            "progress": w.progress_per_m * (previous - self._progress_m),
             "collision": w.collision if collided else 0.0,
             "success": w.success if reached else 0.0,
             "time": w.time_per_step,
@@ -384,6 +402,18 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
     def _goal_distance(self) -> float:
         x, y, _ = self.world.pose
         return math.hypot(self._goal[0] - x, self._goal[1] - y)
+
+    def _progress_distance(self, previous: float) -> float:
+        """The distance that the progress reward measures (see RewardConfig.progress_metric)."""
+        if self.reward_config.progress_metric == "euclidean":
+            return self._distance
+        field = self._field
+        if field is None or field.workspace is not self.workspace or field.goal_xy != self._goal:
+            field = self._field = GoalDistanceField(self.workspace, self._goal)
+        x, y, _ = self.world.pose
+        d = field.distance_m(x, y)
+        # Inf only when pressed into an obstacle beyond one cell: no progress on that step.
+        return d if math.isfinite(d) or not math.isfinite(previous) else previous
 
     def _observation(self) -> np.ndarray:
         n = self.sensor.num_rays

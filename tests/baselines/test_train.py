@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import inspect
+import math
 from pathlib import Path
 
 import gymnasium as gym
@@ -30,10 +31,14 @@ def test_ppo_yml_has_the_table2_specialists_and_the_generalist() -> None:
     table = hp.load_file(PPO_YML)
     assert set(table) == {*TABLE2_IDS, "HVFF-Random-v0"}
     assert all(gym.spec(env_id) is not None for env_id in table)
+    geodesic = {"reward": {"progress_metric": "geodesic"}}
     for env_id in TABLE2_IDS:
-        assert table[env_id]["n_timesteps"] == 2_000_000
-    assert table["HVFF-Random-v0"]["n_timesteps"] == 5_000_000
-    assert table["HVFF-Random-v0"]["env_kwargs"] == {"procedural": {"difficulty": 0.5}}
+        assert table[env_id]["n_timesteps"] == 1_500_000
+        assert table[env_id]["env_kwargs"] == geodesic
+        gym.make(env_id, **table[env_id]["env_kwargs"]).close()  # the kwargs are valid
+    assert table["HVFF-Random-v0"]["n_timesteps"] == 3_000_000
+    assert table["HVFF-Random-v0"]["env_kwargs"] == {"procedural": {"difficulty": 0.5},
+                                                     **geodesic}
     from stable_baselines3 import PPO
 
     valid = set(inspect.signature(PPO.__init__).parameters)
@@ -143,6 +148,35 @@ def test_same_seed_same_model(tmp_path: Path) -> None:
 
     a, b = run(tmp_path / "a"), run(tmp_path / "b")
     assert all(np.array_equal(a[k].numpy(), b[k].numpy()) for k in a)
+
+
+def test_training_stops_early_once_evaluations_succeed(tmp_path: Path) -> None:
+    # SPSet01 with the goal 0.5 m ahead of the start: every evaluation episode succeeds.
+    from unittest import mock
+
+    import hvff_gym.envs.navigation as nav
+
+    real_reset = nav.NavigationEnv.reset
+
+    def near_goal_reset(self: nav.NavigationEnv, *, seed: int | None = None,
+                        options: dict | None = None) -> tuple:
+        real_reset(self, seed=seed)  # the jittered start, drawn as usual
+        x, y, heading = self.world.pose
+        return real_reset(self, options={"start": (x, y, math.degrees(heading)),
+                                         "goal": (x + 0.4 * math.cos(heading),
+                                                  y + 0.4 * math.sin(heading))})
+
+    with mock.patch.object(nav.NavigationEnv, "reset", near_goal_reset):
+        result = tr.train("HVFF-SPSet01-v0", n_timesteps=4096, log_dir=tmp_path,
+                          overrides=dict(tr._parse_override(t) for t in TINY),
+                          eval_freq=128, n_eval_episodes=2, save_freq=0, progress_bar=False,
+                          verbose=0, stop_success_rate=1.0, stop_after_evals=2)
+    assert result.timesteps < 4096
+    evals = np.load(result.run_dir / "evaluations.npz")["successes"]
+    assert evals[-2:].all()
+    with pytest.raises(ValueError, match="stop_success_rate"):
+        tr.train("HVFF-SPSet01-v0", n_timesteps=64, log_dir=tmp_path, eval_freq=0,
+                 stop_success_rate=1.0, progress_bar=False, verbose=0)
 
 
 @pytest.mark.slow

@@ -83,6 +83,53 @@ def test_reward_is_the_sum_of_named_terms() -> None:
     assert terms["progress"] > 0
 
 
+def test_geodesic_progress_telescopes_and_is_negative_into_a_trap() -> None:
+    # Straight up at the goal of the U-trap workspace, into the U that opens downward: the
+    # straight-line distance falls, the collision-free path length grows.
+    def drive(metric: str) -> tuple[float, float, float, NavigationEnv]:
+        env = NavigationEnv("Fig2-UTrap", reward={"progress_metric": metric},
+                            collision="continue", start_jitter_m=0, heading_jitter_deg=0)
+        env.reset(seed=0, options={"start": (8.0, 6.0, 90.0)})  # in the mouth
+        start = env._progress_m
+        total = 0.0
+        for _ in range(50):  # 2.5 m up, to the pocket's closed end
+            _, _, _, _, info = env.step(np.array([1.0, 1.0], dtype=np.float32))
+            total += info["rewards"]["progress"]
+        return total, start, env._progress_m, env
+
+    euclid, _, _, _ = drive("euclidean")
+    geo, start, end, env = drive("geodesic")
+    assert euclid > 2.0
+    assert geo < -1.0
+    assert geo == pytest.approx(start - end)  # a potential: the terms telescope
+    field = env._field
+    assert field is not None
+    x, y, _ = env.world.pose
+    assert end == pytest.approx(field.distance_m(x, y))
+
+
+def test_geodesic_field_follows_the_goal_and_the_workspace() -> None:
+    env = NavigationEnv(OPEN, reward={"progress_metric": "geodesic"})
+    env.reset(seed=0)
+    first = env._field
+    env.reset(seed=1)
+    assert env._field is first  # cached per (workspace, goal)
+    env.reset(seed=2, options={"goal": (8.0, 2.0)})
+    assert env._field is not first and env._field is not None
+    assert env._field.goal_xy == (8.0, 2.0)
+    random_env = gym.make("HVFF-Random-v0", reward={"progress_metric": "geodesic"}).unwrapped
+    random_env.reset(seed=0)
+    a = random_env._field
+    random_env.reset(seed=1)
+    assert random_env._field is not a and random_env._field.workspace is random_env.workspace
+
+
+def test_progress_metric_is_validated() -> None:
+    with pytest.raises(ValueError, match=r"progress_metric must be 'euclidean' or 'geodesic', "
+                       r"got 'manhattan'"):
+        NavigationEnv(OPEN, reward={"progress_metric": "manhattan"})
+
+
 def test_reaching_the_goal_terminates_with_success() -> None:
     env = NavigationEnv(OPEN)
     env.reset(options={"start": (7.0, 8.0, 0.0)})

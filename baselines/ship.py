@@ -1,0 +1,186 @@
+"""Copy a finished training run into ``baselines/models/`` and write its model card.
+
+```sh
+python -m baselines.ship runs/ppo/HVFF-SPSet05-v0_0 [--dest baselines/models] \\
+    [--bench results/summary.json] [--throughput 9259,5390] [--command "..."]
+```
+
+The shipped folder ``<dest>/<algo>/<env-id>/`` holds ``model.zip``, ``vecnormalize.pkl``
+(when trained with ``normalize``), ``hyperparams.json`` and ``README.md``, the model card.
+Every figure in the card is read from the run's own files: timesteps and wall time from
+SB3's ``progress.csv``, training episodes from ``monitor.csv``, evaluations from
+``evaluations.npz``, and, with ``--bench``, the success rates from an ``hvff-bench``
+``summary.json`` (the policy ``ppo`` for a specialist, ``ppo-general`` for the generalist).
+Re-running with ``--card-only`` rewrites just the card (e.g. after a new benchmark run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import platform
+import shutil
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+DEFAULT_DEST = Path(__file__).resolve().parent / "models"
+"""Where shipped models live (``hvff-bench`` reads ``ppo`` and ``ppo-general`` from here)."""
+
+GENERALIST_ENV_ID = "HVFF-Random-v0"
+SHIPPED_FILES = ("model.zip", "vecnormalize.pkl", "hyperparams.json")
+
+
+def _read_csv(path: Path) -> list[dict[str, str]]:
+    with path.open() as f:
+        return list(csv.DictReader(line for line in f if not line.startswith("#")))
+
+
+def training_facts(run_dir: Path) -> dict[str, Any]:
+    """What the run's files say about its training (see the module docstring)."""
+    facts: dict[str, Any] = json.loads((run_dir / "hyperparams.json").read_text())
+    progress = _read_csv(run_dir / "progress.csv")
+    last = progress[-1]
+    facts["timesteps"] = int(float(last["time/total_timesteps"]))
+    facts["wall_time_s"] = float(last["time/time_elapsed"])
+    episodes = _read_csv(run_dir / "monitor.csv")
+    success = np.array([e.get("is_success") == "True" for e in episodes], dtype=bool)
+    facts["train_episodes"] = len(episodes)
+    facts["train_success_last100"] = float(success[-100:].mean()) if len(success) else None
+    first = np.flatnonzero(success)
+    facts["first_success_episode"] = int(first[0]) + 1 if first.size else None
+    evals = run_dir / "evaluations.npz"
+    if evals.exists():
+        data = np.load(evals)
+        facts["evaluations"] = [(int(t), float(np.mean(s)))
+                                for t, s in zip(data["timesteps"], data["successes"], strict=True)]
+    return facts
+
+
+def bench_rows(summary_path: Path, policy: str) -> list[tuple[str, dict[str, Any]]]:
+    """``(workspace, aggregate)`` for ``policy`` from an ``hvff-bench`` ``summary.json``."""
+    doc = json.loads(summary_path.read_text())
+    return [(w, cells[policy]) for w, cells in doc["workspaces"].items() if policy in cells]
+
+
+def machine() -> str:
+    """A one-line description of this machine."""
+    import torch
+
+    return (f"{platform.machine()}, {os.cpu_count()} cores ({platform.processor() or 'cpu'}), "
+            f"Python {platform.python_version()}, torch {torch.__version__} (CPU), "
+            f"{platform.system()}")
+
+
+def card(env_id: str, facts: dict[str, Any], command: str, rows: list[tuple[str, dict]],
+         bench_command: str | None, throughput: tuple[float, float] | None,
+         machine_line: str) -> str:
+    """The model card's Markdown."""
+    generalist = env_id == GENERALIST_ENV_ID
+    kind = ("generalist: trained on a new procedural workspace every episode, never on a "
+            "benchmark workspace; hvff-bench policy `ppo-general`" if generalist else
+            f"specialist: trained on {env_id} alone (with its start jitter); hvff-bench "
+            f"policy `ppo`")
+    minutes = facts["wall_time_s"] / 60.0
+    lines = [
+        f"# PPO on {env_id}",
+        "",
+        f"Stable-Baselines3 PPO, {kind}. Feed-forward MLP on the env's observation (ranges, "
+        f"goal distance and bearing, velocities); it never reads the map.",
+        "",
+        "## Training",
+        "",
+        f"- Command: `{command}`",
+        f"- Timesteps: {facts['timesteps']:,} (budget {facts['n_timesteps']:,}"
+        + (", stopped early by `--stop-success-rate`" if facts["timesteps"] <
+           facts["n_timesteps"] else "") + ")",
+        f"- Wall time: {facts['wall_time_s']:,.0f} s ({minutes:.1f} min), "
+        f"{facts['timesteps'] / facts['wall_time_s']:,.0f} timesteps/s including PPO's "
+        f"updates and evaluations",
+        f"- Machine: {machine_line}; shared with a second training run (one torch thread each)",
+        f"- Seed {facts['seed']}, `{facts['vec']}` VecEnv with {facts['n_envs']} envs, "
+        f"env_kwargs `{json.dumps(facts.get('env_kwargs') or {})}`",
+        f"- Training episodes: {facts['train_episodes']:,}; first success in episode "
+        f"{facts['first_success_episode']}; success rate of the last 100: "
+        + (f"{100 * facts['train_success_last100']:.0f} %"
+           if facts["train_success_last100"] is not None else "n/a"),
+    ]
+    evals = facts.get("evaluations") or []
+    if evals:
+        shown = evals if len(evals) <= 12 else [*evals[::max(len(evals) // 12, 1)], evals[-1]]
+        lines.append("- EvalCallback success rate (10 deterministic episodes, env seeded "
+                     "seed + 10000) at steps: "
+                     + ", ".join(f"{t // 1000}k {100 * s:.0f} %" for t, s in shown))
+    if throughput is not None:
+        lines.append(f"- Env throughput on this machine (`python -m baselines.throughput`, 8 "
+                     f"envs, random actions): DummyVecEnv {throughput[0]:,.0f} steps/s, "
+                     f"SubprocVecEnv {throughput[1]:,.0f} steps/s, hence DummyVecEnv")
+    lines += ["", "Hyperparameters: `hyperparams.json` (from `baselines/hyperparams/ppo.yml`).",
+              "", "## Benchmark", ""]
+    if rows:
+        lines += [f"`{bench_command}`" if bench_command else "hvff-bench", "",
+                  "| workspace | success | collisions | timeouts | path length [m] | "
+                  "path efficiency |", "|---|---:|---:|---:|---:|---:|"]
+        for w, a in rows:
+            n = a["trials"]
+            eff = a.get("path_efficiency")
+            length = a.get("path_length_m")
+            lines.append(f"| {w} | {a['successes']}/{n} | {round(a['collision_rate'] * n)} | "
+                         f"{round(a['timeout_rate'] * n)} | "
+                         f"{'' if length is None else f'{length:.1f}'} | "
+                         f"{'' if eff is None else f'{eff:.2f}'} |")
+    else:
+        lines.append("Not benchmarked yet.")
+    return "\n".join(lines) + "\n"
+
+
+def ship(run_dir: Path, dest: Path = DEFAULT_DEST, *, command: str,
+         bench: Path | None = None, bench_command: str | None = None,
+         throughput: tuple[float, float] | None = None, card_only: bool = False) -> Path:
+    """Copy the run's model into ``dest/<algo>/<env-id>/`` and write ``README.md`` there."""
+    facts = training_facts(run_dir)
+    env_id = facts["env_id"]
+    out = dest / facts["algo"] / env_id
+    out.mkdir(parents=True, exist_ok=True)
+    if not card_only:
+        for name in SHIPPED_FILES:
+            if (run_dir / name).exists():
+                shutil.copy2(run_dir / name, out / name)
+    policy = "ppo-general" if env_id == GENERALIST_ENV_ID else "ppo"
+    rows = bench_rows(bench, policy) if bench is not None else []
+    if policy == "ppo":
+        name = env_id.removeprefix("HVFF-").removesuffix("-v0")
+        rows = [(w, a) for w, a in rows if w.removesuffix("-Hidden") == name]
+    (out / "README.md").write_text(card(env_id, facts, command, rows, bench_command,
+                                        throughput, machine()))
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """The command line."""
+    p = argparse.ArgumentParser(prog="python -m baselines.ship", description=__doc__.split(
+        "\n\n")[0])
+    p.add_argument("run_dir", type=Path)
+    p.add_argument("--dest", type=Path, default=DEFAULT_DEST)
+    p.add_argument("--command", required=True, help="the training command, for the card")
+    p.add_argument("--bench", type=Path, default=None, help="an hvff-bench summary.json")
+    p.add_argument("--bench-command", default=None, help="the hvff-bench command, for the card")
+    p.add_argument("--throughput", default=None, metavar="DUMMY,SUBPROC",
+                   help="env steps/s of both VecEnv kinds, for the card")
+    p.add_argument("--card-only", action="store_true", help="rewrite README.md only")
+    args = p.parse_args(argv)
+    tp = None
+    if args.throughput:
+        a, b = (float(x) for x in args.throughput.split(","))
+        tp = (a, b)
+    out = ship(args.run_dir, args.dest, command=args.command, bench=args.bench,
+               bench_command=args.bench_command, throughput=tp, card_only=args.card_only)
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()

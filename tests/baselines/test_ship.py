@@ -1,0 +1,98 @@
+"""baselines.ship and the shipped models: a smoke run shipped and benchmarked as ``ppo`` /
+``ppo-general`` through ``hvff-bench``, and the models under ``baselines/models`` load and
+act in every Table 2 workspace."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+import hvff_gym  # noqa: F401 - registers the ids
+from baselines import ship as sh
+from baselines import train as tr
+from hvff_gym.bench import registry
+from hvff_gym.bench.cli import default_policies, main
+
+pytest.importorskip("stable_baselines3")
+
+TINY = ["n_envs:2", "n_steps:64", "batch_size:64", "n_epochs:1",
+        'policy_kwargs:"dict(net_arch=[16])"']
+SHIPPED = Path(sh.DEFAULT_DEST) / "ppo"
+
+
+def _smoke(env_id: str, log: Path) -> Path:
+    result = tr.main(["--env", env_id, "--n-timesteps", "128", "--log-dir", str(log),
+                      "--eval-freq", "64", "--eval-episodes", "1", "--save-freq", "0",
+                      "--verbose", "0", "--no-progress-bar", "--hyperparams", *TINY])
+    return result.run_dir
+
+
+@pytest.fixture(scope="module")
+def models(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A models folder with a smoke specialist for SPSet01 and a smoke generalist."""
+    log = tmp_path_factory.mktemp("runs")
+    dest = tmp_path_factory.mktemp("models")
+    for env_id in ("HVFF-SPSet01-v0", "HVFF-Random-v0"):
+        sh.ship(_smoke(env_id, log), dest, command=f"smoke {env_id}")
+    return dest
+
+
+def test_ship_copies_the_model_and_writes_a_card_from_the_run(models: Path) -> None:
+    out = models / "ppo" / "HVFF-SPSet01-v0"
+    assert sorted(p.name for p in out.iterdir()) == [
+        "README.md", "hyperparams.json", "model.zip", "vecnormalize.pkl"]
+    text = (out / "README.md").read_text()
+    assert "- Command: `smoke HVFF-SPSet01-v0`" in text
+    assert "- Timesteps: 128 (budget 128)" in text
+    assert "specialist" in text and "Not benchmarked yet." in text
+    assert "generalist" in (models / "ppo" / "HVFF-Random-v0" / "README.md").read_text()
+
+
+def test_shipped_policies_run_through_hvff_bench(models: Path, tmp_path: Path,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(registry.MODELS_DIR_ENV, str(models))
+    assert registry.specialist_workspaces() == ["SPSet01"]
+    out = tmp_path / "out"
+    assert main(["--workspaces", "SPSet01", "--policies", "ppo,ppo-general", "--trials", "2",
+                 "--jobs", "1", "--out", str(out)]) == 0
+    doc = json.loads((out / "summary.json").read_text())
+    for policy in ("ppo", "ppo-general"):
+        cell = doc["workspaces"]["SPSet01"][policy]
+        assert cell["trials"] == 2 and cell["decision_ms_median"] > 0
+    assert "ppo" in default_policies() and "ppo-general" in default_policies()
+
+
+def test_card_reads_the_benchmark(models: Path, tmp_path: Path,
+                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(registry.MODELS_DIR_ENV, str(models))
+    out = tmp_path / "out"
+    assert main(["--workspaces", "SPSet01", "--policies", "ppo", "--trials", "1", "--jobs",
+                 "1", "--out", str(out)]) == 0
+    log = tmp_path / "runs"
+    run_dir = _smoke("HVFF-SPSet01-v0", log)
+    card_dir = sh.ship(run_dir, tmp_path / "dest", command="c", bench=out / "summary.json",
+                       bench_command="hvff-bench --policies ppo")
+    text = (card_dir / "README.md").read_text()
+    assert "`hvff-bench --policies ppo`" in text
+    assert "| SPSet01 | " in text and "/1 |" in text
+
+
+def test_missing_specialist_is_a_clear_error(models: Path, tmp_path: Path,
+                                             monkeypatch: pytest.MonkeyPatch,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setenv(registry.MODELS_DIR_ENV, str(models))
+    with pytest.raises(SystemExit) as info:
+        main(["--workspaces", "SPSet01,SPSet02", "--policies", "ppo", "--out",
+              str(tmp_path / "out")])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "policy 'ppo' has no shipped specialist for workspace(s) SPSet02" in err
+    assert "specialists exist for SPSet01" in err and "use ppo-general" in err
+    monkeypatch.setenv(registry.MODELS_DIR_ENV, str(tmp_path / "empty"))
+    assert "ppo" not in default_policies()  # nothing shipped there: defaults stay scripted
+    with pytest.raises(SystemExit):
+        main(["--workspaces", "SPSet01", "--policies", "ppo-general", "--out",
+              str(tmp_path / "out")])
+    assert "no model at" in capsys.readouterr().err
