@@ -5,6 +5,9 @@ A file maps env ids to a mapping of settings (see ``baselines/hyperparams/ppo.ym
 ``"dict(net_arch=[64, 64])"``), ``normalize`` (``true``/``false`` or a ``dict(...)`` string of
 ``VecNormalize`` arguments), ``env_kwargs`` (a mapping) and the algorithm's own arguments
 (``n_steps``, ``batch_size``, ``gamma``, ``learning_rate``, ``ent_coef``, ...).
+``env_wrapper`` is rl-zoo3's: a dotted class name, or a list of names and one-key mappings
+``{name: kwargs}``, applied in order around each env; only classes under
+:data:`WRAPPER_MODULES` are accepted, since importing a module runs its code.
 ``learning_rate`` and ``clip_range`` may be ``"lin_<value>"``: decay linearly to zero.
 
 Files are read with PyYAML's ``safe_load`` when PyYAML is installed (``pip install
@@ -27,7 +30,8 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-SPECIAL_KEYS = ("n_envs", "n_timesteps", "policy", "policy_kwargs", "normalize", "env_kwargs")
+SPECIAL_KEYS = ("n_envs", "n_timesteps", "policy", "policy_kwargs", "normalize", "env_kwargs",
+                "env_wrapper")
 """Keys handled by the training script itself; all others go to the algorithm."""
 
 ACTIVATIONS = ("ReLU", "Tanh", "ELU", "LeakyReLU", "SiLU", "GELU")
@@ -257,3 +261,47 @@ class _Linear:
 
     def __repr__(self) -> str:
         return f"lin_{self.start:g}"
+
+
+WRAPPER_MODULES = ("hvff_gym.", "gymnasium.wrappers.")
+"""Module prefixes that an ``env_wrapper`` class may come from."""
+
+
+def parse_env_wrappers(value: Any) -> list[tuple[type, dict[str, Any]]]:
+    """rl-zoo3's ``env_wrapper`` value as ``[(wrapper class, kwargs), ...]``, in order.
+
+    Raises:
+        HyperparamsError: for a malformed entry, a module outside :data:`WRAPPER_MODULES`,
+            or a name that does not import.
+    """
+    import importlib
+
+    if value is None:
+        return []
+    entries = value if isinstance(value, list) else [value]
+    out: list[tuple[type, dict[str, Any]]] = []
+    for entry in entries:
+        kwargs: dict[str, Any] = {}
+        if isinstance(entry, str):
+            name = entry
+        elif isinstance(entry, Mapping) and len(entry) == 1:
+            name, raw = next(iter(entry.items()))
+            if not isinstance(raw, (Mapping, type(None))):
+                raise HyperparamsError(f"env_wrapper: the arguments of {name!r} must be a "
+                                       f"mapping, got {raw!r}")
+            kwargs = dict(raw or {})
+        else:
+            raise HyperparamsError(f"env_wrapper: each entry must be 'module.Class' or "
+                                   f"{{'module.Class': {{kwargs}}}}, got {entry!r}")
+        if not isinstance(name, str) or not name.startswith(WRAPPER_MODULES):
+            raise HyperparamsError(f"env_wrapper: {name!r} is not under {WRAPPER_MODULES}; "
+                                   f"only those modules are imported from a file")
+        module_name, _, attr = name.rpartition(".")
+        try:
+            cls = getattr(importlib.import_module(module_name), attr)
+        except (ImportError, AttributeError) as exc:
+            raise HyperparamsError(f"env_wrapper: cannot import {name!r} ({exc})") from None
+        if not isinstance(cls, type):
+            raise HyperparamsError(f"env_wrapper: {name!r} is not a class")
+        out.append((cls, kwargs))
+    return out

@@ -29,6 +29,7 @@ from baselines.hyperparams import (
     SPECIAL_KEYS,
     HyperparamsError,
     load_file,
+    parse_env_wrappers,
     parse_kwargs_string,
     schedule,
 )
@@ -88,29 +89,37 @@ def load_hyperparams(env_id: str, conf: str | Path | None = None, algo: str = "p
     return params
 
 
-def _make_env_fn(env_id: str, env_kwargs: Mapping[str, Any]) -> Callable[[], Any]:
+def _make_env_fn(env_id: str, env_kwargs: Mapping[str, Any],
+                 env_wrapper: Any = None) -> Callable[[], Any]:
     """A picklable env factory (SubprocVecEnv sends it to its workers)."""
-    return _EnvFactory(env_id, dict(env_kwargs))
+    parse_env_wrappers(env_wrapper)  # fail here, in the parent, on a bad entry
+    return _EnvFactory(env_id, dict(env_kwargs), env_wrapper)
 
 
 class _EnvFactory:
-    def __init__(self, env_id: str, env_kwargs: dict[str, Any]) -> None:
+    def __init__(self, env_id: str, env_kwargs: dict[str, Any], env_wrapper: Any) -> None:
         self.env_id = env_id
         self.env_kwargs = env_kwargs
+        self.env_wrapper = env_wrapper
 
     def __call__(self) -> Any:
         import gymnasium as gym
 
         import hvff_gym  # noqa: F401 - registers the ids in a fresh worker process
 
-        return gym.make(self.env_id, **self.env_kwargs)
+        env = gym.make(self.env_id, **self.env_kwargs)
+        for cls, kwargs in parse_env_wrappers(self.env_wrapper):
+            env = cls(env, **kwargs)
+        return env
 
 
 def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: Mapping[str, Any] | None,
-                 vec: VecKind = "dummy", monitor_path: Path | None = None) -> Any:
+                 vec: VecKind = "dummy", monitor_path: Path | None = None,
+                 env_wrapper: Any = None) -> Any:
     """``n_envs`` copies of ``env_id`` in a ``VecMonitor`` (logging ``is_success``), seeded.
 
-    Env ``i`` is seeded ``seed + i`` at its first reset.
+    Env ``i`` is seeded ``seed + i`` at its first reset. ``env_wrapper`` (rl-zoo3's format,
+    see :func:`baselines.hyperparams.parse_env_wrappers`) wraps each env.
     """
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor
 
@@ -118,7 +127,7 @@ def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: Mapping[str, A
         raise ValueError(f"vec must be 'dummy' or 'subproc', got {vec!r}")
     if not (isinstance(n_envs, int) and n_envs >= 1):
         raise HyperparamsError(f"n_envs must be an int >= 1, got {n_envs!r}")
-    fns = [_make_env_fn(env_id, env_kwargs or {}) for _ in range(n_envs)]
+    fns = [_make_env_fn(env_id, env_kwargs or {}, env_wrapper) for _ in range(n_envs)]
     venv = DummyVecEnv(fns) if vec == "dummy" else SubprocVecEnv(fns)
     venv.seed(seed)
     return VecMonitor(venv, str(monitor_path) if monitor_path else None,
@@ -219,7 +228,10 @@ def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, see
     (run_dir / "hyperparams.json").write_text(json.dumps(used, indent=2, default=repr))
 
     set_random_seed(seed)
-    train_env = make_vec_env(env_id, n_envs, seed, env_kwargs, vec, run_dir / "monitor.csv")
+    # The wrappers (e.g. ExploringStarts) shape training only: evaluation starts where the
+    # benchmark does.
+    train_env = make_vec_env(env_id, n_envs, seed, env_kwargs, vec, run_dir / "monitor.csv",
+                             params.get("env_wrapper"))
     eval_env = make_vec_env(env_id, 1, seed + EVAL_SEED_OFFSET, env_kwargs, "dummy")
     if norm_kwargs is not None:
         train_env = VecNormalize(train_env, **norm_kwargs)

@@ -2,10 +2,12 @@
 
     python benchmarks/perf_policies.py [--workspace SPSet08] [--episodes 5]
 
-Prints the median and 99th percentile of ``act()`` for VFF, HVFF and HVFF+ over whole
-episodes (seeds 0..episodes-1), and the steps/s of the env and HVFF together, beside the
-env alone with random actions measured in the same run (quote the ratio: machines are
-shared and noisy).
+Prints the median and 99th percentile of ``act()`` for VFF, HVFF, HVFF+ and the oracle, and,
+when stable-baselines3 and the shipped models are present, the PPO specialist and generalist
+(``hvff-bench``'s ``ppo`` and ``ppo-general``), over whole episodes (seeds
+0..episodes-1), and the steps/s of the env and each policy together, beside the env alone
+with random actions measured in the same run (quote the ratio: machines are shared and
+noisy).
 """
 
 from __future__ import annotations
@@ -18,13 +20,13 @@ import numpy as np
 from perf_env import steps_per_s  # beside this script
 
 import hvff_gym
-from hvff_gym.policies import SCRIPTED_POLICIES
+from hvff_gym.bench.registry import SHIPPED_PPO, make_policy, shipped_ppo_available
 
 
 def time_policy(name: str, ident: str, episodes: int) -> tuple[np.ndarray, float, int]:
     """``act()`` durations [s], env+policy steps/s, and successes over ``episodes``."""
     env = gym.make(ident)
-    policy = SCRIPTED_POLICIES[name].from_env(env)
+    policy = make_policy(name, env)
     durations: list[float] = []
     steps, successes, wall = 0, 0, 0.0
     for seed in range(episodes):
@@ -54,7 +56,10 @@ def main() -> None:
     print(f"{ident}, {args.episodes} episodes per policy")
     print(f"{'policy':8s} {'act median':>11s} {'act p99':>9s} {'env+policy':>12s} "
           f"{'ratio to env':>12s} {'success':>8s}")
-    for name in ("vff", "hvff", "hvff+", "oracle"):
+    names = ["vff", "hvff", "hvff+", "oracle"]
+    if shipped_ppo_available():
+        names += list(SHIPPED_PPO)
+    for name in names:
         durations, rate, ok = time_policy(name, ident, args.episodes)
         median_ms = 1e3 * np.median(durations)
         p99_ms = 1e3 * np.percentile(durations, 99)

@@ -40,11 +40,20 @@ HVFF-SPSet06-v0:
 HVFF-SPSet07-v0:
   <<: *specialist
 
+# SPSet08 without help: 1.1M steps, not one of 770 training episodes reached the goal (it
+# learned to stop beside the goal pocket's wall). Starting half of the episodes anywhere
+# (training only; evaluation starts at the workspace's start) shows it the way in.
 HVFF-SPSet08-v0:
   <<: *specialist
+  env_wrapper: [{"hvff_gym.wrappers.ExploringStarts": {"probability": 0.5}}]
 
-# Generalist: a new procedural workspace every episode (up to 2,800 steps), 5M steps.
+# Generalist: a new procedural workspace every episode (up to 2,800 steps), 3M steps.
+# With the specialists' gamma 0.995 (a horizon of ~200 steps), a first run learned to stop
+# beside obstacles: stopping costs ~2 in discounted time penalty, a risky turn -10. gamma
+# 0.999 lets the time penalty and the goal bonus count over the whole episode.
 HVFF-Random-v0:
   <<: *specialist
   n_timesteps: 3000000
+  gamma: 0.999
+  gae_lambda: 0.98
   env_kwargs: {"procedural": {"difficulty": 0.5}, "reward": {"progress_metric": "geodesic"}}

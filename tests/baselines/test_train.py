@@ -36,6 +36,10 @@ def test_ppo_yml_has_the_table2_specialists_and_the_generalist() -> None:
         assert table[env_id]["n_timesteps"] == 1_500_000
         assert table[env_id]["env_kwargs"] == geodesic
         gym.make(env_id, **table[env_id]["env_kwargs"]).close()  # the kwargs are valid
+    assert table["HVFF-SPSet08-v0"]["env_wrapper"] == [
+        {"hvff_gym.wrappers.ExploringStarts": {"probability": 0.5}}]
+    assert all("env_wrapper" not in table[e] for e in TABLE2_IDS if e != "HVFF-SPSet08-v0")
+    assert table["HVFF-Random-v0"]["gamma"] == 0.999
     assert table["HVFF-Random-v0"]["n_timesteps"] == 3_000_000
     assert table["HVFF-Random-v0"]["env_kwargs"] == {"procedural": {"difficulty": 0.5},
                                                      **geodesic}
@@ -81,6 +85,36 @@ def test_policy_kwargs_strings_parse_without_eval() -> None:
                 "nn.Module.__subclasses__()", "[1, 2]", "dict(x=os.sep)"):
         with pytest.raises(hp.HyperparamsError):
             hp.parse_kwargs_string(bad)
+
+
+def test_env_wrappers_parse_in_rl_zoo_format_and_only_from_trusted_modules() -> None:
+    from gymnasium.wrappers import ClipAction
+
+    from hvff_gym.wrappers import ExploringStarts
+
+    assert hp.parse_env_wrappers(None) == []
+    assert hp.parse_env_wrappers("gymnasium.wrappers.ClipAction") == [(ClipAction, {})]
+    assert hp.parse_env_wrappers([{"hvff_gym.wrappers.ExploringStarts": {"probability": 0.2}},
+                                  "gymnasium.wrappers.ClipAction"]) == [
+        (ExploringStarts, {"probability": 0.2}), (ClipAction, {})]
+    for bad, match in (("os.system", "is not under"), ([{"a": 1, "b": 2}], "each entry"),
+                       ("hvff_gym.wrappers.Nope", "cannot import"),
+                       ("hvff_gym.wrappers.math", "cannot import|is not a class")):
+        with pytest.raises(hp.HyperparamsError, match=match):
+            hp.parse_env_wrappers(bad)
+
+
+def test_make_vec_env_applies_the_env_wrappers() -> None:
+    from hvff_gym.wrappers import ExploringStarts
+
+    wrapper = [{"hvff_gym.wrappers.ExploringStarts": {"probability": 1.0}}]
+    venv = tr.make_vec_env("HVFF-SPSet08-v0", 2, 0, {}, env_wrapper=wrapper)
+    assert all(isinstance(e, ExploringStarts) for e in venv.venv.envs)
+    venv.reset()
+    assert all(info["exploring_start"] for info in venv.venv.reset_infos)
+    venv.close()
+    with pytest.raises(hp.HyperparamsError, match="is not under"):
+        tr.make_vec_env("HVFF-SPSet08-v0", 1, 0, {}, env_wrapper="builtins.print")
 
 
 def test_linear_schedules() -> None:
