@@ -44,9 +44,13 @@ def training_facts(run_dir: Path) -> dict[str, Any]:
     """What the run's files say about its training (see the module docstring)."""
     facts: dict[str, Any] = json.loads((run_dir / "hyperparams.json").read_text())
     progress = _read_csv(run_dir / "progress.csv")
-    last = progress[-1]
-    facts["timesteps"] = int(float(last["time/total_timesteps"]))
-    facts["wall_time_s"] = float(last["time/time_elapsed"])
+
+    def last(column: str) -> float:
+        # Rows of evaluations leave the rollout columns empty: the last filled one counts.
+        return max(float(row[column]) for row in progress if row.get(column))
+
+    facts["timesteps"] = int(last("time/total_timesteps"))
+    facts["wall_time_s"] = last("time/time_elapsed")
     episodes = _read_csv(run_dir / "monitor.csv")
     success = np.array([e.get("is_success") == "True" for e in episodes], dtype=bool)
     facts["train_episodes"] = len(episodes)
@@ -71,9 +75,15 @@ def machine() -> str:
     """A one-line description of this machine."""
     import torch
 
-    return (f"{platform.machine()}, {os.cpu_count()} cores ({platform.processor() or 'cpu'}), "
-            f"Python {platform.python_version()}, torch {torch.__version__} (CPU), "
-            f"{platform.system()}")
+    model = platform.processor() or platform.machine()
+    cpuinfo = Path("/proc/cpuinfo")
+    if cpuinfo.exists():
+        for line in cpuinfo.read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.partition(":")[2].strip()
+                break
+    return (f"{os.cpu_count()} cores ({model}), Python {platform.python_version()}, "
+            f"torch {torch.__version__}, {platform.system()}")
 
 
 def card(env_id: str, facts: dict[str, Any], command: str, rows: list[tuple[str, dict]],
@@ -101,9 +111,13 @@ def card(env_id: str, facts: dict[str, Any], command: str, rows: list[tuple[str,
         f"- Wall time: {facts['wall_time_s']:,.0f} s ({minutes:.1f} min), "
         f"{facts['timesteps'] / facts['wall_time_s']:,.0f} timesteps/s including PPO's "
         f"updates and evaluations",
-        f"- Machine: {machine_line}; shared with a second training run (one torch thread each)",
+        f"- Machine: {machine_line}; other training runs shared it (one torch thread each), "
+        f"so the wall time is an upper bound",
         f"- Seed {facts['seed']}, `{facts['vec']}` VecEnv with {facts['n_envs']} envs, "
-        f"env_kwargs `{json.dumps(facts.get('env_kwargs') or {})}`",
+        f"env_kwargs `{json.dumps(facts.get('env_kwargs') or {})}`"
+        + (f", env_wrapper `{json.dumps(facts['env_wrapper'])}` (training envs only: the "
+           f"training episodes below include its starts, evaluations do not)"
+           if facts.get("env_wrapper") else ""),
         f"- Training episodes: {facts['train_episodes']:,}; first success in episode "
         f"{facts['first_success_episode']}; success rate of the last 100: "
         + (f"{100 * facts['train_success_last100']:.0f} %"

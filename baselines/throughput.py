@@ -8,6 +8,9 @@ python -m baselines.throughput [--env HVFF-SPSet08-v0 HVFF-Random-v0] [--n-envs 
 Steps the vectorised envs (``baselines.train.make_vec_env``, so with ``VecMonitor``) with
 uniform random actions and prints env steps per second (all envs together); ``--steps`` is
 the total over all envs. No policy is involved: this is the ceiling the env sets on training.
+Each env is built as training builds it: with the ``env_kwargs`` and ``env_wrapper`` of its
+entry in ``baselines/hyperparams/ppo.yml`` (the geodesic reward, exploring starts), or
+bare with ``--bare``.
 """
 
 from __future__ import annotations
@@ -18,12 +21,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from baselines.train import VecKind, make_vec_env
+from baselines.train import VecKind, load_hyperparams, make_vec_env
 
 
-def measure(env_id: str, vec: VecKind, n_envs: int, steps: int, seed: int = 0) -> float:
+def measure(env_id: str, vec: VecKind, n_envs: int, steps: int, seed: int = 0,
+            bare: bool = False) -> float:
     """Env steps per second of ``n_envs`` copies of ``env_id`` under ``vec``."""
-    venv = make_vec_env(env_id, n_envs, seed, None, vec)
+    params = {} if bare else load_hyperparams(env_id)
+    venv = make_vec_env(env_id, n_envs, seed, params.get("env_kwargs"), vec,
+                        env_wrapper=params.get("env_wrapper"))
     try:
         venv.reset()
         rng = np.random.default_rng(seed)
@@ -43,13 +49,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.add_argument("--env", nargs="+", default=["HVFF-SPSet08-v0", "HVFF-Random-v0"])
     p.add_argument("--n-envs", type=int, default=8)
     p.add_argument("--steps", type=int, default=20_000)
+    p.add_argument("--bare", action="store_true", help="default env settings, not ppo.yml's")
     args = p.parse_args(argv)
     print(f"| env | DummyVecEnv [steps/s] | SubprocVecEnv [steps/s] |  ({args.n_envs} envs, "
           f"{args.steps} steps)")
     print("|---|---|---|")
     for env_id in args.env:
-        dummy = measure(env_id, "dummy", args.n_envs, args.steps)
-        sub = measure(env_id, "subproc", args.n_envs, args.steps)
+        dummy = measure(env_id, "dummy", args.n_envs, args.steps, bare=args.bare)
+        sub = measure(env_id, "subproc", args.n_envs, args.steps, bare=args.bare)
         print(f"| {env_id} | {dummy:,.0f} | {sub:,.0f} |", flush=True)
 
 

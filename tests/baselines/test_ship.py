@@ -96,3 +96,12 @@ def test_missing_specialist_is_a_clear_error(models: Path, tmp_path: Path,
         main(["--workspaces", "SPSet01", "--policies", "ppo-general", "--out",
               str(tmp_path / "out")])
     assert "no model at" in capsys.readouterr().err
+
+
+def test_validate_counts_every_episode_once(models: Path) -> None:
+    from baselines.validate import main as validate_main
+
+    v = validate_main([str(models / "ppo" / "HVFF-Random-v0" / "model.zip"), "--episodes", "2"])
+    assert v.episodes == 2 and v.successes + v.collisions + v.timeouts == 2
+    with pytest.raises(ValueError, match="episodes must be >= 1"):
+        validate_main([str(models / "ppo" / "HVFF-Random-v0" / "model.zip"), "--episodes", "0"])

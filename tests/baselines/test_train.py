@@ -219,3 +219,10 @@ def test_generalist_trains_with_subprocess_envs(tmp_path: Path) -> None:
                       "--log-dir", str(tmp_path), "--eval-freq", "0", "--save-freq", "0",
                       "--verbose", "0", "--no-progress-bar", "--hyperparams", *TINY])
     assert result.timesteps == 256 and result.model_path.exists()
+
+
+def test_throughput_builds_the_envs_as_training_does() -> None:
+    from baselines import throughput
+
+    assert throughput.measure("HVFF-SPSet08-v0", "dummy", 2, 64) > 0
+    assert throughput.measure("HVFF-SPSet08-v0", "dummy", 2, 64, bare=True) > 0

@@ -1,0 +1,91 @@
+"""Success of a saved model on a fixed set of procedural workspaces (``HVFF-Random-v0``).
+
+```sh
+python -m baselines.validate runs/ppo/HVFF-Random-v0_0/model.zip [--episodes 50] \\
+    [--first-seed 20000] [--difficulty 0.5]
+```
+
+Episode k is ``reset(seed=first_seed + k)`` of ``HVFF-Random-v0``: a workspace drawn from
+that seed, different from every training episode's (training envs are seeded 0..n_envs-1
+and evaluation ``seed + 10000``, and each reset draws a fresh workspace seed from them).
+This is how the generalist is chosen among training runs, so that the Table 2 workspaces,
+which it never saw, are not used to pick it. Observations are normalised with the
+``vecnormalize.pkl`` beside the model, as ``hvff-bench`` does.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import gymnasium as gym
+
+import hvff_gym  # noqa: F401 - registers the ids
+from hvff_gym.bench.registry import SB3Policy
+
+
+@dataclass(frozen=True)
+class Validation:
+    """Outcomes over the episodes.
+
+    Attributes:
+        episodes: Episodes run.
+        successes: Goal reached without contact.
+        collisions: Ended by a contact.
+        timeouts: Truncated.
+    """
+
+    episodes: int
+    successes: int
+    collisions: int
+    timeouts: int
+
+    @property
+    def success_rate(self) -> float:
+        """``successes / episodes``."""
+        return self.successes / self.episodes if self.episodes else float("nan")
+
+
+def validate(model_path: str, episodes: int = 50, first_seed: int = 20_000,
+             difficulty: float = 0.5) -> Validation:
+    """Run the model deterministically on ``episodes`` procedural workspaces."""
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    policy = SB3Policy(model_path)
+    env = gym.make("HVFF-Random-v0", procedural={"difficulty": difficulty})
+    ok = hit = late = 0
+    try:
+        for k in range(episodes):
+            obs, info = env.reset(seed=first_seed + k)
+            policy.reset(obs, info)
+            terminated = truncated = False
+            while not (terminated or truncated):
+                obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
+            ok += bool(info["is_success"]) and info["collisions"] == 0
+            hit += bool(info["collision"])
+            late += bool(truncated)
+    finally:
+        env.close()
+    return Validation(episodes, ok, hit, late)
+
+
+def main(argv: Sequence[str] | None = None) -> Validation:
+    """The command line."""
+    p = argparse.ArgumentParser(prog="python -m baselines.validate",
+                                description=__doc__.split("\n\n")[0])
+    p.add_argument("model", help="a model.zip (vecnormalize.pkl beside it is used)")
+    p.add_argument("--episodes", type=int, default=50)
+    p.add_argument("--first-seed", type=int, default=20_000)
+    p.add_argument("--difficulty", type=float, default=0.5)
+    args = p.parse_args(argv)
+    v = validate(args.model, args.episodes, args.first_seed, args.difficulty)
+    print(f"{args.model}: {v.successes}/{v.episodes} successes ({100 * v.success_rate:.1f} %), "
+          f"{v.collisions} collisions, {v.timeouts} timeouts (HVFF-Random-v0 seeds "
+          f"{args.first_seed}..{args.first_seed + args.episodes - 1}, difficulty "
+          f"{args.difficulty:g})")
+    return v
+
+
+if __name__ == "__main__":
+    main()
