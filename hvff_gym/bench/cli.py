@@ -21,7 +21,9 @@ from typing import Any
 
 from hvff_gym.bench import TABLE2_WORKSPACES
 from hvff_gym.bench.registry import (
-    SHIPPED_PPO,
+    HIDDEN_SUFFIX,
+    PPO_GENERALIST,
+    PPO_SPECIALIST,
     BenchInputError,
     WorkspaceSpec,
     check_policy_workspaces,
@@ -29,6 +31,7 @@ from hvff_gym.bench.registry import (
     make_env,
     resolve_workspaces,
     shipped_ppo_available,
+    specialist_workspaces,
     validate_policy,
 )
 from hvff_gym.policies import SCRIPTED_POLICIES
@@ -58,11 +61,16 @@ def _names(text: str) -> list[str]:
     return names
 
 
-def default_policies() -> list[str]:
-    """Every scripted policy, then ``ppo`` and ``ppo-general`` if they can run here."""
+def default_policies(workspaces: list[WorkspaceSpec] | None = None) -> list[str]:
+    """Every scripted policy, then ``ppo`` and ``ppo-general`` if they can run here: SB3
+    installed, the models present, and (for ``ppo``) a specialist for every workspace."""
     policies = list(SCRIPTED_POLICIES)
     if shipped_ppo_available():
-        policies += list(SHIPPED_PPO)
+        have = set(specialist_workspaces())
+        if workspaces is None or all(
+                w.key.removesuffix(HIDDEN_SUFFIX) in have for w in workspaces):
+            policies.append(PPO_SPECIALIST)
+        policies.append(PPO_GENERALIST)
     return policies
 
 
@@ -79,7 +87,8 @@ def build_parser() -> argparse.ArgumentParser:
                         + "), ppo (the shipped specialist of each workspace), ppo-general "
                         "(the shipped generalist), ppo:<model.zip> or <module>:<Class> "
                         "(default: every scripted one, plus ppo and ppo-general when "
-                        "stable-baselines3 is installed and the models are present)")
+                        "stable-baselines3 is installed and the models are present; ppo only "
+                        "if every workspace has a specialist)")
     parser.add_argument("--trials", type=_positive_int, default=15,
                         help="trials per (workspace, policy); trial k is reset(seed=S+k)")
     parser.add_argument("--out", type=Path, default=Path("results"),
@@ -120,12 +129,12 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``hvff-bench``; returns 0, exits with 2 on bad input."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.policies is None:
-        args.policies = default_policies()
     try:
         workspaces = resolve_workspaces(args.workspaces)
         if args.hide_map:
             workspaces = hide_maps(workspaces)
+        if args.policies is None:
+            args.policies = default_policies(workspaces)
         for spec in args.policies:
             validate_policy(spec)
         check_policy_workspaces(args.policies, workspaces)

@@ -61,7 +61,12 @@ def test_shipped_policies_run_through_hvff_bench(models: Path, tmp_path: Path,
     for policy in ("ppo", "ppo-general"):
         cell = doc["workspaces"]["SPSet01"][policy]
         assert cell["trials"] == 2 and cell["decision_ms_median"] > 0
-    assert "ppo" in default_policies() and "ppo-general" in default_policies()
+    assert default_policies()[-2:] == ["ppo", "ppo-general"]
+    # By default, ppo runs only where every workspace has a specialist; ppo-general always.
+    both = registry.resolve_workspaces(["SPSet01", "SPSet02"])
+    assert default_policies(both)[-1] == "ppo-general" and "ppo" not in default_policies(both)
+    hidden = registry.hide_maps(registry.resolve_workspaces(["SPSet01"]))
+    assert "ppo" in default_policies(hidden)
 
 
 def test_card_reads_the_benchmark(models: Path, tmp_path: Path,
