@@ -8,9 +8,10 @@ python -m baselines.ship runs/ppo/HVFF-SPSet05-v0_0 [--dest baselines/models] \\
 The shipped folder ``<dest>/<algo>/<env-id>/`` holds ``model.zip``, ``vecnormalize.pkl``
 (when trained with ``normalize``), ``hyperparams.json`` and ``README.md``, the model card.
 Every figure in the card is read from the run's own files: timesteps and wall time from
-SB3's ``progress.csv``, training episodes from ``monitor.csv``, evaluations from
-``evaluations.npz``, and, with ``--bench``, the success rates from an ``hvff-bench``
-``summary.json`` (the policy ``ppo`` for a specialist, ``ppo-general`` for the generalist).
+``train_result.json`` (SB3's ``progress.csv`` for runs without it, or ``--wall-time-s``),
+training episodes from ``monitor.csv``, evaluations from ``evaluations.npz``, and, with
+``--bench``, the success rates from an ``hvff-bench`` ``summary.json`` (the policy ``ppo``
+for a specialist, ``ppo-general`` for the generalist).
 Re-running with ``--card-only`` rewrites just the card (e.g. after a new benchmark run).
 """
 
@@ -40,8 +41,11 @@ def _read_csv(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(line for line in f if not line.startswith("#")))
 
 
-def training_facts(run_dir: Path) -> dict[str, Any]:
-    """What the run's files say about its training (see the module docstring)."""
+def training_facts(run_dir: Path, wall_time_s: float | None = None) -> dict[str, Any]:
+    """What the run's files say about its training (see the module docstring).
+
+    ``wall_time_s`` overrides the wall time (e.g. the one ``baselines.train`` printed).
+    """
     facts: dict[str, Any] = json.loads((run_dir / "hyperparams.json").read_text())
     progress = _read_csv(run_dir / "progress.csv")
 
@@ -50,13 +54,20 @@ def training_facts(run_dir: Path) -> dict[str, Any]:
         return max(float(row[column]) for row in progress if row.get(column))
 
     facts["timesteps"] = int(last("time/total_timesteps"))
-    facts["wall_time_s"] = last("time/time_elapsed")
+    result = run_dir / "train_result.json"
+    if result.exists():  # the wall time of learn(), evaluations and all
+        done = json.loads(result.read_text())
+        facts["timesteps"], facts["wall_time_s"] = done["timesteps"], done["wall_time_s"]
+    else:  # older runs: SB3's last logged elapsed time, which leaves out the last evaluation
+        facts["wall_time_s"] = last("time/time_elapsed")
     episodes = _read_csv(run_dir / "monitor.csv")
     success = np.array([e.get("is_success") == "True" for e in episodes], dtype=bool)
     facts["train_episodes"] = len(episodes)
     facts["train_success_last100"] = float(success[-100:].mean()) if len(success) else None
     first = np.flatnonzero(success)
     facts["first_success_episode"] = int(first[0]) + 1 if first.size else None
+    if wall_time_s is not None:
+        facts["wall_time_s"] = float(wall_time_s)
     evals = run_dir / "evaluations.npz"
     if evals.exists():
         data = np.load(evals)
@@ -109,8 +120,8 @@ def card(env_id: str, facts: dict[str, Any], command: str, rows: list[tuple[str,
         + (", stopped early by `--stop-success-rate`" if facts["timesteps"] <
            facts["n_timesteps"] else "") + ")",
         f"- Wall time: {facts['wall_time_s']:,.0f} s ({minutes:.1f} min), "
-        f"{facts['timesteps'] / facts['wall_time_s']:,.0f} timesteps/s including PPO's "
-        f"updates and evaluations",
+        + (f"{facts['timesteps'] / facts['wall_time_s']:,.0f} timesteps/s including PPO's "
+           f"updates and evaluations" if facts["wall_time_s"] > 0 else "under a second"),
         f"- Machine: {machine_line}; other training runs shared it (one torch thread each), "
         f"so the wall time is an upper bound",
         f"- Seed {facts['seed']}, `{facts['vec']}` VecEnv with {facts['n_envs']} envs, "
@@ -118,6 +129,9 @@ def card(env_id: str, facts: dict[str, Any], command: str, rows: list[tuple[str,
         + (f", env_wrapper `{json.dumps(facts['env_wrapper'])}` (training envs only: the "
            f"training episodes below include its starts, evaluations do not)"
            if facts.get("env_wrapper") else ""),
+        *([f"- Shipped: the checkpoint at {facts['shipped_checkpoint']:,} steps, not the "
+           f"final model. {facts['selection'] or ''}".rstrip()]
+          if facts.get("shipped_checkpoint") else []),
         f"- Training episodes: {facts['train_episodes']:,}; first success in episode "
         f"{facts['first_success_episode']}; success rate of the last 100: "
         + (f"{100 * facts['train_success_last100']:.0f} %"
@@ -136,7 +150,9 @@ def card(env_id: str, facts: dict[str, Any], command: str, rows: list[tuple[str,
     lines += ["", "Hyperparameters: `hyperparams.json` (from `baselines/hyperparams/ppo.yml`).",
               "", "## Benchmark", ""]
     if rows:
-        lines += [f"`{bench_command}`" if bench_command else "hvff-bench", "",
+        lines += [f"`{bench_command or 'hvff-bench'}`: {rows[0][1]['trials']} trials per "
+                  f"workspace (trial k = reset(seed=k), the env's start jitter), deterministic "
+                  f"actions; success = goal reached without contact.", "",
                   "| workspace | success | collisions | timeouts | path length [m] | "
                   "path efficiency |", "|---|---:|---:|---:|---:|---:|"]
         for w, a in rows:
@@ -152,18 +168,41 @@ def card(env_id: str, facts: dict[str, Any], command: str, rows: list[tuple[str,
     return "\n".join(lines) + "\n"
 
 
+def _sources(run_dir: Path, checkpoint: int | None) -> dict[str, Path]:
+    """Shipped name -> the run's file: the final model, or checkpoint ``checkpoint``."""
+    if checkpoint is None:
+        return {name: run_dir / name for name in SHIPPED_FILES if (run_dir / name).exists()}
+    ckpt = run_dir / "checkpoints"
+    files = {"model.zip": ckpt / f"model_{checkpoint}_steps.zip",
+             "vecnormalize.pkl": ckpt / f"model_vecnormalize_{checkpoint}_steps.pkl",
+             "hyperparams.json": run_dir / "hyperparams.json"}
+    missing = [str(p) for p in files.values() if not p.exists()]
+    if missing:
+        raise FileNotFoundError(f"ship: checkpoint {checkpoint} is incomplete, missing "
+                                f"{', '.join(missing)}; see {ckpt} for the steps saved")
+    return files
+
+
 def ship(run_dir: Path, dest: Path = DEFAULT_DEST, *, command: str,
          bench: Path | None = None, bench_command: str | None = None,
-         throughput: tuple[float, float] | None = None, card_only: bool = False) -> Path:
-    """Copy the run's model into ``dest/<algo>/<env-id>/`` and write ``README.md`` there."""
-    facts = training_facts(run_dir)
+         throughput: tuple[float, float] | None = None, card_only: bool = False,
+         checkpoint: int | None = None, selection: str | None = None,
+         wall_time_s: float | None = None) -> Path:
+    """Copy the run's model into ``dest/<algo>/<env-id>/`` and write ``README.md`` there.
+
+    ``checkpoint`` ships ``checkpoints/model_<checkpoint>_steps.zip`` (and its statistics)
+    instead of the final model; ``selection`` says in the card why (e.g. the validation
+    results that picked it).
+    """
+    facts = training_facts(run_dir, wall_time_s)
+    facts["shipped_checkpoint"] = checkpoint
+    facts["selection"] = selection
     env_id = facts["env_id"]
     out = dest / facts["algo"] / env_id
     out.mkdir(parents=True, exist_ok=True)
     if not card_only:
-        for name in SHIPPED_FILES:
-            if (run_dir / name).exists():
-                shutil.copy2(run_dir / name, out / name)
+        for name, source in _sources(run_dir, checkpoint).items():
+            shutil.copy2(source, out / name)
     policy = "ppo-general" if env_id == GENERALIST_ENV_ID else "ppo"
     rows = bench_rows(bench, policy) if bench is not None else []
     if policy == "ppo":
@@ -186,13 +225,21 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.add_argument("--throughput", default=None, metavar="DUMMY,SUBPROC",
                    help="env steps/s of both VecEnv kinds, for the card")
     p.add_argument("--card-only", action="store_true", help="rewrite README.md only")
+    p.add_argument("--checkpoint", type=int, default=None, metavar="STEPS",
+                   help="ship checkpoints/model_<STEPS>_steps.zip instead of the final model")
+    p.add_argument("--selection", default=None, help="why that checkpoint, for the card")
+    p.add_argument("--wall-time-s", type=float, default=None,
+                   help="the training wall time that baselines.train printed (default: "
+                   "train_result.json, else progress.csv's last elapsed time)")
     args = p.parse_args(argv)
     tp = None
     if args.throughput:
         a, b = (float(x) for x in args.throughput.split(","))
         tp = (a, b)
     out = ship(args.run_dir, args.dest, command=args.command, bench=args.bench,
-               bench_command=args.bench_command, throughput=tp, card_only=args.card_only)
+               bench_command=args.bench_command, throughput=tp, card_only=args.card_only,
+               checkpoint=args.checkpoint, selection=args.selection,
+               wall_time_s=args.wall_time_s)
     print(f"wrote {out}")
 
 

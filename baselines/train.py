@@ -7,10 +7,11 @@ python -m baselines.train --algo ppo --env HVFF-SPSet08-v0 [--n-timesteps N] [--
 ```
 
 Writes to ``<log-dir>/<algo>/<env-id>_<seed>/``: ``model.zip``, ``vecnormalize.pkl`` (when
-``normalize``), ``hyperparams.json`` (the settings used), ``monitor.csv`` (training episodes,
-with ``is_success``), ``evaluations.npz`` and ``best_model.zip`` (``EvalCallback``, which
-also logs ``eval/success_rate`` from ``info["is_success"]``), ``checkpoints/``, ``progress.csv``
-and TensorBoard event files when tensorboard is installed.
+``normalize``), ``hyperparams.json`` (the settings used), ``train_result.json`` (timesteps
+and the wall time of ``learn``), ``monitor.csv`` (training episodes, with ``is_success``),
+``evaluations.npz`` and ``best_model.zip`` (``EvalCallback``, which also logs
+``eval/success_rate`` from ``info["is_success"]``), ``checkpoints/``, ``progress.csv`` and
+TensorBoard event files when tensorboard is installed.
 """
 
 from __future__ import annotations
@@ -275,6 +276,8 @@ def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, see
         if norm_kwargs is not None:
             norm_path = run_dir / "vecnormalize.pkl"
             train_env.save(str(norm_path))
+        (run_dir / "train_result.json").write_text(json.dumps(
+            {"timesteps": int(model.num_timesteps), "wall_time_s": seconds}, indent=2))
     finally:
         train_env.close()
         eval_env.close()

@@ -1,8 +1,9 @@
-"""Success of a saved model on a fixed set of procedural workspaces (``HVFF-Random-v0``).
+"""Success of a saved model, or a scripted policy, on a fixed set of procedural workspaces.
 
 ```sh
 python -m baselines.validate runs/ppo/HVFF-Random-v0_0/model.zip [--episodes 50] \\
-    [--first-seed 20000] [--difficulty 0.5]
+    [--first-seed 20000] [--difficulty 0.5] [--vecnormalize checkpoints/...pkl]
+python -m baselines.validate hvff          # a scripted policy on the same workspaces
 ```
 
 Episode k is ``reset(seed=first_seed + k)`` of ``HVFF-Random-v0``: a workspace drawn from
@@ -10,7 +11,9 @@ that seed, different from every training episode's (training envs are seeded 0..
 and evaluation ``seed + 10000``, and each reset draws a fresh workspace seed from them).
 This is how the generalist is chosen among training runs, so that the Table 2 workspaces,
 which it never saw, are not used to pick it. Observations are normalised with the
-``vecnormalize.pkl`` beside the model, as ``hvff-bench`` does.
+``vecnormalize.pkl`` beside the model, as ``hvff-bench`` does. A scripted policy
+(``hvff``, ``vff``, ``oracle``, ...) is rebuilt for every episode's workspace, with all of
+its obstacles on the a-priori map.
 """
 
 from __future__ import annotations
@@ -23,6 +26,8 @@ import gymnasium as gym
 
 import hvff_gym  # noqa: F401 - registers the ids
 from hvff_gym.bench.registry import SB3Policy
+from hvff_gym.policies import SCRIPTED_POLICIES
+from hvff_gym.policies.base import Policy
 
 
 @dataclass(frozen=True)
@@ -48,16 +53,29 @@ class Validation:
 
 
 def validate(model_path: str, episodes: int = 50, first_seed: int = 20_000,
-             difficulty: float = 0.5) -> Validation:
-    """Run the model deterministically on ``episodes`` procedural workspaces."""
+             difficulty: float = 0.5, vecnormalize_path: str | None = None) -> Validation:
+    """Run the model (deterministically) or scripted policy on ``episodes`` workspaces.
+
+    Args:
+        model_path: A ``model.zip``, or a name of :data:`hvff_gym.policies.SCRIPTED_POLICIES`.
+        episodes: Episodes, k = 0 .. episodes - 1 on ``reset(seed=first_seed + k)``.
+        first_seed: Seed of the first episode.
+        difficulty: ``ProceduralParams.difficulty``.
+        vecnormalize_path: Replaces the ``vecnormalize.pkl`` beside the model (for a
+            checkpoint, its ``model_vecnormalize_<steps>_steps.pkl``).
+    """
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
-    policy = SB3Policy(model_path)
+    scripted = SCRIPTED_POLICIES.get(model_path)
+    policy: Policy | None = None if scripted else SB3Policy(model_path, vecnormalize_path)
     env = gym.make("HVFF-Random-v0", procedural={"difficulty": difficulty})
     ok = hit = late = 0
     try:
         for k in range(episodes):
             obs, info = env.reset(seed=first_seed + k)
+            if scripted is not None:
+                policy = scripted.from_env(env)  # this episode's workspace is its map
+            assert policy is not None
             policy.reset(obs, info)
             terminated = truncated = False
             while not (terminated or truncated):
@@ -74,12 +92,16 @@ def main(argv: Sequence[str] | None = None) -> Validation:
     """The command line."""
     p = argparse.ArgumentParser(prog="python -m baselines.validate",
                                 description=__doc__.split("\n\n")[0])
-    p.add_argument("model", help="a model.zip (vecnormalize.pkl beside it is used)")
+    p.add_argument("model", help="a model.zip (vecnormalize.pkl beside it is used), or a "
+                   "scripted policy's name")
     p.add_argument("--episodes", type=int, default=50)
     p.add_argument("--first-seed", type=int, default=20_000)
     p.add_argument("--difficulty", type=float, default=0.5)
+    p.add_argument("--vecnormalize", default=None,
+                   help="statistics to use instead of the vecnormalize.pkl beside the model")
     args = p.parse_args(argv)
-    v = validate(args.model, args.episodes, args.first_seed, args.difficulty)
+    v = validate(args.model, args.episodes, args.first_seed, args.difficulty,
+                 args.vecnormalize)
     print(f"{args.model}: {v.successes}/{v.episodes} successes ({100 * v.success_rate:.1f} %), "
           f"{v.collisions} collisions, {v.timeouts} timeouts (HVFF-Random-v0 seeds "
           f"{args.first_seed}..{args.first_seed + args.episodes - 1}, difficulty "

@@ -54,7 +54,7 @@ def main() -> None:
     ident = hvff_gym.envs.env_id(args.workspace)
     baseline = steps_per_s(gym.make(ident), 20_000)
     print(f"{ident}, {args.episodes} episodes per policy")
-    print(f"{'policy':8s} {'act median':>11s} {'act p99':>9s} {'env+policy':>12s} "
+    print(f"{'policy':11s} {'act median':>11s} {'act p99':>9s} {'env+policy':>12s} "
           f"{'ratio to env':>12s} {'success':>8s}")
     names = ["vff", "hvff", "hvff+", "oracle"]
     if shipped_ppo_available():
@@ -63,9 +63,9 @@ def main() -> None:
         durations, rate, ok = time_policy(name, ident, args.episodes)
         median_ms = 1e3 * np.median(durations)
         p99_ms = 1e3 * np.percentile(durations, 99)
-        print(f"{name:8s} {median_ms:8.3f} ms {p99_ms:6.3f} ms {rate:8,.0f} st/s "
+        print(f"{name:11s} {median_ms:8.3f} ms {p99_ms:6.3f} ms {rate:8,.0f} st/s "
               f"{rate / baseline:12.2f} {ok:>5d}/{args.episodes}")
-    print(f"{'env only':8s} {'':>11s} {'':>9s} {baseline:8,.0f} st/s  (random actions)")
+    print(f"{'env only':11s} {'':>11s} {'':>9s} {baseline:8,.0f} st/s  (random actions)")
 
 
 if __name__ == "__main__":

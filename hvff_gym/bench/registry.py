@@ -206,14 +206,19 @@ class SB3Policy:
 
     Args:
         path: The ``.zip`` written by ``model.save``.
+        vecnormalize_path: The statistics to use instead of the ``vecnormalize.pkl`` beside
+            the model (e.g. a checkpoint's ``model_vecnormalize_<steps>_steps.pkl``).
     """
 
-    def __init__(self, path: str) -> None:
+    def __init__(self, path: str, vecnormalize_path: str | None = None) -> None:
         from stable_baselines3 import PPO  # lazily: torch is heavy and optional
 
         self.model = PPO.load(path, device="cpu")
         self.normalizer: Any = None
-        stats = Path(path).with_name("vecnormalize.pkl")
+        stats = (Path(vecnormalize_path) if vecnormalize_path is not None
+                 else Path(path).with_name("vecnormalize.pkl"))
+        if vecnormalize_path is not None and not stats.is_file():
+            raise FileNotFoundError(f"SB3Policy: no VecNormalize statistics at {stats}")
         if stats.exists():
             import pickle
 

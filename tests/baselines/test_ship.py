@@ -110,3 +110,19 @@ def test_validate_counts_every_episode_once(models: Path) -> None:
     assert v.episodes == 2 and v.successes + v.collisions + v.timeouts == 2
     with pytest.raises(ValueError, match="episodes must be >= 1"):
         validate_main([str(models / "ppo" / "HVFF-Random-v0" / "model.zip"), "--episodes", "0"])
+
+
+def test_ship_a_checkpoint_instead_of_the_final_model(tmp_path: Path) -> None:
+    result = tr.main(["--env", "HVFF-SPSet01-v0", "--n-timesteps", "256", "--log-dir",
+                      str(tmp_path / "runs"), "--eval-freq", "0", "--save-freq", "128",
+                      "--verbose", "0", "--no-progress-bar", "--hyperparams", *TINY])
+    out = sh.ship(result.run_dir, tmp_path / "dest", command="c", checkpoint=128,
+                  selection="Best on validation.")
+    ckpt = result.run_dir / "checkpoints"
+    assert (out / "model.zip").read_bytes() == (ckpt / "model_128_steps.zip").read_bytes()
+    assert (out / "vecnormalize.pkl").read_bytes() == (
+        ckpt / "model_vecnormalize_128_steps.pkl").read_bytes()
+    assert ("- Shipped: the checkpoint at 128 steps, not the final model. Best on validation."
+            in (out / "README.md").read_text())
+    with pytest.raises(FileNotFoundError, match="checkpoint 999 is incomplete"):
+        sh.ship(result.run_dir, tmp_path / "dest2", command="c", checkpoint=999)

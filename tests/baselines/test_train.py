@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import inspect
+import json
 import math
 from pathlib import Path
 
@@ -148,6 +149,8 @@ def test_smoke_training_saves_a_model_that_loads_and_acts(tmp_path: Path) -> Non
     assert result.run_dir == run and result.timesteps == 256
     assert result.model_path == run / "model.zip" and result.model_path.exists()
     assert result.vecnormalize_path == run / "vecnormalize.pkl"
+    done = json.loads((run / "train_result.json").read_text())
+    assert done == {"timesteps": 256, "wall_time_s": result.seconds}
     assert sorted(p.name for p in (run / "checkpoints").iterdir()) == [
         "model_128_steps.zip", "model_256_steps.zip",
         "model_vecnormalize_128_steps.pkl", "model_vecnormalize_256_steps.pkl"]
