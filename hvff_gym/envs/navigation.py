@@ -329,7 +329,10 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._success = self._success or reached
         w = self.reward_config
         rewards = {
-            "progress": w.progress_per_m * (previous - self._progress_m),
+            # No progress is measured from an unmeasurable (inf) distance, never inf - x.
+            "progress": (w.progress_per_m * (previous - self._progress_m)
+                         if math.isfinite(previous) and math.isfinite(self._progress_m)
+                         else 0.0),
             "collision": w.collision if collided else 0.0,
             "success": w.success if reached else 0.0,
             "time": w.time_per_step,
@@ -412,8 +415,8 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
             field = self._field = GoalDistanceField(self.workspace, self._goal)
         x, y, _ = self.world.pose
         d = field.distance_m(x, y)
-        # Inf only when pressed into an obstacle beyond one cell: no progress on that step.
-        return d if math.isfinite(d) or not math.isfinite(previous) else previous
+        # Inf only when pressed into an obstacle beyond one cell: keep the last distance.
+        return d if math.isfinite(d) else previous
 
     def _observation(self) -> np.ndarray:
         n = self.sensor.num_rays

@@ -124,6 +124,15 @@ def test_geodesic_field_follows_the_goal_and_the_workspace() -> None:
     assert random_env._field is not a and random_env._field.workspace is random_env.workspace
 
 
+def test_geodesic_progress_from_an_unmeasurable_distance_is_zero_not_inf() -> None:
+    env = NavigationEnv(OPEN, reward={"progress_metric": "geodesic"})
+    env.reset(seed=0)
+    env._progress_m = math.inf  # as if the start had no free cell around it
+    _, reward, _, _, info = env.step(np.array([1.0, 1.0], dtype=np.float32))
+    assert info["rewards"]["progress"] == 0.0 and math.isfinite(reward)
+    assert math.isfinite(env._progress_m)  # measured again from this step on
+
+
 def test_progress_metric_is_validated() -> None:
     with pytest.raises(ValueError, match=r"progress_metric must be 'euclidean' or 'geodesic', "
                        r"got 'manhattan'"):
