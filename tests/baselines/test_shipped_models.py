@@ -51,3 +51,22 @@ def test_shipped_models_load_and_act_in_every_table2_workspace(workspace: str,
         assert not (terminated or truncated)
     assert np.ptp(np.array(actions), axis=0).max() > 0  # it reacts to what it sees
     env.close()
+
+
+@pytest.mark.slow
+def test_shipped_policies_give_the_same_results_for_any_jobs(tmp_path: Path) -> None:
+    import csv
+
+    from hvff_gym.bench import TIMING_KEYS
+    from hvff_gym.bench.cli import main
+
+    rows = {}
+    for jobs in (1, 2):
+        out = tmp_path / f"jobs{jobs}"
+        assert main(["--workspaces", "SPSet05", "--policies", "ppo,ppo-general", "--trials",
+                     "2", "--jobs", str(jobs), "--out", str(out)]) == 0
+        with (out / "episodes.csv").open() as f:
+            rows[jobs] = [{k: v for k, v in r.items() if k not in TIMING_KEYS}
+                          for r in csv.DictReader(f)]
+    assert rows[1] == rows[2] and len(rows[1]) == 4
+    assert [r["outcome"] for r in rows[1] if r["policy"] == "ppo"] == ["success", "success"]
