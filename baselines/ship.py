@@ -54,20 +54,18 @@ def training_facts(run_dir: Path, wall_time_s: float | None = None) -> dict[str,
         return max(float(row[column]) for row in progress if row.get(column))
 
     facts["timesteps"] = int(last("time/total_timesteps"))
+    facts["wall_time_s"] = last("time/time_elapsed")  # leaves out the last evaluation
     result = run_dir / "train_result.json"
-    if result.exists():  # the wall time of learn(), evaluations and all
-        done = json.loads(result.read_text())
-        facts["timesteps"], facts["wall_time_s"] = done["timesteps"], done["wall_time_s"]
-    else:  # older runs: SB3's last logged elapsed time, which leaves out the last evaluation
-        facts["wall_time_s"] = last("time/time_elapsed")
+    if result.exists():  # timesteps and the wall time of learn(), evaluations and all
+        facts.update(json.loads(result.read_text()))
+    if wall_time_s is not None:
+        facts["wall_time_s"] = float(wall_time_s)
     episodes = _read_csv(run_dir / "monitor.csv")
     success = np.array([e.get("is_success") == "True" for e in episodes], dtype=bool)
     facts["train_episodes"] = len(episodes)
     facts["train_success_last100"] = float(success[-100:].mean()) if len(success) else None
     first = np.flatnonzero(success)
     facts["first_success_episode"] = int(first[0]) + 1 if first.size else None
-    if wall_time_s is not None:
-        facts["wall_time_s"] = float(wall_time_s)
     evals = run_dir / "evaluations.npz"
     if evals.exists():
         data = np.load(evals)
