@@ -1,8 +1,13 @@
 # PPO hyperparameters in rl-zoo3's format: one entry per env id.
 # Read by baselines/train.py (python -m baselines.train --algo ppo --env <id>).
-# Untuned starting points (part 1 of the PPO issue); no model has been trained with them yet.
+# The shipped models in baselines/models/ppo/ were trained with exactly these entries (see
+# each model card for its command); baselines/README.md, "What we tried", says why each
+# setting is what it is.
 #
-# Specialists: one per Table 2 workspace, 2M steps each. Episodes last up to 1,600 steps
+# Specialists: one per Table 2 workspace, a 1.5M-step budget each (trained with
+# --stop-success-rate 1.0, they stopped after 150k-300k). The reward measures progress along
+# the collision-free path (progress_metric: geodesic): with the straight-line default a
+# first SPSet05 run never reached the goal in 1.5M steps. Episodes last up to 1,600 steps
 # (SPSet08), hence gamma 0.995 (a horizon of ~200 steps) and rollouts of 8 x 512 steps.
 # Values are written so that PyYAML and the reader without PyYAML agree (floats with a dot
 # and a signed exponent, nested mappings as JSON on one line).
