@@ -203,6 +203,8 @@ def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, see
     from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import VecNormalize
 
+    from baselines.callbacks import StopOnSuccessRate
+
     if stop_success_rate is not None and not (0.0 < stop_success_rate <= 1.0 and eval_freq > 0):
         raise ValueError(f"stop_success_rate must be in (0, 1] with eval_freq > 0, got "
                          f"{stop_success_rate!r} (eval_freq {eval_freq})")
@@ -264,8 +266,8 @@ def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, see
                                       log_path=str(run_dir), best_model_save_path=str(run_dir),
                                       deterministic=True, verbose=verbose,
                                       callback_after_eval=None if stop_success_rate is None
-                                      else _StopOnSuccess(stop_success_rate, stop_after_evals,
-                                                          verbose)))
+                                      else StopOnSuccessRate(stop_success_rate,
+                                                             stop_after_evals, verbose)))
     start = time.perf_counter()
     try:
         model.learn(total, callback=callbacks, progress_bar=progress_bar)
@@ -282,38 +284,6 @@ def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, see
         train_env.close()
         eval_env.close()
     return TrainResult(run_dir, model_path, norm_path, int(model.num_timesteps), seconds)
-
-
-def _stop_on_success_cls() -> type:
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    class StopOnSuccess(BaseCallback):
-        """Stop training when the last ``evals`` evaluations all reached ``rate`` success."""
-
-        def __init__(self, rate: float, evals: int, verbose: int) -> None:
-            super().__init__(verbose)
-            self.rate = rate
-            self.evals = evals
-            self.streak = 0
-
-        def _on_step(self) -> bool:
-            successes = getattr(self.parent, "evaluations_successes", [])
-            if not successes:
-                return True
-            last = float(sum(successes[-1])) / max(len(successes[-1]), 1)
-            self.streak = self.streak + 1 if last >= self.rate else 0
-            if self.streak >= self.evals:
-                if self.verbose:
-                    print(f"stopping: {self.streak} evaluations in a row at success >= "
-                          f"{self.rate:.2f} after {self.num_timesteps} steps")
-                return False
-            return True
-
-    return StopOnSuccess
-
-
-def _StopOnSuccess(rate: float, evals: int, verbose: int) -> Any:  # noqa: N802 - a factory
-    return _stop_on_success_cls()(rate, evals, verbose)
 
 
 def _parse_override(text: str) -> tuple[str, Any]:

@@ -21,7 +21,6 @@ from typing import Any
 
 from hvff_gym.bench import TABLE2_WORKSPACES
 from hvff_gym.bench.registry import (
-    HIDDEN_SUFFIX,
     PPO_GENERALIST,
     PPO_SPECIALIST,
     BenchInputError,
@@ -29,9 +28,9 @@ from hvff_gym.bench.registry import (
     check_policy_workspaces,
     hide_maps,
     make_env,
+    missing_specialists,
     resolve_workspaces,
     shipped_ppo_available,
-    specialist_workspaces,
     validate_policy,
 )
 from hvff_gym.policies import SCRIPTED_POLICIES
@@ -66,9 +65,7 @@ def default_policies(workspaces: list[WorkspaceSpec] | None = None) -> list[str]
     installed, the models present, and (for ``ppo``) a specialist for every workspace."""
     policies = list(SCRIPTED_POLICIES)
     if shipped_ppo_available():
-        have = set(specialist_workspaces())
-        if workspaces is None or all(
-                w.key.removesuffix(HIDDEN_SUFFIX) in have for w in workspaces):
+        if workspaces is None or not missing_specialists(workspaces):
             policies.append(PPO_SPECIALIST)
         policies.append(PPO_GENERALIST)
     return policies

@@ -178,6 +178,12 @@ def shipped_ppo_available() -> bool:
             and bool(specialist_workspaces()))
 
 
+def missing_specialists(workspaces: list[WorkspaceSpec]) -> list[str]:
+    """The workspaces (their keys) for which no ``ppo`` specialist is shipped."""
+    return [w.key for w in workspaces
+            if not shipped_model_path(PPO_SPECIALIST, w.key).is_file()]
+
+
 def check_policy_workspaces(policies: list[str], workspaces: list[WorkspaceSpec]) -> None:
     """Check that each ``ppo`` specialist exists for every workspace it will run on.
 
@@ -186,8 +192,7 @@ def check_policy_workspaces(policies: list[str], workspaces: list[WorkspaceSpec]
     """
     if PPO_SPECIALIST not in policies:
         return
-    missing = [w.key for w in workspaces
-               if not shipped_model_path(PPO_SPECIALIST, w.key).is_file()]
+    missing = missing_specialists(workspaces)
     if missing:
         have = specialist_workspaces()
         raise BenchInputError(

@@ -229,3 +229,12 @@ def test_throughput_builds_the_envs_as_training_does() -> None:
 
     assert throughput.measure("HVFF-SPSet08-v0", "dummy", 2, 64) > 0
     assert throughput.measure("HVFF-SPSet08-v0", "dummy", 2, 64, bare=True) > 0
+
+
+def test_stop_on_success_rate_refuses_bad_arguments() -> None:
+    from baselines.callbacks import StopOnSuccessRate
+
+    with pytest.raises(ValueError, match=r"rate must be in \(0, 1\], got 0"):
+        StopOnSuccessRate(0.0)
+    with pytest.raises(ValueError, match="evals must be an int >= 1, got 0"):
+        StopOnSuccessRate(1.0, 0)
