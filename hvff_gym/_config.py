@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import math
+from collections.abc import Iterable, Mapping
 from dataclasses import fields
 from typing import Any, TypeVar
 
@@ -34,3 +35,28 @@ def coerce_config(value: Any, cls: type[_Config], where: str) -> _Config:
                              f"keys are {sorted(names)}")
         return cls(**value)
     raise TypeError(f"{where} must be a {cls.__name__} or a dict, got {type(value).__name__}")
+
+
+def check_finite(where: str, items: Iterable[tuple[str, Any]], minimum: float | None = 0.0,
+                 *, strict: bool = True) -> None:
+    """Check that every value is a finite int or float above ``minimum``.
+
+    Args:
+        where: Prefix of the field names in messages, e.g. ``"DriveConfig."``.
+        items: ``(field name, value)`` pairs.
+        minimum: Values must be above it (``> minimum`` if ``strict``, else ``>=``); None
+            checks finiteness only.
+        strict: See ``minimum``.
+
+    Raises:
+        ValueError: ``"<where><name> must be a finite number > 0, got <value>"`` for the
+            first value that is not.
+    """
+    op = ">" if strict else ">="
+    bound = "" if minimum is None else f" {op} {minimum:g}"
+    for name, value in items:
+        ok = isinstance(value, (int, float)) and math.isfinite(value)
+        if ok and minimum is not None:
+            ok = value > minimum if strict else value >= minimum
+        if not ok:
+            raise ValueError(f"{where}{name} must be a finite number{bound}, got {value!r}")

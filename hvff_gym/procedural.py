@@ -26,7 +26,7 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon, box
 
 from hvff_gym import geometry as geo
-from hvff_gym._config import coerce_config
+from hvff_gym._config import check_finite, coerce_config
 from hvff_gym.workspace import DEFAULT_ROBOT_DIAMETER_M, Workspace
 
 PASSAGE_MARGIN_M = 0.25
@@ -88,12 +88,9 @@ class ProceduralParams:
         if len(self.size_m) != 2 or not all(4.0 <= v <= 200.0 for v in self.size_m):
             raise ValueError(f"ProceduralParams.size_m must be (W, H) in [4, 200] m, got "
                              f"{self.size_m!r}")
-        for name in ("robot_diameter_m", "min_start_goal_m", "endpoint_clearance_m",
-                     "min_gap_m", "cell_m"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"ProceduralParams.{name} must be a finite number > 0, got "
-                                 f"{value!r}")
+        check_finite("ProceduralParams.", ((name, getattr(self, name)) for name in (
+            "robot_diameter_m", "min_start_goal_m", "endpoint_clearance_m", "min_gap_m",
+            "cell_m")))
         if self.endpoint_clearance_m < 0.5 * self.robot_diameter_m:
             raise ValueError(f"ProceduralParams.endpoint_clearance_m "
                              f"({self.endpoint_clearance_m}) must be at least the robot "

@@ -12,7 +12,7 @@ import numpy as np
 import shapely
 from gymnasium import spaces
 
-from hvff_gym._config import coerce_config
+from hvff_gym._config import check_finite, coerce_config
 from hvff_gym.distance_field import GoalDistanceField
 from hvff_gym.envs.limits import default_max_episode_steps
 from hvff_gym.known_map import KnownMap
@@ -49,12 +49,8 @@ class RewardConfig:
         if self.progress_metric not in ("euclidean", "geodesic"):
             raise ValueError(f"RewardConfig.progress_metric must be 'euclidean' or 'geodesic', "
                              f"got {self.progress_metric!r}")
-        for f in fields(self):
-            if f.name == "progress_metric":
-                continue
-            value = getattr(self, f.name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value)):
-                raise ValueError(f"RewardConfig.{f.name} must be a finite number, got {value!r}")
+        check_finite("RewardConfig.", ((f.name, getattr(self, f.name)) for f in fields(self)
+                                       if f.name != "progress_metric"), minimum=None)
 
 
 class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -197,10 +193,8 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
                              f"None, got {render_mode!r}")
         if collision not in ("terminate", "continue"):
             raise ValueError(f"collision must be 'terminate' or 'continue', got {collision!r}")
-        for name, value in (("goal_radius_m", goal_radius_m), ("start_jitter_m", start_jitter_m),
-                            ("heading_jitter_deg", heading_jitter_deg)):
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        check_finite("", (("goal_radius_m", goal_radius_m), ("start_jitter_m", start_jitter_m),
+                          ("heading_jitter_deg", heading_jitter_deg)), strict=False)
         if goal_radius_m <= 0:
             raise ValueError(f"goal_radius_m must be > 0, got {goal_radius_m!r}")
         self.workspace: Workspace = load_workspace(workspace)

@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from hvff_gym._config import check_finite
 from hvff_gym.policies import _grid_kernel
 
 
@@ -52,11 +53,8 @@ class CertaintyGrid:
     def __init__(self, size_m: tuple[float, float], cell_m: float = 0.1, increment: int = 3,
                  decrement: int = 1, max_value: int = 15, max_beam_m: float = 4.0) -> None:
         width, height = (float(v) for v in size_m)
-        for name, value in (("size_m[0]", width), ("size_m[1]", height), ("cell_m", cell_m),
-                            ("max_beam_m", max_beam_m)):
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
-                raise ValueError(f"CertaintyGrid: {name} must be a finite number > 0, got "
-                                 f"{value!r}")
+        check_finite("CertaintyGrid: ", (("size_m[0]", width), ("size_m[1]", height),
+                                         ("cell_m", cell_m), ("max_beam_m", max_beam_m)))
         for name, count in (("increment", increment), ("decrement", decrement),
                             ("max_value", max_value)):
             if not isinstance(count, (int, np.integer)) or count < 0:

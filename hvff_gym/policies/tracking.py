@@ -29,6 +29,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from hvff_gym._config import check_finite
 from hvff_gym.sim.config import DriveConfig
 
 
@@ -87,11 +88,8 @@ class PurePursuitParams:
     search_window_m: float = 1.0
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"PurePursuitParams.{f.name} must be a finite number > 0, "
-                                 f"got {value!r}")
+        check_finite("PurePursuitParams.", ((f.name, getattr(self, f.name))
+                                            for f in fields(self)))
         for name in ("cruise_speed_fraction", "turn_brake_fraction", "min_speed_fraction"):
             if getattr(self, name) > 1.0:
                 raise ValueError(f"PurePursuitParams.{name} is a fraction in (0, 1], got "

@@ -26,6 +26,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from hvff_gym._config import check_finite
 from hvff_gym.known_map import KnownMap
 from hvff_gym.policies.base import Info, ScriptedPolicy, wrap_angle
 from hvff_gym.policies.certainty_grid import CertaintyGrid
@@ -124,9 +125,7 @@ class VFFParams:
                 continue
             if value is None and f.name in ("max_turn_rate_rad_s", "max_speed_mps"):
                 continue
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"VFFParams.{f.name} must be a finite number >= 0, got "
-                                 f"{value!r}")
+            check_finite("VFFParams.", ((f.name, value),), strict=False)
         if self.window_cells % 2 == 0:
             raise ValueError(f"VFFParams.window_cells must be odd (the robot's cell is the "
                              f"centre), got {self.window_cells}; use {self.window_cells + 1}")

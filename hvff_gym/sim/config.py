@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvff_gym._config import check_finite
+
 
 @dataclass(frozen=True)
 class DriveConfig:
@@ -38,13 +40,9 @@ class DriveConfig:
     max_drive_torque_nm: float = 50.0
 
     def __post_init__(self) -> None:
-        for name in ("max_wheel_speed_mps", "max_wheel_accel_mps2", "physics_dt_s",
-                     "control_dt_s", "robot_mass_kg", "max_drive_force_n",
-                     "max_drive_torque_nm"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"DriveConfig.{name} must be a finite number > 0, got "
-                                 f"{value!r}")
+        check_finite("DriveConfig.", ((name, getattr(self, name)) for name in (
+            "max_wheel_speed_mps", "max_wheel_accel_mps2", "physics_dt_s", "control_dt_s",
+            "robot_mass_kg", "max_drive_force_n", "max_drive_torque_nm")))
         ratio = self.control_dt_s / self.physics_dt_s
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ValueError(f"DriveConfig.control_dt_s ({self.control_dt_s}) must be a whole "
