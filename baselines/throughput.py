@@ -23,6 +23,9 @@ import numpy as np
 
 from baselines.train import VecKind, load_hyperparams, make_vec_env
 
+DEFAULT_N_ENVS = 8
+"""Envs per VecEnv when ``--n-envs`` is not given (as many as ``ppo.yml`` trains with)."""
+
 
 def measure(env_id: str, vec: VecKind, n_envs: int, steps: int, seed: int = 0,
             bare: bool = False) -> float:
@@ -47,7 +50,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     """Measure and print a table."""
     p = argparse.ArgumentParser(prog="python -m baselines.throughput")
     p.add_argument("--env", nargs="+", default=["HVFF-SPSet08-v0", "HVFF-Random-v0"])
-    p.add_argument("--n-envs", type=int, default=8)
+    p.add_argument("--n-envs", type=int, default=DEFAULT_N_ENVS)
     p.add_argument("--steps", type=int, default=20_000)
     p.add_argument("--bare", action="store_true", help="default env settings, not ppo.yml's")
     args = p.parse_args(argv)

@@ -7,11 +7,13 @@ python -m baselines.train --algo ppo --env HVFF-SPSet08-v0 [--n-timesteps N] [--
 ```
 
 Writes to ``<log-dir>/<algo>/<env-id>_<seed>/``: ``model.zip``, ``vecnormalize.pkl`` (when
-``normalize``), ``hyperparams.json`` (the settings used), ``train_result.json`` (timesteps
-and the wall time of ``learn``), ``monitor.csv`` (training episodes, with ``is_success``),
-``evaluations.npz`` and ``best_model.zip`` (``EvalCallback``, which also logs
-``eval/success_rate`` from ``info["is_success"]``), ``checkpoints/``, ``progress.csv`` and
-TensorBoard event files when tensorboard is installed.
+``normalize``), ``hyperparams.json`` (the settings used), ``train_result.json`` (timesteps,
+the wall time of ``learn``, the machine, torch threads and load average, the hyperparameter
+file and the evaluation and early-stop settings, for ``baselines.ship``'s model card),
+``monitor.csv`` (training episodes, with ``is_success``), ``evaluations.npz`` and
+``best_model.zip`` (``EvalCallback``, which also logs ``eval/success_rate`` from
+``info["is_success"]``), ``checkpoints/``, ``progress.csv`` and TensorBoard event files when
+tensorboard is installed.
 """
 
 from __future__ import annotations
@@ -19,6 +21,8 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import os
+import platform
 import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -69,6 +73,21 @@ class TrainResult:
     def timesteps_per_s(self) -> float:
         """Training throughput, evaluation and checkpoints included [steps/s]."""
         return self.timesteps / self.seconds if self.seconds > 0 else float("nan")
+
+
+def machine() -> str:
+    """A one-line description of this machine: cores, CPU model, Python, torch, OS."""
+    import torch
+
+    model = platform.processor() or platform.machine()
+    cpuinfo = Path("/proc/cpuinfo")
+    if cpuinfo.exists():
+        for line in cpuinfo.read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.partition(":")[2].strip()
+                break
+    return (f"{os.cpu_count()} cores ({model}), Python {platform.python_version()}, "
+            f"torch {torch.__version__}, {platform.system()}")
 
 
 def load_hyperparams(env_id: str, conf: str | Path | None = None, algo: str = "ppo",
@@ -278,12 +297,39 @@ def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, see
         if norm_kwargs is not None:
             norm_path = run_dir / "vecnormalize.pkl"
             train_env.save(str(norm_path))
-        (run_dir / "train_result.json").write_text(json.dumps(
-            {"timesteps": int(model.num_timesteps), "wall_time_s": seconds}, indent=2))
+        (run_dir / "train_result.json").write_text(json.dumps(_run_record(
+            model, seconds, conf, algo, seed, eval_freq, n_eval_episodes,
+            stop_success_rate, stop_after_evals), indent=2))
     finally:
         train_env.close()
         eval_env.close()
     return TrainResult(run_dir, model_path, norm_path, int(model.num_timesteps), seconds)
+
+
+def _run_record(model: Any, seconds: float, conf: str | Path | None, algo: str, seed: int,
+                eval_freq: int, n_eval_episodes: int,
+                stop_success_rate: float | None, stop_after_evals: int) -> dict[str, Any]:
+    """``train_result.json``: what a model card states about the run, measured or set here."""
+    import torch
+
+    conf_path = Path(conf) if conf is not None else DEFAULT_CONF_DIR / f"{algo}.yml"
+    root = Path(__file__).resolve().parents[1]
+    try:  # repository-relative when it lies in the repository, as the cards quote it
+        conf_text = str(conf_path.resolve().relative_to(root))
+    except ValueError:
+        conf_text = str(conf_path)
+    return {
+        "timesteps": int(model.num_timesteps), "wall_time_s": seconds,
+        "conf": conf_text,
+        "machine": machine(), "torch_threads": torch.get_num_threads(),
+        # 1, 5 and 15 min: above the torch threads, other work shared the cores.
+        "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
+        "evaluation": ({"episodes": n_eval_episodes, "deterministic": True,
+                        "seed": seed + EVAL_SEED_OFFSET, "every_steps": eval_freq}
+                       if eval_freq > 0 else None),
+        "stop_success_rate": stop_success_rate,
+        "stop_after_evals": stop_after_evals if stop_success_rate is not None else None,
+    }
 
 
 def _parse_override(text: str) -> tuple[str, Any]:

@@ -69,19 +69,19 @@ def test_shipped_policies_run_through_hvff_bench(models: Path, tmp_path: Path,
     assert "ppo" in default_policies(hidden)
 
 
-def test_card_reads_the_benchmark(models: Path, tmp_path: Path,
-                                  monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv(registry.MODELS_DIR_ENV, str(models))
+def test_card_reads_the_benchmark_of_this_model(tmp_path: Path) -> None:
+    run_dir = _smoke("HVFF-SPSet01-v0", tmp_path / "runs")
     out = tmp_path / "out"
-    assert main(["--workspaces", "SPSet01", "--policies", "ppo", "--trials", "1", "--jobs",
-                 "1", "--out", str(out)]) == 0
-    log = tmp_path / "runs"
-    run_dir = _smoke("HVFF-SPSet01-v0", log)
+    policy = f"ppo:{run_dir / 'model.zip'}"
+    assert main(["--workspaces", "SPSet01,SPSet02", "--policies", f"hvff,{policy}",
+                 "--trials", "1", "--jobs", "1", "--out", str(out)]) == 0
     card_dir = sh.ship(run_dir, tmp_path / "dest", command="c", bench=out / "summary.json",
-                       bench_command="hvff-bench --policies ppo")
+                       bench_command="hvff-bench --policies ppo:...")
     text = (card_dir / "README.md").read_text()
-    assert "`hvff-bench --policies ppo`" in text
-    assert "| SPSet01 | " in text and "/1 |" in text
+    assert f"`hvff-bench --policies ppo:...`, policy `{policy}`: 1 trials" in text
+    rows = [line for line in text.splitlines() if line.startswith("| SPSet")]
+    assert [r.split(" | ")[0] for r in rows] == ["| SPSet01", "| SPSet02"]
+    assert all("/1 |" in r for r in rows)
 
 
 def test_missing_specialist_is_a_clear_error(models: Path, tmp_path: Path,

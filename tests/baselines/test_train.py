@@ -150,7 +150,13 @@ def test_smoke_training_saves_a_model_that_loads_and_acts(tmp_path: Path) -> Non
     assert result.model_path == run / "model.zip" and result.model_path.exists()
     assert result.vecnormalize_path == run / "vecnormalize.pkl"
     done = json.loads((run / "train_result.json").read_text())
-    assert done == {"timesteps": 256, "wall_time_s": result.seconds}
+    assert done["timesteps"] == 256 and done["wall_time_s"] == result.seconds
+    # What the model card reads instead of assuming it (baselines.ship).
+    assert done["conf"] == "baselines/hyperparams/ppo.yml"
+    assert done["evaluation"] == {"episodes": 1, "deterministic": True,
+                                  "seed": 3 + tr.EVAL_SEED_OFFSET, "every_steps": 128}
+    assert done["torch_threads"] >= 1 and done["machine"] == tr.machine()
+    assert done["stop_success_rate"] is None
     assert sorted(p.name for p in (run / "checkpoints").iterdir()) == [
         "model_128_steps.zip", "model_256_steps.zip",
         "model_vecnormalize_128_steps.pkl", "model_vecnormalize_256_steps.pkl"]
