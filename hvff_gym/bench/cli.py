@@ -142,33 +142,22 @@ def main(argv: list[str] | None = None) -> int:
     _prepare_out(parser, args.out)
 
     # Imported here so that `hvff-bench --help` and input errors stay fast.
-    from hvff_gym.bench import figures, report, runner
+    from hvff_gym.bench import outputs, runner
 
     tasks = runner.make_tasks(workspaces, args.policies, args.trials, args.seed)
     start = time.perf_counter()
     with runner.progress_bar(len(tasks)) as bar:
         runs = runner.run_tasks(tasks, args.jobs, progress=lambda _run: bar.update())
-    names = [w.key for w in workspaces]
-    summary = report.summarise(runs, names, args.policies)
     out: Path = args.out
-    for spec in workspaces:
-        trial0 = [r for r in runs if r.episode.workspace == spec.key and r.episode.trial == 0]
-        figures.workspace_figure(out / "figures" / figures.figure_name(spec.key),
-                                 spec.workspace, trial0)
-    figures.success_figure(out / "figures" / "success.png", summary, args.policies)
     config = {
-        "workspaces": names, "policies": args.policies, "trials": args.trials,
-        "seed": args.seed, "trial_seed": "reset(seed=seed + k) for trial k",
-        "hide_map": args.hide_map,
+        "workspaces": [w.key for w in workspaces], "policies": args.policies,
+        "trials": args.trials, "seed": args.seed,
+        "trial_seed": "reset(seed=seed + k) for trial k", "hide_map": args.hide_map,
         "env": {spec.key: _env_config(spec) for spec in workspaces},
         "jobs": args.jobs, "cpu_count": os.cpu_count(),
         "wall_time_s": time.perf_counter() - start,
     }
-    report.write_text(out / "episodes.csv", report.episodes_csv([r.episode for r in runs]))
-    report.write_text(out / "metrics.md", report.metrics_md(summary))
-    report.write_text(out / "summary.json", report.summary_json(summary, config))
-    # Last, so that a table.md present means the run completed.
-    report.write_text(out / "table.md", report.table_md(summary, args.policies, config))
+    outputs.write_outputs(out, workspaces, args.policies, runs, config)
     print(f"hvff-bench: {len(runs)} episodes in {config['wall_time_s']:.1f} s; wrote "
           f"{out}/table.md, metrics.md, summary.json, episodes.csv, figures/", file=sys.stderr)
     return 0
