@@ -1,0 +1,342 @@
+"""Observation variants: the a-priori map as part of the observation.
+
+HVFF reads the robot's a-priori map (``env.unwrapped.known_map``); a learned agent that
+sees only the range sensor and the goal does not. :class:`KnownMapObservation` offers a
+learned agent the same knowledge, as numbers it can act on: an egocentric window of the
+known map's geodesic cost-to-go to the goal, and optionally an egocentric raster of the
+known obstacles. :class:`KnownMapFeatures` computes them from a ``KnownMap``, a goal and a
+pose alone, so a policy can compute them outside the wrapper from ``info`` (as
+``hvff-bench`` hands it ``obs`` and ``info``).
+
+Nothing here reads the simulator's full workspace: the cost-to-go is searched over the
+*known* obstacles only, the ones HVFF also knows.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from hvff_gym import geometry
+from hvff_gym.distance_field import DEFAULT_FIELD_CELL_M, GoalDistanceField
+from hvff_gym.known_map import KnownMap
+from hvff_gym.workspace import GoalPoint, StartPose, Workspace
+
+Channel = Literal["cost", "obstacles"]
+"""``cost``: relative geodesic cost-to-go; ``obstacles``: known-obstacle occupancy."""
+
+CHANNELS: tuple[Channel, ...] = ("cost", "obstacles")
+
+BLOCKED_COST = 1.0
+"""Value of the cost channel where the cost-to-go is unknown: inside the margin of a known
+obstacle or wall, behind it, or outside the field."""
+
+
+@dataclass(frozen=True)
+class KnownMapObservationConfig:
+    """Layout of the map features.
+
+    Attributes:
+        window_cells: Samples per side of the square egocentric window (odd, so that the
+            robot sits on the centre sample).
+        window_cell_m: Spacing of the samples [m]; the window spans
+            ``(window_cells - 1) * window_cell_m`` per side.
+        channels: Which windows to append, in this order (see :data:`CHANNELS`).
+        margin_m: Clearance beyond the robot radius that the cost-to-go's paths keep [m]
+            (the oracle plans at 0.25 m). Where this leaves the goal without a free cell,
+            the field falls back to no margin.
+        field_cell_m: Grid cell of the cost-to-go search [m].
+        cost_scale_m: Cost differences are divided by this [m] and clipped to ``[-1, 1]``;
+            default (None): the window's half-diagonal.
+    """
+
+    window_cells: int = 9
+    window_cell_m: float = 0.5
+    channels: tuple[Channel, ...] = ("cost",)
+    margin_m: float = 0.25
+    field_cell_m: float = DEFAULT_FIELD_CELL_M
+    cost_scale_m: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "channels", tuple(self.channels))
+        if not (isinstance(self.window_cells, int) and self.window_cells >= 1
+                and self.window_cells % 2 == 1):
+            raise ValueError(f"KnownMapObservationConfig.window_cells must be an odd int >= 1, "
+                             f"got {self.window_cells!r}")
+        bad = [c for c in self.channels if c not in CHANNELS]
+        if bad or not self.channels or len(set(self.channels)) != len(self.channels):
+            raise ValueError(f"KnownMapObservationConfig.channels must be distinct names from "
+                             f"{CHANNELS}, got {self.channels!r}")
+        for name in ("window_cell_m", "field_cell_m"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"KnownMapObservationConfig.{name} must be a finite number "
+                                 f"> 0, got {value!r}")
+        if not (isinstance(self.margin_m, (int, float)) and math.isfinite(self.margin_m)
+                and self.margin_m >= 0):
+            raise ValueError(f"KnownMapObservationConfig.margin_m must be a finite number "
+                             f">= 0, got {self.margin_m!r}")
+        if self.cost_scale_m is not None and not (math.isfinite(self.cost_scale_m)
+                                                  and self.cost_scale_m > 0):
+            raise ValueError(f"KnownMapObservationConfig.cost_scale_m must be > 0 or None, "
+                             f"got {self.cost_scale_m!r}")
+
+    @property
+    def window_size(self) -> int:
+        """Samples per channel, ``window_cells ** 2``."""
+        return self.window_cells * self.window_cells
+
+    @property
+    def feature_size(self) -> int:
+        """Values appended to the observation: one window per channel."""
+        return len(self.channels) * self.window_size
+
+    @property
+    def scale_m(self) -> float:
+        """The cost difference that maps to 1 [m]."""
+        if self.cost_scale_m is not None:
+            return float(self.cost_scale_m)
+        half = 0.5 * (self.window_cells - 1) * self.window_cell_m
+        return max(half * math.sqrt(2.0), self.window_cell_m)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as JSON-ready values (for a model's ``observation.json``)."""
+        return {"window_cells": self.window_cells, "window_cell_m": self.window_cell_m,
+                "channels": list(self.channels), "margin_m": self.margin_m,
+                "field_cell_m": self.field_cell_m, "cost_scale_m": self.cost_scale_m}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> KnownMapObservationConfig:
+        """Inverse of :meth:`to_dict`.
+
+        Raises:
+            ValueError: naming unknown keys and listing the valid ones.
+        """
+        valid = set(cls().to_dict())
+        unknown = sorted(set(data) - valid)
+        if unknown:
+            raise ValueError(f"KnownMapObservationConfig: unknown key(s) {unknown}; valid "
+                             f"keys are {sorted(valid)}")
+        kwargs: dict[str, Any] = {k: tuple(v) if k == "channels" else v
+                                  for k, v in data.items()}
+        return cls(**kwargs)
+
+
+def _known_workspace(known_map: KnownMap, goal_xy: tuple[float, float]) -> Workspace:
+    """A workspace holding only the known obstacles (the start is unused)."""
+    return Workspace(name=f"{known_map.name}-known", description="a-priori map",
+                     size_m=known_map.size_m, robot_diameter_m=known_map.robot_diameter_m,
+                     start=StartPose(goal_xy[0], goal_xy[1], 0.0),
+                     goal=GoalPoint(goal_xy[0], goal_xy[1]), obstacles=known_map.obstacles)
+
+
+class KnownMapFeatures:
+    """The map features of :class:`KnownMapObservation` for one known map and goal.
+
+    Building one searches the known map (a Dijkstra search from the goal over a 0.1 m grid,
+    about 10-20 ms on 16 x 16 m); each :meth:`features` call is a few tens of microseconds.
+
+    Args:
+        known_map: The a-priori map (its known obstacles are the only ones used).
+        goal_xy: The goal [m].
+        config: The window layout.
+    """
+
+    def __init__(self, known_map: KnownMap, goal_xy: Sequence[float],
+                 config: KnownMapObservationConfig | None = None) -> None:
+        self.config = config if config is not None else KnownMapObservationConfig()
+        self.known_map = known_map
+        self.goal_xy = (float(goal_xy[0]), float(goal_xy[1]))
+        cfg = self.config
+        ws = _known_workspace(known_map, self.goal_xy)
+        try:
+            field = GoalDistanceField(ws, self.goal_xy, cell_m=cfg.field_cell_m,
+                                      margin_m=cfg.margin_m)
+        except ValueError:  # the goal lies within the margin: plan without it
+            field = GoalDistanceField(ws, self.goal_xy, cell_m=cfg.field_cell_m, margin_m=0.0)
+        self.cost_m: np.ndarray = field.cost_m
+        """Cost-to-go [m] per cell ``[row, col]`` of the known map; inf where blocked."""
+        self._field = field
+        self.occupied: np.ndarray | None = None
+        """Known-obstacle occupancy of the robot centre per cell (1 = the robot would
+        overlap a known obstacle or wall), only with the ``obstacles`` channel."""
+        if "obstacles" in cfg.channels:
+            free = geometry.free_grid(ws, cfg.field_cell_m, 0.0, known_only=True)
+            self.occupied = (~free).astype(np.float32)
+        k = cfg.window_cells
+        offsets = (np.arange(k) - (k - 1) / 2) * cfg.window_cell_m
+        # Robot frame: u ahead, v to the left. Row-major, rows from behind to ahead.
+        uu, vv = np.meshgrid(offsets, offsets, indexing="ij")
+        self._u = uu.ravel()
+        self._v = vv.ravel()
+        self._centre = (k * k) // 2
+        self._inv_scale = 1.0 / cfg.scale_m
+
+    def _cells(self, pose: Sequence[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        x, y, heading = float(pose[0]), float(pose[1]), float(pose[2])
+        c, s = math.cos(heading), math.sin(heading)
+        wx = x + c * self._u - s * self._v
+        wy = y + s * self._u + c * self._v
+        cell = self.config.field_cell_m
+        rows, cols = self.cost_m.shape
+        col = np.floor(wx / cell).astype(np.int64)
+        row = np.floor(wy / cell).astype(np.int64)
+        inside = (col >= 0) & (col < cols) & (row >= 0) & (row < rows)
+        np.clip(col, 0, cols - 1, out=col)
+        np.clip(row, 0, rows - 1, out=row)
+        return row, col, inside
+
+    def geodesic_distance_m(self, x_m: float, y_m: float) -> float:
+        """Cost-to-go from ``(x_m, y_m)`` over the known map [m]; inf if blocked."""
+        return self._field.distance_m(x_m, y_m)
+
+    def features(self, pose: Sequence[float]) -> np.ndarray:
+        """The windows for the robot at ``pose`` ``(x [m], y [m], heading [rad])``, float32.
+
+        Cost channel: ``(cost(sample) - cost(robot)) / scale``, clipped to ``[-1, 1]``;
+        :data:`BLOCKED_COST` where the sample's cost is unknown. When the robot's own cost is
+        unknown (it is inside the margin), the least cost in the window stands for it.
+        """
+        row, col, inside = self._cells(pose)
+        out = np.empty(self.config.feature_size, dtype=np.float32)
+        n = self.config.window_size
+        at = 0
+        for channel in self.config.channels:
+            if channel == "cost":
+                cost = np.where(inside, self.cost_m[row, col], np.inf)
+                finite = np.isfinite(cost)
+                here = self._field.distance_m(float(pose[0]), float(pose[1]))
+                if not math.isfinite(here):
+                    here = float(cost[finite].min()) if finite.any() else 0.0
+                rel = np.clip((cost - here) * self._inv_scale, -1.0, 1.0)
+                out[at:at + n] = np.where(finite, rel, BLOCKED_COST)
+            else:
+                assert self.occupied is not None
+                out[at:at + n] = np.where(inside, self.occupied[row, col], 1.0)
+            at += n
+        return out
+
+
+def known_map_space(base: spaces.Box, config: KnownMapObservationConfig) -> spaces.Box:
+    """The space of ``base`` observations with ``config``'s windows appended."""
+    n = config.window_size
+    low = np.concatenate([base.low] + [np.full(n, -1.0 if c == "cost" else 0.0)
+                                       for c in config.channels])
+    high = np.concatenate([base.high, np.ones(config.feature_size)])
+    return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+
+
+def features_for(previous: KnownMapFeatures | None, known_map: KnownMap,
+                 goal_xy: Sequence[float], config: KnownMapObservationConfig
+                 ) -> KnownMapFeatures:
+    """``previous`` if it is of this very map, goal and layout, else a new search."""
+    goal = (float(goal_xy[0]), float(goal_xy[1]))
+    if (previous is not None and previous.known_map is known_map
+            and previous.goal_xy == goal and previous.config == config):
+        return previous
+    return KnownMapFeatures(known_map, goal, config)
+
+
+class KnownMapObservation(gym.ObservationWrapper[np.ndarray, np.ndarray, np.ndarray],
+                          gym.utils.RecordConstructorArgs):
+    """The env's observation with egocentric windows of the a-priori map appended.
+
+    ## Description
+
+    For a fair comparison with HVFF, which reads the robot's a-priori map, this gives a
+    learned agent the same map as part of its observation. A square window of
+    ``K x K`` samples (``window_cells``, default 9), ``window_cell_m`` apart (0.5 m: a
+    4 x 4 m window), is laid around the robot, aligned with its heading; each sample reads
+    the known map there. Known obstacles only: unknown ones are still met through the
+    range sensor alone. Deterministic: the features are a function of the pose, the goal
+    and the known map, which the wrapper re-reads at every ``reset`` (``HVFF-Random-v0``
+    draws a new workspace there).
+
+    ## Observation Space
+
+    ``Box(float32)`` of ``N + 5 + C * K * K`` values, the env's ``N + 5`` first (see
+    ``NavigationEnv``), then one block of ``K * K`` per channel in ``channels``. Sample
+    ``i * K + j`` of a block lies ``(i - (K-1)/2) * window_cell_m`` ahead of the robot and
+    ``(j - (K-1)/2) * window_cell_m`` to its left (row 0 behind, column 0 to the right).
+
+    | Index        | Observation                                           | Unit | Min | Max |
+    |--------------|-------------------------------------------------------|------|-----|-----|
+    | 0 .. N+4     | the env's observation (see ``NavigationEnv``)          | -    | -1  | 1   |
+    | ``cost``     | (cost-to-go at the sample - at the robot) [m] /        | -    | -1  | 1   |
+    |              | ``cost_scale_m`` [m], clipped; 1 where unknown         |      |     |     |
+    | ``obstacles``| 1 where the robot centred on the sample would overlap  | -    | 0   | 1   |
+    |              | a known obstacle or wall (or outside the field), else 0|      |     |     |
+
+    "Unknown" cost: the sample lies within the margin of a known obstacle or wall, in a
+    region the goal cannot be reached from, or outside the field.
+
+    The cost-to-go is the collision-free path length to the goal over the known obstacles,
+    with ``margin_m`` clearance beyond the robot radius (a Dijkstra search on a
+    ``field_cell_m`` grid, :class:`~hvff_gym.distance_field.GoalDistanceField`), sampled at
+    the cell holding each sample; ``cost_scale_m`` defaults to the window's half-diagonal.
+    Negative values point the way to the goal.
+
+    ## Arguments
+
+    ```python
+    import gymnasium as gym
+    import hvff_gym
+    from hvff_gym.envs.observations import KnownMapObservation
+
+    env = KnownMapObservation(gym.make("HVFF-Random-v0"), channels=("cost", "obstacles"))
+    ```
+
+    - ``config``: a :class:`KnownMapObservationConfig`, or its fields as keywords.
+
+    ## Notes
+
+    - A ``reset`` that changes the map or goal searches the new map (about 10-20 ms).
+    - Reads ``info["pose"]`` and ``info["goal"]``, which every navigation env provides.
+    """
+
+    def __init__(self, env: gym.Env, config: KnownMapObservationConfig | None = None,
+                 **kwargs: Any) -> None:
+        super().__init__(env)
+        if config is not None and kwargs:
+            raise ValueError("KnownMapObservation: pass config or its fields as keywords, "
+                             "not both")
+        self.config = config if config is not None else KnownMapObservationConfig(**kwargs)
+        # Recorded as plain fields, so that env.spec can rebuild the wrapper (check_env does).
+        gym.utils.RecordConstructorArgs.__init__(self, **self.config.to_dict())
+        if getattr(env.unwrapped, "known_map", None) is None:
+            raise TypeError(f"KnownMapObservation needs an hvff_gym navigation env "
+                            f"(env.unwrapped.known_map), got {type(env.unwrapped).__name__}")
+        base = env.observation_space
+        if not isinstance(base, spaces.Box) or len(base.shape) != 1:
+            raise TypeError(f"KnownMapObservation wraps a flat Box observation, got {base}")
+        self.observation_space = known_map_space(base, self.config)
+        self._features: KnownMapFeatures | None = None
+        self._pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
+              ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset the env, then (re)build the features of its known map and goal."""
+        obs, info = self.env.reset(seed=seed, options=options)
+        known_map = self.env.unwrapped.known_map  # type: ignore[attr-defined]
+        self._features = features_for(self._features, known_map, info["goal"], self.config)
+        self._pose = info["pose"]
+        return self.observation(obs), info
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Step the env and append the map features at the new pose."""
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._pose = info["pose"]
+        return self.observation(obs), float(reward), terminated, truncated, info
+
+    def observation(self, observation: np.ndarray) -> np.ndarray:
+        """``observation`` with the map features at the last pose appended."""
+        if self._features is None:
+            raise RuntimeError("KnownMapObservation: call reset() before step()")
+        return np.concatenate([np.asarray(observation, dtype=np.float32),
+                               self._features.features(self._pose)])
