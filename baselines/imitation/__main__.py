@@ -1,0 +1,142 @@
+"""Command line: ``python -m baselines.imitation train|evaluate ...``.
+
+```sh
+# DAgger on HVFF-Random-v0, the student seeing the env's observation only
+python -m baselines.imitation train --out runs/il/base
+# ... and the known map's cost-to-go window (the a-priori map HVFF reads)
+python -m baselines.imitation train --out runs/il/map --known-map cost
+# a model (its observation.json beside it) or a scripted policy on the test split
+python -m baselines.imitation evaluate runs/il/map/model.zip --split test --episodes 100
+python -m baselines.imitation evaluate hvff --split test --episodes 100
+```
+
+Torch runs on one thread. ``evaluate`` prints one JSON line per difficulty and, with
+``--json PATH``, writes them to a file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from baselines.imitation.dagger import (
+    TEST_FIRST_SEED,
+    VALIDATION_FIRST_SEED,
+    DaggerConfig,
+    evaluate,
+    run_dagger,
+    student_factory,
+)
+from baselines.imitation.student import StudentObservation, load_model
+from hvff_gym.envs.observations import KnownMapObservationConfig
+from hvff_gym.policies import SCRIPTED_POLICIES
+
+
+def _floats(text: str) -> tuple[float, ...]:
+    return tuple(float(v) for v in text.split(","))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser."""
+    p = argparse.ArgumentParser(prog="python -m baselines.imitation",
+                                description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+    t = sub.add_parser("train", help="behaviour cloning then DAgger; writes a run folder")
+    d = DaggerConfig(out_dir="")
+    t.add_argument("--out", required=True, help="the run folder")
+    t.add_argument("--seed", type=int, default=d.seed)
+    t.add_argument("--known-map", default="", help="comma-separated channels of the "
+                   "known-map window (cost, obstacles); empty: the env's observation only")
+    t.add_argument("--window-cells", type=int, default=9)
+    t.add_argument("--window-cell-m", type=float, default=0.5)
+    t.add_argument("--frame-stack", type=int, default=1)
+    t.add_argument("--rounds", type=int, default=d.rounds)
+    t.add_argument("--bc-episodes", type=int, default=d.bc_episodes)
+    t.add_argument("--episodes-per-round", type=int, default=d.episodes_per_round)
+    t.add_argument("--difficulties", type=_floats, default=d.difficulties)
+    t.add_argument("--beta0", type=float, default=d.beta0)
+    t.add_argument("--beta-decay", type=float, default=d.beta_decay)
+    t.add_argument("--epochs", type=int, default=d.epochs)
+    t.add_argument("--bc-epochs", type=int, default=d.bc_epochs)
+    t.add_argument("--batch-size", type=int, default=d.batch_size)
+    t.add_argument("--learning-rate", type=float, default=d.learning_rate)
+    t.add_argument("--max-steps", type=int, default=d.max_steps)
+    t.add_argument("--validation-episodes", type=int, default=d.validation_episodes)
+    t.add_argument("--validation-difficulties", type=_floats,
+                   default=d.validation_difficulties)
+    t.add_argument("--net-arch", default="", help="hidden layers, e.g. 64,64 (default: "
+                   "ppo.yml's)")
+    t.add_argument("--max-wall-time-min", type=float, default=d.max_wall_time_s / 60)
+    e = sub.add_parser("evaluate", help="a model or scripted policy on a procedural split")
+    e.add_argument("policy", help="a student's model.zip, or a scripted policy's name")
+    e.add_argument("--split", choices=("validation", "test"), default="test")
+    e.add_argument("--episodes", type=int, default=100)
+    e.add_argument("--difficulties", type=_floats, default=(0.5,))
+    e.add_argument("--json", default=None, help="also write the results to this file")
+    return p
+
+
+def _train(args: argparse.Namespace, command: str) -> dict[str, Any]:
+    known = None
+    if args.known_map:
+        known = KnownMapObservationConfig(window_cells=args.window_cells,
+                                          window_cell_m=args.window_cell_m,
+                                          channels=tuple(args.known_map.split(",")))
+    observe = StudentObservation(known, args.frame_stack)
+    config = DaggerConfig(
+        out_dir=args.out, seed=args.seed, observation=observe.to_dict(), rounds=args.rounds,
+        bc_episodes=args.bc_episodes, episodes_per_round=args.episodes_per_round,
+        difficulties=args.difficulties, beta0=args.beta0, beta_decay=args.beta_decay,
+        epochs=args.epochs, bc_epochs=args.bc_epochs, batch_size=args.batch_size,
+        learning_rate=args.learning_rate, max_steps=args.max_steps,
+        validation_episodes=args.validation_episodes,
+        validation_difficulties=args.validation_difficulties,
+        net_arch=tuple(int(v) for v in args.net_arch.split(",")) if args.net_arch else None,
+        max_wall_time_s=60.0 * args.max_wall_time_min)
+    return run_dagger(config, command)
+
+
+def _evaluate(args: argparse.Namespace, command: str) -> list[dict[str, Any]]:
+    first = TEST_FIRST_SEED if args.split == "test" else VALIDATION_FIRST_SEED
+    scripted = SCRIPTED_POLICIES.get(args.policy)
+    if scripted is not None:
+        factory: Any = scripted.from_env
+    else:
+        factory = student_factory(load_model(args.policy), StudentObservation.beside(
+            args.policy))
+    results = []
+    for i, d in enumerate(args.difficulties):
+        t0 = time.perf_counter()
+        v = evaluate(factory, args.episodes, first + 1000 * i, d)
+        res = {"policy": args.policy, "split": args.split, **asdict(v),
+               "success_rate": v.success_rate, "collision_rate": v.collision_rate,
+               "wall_time_s": round(time.perf_counter() - t0, 1), "command": command}
+        print(json.dumps(res), flush=True)
+        results.append(res)
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=2) + "\n")
+    return results
+
+
+def main(argv: Sequence[str] | None = None) -> Any:
+    """Parse ``argv`` and run the subcommand."""
+    import torch
+
+    torch.set_num_threads(1)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    command = "python -m baselines.imitation " + shlex.join(argv)
+    args = build_parser().parse_args(argv)
+    if args.cmd == "train":
+        return _train(args, command)
+    return _evaluate(args, command)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,154 @@
+"""baselines.imitation: oracle labels, BC reduces the imitation loss, DAgger aggregates the
+states the student visits, and the student saves, loads and runs as an SB3 PPO model."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import hvff_gym  # noqa: F401 - registers the ids
+
+pytest.importorskip("stable_baselines3")
+
+from baselines.imitation import dagger
+from baselines.imitation.expert import OracleLabeller
+from baselines.imitation.student import (
+    StudentObservation,
+    StudentPolicy,
+    deterministic_action,
+)
+from hvff_gym.envs.observations import KnownMapObservationConfig
+from hvff_gym.policies.oracle import PathFollowerPolicy
+
+SMALL_MAP = KnownMapObservationConfig(window_cells=3, window_cell_m=0.5)
+
+
+def test_oracle_labels_are_the_oracles_actions_in_range_and_replan_off_path() -> None:
+    env = gym.make("HVFF-SPSet05-v0")
+    obs, info = env.reset(seed=0)
+    labeller = OracleLabeller(env)
+    labeller.reset(obs, info)
+    oracle = PathFollowerPolicy.from_env(env)
+    oracle.reset(obs, info)
+    for _ in range(30):  # while the oracle drives, the labels are its own actions
+        label = labeller.act(obs, info)
+        np.testing.assert_array_equal(label, oracle.act(obs, info))
+        assert env.action_space.contains(label)
+        obs, *_, info = env.step(label)
+    assert labeller.replans == 0
+    for _ in range(40):  # someone else drives it off the plan: the labeller re-plans
+        labeller.act(obs, info)
+        obs, _, terminated, _, info = env.step(np.array([1.0, 0.2], dtype=np.float32))
+        if terminated:
+            break
+    assert labeller.replans >= 1
+
+
+def test_collect_with_the_oracle_driving_reaches_the_goal_and_labels_every_step() -> None:
+    env = dagger.make_env(0.5)
+    observe = StudentObservation(SMALL_MAP)
+    batch = dagger.collect(env, observe, [dagger.train_seed(0, 0, 0)], max_steps=3000)
+    assert batch.successes == 1 and batch.collisions == 0 and batch.student_steps == 0
+    assert batch.observations.shape == (batch.steps, 29 + 9)
+    assert np.all(np.abs(batch.actions) <= 1.0)
+    assert batch.steps > 100
+
+
+def test_bc_reduces_the_imitation_loss_and_the_model_loads_with_ppo(tmp_path: Path) -> None:
+    from stable_baselines3 import PPO
+
+    env = dagger.make_env(0.5)
+    observe = StudentObservation(SMALL_MAP)
+    batch = dagger.collect(env, observe, [dagger.train_seed(0, 0, k) for k in range(2)],
+                           max_steps=400)
+    model = dagger.new_student(observe, seed=0, net_arch=[32])
+    before = dagger.imitation_loss(model, batch.observations, batch.actions)
+    losses = dagger.bc_fit(model, batch.observations, batch.actions, epochs=15,
+                           batch_size=128, learning_rate=3e-3)
+    after = dagger.imitation_loss(model, batch.observations, batch.actions)
+    assert after < 0.5 * before
+    assert losses[-1] < losses[0]
+    # log_std follows the residual (clipped), so PPO would start near the clone.
+    assert np.all(model.policy.log_std.detach().numpy() <= dagger.LOG_STD_MAX)
+    path = tmp_path / "model.zip"
+    model.save(path)
+    observe.save(tmp_path)
+    loaded = PPO.load(path, device="cpu")
+    obs = batch.observations[:5]
+    action, _ = loaded.predict(obs, deterministic=True)
+    assert action.shape == (5, 2) and np.all(np.abs(action) <= 1.0)
+    # The fast path is SB3's deterministic predict.
+    np.testing.assert_allclose(deterministic_action(loaded, obs[0]), action[0], atol=1e-6)
+    # ... and the policy rebuilds the observation from obs and info alone.
+    policy = StudentPolicy.load(path, env)
+    o, info = env.reset(seed=dagger.train_seed(0, 0, 0))
+    policy.reset(o, info)
+    np.testing.assert_allclose(policy.act(o, info), action[0], atol=1e-6)
+
+
+def test_dagger_collect_grows_the_dataset_with_student_states() -> None:
+    env = dagger.make_env(0.5)
+    observe = StudentObservation()
+    model = dagger.new_student(observe, seed=0, net_arch=[16])  # untrained: drives badly
+    seeds = [dagger.train_seed(0, 1, 0)]
+    mixed = dagger.collect(env, observe, seeds, model=model, beta=0.0, max_steps=200,
+                           rng=np.random.default_rng(0))
+    expert = dagger.collect(env, observe, seeds, max_steps=200)
+    assert mixed.student_steps == mixed.steps > 0  # beta 0: the student drove every step
+    assert not np.array_equal(mixed.observations[-1], expert.observations[-1])
+    # Labels are the oracle's: in range, and not the student's own actions.
+    assert np.all(np.abs(mixed.actions) <= 1.0)
+    own = np.array([deterministic_action(model, o) for o in mixed.observations[:20]])
+    assert not np.allclose(own, mixed.actions[:20], atol=0.05)
+    with pytest.raises(ValueError, match="needs a student"):
+        dagger.collect(env, observe, seeds, beta=0.5)
+
+
+def test_frame_stack_matches_vecframestack_layout() -> None:
+    env = gym.make("HVFF-SPSet01-v0")
+    observe = StudentObservation(None, frame_stack=3)
+    o0, info = env.reset(seed=0)
+    s0 = observe.reset(env, o0, info)
+    assert s0.shape == (87,)
+    np.testing.assert_array_equal(s0[:58], 0.0)  # zeros before the first step
+    np.testing.assert_array_equal(s0[58:], o0)
+    o1, *_, info = env.step(np.array([0.5, 0.5], dtype=np.float32))
+    s1 = observe(o1, info)
+    np.testing.assert_array_equal(s1[29:58], o0)
+    np.testing.assert_array_equal(s1[58:], o1)
+    assert observe.space(env.observation_space).contains(s1)
+
+
+def test_seeds_of_the_splits_are_disjoint() -> None:
+    train = {dagger.train_seed(s, r, e) for s in (0, 5) for r in (0, 99) for e in (0, 9999)}
+    assert min(train) >= dagger.TRAIN_SEED_BASE > dagger.TEST_FIRST_SEED + 10_000
+    assert dagger.VALIDATION_FIRST_SEED + 10_000 < dagger.TEST_FIRST_SEED
+
+
+@pytest.mark.slow
+def test_run_dagger_writes_a_run_folder_and_the_cli_evaluates_it(tmp_path: Path) -> None:
+    from baselines.imitation.__main__ import main
+
+    out = tmp_path / "run"
+    record = main(["train", "--out", str(out), "--known-map", "cost", "--window-cells", "3",
+                   "--rounds", "1", "--bc-episodes", "2", "--episodes-per-round", "1",
+                   "--difficulties", "0.5", "--validation-episodes", "1",
+                   "--validation-difficulties", "0.5", "--net-arch", "16", "--bc-epochs", "2",
+                   "--epochs", "1", "--max-steps", "300"])
+    rows = list(csv.DictReader((out / "progress.csv").open()))
+    assert [int(r["round"]) for r in rows] == [0, 1]
+    assert float(rows[0]["beta"]) == 1.0 and float(rows[1]["beta"]) == 0.5
+    assert int(rows[1]["dataset_size"]) > int(rows[0]["dataset_size"])
+    assert int(rows[1]["student_steps"]) > 0
+    run = json.loads((out / "run.json").read_text())
+    assert run == json.loads(json.dumps(record, default=float))
+    assert run["command"].startswith("python -m baselines.imitation train")
+    assert (out / "model.zip").is_file() and (out / "observation.json").is_file()
+    results = main(["evaluate", str(out / "model.zip"), "--split", "validation",
+                    "--episodes", "1"])
+    assert results[0]["episodes"] == 1 and results[0]["first_seed"] == 500_000
