@@ -12,8 +12,10 @@ and the fix.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import json
 import math
+import numbers
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -29,6 +31,18 @@ FORMAT_TAG = "hvff-workspace/1"
 
 DEFAULT_ROBOT_DIAMETER_M = 0.5
 """Robot diameter used when a file omits ``robot_diameter_m`` [m]."""
+
+MIN_ROBOT_DIAMETER_M = 0.01
+"""Smallest accepted robot diameter [m]. Below it the disc's moment of inertia and turn rate
+leave the range where the physics stays finite (a 1e-200 m robot turned positions into NaN)."""
+
+MAX_ROBOT_DIAMETER_M = 10.0
+"""Largest accepted robot diameter [m] (it must also be smaller than the field)."""
+
+MAX_HEADING_DEG = 360.0
+"""Largest accepted ``|heading_deg|`` [deg]: one turn either way admits every convention
+(0..360, -180..180). Far larger headings lose the float precision a turn needs (at 1e17 deg
+a control step's turn rounds to nothing)."""
 
 MAX_FIELD_SIZE_M = 1000.0
 """Largest accepted field width or height [m]. Far beyond any indoor scene; it keeps
@@ -295,7 +309,8 @@ def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
             )
         raise WorkspaceError(
             "<name>", "workspace", "unknown workspace name", text_name,
-            "use a shipped name (" + ", ".join(shipped) + ") or a path to a .json file",
+            _did_you_mean(text_name, shipped) + "use a shipped name (" + ", ".join(shipped)
+            + ") or a path to a .json file",
         )
     if path.is_dir():
         raise WorkspaceError(
@@ -319,6 +334,14 @@ def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
     return Workspace.from_json(text, source=str(path))
 
 
+def _did_you_mean(name: str, choices: list[str]) -> str:
+    """``"did you mean 'X'? "`` for the closest of ``choices`` (difflib), or ``""``."""
+    # Case-insensitive, so that "spset08" finds "SPSet08".
+    by_lower = {c.lower(): c for c in choices}
+    close = difflib.get_close_matches(name.lower(), list(by_lower), n=1, cutoff=0.6)
+    return f"did you mean '{by_lower[close[0]]}'? " if close else ""
+
+
 # --------------------------------------------------------------------------- parsing
 
 
@@ -327,7 +350,9 @@ def _type_name(value: Any) -> str:
 
 
 def _number(value: Any, src: str, path: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    # Python and numpy reals (np.float32 as well as np.float64); never a bool, which is an
+    # int to Python but not a number in a file.
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise WorkspaceError(src, path, f"expected a number, found {_type_name(value)}", value,
                              "write a plain JSON number")
     try:
@@ -395,14 +420,32 @@ def _parse(data: Any, src: str) -> Workspace:
     width, height = size
     diameter = _number(top.get("robot_diameter_m", DEFAULT_ROBOT_DIAMETER_M), src,
                        "robot_diameter_m")
-    if not 0.0 < diameter < min(size):
-        raise WorkspaceError(src, "robot_diameter_m", "robot diameter must be positive and "
-                             "smaller than the field", diameter, "use e.g. 0.5")
+    if diameter < MIN_ROBOT_DIAMETER_M:
+        raise WorkspaceError(src, "robot_diameter_m", f"robot diameter must be at least "
+                             f"{MIN_ROBOT_DIAMETER_M:g} m", diameter,
+                             f"give the diameter in metres, {MIN_ROBOT_DIAMETER_M:g} to "
+                             f"{MAX_ROBOT_DIAMETER_M:g}, e.g. 0.5")
+    if diameter >= min(size):
+        raise WorkspaceError(src, "robot_diameter_m", "robot diameter must be smaller than "
+                             "the field", diameter, "use e.g. 0.5, or a larger size_m")
+    if diameter > MAX_ROBOT_DIAMETER_M:
+        raise WorkspaceError(src, "robot_diameter_m", f"robot diameter must be at most "
+                             f"{MAX_ROBOT_DIAMETER_M:g} m", diameter,
+                             f"give the diameter in metres, {MIN_ROBOT_DIAMETER_M:g} to "
+                             f"{MAX_ROBOT_DIAMETER_M:g}, e.g. 0.5")
     radius = 0.5 * diameter
 
     s = _mapping(top["start"], src, "start", ("x", "y", "heading_deg"))
+    heading_deg = _number(s["heading_deg"], src, "start.heading_deg")
+    if abs(heading_deg) > MAX_HEADING_DEG:
+        raise WorkspaceError(src, "start.heading_deg", f"heading must be within "
+                             f"[-{MAX_HEADING_DEG:g}, {MAX_HEADING_DEG:g}] deg", heading_deg,
+                             "give the heading in degrees counter-clockwise from +x, e.g. "
+                             f"{math.remainder(heading_deg, 360.0):g} for this one"
+                             if abs(heading_deg) < 1e15 else
+                             "give the heading in degrees counter-clockwise from +x, e.g. 90")
     start = StartPose(_number(s["x"], src, "start.x"), _number(s["y"], src, "start.y"),
-                      _number(s["heading_deg"], src, "start.heading_deg"))
+                      heading_deg)
     g = _mapping(top["goal"], src, "goal", ("x", "y"))
     goal = GoalPoint(_number(g["x"], src, "goal.x"), _number(g["y"], src, "goal.y"))
 
@@ -454,17 +497,49 @@ def _obstacle(value: Any, src: str, path: str, width: float, height: float) -> O
                                  f"[0, {width:g}] x [0, {height:g}]", [x, y],
                                  "move it inside size_m")
     poly = Polygon(vertices)
+    if not poly.is_valid or poly.area < 1e-9:
+        _explain_invalid(vertices, poly, raw, src, vpath)
+    return Obstacle(vertices=vertices, known=known)
+
+
+def _explain_invalid(vertices: tuple[tuple[float, float], ...], poly: Polygon, raw: Any,
+                     src: str, vpath: str) -> None:
+    """Raise the most specific error for an invalid or zero-area polygon.
+
+    Three vertices on a line are fine when the outline runs straight through the middle one
+    (it is kept: a vertex on an edge); they are an error when the outline doubles back
+    there, making a spike of zero width that pymunk and the sensor would see as a wall.
+    """
+    n = len(vertices)
+
+    def cross(i: int) -> float:
+        (ax, ay), (bx, by), (cx, cy) = vertices[i - 1], vertices[i], vertices[(i + 1) % n]
+        return (bx - ax) * (cy - by) - (by - ay) * (cx - bx)
+
+    if all(cross(i) == 0.0 for i in range(n)):
+        raise WorkspaceError(src, vpath, "all vertices lie on one line: the polygon has zero "
+                             "area", raw, "give vertices that enclose an area")
+    for i in range(n):
+        (ax, ay), (bx, by), (cx, cy) = vertices[i - 1], vertices[i], vertices[(i + 1) % n]
+        back = (bx - ax) * (cx - bx) + (by - ay) * (cy - by) < 0.0
+        if cross(i) == 0.0 and back:
+            raise WorkspaceError(src, vpath, f"vertices {(i - 1) % n}, {i}, {(i + 1) % n} are "
+                                 f"collinear and the outline doubles back at vertex {i}", raw,
+                                 f"remove vertex {i} {list(vertices[i])}")
     if not poly.is_valid:
         raise WorkspaceError(src, vpath, f"polygon is not simple ({explain_validity(poly)})",
                              raw, "reorder the vertices so that edges do not cross or repeat")
-    if poly.area < 1e-9:
-        raise WorkspaceError(src, vpath, "polygon has zero area", raw,
-                             "give vertices that are not all on one line")
-    return Obstacle(vertices=vertices, known=known)
+    raise WorkspaceError(src, vpath, "polygon has zero area", raw,
+                         "give vertices that enclose an area")
 
 
 def _check_free_point(src: str, label: str, x: float, y: float, radius: float, width: float,
                       height: float, obstacles: tuple[Obstacle, ...]) -> None:
+    if not (0.0 <= x <= width and 0.0 <= y <= height):
+        raise WorkspaceError(src, label, f"{label} is outside the field [0, {width:g}] x "
+                             f"[0, {height:g}]", [x, y],
+                             f"move {label} inside size_m, at least the robot radius "
+                             f"({radius:g} m) from every wall")
     if not (radius <= x <= width - radius and radius <= y <= height - radius):
         raise WorkspaceError(src, label, f"{label} is closer than the robot radius "
                              f"({radius:g} m) to a wall", [x, y],

@@ -135,7 +135,7 @@ CASES: list[tuple[str, tuple[Any, ...], Any, str, str, str]] = [
     ("diameter-too-big", ("robot_diameter_m",), 12.0, "robot_diameter_m",
      "smaller than the field", "12.0"),
     ("diameter-negative", ("robot_diameter_m",), -0.5, "robot_diameter_m",
-     "must be positive", "-0.5"),
+     "at least 0.01 m", "-0.5"),
     ("name-with-space", ("name",), "My Room", "name", "non-empty string", "'My Room'"),
     ("name-empty", ("name",), "", "name", "non-empty string", "''"),
     ("name-not-ascii", ("name",), "Café", "name", "ASCII letters", "'Café'"),
@@ -153,7 +153,15 @@ CASES: list[tuple[str, tuple[Any, ...], Any, str, str, str]] = [
     ("bow-tie", ("obstacles", 0, "vertices"), BOW_TIE, "obstacles[0].vertices",
      "polygon is not simple (Self-intersection", "[[3.0, 3.0], [6.0, 6.0]"),
     ("collinear", ("obstacles", 0, "vertices"), [[3.0, 3.0], [4.0, 3.0], [5.0, 3.0]],
-     "obstacles[0].vertices", "polygon", "[[3.0, 3.0], [4.0, 3.0], [5.0, 3.0]]"),
+     "obstacles[0].vertices", "all vertices lie on one line",
+     "[[3.0, 3.0], [4.0, 3.0], [5.0, 3.0]]"),
+    ("collinear-spike", ("obstacles", 0, "vertices"),
+     [[3.0, 3.0], [6.0, 3.0], [6.0, 6.0], [3.0, 6.0], [3.0, 4.0], [3.0, 5.0]],
+     "obstacles[0].vertices", "vertices 3, 4, 5 are collinear and the outline doubles back "
+     "at vertex 4", "[[3.0, 3.0], [6.0, 3.0]"),
+    ("collinear-spike-at-0", ("obstacles", 0, "vertices"),
+     [[7.0, 3.0], [6.0, 3.0], [6.0, 6.0], [3.0, 6.0], [3.0, 3.0]],
+     "obstacles[0].vertices", "vertices 4, 0, 1 are collinear", "[[7.0, 3.0]"),
     ("repeated-vertex", ("obstacles", 0, "vertices"),
      [[3.0, 3.0], [6.0, 3.0], [6.0, 3.0], [6.0, 6.0]], "obstacles[0].vertices[2]",
      "repeats vertex 1", "[6.0, 3.0]"),
@@ -176,7 +184,18 @@ CASES: list[tuple[str, tuple[Any, ...], Any, str, str, str]] = [
      "start is closer than the robot radius (0.25 m) to a wall", "[0.1, 1.0]"),
     ("goal-near-top-wall", ("goal", "y"), 11.9, "goal",
      "goal is closer than the robot radius (0.25 m) to a wall", "[14.0, 11.9]"),
-    ("goal-outside", ("goal", "x"), 20.0, "goal", "to a wall", "[20.0, 10.0]"),
+    ("goal-outside", ("goal", "x"), 20.0, "goal", "goal is outside the field [0, 16] x [0, 12]",
+     "[20.0, 10.0]"),
+    ("start-outside", ("start", "y"), -1.0, "start",
+     "start is outside the field [0, 16] x [0, 12]", "[1.0, -1.0]"),
+    ("heading-huge", ("start", "heading_deg"), 1e17, "start.heading_deg",
+     "heading must be within [-360, 360] deg", "1e+17"),
+    ("heading-just-beyond", ("start", "heading_deg"), -360.5, "start.heading_deg",
+     "heading must be within [-360, 360] deg", "-360.5"),
+    ("diameter-tiny", ("robot_diameter_m",), 1e-200, "robot_diameter_m",
+     "robot diameter must be at least 0.01 m", "1e-200"),
+    ("diameter-below-minimum", ("robot_diameter_m",), 0.009, "robot_diameter_m",
+     "robot diameter must be at least 0.01 m", "0.009"),
     ("start-equals-goal", ("goal",), {"x": 1.0, "y": 1.0}, "goal", "goal equals start",
      "[1.0, 1.0]"),
 ]
@@ -278,6 +297,55 @@ def test_unknown_shipped_name_lists_the_shipped_names() -> None:
     assert_message(err, "<name>", "workspace", "unknown workspace name", "'NoSuchRoom'")
     for name in names:
         assert name in err.fix
+
+
+@pytest.mark.parametrize(("typo", "meant"), [("SPSet1", "SPSet01"), ("spset08", "SPSet08"),
+                                             ("Fig2-Utrap", "Fig2-UTrap")])
+def test_near_miss_of_a_shipped_name_suggests_it(typo: str, meant: str) -> None:
+    err = load_error(typo)
+    assert_message(err, "<name>", "workspace", "unknown workspace name", repr(typo))
+    assert err.fix.startswith(f"did you mean '{meant}'? ")
+    assert all(name in err.fix for name in shipped_workspace_names())
+    assert "did you mean" not in load_error("NoSuchRoom").fix
+
+
+def test_a_vertex_on_a_straight_edge_is_accepted_and_kept() -> None:
+    data = mutate(valid_dict(), ("obstacles", 0, "vertices"),
+                  [[3.0, 3.0], [4.5, 3.0], [6.0, 3.0], [6.0, 6.0], [3.0, 6.0]])
+    ws = Workspace.from_dict(data)
+    assert len(ws.obstacles[0].vertices) == 5
+    assert ws.obstacles[0].polygon.area == pytest.approx(9.0)
+
+
+@pytest.mark.parametrize("diameter", [0.01, 10.0])
+def test_robot_diameter_limits_are_inclusive(diameter: float) -> None:
+    data = valid_dict()
+    data["size_m"] = [40.0, 40.0]
+    data["start"] = {"x": 6.0, "y": 20.0, "heading_deg": 0.0}
+    data["goal"] = {"x": 34.0, "y": 20.0}
+    data["obstacles"] = []
+    data["robot_diameter_m"] = diameter
+    assert Workspace.from_dict(data).robot_diameter_m == diameter
+    data["robot_diameter_m"] = 10.5
+    with pytest.raises(WorkspaceError, match="at most 10 m"):
+        Workspace.from_dict(data)
+
+
+@pytest.mark.parametrize("heading", [-360.0, 360.0, 359.9])
+def test_headings_of_one_turn_either_way_are_accepted(heading: float) -> None:
+    ws = Workspace.from_dict(mutate(valid_dict(), ("start", "heading_deg"), heading))
+    assert ws.start.heading_deg == heading
+
+
+def test_numpy_numbers_are_accepted_in_a_dict() -> None:
+    np = pytest.importorskip("numpy")
+    data = mutate(valid_dict(), ("start", "x"), np.float32(1.5))
+    data = mutate(data, ("goal", "y"), np.int64(10))
+    ws = Workspace.from_dict(data)
+    assert ws.start.x == 1.5 and type(ws.start.x) is float
+    assert ws.goal.y == 10.0 and type(ws.goal.y) is float
+    with pytest.raises(WorkspaceError, match="found bool"):
+        Workspace.from_dict(mutate(valid_dict(), ("goal", "y"), np.bool_(True)))
 
 
 @pytest.mark.parametrize("name", ["", "x" * 5000], ids=["empty", "too-long-for-the-os"])
@@ -521,7 +589,7 @@ def rectangle_workspaces(draw: st.DrawFn) -> dict[str, Any]:
     """A valid workspace dict with rectangular obstacles, at arbitrary float coordinates."""
     width = draw(st.floats(min_value=2.0, max_value=100.0))
     height = draw(st.floats(min_value=2.0, max_value=100.0))
-    diameter = draw(st.floats(min_value=0.05, max_value=1.0))
+    diameter = draw(st.floats(min_value=0.01, max_value=1.0))
     r = diameter / 2
 
     margin = r + 1e-6  # so that rounding cannot put a point at less than r from a wall
@@ -554,7 +622,7 @@ def rectangle_workspaces(draw: st.DrawFn) -> dict[str, Any]:
         "size_m": [width, height],
         "robot_diameter_m": diameter,
         "start": {"x": start[0], "y": start[1],
-                  "heading_deg": draw(st.floats(min_value=-720.0, max_value=720.0))},
+                  "heading_deg": draw(st.floats(min_value=-360.0, max_value=360.0))},
         "goal": {"x": goal[0], "y": goal[1]},
         "obstacles": obstacles,
     }
