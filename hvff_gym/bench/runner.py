@@ -6,18 +6,29 @@ episode, so a policy's ``reset`` must forget the previous episode; with that, an
 determinism, results do not depend on which process ran which trial, and ``--jobs`` changes
 nothing but the timings. Results are returned sorted by (workspace, policy, trial) in the
 order given.
+
+The worker processes start from a clean interpreter (``forkserver``, else ``spawn``), never
+by ``fork``: once torch (or any OpenMP user) has run a parallel region in the parent, a
+forked child hangs in OpenMP's barrier. A fresh worker gets what a forked one had
+inherited: the parent's ``sys.path`` (so a ``package.module:Class`` plugin found through it
+imports), working directory and environment, with ``OMP_NUM_THREADS`` and
+``MKL_NUM_THREADS`` set to 1 before torch is imported, since the ``jobs`` workers share the
+cores (see :func:`worker_pool`). As with ``spawn``, a script that calls the benchmark needs
+an ``if __name__ == "__main__":`` guard: each worker imports the parent's main module.
 """
 
 from __future__ import annotations
 
 import importlib
 import math
+import multiprocessing
 import os
 import sys
 import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from multiprocessing.context import BaseContext
 from typing import Any
 
 import gymnasium as gym
@@ -146,10 +157,44 @@ def make_tasks(workspaces: list[WorkspaceSpec], policies: list[str], trials: int
     return [Task(w, p, k, seed + k) for w in workspaces for p in policies for k in range(trials)]
 
 
-def _init_worker() -> None:
-    """One thread per worker for torch (a PPO policy): ``jobs`` workers share the cores."""
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    os.environ.setdefault("MKL_NUM_THREADS", "1")
+WORKER_THREAD_VARIABLES: tuple[str, ...] = ("OMP_NUM_THREADS", "MKL_NUM_THREADS")
+"""Set to 1 in every worker: torch (a PPO policy) then runs on one thread per worker."""
+
+
+def pool_context() -> BaseContext:
+    """The start method of the worker processes: ``forkserver``, else ``spawn``, never
+    ``fork`` (a forked child of a process that has used OpenMP can hang), as SB3's
+    ``SubprocVecEnv`` chooses."""
+    methods = multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+
+
+def _init_worker(environ: dict[str, str]) -> None:
+    """Give a fresh worker the parent's environment, with one thread for torch.
+
+    multiprocessing hands every new worker the parent's ``sys.path`` and working directory
+    (so a ``package.module:Class`` plugin found through them imports), but not its
+    environment: the forkserver's is the parent's at the time it started, perhaps long
+    before this pool. So the parent's (e.g. ``HVFF_GYM_MODELS``) is applied here, before any
+    task imports a policy, with :data:`WORKER_THREAD_VARIABLES` set to 1 before torch is
+    imported; if something imported torch already, ``torch.set_num_threads(1)`` does it.
+    """
+    for name in list(os.environ):
+        if name not in environ:
+            del os.environ[name]
+    os.environ.update(environ)
+    for name in WORKER_THREAD_VARIABLES:
+        os.environ[name] = "1"
+    torch = sys.modules.get("torch")
+    if torch is not None:
+        torch.set_num_threads(1)
+
+
+def worker_pool(jobs: int) -> ProcessPoolExecutor:
+    """A pool of ``jobs`` worker processes started by :func:`pool_context`, each with the
+    parent's ``sys.path``, working directory and environment (see :func:`_init_worker`)."""
+    return ProcessPoolExecutor(max_workers=jobs, mp_context=pool_context(),
+                               initializer=_init_worker, initargs=(dict(os.environ),))
 
 
 def _completed(tasks: list[Task], jobs: int) -> Iterator[tuple[int, EpisodeRun]]:
@@ -157,7 +202,7 @@ def _completed(tasks: list[Task], jobs: int) -> Iterator[tuple[int, EpisodeRun]]
         for i, task in enumerate(tasks):
             yield i, run_episode(task)
         return
-    with ProcessPoolExecutor(max_workers=jobs, initializer=_init_worker) as pool:
+    with worker_pool(jobs) as pool:
         futures = {pool.submit(run_episode, t): i for i, t in enumerate(tasks)}
         for future in as_completed(futures):
             yield futures[future], future.result()

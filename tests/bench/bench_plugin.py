@@ -50,3 +50,38 @@ class NoAct:
 
     def reset(self, observation: np.ndarray, info: dict[str, Any]) -> None:
         """Nothing."""
+
+
+class TorchPolicy:
+    """Runs a torch forward pass big enough for intra-op threads at every reset, then spins
+    in place (every episode times out): a policy that uses OpenMP inside a worker."""
+
+    def __init__(self, known_map: KnownMap) -> None:
+        import torch  # only this policy needs torch
+
+        self.torch = torch
+        self.layer = torch.nn.Linear(256, 256)
+        self.batch = torch.ones(512, 256)
+
+    def reset(self, observation: np.ndarray, info: dict[str, Any]) -> None:
+        """One forward pass (an OpenMP parallel region when torch has several threads)."""
+        with self.torch.no_grad():
+            self.last_sum = float(self.layer(self.batch).sum())
+
+    def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """Turn on the spot."""
+        return np.array([-1.0, 1.0], dtype=np.float32)
+
+
+def torch_threads() -> int:
+    """``torch.get_num_threads()`` where this runs (a worker of the benchmark's pool)."""
+    import torch
+
+    return int(torch.get_num_threads())
+
+
+def environment_variable(name: str) -> str | None:
+    """``os.environ.get(name)`` where this runs (a worker of the benchmark's pool)."""
+    import os
+
+    return os.environ.get(name)

@@ -1,0 +1,94 @@
+"""The runner's process pool: no deadlock after torch, plugins importable in the workers."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from hvff_gym.bench import registry, runner
+from hvff_gym.bench.metrics import EpisodeRun
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS",
+                    "NUMEXPR_NUM_THREADS", "VECLIB_MAXIMUM_THREADS")
+
+
+def _run_isolated(code: str, timeout_s: float) -> subprocess.CompletedProcess[str]:
+    """Run ``code`` in a fresh interpreter without any thread-count variable; on a timeout
+    kill its whole process group (a hung pool's workers too) and fail."""
+    env = {k: v for k, v in os.environ.items() if k not in THREAD_VARIABLES}
+    env.pop("PYTHONPATH", None)  # the plugin's folder reaches the workers only via sys.path
+    proc = subprocess.Popen([sys.executable, "-c", code], cwd=REPO, env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        out, err = proc.communicate()
+        pytest.fail(f"run_tasks(jobs=2) hung for {timeout_s:g} s after a torch forward pass "
+                    f"in the parent (a forked worker deadlocks in OpenMP)\n{err[-2000:]}")
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+@pytest.mark.slow
+def test_pool_after_a_torch_forward_pass_does_not_hang() -> None:
+    pytest.importorskip("torch")
+    code = textwrap.dedent(f"""
+        import sys
+        sys.path.insert(0, {str(HERE)!r})  # bench_plugin: importable only through sys.path
+        import torch
+        torch.set_num_threads(2)
+        with torch.no_grad():  # an OpenMP parallel region: its thread pool now exists
+            torch.nn.Linear(256, 256)(torch.ones(512, 256)).sum()
+        from hvff_gym.bench import registry, runner
+        specs = registry.resolve_workspaces(["Fig3b-TouchingPair"])
+        tasks = runner.make_tasks(specs, ["bench_plugin:TorchPolicy"], 4, 0)
+        runs = runner.run_tasks(tasks, jobs=2)
+        print(",".join(r.episode.outcome for r in runs))
+        import bench_plugin
+        with runner.worker_pool(2) as pool:
+            print(pool.submit(bench_plugin.torch_threads).result(), torch.get_num_threads())
+    """)
+    done = _run_isolated(code, timeout_s=150)
+    assert done.returncode == 0, done.stderr[-3000:]
+    lines = done.stdout.splitlines()
+    assert lines[0] == "timeout,timeout,timeout,timeout"  # TorchPolicy spins in place
+    assert lines[1] == "1 2"  # one torch thread per worker; the parent's are untouched
+
+
+def _without_timing(runs: list[EpisodeRun]) -> list[dict]:
+    return [{k: v for k, v in r.episode.row().items() if not k.startswith("decision_ms")}
+            for r in runs]
+
+
+def test_plugin_on_sys_path_runs_in_fresh_workers() -> None:
+    # pytest put tests/bench on sys.path (not on PYTHONPATH): a fresh worker imports the
+    # plugin only because multiprocessing hands it the parent's sys.path.
+    assert "PYTHONPATH" not in os.environ or str(HERE) not in os.environ["PYTHONPATH"]
+    specs = registry.resolve_workspaces(["Fig3b-TouchingPair"])
+    tasks = runner.make_tasks(specs, ["bench_plugin:FromEnvPolicy"], 2, 0)
+    parallel = runner.run_tasks(tasks, jobs=2)
+    assert [r.episode.outcome for r in parallel] == ["success", "success"]
+    assert _without_timing(parallel) == _without_timing(runner.run_tasks(tasks, jobs=1))
+
+
+def test_workers_see_the_parent_environment(monkeypatch: pytest.MonkeyPatch) -> None:
+    # Set after the forkserver may have started: a forked worker would see it, so must ours.
+    monkeypatch.setenv("HVFF_BENCH_TEST_VARIABLE", "seen")
+    monkeypatch.setenv("OMP_NUM_THREADS", "4")
+    import bench_plugin
+
+    with runner.worker_pool(1) as pool:
+        assert pool.submit(bench_plugin.environment_variable,
+                           "HVFF_BENCH_TEST_VARIABLE").result() == "seen"
+        assert pool.submit(bench_plugin.environment_variable, "OMP_NUM_THREADS").result() == "1"
+    assert runner.pool_context().get_start_method() in ("forkserver", "spawn")
