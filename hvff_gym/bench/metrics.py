@@ -86,14 +86,28 @@ class EpisodeRun:
 
 
 def wilson_interval(successes: int, trials: int, z: float = WILSON_Z) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion (95 % by default)."""
+    """Wilson score interval of a binomial proportion (95 % by default).
+
+    The bounds are clamped so that ``0 <= lo <= successes / trials <= hi <= 1`` holds
+    exactly in floating point, with ``lo == 0`` for no success and ``hi == 1`` for all: the
+    formula's rounding otherwise puts a bound a few 1e-17 past the rate (0/3 gave a lower
+    bound of 5.6e-17), and an error bar ``rate - lo`` turns negative.
+
+    Raises:
+        ValueError: if ``trials < 1`` or ``successes`` is not in ``[0, trials]``.
+    """
     if trials <= 0:
         raise ValueError(f"wilson_interval: trials must be >= 1, got {trials}")
+    if not 0 <= successes <= trials:
+        raise ValueError(f"wilson_interval: successes must be in [0, {trials}], got "
+                         f"{successes}")
     p = successes / trials
     denom = 1.0 + z * z / trials
     centre = (p + z * z / (2 * trials)) / denom
     half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denom
-    return max(0.0, centre - half), min(1.0, centre + half)
+    lo = 0.0 if successes == 0 else min(p, max(0.0, centre - half))
+    hi = 1.0 if successes == trials else max(p, min(1.0, centre + half))
+    return lo, hi
 
 
 def smoothness_rad_per_m(headings_rad: np.ndarray, path_length_m: float) -> float | None:

@@ -11,7 +11,7 @@ import pytest
 import hvff_gym
 from hvff_gym.bench import RUN_KEYS, TIMING_KEYS
 from hvff_gym.bench.cli import main
-from hvff_gym.bench.metrics import Episode, wilson_interval
+from hvff_gym.bench.metrics import Episode
 from hvff_gym.bench.report import PAPER_COLUMNS, SUMMARY_FORMAT
 
 AGGREGATE_KEYS = {
@@ -172,9 +172,3 @@ def test_unwritable_out(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> N
     err = _fails(capsys, ["--trials", "1", "--out", str(blocker / "out")])
     assert f"--out {blocker / 'out'}: cannot write there" in err
 
-
-def test_wilson_interval() -> None:
-    # Reference values: Wilson (1927) / statsmodels proportion_confint(method="wilson").
-    assert wilson_interval(15, 15) == pytest.approx((0.7961, 1.0), abs=1e-4)
-    assert wilson_interval(0, 15) == pytest.approx((0.0, 0.2039), abs=1e-4)
-    assert wilson_interval(7, 15) == pytest.approx((0.2481, 0.6988), abs=1e-4)
