@@ -1,6 +1,10 @@
 """Run HVFF on a workspace and write an animation (GIF) with its internal state drawn.
 
     python examples/hvff_animation.py --workspace SPSet08 --out examples/out
+    python examples/hvff_animation.py --workspace my_room.json --policy hvff+
+
+``--workspace`` is a shipped name or a workspace file of your own; the outputs are
+``<name>-<policy>.gif`` and ``.png`` (the file's stem for a file).
 
 The overlay shows what HVFF computed: the pockets of the known obstacles (orange) and their
 mouths p-p', the virtual obstacle next to the start (magenta bar), the virtual goals VG1..n
@@ -11,18 +15,26 @@ repulsive (red) and resultant (blue) forces.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
+from _cli import label, make_env, positive_int, workspace
 
-import hvff_gym
 from hvff_gym.policies import SCRIPTED_POLICIES
 
 
-def run(workspace: str, policy_name: str, out_dir: Path, seed: int, every: int) -> None:
-    """Run one episode, save ``<workspace>-<policy>.gif`` and its last frame as PNG."""
-    env = gym.make(hvff_gym.envs.env_id(workspace), render_mode="rgb_array")
+def run(workspace: str, policy_name: str, out_dir: Path, seed: int, every: int,
+        max_steps: int | None = None) -> None:
+    """Run one episode, save ``<workspace>-<policy>.gif`` and its last frame as PNG.
+
+    ``workspace`` is a shipped name or a file; ``max_steps`` truncates the episode earlier
+    than the env's own limit.
+    """
+    if every < 1:
+        raise ValueError(f"every must be >= 1, got {every!r}")
+    env = make_env(workspace, render_mode="rgb_array",
+                   **({} if max_steps is None else {"max_episode_steps": max_steps}))
     policy = SCRIPTED_POLICIES[policy_name].from_env(env)
     env.unwrapped.add_overlay(policy.draw)  # type: ignore[attr-defined]
     obs, info = env.reset(seed=seed)
@@ -38,11 +50,11 @@ def run(workspace: str, policy_name: str, out_dir: Path, seed: int, every: int) 
             frames.append(frame)
     env.close()
     out_dir.mkdir(parents=True, exist_ok=True)
-    stem = out_dir / f"{workspace}-{policy_name}"
+    stem = out_dir / f"{label(workspace)}-{policy_name}"
     _save(frames, stem)
     outcome = "reached the goal" if info["is_success"] else (
         "collided" if info["collision"] else "timed out")
-    print(f"{policy_name} on {workspace}: {outcome} after {steps} steps, path "
+    print(f"{policy_name} on {label(workspace)}: {outcome} after {steps} steps, path "
           f"{info['path_length_m']:.2f} m; wrote {stem}.gif and {stem}.png")
 
 
@@ -63,17 +75,20 @@ def _save(frames: list[np.ndarray], stem: Path) -> None:
                    loop=0, optimize=True)
 
 
-def main() -> None:
+def main(argv: Sequence[str] | None = None) -> None:
     """Parse arguments and run."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--workspace", default="SPSet08",
-                        choices=hvff_gym.shipped_workspace_names())
+    parser.add_argument("--workspace", default="SPSet08", type=workspace,
+                        help="a shipped name or a workspace file (default: SPSet08)")
     parser.add_argument("--policy", default="hvff", choices=sorted(SCRIPTED_POLICIES))
     parser.add_argument("--out", type=Path, default=Path("examples/out"))
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--every", type=int, default=8, help="steps between GIF frames")
-    args = parser.parse_args()
-    run(args.workspace, args.policy, args.out, args.seed, args.every)
+    parser.add_argument("--every", type=positive_int, default=8,
+                        help="steps between GIF frames (default: 8)")
+    parser.add_argument("--max-steps", type=positive_int, default=None,
+                        help="end the episode after this many steps (default: the env's limit)")
+    args = parser.parse_args(argv)
+    run(args.workspace, args.policy, args.out, args.seed, args.every, args.max_steps)
 
 
 if __name__ == "__main__":

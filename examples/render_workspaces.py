@@ -1,17 +1,30 @@
 """Render every shipped workspace at its nominal start into one contact sheet (PNG).
 
-    python examples/render_workspaces.py --out docs/images/workspaces.png
+    python examples/render_workspaces.py                      # examples/out/workspaces.png
+    python examples/render_workspaces.py --out sheets/ws      # sheets/ws.png
+    python examples/render_workspaces.py --docs               # the README's image
+
+The file is always PNG: an ``--out`` without an extension gets ``.png``, another extension is
+refused (pygame would pick the format from it, e.g. Targa). ``--docs`` regenerates the
+tracked ``docs/images/workspaces.png``.
 """
 
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 
 import hvff_gym
+
+DEFAULT_OUT = Path("examples/out/workspaces.png")
+"""Where the sheet goes without ``--out`` or ``--docs`` (relative to the working directory)."""
+
+DOCS_IMAGE = Path(__file__).resolve().parents[1] / "docs" / "images" / "workspaces.png"
+"""The README's image, written with ``--docs``."""
 
 
 def contact_sheet(columns: int = 5, tile_px: int = 256) -> np.ndarray:
@@ -46,20 +59,49 @@ def _label(frame: np.ndarray, text: str) -> np.ndarray:
     return np.ascontiguousarray(pygame.surfarray.array3d(surface).swapaxes(0, 1))
 
 
-def main() -> None:
-    """Parse arguments, render, save."""
+def png_path(text: str) -> Path:
+    """An argparse type: ``text`` as a ``.png`` path (appended when it has no extension)."""
+    path = Path(text)
+    if path.suffix == "":
+        return path.with_name(path.name + ".png")
+    if path.suffix.lower() != ".png":
+        raise argparse.ArgumentTypeError(
+            f"writes PNG only, got {text!r} (pygame would choose the format from "
+            f"{path.suffix!r}); give a name ending in .png, or none")
+    return path
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command line."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path("docs/images/workspaces.png"))
-    args = parser.parse_args()
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--out", type=png_path, default=None,
+                       help=f"the PNG to write (default: {DEFAULT_OUT}; .png is appended "
+                       f"to a name without an extension)")
+    where.add_argument("--docs", action="store_true",
+                       help="regenerate the tracked docs/images/workspaces.png instead")
+    return parser
+
+
+def output_path(args: argparse.Namespace) -> Path:
+    """The file ``args`` asks for: ``--out``, the docs image with ``--docs``, else the default."""
+    if args.docs:
+        return DOCS_IMAGE
+    return args.out if args.out is not None else DEFAULT_OUT
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Parse arguments, render, save."""
+    out = output_path(build_parser().parse_args(argv))
     import os
 
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     import pygame
 
     sheet = contact_sheet()
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    pygame.image.save(pygame.surfarray.make_surface(sheet.swapaxes(0, 1)), str(args.out))
-    print(f"wrote {args.out} ({sheet.shape[1]} x {sheet.shape[0]} px)")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    pygame.image.save(pygame.surfarray.make_surface(sheet.swapaxes(0, 1)), str(out))
+    print(f"wrote {out} ({sheet.shape[1]} x {sheet.shape[0]} px)")
 
 
 if __name__ == "__main__":

@@ -1,6 +1,10 @@
 """Run one episode and write a picture of it (PNG of the last frame, and a GIF).
 
     python examples/run_episode.py --workspace SPSet01 --out examples/out
+    python examples/run_episode.py --workspace my_room.json --max-steps 300
+
+``--workspace`` is a shipped name or a workspace file of your own; outputs are named after
+it (``<name>.png``, ``<name>.gif``, the file's stem for a file).
 
 The robot is driven by ``potential_field_heuristic``, a pure potential field on the range
 readings: it reaches the goal in open fields and gets trapped by concave obstacles, which
@@ -10,18 +14,26 @@ is the problem the paper's HVFF sets out to solve.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
+from _cli import label, make_env, positive_int, workspace
 
-import hvff_gym
 from hvff_gym.envs.heuristic import potential_field_heuristic
 
 
-def run(workspace: str, out_dir: Path, seed: int, gif_every: int) -> Path:
-    """Run one episode of the heuristic on ``workspace``; return the PNG's path."""
-    env = gym.make(hvff_gym.envs.env_id(workspace), render_mode="rgb_array")
+def run(workspace: str, out_dir: Path, seed: int, gif_every: int,
+        max_steps: int | None = None) -> Path:
+    """Run one episode of the heuristic on ``workspace``; return the PNG's path.
+
+    ``workspace`` is a shipped name or a file; ``max_steps`` truncates the episode earlier
+    than the env's own limit.
+    """
+    if gif_every < 1:
+        raise ValueError(f"gif_every must be >= 1, got {gif_every!r}")
+    env = make_env(workspace, render_mode="rgb_array",
+                   **({} if max_steps is None else {"max_episode_steps": max_steps}))
     obs, info = env.reset(seed=seed)
     sensor = env.unwrapped.sensor  # type: ignore[attr-defined]
     frames: list[np.ndarray] = []
@@ -29,22 +41,21 @@ def run(workspace: str, out_dir: Path, seed: int, gif_every: int) -> Path:
     while not (terminated or truncated):
         obs, _, terminated, truncated, info = env.step(potential_field_heuristic(obs, sensor))
         steps += 1
-        if steps % gif_every == 0:
+        if steps % gif_every == 0 or terminated or truncated:  # the last frame always
             frame = env.render()
             assert isinstance(frame, np.ndarray)
             frames.append(frame)
-    last = env.render()
-    assert isinstance(last, np.ndarray)
-    frames.append(last)
+    last = frames[-1]
     env.close()
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    png = out_dir / f"{workspace}.png"
+    name = label(workspace)
+    png = out_dir / f"{name}.png"
     _save_png(last, png)
-    gif = _save_gif(frames, out_dir / f"{workspace}.gif")
+    gif = _save_gif(frames, out_dir / f"{name}.gif")
     outcome = ("reached the goal" if info["is_success"] else
                "collided" if info["collision"] else "timed out")
-    print(f"{workspace}: {outcome} after {steps} steps ({info['time_s']:.1f} s), "
+    print(f"{name}: {outcome} after {steps} steps ({info['time_s']:.1f} s), "
           f"path {info['path_length_m']:.2f} m, {info['distance_to_goal']:.2f} m from the goal")
     print(f"wrote {png}" + (f" and {gif}" if gif else ""))
     return png
@@ -69,16 +80,19 @@ def _save_gif(frames: list[np.ndarray], path: Path) -> Path | None:
     return path
 
 
-def main() -> None:
+def main(argv: Sequence[str] | None = None) -> None:
     """Parse arguments and run."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--workspace", default="SPSet01",
-                        choices=hvff_gym.shipped_workspace_names())
+    parser.add_argument("--workspace", default="SPSet01", type=workspace,
+                        help="a shipped name or a workspace file (default: SPSet01)")
     parser.add_argument("--out", type=Path, default=Path("examples/out"))
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--gif-every", type=int, default=5, help="steps between GIF frames")
-    args = parser.parse_args()
-    run(args.workspace, args.out, args.seed, args.gif_every)
+    parser.add_argument("--gif-every", type=positive_int, default=5,
+                        help="steps between GIF frames (default: 5)")
+    parser.add_argument("--max-steps", type=positive_int, default=None,
+                        help="end the episode after this many steps (default: the env's limit)")
+    args = parser.parse_args(argv)
+    run(args.workspace, args.out, args.seed, args.gif_every, args.max_steps)
 
 
 if __name__ == "__main__":
