@@ -4,8 +4,10 @@
                [--trials 15] [--out results/] [--jobs N] [--seed S]
 
 Defaults: the paper's Table 2 workspaces, every scripted policy, 15 trials, ``results/``,
-one process per core, seed 0. Writes ``table.md``, ``metrics.md``, ``summary.json``,
-``episodes.csv`` and ``figures/`` into ``--out`` (see the README, "Benchmark: hvff-bench").
+one process per core, seed 0. Writes ``episodes.csv``, ``metrics.md``, ``summary.json``,
+``table.md`` and then ``figures/`` into ``--out`` (see the README, "Benchmark: hvff-bench");
+a figure that fails is a warning. An earlier run's outputs in ``--out`` are first moved to
+``--out/previous/`` (see :mod:`hvff_gym.bench.outputs`).
 """
 
 from __future__ import annotations
@@ -157,9 +159,19 @@ def main(argv: list[str] | None = None) -> int:
         "jobs": args.jobs, "cpu_count": os.cpu_count(),
         "wall_time_s": time.perf_counter() - start,
     }
-    outputs.write_outputs(out, workspaces, args.policies, runs, config)
+    retired, moved_to = outputs.retire_previous_run(out)
+    if retired:
+        where = f"moved the previous run's outputs to {moved_to}" if moved_to else \
+            f"deleted the previous run's outputs in {out}"
+        print(f"hvff-bench: {where} ({len(retired)} files: "
+              f"{', '.join(str(p.relative_to(out)) for p in retired)})", file=sys.stderr)
+    warnings = outputs.write_outputs(out, workspaces, args.policies, runs, config)
+    for warning in warnings:
+        print(f"hvff-bench: warning: {warning}", file=sys.stderr)
     print(f"hvff-bench: {len(runs)} episodes in {config['wall_time_s']:.1f} s; wrote "
-          f"{out}/table.md, metrics.md, summary.json, episodes.csv, figures/", file=sys.stderr)
+          f"{out}/episodes.csv, metrics.md, summary.json, table.md, figures/"
+          + (f" ({len(warnings)} figure(s) missing, see the warnings)" if warnings else ""),
+          file=sys.stderr)
     return 0
 
 

@@ -3,6 +3,9 @@
 - ``figures/<workspace>.png``: the workspace with every policy's trajectory of trial 0, and
   HVFF's virtual goals and virtual obstacle, in the spirit of the paper's Figs 5c-11c;
 - ``figures/success.png``: grouped bars of the success rates.
+
+Every PNG carries ``Software: hvff-bench ...`` in its header (:data:`SOFTWARE_TAG`), by which
+a later run recognises it as its own (:mod:`hvff_gym.bench.outputs`).
 """
 
 from __future__ import annotations
@@ -14,6 +17,9 @@ from typing import Any
 from hvff_gym.bench.metrics import EpisodeRun
 from hvff_gym.bench.report import atomic_write
 from hvff_gym.workspace import Workspace
+
+SOFTWARE_TAG = "hvff-bench"
+"""Start of the ``Software`` text in every figure's PNG header: marks it as ours."""
 
 # Okabe-Ito: distinguishable for colour-blind readers.
 _COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000")
@@ -36,8 +42,11 @@ def figure_name(workspace: str) -> str:
 
 
 def _save(fig: Any, path: Path) -> None:
-    atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=110,
-                                               bbox_inches="tight"))
+    from hvff_gym import __version__
+
+    software = f"{SOFTWARE_TAG} (hvff-gym {__version__})"
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight",
+                                               metadata={"Software": software}))
 
 
 def workspace_figure(path: Path, workspace: Workspace, runs: list[EpisodeRun]) -> None:

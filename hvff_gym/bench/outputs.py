@@ -1,11 +1,24 @@
-"""What a run writes into ``--out``, and in which order.
+"""What a run writes into ``--out``, in which order, and what happens to an earlier run's.
 
-:func:`write_outputs` writes ``figures/<workspace>.png`` and ``figures/success.png``, then
-``episodes.csv``, ``metrics.md``, ``summary.json`` and, last, ``table.md``.
+:func:`write_outputs` writes the data first, ``episodes.csv``, ``metrics.md``,
+``summary.json`` and ``table.md`` (last of them, so a ``table.md`` present means the data is
+complete), then the figures, ``figures/<workspace>.png`` and ``figures/success.png``. A
+figure that fails is a warning: the results are never lost to a plotting problem.
+
+Before a run writes, :func:`retire_previous_run` moves an earlier run's outputs out of the
+way into ``<out>/previous/`` (replacing an older ``previous/``), so that no file of another
+run looks current. It touches only what hvff-bench writes: the four data files, and of
+``figures/`` the PNGs that carry hvff-bench's mark (:data:`figures.SOFTWARE_TAG`), that the
+earlier ``summary.json`` lists, or that are named ``success.png``; anything else in ``--out``
+stays where it is.
 """
 
 from __future__ import annotations
 
+import contextlib
+import json
+import os
+import struct
 from pathlib import Path
 from typing import Any
 
@@ -13,10 +26,20 @@ from hvff_gym.bench import figures, report
 from hvff_gym.bench.metrics import EpisodeRun
 from hvff_gym.bench.registry import WorkspaceSpec
 
+DATA_FILES: tuple[str, ...] = ("episodes.csv", "metrics.md", "summary.json", "table.md")
+"""The data files of a run, in the order they are written."""
+
+FIGURES_DIR = "figures"
+SUCCESS_FIGURE = "success.png"
+PREVIOUS_DIR = "previous"
+"""Where :func:`retire_previous_run` moves an earlier run's outputs, inside ``--out``."""
+
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
 
 def write_outputs(out: Path, workspaces: list[WorkspaceSpec], policies: list[str],
-                  runs: list[EpisodeRun], config: dict[str, Any]) -> None:
-    """Write every output of a run into ``out`` (which must exist, with ``figures/``).
+                  runs: list[EpisodeRun], config: dict[str, Any]) -> list[str]:
+    """Write every output of a run into ``out`` (which must exist): data, then figures.
 
     Args:
         out: The output folder.
@@ -24,16 +47,121 @@ def write_outputs(out: Path, workspaces: list[WorkspaceSpec], policies: list[str
         policies: The run's policy specs, in report order.
         runs: Every episode, from :func:`hvff_gym.bench.runner.run_tasks`.
         config: ``summary.json``'s ``config`` (see :func:`hvff_gym.bench.report.summary_json`).
+
+    Returns:
+        One warning per figure that could not be written (its file and the error); the data
+        files are written regardless. Errors writing a data file propagate.
     """
     names = [w.key for w in workspaces]
     summary = report.summarise(runs, names, policies)
-    for spec in workspaces:
-        trial0 = [r for r in runs if r.episode.workspace == spec.key and r.episode.trial == 0]
-        figures.workspace_figure(out / "figures" / figures.figure_name(spec.key),
-                                 spec.workspace, trial0)
-    figures.success_figure(out / "figures" / "success.png", summary, policies)
     report.write_text(out / "episodes.csv", report.episodes_csv([r.episode for r in runs]))
     report.write_text(out / "metrics.md", report.metrics_md(summary))
     report.write_text(out / "summary.json", report.summary_json(summary, config))
-    # Last, so that a table.md present means the run completed.
     report.write_text(out / "table.md", report.table_md(summary, policies, config))
+
+    warnings = []
+    (out / FIGURES_DIR).mkdir(exist_ok=True)
+    for spec in workspaces:
+        trial0 = [r for r in runs if r.episode.workspace == spec.key and r.episode.trial == 0]
+        name = figures.figure_name(spec.key)
+        try:
+            figures.workspace_figure(out / FIGURES_DIR / name, spec.workspace, trial0)
+        except Exception as exc:
+            warnings.append(_figure_warning(name, exc))
+    try:
+        figures.success_figure(out / FIGURES_DIR / SUCCESS_FIGURE, summary, policies)
+    except Exception as exc:
+        warnings.append(_figure_warning(SUCCESS_FIGURE, exc))
+    return warnings
+
+
+def _figure_warning(name: str, exc: Exception) -> str:
+    hint = (" (pip install 'hvff_gym[plot]' for the figures)"
+            if isinstance(exc, ImportError) else "")
+    return f"{FIGURES_DIR}/{name} not written: {type(exc).__name__}: {exc}{hint}"
+
+
+# ------------------------------------------------------------------------------ previous runs
+
+
+def _listed_workspaces(summary_path: Path) -> list[str]:
+    """The workspaces of the run whose ``summary.json`` this is ([] if unreadable)."""
+    try:
+        listed = json.loads(summary_path.read_text(encoding="utf-8"))["config"]["workspaces"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return []
+    return [w for w in listed if isinstance(w, str)] if isinstance(listed, list) else []
+
+
+def _png_software(path: Path) -> str | None:
+    """The ``Software`` text of a PNG's header chunks, None if it has none or is no PNG."""
+    try:
+        with path.open("rb") as f:
+            if f.read(8) != _PNG_SIGNATURE:
+                return None
+            while True:
+                head = f.read(8)
+                if len(head) < 8:
+                    return None
+                length, kind = struct.unpack(">I4s", head)
+                if kind in (b"IDAT", b"IEND") or length > 1 << 20:
+                    return None  # text chunks that matter come before the image data
+                data = f.read(length)
+                f.seek(4, os.SEEK_CUR)  # CRC
+                if kind == b"tEXt":
+                    key, _, value = data.partition(b"\0")
+                    if key == b"Software":
+                        return value.decode("latin-1")
+    except OSError:
+        return None
+
+
+def run_files(folder: Path) -> list[Path]:
+    """The files of an hvff-bench run found in ``folder`` (see the module docstring)."""
+    found = [folder / n for n in DATA_FILES if (folder / n).is_file()]
+    figs = folder / FIGURES_DIR
+    if figs.is_dir():
+        listed = {SUCCESS_FIGURE} | {figures.figure_name(w)
+                                     for w in _listed_workspaces(folder / "summary.json")}
+        for path in sorted(figs.glob("*.png")):
+            software = _png_software(path) or ""
+            if path.is_file() and (path.name in listed
+                                   or software.startswith(figures.SOFTWARE_TAG)):
+                found.append(path)
+    return found
+
+
+def _remove_empty(folder: Path) -> None:
+    with contextlib.suppress(OSError):  # not empty (a user's file) or not there
+        folder.rmdir()
+
+
+def retire_previous_run(out: Path) -> tuple[list[Path], Path | None]:
+    """Move the outputs of an earlier run in ``out`` into ``out/previous/``.
+
+    An older run already in ``previous/`` is deleted first (its files as found by
+    :func:`run_files`, nothing else). If ``previous`` exists but is not a folder, or a
+    user's file stands where an output would go, the earlier output is deleted instead.
+
+    Returns:
+        The files that were moved or deleted (their old paths), and the folder they were
+        moved to (None if there was nothing to move).
+    """
+    current = run_files(out)
+    if not current:
+        return [], None
+    previous = out / PREVIOUS_DIR
+    if previous.is_dir():
+        for path in run_files(previous):
+            path.unlink()
+        _remove_empty(previous / FIGURES_DIR)
+    elif not previous.exists():
+        previous.mkdir()
+    for path in current:
+        target = previous / path.relative_to(out)
+        if previous.is_dir() and not target.exists():
+            target.parent.mkdir(exist_ok=True)
+            os.replace(path, target)
+        else:
+            path.unlink()
+    return current, previous if previous.is_dir() else None

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+import hvff_gym
 from hvff_gym.bench import outputs
 from hvff_gym.bench.cli import main
 from hvff_gym.bench.metrics import Episode, EpisodeRun
@@ -82,3 +83,86 @@ def test_a_real_run_with_a_policy_that_never_succeeds(tmp_path: Path) -> None:
     cells = _assert_every_output(tmp_path, WORKSPACE)["workspaces"][WORKSPACE]
     assert cells["oracle"]["success_rate"] == 1.0
     assert cells["bench_plugin:KnownMapPolicy"]["success_ci95"][0] == 0.0
+
+
+ONE_TRIAL = ["--policies", "oracle", "--trials", "1", "--jobs", "1"]
+
+
+def test_a_failing_figure_is_a_warning_and_the_data_is_written(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    from hvff_gym.bench import figures
+
+    def boom(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("no room on the canvas")
+
+    monkeypatch.setattr(figures, "success_figure", boom)
+    assert main(["--workspaces", WORKSPACE, *ONE_TRIAL, "--out", str(tmp_path)]) == 0
+    for name in DATA_FILES:
+        assert (tmp_path / name).stat().st_size > 0, name
+    assert (tmp_path / "figures" / f"{WORKSPACE}.png").stat().st_size > 0  # the others still
+    assert not (tmp_path / "figures" / "success.png").exists()
+    err = capsys.readouterr().err
+    assert "warning: figures/success.png not written: RuntimeError: no room on the canvas" in err
+    assert "Traceback" not in err
+
+
+def test_a_new_run_leaves_no_stale_outputs_under_current_names(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "results"
+    assert main(["--workspaces", WORKSPACE, *ONE_TRIAL, "--out", str(out)]) == 0
+    stale_figure = out / "figures" / f"{WORKSPACE}.png"
+    assert stale_figure.exists()
+    # The user's own files, beside and among the outputs, are never moved or deleted.
+    (out / "notes.txt").write_text("mine")
+    (out / "figures" / "my_plot.png").write_bytes(b"\x89PNG\r\n\x1a\nnot ours")
+    capsys.readouterr()
+
+    assert main(["--workspaces", "SPSet01", *ONE_TRIAL, "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert f"moved the previous run's outputs to {out / 'previous'}" in err
+    assert not stale_figure.exists(), "a figure of the earlier run looks current"
+    assert sorted(p.name for p in (out / "figures").iterdir()) == [
+        "SPSet01.png", "my_plot.png", "success.png"]
+    assert json.loads((out / "summary.json").read_text())["config"]["workspaces"] == ["SPSet01"]
+    assert WORKSPACE not in (out / "table.md").read_text()
+    previous = out / "previous"
+    assert (previous / "figures" / f"{WORKSPACE}.png").exists()
+    assert WORKSPACE in (previous / "table.md").read_text()
+    assert sorted(p.name for p in previous.iterdir()) == sorted([*DATA_FILES, "figures"])
+    assert (out / "notes.txt").read_text() == "mine"
+    assert (out / "figures" / "my_plot.png").read_bytes().endswith(b"not ours")
+
+    # A third run replaces the older previous/: only the second run is kept there.
+    assert main(["--workspaces", "SPSet01", *ONE_TRIAL, "--out", str(out)]) == 0
+    assert not (previous / "figures" / f"{WORKSPACE}.png").exists()
+    assert "SPSet01" in (previous / "table.md").read_text()
+    assert sorted(p.name for p in (previous / "figures").iterdir()) == ["SPSet01.png",
+                                                                       "success.png"]
+    assert (out / "figures" / "my_plot.png").exists() and (out / "notes.txt").exists()
+
+
+def test_figures_are_recognised_by_their_mark_without_a_summary(tmp_path: Path) -> None:
+    assert main(["--workspaces", WORKSPACE, *ONE_TRIAL, "--out", str(tmp_path)]) == 0
+    figure = tmp_path / "figures" / f"{WORKSPACE}.png"
+    assert outputs._png_software(figure) == f"hvff-bench (hvff-gym {hvff_gym.__version__})"
+    (tmp_path / "summary.json").unlink()
+    user_png = tmp_path / "figures" / "my_plot.png"
+    user_png.write_bytes(b"\x89PNG\r\n\x1a\n")
+    assert outputs.run_files(tmp_path) == [
+        tmp_path / n for n in ("episodes.csv", "metrics.md", "table.md")] + [
+        figure, tmp_path / "figures" / "success.png"]
+
+
+def test_previous_outputs_are_deleted_when_previous_is_not_a_folder(tmp_path: Path) -> None:
+    (tmp_path / "figures").mkdir()
+    (tmp_path / "table.md").write_text("old")
+    (tmp_path / "figures" / "success.png").write_bytes(b"old")
+    (tmp_path / "previous").write_text("a user's file called previous")
+    retired, moved_to = outputs.retire_previous_run(tmp_path)
+    assert moved_to is None
+    assert retired == [tmp_path / "table.md", tmp_path / "figures" / "success.png"]
+    assert not (tmp_path / "table.md").exists()
+    assert not (tmp_path / "figures" / "success.png").exists()
+    assert (tmp_path / "previous").read_text() == "a user's file called previous"
+    assert outputs.retire_previous_run(tmp_path) == ([], None)
