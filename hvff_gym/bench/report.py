@@ -1,7 +1,8 @@
 """The benchmark's text outputs: ``table.md``, ``metrics.md``, ``summary.json``, ``episodes.csv``.
 
 Every file is written to a temporary name in the output folder and moved into place with
-``os.replace``, so an interrupted run never leaves a half-written file under a final name.
+``os.replace``, so an interrupted run never leaves a half-written file under a final name;
+it gets the mode of any new file (0o666 less the umask).
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import json
 import math
 import os
 import platform
-import tempfile
+import secrets
 from collections.abc import Callable
 from importlib import metadata
 from pathlib import Path
@@ -40,15 +41,36 @@ PAPER_TABLE2: dict[str, tuple[float, float, float, float]] = {
 _VERSIONED = ("hvff-gym", "gymnasium", "numpy", "pymunk", "shapely", "numba")
 
 
+def _create_temporary(path: Path) -> Path:
+    """A new empty file next to ``path``, created with mode 0o666 less the umask.
+
+    ``tempfile.mkstemp`` would create it 0600, and the rename would carry that to every
+    output; opening with ``O_CREAT | O_EXCL`` and 0o666 lets the kernel apply the umask as
+    for any file a program creates, without reading the umask (``os.umask`` can only be read
+    by setting it, which races with other threads).
+    """
+    for _ in range(100):
+        tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:
+            continue
+        os.close(fd)
+        return tmp
+    raise FileExistsError(f"atomic_write: no free temporary name next to {path}")
+
+
 def atomic_write(path: Path, write: Callable[[str], None]) -> None:
-    """Call ``write(tmp_name)`` for a temporary file next to ``path``, then rename it."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
+    """Call ``write(tmp_name)`` for a temporary file next to ``path``, then rename it.
+
+    The file gets the mode any new file gets (0o666 less the umask), not mkstemp's 0600.
+    """
+    tmp = _create_temporary(path)
     try:
-        write(tmp)
+        write(str(tmp))
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
 
 

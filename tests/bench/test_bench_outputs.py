@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import stat
 from pathlib import Path
 from typing import Any
 
@@ -166,3 +168,19 @@ def test_previous_outputs_are_deleted_when_previous_is_not_a_folder(tmp_path: Pa
     assert not (tmp_path / "figures" / "success.png").exists()
     assert (tmp_path / "previous").read_text() == "a user's file called previous"
     assert outputs.retire_previous_run(tmp_path) == ([], None)
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o002, 0o077])
+def test_outputs_honour_the_umask(tmp_path: Path, umask: int) -> None:
+    old = os.umask(umask)
+    try:
+        assert main(["--workspaces", WORKSPACE, *ONE_TRIAL, "--out", str(tmp_path)]) == 0
+        assert main(["--workspaces", WORKSPACE, *ONE_TRIAL, "--out", str(tmp_path)]) == 0
+    finally:
+        os.umask(old)
+    files = sorted(p for p in tmp_path.rglob("*") if p.is_file())
+    assert len(files) == 2 * (len(DATA_FILES) + 2)  # this run's and the previous/ one
+    for path in files:
+        assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask, path
+    for folder in (tmp_path / "figures", tmp_path / "previous"):
+        assert stat.S_IMODE(folder.stat().st_mode) == 0o777 & ~umask, folder
