@@ -183,3 +183,17 @@ def test_a_shipped_card_regenerates_from_its_own_facts(env_id: str, tmp_path: Pa
     out = sh.ship(run, dest, command=after("- Command: ")[1:-1], bench=summary,
                   throughput=throughput, card_only=True, machine=machine, machine_note=note)
     assert (out / "README.md").read_text() == (shipped / "README.md").read_text()
+
+
+def test_the_command_line_refuses_a_summary_without_this_model(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    run = _fake_run(tmp_path / "runs", "HVFF-SPSet01-v0")
+    summary = _summary(tmp_path / "summary.json", {"SPSet01": {"ppo": _cell(5)}})
+    with pytest.raises(SystemExit) as info:
+        sh.main([str(run), "--dest", str(tmp_path / "models"), "--command", "c",
+                 "--bench", str(summary)])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "has no column that ran this model" in err and "ppo (ran " in err
+    assert f"hvff-bench --policies ppo:{run / 'model.zip'}" in err
+    assert not (tmp_path / "models").exists()  # nothing copied
