@@ -10,11 +10,8 @@ A file maps env ids to a mapping of settings (see ``baselines/hyperparams/ppo.ym
 :data:`WRAPPER_MODULES` are accepted, since importing a module runs its code.
 ``learning_rate`` and ``clip_range`` may be ``"lin_<value>"``: decay linearly to zero.
 
-Files are read with PyYAML's ``safe_load`` when PyYAML is installed (``pip install
-'hvff-gym[rl]'`` pulls it in). Without it, a small reader handles the subset our files use
-(a mapping of mappings; scalars, JSON-style ``[...]``/``{...}`` values and quoted strings;
-``&anchor`` on an entry and ``<<: *anchor`` merges; ``#`` comments) and refuses anything else
-with the line number, so a file never means one thing to PyYAML and another to us.
+Files are read with PyYAML's ``safe_load`` (the ``rl`` extra brings PyYAML, as it brings
+stable-baselines3; rl-zoo3 reads the same files with it).
 
 ``policy_kwargs`` strings are never passed to ``eval``: :func:`parse_kwargs_string` walks the
 Python syntax tree and accepts only literals, lists, tuples, dicts, ``dict(key=...)`` calls
@@ -24,8 +21,6 @@ and a fixed set of names (``nn.ReLU``, ``nn.Tanh``, ... resolved to ``torch.nn``
 from __future__ import annotations
 
 import ast
-import json
-import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -60,103 +55,16 @@ def load_file(path: str | Path) -> dict[str, dict[str, Any]]:
     try:
         import yaml  # type: ignore[import-untyped, unused-ignore]
     except ImportError:
-        data: Any = read_yaml_subset(text, str(path))
-    else:
-        try:
-            data = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            raise HyperparamsError(f"{path}: not valid YAML: {exc}") from None
+        raise HyperparamsError(f"{path}: reading hyperparameter files needs PyYAML; "
+                               f"pip install 'hvff-gym[rl]'") from None
+    try:
+        data: Any = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise HyperparamsError(f"{path}: not valid YAML: {exc}") from None
     if not isinstance(data, dict) or not all(isinstance(v, dict) for v in data.values()):
         raise HyperparamsError(f"{path}: expected a mapping of env ids to mappings of "
                                f"hyperparameters, as in baselines/hyperparams/ppo.yml")
     return {str(k): dict(v) for k, v in data.items()}
-
-
-_KEY_LINE = re.compile(r"^(?P<indent> *)(?P<key>[A-Za-z0-9_.<-]+):(?:\s+(?P<value>.*))?$")
-
-
-def _strip_comment(line: str) -> str:
-    # A '#' starts a comment at line start or after a space, outside quotes.
-    quote = ""
-    for i, ch in enumerate(line):
-        if quote:
-            if ch == quote:
-                quote = ""
-        elif ch in "\"'":
-            quote = ch
-        elif ch == "#" and (i == 0 or line[i - 1] in " \t"):
-            return line[:i].rstrip()
-    return line.rstrip()
-
-
-def _scalar(text: str, where: str) -> Any:
-    if text.startswith("'") and text.endswith("'") and len(text) >= 2:
-        return text[1:-1].replace("''", "'")
-    try:
-        return json.loads(text)  # numbers, true/false/null, "strings", [...] and {...}
-    except json.JSONDecodeError:
-        pass
-    if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.\-]*", text) and text not in (
-            "True", "False", "yes", "no", "on", "off", "Yes", "No", "None", "~"):
-        return text  # a plain word such as MlpPolicy
-    raise HyperparamsError(f"{where}: value {text!r} is outside the YAML subset read without "
-                           f"PyYAML; quote it, write it as JSON, or pip install pyyaml")
-
-
-def read_yaml_subset(text: str, source: str = "<yaml>") -> dict[str, dict[str, Any]]:
-    """Parse the YAML subset described in the module docstring (no PyYAML needed).
-
-    Raises:
-        HyperparamsError: naming the line of anything outside the subset.
-    """
-    out: dict[str, dict[str, Any]] = {}
-    anchors: dict[str, dict[str, Any]] = {}
-    current: dict[str, Any] | None = None
-    merged: set[str] = set()  # keys that came from a merge: explicit keys override them
-    for number, raw in enumerate(text.splitlines(), start=1):
-        where = f"{source}:{number}"
-        line = _strip_comment(raw)
-        if not line.strip():
-            continue
-        if "\t" in line[: len(line) - len(line.lstrip())]:
-            raise HyperparamsError(f"{where}: tab in indentation; indent with spaces")
-        m = _KEY_LINE.match(line)
-        if m is None:
-            raise HyperparamsError(f"{where}: expected 'key: value', got {raw.strip()!r}")
-        indent, key, value = len(m["indent"]), m["key"], m["value"]
-        if indent == 0:
-            if key in out:
-                raise HyperparamsError(f"{where}: duplicate entry {key!r}")
-            current, merged = {}, set()
-            out[key] = current
-            if value:
-                if not re.fullmatch(r"&[A-Za-z0-9_-]+", value):
-                    raise HyperparamsError(f"{where}: an entry line holds only 'env-id:' or "
-                                           f"'env-id: &anchor', got {value!r}")
-                anchors[value[1:]] = current
-            continue
-        if current is None or indent != 2:
-            raise HyperparamsError(f"{where}: settings are indented by two spaces under an "
-                                   f"env id; nested blocks are not supported without PyYAML "
-                                   f"(write nested mappings as {{...}} on one line)")
-        if value is None:
-            raise HyperparamsError(f"{where}: {key!r} has no value on its line; nested blocks "
-                                   f"are not supported without PyYAML (write nested mappings "
-                                   f"as {{...}} on one line)")
-        if key == "<<":
-            if not value.startswith("*") or value[1:] not in anchors:
-                raise HyperparamsError(f"{where}: '<<:' needs a defined '*anchor', got "
-                                       f"{value!r} (defined: {sorted(anchors)})")
-            for k, v in anchors[value[1:]].items():
-                if k not in current or k in merged:
-                    current[k] = v
-                    merged.add(k)
-            continue
-        if key in current and key not in merged:
-            raise HyperparamsError(f"{where}: duplicate key {key!r}")
-        current[key] = _scalar(value, where)
-        merged.discard(key)
-    return out
 
 
 # ------------------------------------------------------------------------------ safe parsing

@@ -9,8 +9,7 @@
 # the collision-free path (progress_metric: geodesic): with the straight-line default a
 # first SPSet05 run never reached the goal in 1.5M steps. Episodes last up to 1,600 steps
 # (SPSet08), hence gamma 0.995 (a horizon of ~200 steps) and rollouts of 8 x 512 steps.
-# Values are written so that PyYAML and the reader without PyYAML agree (floats with a dot
-# and a signed exponent, nested mappings as JSON on one line).
+# Floats are written with a dot and a signed exponent (PyYAML reads 3e-4 as a string).
 
 HVFF-SPSet01-v0: &specialist
   n_envs: 8

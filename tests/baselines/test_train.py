@@ -55,22 +55,6 @@ def test_ppo_yml_has_the_table2_specialists_and_the_generalist() -> None:
         assert entry["n_steps"] * entry["n_envs"] % entry["batch_size"] == 0
 
 
-def test_yaml_subset_reader_agrees_with_pyyaml() -> None:
-    yaml = pytest.importorskip("yaml")
-    text = PPO_YML.read_text()
-    assert hp.read_yaml_subset(text) == yaml.safe_load(text)
-
-
-def test_yaml_subset_reader_merges_anchors_and_refuses_what_it_cannot_read() -> None:
-    text = "a: &base\n  x: 1\n  y: [1, 2]\nb:\n  <<: *base\n  x: 3.0e-4  # comment\n"
-    assert hp.read_yaml_subset(text) == {"a": {"x": 1, "y": [1, 2]},
-                                         "b": {"x": 3e-4, "y": [1, 2]}}
-    with pytest.raises(hp.HyperparamsError, match=r"<yaml>:2: .*nested blocks"):
-        hp.read_yaml_subset("a:\n  env_kwargs:\n    procedural: 1\n")
-    with pytest.raises(hp.HyperparamsError, match="outside the YAML subset"):
-        hp.read_yaml_subset("a:\n  policy: yes\n")
-
-
 # ------------------------------------------------------------------------------ safe parsing
 
 
