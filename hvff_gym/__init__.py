@@ -19,6 +19,7 @@ from hvff_gym.workspace import (
 )
 
 __version__ = "0.1.0"
+"""The package version; pyproject.toml reads it from here (one source)."""
 
 __all__ = [
     "GenerationError",
