@@ -28,6 +28,7 @@ from hvff_gym.bench.registry import (
     BenchInputError,
     WorkspaceSpec,
     check_policy_workspaces,
+    check_solvable,
     hide_maps,
     make_env,
     missing_specialists,
@@ -125,11 +126,13 @@ def _env_config(spec: WorkspaceSpec) -> dict[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``hvff-bench``; returns 0, exits with 2 on bad input."""
+    """Entry point of ``hvff-bench``; returns 0, or 1 if an episode raised (naming it and
+    the error; nothing is written), and exits with 2 on bad input, before anything runs."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         workspaces = resolve_workspaces(args.workspaces)
+        check_solvable(workspaces)
         if args.hide_map:
             workspaces = hide_maps(workspaces)
         if args.policies is None:
@@ -148,8 +151,14 @@ def main(argv: list[str] | None = None) -> int:
 
     tasks = runner.make_tasks(workspaces, args.policies, args.trials, args.seed)
     start = time.perf_counter()
-    with runner.progress_bar(len(tasks)) as bar:
-        runs = runner.run_tasks(tasks, args.jobs, progress=lambda _run: bar.update())
+    try:
+        with runner.progress_bar(len(tasks)) as bar:
+            runs = runner.run_tasks(tasks, args.jobs, progress=lambda _run: bar.update())
+    except runner.EpisodeError as exc:
+        if exc.details:
+            print(f"hvff-bench: where it was raised:\n{exc.details.rstrip()}", file=sys.stderr)
+        print(f"hvff-bench: error: {exc}", file=sys.stderr)
+        return 1
     out: Path = args.out
     config = {
         "workspaces": [w.key for w in workspaces], "policies": args.policies,

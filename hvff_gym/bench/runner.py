@@ -25,8 +25,10 @@ import multiprocessing
 import os
 import sys
 import time
+import traceback
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from multiprocessing.context import BaseContext
 from typing import Any
@@ -151,6 +153,43 @@ def run_episode(task: Task) -> EpisodeRun:
                       trajectory=trajectory, virtual_goals=goals, virtual_obstacle=segment)
 
 
+class EpisodeError(RuntimeError):
+    """An episode failed: which one, the original error, and where it was raised.
+
+    Raised by :func:`run_tasks` in the parent process, whichever process ran the episode,
+    instead of the pool's own exception (picklable, so it crosses from a worker intact).
+
+    Attributes:
+        task: ``workspace 'X', policy 'Y', trial k, seed s``.
+        error: ``<ExceptionType>: <message>`` of the original error.
+        details: The original traceback as text (the policy's frames), or a note.
+    """
+
+    def __init__(self, task: str, error: str, details: str = "") -> None:
+        super().__init__(f"episode failed: {task}: {error}")
+        self.task = task
+        self.error = error
+        self.details = details
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (EpisodeError, (self.task, self.error, self.details))
+
+
+def describe(task: Task) -> str:
+    """``workspace 'X', policy 'Y', trial k, seed s``: a task as error messages name it."""
+    return (f"workspace '{task.workspace.key}', policy '{task.policy}', trial {task.trial}, "
+            f"seed {task.seed}")
+
+
+def _run_task(task: Task) -> EpisodeRun:
+    """:func:`run_episode`, its failure as an :class:`EpisodeError` naming the task."""
+    try:
+        return run_episode(task)
+    except Exception as exc:
+        raise EpisodeError(describe(task), f"{type(exc).__name__}: {exc}",
+                           traceback.format_exc()) from None
+
+
 def make_tasks(workspaces: list[WorkspaceSpec], policies: list[str], trials: int,
                seed: int) -> list[Task]:
     """Every (workspace, policy, trial), in the report's order."""
@@ -200,12 +239,23 @@ def worker_pool(jobs: int) -> ProcessPoolExecutor:
 def _completed(tasks: list[Task], jobs: int) -> Iterator[tuple[int, EpisodeRun]]:
     if jobs == 1:
         for i, task in enumerate(tasks):
-            yield i, run_episode(task)
+            yield i, _run_task(task)
         return
     with worker_pool(jobs) as pool:
-        futures = {pool.submit(run_episode, t): i for i, t in enumerate(tasks)}
-        for future in as_completed(futures):
-            yield futures[future], future.result()
+        futures = {pool.submit(_run_task, t): i for i, t in enumerate(tasks)}
+        try:
+            for future in as_completed(futures):
+                i = futures[future]
+                try:
+                    run = future.result()
+                except BrokenProcessPool:
+                    raise EpisodeError(describe(tasks[i]) + " (or another one running then)",
+                                       "a worker process died (killed, out of memory, or a "
+                                       "crash in native code)") from None
+                yield i, run
+        finally:
+            for future in futures:  # on a failure, do not run the rest first
+                future.cancel()
 
 
 def run_tasks(tasks: list[Task], jobs: int,
@@ -216,6 +266,10 @@ def run_tasks(tasks: list[Task], jobs: int,
         tasks: From :func:`make_tasks`.
         jobs: Number of worker processes, >= 1.
         progress: Called with each finished episode (e.g. to advance a progress bar).
+
+    Raises:
+        EpisodeError: the first episode that raised (the others not yet started are
+            cancelled), naming it and the original error.
     """
     if jobs < 1:
         raise ValueError(f"run_tasks: jobs must be >= 1, got {jobs}")

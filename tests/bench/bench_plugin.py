@@ -85,3 +85,32 @@ def environment_variable(name: str) -> str | None:
     import os
 
     return os.environ.get(name)
+
+
+class CrashingPolicy(KnownMapPolicy):
+    """Spins like :class:`KnownMapPolicy`, but raises at the 5th step of trial 1 (seed 1)."""
+
+    def reset(self, observation: np.ndarray, info: dict[str, Any]) -> None:
+        """Count the steps of this episode."""
+        self.steps = 0
+
+    def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """Raise at the 5th step of the episode seeded 1, else spin."""
+        self.steps += 1
+        if self.steps == 5 and getattr(self, "seed_value", None) == 1:
+            raise ValueError("sensor fault in the plugin")
+        return super().act(observation, info)
+
+    def seed(self, seed: int) -> None:
+        """The runner seeds a policy with the trial's seed, as it does a GA."""
+        self.seed_value = seed
+
+
+class DyingPolicy(KnownMapPolicy):
+    """Ends its process at the first step, as an out-of-memory kill would."""
+
+    def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """Exit the process without a word."""
+        import os
+
+        os._exit(3)

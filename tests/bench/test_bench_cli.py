@@ -172,3 +172,56 @@ def test_unwritable_out(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> N
     err = _fails(capsys, ["--trials", "1", "--out", str(blocker / "out")])
     assert f"--out {blocker / 'out'}: cannot write there" in err
 
+
+
+def _workspace_file(tmp_path: Path, name: str, obstacles: list[dict]) -> Path:
+    data = hvff_gym.load_workspace("Fig3b-TouchingPair").to_dict()  # start (8, 1.5), goal (8, 14.5)
+    data["name"] = name
+    data["obstacles"] = obstacles
+    path = tmp_path / f"{name.lower()}.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+@pytest.mark.parametrize("gap_m", [0.0, 0.4])
+def test_unsolvable_workspace_is_refused_before_anything_runs(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path, gap_m: float) -> None:
+    # A wall across the whole room, or with a gap narrower than the robot (0.5 m): valid,
+    # but the start cannot reach the goal.
+    wall = [{"vertices": [[0, 7.9], [8 - gap_m / 2, 7.9], [8 - gap_m / 2, 8.1], [0, 8.1]]},
+            {"vertices": [[8 + gap_m / 2, 7.9], [16, 7.9], [16, 8.1], [8 + gap_m / 2, 8.1]]}]
+    path = _workspace_file(tmp_path, "Walled", wall)
+    hvff_gym.load_workspace(path)  # valid
+    err = _fails(capsys, ["--workspaces", f"SPSet01,{path}", "--policies", "oracle",
+                          "--trials", "1", "--jobs", "2", "--out", str(tmp_path / "out")])
+    assert f"{path}: no feasible path from start (8, 1.5) to goal (8, 14.5) for the robot's " \
+           f"diameter 0.5 m" in err
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_a_policy_error_names_the_episode_and_the_error(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path, jobs: int) -> None:
+    code = main(["--workspaces", "Fig3b-TouchingPair", "--policies",
+                 "oracle,bench_plugin:CrashingPolicy", "--trials", "3", "--jobs", str(jobs),
+                 "--out", str(tmp_path)])
+    assert code == 1
+    err = capsys.readouterr().err
+    last = err.strip().splitlines()[-1]
+    assert last == ("hvff-bench: error: episode failed: workspace 'Fig3b-TouchingPair', "
+                    "policy 'bench_plugin:CrashingPolicy', trial 1, seed 1: ValueError: sensor "
+                    "fault in the plugin")
+    assert "concurrent.futures" not in err and "_RemoteTraceback" not in err
+    assert 'bench_plugin.py", line' in err  # where the policy raised
+    assert not (tmp_path / "table.md").exists()
+
+
+def test_a_dead_worker_is_reported_without_a_pool_traceback(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    assert main(["--workspaces", "Fig3b-TouchingPair", "--policies", "bench_plugin:DyingPolicy",
+                 "--trials", "2", "--jobs", "2", "--out", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert "hvff-bench: error: episode failed: workspace 'Fig3b-TouchingPair', policy " \
+           "'bench_plugin:DyingPolicy', trial " in err
+    assert "a worker process died (killed, out of memory, or a crash in native code)" in err
+    assert "Traceback" not in err and "concurrent.futures" not in err
