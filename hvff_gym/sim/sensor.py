@@ -24,6 +24,9 @@ from hvff_gym.workspace import Workspace
 
 FloatArray = np.ndarray
 
+_BUCKET_CHUNK_CELLS = 1 << 16
+"""Cells examined at once while bucketing one segment (bounds the scratch memory)."""
+
 
 def workspace_segments(workspace: Workspace) -> FloatArray:
     """All static segments (walls first, then every obstacle edge) as ``(M, 4)`` rows.
@@ -47,6 +50,11 @@ class RayCaster:
     ``max_range_m`` of any point of the cell. A cast then only tests the candidates of the
     origin's cell, which keeps the cost flat in large workspaces.
 
+    The buckets are built segment by segment (each visits only the cells near it) and stored
+    flat, one offset per cell, so building costs time and memory in proportion to the
+    segments' reach, not to the field's area: an empty cell costs one integer. (A list of
+    arrays per cell took 18 s and 400 MB for a 1,000 m field.)
+
     Args:
         segments: ``(M, 4)`` rows ``x0, y0, x1, y1`` [m].
         size_m: Field size ``(W, H)`` [m] covered by the bucket grid.
@@ -56,37 +64,72 @@ class RayCaster:
 
     def __init__(self, segments: FloatArray, size_m: tuple[float, float], max_range_m: float,
                  cell_m: float = 1.0) -> None:
-        self.segments = np.ascontiguousarray(segments, dtype=np.float64)
+        self.segments = np.ascontiguousarray(segments, dtype=np.float64).reshape(-1, 4)
         self.max_range_m = float(max_range_m)
         self.cell_m = float(cell_m)
         self._nx = max(1, math.ceil(size_m[0] / cell_m))
         self._ny = max(1, math.ceil(size_m[1] / cell_m))
         p = self.segments[:, 0:2]
         e = self.segments[:, 2:4] - p
-        self._p = p
-        self._e = e
-        self._buckets = self._build_buckets()
+        self._p = np.ascontiguousarray(p)
+        self._e = np.ascontiguousarray(e)
+        self._offsets, self._cell_p, self._cell_e = self._build_buckets()
+        self._views: dict[int, tuple[FloatArray, FloatArray]] = {}
 
-    def _build_buckets(self) -> list[list[tuple[FloatArray, FloatArray]]]:
+    def _build_buckets(self) -> tuple[np.ndarray, FloatArray, FloatArray]:
         # A segment is a candidate for a cell if its distance to the cell centre is at most
         # range + half the cell diagonal: a conservative superset of what any origin in the
         # cell can see.
-        reach = self.max_range_m + 0.5 * math.sqrt(2.0) * self.cell_m + 1e-9
-        buckets: list[list[tuple[FloatArray, FloatArray]]] = []
-        for i in range(self._nx):
-            column: list[tuple[FloatArray, FloatArray]] = []
-            for j in range(self._ny):
-                c = np.array([(i + 0.5) * self.cell_m, (j + 0.5) * self.cell_m])
-                idx = np.flatnonzero(point_segment_distances(c, self.segments) <= reach)
-                column.append((np.ascontiguousarray(self._p[idx]),
-                               np.ascontiguousarray(self._e[idx])))
-            buckets.append(column)
-        return buckets
+        cell, nx, ny = self.cell_m, self._nx, self._ny
+        reach = self.max_range_m + 0.5 * math.sqrt(2.0) * cell + 1e-9
+        cell_ids: list[np.ndarray] = []
+        segment_ids: list[np.ndarray] = []
+        for k, (x0, y0, x1, y1) in enumerate(self.segments):
+            # Cells whose centre (i + 0.5) * cell lies within reach of the segment's box.
+            i0 = max(0, math.floor((min(x0, x1) - reach) / cell - 0.5))
+            i1 = min(nx - 1, math.ceil((max(x0, x1) + reach) / cell - 0.5))
+            j0 = max(0, math.floor((min(y0, y1) - reach) / cell - 0.5))
+            j1 = min(ny - 1, math.ceil((max(y0, y1) + reach) / cell - 0.5))
+            # A long diagonal segment's box holds most of a large field: take it a slab of
+            # x-columns at a time, so that the scratch arrays stay small.
+            js = np.arange(j0, j1 + 1)
+            slab = max(1, _BUCKET_CHUNK_CELLS // js.size)
+            for a in range(i0, i1 + 1, slab):
+                grid_i, grid_j = np.meshgrid(np.arange(a, min(a + slab, i1 + 1)), js,
+                                             indexing="ij")
+                ii, jj = grid_i.ravel(), grid_j.ravel()
+                centres = np.stack(((ii + 0.5) * cell, (jj + 0.5) * cell), axis=1)
+                near = segment_point_distances(self.segments[k], centres) <= reach
+                cell_ids.append(ii[near] * ny + jj[near])
+                segment_ids.append(np.full(int(near.sum()), k))
+        cells = np.concatenate(cell_ids) if cell_ids else np.zeros(0, dtype=np.int64)
+        segs = np.concatenate(segment_ids) if segment_ids else np.zeros(0, dtype=np.int64)
+        # By cell, then by segment index: each cell's candidates in the order of the rows.
+        order = np.lexsort((segs, cells))
+        cells, segs = cells[order], segs[order]
+        offsets = np.zeros(nx * ny + 1, dtype=np.int64)
+        np.cumsum(np.bincount(cells, minlength=nx * ny), out=offsets[1:])
+        return offsets, np.ascontiguousarray(self._p[segs]), np.ascontiguousarray(self._e[segs])
 
     def _candidates(self, x: float, y: float) -> tuple[FloatArray, FloatArray]:
         i = min(max(int(x / self.cell_m), 0), self._nx - 1)
         j = min(max(int(y / self.cell_m), 0), self._ny - 1)
-        return self._buckets[i][j]
+        c = i * self._ny + j
+        views = self._views.get(c)
+        if views is None:  # slices of C-contiguous rows: contiguous views, no copy
+            a, b = int(self._offsets[c]), int(self._offsets[c + 1])
+            views = self._views[c] = (self._cell_p[a:b], self._cell_e[a:b])
+        return views
+
+    @property
+    def nbytes(self) -> int:
+        """Memory held by the bucket grid [bytes]."""
+        return int(self._offsets.nbytes + self._cell_p.nbytes + self._cell_e.nbytes)
+
+    def __getstate__(self) -> dict[str, object]:
+        state = self.__dict__.copy()
+        state["_views"] = {}  # views would pickle as copies; they are rebuilt on demand
+        return state
 
     def cast(self, x_m: float, y_m: float, heading_rad: float,
              ray_angles_rad: FloatArray) -> FloatArray:
@@ -119,16 +162,16 @@ class RayCaster:
         return float(_kernels.min_distance(x_m, y_m, self._p, self._e))
 
 
-def point_segment_distances(point: FloatArray, segments: FloatArray) -> FloatArray:
-    """Euclidean distance from ``point`` ``(2,)`` to each of ``segments`` ``(M, 4)`` [m]."""
-    p = segments[:, 0:2]
-    e = segments[:, 2:4] - p
-    w = point - p
-    ee = np.einsum("ij,ij->i", e, e)
-    safe = np.where(ee > 0.0, ee, 1.0)
-    u = np.clip(np.einsum("ij,ij->i", w, e) / safe, 0.0, 1.0)
+def segment_point_distances(segment: FloatArray, points: FloatArray) -> FloatArray:
+    """Euclidean distance from each of ``points`` ``(K, 2)`` to ``segment`` ``(4,)`` [m]."""
+    p = segment[0:2]
+    e = segment[2:4] - p
+    w = points - p
+    ee = float(e[0] * e[0] + e[1] * e[1])
+    safe = ee if ee > 0.0 else 1.0
+    u = np.clip((w[:, 0] * e[0] + w[:, 1] * e[1]) / safe, 0.0, 1.0)
     d = w - u[:, None] * e
-    return np.sqrt(np.einsum("ij,ij->i", d, d))
+    return np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
 
 
 def apply_noise(ranges_m: FloatArray, config: RangeSensorConfig,

@@ -118,3 +118,54 @@ def test_noise_and_dropout_are_seeded_and_clipped() -> None:
 def test_sensor_config_rejects_bad_values(field: str, value: float) -> None:
     with pytest.raises(ValueError, match=field):
         RangeSensorConfig(**{field: value})
+
+
+def _large_field(size_m: float) -> hvff_gym.Workspace:
+    """A square field with four small boxes and a long diagonal bar."""
+    boxes = [[[c, c], [c + 5.0, c], [c + 5.0, c + 5.0], [c, c + 5.0]]
+             for c in (0.2 * size_m, 0.4 * size_m, 0.6 * size_m, 0.8 * size_m)]
+    bar = [[10.0, 20.0], [size_m - 20.0, size_m - 10.0], [size_m - 21.0, size_m - 9.0],
+           [9.0, 21.0]]
+    return hvff_gym.Workspace.from_dict({
+        "format": "hvff-workspace/1", "name": "Large", "size_m": [size_m, size_m],
+        "start": {"x": 2.0, "y": 2.0, "heading_deg": 45.0},
+        "goal": {"x": size_m - 2.0, "y": size_m - 2.0},
+        "obstacles": [{"vertices": v} for v in (*boxes, bar)],
+    })
+
+
+def test_ray_caster_memory_scales_with_the_segments_not_the_field() -> None:
+    import tracemalloc
+
+    from hvff_gym.sim.sensor import RayCaster, workspace_segments
+
+    ws = _large_field(1000.0)  # the loader's largest field, a million 1 m cells
+    tracemalloc.start()
+    try:
+        caster = RayCaster(workspace_segments(ws), ws.size_m, 4.0)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    # One offset per cell (8 MB) plus the candidates near the segments; a list of arrays
+    # per cell took 400 MB here.
+    assert peak < 40e6
+    assert caster.nbytes < 20e6
+
+
+def test_fast_caster_matches_pymunk_on_a_large_field() -> None:
+    world = World(_large_field(1000.0))
+    rng = np.random.default_rng(0)
+    hits = 0
+    # Near the walls, the boxes and the bar, where the rays hit something.
+    spots = [(3.0, 500.0), (500.0, 997.0), (200.0 - 1.0, 202.0), (600.0 + 6.0, 603.0),
+             (400.0, 412.5), (985.0, 993.5)]
+    for sx, sy in spots:
+        for _ in range(10):
+            x, y = sx + rng.uniform(-1.5, 1.5), sy + rng.uniform(-1.5, 1.5)
+            if world.caster.min_distance(x, y) <= world.radius_m:
+                continue
+            world.reset(x, y, rng.uniform(-math.pi, math.pi))
+            fast = world.ranges()
+            np.testing.assert_allclose(fast, world.reference_ranges(), rtol=0, atol=1e-6)
+            hits += int((fast < world.sensor.max_range_m).sum())
+    assert hits > 50
