@@ -11,6 +11,12 @@ instead lets the robot pass through walls (measured with pymunk 7.4).
 
 Obstacles and walls are static ``Segment`` shapes: a ``Poly`` would take the convex hull and
 erase the concave traps the benchmark is about.
+
+Contacts are resolved once per physics substep, so the robot can overlap a wall by about the
+distance it moves in one substep. The world therefore shortens the substep below
+``drive.physics_dt_s`` when the robot could move more than :data:`MAX_SUBSTEP_TRAVEL_M` (or a
+quarter of its radius) in one: the overlap stays below 0.01 m at any speed (measured 0.096 m at
+5 m/s with fixed 0.02 s substeps), at the cost of more substeps for fast robots.
 """
 
 from __future__ import annotations
@@ -41,6 +47,9 @@ STATIC_CATEGORY = 0b10
 """ShapeFilter category bit of walls and obstacles."""
 RAY_FILTER = pymunk.ShapeFilter(mask=STATIC_CATEGORY)
 """Query filter that sees walls and obstacles, never the robot."""
+MAX_SUBSTEP_TRAVEL_M = 0.01
+"""Farthest a point of the robot may move in one physics substep at full speed [m]. It bounds
+the overlap during contact; the default drive (0.5 m/s, 0.02 s substeps) just meets it."""
 # pymunk's stubs type these properties as overloaded methods; they are plain properties.
 _SET_VELOCITY = cast(Callable[[pymunk.Body, Any], None],
                      cast(property, pymunk.Body.velocity).fset)
@@ -70,6 +79,21 @@ def _raw_space_step(space: pymunk.Space) -> Callable[[float], None]:
     return lambda dt: step(handle, dt)
 
 
+def physics_substeps(drive: DriveConfig, radius_m: float) -> tuple[int, float]:
+    """Substeps per control step and their length [s] for a robot of ``radius_m``.
+
+    ``drive.substeps`` of ``drive.physics_dt_s``, or more and shorter ones when a point of the
+    robot (whose rim moves at most at the wheel speed limit) could otherwise move more than
+    :data:`MAX_SUBSTEP_TRAVEL_M`, or a quarter of its radius, in one substep.
+    """
+    travel_m = min(MAX_SUBSTEP_TRAVEL_M, 0.25 * radius_m)
+    # The tolerance keeps an exact fit (0.5 m/s * 0.1 s / 0.01 m = 5) from rounding up to 6.
+    needed = math.ceil(drive.max_wheel_speed_mps * drive.control_dt_s / travel_m - 1e-9)
+    if needed <= drive.substeps:
+        return drive.substeps, drive.physics_dt_s
+    return needed, drive.control_dt_s / needed
+
+
 class World:
     """A workspace simulated in pymunk, with one robot and its range sensor.
 
@@ -89,6 +113,8 @@ class World:
         self.sensor = sensor if sensor is not None else RangeSensorConfig()
         self.radius_m = workspace.robot_radius_m
         self.wheel_base_m = workspace.robot_diameter_m
+        self.substeps, self.substep_dt_s = physics_substeps(self.drive, self.radius_m)
+        """Physics substeps per control step, and their length [s] (see the module notes)."""
         self.segments = workspace_segments(workspace)
         self.caster = RayCaster(self.segments, workspace.size_m, self.sensor.max_range_m)
         self._ray_angles = self.sensor.ray_angles_rad
@@ -167,12 +193,12 @@ class World:
         Returns:
             True if the robot touched a wall or obstacle during the step (pymunk contact).
         """
-        drive = self.drive
-        dv_max = drive.max_wheel_accel_mps2 * drive.physics_dt_s
+        dt = self.substep_dt_s
+        dv_max = self.drive.max_wheel_accel_mps2 * dt
         left, right = self._wheel_l, self._wheel_r
         cmd_l, cmd_r = float(wheel_cmd_mps[0]), float(wheel_cmd_mps[1])
         base = self.wheel_base_m
-        body, control, space, dt = self.body, self.control, self.space, drive.physics_dt_s
+        body, control, space = self.body, self.control, self.space
         # Property setters called directly skip pymunk's per-attribute __setattr__ hook, and
         # the raw step skips Space.step's bookkeeping for bodies added or removed during a
         # step, which this world never does; together they halve the cost of a control step.
@@ -181,7 +207,7 @@ class World:
         raw_step = _raw_space_step(space)
         omega_set = self._control_omega
         touched = False
-        for _ in range(drive.substeps):
+        for _ in range(self.substeps):
             d = cmd_l - left
             left += dv_max if d > dv_max else (-dv_max if d < -dv_max else d)
             d = cmd_r - right

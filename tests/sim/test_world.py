@@ -20,8 +20,9 @@ OPEN_FIELD = hvff_gym.Workspace.from_dict({
 })
 
 # Overlap allowed while pressing against a wall at full speed: documented in the README and
-# the env's Notes. Measured worst cases: 0.006 m at 0.5 m/s, 0.074 m at 5 m/s.
-PENETRATION_TOL_M = {0.5: 0.01, 2.0: 0.04, 5.0: 0.08}
+# the env's Notes. The world takes shorter substeps at high speed, so the bound does not grow
+# with v_max (before it did: 0.074 m at 5 m/s here, 0.096 m driving at random).
+PENETRATION_TOL_M = {0.5: 0.01, 2.0: 0.01, 5.0: 0.01}
 
 
 def _instant_drive(v_max: float = 0.5) -> DriveConfig:
@@ -159,3 +160,58 @@ def test_reset_rebuilds_the_space() -> None:
 def test_drive_config_rejects_bad_values(field: str, value: float) -> None:
     with pytest.raises(ValueError, match=field):
         DriveConfig(**{field: value})
+
+
+def test_substeps_bound_the_travel_per_substep() -> None:
+    assert World(OPEN_FIELD).substeps == 5  # the default drive: unchanged, 0.02 s
+    assert World(OPEN_FIELD).substep_dt_s == 0.02
+    fast = World(OPEN_FIELD, DriveConfig(max_wheel_speed_mps=5.0))
+    assert fast.substeps == 50 and fast.substep_dt_s == pytest.approx(0.002)
+    assert 5.0 * fast.substep_dt_s <= 0.01 + 1e-12
+    tiny = hvff_gym.Workspace.from_dict({**OPEN_FIELD.to_dict(), "robot_diameter_m": 0.01})
+    # A 5 mm radius: at most a quarter of it per substep, whatever the speed.
+    assert World(tiny).substeps * World(tiny).substep_dt_s == pytest.approx(0.1)
+    assert 0.5 * World(tiny).substep_dt_s <= 0.00125 + 1e-12
+
+
+def _random_wall_runs(workspace: hvff_gym.Workspace, drive: DriveConfig, runs: int,
+                      seed: int) -> float:
+    """Worst clearance over ``runs`` drives at full speed from random free poses, steering a
+    little and sometimes at random, so that the robot meets walls, corners and obstacles at
+    every angle."""
+    world = World(workspace, drive)
+    rng = np.random.default_rng(seed)
+    w, h = workspace.size_m
+    v = drive.max_wheel_speed_mps
+    worst = math.inf
+    for _ in range(runs):
+        while True:
+            x, y = rng.uniform(0.3, w - 0.3), rng.uniform(0.3, h - 0.3)
+            if world.caster.min_distance(x, y) > world.radius_m + 0.01 and not any(
+                    o.polygon.contains(Point(x, y)) for o in workspace.obstacles):
+                break
+        world.reset(x, y, rng.uniform(-math.pi, math.pi))
+        for k in range(120):
+            if k % 30 == 0:
+                turn = rng.uniform(-0.3, 0.3)
+                cmd = (v * (1.0 - max(turn, 0.0)), v * (1.0 + min(turn, 0.0)))
+                if rng.random() < 0.2:
+                    cmd = tuple(v * rng.uniform(-1.0, 1.0, 2))
+            world.step(cmd)
+            worst = min(worst, world.clearance_m())
+    return worst
+
+
+@pytest.mark.parametrize("name", ["Fig2-UTrap", "SPSet08"])
+def test_overlap_at_5_mps_driving_at_random_stays_within_the_documented_bound(
+        name: str) -> None:
+    drive = DriveConfig(max_wheel_speed_mps=5.0, max_wheel_accel_mps2=20.0)
+    worst = _random_wall_runs(hvff_gym.load_workspace(name), drive, runs=15, seed=14)
+    assert worst > -PENETRATION_TOL_M[5.0]
+
+
+def test_a_1_cm_robot_does_not_tunnel_through_walls() -> None:
+    tiny = hvff_gym.Workspace.from_dict({**hvff_gym.load_workspace("SPSet08").to_dict(),
+                                         "robot_diameter_m": 0.01})
+    worst = _random_wall_runs(tiny, DriveConfig(max_wheel_accel_mps2=20.0), runs=15, seed=3)
+    assert worst > -0.0025
