@@ -3,11 +3,26 @@
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Iterable, Mapping
 from dataclasses import fields
 from typing import Any, TypeVar
 
 _Config = TypeVar("_Config")
+
+
+def is_real(value: Any) -> bool:
+    """Whether ``value`` is a real number: a Python or numpy int or float, never a bool.
+
+    ``np.float32`` counts as well as ``np.float64`` (which subclasses ``float``); ``True`` is
+    an ``int`` to Python but not a number in a config.
+    """
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def is_int(value: Any) -> bool:
+    """Whether ``value`` is a Python or numpy integer, never a bool."""
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
 def coerce_config(value: Any, cls: type[_Config], where: str) -> _Config:
@@ -39,7 +54,7 @@ def coerce_config(value: Any, cls: type[_Config], where: str) -> _Config:
 
 def check_finite(where: str, items: Iterable[tuple[str, Any]], minimum: float | None = 0.0,
                  *, strict: bool = True) -> None:
-    """Check that every value is a finite int or float above ``minimum``.
+    """Check that every value is a finite real number (:func:`is_real`) above ``minimum``.
 
     Args:
         where: Prefix of the field names in messages, e.g. ``"DriveConfig."``.
@@ -55,8 +70,23 @@ def check_finite(where: str, items: Iterable[tuple[str, Any]], minimum: float | 
     op = ">" if strict else ">="
     bound = "" if minimum is None else f" {op} {minimum:g}"
     for name, value in items:
-        ok = isinstance(value, (int, float)) and math.isfinite(value)
+        ok = is_real(value) and math.isfinite(value)
         if ok and minimum is not None:
             ok = value > minimum if strict else value >= minimum
         if not ok:
             raise ValueError(f"{where}{name} must be a finite number{bound}, got {value!r}")
+
+
+def plain_numbers(config: Any, names: Iterable[str]) -> None:
+    """Store the named fields of a frozen dataclass as plain Python ``int`` or ``float``.
+
+    Numpy scalars are accepted as config values; stored as Python numbers they compare,
+    hash, print and dump to JSON (``dataclasses.asdict``) like the numbers a user typed.
+    Values that are not real numbers are left for the caller's validation to report.
+    """
+    for name in names:
+        value = getattr(config, name)
+        if is_int(value):
+            object.__setattr__(config, name, int(value))
+        elif is_real(value):
+            object.__setattr__(config, name, float(value))

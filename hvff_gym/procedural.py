@@ -26,7 +26,7 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon, box
 
 from hvff_gym import geometry as geo
-from hvff_gym._config import check_finite, coerce_config
+from hvff_gym._config import check_finite, coerce_config, is_int, is_real, plain_numbers
 from hvff_gym.workspace import DEFAULT_ROBOT_DIAMETER_M, Workspace
 
 PASSAGE_MARGIN_M = 0.25
@@ -74,20 +74,25 @@ class ProceduralParams:
     max_attempts: int = 200
 
     def __post_init__(self) -> None:
-        # Lists from YAML or JSON become tuples, so params stay hashable and comparable.
-        object.__setattr__(self, "obstacle_count", tuple(self.obstacle_count))
-        object.__setattr__(self, "size_m", tuple(float(v) for v in self.size_m))
-        if not (isinstance(self.difficulty, (int, float)) and 0.0 <= self.difficulty <= 1.0):
+        # Lists from YAML or JSON become tuples of plain numbers, so params stay hashable,
+        # comparable and JSON-ready; numpy scalars are accepted, bools and strings are not.
+        plain_numbers(self, ("difficulty", "robot_diameter_m", "min_start_goal_m",
+                             "endpoint_clearance_m", "min_gap_m", "cell_m", "max_attempts"))
+        if not (is_real(self.difficulty) and 0.0 <= self.difficulty <= 1.0):
             raise ValueError(f"ProceduralParams.difficulty must be in [0, 1], got "
                              f"{self.difficulty!r}")
-        lo_hi = self.obstacle_count
-        if (len(lo_hi) != 2 or not all(isinstance(v, int) for v in lo_hi)
+        lo_hi = _as_tuple(self.obstacle_count)
+        if (len(lo_hi) != 2 or not all(is_int(v) for v in lo_hi)
                 or not 0 <= lo_hi[0] <= lo_hi[1]):
             raise ValueError(f"ProceduralParams.obstacle_count must be (min, max) ints with "
                              f"0 <= min <= max, got {self.obstacle_count!r}")
-        if len(self.size_m) != 2 or not all(4.0 <= v <= 200.0 for v in self.size_m):
+        object.__setattr__(self, "obstacle_count", tuple(int(v) for v in lo_hi))
+        size = _as_tuple(self.size_m)
+        if (len(size) != 2 or not all(is_real(v) for v in size)
+                or not all(4.0 <= v <= 200.0 for v in size)):
             raise ValueError(f"ProceduralParams.size_m must be (W, H) in [4, 200] m, got "
                              f"{self.size_m!r}")
+        object.__setattr__(self, "size_m", tuple(float(v) for v in size))
         check_finite("ProceduralParams.", ((name, getattr(self, name)) for name in (
             "robot_diameter_m", "min_start_goal_m", "endpoint_clearance_m", "min_gap_m",
             "cell_m")))
@@ -103,7 +108,7 @@ class ProceduralParams:
         if not 0.0 < self.cell_m <= 0.25:
             raise ValueError(f"ProceduralParams.cell_m must be in (0, 0.25] m, got "
                              f"{self.cell_m!r}")
-        if not (isinstance(self.max_attempts, int) and self.max_attempts >= 1):
+        if not (is_int(self.max_attempts) and self.max_attempts >= 1):
             raise ValueError(f"ProceduralParams.max_attempts must be an int >= 1, got "
                              f"{self.max_attempts!r}")
 
@@ -115,6 +120,11 @@ class ProceduralParams:
             ValueError: naming unknown keys and listing the valid ones.
         """
         return coerce_config(value, cls, "procedural=...")
+
+
+def _as_tuple(value: Any) -> tuple[Any, ...]:
+    """A list or tuple as a tuple; anything else as ``()``, which validation then reports."""
+    return tuple(value) if isinstance(value, (list, tuple, np.ndarray)) else ()
 
 
 class GenerationError(RuntimeError):

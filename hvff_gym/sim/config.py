@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hvff_gym._config import check_finite
+from hvff_gym._config import check_finite, is_int, is_real, plain_numbers
 
 
 @dataclass(frozen=True)
@@ -23,7 +23,9 @@ class DriveConfig:
     Attributes:
         max_wheel_speed_mps: Wheel speed limit v_max [m/s]; actions are fractions of it.
         max_wheel_accel_mps2: Wheel acceleration limit [m/s^2].
-        physics_dt_s: Physics substep [s].
+        physics_dt_s: Longest physics substep [s]. The world takes shorter ones when the
+            robot could move more than ``hvff_gym.sim.world.MAX_SUBSTEP_TRAVEL_M`` (0.01 m)
+            in one, e.g. 0.002 s at 5 m/s, so that contacts stay tight at any speed.
         control_dt_s: One control step (one ``env.step``) [s]; a multiple of ``physics_dt_s``.
         robot_mass_kg: Robot mass [kg].
         max_drive_force_n: Force limit of the joint that drives the robot [N]: what the
@@ -40,9 +42,10 @@ class DriveConfig:
     max_drive_torque_nm: float = 50.0
 
     def __post_init__(self) -> None:
-        check_finite("DriveConfig.", ((name, getattr(self, name)) for name in (
-            "max_wheel_speed_mps", "max_wheel_accel_mps2", "physics_dt_s", "control_dt_s",
-            "robot_mass_kg", "max_drive_force_n", "max_drive_torque_nm")))
+        names = ("max_wheel_speed_mps", "max_wheel_accel_mps2", "physics_dt_s", "control_dt_s",
+                 "robot_mass_kg", "max_drive_force_n", "max_drive_torque_nm")
+        plain_numbers(self, names)
+        check_finite("DriveConfig.", ((name, getattr(self, name)) for name in names))
         ratio = self.control_dt_s / self.physics_dt_s
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ValueError(f"DriveConfig.control_dt_s ({self.control_dt_s}) must be a whole "
@@ -50,7 +53,7 @@ class DriveConfig:
 
     @property
     def substeps(self) -> int:
-        """Physics substeps per control step."""
+        """Physics substeps of ``physics_dt_s`` per control step (the world may take more)."""
         return round(self.control_dt_s / self.physics_dt_s)
 
 
@@ -74,19 +77,26 @@ class RangeSensorConfig:
     dropout_prob: float = 0.0
 
     def __post_init__(self) -> None:
-        if not isinstance(self.num_rays, int) or self.num_rays < 1:
+        plain_numbers(self, ("num_rays", "fov_deg", "max_range_m", "noise_std_m",
+                             "dropout_prob"))
+        if not is_int(self.num_rays) or self.num_rays < 1:
             raise ValueError(f"RangeSensorConfig.num_rays must be an int >= 1, got "
                              f"{self.num_rays!r}")
-        if not (math.isfinite(self.fov_deg) and 0.0 < self.fov_deg <= 360.0):
+
+        def real(name: str) -> bool:
+            value = getattr(self, name)
+            return is_real(value) and math.isfinite(value)
+
+        if not (real("fov_deg") and 0.0 < self.fov_deg <= 360.0):
             raise ValueError(f"RangeSensorConfig.fov_deg must be in (0, 360], got "
                              f"{self.fov_deg!r}")
-        if not (math.isfinite(self.max_range_m) and self.max_range_m > 0.0):
+        if not (real("max_range_m") and self.max_range_m > 0.0):
             raise ValueError(f"RangeSensorConfig.max_range_m must be > 0, got "
                              f"{self.max_range_m!r}")
-        if not (math.isfinite(self.noise_std_m) and self.noise_std_m >= 0.0):
+        if not (real("noise_std_m") and self.noise_std_m >= 0.0):
             raise ValueError(f"RangeSensorConfig.noise_std_m must be >= 0, got "
                              f"{self.noise_std_m!r}")
-        if not (math.isfinite(self.dropout_prob) and 0.0 <= self.dropout_prob <= 1.0):
+        if not (real("dropout_prob") and 0.0 <= self.dropout_prob <= 1.0):
             raise ValueError(f"RangeSensorConfig.dropout_prob must be in [0, 1], got "
                              f"{self.dropout_prob!r}")
 
