@@ -1,6 +1,7 @@
 """Workspaces and policies by name, as the benchmark's command line spells them.
 
-A workspace is a shipped name (``SPSet08``) or a path to a workspace file. A policy is
+A workspace is a shipped name (``SPSet08``) or a path to a workspace file; a file may not
+take a shipped name (or ``<shipped>-Hidden``) for a different map. A policy is
 
 - a scripted policy's short name (:data:`hvff_gym.policies.SCRIPTED_POLICIES`: ``vff``,
   ``hvff``, ``hvff+``, ``oracle``);
@@ -81,12 +82,58 @@ class WorkspaceSpec:
     shipped: bool
 
 
+def _differences(ws: Workspace, ref: Workspace) -> list[str]:
+    """The parts of the map in which ``ws`` differs from ``ref`` (the description aside)."""
+    diff = [f for f in ("size_m", "robot_diameter_m", "start", "goal")
+            if getattr(ws, f) != getattr(ref, f)]
+    if [o.vertices for o in ws.obstacles] != [o.vertices for o in ref.obstacles]:
+        diff.append("obstacles")
+    elif [o.known for o in ws.obstacles] != [o.known for o in ref.obstacles]:
+        diff.append("obstacles' known flags")
+    return diff
+
+
+def check_not_impostor(ws: Workspace) -> None:
+    """Refuse a file that takes a shipped workspace's name (or ``<shipped>-Hidden``, the name
+    ``--hide-map`` gives it) for another map.
+
+    The name decides which of the paper's Table 2 values stand beside a workspace and which
+    PPO specialist ``ppo`` runs on it, so a different map under that name would silently be
+    compared with them. The same map (its description aside) is accepted.
+
+    Raises:
+        BenchInputError: naming the file, what differs, and a free name to use instead.
+    """
+    shipped = shipped_workspace_names()
+    hidden = ws.name.endswith(HIDDEN_SUFFIX)
+    base = ws.name.removesuffix(HIDDEN_SUFFIX) if hidden else ws.name
+    if base not in shipped:
+        return
+    ref = load_workspace(base)
+    if hidden:
+        ref = ref.with_map_hidden()
+    diff = _differences(ws, ref)
+    if not diff:
+        return
+    stem = "".join(c if (c.isascii() and c.isalnum()) or c in "_-" else "_"
+                   for c in Path(ws.source).stem)
+    taken = {*shipped, *(n + HIDDEN_SUFFIX for n in shipped)}
+    free = stem if stem and stem not in taken else f"{ws.name}-custom"
+    shown = f"{base} with --hide-map" if hidden else base
+    raise BenchInputError(
+        f"{ws.source}: name '{ws.name}' is a shipped workspace's, but this map differs from "
+        f"the shipped {shown} ({', '.join(diff)}); the paper's values and the {base} PPO "
+        f"specialist belong to the shipped map only: give the file another name, e.g. "
+        f"\"name\": \"{free}\"")
+
+
 def resolve_workspaces(values: list[str]) -> list[WorkspaceSpec]:
     """Load every workspace given by name or path; names must be unique.
 
     Raises:
         BenchInputError: an unknown name (with the valid ones), an unreadable or invalid file
-            (the :class:`~hvff_gym.WorkspaceError` message), or two workspaces with one name.
+            (the :class:`~hvff_gym.WorkspaceError` message), a file with a shipped name but
+            another map (:func:`check_not_impostor`), or two workspaces with one name.
     """
     shipped = shipped_workspace_names()
     specs: list[WorkspaceSpec] = []
@@ -99,6 +146,8 @@ def resolve_workspaces(values: list[str]) -> list[WorkspaceSpec]:
             ws = load_workspace(value)
         except WorkspaceError as exc:
             raise BenchInputError(str(exc)) from None
+        if value not in shipped:
+            check_not_impostor(ws)
         specs.append(WorkspaceSpec(key=ws.name, workspace=ws, shipped=value in shipped))
     keys = [s.key for s in specs]
     duplicates = sorted({k for k in keys if keys.count(k) > 1})

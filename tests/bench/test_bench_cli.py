@@ -225,3 +225,44 @@ def test_a_dead_worker_is_reported_without_a_pool_traceback(
            "'bench_plugin:DyingPolicy', trial " in err
     assert "a worker process died (killed, out of memory, or a crash in native code)" in err
     assert "Traceback" not in err and "concurrent.futures" not in err
+
+
+def test_a_different_map_under_a_shipped_name_is_refused(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    # Named SPSet01 but another map: the paper's SPSet01 values and the SPSet01 specialist
+    # would be attached to it.
+    data = hvff_gym.load_workspace("SPSet01").to_dict()
+    data["obstacles"] = data["obstacles"][1:]
+    path = tmp_path / "my_room.json"
+    path.write_text(json.dumps(data))
+    err = _fails(capsys, ["--workspaces", str(path), "--policies", "oracle", "--trials", "1",
+                          "--out", str(tmp_path / "out")])
+    assert (f"{path}: name 'SPSet01' is a shipped workspace's, but this map differs from the "
+            f"shipped SPSet01 (obstacles)") in err
+    assert "\"name\": \"my_room\"" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_hidden_name_with_another_map_is_refused(capsys: pytest.CaptureFixture[str],
+                                                   tmp_path: Path) -> None:
+    # "<shipped>-Hidden" would get the specialist of <shipped>: the same check.
+    data = hvff_gym.load_workspace("SPSet05").to_dict()
+    data["name"] = "SPSet05-Hidden"
+    data["start"]["x"] += 1.0
+    path = tmp_path / "SPSet05.json"  # the file's name is no way out either
+    path.write_text(json.dumps(data))
+    err = _fails(capsys, ["--workspaces", str(path), "--out", str(tmp_path / "out")])
+    assert "name 'SPSet05-Hidden' is a shipped workspace's, but this map differs from the " \
+           "shipped SPSet05 with --hide-map (start, obstacles' known flags)" in err
+    assert "\"name\": \"SPSet05-Hidden-custom\"" in err
+
+
+def test_a_copy_of_a_shipped_map_keeps_its_paper_values(tmp_path: Path) -> None:
+    data = hvff_gym.load_workspace("SPSet01").to_dict()
+    data["description"] = "my copy"  # free text: not part of the map
+    path = tmp_path / "copy.json"
+    path.write_text(json.dumps(data))
+    assert main(["--workspaces", str(path), "--policies", "oracle", "--trials", "1",
+                 "--jobs", "1", "--out", str(tmp_path / "out")]) == 0
+    assert "| SPSet01 | 100.0 | 100 | 93.3 | 93.3 | 100 |" in (
+        tmp_path / "out" / "table.md").read_text()
