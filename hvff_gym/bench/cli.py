@@ -147,8 +147,10 @@ def main(argv: list[str] | None = None) -> int:
     _prepare_out(parser, args.out)
 
     # Imported here so that `hvff-bench --help` and input errors stay fast.
-    from hvff_gym.bench import outputs, runner
+    from hvff_gym.bench import outputs, report, runner
 
+    # Hashed before the run: the files as the workers load them, and no late failure.
+    models = report.models_config(args.policies, [w.key for w in workspaces])
     tasks = runner.make_tasks(workspaces, args.policies, args.trials, args.seed)
     start = time.perf_counter()
     try:
@@ -165,6 +167,7 @@ def main(argv: list[str] | None = None) -> int:
         "trials": args.trials, "seed": args.seed,
         "trial_seed": "reset(seed=seed + k) for trial k", "hide_map": args.hide_map,
         "env": {spec.key: _env_config(spec) for spec in workspaces},
+        "models": models,
         "jobs": args.jobs, "cpu_count": os.cpu_count(),
         "wall_time_s": time.perf_counter() - start,
     }

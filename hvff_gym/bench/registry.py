@@ -48,6 +48,9 @@ SHIPPED_PPO = (PPO_SPECIALIST, PPO_GENERALIST)
 MODELS_DIR_ENV = "HVFF_GYM_MODELS"
 """Environment variable that overrides where the shipped models are looked up."""
 
+REPO_ROOT = Path(__file__).resolve().parents[2]
+"""The folder holding the ``hvff_gym`` package: the repository in a clone or editable install."""
+
 _GENERALIST_ENV_ID = "HVFF-Random-v0"
 HIDDEN_SUFFIX = "-Hidden"
 
@@ -211,7 +214,7 @@ def models_dir() -> Path:
     override = os.environ.get(MODELS_DIR_ENV)
     if override:
         return Path(override)
-    return Path(__file__).resolve().parents[2] / "baselines" / "models"
+    return REPO_ROOT / "baselines" / "models"
 
 
 def shipped_model_path(policy: str, workspace_name: str | None = None) -> Path:
@@ -277,6 +280,24 @@ def check_policy_workspaces(policies: list[str], workspaces: list[WorkspaceSpec]
             f"python -m baselines.train --env HVFF-<name>-v0")
 
 
+def vecnormalize_beside(model_path: Path) -> Path | None:
+    """The ``vecnormalize.pkl`` beside a model (as ``baselines.train`` writes it), if any."""
+    stats = model_path.with_name("vecnormalize.pkl")
+    return stats if stats.exists() else None
+
+
+def model_files(policy: str, workspace_name: str) -> tuple[Path, Path | None] | None:
+    """The model file and the ``VecNormalize`` statistics (or None) that ``policy`` loads on
+    ``workspace_name``; None for a policy that is not a saved PPO model."""
+    if policy in SHIPPED_PPO:
+        model = shipped_model_path(policy, workspace_name)
+    elif policy.startswith(PPO_PREFIX):
+        model = Path(policy[len(PPO_PREFIX):])
+    else:
+        return None
+    return model, vecnormalize_beside(model)
+
+
 class SB3Policy:
     """A saved Stable-Baselines3 PPO model as a benchmark policy (deterministic actions).
 
@@ -296,10 +317,10 @@ class SB3Policy:
         self.model = PPO.load(path, device="cpu")
         self.normalizer: Any = None
         stats = (Path(vecnormalize_path) if vecnormalize_path is not None
-                 else Path(path).with_name("vecnormalize.pkl"))
-        if vecnormalize_path is not None and not stats.is_file():
+                 else vecnormalize_beside(Path(path)))
+        if stats is not None and vecnormalize_path is not None and not stats.is_file():
             raise FileNotFoundError(f"SB3Policy: no VecNormalize statistics at {stats}")
-        if stats.exists():
+        if stats is not None:
             import pickle
 
             with stats.open("rb") as f:
@@ -368,17 +389,12 @@ def make_policy(spec: str, env: gym.Env) -> Policy:
     validate_policy(spec)
     if spec in SCRIPTED_POLICIES:
         return SCRIPTED_POLICIES[spec].from_env(env)
-    if spec == PPO_SPECIALIST:
-        unwrapped_env: Any = env.unwrapped
-        return SB3Policy(str(shipped_model_path(spec, unwrapped_env.workspace.name)))
-    if spec == PPO_GENERALIST:
-        return SB3Policy(str(shipped_model_path(spec)))
-    if spec.startswith(PPO_PREFIX):
-        return SB3Policy(spec[len(PPO_PREFIX):])
+    unwrapped: Any = env.unwrapped
+    files = model_files(spec, unwrapped.workspace.name)
+    if files is not None:
+        model, stats = files
+        return SB3Policy(str(model), None if stats is None else str(stats))
     cls: Any = _import_class(spec)
     if callable(getattr(cls, "from_env", None)):
-        policy = cls.from_env(env)
-    else:
-        unwrapped: Any = env.unwrapped
-        policy = cls(unwrapped.known_map)
-    return policy
+        return cls.from_env(env)
+    return cls(unwrapped.known_map)

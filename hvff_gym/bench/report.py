@@ -8,6 +8,7 @@ it gets the mode of any new file (0o666 less the umask).
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import math
@@ -20,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from hvff_gym.bench.metrics import Episode, EpisodeRun, aggregate
+from hvff_gym.bench.registry import REPO_ROOT, model_files
 
 SUMMARY_FORMAT = "hvff-bench-summary/1"
 """Value of ``summary.json``'s ``format`` key; bumped on an incompatible change."""
@@ -38,7 +40,8 @@ PAPER_TABLE2: dict[str, tuple[float, float, float, float]] = {
 }
 """Success rates [%] reported in the paper's Table 2, per workspace, in PAPER_COLUMNS order."""
 
-_VERSIONED = ("hvff-gym", "gymnasium", "numpy", "pymunk", "shapely", "numba")
+_VERSIONED = ("hvff-gym", "gymnasium", "numpy", "pymunk", "shapely", "numba",
+              "stable-baselines3", "torch")
 
 
 def _create_temporary(path: Path) -> Path:
@@ -83,7 +86,9 @@ def write_text(path: Path, text: str) -> None:
 
 
 def versions() -> dict[str, str]:
-    """Versions of Python, the platform and the packages that decide the results."""
+    """Versions of Python, the platform and the packages that decide the results:
+    ``hvff-gym``, ``gymnasium``, ``numpy``, ``pymunk``, ``shapely``, ``numba`` and, for the
+    learned policies, ``stable-baselines3`` and ``torch`` (``"not installed"`` if absent)."""
     out = {"python": platform.python_version(), "platform": platform.platform()}
     for name in _VERSIONED:
         try:
@@ -91,6 +96,40 @@ def versions() -> dict[str, str]:
         except metadata.PackageNotFoundError:
             out[name] = "not installed"
     return out
+
+
+def _file_record(path: Path) -> dict[str, str]:
+    """``{"path", "sha256"}`` of a file; the path relative to the repository if inside it."""
+    resolved = path.resolve()
+    try:
+        shown = resolved.relative_to(REPO_ROOT).as_posix()
+    except ValueError:
+        shown = str(resolved)
+    digest = hashlib.sha256()
+    with resolved.open("rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return {"path": shown, "sha256": digest.hexdigest()}
+
+
+def models_config(policies: list[str], workspaces: list[str]) -> dict[str, Any]:
+    """``summary.json``'s ``config.models``: per learned policy (``ppo``, ``ppo-general``,
+    ``ppo:<path>``) and workspace, the model file used and its ``VecNormalize`` statistics:
+    ``{"path", "sha256", "vecnormalize": {"path", "sha256"} | None}``, paths relative to the
+    repository when inside it. Scripted and plugin policies have no entry."""
+    models: dict[str, Any] = {}
+    for policy in policies:
+        per_workspace = {}
+        for workspace in workspaces:
+            files = model_files(policy, workspace)
+            if files is None:
+                break
+            model, stats = files
+            per_workspace[workspace] = {**_file_record(model), "vecnormalize": (
+                None if stats is None else _file_record(stats))}
+        if per_workspace:
+            models[policy] = per_workspace
+    return models
 
 
 def summarise(runs: list[EpisodeRun], workspaces: list[str],
@@ -114,7 +153,15 @@ def _clean(value: Any) -> Any:
 
 
 def summary_json(summary: dict[str, Any], config: dict[str, Any]) -> str:
-    """The ``summary.json`` text (schema in the README, "Benchmark: hvff-bench")."""
+    """The ``summary.json`` text (format :data:`SUMMARY_FORMAT`, schema in the README,
+    "Benchmark: hvff-bench").
+
+    Keys: ``format``; ``workspaces`` (``{workspace: {policy: aggregate}}``, see
+    :func:`hvff_gym.bench.metrics.aggregate`); ``config`` as given (the CLI's holds
+    ``workspaces``, ``policies``, ``trials``, ``seed``, ``trial_seed``, ``hide_map``, ``env``,
+    ``models`` (:func:`models_config`), ``jobs``, ``cpu_count``, ``wall_time_s``); and
+    ``versions`` (:func:`versions`). Keys are only ever added within one format.
+    """
     doc = {"format": SUMMARY_FORMAT, "workspaces": summary, "config": config,
            "versions": versions()}
     return json.dumps(_clean(doc), indent=2) + "\n"

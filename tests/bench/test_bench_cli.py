@@ -69,7 +69,9 @@ def test_summary_follows_the_schema(tiny_runs: dict[int, Path]) -> None:
     assert c["trials"] == 2 and c["seed"] == 0 and c["jobs"] == 2
     assert c["env"]["SPSet01"]["start_jitter_m"] == 0.25
     assert c["env"]["SPSet01"]["sensor"]["num_rays"] == 24
+    assert c["models"] == {}  # scripted policies load no model file
     assert s["versions"]["hvff-gym"] == hvff_gym.__version__
+    assert {"stable-baselines3", "torch"} <= set(s["versions"])  # a version or "not installed"
 
 
 def test_jobs_do_not_change_results(tiny_runs: dict[int, Path]) -> None:

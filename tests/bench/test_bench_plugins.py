@@ -68,3 +68,47 @@ def test_ppo_model_with_vecnormalize_normalises_observations(tmp_path: Path) -> 
     np.testing.assert_allclose(policy.normalizer.normalize_obs(obs), expected, rtol=1e-6)
     want, _ = model.predict(expected.astype(np.float32), deterministic=True)
     np.testing.assert_allclose(policy.act(obs, info), want, rtol=1e-6)
+
+
+@pytest.mark.slow
+def test_summary_identifies_the_models_and_their_libraries(tmp_path: Path) -> None:
+    import hashlib
+    from importlib import metadata
+
+    gym = pytest.importorskip("gymnasium")
+    sb3 = pytest.importorskip("stable_baselines3")
+    from hvff_gym.bench import registry
+
+    if not registry.shipped_ppo_available():
+        pytest.skip("the shipped PPO models are not here")
+    model = sb3.PPO("MlpPolicy", gym.make("HVFF-Fig3b-TouchingPair-v0"), n_steps=64,
+                    batch_size=32, n_epochs=1, seed=0, policy_kwargs={"net_arch": [8]},
+                    device="cpu")
+    model.learn(64)
+    mine = tmp_path / "mine" / "model.zip"
+    mine.parent.mkdir()
+    model.save(mine)
+    out = tmp_path / "out"
+    policies = f"ppo:{mine},ppo-general,ppo,oracle"
+    assert main(["--workspaces", "SPSet01,SPSet05", "--policies", policies, "--trials", "1",
+                 "--jobs", "2", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["versions"]["stable-baselines3"] == metadata.version("stable-baselines3")
+    assert summary["versions"]["torch"] == metadata.version("torch")
+
+    def sha256(path: Path) -> str:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+
+    models = summary["config"]["models"]
+    assert sorted(models) == sorted([f"ppo:{mine}", "ppo-general", "ppo"])  # not oracle
+    for workspace in ("SPSet01", "SPSet05"):
+        assert models[f"ppo:{mine}"][workspace] == {
+            "path": str(mine), "sha256": sha256(mine), "vecnormalize": None}
+        specialist = f"baselines/models/ppo/HVFF-{workspace}-v0"
+        for policy, folder in (("ppo-general", "baselines/models/ppo/HVFF-Random-v0"),
+                               ("ppo", specialist)):
+            root = registry.models_dir().parents[1]
+            assert models[policy][workspace] == {
+                "path": f"{folder}/model.zip", "sha256": sha256(root / folder / "model.zip"),
+                "vecnormalize": {"path": f"{folder}/vecnormalize.pkl",
+                                 "sha256": sha256(root / folder / "vecnormalize.pkl")}}
