@@ -107,10 +107,26 @@ def test_obstacle_count_and_field_size_are_honoured() -> None:
     ({"min_start_goal_m": 30.0}, "cannot be met"),
     ({"cell_m": 0.5}, "cell_m"),
     ({"max_attempts": 0}, "max_attempts"),
+    ({"difficulty": True}, "difficulty must be in"),
+    ({"size_m": ("16", "16")}, "size_m"),
+    ({"size_m": 16.0}, "size_m"),
+    ({"obstacle_count": (True, True)}, "obstacle_count"),
+    ({"obstacle_count": 3}, "obstacle_count"),
+    ({"max_attempts": True}, "max_attempts"),
 ])
 def test_params_are_validated(kwargs: dict, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         ProceduralParams(**kwargs)
+
+
+def test_params_take_numpy_numbers_as_plain_ones() -> None:
+    np = pytest.importorskip("numpy")
+    p = ProceduralParams(difficulty=np.float32(0.25), obstacle_count=np.array([1, 3]),
+                         size_m=(np.int64(20), np.float32(18.0)), max_attempts=np.int64(9))
+    assert p == ProceduralParams(difficulty=0.25, obstacle_count=(1, 3), size_m=(20.0, 18.0),
+                                 max_attempts=9)
+    assert type(p.difficulty) is float and type(p.max_attempts) is int
+    assert all(type(v) is int for v in p.obstacle_count)
 
 
 def test_params_from_a_dict_reject_unknown_keys_and_accept_lists() -> None:
