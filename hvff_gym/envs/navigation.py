@@ -12,16 +12,24 @@ import numpy as np
 import shapely
 from gymnasium import spaces
 
-from hvff_gym._config import check_finite, coerce_config
+from hvff_gym._config import check_finite, coerce_config, is_int, is_real, plain_numbers
 from hvff_gym.distance_field import GoalDistanceField
-from hvff_gym.envs.limits import default_max_episode_steps
+from hvff_gym.envs.limits import check_max_episode_steps, default_max_episode_steps
 from hvff_gym.known_map import KnownMap
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.sim.world import World
-from hvff_gym.workspace import Workspace, load_workspace
+from hvff_gym.workspace import MAX_HEADING_DEG, Workspace, load_workspace
 
 Overlay = Callable[[Any], None]
 """An overlay draws on a :class:`hvff_gym.render.Canvas` (world coordinates, metres)."""
+
+RENDER_PX_RANGE = (64, 8192)
+"""Accepted ``render_long_side_px`` [px]: the renderer's minimum, and a frame of at most
+8192 x 8192 x 3 bytes (200 MB)."""
+MAX_HEADING_JITTER_DEG = 180.0
+"""Largest ``heading_jitter_deg`` [deg]: +-180 already draws every heading."""
+_REAL_KINDS = "iuf"
+"""numpy dtype kinds of a real-valued action: signed, unsigned, float (no bool, complex, str)."""
 
 @dataclass(frozen=True)
 class RewardConfig:
@@ -46,6 +54,7 @@ class RewardConfig:
     progress_metric: Literal["euclidean", "geodesic"] = "euclidean"
 
     def __post_init__(self) -> None:
+        plain_numbers(self, ("progress_per_m", "collision", "success", "time_per_step"))
         if self.progress_metric not in ("euclidean", "geodesic"):
             raise ValueError(f"RewardConfig.progress_metric must be 'euclidean' or 'geodesic', "
                              f"got {self.progress_metric!r}")
@@ -74,9 +83,11 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ``Box(-1, 1, (2,), float32)``: left and right wheel speed as a fraction of
     ``drive.max_wheel_speed_mps`` (v_max, default 0.5 m/s). The wheels follow the command
-    within ``drive.max_wheel_accel_mps2`` (default 1 m/s^2). Finite actions outside
-    ``[-1, 1]`` are clipped; an action containing NaN or inf raises ``ValueError`` and
-    leaves the env unchanged.
+    within ``drive.max_wheel_accel_mps2`` (default 1 m/s^2). Any array-like of two real
+    numbers is accepted (any int or float dtype, any shape with two elements). Finite actions
+    outside ``[-1, 1]`` are clipped; NaN or inf, or anything that is not two real numbers
+    (complex, strings, bools, dicts, sets, generators), raises ``ValueError`` and leaves the
+    env unchanged.
 
     ## Observation Space
 
@@ -112,19 +123,26 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     The workspace's start pose, jittered with ``np_random``: position uniformly within
     ``start_jitter_m`` (0.25 m) and heading within ``+-heading_jitter_deg`` (15 deg),
-    redrawn until collision-free; so ``reset(seed=k)`` is trial k. Both jitters may be 0.
-    ``reset(options={"start": (x, y, heading_deg), "goal": (x, y)})`` places either exactly
-    (no jitter); a start or goal outside the field or in collision raises ``ValueError``.
+    redrawn until collision-free and outside the goal disc; so ``reset(seed=k)`` is trial k.
+    Both jitters may be 0. ``reset(options={"start": (x, y, heading_deg), "goal": (x, y)})``
+    places either exactly (no jitter): three and two real numbers, ``|heading_deg| <= 360``;
+    a start or goal outside the field or in collision, or a start already within
+    ``goal_radius_m`` of the goal, raises ``ValueError``. A ``reset`` that raises leaves the
+    env exactly as it was: the running episode, and ``np_random``, even with a ``seed``.
 
     ## Episode End
 
     - Termination: the robot's centre is within ``goal_radius_m`` (0.3 m) of the goal
       (``info["is_success"] = True``).
     - Termination: a contact with a wall or obstacle, unless ``collision="continue"``.
-    - Truncation: ``max_episode_steps`` steps. The default fits a path three times the
-      start-goal distance at 0.25 m/s, rounded up to 100 steps (1,600 for SPSet08). The
-      registered ids pass it to ``gym.make`` (``TimeLimit``); the env also enforces it
-      itself, so ``HVFF-Custom-v0`` and direct construction truncate too.
+    - Truncation: ``max_episode_steps`` steps (``env.unwrapped.max_episode_steps``, also
+      ``env.spec.max_episode_steps``). The default fits a path three times the start-goal
+      distance at 0.25 m/s, rounded up to 100 steps (1,600 for SPSet08); a shipped
+      workspace's id carries it in its registered spec, ``HVFF-Custom-v0`` computes it for
+      the ``workspace=`` given. ``gym.make(id, max_episode_steps=N)`` truncates at exactly
+      N, above or below the default; so does ``NavigationEnv(..., max_episode_steps=N)``.
+      One limit holds: the env truncates on its own counter, and Gymnasium's ``TimeLimit``
+      (if any) on the same step (see :mod:`hvff_gym.envs.limits`).
 
     ## Arguments
 
@@ -137,12 +155,18 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
                    sensor={"num_rays": 32, "noise_std_m": 0.02}, collision="continue")
     ```
 
-    - ``workspace``: a shipped name, a path to a workspace file, or a ``Workspace``.
+    - ``workspace`` (required): a shipped name, a path to a workspace file, or a
+      ``Workspace``. Its start must be farther than ``goal_radius_m`` from its goal.
     - ``render_mode``: ``"rgb_array"`` (no display needed) or ``"human"`` (a window).
     - ``drive``, ``sensor``, ``reward``: a config dataclass or a dict of its fields.
-    - ``goal_radius_m``, ``collision`` (``"terminate"`` or ``"continue"``),
-      ``start_jitter_m``, ``heading_jitter_deg``, ``max_episode_steps`` (None: default above),
-      ``render_long_side_px`` (512).
+    - ``goal_radius_m`` (> 0), ``collision`` (``"terminate"`` or ``"continue"``),
+      ``start_jitter_m`` (>= 0), ``heading_jitter_deg`` (0 to 180), ``max_episode_steps``
+      (an int >= 1; None: the default above), ``render_long_side_px`` (an int, 64 to 8192;
+      default 512).
+
+    Numbers may be Python or numpy scalars (``np.float32`` as well as ``np.float64``); bools
+    and strings are refused. Every argument is checked here, not at the first ``step`` or
+    ``render``.
 
     ## Version History
 
@@ -154,8 +178,14 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
       ``is_success``, ``collision`` (a contact this step), ``collisions`` (steps with a
       contact so far), ``path_length_m``, ``clearance_m`` (rim to nearest edge now),
       ``min_clearance_m`` (its minimum over the episode), ``time_s``, ``rewards``.
-    - The physics allows a small overlap during contact (a few mm at v_max; at most 0.07 m at
-      5 m/s), reported as a negative ``clearance_m``.
+    - The physics allows a small overlap during contact, reported as a negative
+      ``clearance_m``: below 0.01 m at any wheel speed (worst measured 0.0092 m over 2,000
+      random drives into walls at 5 m/s), because the world shortens its physics substep for
+      fast robots (50 substeps of 0.002 s at 5 m/s, so such a step costs about 10x more).
+    - ``info["time_s"]`` is ``steps * drive.control_dt_s`` rounded to 9 decimals, so it prints
+      as 51.8, not 51.800000000000004.
+    - The shipped ids' registered limits are counted in steps for the default 0.1 s control
+      step; with another ``drive.control_dt_s``, pass ``max_episode_steps`` as well.
     - Pickling keeps the robot's pose and velocities and rebuilds the pymunk space: contact
       impulses cached inside pymunk are not kept, so an unpickled env pressed against a
       wall may differ from the original in the last bits.
@@ -175,7 +205,7 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def __init__(
         self,
-        workspace: str | Workspace = "SPSet08",
+        workspace: str | Workspace | None = None,
         render_mode: Literal["human", "rgb_array"] | None = None,
         *,
         drive: DriveConfig | Mapping[str, Any] | None = None,
@@ -193,11 +223,25 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
                              f"None, got {render_mode!r}")
         if collision not in ("terminate", "continue"):
             raise ValueError(f"collision must be 'terminate' or 'continue', got {collision!r}")
+        if workspace is None:
+            raise TypeError(
+                "NavigationEnv (HVFF-Custom-v0) needs workspace=: a shipped name, a path to a "
+                "workspace file or a Workspace, e.g. gym.make(\"HVFF-Custom-v0\", "
+                "workspace=\"SPSet08\") or gym.make(\"HVFF-Custom-v0\", "
+                "workspace=\"my_room.json\"); a shipped workspace also has its own id, "
+                "e.g. gym.make(\"HVFF-SPSet08-v0\")")
         check_finite("", (("goal_radius_m", goal_radius_m), ("start_jitter_m", start_jitter_m),
                           ("heading_jitter_deg", heading_jitter_deg)), strict=False)
         if goal_radius_m <= 0:
             raise ValueError(f"goal_radius_m must be > 0, got {goal_radius_m!r}")
-        self.workspace: Workspace = load_workspace(workspace)
+        if heading_jitter_deg > MAX_HEADING_JITTER_DEG:
+            raise ValueError(f"heading_jitter_deg must be in [0, {MAX_HEADING_JITTER_DEG:g}] "
+                             f"(+-180 deg already covers every heading), got "
+                             f"{heading_jitter_deg!r}")
+        lo, hi = RENDER_PX_RANGE
+        if not (is_int(render_long_side_px) and lo <= render_long_side_px <= hi):
+            raise ValueError(f"render_long_side_px must be an int in [{lo}, {hi}], got "
+                             f"{render_long_side_px!r}; use e.g. 512")
         self.drive = coerce_config(drive, DriveConfig, "NavigationEnv(drive=...)")
         self.sensor = coerce_config(sensor, RangeSensorConfig, "NavigationEnv(sensor=...)")
         self.reward_config = coerce_config(reward, RewardConfig, "NavigationEnv(reward=...)")
@@ -205,12 +249,11 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         self.collision_mode = collision
         self.start_jitter_m = float(start_jitter_m)
         self.heading_jitter_deg = float(heading_jitter_deg)
-        if max_episode_steps is None:
-            max_episode_steps = default_max_episode_steps(self.workspace, self.drive)
-        if not isinstance(max_episode_steps, int) or max_episode_steps < 1:
-            raise ValueError(f"max_episode_steps must be an int >= 1 or None, got "
-                             f"{max_episode_steps!r}")
-        self.max_episode_steps = max_episode_steps
+        self.workspace: Workspace = load_workspace(workspace)
+        self._check_start_away_from_goal(self.workspace)
+        self.max_episode_steps = (
+            default_max_episode_steps(self.workspace, self.drive) if max_episode_steps is None
+            else max_episode_steps)
         self.render_mode = render_mode
         self.render_long_side_px = int(render_long_side_px)
         self.metadata = {**self.metadata, "render_fps": 1.0 / self.drive.control_dt_s}
@@ -242,31 +285,33 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._progress_m = 0.0
         self._reset_episode_state()
 
+    @property
+    def max_episode_steps(self) -> int:
+        """The step limit: an episode is truncated after this many steps (see Episode End)."""
+        return self._max_episode_steps
+
+    @max_episode_steps.setter
+    def max_episode_steps(self, value: int) -> None:
+        self._max_episode_steps = check_max_episode_steps(value)
+
     # ------------------------------------------------------------------ Gymnasium API
 
     def reset(self, *, seed: int | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
-        """Start an episode; see the class docstring's Starting State."""
-        super().reset(seed=seed)
-        options = dict(options) if options else {}
-        unknown = sorted(set(options) - {"start", "goal"})
-        if unknown:
-            raise ValueError(f"reset(options=...): unknown key(s) {unknown}; valid keys are "
-                             f"'start' (x, y, heading_deg) and 'goal' (x, y)")
-        goal = (self.workspace.goal.x, self.workspace.goal.y)
-        if "goal" in options:
-            gx, gy = self._parse_point(options["goal"], "goal", 2)
-            self._check_free(gx, gy, "goal")
-            goal = (gx, gy)
-        if "start" in options:
-            x, y, heading_deg = self._parse_point(options["start"], "start", 3)
-            self._check_free(x, y, "start")
-            heading = math.radians(heading_deg)
-        else:
-            x, y, heading = self._draw_start()
-        if math.hypot(goal[0] - x, goal[1] - y) <= self.goal_radius_m:
-            raise ValueError(f"reset(options=...): start ({x:g}, {y:g}) is already within "
-                             f"goal_radius_m of the goal {goal}; move one of them")
+        """Start an episode; see the class docstring's Starting State.
+
+        Raises:
+            ValueError: for bad ``options``; the env is then exactly as before the call.
+        """
+        saved = self._save_rng()
+        try:
+            super().reset(seed=seed)
+            x, y, heading, goal, field = self._plan_episode(options)
+        except BaseException:
+            self._restore_rng(saved)
+            raise
+        # Nothing below can fail on valid input: the episode is installed as a whole.
+        self._field = field
         self._goal = goal
         self._start_xy = (x, y)
         self.world.reset(x, y, heading)
@@ -284,15 +329,17 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         return obs, info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """Advance one control step (``drive.control_dt_s``); see Episode End."""
-        if type(action) is np.ndarray and action.shape == (2,):
+        """Advance one control step (``drive.control_dt_s``); see Episode End.
+
+        Raises:
+            ValueError: for an action that is not two finite real numbers; the env is then
+                unchanged.
+        """
+        if (type(action) is np.ndarray and action.shape == (2,)
+                and action.dtype.kind in _REAL_KINDS):
             left, right = float(action[0]), float(action[1])
         else:
-            flat = np.asarray(action, dtype=np.float64).reshape(-1)
-            if flat.shape != (2,):
-                raise ValueError(f"action must have 2 elements (left, right), got shape "
-                                 f"{np.shape(action)}")
-            left, right = float(flat[0]), float(flat[1])
+            left, right = _parse_action(action)
         if not (math.isfinite(left) and math.isfinite(right)):
             raise ValueError(f"action must be finite, got {action!r}; check the policy's output")
         # Documented: finite out-of-range actions are clipped to [-1, 1].
@@ -347,6 +394,10 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
             return None
         from hvff_gym.render import Renderer, Scene
 
+        if self._renderer is not None and self._renderer.workspace is not self.workspace:
+            # It caches the static drawing of another workspace (HVFF-Random-v0 resets).
+            self._renderer.close()
+            self._renderer = None
         if self._renderer is None:
             mode: Literal["human", "rgb_array"] = (
                 "human" if self.render_mode == "human" else "rgb_array")
@@ -400,13 +451,24 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         x, y, _ = self.world.pose
         return math.hypot(self._goal[0] - x, self._goal[1] - y)
 
+    def _goal_field(self, goal: tuple[float, float]) -> GoalDistanceField | None:
+        """The geodesic distance field for ``goal`` (cached), or None for euclidean progress.
+
+        Raises:
+            ValueError: if the field cannot be built around the goal.
+        """
+        if self.reward_config.progress_metric == "euclidean":
+            return None
+        field = self._field
+        if field is None or field.workspace is not self.workspace or field.goal_xy != goal:
+            field = GoalDistanceField(self.workspace, goal)
+        return field
+
     def _progress_distance(self, previous: float) -> float:
         """The distance that the progress reward measures (see RewardConfig.progress_metric)."""
-        if self.reward_config.progress_metric == "euclidean":
-            return self._distance
         field = self._field
-        if field is None or field.workspace is not self.workspace or field.goal_xy != self._goal:
-            field = self._field = GoalDistanceField(self.workspace, self._goal)
+        if field is None:
+            return self._distance
         x, y, _ = self.world.pose
         d = field.distance_m(x, y)
         # Inf only when pressed into an obstacle beyond one cell: keep the last distance.
@@ -438,17 +500,78 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
             "path_length_m": self._path_length,
             "clearance_m": clearance,
             "min_clearance_m": self._min_clearance,
-            "time_s": self._steps * self.drive.control_dt_s,
+            # Rounded, so that 518 steps of 0.1 s read 51.8, not 51.800000000000004.
+            "time_s": round(self._steps * self.drive.control_dt_s, 9),
             "rewards": rewards,
         }
 
+    def _plan_episode(self, options: dict[str, Any] | None
+                      ) -> tuple[float, float, float, tuple[float, float],
+                                 GoalDistanceField | None]:
+        """Validate ``options`` and draw the start: ``(x, y, heading_rad, goal, field)``.
+
+        Changes nothing but ``np_random`` (which ``reset`` restores if this raises).
+        """
+        options = dict(options) if options else {}
+        unknown = sorted(set(options) - {"start", "goal"}, key=str)
+        if unknown:
+            raise ValueError(f"reset(options=...): unknown key(s) {unknown}; valid keys are "
+                             f"'start' (x, y, heading_deg) and 'goal' (x, y)")
+        goal = (self.workspace.goal.x, self.workspace.goal.y)
+        if "goal" in options:
+            gx, gy = self._parse_point(options["goal"], "goal", 2)
+            self._check_free(gx, gy, "goal")
+            goal = (gx, gy)
+        if "start" in options:
+            x, y, heading_deg = self._parse_point(options["start"], "start", 3)
+            if abs(heading_deg) > MAX_HEADING_DEG:
+                raise ValueError(f"reset(options={{'start': ...}}): heading_deg must be within "
+                                 f"[-{MAX_HEADING_DEG:g}, {MAX_HEADING_DEG:g}], got "
+                                 f"{heading_deg!r}")
+            self._check_free(x, y, "start")
+            heading = math.radians(heading_deg)
+        else:
+            x, y, heading = self._draw_start(goal)
+        if math.hypot(goal[0] - x, goal[1] - y) <= self.goal_radius_m:
+            raise ValueError(f"reset(options=...): start ({x:g}, {y:g}) is already within "
+                             f"goal_radius_m of the goal {goal}; move one of them")
+        return x, y, heading, goal, self._goal_field(goal)
+
+    def _save_rng(self) -> tuple[Any, ...]:
+        """What ``reset`` may change in the generator: the object, its state, its seed."""
+        rng = self._np_random
+        return (rng, None if rng is None else rng.bit_generator.state, self._np_random_seed)
+
+    def _restore_rng(self, saved: tuple[Any, ...]) -> None:
+        rng, state, seed = saved
+        self._np_random = rng
+        if rng is not None:
+            rng.bit_generator.state = state
+        self._np_random_seed = seed
+
+    def _check_start_away_from_goal(self, workspace: Workspace) -> None:
+        """Refuse a workspace whose nominal start already reaches the goal."""
+        d = math.hypot(workspace.goal.x - workspace.start.x,
+                       workspace.goal.y - workspace.start.y)
+        if d <= self.goal_radius_m:
+            raise ValueError(f"workspace {workspace.name!r} ({workspace.source}): the start is "
+                             f"{d:.3g} m from the goal, within goal_radius_m={self.goal_radius_m:g}"
+                             f", so every episode would end before it began; lower "
+                             f"goal_radius_m below {d:.3g} or move the goal")
+
     def _parse_point(self, value: Any, key: str, size: int) -> tuple[float, ...]:
         form = "(x, y, heading_deg)" if size == 3 else "(x, y)"
-        try:
-            out = tuple(float(v) for v in value)
-        except (TypeError, ValueError):
-            raise ValueError(f"reset(options={{'{key}': ...}}) must be {form}, got "
-                             f"{value!r}") from None
+        # A string is iterable, but "123" is not the point (1, 2, 3).
+        if isinstance(value, (str, bytes, Mapping)) or not isinstance(
+                value, (list, tuple, np.ndarray)):
+            raise ValueError(f"reset(options={{'{key}': ...}}) must be {form}, a list, tuple "
+                             f"or array of {size} numbers, got {value!r}")
+        items = list(np.asarray(value).reshape(-1)) if isinstance(value, np.ndarray) else list(
+            value)
+        if not all(is_real(v) for v in items):
+            raise ValueError(f"reset(options={{'{key}': ...}}) must be {form}: {size} real "
+                             f"numbers, got {value!r}")
+        out = tuple(float(v) for v in items)
         if len(out) != size or not all(math.isfinite(v) for v in out):
             raise ValueError(f"reset(options={{'{key}': ...}}) must be {size} finite numbers "
                              f"{form}, got {value!r}")
@@ -469,7 +592,7 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
                              f"field or the robot (radius {self.workspace.robot_radius_m:g} m) "
                              f"would overlap an obstacle or wall there; choose a free point")
 
-    def _draw_start(self) -> tuple[float, float, float]:
+    def _draw_start(self, goal: tuple[float, float]) -> tuple[float, float, float]:
         s = self.workspace.start
         rng = self.np_random
         for _ in range(100):
@@ -479,9 +602,12 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
             y = s.y + radius * math.sin(angle)
             heading = s.heading_rad + math.radians(self.heading_jitter_deg) * (
                 2.0 * rng.random() - 1.0)
-            if self._is_free(x, y):
+            # A start inside the goal disc would end the episode before it began.
+            if self._is_free(x, y) and math.hypot(goal[0] - x, goal[1] - y) > self.goal_radius_m:
                 return x, y, heading
-        return s.x, s.y, s.heading_rad  # the nominal start is validated collision-free
+        # The nominal start is validated collision-free and (for the workspace's own goal)
+        # outside the goal disc.
+        return s.x, s.y, s.heading_rad
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
@@ -494,3 +620,24 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._solid = shapely.union_all([o.polygon for o in self.workspace.obstacles])
         shapely.prepare(self._solid)
 
+
+def _parse_action(action: Any) -> tuple[float, float]:
+    """``(left, right)`` from any array-like of two real numbers.
+
+    Raises:
+        ValueError: for anything else (complex, strings, bools, objects, dicts, sets,
+            generators, a wrong number of elements).
+    """
+    try:
+        array = np.asarray(action)
+    except (TypeError, ValueError) as exc:  # e.g. ragged nested lists
+        raise ValueError(f"action must be two real numbers (left, right), got {action!r} "
+                         f"({exc})") from None
+    if array.dtype.kind not in _REAL_KINDS:
+        raise ValueError(f"action must be two real numbers (left, right), got {action!r} "
+                         f"(a {type(action).__name__} of dtype {array.dtype})")
+    flat = array.reshape(-1)
+    if flat.shape != (2,):
+        raise ValueError(f"action must have 2 elements (left, right), got shape "
+                         f"{np.shape(action)}")
+    return float(flat[0]), float(flat[1])

@@ -8,8 +8,8 @@ from typing import Any, Literal
 import numpy as np
 import shapely
 
-from hvff_gym._config import coerce_config
-from hvff_gym.envs import random_max_episode_steps
+from hvff_gym._config import coerce_config, is_real
+from hvff_gym.envs.limits import random_max_episode_steps
 from hvff_gym.envs.navigation import NavigationEnv
 from hvff_gym.known_map import KnownMap
 from hvff_gym.procedural import ProceduralParams, generate_workspace
@@ -19,6 +19,9 @@ from hvff_gym.workspace import Workspace
 
 _SEED_BOUND = 2**31
 """Workspace seeds are drawn from ``[0, _SEED_BOUND)``."""
+_WORKSPACE_STATE = ("workspace", "known_map", "world", "_solid", "_inv_diag", "_goal",
+                    "_start_xy", "workspace_seed")
+"""What a reset replaces with the new workspace; restored if the reset fails."""
 
 
 class RandomNavigationEnv(NavigationEnv):
@@ -43,11 +46,16 @@ class RandomNavigationEnv(NavigationEnv):
     workspace and start, and later resets without a seed continue the sequence.
     ``options={"start": ..., "goal": ...}`` apply to the new workspace: to place them in a
     known one, look at ``reset(seed=k)`` first, then pass ``reset(seed=k, options=...)``.
+    A reset that raises (an unknown option, a start that does not fit the new workspace)
+    leaves the env exactly as it was: the old workspace, episode and ``np_random``.
 
     ## Episode End
 
-    As ``NavigationEnv``; the step limit is fixed for the field (:func:`random_max_episode_steps`,
-    2,800 steps on 16 x 16 m).
+    As ``NavigationEnv``. The step limit is fixed for the field
+    (:func:`~hvff_gym.envs.limits.random_max_episode_steps`: 2,800 steps on the default
+    16 x 16 m, 6,800 on 40 x 40 m), unless ``gym.make(..., max_episode_steps=N)`` or
+    ``max_episode_steps=N`` sets another; ``env.spec.max_episode_steps`` reports it (the
+    registered spec cannot, it depends on ``procedural.size_m``).
 
     ## Arguments
 
@@ -59,7 +67,8 @@ class RandomNavigationEnv(NavigationEnv):
     ```
 
     - ``procedural``: a :class:`~hvff_gym.procedural.ProceduralParams` or a dict of its fields.
-    - every other ``NavigationEnv`` argument except ``workspace``.
+    - every other ``NavigationEnv`` argument except ``workspace``; ``goal_radius_m`` must be
+      below ``procedural.min_start_goal_m``.
 
     ## Version History
 
@@ -70,8 +79,8 @@ class RandomNavigationEnv(NavigationEnv):
     - Generating a workspace takes about 20-30 ms (median), so a reset costs as much as a few
       hundred steps; with 2,800-step episodes this is a few percent of training time.
     - Before the first ``reset``, ``workspace`` is the one of seed 0.
-    - The renderer is rebuilt on each reset (it caches the static workspace drawing); in
-      ``human`` mode that reopens the window.
+    - The renderer is rebuilt at the first frame in a new workspace (it caches the static
+      workspace drawing); in ``human`` mode that reopens the window.
     """
 
     def __init__(
@@ -90,6 +99,12 @@ class RandomNavigationEnv(NavigationEnv):
         self.procedural = ProceduralParams.from_mapping(
             dict(procedural) if isinstance(procedural, Mapping) else procedural)
         drive_config = coerce_config(drive, DriveConfig, "NavigationEnv(drive=...)")
+        goal_radius_m = kwargs.get("goal_radius_m", 0.3)
+        if is_real(goal_radius_m) and goal_radius_m >= self.procedural.min_start_goal_m:
+            raise ValueError(f"RandomNavigationEnv: goal_radius_m ({goal_radius_m:g} m) must be "
+                             f"below procedural.min_start_goal_m "
+                             f"({self.procedural.min_start_goal_m:g} m), or every start would "
+                             f"already be at the goal; lower goal_radius_m")
         if max_episode_steps is None:
             max_episode_steps = random_max_episode_steps(self.procedural, drive_config)
         self.workspace_seed = 0
@@ -98,16 +113,31 @@ class RandomNavigationEnv(NavigationEnv):
 
     def reset(self, *, seed: int | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
-        """Draw a new workspace, then start an episode in it; see Starting State."""
-        # Seed first (Gymnasium's reset), so the workspace is drawn from the seeded np_random;
-        # NavigationEnv.reset with seed=None then keeps that generator.
-        super(NavigationEnv, self).reset(seed=seed)
-        self.workspace_seed = int(self.np_random.integers(_SEED_BOUND))
-        self._set_workspace(generate_workspace(self.workspace_seed, self.procedural))
-        return super().reset(seed=None, options=options)
+        """Draw a new workspace, then start an episode in it; see Starting State.
+
+        Raises:
+            ValueError: for bad ``options``; the env is then exactly as before the call.
+        """
+        saved_rng = self._save_rng()
+        saved = {name: getattr(self, name) for name in _WORKSPACE_STATE}
+        try:
+            # Seed first (Gymnasium's reset), so the workspace is drawn from the seeded
+            # np_random; NavigationEnv.reset with seed=None then keeps that generator.
+            super(NavigationEnv, self).reset(seed=seed)
+            self.workspace_seed = int(self.np_random.integers(_SEED_BOUND))
+            self._set_workspace(generate_workspace(self.workspace_seed, self.procedural))
+            return super().reset(seed=None, options=options)
+        except BaseException:
+            # The new workspace was installed to check the options against it: put the old
+            # one back, so that the running episode goes on as if nothing had happened.
+            for name, value in saved.items():
+                setattr(self, name, value)
+            self._restore_rng(saved_rng)
+            raise
 
     def _set_workspace(self, workspace: Workspace) -> None:
         """Rebuild everything NavigationEnv.__init__ derives from the workspace."""
+        self._check_start_away_from_goal(workspace)
         self.workspace = workspace
         self.known_map = KnownMap.from_workspace(workspace, self.sensor, self.drive,
                                                  self.goal_radius_m)
@@ -117,9 +147,6 @@ class RandomNavigationEnv(NavigationEnv):
         self._inv_diag = 1.0 / workspace.diagonal_m
         self._goal = (workspace.goal.x, workspace.goal.y)
         self._start_xy = (workspace.start.x, workspace.start.y)
-        if self._renderer is not None:  # it caches the static drawing of the old workspace
-            self._renderer.close()
-            self._renderer = None
 
     def _info(self, clearance: float, rewards: dict[str, float], collided: bool,
               reached: bool) -> dict[str, Any]:

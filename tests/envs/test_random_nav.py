@@ -14,11 +14,13 @@ from hvff_gym import geometry as geo
 from hvff_gym.envs import RANDOM_ENV_ID, random_max_episode_steps
 
 
-def test_registered_with_a_step_limit_for_the_field() -> None:
-    spec = gym.spec(RANDOM_ENV_ID)
-    # 3 x the 16 m field's diagonal (22.6 m) at 0.25 m/s, in 0.1 s steps, rounded up.
-    assert spec.max_episode_steps == random_max_episode_steps() == 2800
+def test_made_with_a_step_limit_for_the_field() -> None:
+    # The registered spec cannot know the limit: it depends on procedural.size_m.
+    assert gym.spec(RANDOM_ENV_ID).max_episode_steps is None
     env = gym.make(RANDOM_ENV_ID)
+    # 3 x the 16 m field's diagonal (22.6 m) at 0.25 m/s, in 0.1 s steps, rounded up.
+    assert env.spec is not None
+    assert env.spec.max_episode_steps == random_max_episode_steps() == 2800
     assert env.unwrapped.max_episode_steps == 2800
 
 

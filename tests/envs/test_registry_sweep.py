@@ -17,6 +17,15 @@ from hvff_gym.envs import CUSTOM_ENV_ID, RANDOM_ENV_ID, env_id
 
 IDS = sorted(i for i in gym.registry if i.startswith("HVFF-"))
 
+# HVFF-Custom-v0 requires workspace=; it gets a shipped one that the sweep also runs alone.
+REQUIRED_KWARGS: dict[str, dict[str, object]] = {CUSTOM_ENV_ID: {"workspace": "Fig2-UTrap"}}
+
+
+def make(ident: str, **kwargs: object) -> gym.Env:
+    """``gym.make`` with the arguments an id requires."""
+    return gym.make(ident, **{**REQUIRED_KWARGS.get(ident, {}), **kwargs})
+
+
 # Warnings gymnasium's checker may raise that do not indicate a defect here.
 ALLOWED_WARNINGS: tuple[str, ...] = (
     # check_env calls render() on an env made without a render_mode; ours warns, as
@@ -37,7 +46,7 @@ def test_gymnasium_check_env(ident: str, monkeypatch: pytest.MonkeyPatch) -> Non
     # check_env also builds the env with render_mode="human", which opens a pygame window:
     # give SDL its off-screen driver so that no display is needed.
     monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
-    env = gym.make(ident)
+    env = make(ident)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         check_env(env.unwrapped, skip_render_check=False)
@@ -50,7 +59,7 @@ def test_gymnasium_check_env(ident: str, monkeypatch: pytest.MonkeyPatch) -> Non
 @pytest.mark.parametrize("ident", IDS)
 def test_sb3_check_env(ident: str) -> None:
     sb3_env_checker = pytest.importorskip("stable_baselines3.common.env_checker")
-    env = gym.make(ident)
+    env = make(ident)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         sb3_env_checker.check_env(env.unwrapped, warn=True)
@@ -58,7 +67,7 @@ def test_sb3_check_env(ident: str) -> None:
 
 
 def _rollout(ident: str, seed: int, steps: int) -> list[tuple]:
-    env = gym.make(ident)
+    env = make(ident)
     obs, info = env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     out: list[tuple] = [(obs.tobytes(), repr(sorted(info.items())))]
@@ -82,7 +91,7 @@ def test_same_seed_same_actions_bitwise_identical(ident: str) -> None:
 @pytest.mark.parametrize("ident", IDS)
 def test_noisy_sensor_is_deterministic_per_seed(ident: str) -> None:
     def run(seed: int) -> bytes:
-        env = gym.make(ident, sensor={"noise_std_m": 0.05, "dropout_prob": 0.1})
+        env = make(ident, sensor={"noise_std_m": 0.05, "dropout_prob": 0.1})
         obs, _ = env.reset(seed=seed)
         chunks = [obs.tobytes()]
         for _ in range(20):
@@ -94,7 +103,7 @@ def test_noisy_sensor_is_deterministic_per_seed(ident: str) -> None:
 
 @pytest.mark.parametrize("ident", IDS)
 def test_pickle_round_trip(ident: str) -> None:
-    env = gym.make(ident, render_mode="rgb_array")
+    env = make(ident, render_mode="rgb_array")
     env.reset(seed=2)
     env.render()  # a live pygame surface must not break pickling
     for _ in range(10):
@@ -114,7 +123,7 @@ def test_pickle_round_trip(ident: str) -> None:
 
 @pytest.mark.parametrize("ident", IDS)
 def test_rgb_array_frame_headless(ident: str) -> None:
-    env = gym.make(ident, render_mode="rgb_array")
+    env = make(ident, render_mode="rgb_array")
     env.reset(seed=0)
     env.step(np.array([0.5, 0.5], dtype=np.float32))
     frame = env.render()
