@@ -2,7 +2,8 @@
 
 - ``figures/<workspace>.png``: the workspace with every policy's trajectory of trial 0, and
   HVFF's virtual goals and virtual obstacle, in the spirit of the paper's Figs 5c-11c;
-- ``figures/success.png``: grouped bars of the success rates.
+- ``figures/success.png``: a heat map of the success rates, workspaces by policies as in
+  ``table.md``, each cell's percentage written in it (the intervals are in ``metrics.md``).
 
 Every PNG carries ``Software: hvff-bench ...`` in its header (:data:`SOFTWARE_TAG`), by which
 a later run recognises it as its own (:mod:`hvff_gym.bench.outputs`).
@@ -11,10 +12,13 @@ a later run recognises it as its own (:mod:`hvff_gym.bench.outputs`).
 from __future__ import annotations
 
 import re
-from pathlib import Path
+from pathlib import Path, PurePath
 from typing import Any
 
+import numpy as np
+
 from hvff_gym.bench.metrics import EpisodeRun
+from hvff_gym.bench.registry import PPO_PREFIX
 from hvff_gym.bench.report import atomic_write
 from hvff_gym.workspace import Workspace
 
@@ -68,21 +72,21 @@ def workspace_figure(path: Path, workspace: Workspace, runs: list[EpisodeRun]) -
                 patch = MplPolygon(obstacle.vertices, closed=True, facecolor="0.85",
                                    edgecolor="0.3", hatch="///", linestyle="--")
             ax.add_patch(patch)
-        for i, run in enumerate(runs):
+        labels = short_labels([run.episode.policy for run in runs])
+        for i, (run, label) in enumerate(zip(runs, labels, strict=True)):
             colour = _COLOURS[i % len(_COLOURS)]
             e = run.episode
             if run.trajectory.size:
                 ax.plot(run.trajectory[:, 0], run.trajectory[:, 1], color=colour, linewidth=1.6,
-                        linestyle=_STYLES[i % len(_STYLES)],
-                        label=f"{e.policy} ({e.outcome})")
+                        linestyle=_STYLES[i % len(_STYLES)], label=f"{label} ({e.outcome})")
             if run.virtual_goals:
                 xs, ys = zip(*run.virtual_goals, strict=True)
                 ax.plot(xs, ys, linestyle="none", marker="X", markersize=8, color=colour,
-                        markeredgecolor="black", label=f"{e.policy} virtual goals")
+                        markeredgecolor="black", label=f"{label} virtual goals")
             if run.virtual_obstacle is not None:
                 (ax_, ay), (bx, by) = run.virtual_obstacle
                 ax.plot([ax_, bx], [ay, by], color=colour, linewidth=4, alpha=0.7,
-                        solid_capstyle="butt", label=f"{e.policy} virtual obstacle")
+                        solid_capstyle="butt", label=f"{label} virtual obstacle")
         if runs:
             e = runs[0].episode
             ax.plot([e.start_x_m], [e.start_y_m], marker="o", color="black", markersize=7,
@@ -105,29 +109,85 @@ def workspace_figure(path: Path, workspace: Workspace, runs: list[EpisodeRun]) -
         plt.close(fig)
 
 
-def success_figure(path: Path, summary: dict[str, dict[str, dict[str, Any]]],
-                   policies: list[str]) -> None:
-    """Grouped bars: success rate [%] per workspace, one bar per policy, with Wilson CIs."""
+def short_labels(policies: list[str]) -> list[str]:
+    """Policy specs short enough for an axis: ``ppo:<dir>/model.zip`` as ``ppo:<dir>``,
+    ``ppo:<path>/<file>.zip`` as ``ppo:<file>.zip``, ``a.b.module:Class`` as
+    ``module:Class``; a spec whose short form would collide with another's stays whole."""
+    short = []
+    for spec in policies:
+        label = spec
+        if spec.startswith(PPO_PREFIX):
+            path = PurePath(spec[len(PPO_PREFIX):])
+            name = path.parent.name if path.name == "model.zip" and path.parent.name \
+                else path.name
+            label = PPO_PREFIX + name
+        elif ":" in spec:
+            module, _, cls = spec.partition(":")
+            label = f"{module.rsplit('.', 1)[-1]}:{cls}"
+        short.append(label)
+    return [s if short.count(s) == 1 else spec for s, spec in zip(short, policies, strict=True)]
+
+
+def text_colour(rgba: tuple[float, float, float, float]) -> str:
+    """``"white"`` on a dark cell, ``"black"`` on a light one (relative luminance, sRGB)."""
+    def linear(c: float) -> float:
+        return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
+
+    r, g, b = (linear(c) for c in rgba[:3])
+    luminance = 0.2126 * r + 0.7152 * g + 0.0722 * b
+    # The luminance at which black and white text have equal contrast.
+    return "white" if luminance < 0.179 else "black"
+
+
+def _percent(value: float) -> str:
+    return f"{value:.0f}" if abs(value - round(value)) < 0.05 else f"{value:.1f}"
+
+
+def success_heatmap(summary: dict[str, dict[str, dict[str, Any]]],
+                    policies: list[str]) -> Any:
+    """The success heat map as a matplotlib figure (close it after use).
+
+    Rows are the workspaces and columns the policies, in the report's order; each cell is
+    coloured by its success rate on viridis (0-100 %) and shows the percentage.
+    """
     plt = _pyplot()
     workspaces = list(summary)
-    n = len(policies)
-    width = 0.8 / max(1, n)
-    fig, ax = plt.subplots(figsize=(max(6.0, 1.1 * len(workspaces) * max(1, n) * 0.5), 4.0))
+    rates = np.array([[100.0 * summary[w][p]["success_rate"] for p in policies]
+                      for w in workspaces], dtype=float)
+    labels = short_labels(policies)
+    longest = max((len(w) for w in workspaces), default=8)
+    width = 1.6 + 0.07 * longest + 0.75 * len(policies)
+    height = 1.7 + 0.42 * len(workspaces) + 0.05 * max((len(x) for x in labels), default=4)
+    fig, ax = plt.subplots(figsize=(max(4.5, width), max(2.6, height)))
+    cmap = plt.get_cmap("viridis")
+    image = ax.imshow(rates, cmap=cmap, vmin=0.0, vmax=100.0, aspect="auto")
+    for row in range(len(workspaces)):
+        for col in range(len(policies)):
+            value = rates[row, col]
+            ax.text(col, row, _percent(value), ha="center", va="center", fontsize=9,
+                    color=text_colour(cmap(value / 100.0)))
+    ax.set_xticks(range(len(policies)), labels, rotation=30, ha="right")
+    ax.set_yticks(range(len(workspaces)), workspaces)
+    ax.tick_params(length=0)
+    ax.set_xticks(np.arange(-0.5, len(policies)), minor=True)
+    ax.set_yticks(np.arange(-0.5, len(workspaces)), minor=True)
+    ax.grid(which="minor", color="white", linewidth=1.5)
+    ax.tick_params(which="minor", length=0)
+    for spine in ax.spines.values():
+        spine.set_visible(False)
+    trials = {summary[w][p].get("trials") for w in workspaces for p in policies} - {None}
+    over = f" over {trials.pop()} trials" if len(trials) == 1 else ""
+    ax.set_title(f"Success rate [%]{over} (95 % intervals in metrics.md)", fontsize=10)
+    fig.colorbar(image, ax=ax, fraction=0.05, pad=0.03, label="success [%]")
+    return fig
+
+
+def success_figure(path: Path, summary: dict[str, dict[str, dict[str, Any]]],
+                   policies: list[str]) -> None:
+    """Write :func:`success_heatmap` to ``path``."""
+    plt = _pyplot()
+    fig = success_heatmap(summary, policies)
     try:
-        for i, p in enumerate(policies):
-            xs = [k + (i - (n - 1) / 2) * width for k in range(len(workspaces))]
-            rates = [100 * summary[w][p]["success_rate"] for w in workspaces]
-            lows = [r - 100 * summary[w][p]["success_ci95"][0] for w, r in zip(workspaces, rates,
-                                                                               strict=True)]
-            highs = [100 * summary[w][p]["success_ci95"][1] - r for w, r in zip(workspaces, rates,
-                                                                                strict=True)]
-            ax.bar(xs, rates, width, label=p, color=_COLOURS[i % len(_COLOURS)],
-                   yerr=[lows, highs], capsize=2, error_kw={"linewidth": 0.8})
-        ax.set_xticks(range(len(workspaces)), workspaces, rotation=30, ha="right")
-        ax.set_ylabel("success rate [%] (95% Wilson)")
-        ax.set_ylim(0, 105)
-        ax.legend(fontsize=8, ncol=min(n, 4))
-        ax.set_title("Success rate per workspace and policy")
         _save(fig, path)
     finally:
         plt.close(fig)

@@ -176,20 +176,27 @@ def _paper(value: float) -> str:
 
 
 def table_md(summary: dict[str, Any], policies: list[str], config: dict[str, Any]) -> str:
-    """Table 2's layout: success rate [%] per workspace and policy, then the paper's values."""
-    paper = [f"{m} (reported in the paper)" for m in PAPER_COLUMNS]
-    lines = [
-        f"Success rate [%] over {config['trials']} trials (trial k = reset(seed={config['seed']}"
-        f"+k), default start jitter); success = goal reached without contact. The last "
-        f"{len(paper)} columns are the paper's Table 2 as reported there, not measured here.",
-        "",
-        "| workspace | " + " | ".join(policies) + " | " + " | ".join(paper) + " |",
-        "|---|" + "---:|" * (len(policies) + len(paper)),
-    ]
+    """Table 2's layout: success rate [%] per workspace and policy, then the paper's values.
+
+    The paper's columns ("... (reported in the paper)") appear only if the paper reports at
+    least one workspace of the run, and are filled only in that workspace's row: a custom or
+    ``-Hidden`` workspace has no reported value.
+    """
+    with_paper = any(w in PAPER_TABLE2 for w in summary)
+    paper = [f"{m} (reported in the paper)" for m in PAPER_COLUMNS] if with_paper else []
+    intro = (f"Success rate [%] over {config['trials']} trials (trial k = reset(seed="
+             f"{config['seed']}+k), default start jitter); success = goal reached without "
+             f"contact.")
+    if paper:
+        intro += (f" The last {len(paper)} columns are the paper's Table 2 as reported there, "
+                  f"not measured here.")
+    lines = [intro, "", "| " + " | ".join(["workspace", *policies, *paper]) + " |",
+             "|---|" + "---:|" * (len(policies) + len(paper))]
     for w, cells in summary.items():
         measured = [_pct(cells[p]["success_rate"]) for p in policies]
-        reported = [_paper(v) for v in PAPER_TABLE2[w]] if w in PAPER_TABLE2 else [""] * 4
-        lines.append(f"| {w} | " + " | ".join(measured + reported) + " |")
+        reported = ([_paper(v) for v in PAPER_TABLE2[w]] if w in PAPER_TABLE2
+                    else [""] * len(paper))
+        lines.append("| " + " | ".join([w, *measured, *reported]) + " |")
     lines += ["", f"Wall time {config['wall_time_s']:.1f} s on a machine with "
               f"{config['cpu_count']} cores, --jobs {config['jobs']}."]
     return "\n".join(lines) + "\n"
