@@ -3,6 +3,7 @@
 - :mod:`~hvff_gym.bench.registry`: workspaces and policies by name (scripted names, a dotted
   path to a third-party class, ``ppo:model.zip``), with "did you mean" on a typo;
 - :mod:`~hvff_gym.bench.runner`: one episode per (workspace, policy, trial), in parallel;
+- :mod:`~hvff_gym.bench.progress`: a bar on a terminal, one line per finished cell in a log;
 - :mod:`~hvff_gym.bench.metrics`: per-episode metrics and their aggregates;
 - :mod:`~hvff_gym.bench.report`: ``table.md``, ``metrics.md``, ``summary.json``,
   ``episodes.csv``; :mod:`~hvff_gym.bench.figures`: the PNGs (matplotlib, imported lazily);

@@ -148,14 +148,15 @@ def main(argv: list[str] | None = None) -> int:
 
     # Imported here so that `hvff-bench --help` and input errors stay fast.
     from hvff_gym.bench import outputs, report, runner
+    from hvff_gym.bench.progress import Progress
 
     # Hashed before the run: the files as the workers load them, and no late failure.
     models = report.models_config(args.policies, [w.key for w in workspaces])
     tasks = runner.make_tasks(workspaces, args.policies, args.trials, args.seed)
     start = time.perf_counter()
     try:
-        with runner.progress_bar(len(tasks)) as bar:
-            runs = runner.run_tasks(tasks, args.jobs, progress=lambda _run: bar.update())
+        with Progress(tasks) as progress:
+            runs = runner.run_tasks(tasks, args.jobs, progress=progress.update)
     except runner.EpisodeError as exc:
         if exc.details:
             print(f"hvff-bench: where it was raised:\n{exc.details.rstrip()}", file=sys.stderr)

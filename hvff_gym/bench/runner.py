@@ -19,7 +19,6 @@ an ``if __name__ == "__main__":`` guard: each worker imports the parent's main m
 
 from __future__ import annotations
 
-import importlib
 import math
 import multiprocessing
 import os
@@ -279,11 +278,3 @@ def run_tasks(tasks: list[Task], jobs: int,
         if progress is not None:
             progress(run)
     return [r for r in results if r is not None]
-
-
-def progress_bar(total: int) -> Any:
-    """A tqdm bar over episodes on stderr, disabled when stderr is not a terminal."""
-    # Through importlib: tqdm ships no type stubs, and the bar is used as Any anyway.
-    tqdm = importlib.import_module("tqdm").tqdm
-    return tqdm(total=total, unit="episode", file=sys.stderr, disable=not sys.stderr.isatty(),
-                desc="hvff-bench")
