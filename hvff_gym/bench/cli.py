@@ -150,8 +150,10 @@ def main(argv: list[str] | None = None) -> int:
     from hvff_gym.bench import outputs, report, runner
     from hvff_gym.bench.progress import Progress
 
-    # Hashed before the run: the files as the workers load them, and no late failure.
+    # Before the run: the model files hashed as the workers load them, and nothing that
+    # could fail once the episodes are done.
     models = report.models_config(args.policies, [w.key for w in workspaces])
+    env_config = {spec.key: _env_config(spec) for spec in workspaces}
     tasks = runner.make_tasks(workspaces, args.policies, args.trials, args.seed)
     start = time.perf_counter()
     try:
@@ -167,8 +169,7 @@ def main(argv: list[str] | None = None) -> int:
         "workspaces": [w.key for w in workspaces], "policies": args.policies,
         "trials": args.trials, "seed": args.seed,
         "trial_seed": "reset(seed=seed + k) for trial k", "hide_map": args.hide_map,
-        "env": {spec.key: _env_config(spec) for spec in workspaces},
-        "models": models,
+        "env": env_config, "models": models,
         "jobs": args.jobs, "cpu_count": os.cpu_count(),
         "wall_time_s": time.perf_counter() - start,
     }

@@ -106,8 +106,9 @@ def test_custom_workspace_file(tmp_path: Path) -> None:
     path = tmp_path / "my_room.json"
     path.write_text(json.dumps(data))
     out = tmp_path / "out"
+    # --jobs 2: the loaded workspace travels to fresh worker interpreters by pickling.
     assert main(["--workspaces", str(path), "--policies", "oracle,vff", "--trials", "1",
-                 "--jobs", "1", "--out", str(out)]) == 0
+                 "--jobs", "2", "--out", str(out)]) == 0
     s = _summary(out)
     assert s["workspaces"]["MyRoom"]["oracle"]["success_rate"] == 1.0
     assert s["config"]["env"]["MyRoom"]["source"] == str(path)
