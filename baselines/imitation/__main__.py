@@ -74,6 +74,8 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--net-arch", default="", help="hidden layers, e.g. 64,64 (default: "
                    "ppo.yml's)")
     t.add_argument("--max-wall-time-min", type=float, default=d.max_wall_time_s / 60)
+    t.add_argument("--turned-start-share", type=float, default=d.turned_start_share,
+                   help="share of training episodes started with a uniform heading")
     e = sub.add_parser("evaluate", help="a model or scripted policy on a procedural split")
     e.add_argument("policy", help="a student's model.zip, or a scripted policy's name")
     e.add_argument("--split", choices=("validation", "test"), default="test")
@@ -99,7 +101,8 @@ def _train(args: argparse.Namespace, command: str) -> dict[str, Any]:
         validation_episodes=args.validation_episodes,
         validation_difficulties=args.validation_difficulties,
         net_arch=tuple(int(v) for v in args.net_arch.split(",")) if args.net_arch else None,
-        max_wall_time_s=60.0 * args.max_wall_time_min)
+        max_wall_time_s=60.0 * args.max_wall_time_min,
+        turned_start_share=args.turned_start_share)
     return run_dagger(config, command)
 
 

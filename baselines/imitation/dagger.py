@@ -208,12 +208,15 @@ class Batch:
 def collect(env: gym.Env, observe: StudentObservation, seeds: Sequence[int], *,
             model: Any = None, beta: float = 1.0, max_steps: int = 1500,
             rng: np.random.Generator | None = None,
-            replan_distance_m: float = DEFAULT_REPLAN_DISTANCE_M) -> Batch:
+            replan_distance_m: float = DEFAULT_REPLAN_DISTANCE_M,
+            turned_start_share: float = 0.0) -> Batch:
     """Run one episode per seed, the oracle labelling every state.
 
     At each step the oracle drives with probability ``beta``, else the student (its
     deterministic action); without a ``model`` the oracle always drives. An episode ends at
-    the env's end or after ``max_steps`` steps.
+    the env's end or after ``max_steps`` steps. A share ``turned_start_share`` of the
+    episodes starts at the seed's start position with a uniformly drawn heading
+    (procedural starts face roughly the goal; the Table 2 starts often do not).
     """
     if not 0.0 <= beta <= 1.0:
         raise ValueError(f"collect: beta must be in [0, 1], got {beta!r}")
@@ -226,6 +229,10 @@ def collect(env: gym.Env, observe: StudentObservation, seeds: Sequence[int], *,
     student_steps = successes = collisions = 0
     for seed in seeds:
         obs, info = env.reset(seed=int(seed))
+        if turned_start_share > 0 and rng.random() < turned_start_share:
+            x, y, _ = info["pose"]
+            heading_deg = float(rng.uniform(-180.0, 180.0))
+            obs, info = env.reset(seed=int(seed), options={"start": (x, y, heading_deg)})
         labeller.reset(obs, info)
         s = observe.reset(env, obs, info)
         for _ in range(max_steps):
@@ -377,6 +384,7 @@ class DaggerConfig:
         validation_difficulties: Difficulties of the validation episodes.
         net_arch: Hidden layers (None: ``ppo.yml``'s).
         max_wall_time_s: No new round starts after this [s].
+        turned_start_share: Share of training episodes started with a uniform heading.
     """
 
     out_dir: str
@@ -397,6 +405,7 @@ class DaggerConfig:
     validation_difficulties: tuple[float, ...] = (0.5, 0.9)
     net_arch: tuple[int, ...] | None = None
     max_wall_time_s: float = 3000.0
+    turned_start_share: float = 0.0
 
     def beta(self, round_index: int) -> float:
         """The oracle's share of the driving in a round."""
@@ -456,7 +465,8 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
         for j, env in enumerate(envs.values()):
             seeds = [train_seed(config.seed, r, j * n_eps + i) for i in range(n_eps)]
             batches.append(collect(env, observe, seeds, model=None if r == 0 else model,
-                                   beta=beta, max_steps=config.max_steps, rng=rng))
+                                   beta=beta, max_steps=config.max_steps, rng=rng,
+                                   turned_start_share=config.turned_start_share))
         new_obs = np.concatenate([b.observations for b in batches])
         new_act = np.concatenate([b.actions for b in batches])
         on_policy = imitation_loss(model, new_obs, new_act) if r > 0 else math.nan

@@ -59,6 +59,17 @@ def test_collect_with_the_oracle_driving_reaches_the_goal_and_labels_every_step(
     assert batch.steps > 100
 
 
+def test_turned_starts_keep_the_position_and_draw_the_heading() -> None:
+    env = dagger.make_env(0.5)
+    observe = StudentObservation()
+    seed = dagger.train_seed(0, 0, 0)
+    plain = dagger.collect(env, observe, [seed], max_steps=1)
+    turned = dagger.collect(env, observe, [seed], max_steps=1, turned_start_share=1.0)
+    # Same workspace and start position (the goal distance), another heading (bearing).
+    assert turned.observations[0, 24] == pytest.approx(plain.observations[0, 24], abs=1e-6)
+    assert abs(turned.observations[0, 26] - plain.observations[0, 26]) > 0.01
+
+
 def test_bc_reduces_the_imitation_loss_and_the_model_loads_with_ppo(tmp_path: Path) -> None:
     from stable_baselines3 import PPO
 
