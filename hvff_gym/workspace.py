@@ -46,8 +46,10 @@ a control step's turn rounds to nothing)."""
 
 MAX_FIELD_SIZE_M = 1000.0
 """Largest accepted field width or height [m]. Far beyond any indoor scene; it keeps
-coordinates well away from float overflow in shapely (which then answers nonsense) and
-keeps the sensor's spatial grid small."""
+coordinates well away from float overflow in shapely (which then answers nonsense). An env on
+a 1,000 x 1,000 m field builds in about 0.1-0.3 s (the sensor's bucket grid grows with the
+obstacles, one integer per empty 1 m cell); only grid searches over the whole field (the
+geodesic progress reward, the grid policies) grow with its area."""
 
 _TOP_KEYS_REQUIRED = ("format", "name", "size_m", "start", "goal", "obstacles")
 _TOP_KEYS_OPTIONAL = ("description", "robot_diameter_m")

@@ -179,9 +179,14 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
       contact so far), ``path_length_m``, ``clearance_m`` (rim to nearest edge now),
       ``min_clearance_m`` (its minimum over the episode), ``time_s``, ``rewards``.
     - The physics allows a small overlap during contact, reported as a negative
-      ``clearance_m``: below 0.01 m at any wheel speed (worst measured 0.0092 m over 2,000
-      random drives into walls at 5 m/s), because the world shortens its physics substep for
-      fast robots (50 substeps of 0.002 s at 5 m/s, so such a step costs about 10x more).
+      ``clearance_m``: below 0.01 m at any wheel speed (worst measured 0.0097 m, over 1,000
+      random drives into the shipped workspaces' walls and obstacles at each of 0.5, 2 and
+      5 m/s), because the world shortens its physics substep for fast robots (50 substeps
+      of 0.002 s at 5 m/s, so such a step costs about 10x more).
+    - ``progress_metric="geodesic"`` builds a 0.1 m grid over the whole field at the first
+      reset of each workspace and goal: about 10 ms for the shipped 16 m fields, 2 s for
+      200 x 200 m and 9 s for 400 x 400 m (it grows with the area; the env itself builds in
+      well under a second up to the loader's 1,000 m limit).
     - ``info["time_s"]`` is ``steps * drive.control_dt_s`` rounded to 9 decimals, so it prints
       as 51.8, not 51.800000000000004.
     - The shipped ids' registered limits are counted in steps for the default 0.1 s control

@@ -210,6 +210,15 @@ def test_overlap_at_5_mps_driving_at_random_stays_within_the_documented_bound(
     assert worst > -PENETRATION_TOL_M[5.0]
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("v_max", sorted(PENETRATION_TOL_M))
+@pytest.mark.parametrize("name", hvff_gym.shipped_workspace_names())
+def test_overlap_driving_at_random_into_every_workspace(name: str, v_max: float) -> None:
+    drive = DriveConfig(max_wheel_speed_mps=v_max, max_wheel_accel_mps2=20.0)
+    worst = _random_wall_runs(hvff_gym.load_workspace(name), drive, runs=20, seed=1)
+    assert worst > -PENETRATION_TOL_M[v_max]
+
+
 def test_a_1_cm_robot_does_not_tunnel_through_walls() -> None:
     tiny = hvff_gym.Workspace.from_dict({**hvff_gym.load_workspace("SPSet08").to_dict(),
                                          "robot_diameter_m": 0.01})
