@@ -17,6 +17,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from hvff_gym._config import is_real
 from hvff_gym.distance_field import GoalDistanceField
 
 _MAX_DRAWS = 10_000
@@ -58,7 +59,7 @@ class ExploringStarts(gym.Wrapper[np.ndarray, np.ndarray, np.ndarray, np.ndarray
         for name, value, high in (("probability", probability, 1.0),
                                   ("margin_m", margin_m, math.inf),
                                   ("min_goal_distance_m", min_goal_distance_m, math.inf)):
-            if not (isinstance(value, (int, float)) and 0.0 <= value <= high):
+            if not (is_real(value) and 0.0 <= value <= high):  # numpy too; bools, NaN never
                 raise ValueError(f"ExploringStarts: {name} must be in [0, {high:g}], got "
                                  f"{value!r}")
         self.probability = float(probability)

@@ -62,3 +62,14 @@ def test_bad_arguments_and_envs_are_refused() -> None:
                           min_goal_distance_m=1000.0)
     with pytest.raises(RuntimeError, match="no free start found"):
         env.reset(seed=0)
+
+
+def test_numbers_are_real_numbers_numpy_included_bools_never() -> None:
+    env = ExploringStarts(gym.make("HVFF-SPSet01-v0"), probability=np.float32(0.5),
+                          margin_m=np.float32(0.1), min_goal_distance_m=np.int64(2))
+    assert (env.probability, env.min_goal_distance_m) == (0.5, 2.0)
+    for name in ("probability", "margin_m", "min_goal_distance_m"):
+        with pytest.raises(ValueError, match=name):
+            ExploringStarts(gym.make("HVFF-SPSet01-v0"), **{name: True})
+    with pytest.raises(ValueError, match="probability"):
+        ExploringStarts(gym.make("HVFF-SPSet01-v0"), probability=math.nan)

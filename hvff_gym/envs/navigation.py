@@ -182,7 +182,7 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
       ``clearance_m``: below 0.01 m at any wheel speed (worst measured 0.0097 m, over 1,000
       random drives into the shipped workspaces' walls and obstacles at each of 0.5, 2 and
       5 m/s), because the world shortens its physics substep for fast robots (50 substeps
-      of 0.002 s at 5 m/s, so such a step costs about 10x more).
+      of 0.002 s at 5 m/s: such a step costs about 4x the default one).
     - ``progress_metric="geodesic"`` builds a 0.1 m grid over the whole field at the first
       reset of each workspace and goal: about 10 ms for the shipped 16 m fields, 2 s for
       200 x 200 m and 9 s for 400 x 400 m (it grows with the area; the env itself builds in
