@@ -153,6 +153,7 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
     env = gym.make("HVFF-SPSet08-v0", render_mode="rgb_array")
     env = gym.make("HVFF-Custom-v0", workspace="path/to/room.json",
                    sensor={"num_rays": 32, "noise_std_m": 0.02}, collision="continue")
+    env = gym.make("HVFF-SPSet08-v0", max_episode_steps=3000)  # env.spec says 3000
     ```
 
     - ``workspace`` (required): a shipped name, a path to a workspace file, or a
@@ -191,6 +192,10 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
       as 51.8, not 51.800000000000004.
     - The shipped ids' registered limits are counted in steps for the default 0.1 s control
       step; with another ``drive.control_dt_s``, pass ``max_episode_steps`` as well.
+    - ``gym.make(id, max_episode_steps=-1)`` (Gymnasium's "no ``TimeLimit``") keeps the
+      env's default limit; there is no unlimited episode, pass a large N instead. Wrapping
+      an env in a ``TimeLimit`` by hand, outside ``gym.make``, only shortens episodes: pass
+      ``max_episode_steps`` to the constructor instead.
     - Pickling keeps the robot's pose and velocities and rebuilds the pymunk space: contact
       impulses cached inside pymunk are not kept, so an unpickled env pressed against a
       wall may differ from the original in the last bits.
