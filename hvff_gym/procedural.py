@@ -27,7 +27,12 @@ from shapely.geometry import LineString, Point, Polygon, box
 
 from hvff_gym import geometry as geo
 from hvff_gym._config import check_finite, coerce_config, is_int, is_real, plain_numbers
-from hvff_gym.workspace import DEFAULT_ROBOT_DIAMETER_M, Workspace
+from hvff_gym.workspace import (
+    DEFAULT_ROBOT_DIAMETER_M,
+    MAX_ROBOT_DIAMETER_M,
+    MIN_ROBOT_DIAMETER_M,
+    Workspace,
+)
 
 PASSAGE_MARGIN_M = 0.25
 """Clearance beyond the robot radius that the solvability check demands [m]: with the 0.5 m
@@ -96,6 +101,10 @@ class ProceduralParams:
         check_finite("ProceduralParams.", ((name, getattr(self, name)) for name in (
             "robot_diameter_m", "min_start_goal_m", "endpoint_clearance_m", "min_gap_m",
             "cell_m")))
+        if not MIN_ROBOT_DIAMETER_M <= self.robot_diameter_m <= MAX_ROBOT_DIAMETER_M:
+            raise ValueError(f"ProceduralParams.robot_diameter_m must be in "
+                             f"[{MIN_ROBOT_DIAMETER_M:g}, {MAX_ROBOT_DIAMETER_M:g}] m (the "
+                             f"workspace format's limits), got {self.robot_diameter_m!r}")
         if self.endpoint_clearance_m < 0.5 * self.robot_diameter_m:
             raise ValueError(f"ProceduralParams.endpoint_clearance_m "
                              f"({self.endpoint_clearance_m}) must be at least the robot "

@@ -113,6 +113,7 @@ def test_obstacle_count_and_field_size_are_honoured() -> None:
     ({"obstacle_count": (True, True)}, "obstacle_count"),
     ({"obstacle_count": 3}, "obstacle_count"),
     ({"max_attempts": True}, "max_attempts"),
+    ({"robot_diameter_m": 1e-200}, r"robot_diameter_m must be in \[0.01, 10\] m"),
 ])
 def test_params_are_validated(kwargs: dict, match: str) -> None:
     with pytest.raises(ValueError, match=match):
