@@ -18,8 +18,8 @@ from hvff_gym.workspace import (
     shipped_workspace_names,
 )
 
+# The one version source: pyproject.toml reads it from here.
 __version__ = "0.1.0"
-"""The package version; pyproject.toml reads it from here (one source)."""
 
 __all__ = [
     "GenerationError",
