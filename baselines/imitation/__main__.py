@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from baselines.imitation.dagger import (
+    FAMILIES,
     TEST_FIRST_SEED,
     VALIDATION_FIRST_SEED,
     DaggerConfig,
@@ -76,11 +77,24 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--max-wall-time-min", type=float, default=d.max_wall_time_s / 60)
     t.add_argument("--turned-start-share", type=float, default=d.turned_start_share,
                    help="share of training episodes started with a uniform heading")
+    t.add_argument("--staggered-difficulties", type=_floats, default=(),
+                   help="also train on procedural maps crossed by staggered walls with gaps "
+                   "(baselines.imitation.maps) at these base difficulties")
+    t.add_argument("--validation-staggered-difficulties", type=_floats, default=(),
+                   help="also validate on the staggered family at these")
+    t.add_argument("--train-maps", type=int, default=0,
+                   help="distinct training workspaces in all (0: a new one every episode)")
     e = sub.add_parser("evaluate", help="a model or scripted policy on a procedural split")
     e.add_argument("policy", help="a student's model.zip, or a scripted policy's name")
     e.add_argument("--split", choices=("validation", "test"), default="test")
     e.add_argument("--episodes", type=int, default=100)
     e.add_argument("--difficulties", type=_floats, default=(0.5,))
+    e.add_argument("--family", choices=FAMILIES, default="procedural",
+                   help="map family (staggered: procedural maps crossed by staggered walls)")
+    e.add_argument("--first-index", type=int, default=0,
+                   help="seeds start at the split's first seed + 1000 * (this + i) for the "
+                   "i-th difficulty (validation: the staggered sets follow the procedural "
+                   "ones, index 2 with the default two)")
     e.add_argument("--json", default=None, help="also write the results to this file")
     return p
 
@@ -102,7 +116,10 @@ def _train(args: argparse.Namespace, command: str) -> dict[str, Any]:
         validation_difficulties=args.validation_difficulties,
         net_arch=tuple(int(v) for v in args.net_arch.split(",")) if args.net_arch else None,
         max_wall_time_s=60.0 * args.max_wall_time_min,
-        turned_start_share=args.turned_start_share)
+        turned_start_share=args.turned_start_share,
+        staggered_difficulties=args.staggered_difficulties,
+        validation_staggered_difficulties=args.validation_staggered_difficulties,
+        train_maps=args.train_maps)
     return run_dagger(config, command)
 
 
@@ -117,7 +134,8 @@ def _evaluate(args: argparse.Namespace, command: str) -> list[dict[str, Any]]:
     results = []
     for i, d in enumerate(args.difficulties):
         t0 = time.perf_counter()
-        v = evaluate(factory, args.episodes, first + 1000 * i, d)
+        v = evaluate(factory, args.episodes, first + 1000 * (args.first_index + i), d,
+                     args.family)
         res = {"policy": args.policy, "split": args.split, **asdict(v),
                "success_rate": v.success_rate, "collision_rate": v.collision_rate,
                "wall_time_s": round(time.perf_counter() - t0, 1), "command": command}

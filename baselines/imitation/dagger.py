@@ -61,10 +61,29 @@ PPO_ENTRY = "HVFF-Random-v0"
 uses, so that it fine-tunes exactly as the PPO generalist trains."""
 
 
-def make_env(difficulty: float = 0.5) -> gym.Env:
-    """``HVFF-Random-v0`` at ``difficulty`` with the geodesic progress reward (as PPO trains)."""
-    return gym.make("HVFF-Random-v0", procedural={"difficulty": difficulty},
-                    reward={"progress_metric": "geodesic"})
+FAMILIES = ("procedural", "staggered")
+"""Map families: ``HVFF-Random-v0``'s workspaces, and those crossed by staggered walls with
+gaps (:class:`baselines.imitation.maps.StaggeredNavigationEnv`)."""
+
+STAGGERED_OBSTACLES = (2, 6)
+"""``ProceduralParams.obstacle_count`` of the base workspaces of the staggered family (the
+walls take much of the field)."""
+
+
+def make_env(difficulty: float = 0.5, family: str = "procedural") -> gym.Env:
+    """``HVFF-Random-v0`` at ``difficulty`` with the geodesic progress reward (as PPO trains),
+    or (``family="staggered"``) the same crossed by staggered walls."""
+    reward = {"progress_metric": "geodesic"}
+    if family == "procedural":
+        return gym.make("HVFF-Random-v0", procedural={"difficulty": difficulty},
+                        reward=reward)
+    if family == "staggered":
+        from baselines.imitation.maps import StaggeredNavigationEnv
+
+        return StaggeredNavigationEnv(procedural={"difficulty": difficulty,
+                                                  "obstacle_count": STAGGERED_OBSTACLES},
+                                      reward=reward)
+    raise ValueError(f"make_env: unknown family {family!r}; valid: {FAMILIES}")
 
 
 def train_seed(seed: int, round_index: int, episode: int) -> int:
@@ -274,6 +293,7 @@ class Evaluation:
         steps: Env steps run.
         first_seed: Seed of episode 0.
         difficulty: ``ProceduralParams.difficulty``.
+        family: The map family (:data:`FAMILIES`).
     """
 
     episodes: int
@@ -284,6 +304,7 @@ class Evaluation:
     steps: int
     first_seed: int
     difficulty: float
+    family: str = "procedural"
 
     @property
     def success_rate(self) -> float:
@@ -315,11 +336,11 @@ class _PerEpisode:
 
 
 def evaluate(factory: Callable[[gym.Env], Policy], episodes: int, first_seed: int,
-             difficulty: float = 0.5) -> Evaluation:
+             difficulty: float = 0.5, family: str = "procedural") -> Evaluation:
     """Run ``factory(env)``'s policy on ``reset(seed=first_seed + k)``, k < ``episodes``."""
     if episodes < 1:
         raise ValueError(f"evaluate: episodes must be >= 1, got {episodes}")
-    env = make_env(difficulty)
+    env = make_env(difficulty, family)
     policy = _PerEpisode(env, factory)
     ok = hit = late = steps = 0
     effs: list[float] = []
@@ -341,7 +362,7 @@ def evaluate(factory: Callable[[gym.Env], Policy], episodes: int, first_seed: in
     finally:
         env.close()
     eff = float(np.mean(effs)) if effs else math.nan
-    return Evaluation(episodes, ok, hit, late, eff, steps, first_seed, difficulty)
+    return Evaluation(episodes, ok, hit, late, eff, steps, first_seed, difficulty, family)
 
 
 def student_factory(model: Any, observe: StudentObservation) -> Callable[[gym.Env], Policy]:
@@ -385,6 +406,14 @@ class DaggerConfig:
         net_arch: Hidden layers (None: ``ppo.yml``'s).
         max_wall_time_s: No new round starts after this [s].
         turned_start_share: Share of training episodes started with a uniform heading.
+        staggered_difficulties: Also train on the staggered family at these base
+            difficulties (each a training set like those of ``difficulties``).
+        validation_staggered_difficulties: Also validate on the staggered family at these;
+            their episodes are ``VALIDATION_FIRST_SEED + 1000 * (len(
+            validation_difficulties) + j) + k``.
+        train_maps: Distinct training workspaces in all (0: a new one every episode): the
+            training sets share them equally, and episode ``i`` of a set replays its map
+            ``i mod (train_maps // sets)`` (turned starts drawn anew).
     """
 
     out_dir: str
@@ -406,6 +435,19 @@ class DaggerConfig:
     net_arch: tuple[int, ...] | None = None
     max_wall_time_s: float = 3000.0
     turned_start_share: float = 0.0
+    staggered_difficulties: tuple[float, ...] = ()
+    validation_staggered_difficulties: tuple[float, ...] = ()
+    train_maps: int = 0
+
+    def training_sets(self) -> list[tuple[str, float]]:
+        """``(family, difficulty)`` of each training set."""
+        return ([("procedural", d) for d in self.difficulties]
+                + [("staggered", d) for d in self.staggered_difficulties])
+
+    def validation_sets(self) -> list[tuple[str, float]]:
+        """``(family, difficulty)`` of each validation set, in seed order."""
+        return ([("procedural", d) for d in self.validation_difficulties]
+                + [("staggered", d) for d in self.validation_staggered_difficulties])
 
     def beta(self, round_index: int) -> float:
         """The oracle's share of the driving in a round."""
@@ -439,7 +481,13 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
     observe.save(out / "checkpoints")
     model = new_student(observe, config.seed, config.net_arch)
     rng = np.random.default_rng(config.seed)
-    envs = {d: make_env(d) for d in config.difficulties}
+    sets = config.training_sets()
+    envs = [make_env(d, family) for family, d in sets]
+    per_set = config.train_maps // len(sets) if config.train_maps else 0
+    if config.train_maps and not 1 <= per_set <= 10_000 // len(sets):
+        raise ValueError(f"run_dagger: train_maps must give each of the {len(sets)} training "
+                         f"sets 1-{10_000 // len(sets)} maps, got {config.train_maps}")
+    episodes_run = [0] * len(sets)
     data_obs: list[np.ndarray] = []
     data_act: list[np.ndarray] = []
     rows: list[dict[str, Any]] = []
@@ -447,7 +495,11 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
     best: tuple[float, float, int] | None = None
     record: dict[str, Any] = {
         "format": "hvff-imitation-run/1", "command": command, "config": asdict(config),
-        "seeds": {"train": f"{TRAIN_SEED_BASE} * (1 + seed) + 10000 * round + episode",
+        "seeds": {"train": (f"{TRAIN_SEED_BASE} * (1 + seed) + 10000 * 99 + set * {per_set}"
+                            f" + episode % {per_set}" if per_set else
+                            f"{TRAIN_SEED_BASE} * (1 + seed) + 10000 * round + episode"),
+                  "training_sets": [f"{f}:{d}" for f, d in sets],
+                  "validation_sets": [f"{f}:{d}" for f, d in config.validation_sets()],
                   "validation_first": VALIDATION_FIRST_SEED, "test_first": TEST_FIRST_SEED},
         "machine": {"python": sys.version.split()[0], "platform": platform.platform(),
                     "processor": platform.processor() or platform.machine()},
@@ -462,8 +514,13 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
         beta = config.beta(r)
         n_eps = config.bc_episodes if r == 0 else config.episodes_per_round
         batches = []
-        for j, env in enumerate(envs.values()):
-            seeds = [train_seed(config.seed, r, j * n_eps + i) for i in range(n_eps)]
+        for j, env in enumerate(envs):
+            if per_set:  # a fixed pool of maps: round index 99 is reserved for it
+                seeds = [train_seed(config.seed, 99, j * per_set + (episodes_run[j] + i)
+                                    % per_set) for i in range(n_eps)]
+            else:
+                seeds = [train_seed(config.seed, r, j * n_eps + i) for i in range(n_eps)]
+            episodes_run[j] += n_eps
             batches.append(collect(env, observe, seeds, model=None if r == 0 else model,
                                    beta=beta, max_steps=config.max_steps, rng=rng,
                                    turned_start_share=config.turned_start_share))
@@ -481,8 +538,8 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
         ckpt = out / "checkpoints" / f"round_{r}.zip"
         model.save(ckpt)
         vals = [evaluate(student_factory(model, observe), config.validation_episodes,
-                         VALIDATION_FIRST_SEED + 1000 * i, d)
-                for i, d in enumerate(config.validation_difficulties)]
+                         VALIDATION_FIRST_SEED + 1000 * i, d, family)
+                for i, (family, d) in enumerate(config.validation_sets())]
         n_val = sum(v.episodes for v in vals)
         effs = [v.path_efficiency * v.successes for v in vals if v.successes]
         row: dict[str, Any] = {
@@ -500,7 +557,8 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
             "log_std": [round(float(x), 3) for x in model.policy.log_std.detach()],
             "wall_time_s": round(time.perf_counter() - t_start, 1),
         }
-        row["val_by_difficulty"] = {str(v.difficulty): asdict(v) for v in vals}
+        row["val_by_difficulty"] = {(str(v.difficulty) if v.family == "procedural" else
+                                     f"{v.family}:{v.difficulty}"): asdict(v) for v in vals}
         rows.append(row)
         with csv_path.open("a", newline="") as f:
             csv.writer(f).writerow([row[k] for k in PROGRESS_FIELDS])
@@ -516,6 +574,6 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
               f"{on_policy:.4f}, train loss {losses[-1]:.4f}, val success "
               f"{row['val_success_rate']:.2f} (collisions {row['val_collision_rate']:.2f}), "
               f"{row['wall_time_s']:.0f} s", flush=True)
-    for env in envs.values():
+    for env in envs:
         env.close()
     return record

@@ -150,7 +150,7 @@ def test_run_dagger_writes_a_run_folder_and_the_cli_evaluates_it(tmp_path: Path)
                    "--rounds", "1", "--bc-episodes", "2", "--episodes-per-round", "1",
                    "--difficulties", "0.5", "--validation-episodes", "1",
                    "--validation-difficulties", "0.5", "--net-arch", "16", "--bc-epochs", "2",
-                   "--epochs", "1", "--max-steps", "300"])
+                   "--epochs", "1", "--max-steps", "300", "--train-maps", "1"])
     rows = list(csv.DictReader((out / "progress.csv").open()))
     assert [int(r["round"]) for r in rows] == [0, 1]
     assert float(rows[0]["beta"]) == 1.0 and float(rows[1]["beta"]) == 0.5
@@ -159,7 +159,50 @@ def test_run_dagger_writes_a_run_folder_and_the_cli_evaluates_it(tmp_path: Path)
     run = json.loads((out / "run.json").read_text())
     assert run == json.loads(json.dumps(record, default=float))
     assert run["command"].startswith("python -m baselines.imitation train")
+    assert "10000 * 99" in run["seeds"]["train"]  # --train-maps: one fixed map, replayed
     assert (out / "model.zip").is_file() and (out / "observation.json").is_file()
     results = main(["evaluate", str(out / "model.zip"), "--split", "validation",
                     "--episodes", "1"])
     assert results[0]["episodes"] == 1 and results[0]["first_seed"] == 500_000
+
+
+def test_staggered_walls_cross_the_start_goal_leg_and_stay_solvable() -> None:
+    from shapely.geometry import LineString
+
+    from baselines.imitation.maps import StaggeredParams, add_staggered_walls
+    from hvff_gym import ProceduralParams, generate_workspace
+    from hvff_gym.geometry import grid_path_exists
+
+    params = ProceduralParams(difficulty=0.5, obstacle_count=dagger.STAGGERED_OBSTACLES)
+    composed = 0
+    for seed in range(4):
+        base = generate_workspace(seed, params)
+        ws = add_staggered_walls(base, seed)
+        assert ws == add_staggered_walls(base, seed)  # deterministic per seed
+        if ws is base:
+            continue
+        composed += 1
+        assert grid_path_exists(ws, cell_m=0.1, margin_m=0.25, approx="under")
+        leg = LineString([(ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y)])
+        added = [o for o in ws.obstacles if o not in base.obstacles]
+        assert len(added) >= 3  # at least one wall with a gap: two pieces, and more
+        assert any(o.polygon.intersects(leg) for o in added)
+    assert composed >= 3
+    with pytest.raises(ValueError, match="gaps"):
+        StaggeredParams(gaps=(0, 2))
+
+
+def test_staggered_env_is_deterministic_per_seed_and_dagger_validates_on_it() -> None:
+    env = dagger.make_env(0.5, "staggered")
+    env.reset(seed=7)
+    first = env.unwrapped.workspace
+    env.reset(seed=8)
+    env.reset(seed=7)
+    assert env.unwrapped.workspace == first and first.name.endswith("-staggered")
+    config = dagger.DaggerConfig(out_dir="", staggered_difficulties=(0.7,),
+                                 validation_staggered_difficulties=(0.5,))
+    assert config.training_sets() == [("procedural", 0.5), ("procedural", 0.9),
+                                      ("staggered", 0.7)]
+    assert config.validation_sets()[-1] == ("staggered", 0.5)
+    with pytest.raises(ValueError, match="unknown family"):
+        dagger.make_env(0.5, "mazes")
