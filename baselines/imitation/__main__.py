@@ -1,4 +1,4 @@
-"""Command line: ``python -m baselines.imitation train|evaluate ...``.
+"""Command line: ``python -m baselines.imitation train|finetune|evaluate ...``.
 
 ```sh
 # DAgger on HVFF-Random-v0, the student seeing the env's observation only
@@ -8,6 +8,11 @@ python -m baselines.imitation train --out runs/il/map --known-map cost
 # a model (its observation.json beside it) or a scripted policy on the test split
 python -m baselines.imitation evaluate runs/il/map/model.zip --split test --episodes 100
 python -m baselines.imitation evaluate hvff --split test --episodes 100
+# ... on the staggered-walls family's validation set (baselines.imitation.maps)
+python -m baselines.imitation evaluate hvff --split validation --family staggered \
+    --first-index 2 --episodes 15
+# PPO fine-tuning of a student (geodesic reward, actor frozen while the critic warms up)
+python -m baselines.imitation finetune runs/il/map/model.zip --out runs/il/map-ppo
 ```
 
 Torch runs on one thread. ``evaluate`` prints one JSON line per difficulty and, with
@@ -35,6 +40,7 @@ from baselines.imitation.dagger import (
     run_dagger,
     student_factory,
 )
+from baselines.imitation.finetune import FinetuneConfig, run_finetune
 from baselines.imitation.student import StudentObservation, load_model
 from hvff_gym.envs.observations import KnownMapObservationConfig
 from hvff_gym.policies import SCRIPTED_POLICIES
@@ -42,6 +48,17 @@ from hvff_gym.policies import SCRIPTED_POLICIES
 
 def _floats(text: str) -> tuple[float, ...]:
     return tuple(float(v) for v in text.split(","))
+
+
+def _sets(text: str) -> tuple[tuple[str, float], ...]:
+    out = []
+    for item in text.split(","):
+        family, _, d = item.partition(":")
+        if family not in FAMILIES or not d:
+            raise argparse.ArgumentTypeError(f"{item!r}: need family:difficulty with a "
+                                             f"family from {FAMILIES}")
+        out.append((family, float(d)))
+    return tuple(out)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -84,6 +101,23 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also validate on the staggered family at these")
     t.add_argument("--train-maps", type=int, default=0,
                    help="distinct training workspaces in all (0: a new one every episode)")
+    f = sub.add_parser("finetune", help="PPO fine-tuning of a student (geodesic reward)")
+    c = FinetuneConfig(model="", out_dir="")
+    f.add_argument("model", help="the student's model.zip (observation.json beside it)")
+    f.add_argument("--out", required=True, help="the run folder")
+    f.add_argument("--seed", type=int, default=c.seed)
+    f.add_argument("--timesteps", type=int, default=c.timesteps)
+    f.add_argument("--value-warmup-steps", type=int, default=c.value_warmup_steps)
+    f.add_argument("--n-envs", type=int, default=c.n_envs)
+    f.add_argument("--sets", type=_sets, default=c.sets,
+                   help="training sets, e.g. procedural:0.5,procedural:0.9,staggered:0.5")
+    f.add_argument("--learning-rate", type=float, default=c.learning_rate)
+    f.add_argument("--clip-range", type=float, default=c.clip_range)
+    f.add_argument("--ent-coef", type=float, default=c.ent_coef)
+    f.add_argument("--n-steps", type=int, default=c.n_steps)
+    f.add_argument("--eval-every-steps", type=int, default=c.eval_every_steps)
+    f.add_argument("--validation-sets", type=_sets, default=c.validation_sets)
+    f.add_argument("--validation-episodes", type=int, default=c.validation_episodes)
     e = sub.add_parser("evaluate", help="a model or scripted policy on a procedural split")
     e.add_argument("policy", help="a student's model.zip, or a scripted policy's name")
     e.add_argument("--split", choices=("validation", "test"), default="test")
@@ -156,6 +190,10 @@ def main(argv: Sequence[str] | None = None) -> Any:
     args = build_parser().parse_args(argv)
     if args.cmd == "train":
         return _train(args, command)
+    if args.cmd == "finetune":
+        keys = [k for k in vars(args) if k not in ("cmd", "out")]
+        return run_finetune(FinetuneConfig(out_dir=args.out, **{k: getattr(args, k)
+                                                                 for k in keys}), command)
     return _evaluate(args, command)
 
 

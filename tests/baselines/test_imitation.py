@@ -206,3 +206,31 @@ def test_staggered_env_is_deterministic_per_seed_and_dagger_validates_on_it() ->
     assert config.validation_sets()[-1] == ("staggered", 0.5)
     with pytest.raises(ValueError, match="unknown family"):
         dagger.make_env(0.5, "mazes")
+
+
+@pytest.mark.slow
+def test_finetune_keeps_the_actor_during_the_value_warmup_and_writes_a_run(tmp_path: Path
+                                                                           ) -> None:
+    import torch
+    from stable_baselines3 import PPO
+
+    from baselines.imitation.finetune import FinetuneConfig, run_finetune
+
+    observe = StudentObservation(SMALL_MAP)
+    student = dagger.new_student(observe, seed=0, net_arch=[16])
+    student.save(tmp_path / "student.zip")
+    observe.save(tmp_path)
+    out = tmp_path / "ft"
+    record = run_finetune(FinetuneConfig(
+        model=str(tmp_path / "student.zip"), out_dir=str(out), timesteps=128,
+        value_warmup_steps=128, n_envs=1, n_steps=64, eval_every_steps=128,
+        sets=(("procedural", 0.5),), validation_sets=(("staggered", 0.5),),
+        validation_episodes=1))
+    assert [r["timesteps"] for r in record["rows"]] == [0, 128]
+    tuned = PPO.load(out / "checkpoints" / "step_128.zip", device="cpu")
+    before = dict(student.policy.named_parameters())
+    for name, p in tuned.policy.named_parameters():  # warm-up only: the actor is unchanged
+        same = torch.equal(p, before[name])
+        assert same if not name.startswith(("value_net", "mlp_extractor.value")) else True
+    assert not torch.equal(tuned.policy.value_net.weight, student.policy.value_net.weight)
+    assert (out / "model.zip").is_file() and (out / "observation.json").is_file()

@@ -1,0 +1,191 @@
+"""PPO fine-tuning of a DAgger student on its own training distribution.
+
+The student is an SB3 ``PPO`` model, so ``PPO.load(model.zip, env=...)`` continues it with
+PPO unchanged, on the geodesic progress reward (``reward={"progress_metric":
+"geodesic"}``, as the PPO generalist trains). Its value head was never trained (DAgger
+fits the actor only), so the first ``value_warmup_steps`` freeze the actor (features,
+policy MLP, action head, ``log_std``): PPO's update then only fits the critic, and the
+clone is not pushed around by the advantages of a random value function.
+
+Every ``eval_every_steps`` the deterministic student runs on the validation sets of
+:mod:`baselines.imitation.dagger` (never the test split or a Table 2 workspace); the
+checkpoint with the best validation success (ties: fewer collisions, then the later one)
+is the run's ``model.zip``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import platform
+import shutil
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from baselines.imitation.dagger import VALIDATION_FIRST_SEED, evaluate, make_env, student_factory
+from baselines.imitation.student import StudentObservation
+
+
+@dataclass
+class FinetuneConfig:
+    """Settings of :func:`run_finetune`.
+
+    Attributes:
+        model: The student's ``model.zip`` (its ``observation.json`` beside it).
+        out_dir: The run folder.
+        seed: Seeds PPO and the training envs.
+        timesteps: PPO steps in all (warm-up included).
+        value_warmup_steps: Steps with the actor frozen.
+        n_envs: Training envs (a ``DummyVecEnv``).
+        sets: ``(family, difficulty)`` of the training envs, cycled over the ``n_envs``.
+        learning_rate: Adam step (constant).
+        clip_range: PPO's clip range.
+        ent_coef: Entropy bonus.
+        n_steps: Rollout steps per env.
+        eval_every_steps: Validation every this many steps (all envs together).
+        validation_sets: ``(family, difficulty)`` of the validation sets, in
+            ``dagger.DaggerConfig.validation_sets`` seed order.
+        validation_episodes: Episodes per validation set.
+    """
+
+    model: str
+    out_dir: str
+    seed: int = 0
+    timesteps: int = 200_000
+    value_warmup_steps: int = 20_000
+    n_envs: int = 4
+    sets: tuple[tuple[str, float], ...] = (("procedural", 0.5), ("procedural", 0.9),
+                                           ("staggered", 0.5))
+    learning_rate: float = 5e-5
+    clip_range: float = 0.1
+    ent_coef: float = 0.0
+    n_steps: int = 1024
+    eval_every_steps: int = 40_000
+    validation_sets: tuple[tuple[str, float], ...] = (("procedural", 0.5),
+                                                      ("procedural", 0.9),
+                                                      ("staggered", 0.5))
+    validation_episodes: int = 15
+
+
+FIELDS = ("timesteps", "val_success_rate", "val_collision_rate", "train_success_rate",
+          "train_episodes", "wall_time_s")
+"""Columns of the run's ``progress.csv``."""
+
+
+def _actor_parameters(model: Any) -> list[Any]:
+    policy = model.policy
+    return (list(policy.pi_features_extractor.parameters())
+            + list(policy.mlp_extractor.policy_net.parameters())
+            + list(policy.action_net.parameters()) + [policy.log_std])
+
+
+def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
+    """Fine-tune ``config.model`` with PPO; writes ``progress.csv``, ``run.json``,
+    ``checkpoints/step_<n>.zip`` and ``model.zip`` (+ ``observation.json``)."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecFrameStack, VecMonitor
+
+    t0 = time.perf_counter()
+    out = Path(config.out_dir)
+    (out / "checkpoints").mkdir(parents=True, exist_ok=True)
+    observe = StudentObservation.beside(config.model)
+    observe.save(out)
+    observe.save(out / "checkpoints")
+
+    def factory(k: int) -> Any:
+        family, d = config.sets[k % len(config.sets)]
+        return lambda: observe.wrap(make_env(d, family))
+
+    venv: Any = VecMonitor(DummyVecEnv([factory(k) for k in range(config.n_envs)]),
+                           info_keywords=("is_success",))
+    if observe.frame_stack > 1:
+        venv = VecFrameStack(venv, observe.frame_stack)
+    venv.seed(config.seed)
+    # Floats here: PPO._setup_model turns them into the constant schedules.
+    model = PPO.load(config.model, env=venv, device="cpu", seed=config.seed,
+                     custom_objects={"learning_rate": config.learning_rate,
+                                     "clip_range": config.clip_range,
+                                     "n_steps": config.n_steps, "ent_coef": config.ent_coef})
+    rows: list[dict[str, Any]] = []
+    best: tuple[float, float, int] | None = None
+    record: dict[str, Any] = {
+        "format": "hvff-imitation-finetune/1", "command": command, "config": asdict(config),
+        "seeds": {"validation_first": VALIDATION_FIRST_SEED,
+                  "validation": "VALIDATION_FIRST_SEED + 1000 * set + episode"},
+        "machine": {"python": sys.version.split()[0], "platform": platform.platform()},
+        "rows": rows}
+    csv_path = out / "progress.csv"
+    with csv_path.open("w", newline="") as f:
+        csv.writer(f).writerow(FIELDS)
+    episodes: list[bool] = []
+
+    def validate(steps: int) -> None:
+        nonlocal best
+        ckpt = out / "checkpoints" / f"step_{steps}.zip"
+        model.save(ckpt)
+        vals = [evaluate(student_factory(model, observe), config.validation_episodes,
+                         VALIDATION_FIRST_SEED + 1000 * i, d, family)
+                for i, (family, d) in enumerate(config.validation_sets)]
+        n = sum(v.episodes for v in vals)
+        row: dict[str, Any] = {
+               "timesteps": steps, "val_success_rate": sum(v.successes for v in vals) / n,
+               "val_collision_rate": sum(v.collisions for v in vals) / n,
+               "train_success_rate": (sum(episodes) / len(episodes) if episodes
+                                      else math.nan),
+               "train_episodes": len(episodes),
+               "wall_time_s": round(time.perf_counter() - t0, 1),
+               "val_by_set": {f"{v.family}:{v.difficulty}": asdict(v) for v in vals}}
+        episodes.clear()
+        rows.append(row)
+        with csv_path.open("a", newline="") as f:
+            csv.writer(f).writerow([row[k] for k in FIELDS])
+        key = (float(row["val_success_rate"]), -float(row["val_collision_rate"]), steps)
+        if best is None or key > best:
+            best = key
+            shutil.copyfile(ckpt, out / "model.zip")
+        record.update(best_timesteps=best[2], wall_time_s=row["wall_time_s"])
+        (out / "run.json").write_text(json.dumps(record, indent=2, default=float) + "\n")
+        print(f"{steps} steps: val success {row['val_success_rate']:.3f} (collisions "
+              f"{row['val_collision_rate']:.3f}), train success "
+              f"{row['train_success_rate']:.2f} of {row['train_episodes']}, "
+              f"{row['wall_time_s']:.0f} s", flush=True)
+
+    class _Every(BaseCallback):
+        def __init__(self, offset: int) -> None:
+            super().__init__()
+            self.offset = offset
+            self.next = (offset // config.eval_every_steps + 1) * config.eval_every_steps
+
+        def _on_step(self) -> bool:
+            for info in self.locals.get("infos", []):
+                if "episode" in info:
+                    episodes.append(bool(info.get("is_success", False)))
+            steps = self.offset + self.num_timesteps
+            if steps >= self.next:
+                self.next += config.eval_every_steps
+                validate(steps)
+            return True
+
+    validate(0)
+    warm = min(config.value_warmup_steps, config.timesteps)
+    actor = _actor_parameters(model)
+    if warm > 0:
+        for p in actor:
+            p.requires_grad_(False)
+        model.learn(warm, callback=_Every(0), reset_num_timesteps=True)
+        for p in actor:
+            p.requires_grad_(True)
+    if config.timesteps > warm:
+        model.learn(config.timesteps - warm, callback=_Every(warm),
+                    reset_num_timesteps=True)
+    if not rows or rows[-1]["timesteps"] < config.timesteps:
+        validate(config.timesteps)
+    venv.close()
+    record["wall_time_s"] = round(time.perf_counter() - t0, 1)
+    (out / "run.json").write_text(json.dumps(record, indent=2, default=float) + "\n")
+    return record
