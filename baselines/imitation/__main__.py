@@ -13,6 +13,9 @@ python -m baselines.imitation evaluate hvff --split validation --family staggere
     --first-index 2 --episodes 15
 # PPO fine-tuning of a student (geodesic reward, actor frozen while the critic warms up)
 python -m baselines.imitation finetune runs/il/map/model.zip --out runs/il/map-ppo
+# copy a run into baselines/models/il/HVFF-Random-v0/ and write its card from its files
+python -m baselines.imitation ship runs/il/map --bench results/il/summary.json \
+    --test runs/il/map/test.json
 ```
 
 Torch runs on one thread. ``evaluate`` prints one JSON line per difficulty and, with
@@ -41,7 +44,7 @@ from baselines.imitation.dagger import (
     student_factory,
 )
 from baselines.imitation.finetune import FinetuneConfig, run_finetune
-from baselines.imitation.student import StudentObservation, load_model
+from baselines.imitation.student import SHIPPED_MODEL, StudentObservation, load_model
 from hvff_gym.envs.observations import KnownMapObservationConfig
 from hvff_gym.policies import SCRIPTED_POLICIES
 
@@ -118,6 +121,12 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--eval-every-steps", type=int, default=c.eval_every_steps)
     f.add_argument("--validation-sets", type=_sets, default=c.validation_sets)
     f.add_argument("--validation-episodes", type=int, default=c.validation_episodes)
+    s = sub.add_parser("ship", help="copy a run into baselines/models/il/ and write its card")
+    s.add_argument("run", help="the run folder")
+    s.add_argument("--bench", required=True, help="hvff-bench summary.json of this model")
+    s.add_argument("--test", required=True, help="evaluate --split test --json output")
+    s.add_argument("--dest", default=str(SHIPPED_MODEL.parent))
+    s.add_argument("--note", default="", help="text no file knows, added to the card")
     e = sub.add_parser("evaluate", help="a model or scripted policy on a procedural split")
     e.add_argument("policy", help="a student's model.zip, or a scripted policy's name")
     e.add_argument("--split", choices=("validation", "test"), default="test")
@@ -190,6 +199,12 @@ def main(argv: Sequence[str] | None = None) -> Any:
     args = build_parser().parse_args(argv)
     if args.cmd == "train":
         return _train(args, command)
+    if args.cmd == "ship":
+        from baselines.imitation.card import ship
+
+        path = ship(args.run, args.bench, args.test, args.dest, args.note)
+        print(path)
+        return path
     if args.cmd == "finetune":
         keys = [k for k in vars(args) if k not in ("cmd", "out")]
         return run_finetune(FinetuneConfig(out_dir=args.out, **{k: getattr(args, k)

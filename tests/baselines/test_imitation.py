@@ -234,3 +234,21 @@ def test_finetune_keeps_the_actor_during_the_value_warmup_and_writes_a_run(tmp_p
         assert same if not name.startswith(("value_net", "mlp_extractor.value")) else True
     assert not torch.equal(tuned.policy.value_net.weight, student.policy.value_net.weight)
     assert (out / "model.zip").is_file() and (out / "observation.json").is_file()
+
+
+def test_ship_copies_the_run_and_writes_the_card_from_its_files(tmp_path: Path) -> None:
+    from baselines.imitation.card import STUDENT_COLUMN, ship
+    from baselines.imitation.student import SHIPPED_MODEL
+
+    shipped = SHIPPED_MODEL.parent
+    bench = shipped / "bench-table2-summary.json"
+    card = ship(shipped, bench, shipped / "test-split.json", tmp_path / "il").read_text()
+    summary = json.loads(bench.read_text())
+    total = sum(c[STUDENT_COLUMN]["successes"] for c in summary["workspaces"].values())
+    assert f"({total}/105)" in card and json.loads((shipped / "run.json").read_text())[
+        "command"] in card
+    assert (tmp_path / "il" / "model.zip").read_bytes() == SHIPPED_MODEL.read_bytes()
+    broken = tmp_path / "other.json"
+    broken.write_text(json.dumps({"workspaces": {"SPSet01": {"hvff": {}}}}))
+    with pytest.raises(ValueError, match=r"no baselines\.imitation\.student:ILStudent"):
+        ship(shipped, broken, shipped / "test-split.json", tmp_path / "x")
