@@ -11,9 +11,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from hvff_gym.policies.rollout import Rollout
 
 WILSON_Z = 1.959963984540054
 """Standard-normal quantile of a two-sided 95 % interval."""
@@ -117,6 +120,40 @@ def smoothness_rad_per_m(headings_rad: np.ndarray, path_length_m: float) -> floa
     dh = np.diff(headings_rad)
     dh = np.arctan2(np.sin(dh), np.cos(dh))
     return float(np.sum(np.abs(dh)) / path_length_m)
+
+
+def measure(run: Rollout, *, workspace: str, policy: str, trial: int, seed: int,
+            goal_radius_m: float, full_reference_length_m: float | None) -> Episode:
+    """An episode's metrics, from its :class:`~hvff_gym.policies.rollout.Rollout`.
+
+    Args:
+        run: The episode (recorded: every pose is needed for the smoothness).
+        workspace, policy, trial, seed: What the row names.
+        goal_radius_m: The env's goal radius [m].
+        full_reference_length_m: The oracle's shortest feasible length from the start to the
+            goal centre [m] (None if it has none; only read for a successful episode).
+    """
+    x0, y0, h0 = (float(v) for v in run.poses[0])
+    info = run.info
+    path_m = float(info["path_length_m"])
+    success = run.outcome == "success"
+    reference = efficiency = None
+    if success and full_reference_length_m is not None:
+        reference = full_reference_length_m - goal_radius_m
+        efficiency = reference / path_m if path_m > 0 else None
+    times = run.decision_ms
+    return Episode(
+        workspace=workspace, policy=policy, trial=trial, seed=seed,
+        start_x_m=x0, start_y_m=y0, start_heading_rad=h0, outcome=run.outcome,
+        steps=run.steps, path_length_m=path_m, reference_length_m=reference,
+        path_efficiency=efficiency,
+        time_to_goal_s=float(info["time_s"]) if success else None,
+        smoothness_rad_per_m=smoothness_rad_per_m(run.poses[:, 2], path_m),
+        min_clearance_m=float(info["min_clearance_m"]),
+        final_distance_m=float(info["distance_to_goal"]),
+        decision_ms_median=float(np.median(times)) if times.size else math.nan,
+        decision_ms_p99=float(np.percentile(times, 99)) if times.size else math.nan,
+    )
 
 
 def _mean(values: list[float]) -> float | None:

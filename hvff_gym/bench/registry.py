@@ -11,7 +11,13 @@ take a shipped name (or ``<shipped>-Hidden``) for a different map. A policy is
   extra (stable-baselines3);
 - ``ppo:path/to/model.zip``: a Stable-Baselines3 PPO model, acting deterministically;
 - ``package.module:ClassName``: a third-party class with ``from_env(env)`` (or a constructor
-  taking the env's ``known_map``) and ``reset(obs, info)`` / ``act(obs, info)``.
+  taking the env's ``known_map``) and ``reset(obs, info, *, seed=None)`` /
+  ``act(obs, info)`` (:class:`hvff_gym.policies.base.Policy`); ``seed`` is the trial's.
+  A class whose ``reset`` takes no ``seed`` (the contract before it) still runs, as before:
+  its ``seed(s)`` method, if any, is called with the trial's seed before ``reset(obs,
+  info)`` (:func:`hvff_gym.policies.rollout.reset_policy`, decided once per class from
+  the signature). A class may also report its plan for the figures
+  (:class:`hvff_gym.policies.base.PlanReporter`).
 
 Every problem raises :class:`BenchInputError` with a one-line message naming the valid
 choices, and a "did you mean" for a near miss.
@@ -327,8 +333,9 @@ class SB3Policy:
                 self.normalizer = pickle.load(f)  # a VecNormalize; no env is needed to apply it
             self.normalizer.training = False
 
-    def reset(self, observation: np.ndarray, info: Info) -> None:
-        """Nothing to forget: the model is feed-forward."""
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
+        """Nothing to forget: the model is feed-forward, and acts deterministically (``seed``
+        is unused)."""
 
     def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
         """``model.predict(observation, deterministic=True)``, normalised first if trained so."""
@@ -349,8 +356,8 @@ def _import_class(spec: str) -> type:
     if not isinstance(cls, type):
         raise BenchInputError(f"policy '{spec}': module '{module_name}' has no class '{attr}'")
     if not (callable(getattr(cls, "reset", None)) and callable(getattr(cls, "act", None))):
-        raise BenchInputError(f"policy '{spec}': class '{attr}' needs reset(obs, info) and "
-                              f"act(obs, info) methods")
+        raise BenchInputError(f"policy '{spec}': class '{attr}' needs reset(obs, info, *, "
+                              f"seed=None) and act(obs, info) methods")
     return cls
 
 

@@ -1,11 +1,11 @@
 """Run the episodes: one task per (workspace, policy, trial), serially or over processes.
 
-Trial k is ``env.reset(seed=S + k)`` with the env's default start jitter and sensor. Each
-process keeps its env and policy per (workspace, policy) and calls ``policy.reset`` at every
-episode, so a policy's ``reset`` must forget the previous episode; with that, and the env's
-determinism, results do not depend on which process ran which trial, and ``--jobs`` changes
-nothing but the timings. Results are returned sorted by (workspace, policy, trial) in the
-order given.
+Trial k is ``env.reset(seed=S + k)`` with the env's default start jitter and sensor, and
+``policy.reset(obs, info, seed=S + k)``. Each process keeps its env and policy per
+(workspace, policy) and calls ``policy.reset`` at every episode, so a policy's ``reset``
+must forget the previous episode; with that, and the env's determinism, results do not
+depend on which process ran which trial, and ``--jobs`` changes nothing but the timings.
+Results are returned sorted by (workspace, policy, trial) in the order given.
 
 The worker processes start from a clean interpreter (``forkserver``, else ``spawn``), never
 by ``fork``: once torch (or any OpenMP user) has run a parallel region in the parent, a
@@ -19,11 +19,9 @@ an ``if __name__ == "__main__":`` guard: each worker imports the parent's main m
 
 from __future__ import annotations
 
-import math
 import multiprocessing
 import os
 import sys
-import time
 import traceback
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -35,10 +33,11 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from hvff_gym.bench.metrics import Episode, EpisodeRun, smoothness_rad_per_m
+from hvff_gym.bench.metrics import EpisodeRun, measure
 from hvff_gym.bench.registry import WorkspaceSpec, make_env, make_policy
-from hvff_gym.policies.base import Policy
+from hvff_gym.policies.base import PlanSummary, Policy
 from hvff_gym.policies.oracle import shortest_feasible_length_m
+from hvff_gym.policies.rollout import rollout
 
 
 @dataclass(frozen=True)
@@ -88,68 +87,26 @@ def _reference_length_m(spec: WorkspaceSpec, start_xy: tuple[float, float]) -> f
     return _REFERENCES[key]
 
 
-def _initial_plan(policy: Policy) -> tuple[list[tuple[float, float]],
-                                           tuple[tuple[float, float], tuple[float, float]] | None]:
-    """HVFF's virtual goals and virtual obstacle as planned at reset (empty for others)."""
-    plan = getattr(policy, "plan", None)
-    goals = [(float(x), float(y)) for x, y in getattr(plan, "virtual_goals", ())]
-    vo = getattr(plan, "virtual_obstacle", None)
-    segment = None
-    if vo is not None:
-        (ax, ay), (bx, by) = vo.segment
-        segment = ((float(ax), float(ay)), (float(bx), float(by)))
-    return goals, segment
-
-
 def run_episode(task: Task) -> EpisodeRun:
-    """Run one episode and measure it (see :class:`~hvff_gym.bench.metrics.Episode`)."""
+    """Run one episode (:func:`~hvff_gym.policies.rollout.rollout`, env and policy seeded
+    with the trial's seed) and measure it (:func:`~hvff_gym.bench.metrics.measure`)."""
     env, policy = _env_and_policy(task)
-    obs, info = env.reset(seed=task.seed)
-    seed_policy = getattr(policy, "seed", None)
-    if callable(seed_policy):
-        seed_policy(task.seed)  # a GA's run is seeded by the trial, as the env is
-    policy.reset(obs, info)
-    x0, y0, h0 = (float(v) for v in info["pose"])
-    goals, segment = _initial_plan(policy) if task.trial == 0 else ([], None)
-    poses = [(x0, y0, h0)]
-    decision_ms: list[float] = []
-    terminated = truncated = touched = False
-    while not (terminated or truncated):
-        t0 = time.perf_counter()
-        action = policy.act(obs, info)
-        decision_ms.append((time.perf_counter() - t0) * 1e3)
-        obs, _, terminated, truncated, info = env.step(action)
-        touched = touched or bool(info["collision"])
-        x, y, h = info["pose"]
-        poses.append((float(x), float(y), float(h)))
-    reached = bool(info["is_success"])
-    outcome = "collision" if touched else "success" if reached else "timeout"
-    path_m = float(info["path_length_m"])
-    goal_radius_m = float(env.unwrapped.goal_radius_m)  # type: ignore[attr-defined]
-    reference = None
-    efficiency = None
-    if outcome == "success":
-        full = _reference_length_m(task.workspace, (x0, y0))
-        if full is not None:
-            reference = full - goal_radius_m
-            efficiency = reference / path_m if path_m > 0 else None
-    track = np.asarray(poses)
-    times = np.asarray(decision_ms)
-    episode = Episode(
-        workspace=task.workspace.key, policy=task.policy, trial=task.trial, seed=task.seed,
-        start_x_m=x0, start_y_m=y0, start_heading_rad=h0, outcome=outcome,
-        steps=len(decision_ms), path_length_m=path_m, reference_length_m=reference,
-        path_efficiency=efficiency,
-        time_to_goal_s=float(info["time_s"]) if outcome == "success" else None,
-        smoothness_rad_per_m=smoothness_rad_per_m(track[:, 2], path_m),
-        min_clearance_m=float(info["min_clearance_m"]),
-        final_distance_m=float(info["distance_to_goal"]),
-        decision_ms_median=float(np.median(times)) if times.size else math.nan,
-        decision_ms_p99=float(np.percentile(times, 99)) if times.size else math.nan,
-    )
-    trajectory = track[:, :2] if task.trial == 0 else np.zeros((0, 2))
-    return EpisodeRun(episode=episode, decision_ms=times.astype(np.float32),
-                      trajectory=trajectory, virtual_goals=goals, virtual_obstacle=segment)
+    unwrapped: Any = env.unwrapped
+    run = rollout(env, policy, seed=task.seed)
+    full_reference_m = None
+    if run.outcome == "success":
+        x0, y0 = (float(v) for v in run.poses[0, :2])
+        full_reference_m = _reference_length_m(task.workspace, (x0, y0))
+    episode = measure(run, workspace=task.workspace.key, policy=task.policy, trial=task.trial,
+                      seed=task.seed, goal_radius_m=float(unwrapped.goal_radius_m),
+                      full_reference_length_m=full_reference_m)
+    decision_ms = run.decision_ms.astype(np.float32)
+    if task.trial != 0:  # the figures draw trial 0 only
+        return EpisodeRun(episode=episode, decision_ms=decision_ms)
+    plan = run.initial_plan or PlanSummary()
+    return EpisodeRun(episode=episode, decision_ms=decision_ms, trajectory=run.poses[:, :2],
+                      virtual_goals=list(plan.virtual_goals),
+                      virtual_obstacle=plan.virtual_obstacle_segment)
 
 
 class EpisodeError(RuntimeError):

@@ -26,13 +26,47 @@ _P = TypeVar("_P", bound="ScriptedPolicy")
 
 @runtime_checkable
 class Policy(Protocol):
-    """What the benchmark calls: ``reset`` at the start of an episode, ``act`` every step."""
+    """What :func:`~hvff_gym.policies.rollout.rollout` (and so the benchmark) calls:
+    ``reset`` at the start of an episode, ``act`` every step."""
 
-    def reset(self, observation: np.ndarray, info: Info) -> None:
-        """Forget the previous episode; ``observation`` and ``info`` come from ``env.reset``."""
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
+        """Forget the previous episode; ``observation`` and ``info`` come from ``env.reset``.
+
+        ``seed`` is the episode's seed (the one ``env.reset`` got): a policy that draws
+        random numbers (a GA's run) seeds them with it; None leaves that to the policy.
+        """
 
     def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
         """The next action, a ``float32`` array in the env's action space ``[-1, 1]^2``."""
+
+
+Point = tuple[float, float]
+"""A position ``(x_m, y_m)`` [m]."""
+
+
+@dataclass(frozen=True)
+class PlanSummary:
+    """What a policy planned, as the benchmark's figures draw it.
+
+    Attributes:
+        virtual_goals: Virtual goals ``(x_m, y_m)`` in the order the robot visits them.
+        virtual_obstacle_segment: The virtual obstacle's end points, if one was placed.
+    """
+
+    virtual_goals: tuple[Point, ...] = ()
+    virtual_obstacle_segment: tuple[Point, Point] | None = None
+
+
+@runtime_checkable
+class PlanReporter(Protocol):
+    """Optional: a policy that reports its plan (HVFF's virtual goals and obstacle).
+
+    :func:`~hvff_gym.policies.rollout.rollout` asks right after ``reset`` and keeps the
+    answer in ``Rollout.initial_plan``; the benchmark draws it for trial 0.
+    """
+
+    def plan_summary(self) -> PlanSummary | None:
+        """The current plan (None before the first ``reset``)."""
 
 
 class ScriptedPolicy:
@@ -59,8 +93,8 @@ class ScriptedPolicy:
                             f"(env.unwrapped.known_map), got {type(env.unwrapped).__name__}")
         return cls(known_map, **kwargs)
 
-    def reset(self, observation: np.ndarray, info: Info) -> None:
-        """Forget the previous episode."""
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
+        """Forget the previous episode (``seed``: see :meth:`Policy.reset`)."""
 
     def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
         """The next action; subclasses implement it."""
@@ -111,46 +145,15 @@ def wrap_angle(angle_rad: float) -> float:
     return math.atan2(math.sin(angle_rad), math.cos(angle_rad))
 
 
-@dataclass(frozen=True)
-class Rollout:
-    """One episode of a policy in an env.
+def __getattr__(name: str) -> Any:
+    """``Rollout`` and ``rollout`` moved to :mod:`hvff_gym.policies.rollout`; importing them
+    from here still works for one release, with a :class:`DeprecationWarning`."""
+    if name in ("Rollout", "rollout"):
+        import importlib
+        import warnings
 
-    Attributes:
-        info: The last ``info``.
-        poses: Every pose ``(x, y, heading_rad)``, the reset pose first, ``(T + 1, 3)``.
-        actions: Every action taken, ``(T, 2)``.
-        collided: Whether any step had a contact.
-        terminated: Whether the episode ended by termination (goal or collision).
-        truncated: Whether it ended by the step limit.
-    """
-
-    info: Info
-    poses: np.ndarray
-    actions: np.ndarray
-    collided: bool
-    terminated: bool
-    truncated: bool
-
-    @property
-    def success(self) -> bool:
-        """The goal reached with no contact during the episode."""
-        return bool(self.info["is_success"]) and not self.collided
-
-
-def rollout(env: gym.Env, policy: Policy, seed: int | None = None,
-            options: dict[str, Any] | None = None) -> Rollout:
-    """Run one episode: ``env.reset(seed, options)``, ``policy.reset``, then ``act``/``step``."""
-    obs, info = env.reset(seed=seed, options=options)
-    policy.reset(obs, info)
-    poses = [info["pose"]]
-    actions = []
-    collided = terminated = truncated = False
-    while not (terminated or truncated):
-        action = policy.act(obs, info)
-        actions.append(action)
-        obs, _, terminated, truncated, info = env.step(action)
-        collided = collided or bool(info["collision"])
-        poses.append(info["pose"])
-    return Rollout(info=info, poses=np.asarray(poses, dtype=np.float64),
-                   actions=np.asarray(actions, dtype=np.float32).reshape(-1, 2),
-                   collided=collided, terminated=terminated, truncated=truncated)
+        module = importlib.import_module("hvff_gym.policies.rollout")
+        warnings.warn(f"hvff_gym.policies.base.{name} moved: import it from "
+                      f"hvff_gym.policies.rollout", DeprecationWarning, stacklevel=2)
+        return getattr(module, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -46,7 +46,7 @@ import shapely
 from shapely.geometry import Polygon, box
 
 from hvff_gym.known_map import KnownMap
-from hvff_gym.policies.base import Info
+from hvff_gym.policies.base import Info, PlanSummary
 from hvff_gym.policies.vff import Vector, VFFParams, VFFPolicy
 from hvff_gym.policies.virtual import (
     NarrowOpening,
@@ -180,7 +180,9 @@ class HVFFPolicy(VFFPolicy):
         hvff_params: The HVFF parameters (``params`` holds the VFF ones).
         pockets: Step II's pockets of the a-priori map, each with its mouth.
         openings: Step II's narrow openings.
-        plan: The current :class:`HVFFPlan` (None before ``reset``).
+        plan: The current :class:`HVFFPlan` (None before ``reset``); the benchmark reads
+            it through :meth:`plan_summary` (a
+            :class:`~hvff_gym.policies.base.PlanReporter`).
         target_index: Index of the current virtual goal; ``len(virtual_goals)`` once the
             real goal is the target.
     """
@@ -282,9 +284,9 @@ class HVFFPolicy(VFFPolicy):
 
     # ------------------------------------------------------------------ Policy API
 
-    def reset(self, observation: np.ndarray, info: Info) -> None:
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
         """New episode: empty grid; Steps III-V planned from the start pose and goal."""
-        super().reset(observation, info)
+        super().reset(observation, info, seed=seed)
         self._steps = 0
         x, y, _ = info["pose"]
         gx, gy = info["goal"]
@@ -294,6 +296,20 @@ class HVFFPolicy(VFFPolicy):
         """Step V: VFF toward the current virtual goal (or the goal), with the VO's push."""
         self._steps += 1
         return super().act(observation, info)
+
+    def plan_summary(self) -> PlanSummary | None:
+        """The current plan's virtual goals and virtual obstacle (:class:`PlanReporter`);
+        None before the first :meth:`reset`."""
+        plan = self.plan
+        if plan is None:
+            return None
+        segment = None
+        if plan.virtual_obstacle is not None:
+            (ax, ay), (bx, by) = plan.virtual_obstacle.segment
+            segment = ((float(ax), float(ay)), (float(bx), float(by)))
+        return PlanSummary(virtual_goals=tuple((float(x), float(y))
+                                               for x, y in plan.virtual_goals),
+                           virtual_obstacle_segment=segment)
 
     # ------------------------------------------------------------------ VFF hooks
 
@@ -388,11 +404,11 @@ class HVFFPlusPolicy(HVFFPolicy):
         self._last_plan_step = 0
         self.replans = 0
 
-    def reset(self, observation: np.ndarray, info: Info) -> None:
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
         """New episode: back to the a-priori map, no history."""
         if self.planning_map is not self.base_map:
             self._map_for(self.base_map)
-        super().reset(observation, info)
+        super().reset(observation, info, seed=seed)
         self._history.clear()
         self._last_plan_step = 0
         self.replans = 0

@@ -370,8 +370,9 @@ class PathFollowerPolicy(ScriptedPolicy):
 
     # ------------------------------------------------------------------ episode
 
-    def reset(self, observation: np.ndarray, info: Info) -> None:
-        """Plan from ``info["pose"]`` to ``info["goal"]`` and start tracking the plan."""
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
+        """Plan from ``info["pose"]`` to ``info["goal"]`` and start tracking the plan (the
+        planner is deterministic: ``seed`` is unused)."""
         x, y, _ = info["pose"]
         gx, gy = info["goal"]
         t0 = time.perf_counter()

@@ -193,7 +193,7 @@ class VFFPolicy(ScriptedPolicy):
         >>> env = gym.make("HVFF-SPSet01-v0")
         >>> obs, info = env.reset(seed=0)
         >>> policy = VFFPolicy.from_env(env)
-        >>> policy.reset(obs, info)
+        >>> policy.reset(obs, info, seed=0)
         >>> action = policy.act(obs, info)
     """
 
@@ -257,8 +257,9 @@ class VFFPolicy(ScriptedPolicy):
 
     # ------------------------------------------------------------------ Policy API
 
-    def reset(self, observation: np.ndarray, info: Info) -> None:
-        """Forget the previous episode: an empty certainty grid, no state."""
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
+        """Forget the previous episode: an empty certainty grid, no state (VFF draws no
+        random numbers, so ``seed`` is unused)."""
         self.grid.reset()
         self.state = None
 

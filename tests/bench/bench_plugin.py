@@ -22,9 +22,10 @@ class FromEnvPolicy:
         """Build from the env, as the scripted policies do."""
         return cls(PathFollowerPolicy.from_env(env))
 
-    def reset(self, observation: np.ndarray, info: dict[str, Any]) -> None:
+    def reset(self, observation: np.ndarray, info: dict[str, Any], *,
+              seed: int | None = None) -> None:
         """Delegate."""
-        self.inner.reset(observation, info)
+        self.inner.reset(observation, info, seed=seed)
 
     def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         """Delegate."""
@@ -37,7 +38,8 @@ class KnownMapPolicy:
     def __init__(self, known_map: KnownMap) -> None:
         self.known_map = known_map
 
-    def reset(self, observation: np.ndarray, info: dict[str, Any]) -> None:
+    def reset(self, observation: np.ndarray, info: dict[str, Any], *,
+              seed: int | None = None) -> None:
         """Nothing to forget."""
 
     def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
@@ -48,7 +50,8 @@ class KnownMapPolicy:
 class NoAct:
     """Lacks ``act``: rejected before anything runs."""
 
-    def reset(self, observation: np.ndarray, info: dict[str, Any]) -> None:
+    def reset(self, observation: np.ndarray, info: dict[str, Any], *,
+              seed: int | None = None) -> None:
         """Nothing."""
 
 
@@ -63,7 +66,8 @@ class TorchPolicy:
         self.layer = torch.nn.Linear(256, 256)
         self.batch = torch.ones(512, 256)
 
-    def reset(self, observation: np.ndarray, info: dict[str, Any]) -> None:
+    def reset(self, observation: np.ndarray, info: dict[str, Any], *,
+              seed: int | None = None) -> None:
         """One forward pass (an OpenMP parallel region when torch has several threads)."""
         with self.torch.no_grad():
             self.last_sum = float(self.layer(self.batch).sum())
@@ -90,9 +94,11 @@ def environment_variable(name: str) -> str | None:
 class CrashingPolicy(KnownMapPolicy):
     """Spins like :class:`KnownMapPolicy`, but raises at the 5th step of trial 1 (seed 1)."""
 
-    def reset(self, observation: np.ndarray, info: dict[str, Any]) -> None:
-        """Count the steps of this episode."""
+    def reset(self, observation: np.ndarray, info: dict[str, Any], *,
+              seed: int | None = None) -> None:
+        """Count the steps of this episode; the runner passes the trial's seed."""
         self.steps = 0
+        self.seed_value = seed
 
     def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         """Raise at the 5th step of the episode seeded 1, else spin."""
@@ -100,10 +106,6 @@ class CrashingPolicy(KnownMapPolicy):
         if self.steps == 5 and getattr(self, "seed_value", None) == 1:
             raise ValueError("sensor fault in the plugin")
         return super().act(observation, info)
-
-    def seed(self, seed: int) -> None:
-        """The runner seeds a policy with the trial's seed, as it does a GA."""
-        self.seed_value = seed
 
 
 class DyingPolicy(KnownMapPolicy):
@@ -114,3 +116,31 @@ class DyingPolicy(KnownMapPolicy):
         import os
 
         os._exit(3)
+
+
+class LegacyResetPolicy:
+    """The plugin contract before ``reset(..., seed=)``: ``seed(s)``, then ``reset(obs, info)``.
+
+    Drives straight ahead (``[1, 1]``) in the trial whose seed it was given last and spins in
+    place in every other, so the benchmark's outcome shows whether ``seed`` reached it.
+    """
+
+    def __init__(self, known_map: KnownMap) -> None:
+        self.known_map = known_map
+        self.seeds: list[int] = []
+        self.resets = 0
+        self.drive_on_seed = 0
+
+    def seed(self, seed: int) -> None:
+        """Record the trial's seed (the old runner called this before ``reset``)."""
+        self.seeds.append(seed)
+
+    def reset(self, observation: np.ndarray, info: dict[str, Any]) -> None:
+        """The old signature: no ``seed``."""
+        self.resets += 1
+
+    def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """Straight ahead if the last seed was ``drive_on_seed``, else turn on the spot."""
+        if self.seeds and self.seeds[-1] == self.drive_on_seed:
+            return np.array([1.0, 1.0], dtype=np.float32)
+        return np.array([-1.0, 1.0], dtype=np.float32)

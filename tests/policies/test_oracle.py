@@ -16,7 +16,8 @@ from shapely.geometry import LineString
 import hvff_gym
 from hvff_gym import geometry
 from hvff_gym.envs.navigation import NavigationEnv
-from hvff_gym.policies.base import Policy, rollout
+from hvff_gym.policies.base import Policy
+from hvff_gym.policies.rollout import rollout
 from hvff_gym.policies.oracle import (
     DEFAULT_MARGIN_M,
     PathFollowerPolicy,

@@ -12,7 +12,8 @@ import pytest
 
 import hvff_gym  # noqa: F401 - registers the envs
 from hvff_gym.envs.navigation import NavigationEnv
-from hvff_gym.policies.base import Info, rollout
+from hvff_gym.policies.base import Info
+from hvff_gym.policies.rollout import rollout
 from hvff_gym.policies.vff import VFFParams, VFFPolicy
 
 TRAPS = ["SPSet05", "SPSet06", "SPSet07", "SPSet08", "Fig2-UTrap", "Fig3a-Star",

@@ -7,14 +7,16 @@ turn the cell path into metres, shorten it by :func:`hvff_gym.geometry.smooth_pa
 known map at the grid's margin, and drive it with the oracle's
 :class:`~hvff_gym.policies.tracking.PurePursuitTracker`. If the GA found no feasible path
 the robot stays put and the episode times out: a failure, as in the paper, whose success
-rates count GA runs that reached the goal. The benchmark calls :meth:`GAPolicy.seed` with
-the trial's seed before ``reset``, so 15 trials are 15 GA runs; without it, seed 0.
+rates count GA runs that reached the goal. The GA's random numbers are seeded through
+``reset(obs, info, seed=...)``, which the benchmark gives the trial's seed (as it gives the
+env), so 15 trials are 15 GA runs; ``seed=None`` reuses the last seed given (0 at first).
 """
 
 from __future__ import annotations
 
 import math
 import time
+import warnings
 from typing import Any
 
 import numpy as np
@@ -67,14 +69,29 @@ class GAPolicy(ScriptedPolicy):
         """The last GA run's best chromosome, decoded."""
 
     def seed(self, seed: int | None) -> None:
-        """Seed the next GA run (the benchmark passes the trial's seed; None means 0)."""
+        """Deprecated: pass the seed to :meth:`reset` (``reset(obs, info, seed=s)``).
+
+        Seeds the next GA run (None means 0); kept for one release.
+        """
+        warnings.warn(f"{type(self).__name__}.seed(s) is deprecated: seed the GA run "
+                      f"through reset(observation, info, seed=s)", DeprecationWarning,
+                      stacklevel=2)
         self._seed = 0 if seed is None else int(seed)
 
     def _run(self, start: Cell, goal: Cell, rng: np.random.Generator) -> GAResult:
         raise NotImplementedError
 
-    def reset(self, observation: np.ndarray, info: Info) -> None:
-        """Run the GA from ``info["pose"]`` to ``info["goal"]`` and start tracking its path."""
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
+        """Run the GA from ``info["pose"]`` to ``info["goal"]`` and start tracking its path.
+
+        Args:
+            observation: Unused (the GA plans on the known map).
+            info: ``pose`` and ``goal`` are used.
+            seed: Seeds this GA run; None reuses the last seed given (0 at first), so
+                episodes reset without one all rerun the same GA.
+        """
+        if seed is not None:
+            self._seed = int(seed)
         x, y, _ = (float(v) for v in info["pose"])
         gx, gy = (float(v) for v in info["goal"])
         rng = np.random.default_rng(self._seed)
