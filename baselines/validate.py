@@ -23,11 +23,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import gymnasium as gym
+import numpy as np
 
 import hvff_gym  # noqa: F401 - registers the ids
 from hvff_gym.bench.registry import SB3Policy
 from hvff_gym.policies import SCRIPTED_POLICIES
-from hvff_gym.policies.base import Policy
+from hvff_gym.policies.base import Info, Policy, ScriptedPolicy
+from hvff_gym.policies.rollout import rollout
 
 
 @dataclass(frozen=True)
@@ -52,6 +54,30 @@ class Validation:
         return self.successes / self.episodes if self.episodes else float("nan")
 
 
+class _PerEpisode:
+    """A scripted policy rebuilt at every reset from the env's workspace of that episode
+    (``HVFF-Random-v0`` draws a new one each time, and it is the policy's a-priori map).
+
+    The episode's seed is not passed on: validation has always run each policy with its
+    own default seed (a GA's 0), and its figures stay comparable.
+    """
+
+    def __init__(self, env: gym.Env, cls: type[ScriptedPolicy]) -> None:
+        self.env = env
+        self.cls = cls
+        self.policy: ScriptedPolicy | None = None
+
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
+        """Build the policy from this episode's workspace and reset it."""
+        self.policy = self.cls.from_env(self.env)
+        self.policy.reset(observation, info)
+
+    def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
+        """The rebuilt policy's action."""
+        assert self.policy is not None
+        return self.policy.act(observation, info)
+
+
 def validate(model_path: str, episodes: int = 50, first_seed: int = 20_000,
              difficulty: float = 0.5, vecnormalize_path: str | None = None) -> Validation:
     """Run the model (deterministically) or scripted policy on ``episodes`` workspaces.
@@ -67,22 +93,16 @@ def validate(model_path: str, episodes: int = 50, first_seed: int = 20_000,
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
     scripted = SCRIPTED_POLICIES.get(model_path)
-    policy: Policy | None = None if scripted else SB3Policy(model_path, vecnormalize_path)
     env = gym.make("HVFF-Random-v0", procedural={"difficulty": difficulty})
     ok = hit = late = 0
     try:
+        policy: Policy = (_PerEpisode(env, scripted) if scripted is not None
+                          else SB3Policy(model_path, vecnormalize_path))
         for k in range(episodes):
-            obs, info = env.reset(seed=first_seed + k)
-            if scripted is not None:
-                policy = scripted.from_env(env)  # this episode's workspace is its map
-            assert policy is not None
-            policy.reset(obs, info)
-            terminated = truncated = False
-            while not (terminated or truncated):
-                obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
-            ok += bool(info["is_success"]) and info["collisions"] == 0
-            hit += bool(info["collision"])
-            late += bool(truncated)
+            run = rollout(env, policy, seed=first_seed + k, record=False)
+            ok += run.outcome == "success"
+            hit += bool(run.info["collision"])  # the last step's contact, as before
+            late += run.truncated
     finally:
         env.close()
     return Validation(episodes, ok, hit, late)

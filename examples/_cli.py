@@ -16,6 +16,10 @@ import gymnasium as gym
 import hvff_gym
 from hvff_gym.envs import CUSTOM_ENV_ID, env_id
 
+OUTCOME_TEXT: dict[str, str] = {"success": "reached the goal", "collision": "collided",
+                                "timeout": "timed out"}
+"""How the examples print a :class:`~hvff_gym.policies.rollout.Rollout`'s outcome."""
+
 
 def positive_int(text: str) -> int:
     """An argparse type: an integer >= 1 (a step count or a frame interval)."""

@@ -19,9 +19,10 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from _cli import label, make_env, positive_int, workspace
+from _cli import OUTCOME_TEXT, label, make_env, positive_int, workspace
 
 from hvff_gym.policies import SCRIPTED_POLICIES
+from hvff_gym.policies.rollout import Step, rollout
 
 
 def run(workspace: str, policy_name: str, out_dir: Path, seed: int, every: int,
@@ -37,24 +38,22 @@ def run(workspace: str, policy_name: str, out_dir: Path, seed: int, every: int,
                    **({} if max_steps is None else {"max_episode_steps": max_steps}))
     policy = SCRIPTED_POLICIES[policy_name].from_env(env)
     env.unwrapped.add_overlay(policy.draw)  # type: ignore[attr-defined]
-    obs, info = env.reset(seed=seed)
-    policy.reset(obs, info)
     frames: list[np.ndarray] = []
-    steps, terminated, truncated = 0, False, False
-    while not (terminated or truncated):
-        obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
-        steps += 1
-        if steps % every == 0 or terminated or truncated:
+
+    def keep_frame(step: Step) -> None:
+        if step.index % every == 0 or step.done:  # the last frame always
             frame = env.render()
             assert isinstance(frame, np.ndarray)
             frames.append(frame)
+
+    run = rollout(env, policy, seed=seed, on_step=keep_frame, record=False)
+    info = run.info
     env.close()
     out_dir.mkdir(parents=True, exist_ok=True)
     stem = out_dir / f"{label(workspace)}-{policy_name}"
     _save(frames, stem)
-    outcome = "reached the goal" if info["is_success"] else (
-        "collided" if info["collision"] else "timed out")
-    print(f"{policy_name} on {label(workspace)}: {outcome} after {steps} steps, path "
+    print(f"{policy_name} on {label(workspace)}: {OUTCOME_TEXT[run.outcome]} after "
+          f"{run.steps} steps, path "
           f"{info['path_length_m']:.2f} m; wrote {stem}.gif and {stem}.png")
 
 

@@ -18,9 +18,26 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from _cli import label, make_env, positive_int, workspace
+from _cli import OUTCOME_TEXT, label, make_env, positive_int, workspace
 
 from hvff_gym.envs.heuristic import potential_field_heuristic
+from hvff_gym.policies.base import Info
+from hvff_gym.policies.rollout import Step, rollout
+from hvff_gym.sim.config import RangeSensorConfig
+
+
+class HeuristicPolicy:
+    """``potential_field_heuristic`` as a policy (memoryless: nothing to reset)."""
+
+    def __init__(self, sensor: RangeSensorConfig) -> None:
+        self.sensor = sensor
+
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
+        """Nothing to forget."""
+
+    def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
+        """The heuristic's wheel command from the ranges."""
+        return potential_field_heuristic(observation, self.sensor)
 
 
 def run(workspace: str, out_dir: Path, seed: int, gif_every: int,
@@ -34,17 +51,17 @@ def run(workspace: str, out_dir: Path, seed: int, gif_every: int,
         raise ValueError(f"gif_every must be >= 1, got {gif_every!r}")
     env = make_env(workspace, render_mode="rgb_array",
                    **({} if max_steps is None else {"max_episode_steps": max_steps}))
-    obs, info = env.reset(seed=seed)
-    sensor = env.unwrapped.sensor  # type: ignore[attr-defined]
+    policy = HeuristicPolicy(env.unwrapped.sensor)  # type: ignore[attr-defined]
     frames: list[np.ndarray] = []
-    steps, terminated, truncated = 0, False, False
-    while not (terminated or truncated):
-        obs, _, terminated, truncated, info = env.step(potential_field_heuristic(obs, sensor))
-        steps += 1
-        if steps % gif_every == 0 or terminated or truncated:  # the last frame always
+
+    def keep_frame(step: Step) -> None:
+        if step.index % gif_every == 0 or step.done:  # the last frame always
             frame = env.render()
             assert isinstance(frame, np.ndarray)
             frames.append(frame)
+
+    run = rollout(env, policy, seed=seed, on_step=keep_frame, record=False)
+    info = run.info
     last = frames[-1]
     env.close()
 
@@ -53,9 +70,7 @@ def run(workspace: str, out_dir: Path, seed: int, gif_every: int,
     png = out_dir / f"{name}.png"
     _save_png(last, png)
     gif = _save_gif(frames, out_dir / f"{name}.gif")
-    outcome = ("reached the goal" if info["is_success"] else
-               "collided" if info["collision"] else "timed out")
-    print(f"{name}: {outcome} after {steps} steps ({info['time_s']:.1f} s), "
+    print(f"{name}: {OUTCOME_TEXT[run.outcome]} after {run.steps} steps ({info['time_s']:.1f} s), "
           f"path {info['path_length_m']:.2f} m, {info['distance_to_goal']:.2f} m from the goal")
     print(f"wrote {png}" + (f" and {gif}" if gif else ""))
     return png

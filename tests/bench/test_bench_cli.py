@@ -147,7 +147,8 @@ def _fails(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
     (["--policies", "ppo:nowhere.zip"], "no model file 'nowhere.zip'"),
     (["--policies", "no_such_module:X"], "cannot import module 'no_such_module'"),
     (["--policies", "bench_plugin:Nope"], "has no class 'Nope'"),
-    (["--policies", "bench_plugin:NoAct"], "needs reset(obs, info, *, seed=None) and act(obs, info)"),
+    (["--policies", "bench_plugin:NoAct"],
+     "needs reset(obs, info, *, seed=None) and act(obs, info)"),
     (["--policies", "hvff,hvff"], "a policy is given twice"),
 ])
 def test_bad_arguments(capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str],

@@ -17,13 +17,13 @@ import hvff_gym
 from hvff_gym import geometry
 from hvff_gym.envs.navigation import NavigationEnv
 from hvff_gym.policies.base import Policy
-from hvff_gym.policies.rollout import rollout
 from hvff_gym.policies.oracle import (
     DEFAULT_MARGIN_M,
     PathFollowerPolicy,
     plan_path,
     shortest_feasible_length_m,
 )
+from hvff_gym.policies.rollout import rollout
 
 TRIALS = 15
 LENGTH_TOLERANCE = 0.15
