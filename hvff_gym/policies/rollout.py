@@ -84,9 +84,10 @@ class Rollout:
     """One episode of a policy in an env.
 
     Attributes:
+        observation: The last observation (to act on or inspect after a ``max_steps`` run).
         info: The last ``info`` (the reset's if no step was taken).
         poses: Every pose ``(x_m, y_m, heading_rad)``, the reset pose first, ``(T + 1, 3)``;
-            with ``record=False`` only the reset pose and the last, ``(2, 3)``.
+            with ``record=False`` only the reset pose and the last, ``(min(T + 1, 2), 3)``.
         actions: Every action taken, ``(T, 2)``; empty with ``record=False``.
         decision_ms: Wall-clock time of every ``act`` call [ms], ``(T,)``.
         outcome: ``"success"``, ``"collision"`` or ``"timeout"`` (see :data:`Outcome`).
@@ -96,6 +97,7 @@ class Rollout:
             :class:`~hvff_gym.policies.base.PlanReporter` (else None).
     """
 
+    observation: np.ndarray
     info: Info
     poses: np.ndarray
     actions: np.ndarray
@@ -209,7 +211,7 @@ def rollout(env: gym.Env, policy: AnyPolicy, seed: int | None = None, *,
         poses.append(_pose(info))
     outcome: Outcome = ("collision" if touched else "success" if info["is_success"]
                         else "timeout")
-    return Rollout(info=info, poses=np.asarray(poses, dtype=np.float64),
+    return Rollout(observation=obs, info=info, poses=np.asarray(poses, dtype=np.float64),
                    actions=np.asarray(actions, dtype=np.float32).reshape(-1, 2),
                    decision_ms=np.asarray(decision_ms, dtype=np.float64), outcome=outcome,
                    terminated=bool(terminated), truncated=bool(truncated),

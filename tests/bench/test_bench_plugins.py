@@ -29,6 +29,24 @@ def test_plugin_built_from_known_map(tmp_path: Path) -> None:
     assert cell["path_length_m"] is None  # over successful episodes only: none
 
 
+def test_plugin_with_the_old_reset_signature_still_runs(tmp_path: Path) -> None:
+    # LegacyResetPolicy has reset(obs, info) and seed(s), the contract before reset took
+    # seed=: the runner still calls seed(trial's seed) and then reset. It drives ahead only
+    # in the trial seeded 0 and spins in place otherwise, so the seed must have reached it.
+    import csv
+
+    out = tmp_path / "out"
+    assert main(["--workspaces", "Fig3b-TouchingPair", "--policies",
+                 "bench_plugin:LegacyResetPolicy", "--trials", "2", "--jobs", "1", "--out",
+                 str(out)]) == 0
+    with (out / "episodes.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert [(r["trial"], r["seed"]) for r in rows] == [("0", "0"), ("1", "1")]
+    drove, spun = (float(r["path_length_m"]) for r in rows)
+    assert drove > 0.5 and spun < 0.05
+    assert rows[1]["outcome"] == "timeout"
+
+
 @pytest.mark.slow
 def test_ppo_model(tmp_path: Path) -> None:
     gym = pytest.importorskip("gymnasium")

@@ -15,6 +15,7 @@ import pytest
 
 import hvff_gym  # noqa: F401 - registers the ids
 from hvff_gym.policies import HVFFPolicy
+from hvff_gym.policies.rollout import rollout
 
 
 def test_the_video_extra_brings_moviepy_and_ffmpeg() -> None:
@@ -37,13 +38,9 @@ def test_record_video_writes_an_mp4_of_an_hvff_episode(tmp_path: Path,
     env = RecordVideo(gym.make("HVFF-SPSet01-v0", render_mode="rgb_array",
                                max_episode_steps=steps), str(tmp_path / "videos"),
                       episode_trigger=lambda episode: True, name_prefix="hvff")
-    policy = HVFFPolicy.from_env(env)
-    obs, info = env.reset(seed=0)
-    policy.reset(obs, info)
-    terminated = truncated = False
-    while not (terminated or truncated):
-        obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
+    run = rollout(env, HVFFPolicy.from_env(env), seed=0)
     env.close()
+    assert run.steps == steps and run.truncated
     videos = sorted((tmp_path / "videos").glob("*.mp4"))
     assert [v.name for v in videos] == ["hvff-episode-0.mp4"]
     assert os.path.getsize(videos[0]) > 5_000

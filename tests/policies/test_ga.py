@@ -21,6 +21,7 @@ from hvff_gym.policies.ga import (
     planning_grid,
 )
 from hvff_gym.policies.ga.grid import PlanningGrid
+from hvff_gym.policies.rollout import rollout
 
 
 def _problem(name: str) -> tuple[PlanningGrid, tuple[int, int], tuple[int, int]]:
@@ -73,12 +74,36 @@ def test_policy_registered_and_reaches_goal() -> None:
     assert {"ga-geisler", "ga-sedighi"} <= set(SCRIPTED_POLICIES)
     env = gym.make(env_id("SPSet02"))
     policy = SedighiGAPolicy.from_env(env)
-    policy.seed(1)
-    obs, info = env.reset(seed=1)
-    policy.reset(obs, info)
+    run = rollout(env, policy, seed=1)  # the env's start jitter and the GA's run: seed 1
     assert policy.plan_feasible and policy.planned_path.shape[1] == 2
     assert policy.generations_run > 0 and policy.planning_time_s > 0
-    terminated = truncated = False
-    while not (terminated or truncated):
-        obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
-    assert info["is_success"]
+    assert run.info["is_success"] and run.outcome == "success"
+
+
+def test_reset_seed_seeds_the_ga_run() -> None:
+    env = gym.make(env_id("SPSet02"))
+    obs, info = env.reset(seed=0)  # one start: only the GA's seed differs below
+    policy = SedighiGAPolicy.from_env(env)
+
+    def planned(**seed: int) -> np.ndarray:
+        policy.reset(obs, info, **seed)
+        return policy.planned_path.copy()
+
+    first = planned(seed=1)
+    np.testing.assert_array_equal(planned(seed=1), first)
+    assert not np.array_equal(planned(seed=2), first)  # another seed, another GA run
+    np.testing.assert_array_equal(planned(), planned(seed=2))  # None: the last seed again
+    fresh = SedighiGAPolicy.from_env(env)
+    fresh.reset(obs, info)
+    np.testing.assert_array_equal(fresh.planned_path, planned(seed=0))  # 0 at first
+
+
+def test_the_deprecated_seed_method_still_seeds_the_next_run() -> None:
+    env = gym.make(env_id("SPSet02"))
+    obs, info = env.reset(seed=0)
+    old, new = SedighiGAPolicy.from_env(env), SedighiGAPolicy.from_env(env)
+    with pytest.deprecated_call(match=r"reset\(observation, info, seed=s\)"):
+        old.seed(3)
+    old.reset(obs, info)
+    new.reset(obs, info, seed=3)
+    np.testing.assert_array_equal(old.planned_path, new.planned_path)

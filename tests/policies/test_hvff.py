@@ -138,10 +138,7 @@ def test_policy_never_sees_unknown_obstacles() -> None:
 def test_overlay_draws_pockets_virtual_goals_and_forces() -> None:
     env = gym.make("HVFF-SPSet08-v0", render_mode="rgb_array")
     policy = HVFFPolicy.from_env(env)
-    obs, info = env.reset(seed=0)
-    policy.reset(obs, info)
-    for _ in range(5):
-        obs, *_, info = env.step(policy.act(obs, info))
+    assert rollout(env, policy, seed=0, max_steps=5).steps == 5
     plain = env.render()
     env.unwrapped.add_overlay(policy.draw)
     drawn = env.render()

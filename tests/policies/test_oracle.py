@@ -204,10 +204,7 @@ def test_constructor_rejects_a_foreign_workspace_and_env() -> None:
 def test_overlay_draws_the_plan() -> None:
     env = gym.make("HVFF-SPSet05-v0", render_mode="rgb_array")
     oracle = PathFollowerPolicy.from_env(env)
-    obs, info = env.reset(seed=0)
-    oracle.reset(obs, info)
-    for _ in range(30):
-        obs, *_, info = env.step(oracle.act(obs, info))
+    assert rollout(env, oracle, seed=0, max_steps=30).steps == 30
     plain = env.render()
     unwrap(env).add_overlay(oracle.draw)
     drawn = env.render()

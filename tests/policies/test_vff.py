@@ -89,11 +89,10 @@ def test_attraction_is_f_ct_times_the_unit_vector_to_the_target() -> None:
 
 def test_act_sums_window_cells_into_the_resultant_and_steers_toward_it() -> None:
     env = make("SPSet01")
-    obs, info = env.reset(seed=0)
     pol = VFFPolicy.from_env(env)
-    pol.reset(obs, info)
-    for _ in range(40):  # drive up to the first obstacles, so the window fills
-        obs, *_, info = env.step(pol.act(obs, info))
+    run = rollout(env, pol, seed=0, max_steps=40)  # up to the first obstacles: a full window
+    assert run.steps == 40 and not run.terminated
+    obs, info = run.observation, run.info
     action = pol.act(obs, info)
     st = pol.state
     assert st is not None
@@ -210,8 +209,7 @@ def test_draw_shows_the_grid_window_target_and_forces() -> None:
     before = np.asarray(env.render())  # no state yet: draws nothing
     nav(env).remove_overlay(pol.draw)
     np.testing.assert_array_equal(before, np.asarray(env.render()))
-    for _ in range(40):
-        obs, *_, info = env.step(pol.act(obs, info))
+    assert rollout(env, pol, seed=0, max_steps=40).steps == 40
     plain = np.asarray(env.render())
     nav(env).add_overlay(pol.draw)
     drawn = np.asarray(env.render())
