@@ -8,6 +8,9 @@
   cheats on knowledge;
 - ``ga-geisler``, ``ga-sedighi``: :class:`GeislerGAPolicy`, :class:`SedighiGAPolicy`, the
   paper's Table 2 genetic-algorithm baselines rebuilt (plan on the known map, then track).
+
+Each follows :class:`~hvff_gym.policies.base.Policy` (``reset(obs, info, *, seed=None)``,
+``act(obs, info)``); :func:`hvff_gym.policies.rollout.rollout` runs one for an episode.
 """
 
 from __future__ import annotations
