@@ -38,8 +38,9 @@ import numpy as np
 import hvff_gym  # noqa: F401 - registers the ids
 from baselines.imitation.expert import DEFAULT_REPLAN_DISTANCE_M, OracleLabeller
 from baselines.imitation.student import StudentObservation, StudentPolicy, deterministic_action
-from hvff_gym.policies.base import Info, Policy, rollout
+from hvff_gym.policies.base import Info, Policy
 from hvff_gym.policies.oracle import shortest_feasible_length_m
+from hvff_gym.policies.rollout import rollout
 
 TRAIN_SEED_BASE = 1_000_000
 """Training episode seeds are ``TRAIN_SEED_BASE * (1 + seed) + 10_000 * round + episode``."""
@@ -326,9 +327,9 @@ class _PerEpisode:
         self.factory = factory
         self.policy: Policy | None = None
 
-    def reset(self, observation: np.ndarray, info: Info) -> None:
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
         self.policy = self.factory(self.env)
-        self.policy.reset(observation, info)
+        self.policy.reset(observation, info, seed=seed)
 
     def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
         assert self.policy is not None

@@ -47,10 +47,10 @@ class OracleLabeller:
         """Re-plans since construction."""
         self.oracle: PathFollowerPolicy | None = None
 
-    def reset(self, observation: np.ndarray, info: Info) -> None:
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
         """Build the oracle on the current workspace and plan from ``info["pose"]``."""
         self.oracle = PathFollowerPolicy.from_env(self.env)
-        self.oracle.reset(observation, info)
+        self.oracle.reset(observation, info, seed=seed)
 
     def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
         """The oracle's action at ``info["pose"]``, re-planning first if off the plan.

@@ -189,7 +189,7 @@ class StudentPolicy:
         """The ``model.zip`` at ``model_path`` with the ``observation.json`` beside it."""
         return cls(load_model(str(model_path)), StudentObservation.beside(model_path), env)
 
-    def reset(self, observation: np.ndarray, info: Info) -> None:
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
         """Start an episode: the env's current known map, empty frame stack."""
         self._obs = self.observe.reset(self.env, observation, info)
         self._started = True
