@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from hvff_gym.planning.scene import Scene
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.workspace import Obstacle, Workspace
 
@@ -55,3 +56,8 @@ class KnownMap:
     def max_turn_rate_rad_s(self) -> float:
         """Turn rate with the wheels at opposite full speed, ``2 v_max / b`` [rad/s]."""
         return 2.0 * self.drive.max_wheel_speed_mps / self.robot_diameter_m
+
+    def scene(self) -> Scene:
+        """The planning scene of the a-priori map: the known obstacles only."""
+        return Scene(self.size_m, tuple(o.polygon for o in self.obstacles),
+                     self.robot_radius_m, f"<known map of {self.name}>")

@@ -26,6 +26,8 @@ from typing import Any
 from shapely.geometry import Point, Polygon
 from shapely.validation import explain_validity
 
+from hvff_gym.planning.scene import Scene
+
 FORMAT_TAG = "hvff-workspace/1"
 """The only accepted value of a workspace file's ``format`` field."""
 
@@ -268,6 +270,13 @@ class Workspace:
             raise WorkspaceError(source, "<file>", f"JSON value cannot be read: {exc}",
                                  text[:60], "write plain numbers of a sensible size") from None
         return _parse(data, source)
+
+    def scene(self, known_only: bool = False) -> Scene:
+        """The planning scene: field, obstacle polygons (all, or the known ones only) and
+        robot radius, for :mod:`hvff_gym.planning`."""
+        obstacles = self.known_obstacles if known_only else self.obstacles
+        return Scene(self.size_m, tuple(o.polygon for o in obstacles), self.robot_radius_m,
+                     self.source)
 
 
 def shipped_workspace_names() -> list[str]:

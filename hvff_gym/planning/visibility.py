@@ -1,0 +1,304 @@
+"""Free space and the visibility graph of inflated polygonal obstacles in a walled field.
+
+Used by HVFF's Virtual Goal Concept (``hvff_gym.policies.virtual``) on the known obstacles,
+and available to planners that know more. Pure shapely and numpy; built from a
+:class:`~hvff_gym.planning.scene.Scene` or from polygons.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+from shapely.geometry import LineString, Point, Polygon, box
+from shapely.geometry.base import BaseGeometry
+from shapely.geometry.polygon import orient
+from shapely.ops import nearest_points, unary_union
+
+from hvff_gym.planning.scene import Point2, Scene
+
+VIRTUAL_GOAL_CLEARANCE_DIAMETERS = 1.0
+"""Default clearance ``d`` of a graph node (a virtual goal) from every obstacle and wall, in
+robot diameters. The paper asks ``d >= 0.5 dia_robot`` (Section 4.1.4.2), the least at which
+the robot fits; at exactly that the robot touches the obstacle when it stands on the virtual
+goal, and VFF's repulsion pushes it off before it gets there. One diameter leaves half a
+diameter between the robot's edge and the obstacle."""
+
+EPS_M = 1e-6
+"""Geometric tolerance [m]: far below any robot, far above float noise at 1 km."""
+_NODE_QUAD_SEGS = 2  # arc vertices every 45 deg around an inflated obstacle's corners
+_BLOCK_QUAD_SEGS = 16  # radius inflation: within 0.2 % of the radius of a true disc
+
+
+def as_point(p: Sequence[float]) -> Point2:
+    """``p`` as a tuple of two floats."""
+    return (float(p[0]), float(p[1]))
+
+
+def polygons_in(geom: BaseGeometry) -> list[Polygon]:
+    """The non-empty polygons of ``geom`` (itself, or the members of a collection)."""
+    if geom.is_empty:
+        return []
+    if isinstance(geom, Polygon):
+        return [geom]
+    return [g for g in getattr(geom, "geoms", []) if isinstance(g, Polygon) and not g.is_empty]
+
+
+def lines_in(geom: BaseGeometry) -> list[LineString]:
+    """The line strings of ``geom``, collections flattened."""
+    if geom.is_empty:
+        return []
+    if isinstance(geom, LineString):
+        return [geom]
+    out: list[LineString] = []
+    for g in getattr(geom, "geoms", []):
+        out.extend(lines_in(g))
+    return out
+
+
+def check_point(label: str, p: Sequence[float]) -> Point2:
+    """``p`` as a finite point ``(x, y)`` [m].
+
+    Raises:
+        ValueError: naming ``label`` if ``p`` is not two finite numbers.
+    """
+    try:
+        x, y = float(p[0]), float(p[1])
+    except (TypeError, ValueError, IndexError):
+        raise ValueError(f"{label} must be a point (x, y) in metres, got {p!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)) or len(p) != 2:
+        raise ValueError(f"{label} must be a finite point (x, y) in metres, got {p!r}")
+    return (x, y)
+
+
+class FreeSpace:
+    """Obstacles and walls of a field, with the segment and clearance checks of the VGC.
+
+    A segment is visible when it keeps the robot radius from every obstacle and wall: it
+    misses the obstacles inflated by the radius (minus 1 um, so that touching is allowed;
+    the round inflation is within 0.2 % of the radius) and stays that far inside the walls.
+
+    Args:
+        obstacles: The obstacles (polygons); HVFF passes the known ones only.
+        size_m: Field size ``(W, H)`` [m]; the rectangle ``[0, W] x [0, H]`` is walled.
+        robot_radius_m: Robot radius [m].
+
+    Raises:
+        ValueError: for a non-positive size or radius.
+    """
+
+    def __init__(self, obstacles: Sequence[Polygon], size_m: tuple[float, float],
+                 robot_radius_m: float) -> None:
+        w, h = float(size_m[0]), float(size_m[1])
+        if not (w > 0.0 and h > 0.0 and math.isfinite(w) and math.isfinite(h)):
+            raise ValueError(f"size_m must be two finite numbers > 0, got {size_m!r}")
+        if not (robot_radius_m > 0.0 and math.isfinite(robot_radius_m)):
+            raise ValueError(f"robot_radius_m must be a finite number > 0, got "
+                             f"{robot_radius_m!r}")
+        self.size_m = (w, h)
+        self.robot_radius_m = float(robot_radius_m)
+        self.obstacles: BaseGeometry = unary_union(list(obstacles))
+        pad = max(w, h)  # the frame reaches far beyond any inflation we take of it
+        self.walls: BaseGeometry = box(-pad, -pad, w + pad, h + pad).difference(
+            box(0.0, 0.0, w, h))
+        self.solid: BaseGeometry = unary_union([self.obstacles, self.walls])
+        self.blocked: BaseGeometry = self.solid.buffer(self.robot_radius_m - EPS_M,
+                                                       quad_segs=_BLOCK_QUAD_SEGS)
+        shapely.prepare(self.solid)
+        shapely.prepare(self.blocked)
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> FreeSpace:
+        """The free space of ``scene`` (``known_map.scene()``: the known obstacles)."""
+        return cls(scene.obstacles, scene.size_m, scene.robot_radius_m)
+
+    def is_visible(self, a: Sequence[float], b: Sequence[float]) -> bool:
+        """Whether the segment ``a-b`` keeps the robot radius from every obstacle and wall.
+
+        An end point closer than the radius to an obstacle or wall (a robot pressed against
+        it) does not make every segment from it invisible: it is first pushed straight out,
+        away from the nearest obstacle point, to the radius (+ 1 um).
+        """
+        pa = check_point("a", a)
+        pb = check_point("b", b)
+        return bool(self.visible_from(pa, np.array([pb], dtype=np.float64))[0])
+
+    def clearance(self, p: Sequence[float], include_walls: bool = False) -> float:
+        """Distance from ``p`` to the nearest obstacle [m] (0 inside one, ``inf`` if there is
+        none); with ``include_walls`` also to the field walls."""
+        q = Point(check_point("p", p))
+        if include_walls:
+            return float(self.solid.distance(q))
+        return float(self.obstacles.distance(q)) if not self.obstacles.is_empty else math.inf
+
+    def pushed_out(self, p: Point2) -> Point2:
+        """``p`` itself if it keeps the robot radius from everything, else the point at the
+        radius (+ 1 um) straight out from the nearest obstacle or wall point (``p`` itself if
+        it is inside an obstacle, where "out" is undefined)."""
+        gap = self.solid.distance(Point(p))
+        if gap >= self.robot_radius_m or gap <= 0.0:
+            return p
+        near = nearest_points(self.solid, Point(p))[0]
+        ux, uy = (p[0] - near.x) / gap, (p[1] - near.y) / gap
+        out = self.robot_radius_m + EPS_M
+        return (near.x + out * ux, near.y + out * uy)
+
+    def visible_from(self, a: Point2, targets: npt.NDArray[np.float64],
+                     targets_clear: bool = False) -> npt.NDArray[np.bool_]:
+        """Visibility of each row of ``targets`` ``(N, 2)`` from ``a``, vectorised.
+
+        ``targets_clear=True`` promises that every target keeps the robot radius (graph
+        nodes do), which skips their clearance test.
+        """
+        if len(targets) == 0:
+            return np.zeros(0, dtype=bool)
+        ends = np.array(targets, dtype=np.float64)
+        if not targets_clear:
+            ends = np.array([self.pushed_out(as_point(e)) for e in ends], dtype=np.float64)
+        start = np.broadcast_to(np.asarray(self.pushed_out(a), dtype=np.float64), ends.shape)
+        geoms = shapely.linestrings(np.stack((start, ends), axis=1))
+        return np.asarray(~shapely.intersects(self.blocked, geoms), dtype=bool)
+
+
+class VisibilityGraph:
+    """Visibility graph of the inflated obstacles inside the walled field, for virtual goals.
+
+    Nodes sit at the convex corners of the obstacles (and walls) inflated by ``clearance_m``
+    (a round inflation with a vertex every 45 degrees, simplified), 1 um outside it, so every
+    node keeps at least ``clearance_m`` from every obstacle and wall. Corners of one
+    obstacle's inflation that fall inside another's are dropped with it. Edges join points that
+    see each other (:meth:`FreeSpace.is_visible`: the robot radius kept from everything). The
+    static part (nodes, node-node edges, all-pairs shortest paths by Floyd-Warshall) is
+    computed once; :meth:`shortest_path` then tests only the segments from its two end points
+    to the nodes, and equals Dijkstra on the graph with those two points added.
+
+    Why the path is short: around a convex corner the nodes lie on the circle of radius
+    ``clearance_m``, so a path through them is inscribed in the round inflation and no longer
+    than the shortest path that keeps ``clearance_m`` everywhere; its chords dip to
+    ``clearance_m * cos(22.5 deg)`` near a corner and to the robot radius where a straight
+    edge passes an obstacle.
+
+    Args:
+        obstacles: The obstacles (polygons). The HVFF policy passes the known ones only; an
+            oracle may pass all of them.
+        size_m: Field size ``(W, H)`` [m]; the rectangle ``[0, W] x [0, H]`` is walled.
+        robot_radius_m: Robot radius [m].
+        clearance_m: Node clearance ``d`` [m], at least the robot radius (the paper's
+            ``d >= 0.5 dia_robot``); default :data:`VIRTUAL_GOAL_CLEARANCE_DIAMETERS` robot
+            diameters.
+
+    Raises:
+        ValueError: for a non-positive size or radius, or a clearance below the radius.
+    """
+
+    def __init__(self, obstacles: Sequence[Polygon], size_m: tuple[float, float],
+                 robot_radius_m: float, clearance_m: float | None = None) -> None:
+        self.free_space = FreeSpace(obstacles, size_m, robot_radius_m)
+        d = 2.0 * VIRTUAL_GOAL_CLEARANCE_DIAMETERS * robot_radius_m if clearance_m is None \
+            else float(clearance_m)
+        if not (d >= robot_radius_m and math.isfinite(d)):
+            raise ValueError(f"clearance_m must be at least the robot radius "
+                             f"{robot_radius_m:g} m (Section 4.1.4.2: d >= 0.5 dia_robot), got "
+                             f"{clearance_m!r}")
+        self.clearance_m = d
+        self.nodes = self._make_nodes(d)
+        n = len(self.nodes)
+        dist = np.full((n, n), np.inf)
+        np.fill_diagonal(dist, 0.0)
+        if n > 1:
+            i, j = np.triu_indices(n, k=1)
+            ok = ~shapely.intersects(self.free_space.blocked, shapely.linestrings(
+                np.stack((self.nodes[i], self.nodes[j]), axis=1)))
+            lengths = np.hypot(*(self.nodes[i[ok]] - self.nodes[j[ok]]).T)
+            dist[i[ok], j[ok]] = lengths
+            dist[j[ok], i[ok]] = lengths
+        self.num_edges = int(np.isfinite(dist).sum() - n) // 2
+        self._dist, self._next = _floyd_warshall(dist)
+        self._goal_cache: tuple[Point2, npt.NDArray[np.bool_], npt.NDArray[np.float64]] | None \
+            = None
+
+    @classmethod
+    def from_scene(cls, scene: Scene, clearance_m: float | None = None) -> VisibilityGraph:
+        """The graph of ``scene``'s obstacles (HVFF passes ``known_map.scene()``)."""
+        return cls(scene.obstacles, scene.size_m, scene.robot_radius_m, clearance_m)
+
+    def _make_nodes(self, d: float) -> npt.NDArray[np.float64]:
+        solid = self.free_space.solid
+        grown = solid.buffer(d + EPS_M, quad_segs=_NODE_QUAD_SEGS)
+        grown = grown.simplify(0.01 * d, preserve_topology=True)
+        w, h = self.free_space.size_m
+        points: list[npt.NDArray[np.float64]] = []
+        for poly in polygons_in(grown):
+            poly = orient(poly, 1.0)  # material on the left of every ring
+            for ring in (poly.exterior, *poly.interiors):
+                c = np.asarray(ring.coords)[:-1]
+                e0 = c - np.roll(c, 1, axis=0)
+                e1 = np.roll(c, -1, axis=0) - c
+                convex = e0[:, 0] * e1[:, 1] - e0[:, 1] * e1[:, 0] > 0.0
+                points.append(c[convex])
+        pts = np.concatenate(points) if points else np.zeros((0, 2))
+        inside = (pts[:, 0] > 0) & (pts[:, 0] < w) & (pts[:, 1] > 0) & (pts[:, 1] < h)
+        pts = pts[inside]
+        # Simplification may leave a vertex a hair inside another obstacle's inflation.
+        clear = shapely.distance(solid, shapely.points(pts)) >= d
+        return np.asarray(pts[clear], dtype=np.float64)
+
+    def is_visible(self, a: Sequence[float], b: Sequence[float]) -> bool:
+        """See :meth:`FreeSpace.is_visible`."""
+        return self.free_space.is_visible(a, b)
+
+    def clearance(self, p: Sequence[float], include_walls: bool = False) -> float:
+        """See :meth:`FreeSpace.clearance`."""
+        return self.free_space.clearance(p, include_walls)
+
+    def shortest_path(self, a: Sequence[float], b: Sequence[float]) -> tuple[Point2, ...] | None:
+        """The shortest path ``(a, nodes..., b)`` from ``a`` to ``b`` on the graph, or ``None``.
+
+        ``(a, b)`` if ``b`` is visible from ``a``. The segments from ``b`` to the nodes are
+        cached, so repeated queries to the same goal test only those from ``a``.
+        """
+        pa = check_point("a", a)
+        pb = check_point("b", b)
+        if self.free_space.is_visible(pa, pb):
+            return (pa, pb)
+        if len(self.nodes) == 0:
+            return None
+        if self._goal_cache is not None and self._goal_cache[0] == pb:
+            vis_b, len_b = self._goal_cache[1], self._goal_cache[2]
+        else:
+            vis_b = self.free_space.visible_from(pb, self.nodes, targets_clear=True)
+            len_b = np.hypot(*(self.nodes - np.asarray(pb)).T)
+            self._goal_cache = (pb, vis_b, len_b)
+        vis_a = self.free_space.visible_from(pa, self.nodes, targets_clear=True)
+        ia, ib = np.flatnonzero(vis_a), np.flatnonzero(vis_b)
+        if len(ia) == 0 or len(ib) == 0:
+            return None
+        len_a = np.hypot(*(self.nodes[ia] - np.asarray(pa)).T)
+        total = len_a[:, None] + self._dist[np.ix_(ia, ib)] + len_b[ib][None, :]
+        k = int(np.argmin(total))
+        if not np.isfinite(total.flat[k]):
+            return None
+        i, j = int(ia[k // len(ib)]), int(ib[k % len(ib)])
+        chain = [i]
+        while chain[-1] != j:
+            chain.append(int(self._next[chain[-1], j]))
+        return (pa, *(as_point(self.nodes[c]) for c in chain), pb)
+
+
+def _floyd_warshall(dist: npt.NDArray[np.float64]
+                    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
+    """All-pairs shortest paths and the next hop on each (numpy, O(n^3) vectorised)."""
+    n = dist.shape[0]
+    d = dist.copy()
+    nxt = np.tile(np.arange(n, dtype=np.int64), (n, 1))
+    nxt[~np.isfinite(d)] = -1
+    for k in range(n):
+        alt = d[:, k:k + 1] + d[k:k + 1, :]
+        better = alt < d - 1e-12
+        if better.any():
+            d = np.where(better, alt, d)
+            nxt = np.where(better, nxt[:, k:k + 1], nxt)
+    return d, nxt
