@@ -1,98 +1,18 @@
-"""Geodesic distance to the goal: path length around the obstacles, not through them.
-
-The straight-line distance to the goal is what makes concave traps traps: it keeps
-decreasing into the pocket. :class:`GoalDistanceField` measures instead the length of the
-shortest collision-free path of the robot's centre to the goal, on the occupancy grid of
-:func:`hvff_gym.geometry.free_grid` (8-connected, octile metric) searched once from the goal
-by Dijkstra. The env uses it for the ``progress_metric="geodesic"`` reward (a potential-based
-shaping in the sense of Ng, Harada and Russell 1999, so it changes what is easy to learn, not
-which policy is optimal), and anyone may use it to measure how far a robot still has to go.
-
-Querying a point costs a few microseconds: the lower envelope, over the 3 x 3 cells around
-the point, of (cell's path length + straight distance from the point to the cell centre),
-which is continuous across cells; it errs by at most one cell diagonal near the goal and
-by the octile metric's <= 8.3 % elsewhere.
+"""Deprecated: use :mod:`hvff_gym.planning.distance_field`, whose
+:class:`~hvff_gym.planning.distance_field.GoalDistanceField` takes a
+:class:`~hvff_gym.planning.scene.Scene` (``workspace.scene()``) and a goal. This module keeps
+the old workspace-taking class for one release and warns on import.
 """
 
 from __future__ import annotations
 
-import math
+import warnings
 
-import numpy as np
+from hvff_gym.planning._compat import GoalDistanceField
+from hvff_gym.planning.distance_field import DEFAULT_FIELD_CELL_M
 
-from hvff_gym import geometry
-from hvff_gym.workspace import Workspace
+warnings.warn("hvff_gym.distance_field is deprecated; use hvff_gym.planning.distance_field "
+              "(GoalDistanceField(workspace.scene(), goal_xy))", DeprecationWarning,
+              stacklevel=2)
 
-DEFAULT_FIELD_CELL_M = 0.1
-"""Grid cell of the distance field [m]."""
-
-_SOURCE_SEARCH_CELLS = 3
-
-
-class GoalDistanceField:
-    """Shortest collision-free path length from any point to a goal [m].
-
-    Args:
-        workspace: The workspace; all its obstacles count, known and unknown (the field is
-            the ground truth of the simulation, not the robot's knowledge).
-        goal_xy: The goal [m]; defaults to the workspace's goal.
-        cell_m: Grid cell [m], in ``(0, 0.25]``.
-        margin_m: Clearance beyond the robot radius that a path keeps [m].
-
-    Raises:
-        ValueError: if no free cell lies within three cells of the goal.
-    """
-
-    def __init__(self, workspace: Workspace, goal_xy: tuple[float, float] | None = None, *,
-                 cell_m: float = DEFAULT_FIELD_CELL_M, margin_m: float = 0.0) -> None:
-        from hvff_gym._field_kernel import dijkstra_8
-
-        self.workspace = workspace
-        self.goal_xy = (workspace.goal.x, workspace.goal.y) if goal_xy is None else (
-            float(goal_xy[0]), float(goal_xy[1]))
-        self.cell_m = float(cell_m)
-        free = geometry.free_grid(workspace, self.cell_m, margin_m, known_only=False)
-        rows, cols = free.shape
-        gr, gc = geometry.point_to_cell(self.goal_xy, self.cell_m, (rows, cols))
-        source = self._nearest_free(free, gr, gc)
-        if source is None:
-            raise ValueError(f"GoalDistanceField: no free cell within "
-                             f"{_SOURCE_SEARCH_CELLS} cells of the goal {self.goal_xy} in "
-                             f"workspace {workspace.name!r}; move the goal away from obstacles")
-        sr, sc, source_cost = source
-        cost = dijkstra_8(free, sr, sc, source_cost) * self.cell_m
-        cost.flags.writeable = False
-        self.cost_m: np.ndarray = cost
-        """Path length from each cell centre to the goal [m], ``[row, col]``; inf if blocked."""
-
-    def _nearest_free(self, free: np.ndarray, gr: int, gc: int
-                      ) -> tuple[int, int, float] | None:
-        rows, cols = free.shape
-        best: tuple[int, int, float] | None = None
-        k = _SOURCE_SEARCH_CELLS
-        for r in range(max(gr - k, 0), min(gr + k + 1, rows)):
-            for c in range(max(gc - k, 0), min(gc + k + 1, cols)):
-                if free[r, c]:
-                    cx, cy = geometry.cell_centre(r, c, self.cell_m)
-                    d = math.hypot(cx - self.goal_xy[0], cy - self.goal_xy[1]) / self.cell_m
-                    if best is None or d < best[2]:
-                        best = (r, c, d)
-        return best
-
-    def distance_m(self, x: float, y: float) -> float:
-        """Path length from ``(x, y)`` to the goal [m]; inf if no free cell is adjacent."""
-        cell = self.cell_m
-        rows, cols = self.cost_m.shape
-        col = min(max(int(x / cell), 0), cols - 1)
-        row = min(max(int(y / cell), 0), rows - 1)
-        best = math.inf
-        cost = self.cost_m
-        for r in range(max(row - 1, 0), min(row + 2, rows)):
-            cy = (r + 0.5) * cell
-            for c in range(max(col - 1, 0), min(col + 2, cols)):
-                base = cost[r, c]
-                if base < best:
-                    d = base + math.hypot((c + 0.5) * cell - x, cy - y)
-                    if d < best:
-                        best = d
-        return float(best)
+__all__ = ["DEFAULT_FIELD_CELL_M", "GoalDistanceField"]

@@ -25,8 +25,8 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Point, Polygon, box
 
-from hvff_gym import geometry as geo
 from hvff_gym._config import check_finite, coerce_config, is_int, is_real, plain_numbers
+from hvff_gym.planning import _compat as geo
 from hvff_gym.workspace import (
     DEFAULT_ROBOT_DIAMETER_M,
     MAX_ROBOT_DIAMETER_M,

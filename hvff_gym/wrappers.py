@@ -18,7 +18,7 @@ import gymnasium as gym
 import numpy as np
 
 from hvff_gym._config import is_real
-from hvff_gym.distance_field import GoalDistanceField
+from hvff_gym.planning._compat import GoalDistanceField
 
 _MAX_DRAWS = 10_000
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -17,8 +18,21 @@ from hvff_gym import (
     generate_workspace,
     procedural,
 )
-from hvff_gym import geometry as geo
+from hvff_gym.planning import clusters, cspace, paths, search, traps
 from hvff_gym.procedural import PASSAGE_MARGIN_M
+
+
+def _ends(ws: Workspace) -> tuple[tuple[float, float], tuple[float, float]]:
+    return (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y)
+
+
+def _exists(ws: Workspace, monotone: search.Monotone = None, **kwargs: Any) -> bool:
+    return search.path_exists(ws.scene(), *_ends(ws), monotone, **kwargs)
+
+
+def _path(ws: Workspace, monotone: search.Monotone = None,
+          **kwargs: Any) -> list[tuple[float, float]] | None:
+    return search.shortest_path(ws.scene(), *_ends(ws), monotone, **kwargs)
 
 # As tests/test_workspaces.py, on the generator's 0.1 m grid.
 CELL_M = 0.1
@@ -41,17 +55,18 @@ def test_generated_workspaces_are_valid_clear_and_solvable(seed: int, difficulty
     assert "procedural" in ws.description.lower() and f"seed {seed}," in ws.description
     s, g = (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y)
     assert math.dist(s, g) >= 8.0
-    assert geo.clearance_m(ws, s) >= 0.75 - 1e-3  # coordinates are rounded to the millimetre
-    assert geo.clearance_m(ws, g) >= 0.75 - 1e-3
+    # Coordinates are rounded to the millimetre.
+    assert cspace.clearance_m(ws.scene(), s) >= 0.75 - 1e-3
+    assert cspace.clearance_m(ws.scene(), g) >= 0.75 - 1e-3
     # The shipped workspaces' solvability check, called as tests/test_workspaces.py does.
-    assert geo.grid_path_exists(ws, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M, approx="under")
-    path = geo.grid_shortest_path(ws, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M, approx="under")
-    assert path is not None and geo.path_length(path) >= math.dist(s, g)
+    assert _exists(ws, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M, approx="under")
+    path = _path(ws, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M, approx="under")
+    assert path is not None and paths.path_length(path) >= math.dist(s, g)
     # Passages between separate obstacles, and to the walls, are at least 1 m (or closed).
-    clusters = [poly for poly, _ in geo.obstacle_clusters(ws)]
+    solids = [poly for poly, _ in clusters.obstacle_clusters(ws.scene().obstacles)]
     walls = [LineString(seg) for seg in ws.wall_segments()]
-    gaps = [a.distance(b) for i, a in enumerate(clusters) for b in clusters[i + 1:]]
-    gaps += [c.distance(w) for c in clusters for w in walls]
+    gaps = [a.distance(b) for i, a in enumerate(solids) for b in solids[i + 1:]]
+    gaps += [c.distance(w) for c in solids for w in walls]
     assert all(gap >= 1.0 - 2e-3 or gap < 1e-9 for gap in gaps)
 
 
@@ -79,7 +94,7 @@ def test_difficulty_brings_traps_onto_the_line_of_sight() -> None:
     hard = [generate_workspace(k, ProceduralParams(difficulty=1.0)) for k in seeds]
 
     def blocked(ws: Workspace) -> bool:
-        return geo.segment_crosses_obstacle(ws, (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y))
+        return cspace.segment_crosses_obstacle(ws.scene(), *_ends(ws))
 
     def concave_share(wss: list[Workspace]) -> float:
         flags = [_is_concave(w, i) for w in wss for i in range(len(w.obstacles))]
@@ -88,7 +103,7 @@ def test_difficulty_brings_traps_onto_the_line_of_sight() -> None:
     assert sum(blocked(w) for w in hard) >= 12
     assert concave_share(hard) > concave_share(easy) + 0.3
     # A deep line-of-sight trap, as the paper's workspaces have, in most hard ones.
-    deep = [t for w in hard if (t := geo.line_of_sight_trap(w)) is not None
+    deep = [t for w in hard if (t := traps.line_of_sight_trap(w.scene(), *_ends(w))) is not None
             and t.travel_in_pocket_m >= 1.0]
     assert len(deep) >= 8
 

@@ -15,13 +15,14 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import Literal
+from typing import Any, Literal
 
 import pytest
 from shapely.geometry import LineString, Point
 
 from hvff_gym import Workspace, load_workspace, shipped_workspace_names
-from hvff_gym import geometry as geo
+from hvff_gym.planning import clusters, cspace, paths, search, traps
+from hvff_gym.planning.grid import BoolGrid, free_grid, point_to_cell
 
 PAPER_WORKSPACES = ("SPSet01", "SPSet02", "SPSet04", "SPSet05", "SPSet06", "SPSet07",
                     "SPSet08", "Fig2-UTrap", "Fig3a-Star", "Fig3b-TouchingPair")
@@ -33,6 +34,19 @@ NO_X_MONOTONE = ("SPSet07", "SPSet08")
 FIGURE = {"SPSet01": "Fig. 5a", "SPSet02": "Fig. 6a", "SPSet04": "Fig. 7a", "SPSet05": "Fig. 8a",
           "SPSet06": "Fig. 9a", "SPSet07": "Fig. 10a", "SPSet08": "Fig. 11a",
           "Fig2-UTrap": "Fig. 2", "Fig3a-Star": "Fig. 3a", "Fig3b-TouchingPair": "Fig. 3b"}
+
+
+def _ends(ws: Workspace) -> tuple[tuple[float, float], tuple[float, float]]:
+    return (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y)
+
+
+def _exists(ws: Workspace, monotone: search.Monotone = None, **kwargs: Any) -> bool:
+    return search.path_exists(ws.scene(), *_ends(ws), monotone, **kwargs)
+
+
+def _path(ws: Workspace, monotone: search.Monotone = None,
+          **kwargs: Any) -> list[tuple[float, float]] | None:
+    return search.shortest_path(ws.scene(), *_ends(ws), monotone, **kwargs)
 
 PASSAGE_MARGIN_M = 0.25
 """Extra clearance that turns the 0.5 m robot into a 1.0 m wide envelope [m]."""
@@ -59,13 +73,13 @@ def _toward_goal(ws: Workspace, axis: Literal["x", "y"]) -> Literal["+x", "-x", 
     return "+y" if ws.goal.y >= ws.start.y else "-y"
 
 
-def _monotone_exists(ws: Workspace, grid: geo.BoolGrid,
+def _monotone_exists(ws: Workspace, grid: BoolGrid,
                      monotone: Literal["+x", "-x", "+y", "-y"],
                      start: tuple[float, float]) -> bool:
     shape = (int(grid.shape[0]), int(grid.shape[1]))
-    return geo.cells_connected(grid, geo.point_to_cell(start, CELL_M, shape),
-                               geo.point_to_cell((ws.goal.x, ws.goal.y), CELL_M, shape),
-                               monotone)
+    return search.cells_connected(grid, point_to_cell(start, CELL_M, shape),
+                                  point_to_cell((ws.goal.x, ws.goal.y), CELL_M, shape),
+                                  monotone)
 
 
 def test_the_paper_workspaces_are_shipped() -> None:
@@ -93,20 +107,20 @@ def test_loads_round_trips_and_says_it_is_a_reconstruction(name: str) -> None:
 @pytest.mark.parametrize("name", shipped_workspace_names())
 def test_start_and_goal_keep_clear_of_obstacles_and_walls(name: str) -> None:
     ws = load_workspace(name)
-    assert geo.clearance_m(ws, (ws.start.x, ws.start.y)) >= 0.75
-    assert geo.clearance_m(ws, (ws.goal.x, ws.goal.y)) >= 0.75
+    assert cspace.clearance_m(ws.scene(), (ws.start.x, ws.start.y)) >= 0.75
+    assert cspace.clearance_m(ws.scene(), (ws.goal.x, ws.goal.y)) >= 0.75
 
 
 @pytest.mark.parametrize("name", shipped_workspace_names())
 def test_solvable_through_passages_at_least_one_metre_wide(name: str) -> None:
     ws = load_workspace(name)
     # Under-approximated free space for a 1.0 m envelope: the path found is certain.
-    assert geo.grid_path_exists(ws, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M, approx="under")
-    path = geo.grid_shortest_path(ws, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M,
+    assert _exists(ws, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M, approx="under")
+    path = _path(ws, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M,
                                    approx="under")
     assert path is not None
     straight = math.dist((ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y))
-    assert straight <= geo.path_length(path) < 3.0 * straight
+    assert straight <= paths.path_length(path) < 3.0 * straight
 
 
 # ------------------------------------------------------------------ Table 2 claims
@@ -117,12 +131,12 @@ def test_a_y_monotone_path_exists(name: str) -> None:
     ws = load_workspace(name)
     mono = _toward_goal(ws, "y")
     assert mono == "+y"
-    grid = geo.free_grid(ws, CELL_M, approx="under")
+    grid = free_grid(ws.scene(), CELL_M, approx="under")
     for start in _jittered_starts(ws):
         assert _monotone_exists(ws, grid, mono, start), start
-    assert geo.grid_path_exists(ws, mono, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M,
+    assert _exists(ws, mono, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M,
                                 approx="under")
-    path = geo.grid_shortest_path(ws, mono, cell_m=0.1, approx="under")
+    path = _path(ws, mono, cell_m=0.1, approx="under")
     assert path is not None
     ys = [p[1] for p in path[1:-1]]
     assert all(b >= a for a, b in itertools.pairwise(ys))
@@ -132,17 +146,17 @@ def test_a_y_monotone_path_exists(name: str) -> None:
 def test_no_y_monotone_path_exists(name: str) -> None:
     ws = load_workspace(name)
     mono = _toward_goal(ws, "y")
-    grid = geo.free_grid(ws, CELL_M, approx="over")
+    grid = free_grid(ws.scene(), CELL_M, approx="over")
     for start in _jittered_starts(ws):
         assert not _monotone_exists(ws, grid, mono, start), start
     # ... while an unrestricted path exists.
-    assert geo.grid_path_exists(ws, approx="under")
+    assert _exists(ws, approx="under")
 
 
 @pytest.mark.parametrize("name", NO_X_MONOTONE)
 def test_no_x_monotone_path_exists(name: str) -> None:
     ws = load_workspace(name)
-    grid = geo.free_grid(ws, CELL_M, approx="over")
+    grid = free_grid(ws.scene(), CELL_M, approx="over")
     for start in _jittered_starts(ws):
         for mono in ("+x", "-x", "+y", "-y"):  # the start-to-goal ones, and the trivial ones
             assert not _monotone_exists(ws, grid, mono, start), (mono, start)
@@ -151,11 +165,11 @@ def test_no_x_monotone_path_exists(name: str) -> None:
 def test_spset04_is_passable_only_through_its_narrow_gaps() -> None:
     ws = load_workspace("SPSet04")
     # A 1.0 m envelope passes (y-monotonically) ...
-    assert geo.grid_path_exists(ws, "+y", margin_m=PASSAGE_MARGIN_M, approx="under")
+    assert _exists(ws, "+y", margin_m=PASSAGE_MARGIN_M, approx="under")
     # ... a 1.33 m one (the gaps are 1.2 m) finds no path at all, monotone or not: every route
     # runs through the narrow gaps.
-    assert not geo.grid_path_exists(ws, margin_m=0.45, approx="over")
-    assert not geo.grid_path_exists(ws, "+y", margin_m=0.45, approx="over")
+    assert not _exists(ws, margin_m=0.45, approx="over")
+    assert not _exists(ws, "+y", margin_m=0.45, approx="over")
 
 
 def test_spset01_is_cluttered_with_small_convex_obstacles_and_wide_passages() -> None:
@@ -165,17 +179,18 @@ def test_spset01_is_cluttered_with_small_convex_obstacles_and_wide_passages() ->
     for p in polys:
         assert p.convex_hull.area == pytest.approx(p.area)
         assert p.area <= 2.5
-    assert [idx for _, idx in geo.obstacle_clusters(ws)] == [(i,) for i in range(len(polys))]
+    found = clusters.obstacle_clusters(ws.scene().obstacles)
+    assert [idx for _, idx in found] == [(i,) for i in range(len(polys))]
     assert min(a.distance(b) for i, a in enumerate(polys) for b in polys[i + 1:]) >= 1.0
 
 
 @pytest.mark.parametrize("name", PAPER_WORKSPACES)
 def test_no_passage_between_separate_obstacles_is_narrower_than_one_metre(name: str) -> None:
     ws = load_workspace(name)
-    clusters = [poly for poly, _ in geo.obstacle_clusters(ws)]
+    solids = [poly for poly, _ in clusters.obstacle_clusters(ws.scene().obstacles)]
     walls = [LineString(seg) for seg in ws.wall_segments()]
-    gaps = [a.distance(b) for i, a in enumerate(clusters) for b in clusters[i + 1:]]
-    gaps += [c.distance(w) for c in clusters for w in walls]
+    gaps = [a.distance(b) for i, a in enumerate(solids) for b in solids[i + 1:]]
+    gaps += [c.distance(w) for c in solids for w in walls]
     assert min(g for g in gaps if g > 1e-9) >= 1.0
 
 
@@ -186,12 +201,13 @@ def test_no_passage_between_separate_obstacles_is_narrower_than_one_metre(name: 
 def test_line_of_sight_is_blocked_by_a_deep_concave_trap(name: str) -> None:
     ws = load_workspace(name)
     s, g = (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y)
-    assert geo.segment_crosses_obstacle(ws, s, g)
-    trap = geo.line_of_sight_trap(ws, known_only=True)
+    assert cspace.segment_crosses_obstacle(ws.scene(), s, g)
+    trap = traps.line_of_sight_trap(ws.scene(known_only=True), *_ends(ws))
     assert trap is not None
     # Driving straight, the robot goes well into the concavity before it touches anything.
     assert trap.travel_in_pocket_m >= 1.5
-    assert geo.clearance_m(ws, trap.contact_xy) == pytest.approx(ws.robot_radius_m, abs=1e-6)
+    assert cspace.clearance_m(ws.scene(), trap.contact_xy) == pytest.approx(ws.robot_radius_m,
+                                                                          abs=1e-6)
 
 
 @pytest.mark.parametrize("name", ("SPSet07", "SPSet08"))
@@ -199,7 +215,7 @@ def test_goal_sits_in_a_pocket_facing_away_from_the_start(name: str) -> None:
     ws = load_workspace(name)
     g = Point(ws.goal.x, ws.goal.y)
     s = (ws.start.x, ws.start.y)
-    pockets = [(poly, idx) for poly, idx in geo.obstacle_clusters(ws)
+    pockets = [(poly, idx) for poly, idx in clusters.obstacle_clusters(ws.scene().obstacles)
                if poly.convex_hull.contains(g)]
     assert len(pockets) == 1
     poly, _ = pockets[0]

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import hvff_gym  # noqa: F401 - registers the ids
-from hvff_gym.distance_field import GoalDistanceField
+from hvff_gym.planning.distance_field import GoalDistanceField
 from hvff_gym.wrappers import ExploringStarts
 
 
@@ -18,7 +18,7 @@ def test_drawn_starts_are_free_reachable_and_about_the_requested_share() -> None
                           min_goal_distance_m=1.0)
     inner = env.unwrapped
     ws = inner.workspace
-    field = GoalDistanceField(ws)
+    field = GoalDistanceField(ws.scene(), (ws.goal.x, ws.goal.y))
     nominal = (ws.start.x, ws.start.y)
     drawn = 0
     for k in range(60):

@@ -38,8 +38,8 @@ import numpy as np
 import hvff_gym  # noqa: F401 - registers the ids
 from baselines.imitation.expert import DEFAULT_REPLAN_DISTANCE_M, OracleLabeller
 from baselines.imitation.student import StudentObservation, StudentPolicy, deterministic_action
+from hvff_gym.planning import shortest_feasible_length_m
 from hvff_gym.policies.base import Info, Policy, rollout
-from hvff_gym.policies.oracle import shortest_feasible_length_m
 
 TRAIN_SEED_BASE = 1_000_000
 """Training episode seeds are ``TRAIN_SEED_BASE * (1 + seed) + 10_000 * round + episode``."""
@@ -334,7 +334,9 @@ def evaluate(factory: Callable[[gym.Env], Policy], episodes: int, first_seed: in
                 x0, y0 = float(run.poses[0, 0]), float(run.poses[0, 1])
                 inner: Any = env.unwrapped
                 try:
-                    ref = shortest_feasible_length_m(inner.workspace, (x0, y0))
+                    ws = inner.workspace
+                    ref = shortest_feasible_length_m(ws.scene(), (x0, y0),
+                                                     (ws.goal.x, ws.goal.y))
                     effs.append((ref - inner.goal_radius_m) / run.info["path_length_m"])
                 except ValueError:
                     pass

@@ -164,19 +164,19 @@ def check_solvable(specs: list[WorkspaceSpec]) -> None:
     """Refuse a valid but unsolvable workspace before anything runs.
 
     Solvable means what the oracle needs: a collision-free path from the nominal start to
-    the goal for the robot's diameter, as :func:`hvff_gym.policies.oracle.plan_path` finds
+    the goal for the robot's diameter, as :func:`hvff_gym.planning.plan_path` finds
     it on its grid with no margin (the oracle would otherwise fail in every episode).
 
     Raises:
         BenchInputError: naming the file, the start, the goal and the robot's diameter.
     """
-    from hvff_gym.policies.oracle import plan_path
+    from hvff_gym.planning import plan_path
 
     for spec in specs:
         ws = spec.workspace
         start, goal = (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y)
         try:
-            plan_path(ws, start, goal, margin_m=0.0)
+            plan_path(ws.scene(), start, goal, margin_m=0.0)
         except ValueError:
             raise BenchInputError(
                 f"{ws.source}: no feasible path from start ({start[0]:g}, {start[1]:g}) to "

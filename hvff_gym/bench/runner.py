@@ -37,8 +37,8 @@ import numpy as np
 
 from hvff_gym.bench.metrics import Episode, EpisodeRun, smoothness_rad_per_m
 from hvff_gym.bench.registry import WorkspaceSpec, make_env, make_policy
+from hvff_gym.planning import shortest_feasible_length_m
 from hvff_gym.policies.base import Policy
-from hvff_gym.policies.oracle import shortest_feasible_length_m
 
 
 @dataclass(frozen=True)
@@ -82,7 +82,9 @@ def _reference_length_m(spec: WorkspaceSpec, start_xy: tuple[float, float]) -> f
     key = (spec.key, *start_xy)
     if key not in _REFERENCES:
         try:
-            _REFERENCES[key] = shortest_feasible_length_m(spec.workspace, start_xy)
+            ws = spec.workspace
+            _REFERENCES[key] = shortest_feasible_length_m(ws.scene(), start_xy,
+                                                          (ws.goal.x, ws.goal.y))
         except ValueError:
             _REFERENCES[key] = None
     return _REFERENCES[key]

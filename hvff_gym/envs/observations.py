@@ -23,9 +23,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from hvff_gym import geometry
-from hvff_gym.distance_field import DEFAULT_FIELD_CELL_M, GoalDistanceField
 from hvff_gym.known_map import KnownMap
+from hvff_gym.planning import _compat as geometry
+from hvff_gym.planning._compat import DEFAULT_FIELD_CELL_M, GoalDistanceField
 from hvff_gym.workspace import GoalPoint, StartPose, Workspace
 
 Channel = Literal["cost", "obstacles"]

@@ -46,6 +46,7 @@ import shapely
 from shapely.geometry import Polygon, box
 
 from hvff_gym.known_map import KnownMap
+from hvff_gym.planning.visibility import FreeSpace, VisibilityGraph
 from hvff_gym.policies.base import Info
 from hvff_gym.policies.vff import Vector, VFFParams, VFFPolicy
 from hvff_gym.policies.virtual import (
@@ -62,7 +63,6 @@ from hvff_gym.policies.virtual import (
     pocket_containing,
     virtual_goal_chain,
 )
-from hvff_gym.visibility import FreeSpace, VisibilityGraph
 from hvff_gym.workspace import Obstacle
 
 
@@ -207,7 +207,7 @@ class HVFFPolicy(VFFPolicy):
         self.pockets = find_pockets(known_map)
         self.openings = find_narrow_openings(known_map)
         d = self.hvff_params.virtual_goal_clearance_m
-        self.graph = VisibilityGraph.from_known_map(known_map, clearance_m=d)
+        self.graph = VisibilityGraph.from_scene(known_map.scene(), clearance_m=d)
         # Moving on to a later virtual goal needs a wider sight line than placing one: a
         # segment that just keeps the robot radius may run diagonally through a narrow gap,
         # which VFF's repulsion from both sides will not let the robot follow. So a later
@@ -246,7 +246,8 @@ class HVFFPolicy(VFFPolicy):
             if chain is None:
                 # At clearance d the goal may be walled off; the paper's minimum (the radius)
                 # is the last resort before plain VFF.
-                fallback = VisibilityGraph.from_known_map(km, clearance_m=km.robot_radius_m)
+                fallback = VisibilityGraph.from_scene(km.scene(),
+                                                     clearance_m=km.robot_radius_m)
                 chain = virtual_goal_chain(fallback, robot, goal)
             if chain is not None:
                 goals = tuple(chain.virtual_goals)

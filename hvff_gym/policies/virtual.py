@@ -16,7 +16,7 @@ The paper's pieces and where they are:
   :func:`place_virtual_obstacle` is Step 5.
 * ``T_nso`` (Section 4.1.4.1): :func:`find_narrow_openings` and
   :func:`narrow_opening_index`.
-* The VGC (Sections 4.1.3-4.1.4.2): :class:`~hvff_gym.visibility.VisibilityGraph` and
+* The VGC (Sections 4.1.3-4.1.4.2): :class:`~hvff_gym.planning.visibility.VisibilityGraph` and
   :func:`virtual_goal_chain`. A shortest path on the visibility graph of the inflated known
   obstacles is the backtracking chain of the paper with every condition met at once: each
   virtual goal is next to an obstacle vertex at clearance ``d`` (a node of the graph), each
@@ -45,7 +45,8 @@ from shapely.geometry.base import BaseGeometry
 from shapely.ops import substring, unary_union
 
 from hvff_gym.known_map import KnownMap
-from hvff_gym.visibility import (
+from hvff_gym.planning import clusters
+from hvff_gym.planning.visibility import (
     EPS_M,
     FreeSpace,
     Point2,
@@ -128,22 +129,7 @@ def obstacle_groups(known_map: KnownMap, gap_m: float | None = None) -> list[tup
     Groups are sorted by their smallest index; indices refer to ``known_map.obstacles``.
     """
     link = known_map.robot_diameter_m if gap_m is None else gap_m
-    polys = [o.polygon for o in known_map.obstacles]
-    parent = list(range(len(polys)))
-
-    def find(i: int) -> int:
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    for i, j in itertools.combinations(range(len(polys)), 2):
-        if polys[i].distance(polys[j]) < link:
-            parent[find(i)] = find(j)
-    groups: dict[int, list[int]] = {}
-    for i in range(len(polys)):
-        groups.setdefault(find(i), []).append(i)
-    return sorted((tuple(sorted(g)) for g in groups.values()), key=min)
+    return clusters.obstacle_groups(known_map.scene().obstacles, link)
 
 
 def _group_solid(polys: Sequence[Polygon], radius_m: float) -> BaseGeometry:
@@ -553,7 +539,7 @@ def _free_space(known_map: KnownMap) -> FreeSpace:
     if space is None:
         if len(_FREE_SPACE_CACHE) > 64:  # a benchmark sweeping many maps: bound the memory
             _FREE_SPACE_CACHE.clear()
-        space = _FREE_SPACE_CACHE[key] = FreeSpace.from_known_map(known_map)
+        space = _FREE_SPACE_CACHE[key] = FreeSpace.from_scene(known_map.scene())
     return space
 
 

@@ -10,8 +10,8 @@ import pytest
 
 import hvff_gym
 from hvff_gym import ProceduralParams, generate_workspace
-from hvff_gym import geometry as geo
 from hvff_gym.envs import RANDOM_ENV_ID, random_max_episode_steps
+from hvff_gym.planning import cspace
 
 
 def test_made_with_a_step_limit_for_the_field() -> None:
@@ -62,7 +62,7 @@ def test_spaces_stay_fixed_and_the_world_follows_the_workspace() -> None:
         # The ray caster and contact geometry are those of the new workspace: the reported
         # clearance is the rim's distance to this workspace's nearest obstacle or wall.
         x, y, _ = info["pose"]
-        expected = geo.clearance_m(ws, (x, y)) - ws.robot_radius_m
+        expected = cspace.clearance_m(ws.scene(), (x, y)) - ws.robot_radius_m
         assert info["clearance_m"] == pytest.approx(expected, abs=1e-6)
         # Placement checks use the new obstacles too (the same seed draws the same workspace,
         # so options can refer to it).

@@ -12,10 +12,10 @@ import pytest
 import hvff_gym
 from hvff_gym.envs import env_id
 from hvff_gym.known_map import KnownMap
+from hvff_gym.planning.visibility import FreeSpace
 from hvff_gym.policies import SCRIPTED_POLICIES, HVFFParams, HVFFPlusPolicy, HVFFPolicy
 from hvff_gym.policies.base import rollout
 from hvff_gym.policies.vff import VFFPolicy
-from hvff_gym.visibility import FreeSpace
 
 TRIALS = 15  # the paper's Table 2 rates are out of 15 runs (93.3 % = 14/15)
 

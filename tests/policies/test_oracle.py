@@ -14,15 +14,10 @@ import shapely
 from shapely.geometry import LineString
 
 import hvff_gym
-from hvff_gym import geometry
 from hvff_gym.envs.navigation import NavigationEnv
+from hvff_gym.planning import shortest_feasible_length_m
 from hvff_gym.policies.base import Policy, rollout
-from hvff_gym.policies.oracle import (
-    DEFAULT_MARGIN_M,
-    PathFollowerPolicy,
-    plan_path,
-    shortest_feasible_length_m,
-)
+from hvff_gym.policies.oracle import DEFAULT_MARGIN_M, PathFollowerPolicy
 
 TRIALS = 15
 LENGTH_TOLERANCE = 0.15
@@ -80,34 +75,6 @@ def test_oracle_reaches_every_shipped_goal_without_contact(name: str) -> None:
     assert not failures, f"{name}: failed trials (seed, success, collided, pose): {failures}"
 
 
-@pytest.mark.parametrize("name", hvff_gym.shipped_workspace_names())
-def test_planned_length_lies_between_straight_line_and_grid_path(name: str) -> None:
-    ws = hvff_gym.load_workspace(name)
-    start, goal = (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y)
-    plan = plan_path(ws, start, goal)
-    astar = geometry.grid_shortest_path(ws, margin_m=DEFAULT_MARGIN_M, start=start, goal=goal)
-    assert astar is not None
-    straight = math.dist(start, goal)
-    assert straight <= plan.length_m <= geometry.path_length(astar)
-    # The cached Dijkstra search finds a grid path exactly as short as geometry's A*.
-    assert plan.grid_length_m == pytest.approx(geometry.path_length(astar), abs=1e-9)
-    # Smoothing is worth something: at least 2 % shorter than the grid path.
-    assert plan.length_m < 0.98 * plan.grid_length_m
-    assert shortest_feasible_length_m(ws) == plan.length_m
-    np.testing.assert_array_equal(plan.points[0], start)
-    np.testing.assert_array_equal(plan.points[-1], goal)
-
-
-@pytest.mark.parametrize("name", hvff_gym.shipped_workspace_names())
-def test_planned_path_keeps_the_margin(name: str) -> None:
-    ws = hvff_gym.load_workspace(name)
-    plan = plan_path(ws, (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y))
-    # Every leg clears the obstacles by the margin, up to the grid's sub-millimetre error
-    # on legs between adjacent cell centres that the smoothing kept.
-    region = geometry.inflated_obstacles(ws, DEFAULT_MARGIN_M - 0.005)
-    assert not region.intersects(LineString(plan.points))
-
-
 def test_oracle_sees_unknown_obstacles() -> None:
     env = NavigationEnv(UNKNOWN_BLOCK)
     assert not env.known_map.obstacles  # nothing on the robot's map
@@ -144,14 +111,9 @@ def test_margin_is_shrunk_when_nothing_passes_at_the_requested_one() -> None:
     assert oracle.plan.margin_m == DEFAULT_MARGIN_M / 2
     assert oracle.plan.requested_margin_m == DEFAULT_MARGIN_M
     with pytest.raises(ValueError, match=r"keeps margin_m=0\.25"):
-        shortest_feasible_length_m(NARROW_GAP)
-    assert shortest_feasible_length_m(NARROW_GAP, margin_m=0.1) > 8.0
-
-
-def test_no_path_at_all_raises() -> None:
-    sealed = _workspace([{"vertices": [[0.0, 4.9], [10.0, 4.9], [10.0, 5.1], [0.0, 5.1]]}])
-    with pytest.raises(ValueError, match="no collision-free path"):
-        plan_path(sealed, (2.0, 2.0), (8.0, 8.0))
+        shortest_feasible_length_m(NARROW_GAP.scene(), (2.0, 2.0), (8.0, 8.0))
+    assert shortest_feasible_length_m(NARROW_GAP.scene(), (2.0, 2.0), (8.0, 8.0),
+                                      margin_m=0.1) > 8.0
 
 
 def test_two_runs_with_the_same_seed_are_bitwise_identical() -> None:
@@ -161,18 +123,6 @@ def test_two_runs_with_the_same_seed_are_bitwise_identical() -> None:
         _, _, poses = run_episode(env, PathFollowerPolicy.from_env(env), seed=4)
         trajectories.append(poses)
     np.testing.assert_array_equal(trajectories[0], trajectories[1])
-
-
-def test_cold_and_warm_planning_give_the_same_plan() -> None:
-    from hvff_gym.policies import oracle as oracle_module
-
-    ws = hvff_gym.load_workspace("SPSet07")
-    start, goal = (ws.start.x + 0.1, ws.start.y), (ws.goal.x, ws.goal.y)
-    warm = plan_path(ws, start, goal)
-    oracle_module._cost_to_go.cache_clear()
-    oracle_module._planning_grid.cache_clear()
-    cold = plan_path(ws, start, goal)
-    np.testing.assert_array_equal(warm.points, cold.points)
 
 
 def test_interface_and_name() -> None:

@@ -16,11 +16,11 @@ from shapely import affinity
 
 import hvff_gym
 from hvff_gym import Workspace
-from hvff_gym import geometry as geo
 from hvff_gym.known_map import KnownMap
+from hvff_gym.planning import paths, search
+from hvff_gym.planning.visibility import VisibilityGraph
 from hvff_gym.policies import virtual as vr
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
-from hvff_gym.visibility import VisibilityGraph
 from hvff_gym.workspace import Obstacle
 
 TOL = 1e-9
@@ -281,7 +281,7 @@ def test_narrow_opening_width_bounds() -> None:
 def test_virtual_goal_chain_on_every_shipped_workspace(name: str) -> None:
     ws, km = _shipped(name)
     robot, goal = (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y)
-    graph = VisibilityGraph.from_known_map(km)
+    graph = VisibilityGraph.from_scene(km.scene())
     assert graph.clearance_m == pytest.approx(km.robot_diameter_m)
     chain = vr.virtual_goal_chain(graph, robot, goal)
     assert chain is not None
@@ -311,23 +311,24 @@ def test_virtual_goal_chain_on_every_shipped_workspace(name: str) -> None:
     # ... and the chain is no longer than a grid path keeping the same clearance everywhere,
     # shortened by straight cuts that keep the radius (as the chain's own legs do).
     margin = graph.clearance_m - km.robot_radius_m
-    grid = geo.grid_shortest_path(ws, cell_m=0.1, margin_m=margin, known_only=True)
+    grid = search.shortest_path(ws.scene(known_only=True), (ws.start.x, ws.start.y),
+                                (ws.goal.x, ws.goal.y), cell_m=0.1, margin_m=margin)
     assert grid is not None
-    smooth = geo.smooth_path(ws, grid, margin_m=margin, known_only=True)
-    assert chain.length_m <= geo.path_length(smooth) + 0.05
-    assert chain.length_m <= geo.path_length(grid)
+    smooth = paths.smooth_path(ws.scene(known_only=True), grid, margin_m=margin)
+    assert chain.length_m <= paths.path_length(smooth) + 0.05
+    assert chain.length_m <= paths.path_length(grid)
 
 
 def test_chain_is_empty_when_the_goal_is_in_sight_and_none_when_walled_off() -> None:
     km = _known_map(_ws((8.0, 8.0), (1.0, 1.0), (7.0, 7.0), [_rect(3.0, 5.0, 5.0, 7.0)]))
-    graph = VisibilityGraph.from_known_map(km)
+    graph = VisibilityGraph.from_scene(km.scene())
     chain = vr.virtual_goal_chain(graph, (1.0, 1.0), (7.0, 2.0))
     assert chain is not None and chain.virtual_goals == ()
     assert chain.length_m == pytest.approx(math.dist((1.0, 1.0), (7.0, 2.0)))
     # A wall across the field with a 0.4 m gap (narrower than the 0.5 m robot): no path.
     walled = _known_map(_ws((8.0, 8.0), (1.0, 1.0), (7.0, 7.0),
                             [_rect(0.0, 3.9, 3.8, 4.1), _rect(4.2, 3.9, 8.0, 4.1)]))
-    assert vr.virtual_goal_chain(VisibilityGraph.from_known_map(walled), (1.0, 1.0),
+    assert vr.virtual_goal_chain(VisibilityGraph.from_scene(walled.scene()), (1.0, 1.0),
                                  (7.0, 7.0)) is None
 
 
@@ -339,7 +340,7 @@ def test_chain_passes_a_gap_too_narrow_for_a_node() -> None:
     km = _known_map(_ws((8.0, 8.0), (1.0, 1.0), (7.0, 7.0),
                         [_rect(0.0, 3.9, 3.6, 4.1), _rect(4.4, 3.9, 8.0, 4.1)]))
     for d in (None, km.robot_radius_m):
-        chain = vr.virtual_goal_chain(VisibilityGraph.from_known_map(km, d), (1.0, 1.0),
+        chain = vr.virtual_goal_chain(VisibilityGraph.from_scene(km.scene(), d), (1.0, 1.0),
                                       (7.0, 7.0))
         assert chain is not None
         legs = [(a, b) for a, b in itertools.pairwise(chain.path)
@@ -352,7 +353,7 @@ def test_chain_passes_a_gap_too_narrow_for_a_node() -> None:
 
 def test_query_from_a_robot_pressed_against_an_obstacle() -> None:
     _, km = _shipped("Fig2-UTrap")
-    graph = VisibilityGraph.from_known_map(km)
+    graph = VisibilityGraph.from_scene(km.scene())
     # Robot centre 0.24 m below the U's bottom-left arm tip (y = 6.5): 1 cm inside the radius.
     pressed = (6.35, 6.5 - 0.24)
     assert vr.clearance(km, pressed) == pytest.approx(0.24)
@@ -387,7 +388,7 @@ def test_visibility_and_clearance_checks() -> None:
 def test_arguments_are_validated() -> None:
     _, km = _shipped("Fig2-UTrap")
     with pytest.raises(ValueError, match=r"d >= 0.5 dia_robot"):
-        VisibilityGraph.from_known_map(km, clearance_m=0.2)
+        VisibilityGraph.from_scene(km.scene(), clearance_m=0.2)
     with pytest.raises(ValueError, match="robot_radius_m"):
         VisibilityGraph([], (8.0, 8.0), 0.0)
     with pytest.raises(ValueError, match="finite point"):

@@ -1,10 +1,9 @@
 """The occupancy grid the genetic-algorithm planners search: the KNOWN map only.
 
 A cell is free when the robot, centred at the cell's centre, keeps more than
-``robot_radius + margin_m`` from every known obstacle and wall (the ``"centre"`` rule of
-:func:`hvff_gym.geometry.free_grid`, built here from a :class:`~hvff_gym.known_map.KnownMap`
-so that no unknown obstacle can leak in, and for any cell size: ``free_grid`` stops at
-0.25 m).
+``robot_radius + margin_m`` from every known obstacle and wall: the ``"centre"`` rule of
+the one grid, :func:`hvff_gym.planning.grid.free_grid`, on ``known_map.scene()`` (the
+known obstacles only, so that no unknown obstacle can leak in).
 
 Cell size is a documented choice (:data:`DEFAULT_CELL_M`): Geisler and Manikas (2002) and
 Sedighi et al. (2004) planned on a 16 x 16 grid, which on our 16 m workspaces is 1 m cells.
@@ -21,11 +20,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import shapely
 
-from hvff_gym import geometry
 from hvff_gym.known_map import KnownMap
-from hvff_gym.workspace import GoalPoint, StartPose, Workspace
+from hvff_gym.planning.grid import Cell, cell_centre, free_grid, point_to_cell
+from hvff_gym.planning.scene import Point2
 
 DEFAULT_CELL_M = 0.25
 """Default GA grid cell [m]: 64 x 64 cells on a 16 m field. A 1.0 m passage leaves a free
@@ -38,18 +36,7 @@ workspaces' 1.0 m passages stay open (``1.0 - 2 * (0.25 + 0.1) = 0.3`` m of free
 large enough, with the tracker's cross-track error of a few centimetres on straight legs,
 that the driven path does not touch an obstacle."""
 
-Cell = tuple[int, int]
-"""A grid cell ``(row, col)``: row is the y index from the bottom, col the x index."""
-
-
-def known_workspace(known_map: KnownMap) -> Workspace:
-    """A :class:`Workspace` holding the known map's obstacles only (start and goal are
-    placeholders), so that :mod:`hvff_gym.geometry` can be used on what a policy may know."""
-    w, h = known_map.size_m
-    return Workspace(name=known_map.name, description="known map (GA planning)",
-                     size_m=known_map.size_m, robot_diameter_m=known_map.robot_diameter_m,
-                     start=StartPose(0.5 * w, 0.5 * h, 0.0), goal=GoalPoint(0.5 * w, 0.5 * h),
-                     obstacles=known_map.obstacles, source=f"<known map of {known_map.name}>")
+__all__ = ["DEFAULT_CELL_M", "DEFAULT_MARGIN_M", "Cell", "PlanningGrid", "planning_grid"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -76,13 +63,13 @@ class PlanningGrid:
         """``(rows, cols)``."""
         return (int(self.free.shape[0]), int(self.free.shape[1]))
 
-    def cell_of(self, point: geometry.Point2) -> Cell:
+    def cell_of(self, point: Point2) -> Cell:
         """The cell containing ``point`` [m], clipped into the grid."""
-        return geometry.point_to_cell(point, self.cell_m, self.shape)
+        return point_to_cell(point, self.cell_m, self.shape)
 
-    def centre(self, cell: Cell) -> geometry.Point2:
+    def centre(self, cell: Cell) -> Point2:
         """The centre ``(x, y)`` [m] of ``cell``."""
-        return geometry.cell_centre(cell[0], cell[1], self.cell_m)
+        return cell_centre(cell[0], cell[1], self.cell_m)
 
     def nearest_free(self, cell: Cell) -> Cell | None:
         """``cell`` if free, else the nearest free cell within 3 cells, else None."""
@@ -129,12 +116,8 @@ def planning_grid(known_map: KnownMap, cell_m: float = DEFAULT_CELL_M,
         ValueError: for a cell size outside ``(0, 2]`` m or a negative margin.
     """
     _check(cell_m, margin_m)
-    region = geometry.inflated_obstacles(known_workspace(known_map), margin_m, known_only=True)
-    shapely.prepare(region)
-    w, h = known_map.size_m
-    rows, cols = math.ceil(h / cell_m - 1e-9), math.ceil(w / cell_m - 1e-9)
-    gx, gy = np.meshgrid((np.arange(cols) + 0.5) * cell_m, (np.arange(rows) + 0.5) * cell_m)
-    free = np.asarray(~shapely.intersects_xy(region, gx, gy), dtype=bool)
+    free = free_grid(known_map.scene(), cell_m, margin_m)
+    rows, cols = free.shape
     cumsum = np.zeros((rows, cols + 1), dtype=np.int64)
     cumsum[:, 1:] = np.cumsum(~free, axis=1)
     free_cells = np.argwhere(free).astype(np.int64)

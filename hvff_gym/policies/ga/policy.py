@@ -3,7 +3,7 @@
 :class:`GeislerGAPolicy` (``ga-geisler``) and :class:`SedighiGAPolicy` (``ga-sedighi``) run
 one GA at :meth:`GAPolicy.reset` from ``info["pose"]`` to ``info["goal"]`` on the known
 map's grid (:func:`~hvff_gym.policies.ga.grid.planning_grid`, built once per map and cached),
-turn the cell path into metres, shorten it by :func:`hvff_gym.geometry.smooth_path` on the
+turn the cell path into metres, shorten it by :func:`hvff_gym.planning.paths.smooth_path` on the
 known map at the grid's margin, and drive it with the oracle's
 :class:`~hvff_gym.policies.tracking.PurePursuitTracker`. If the GA found no feasible path
 the robot stays put and the episode times out: a failure, as in the paper, whose success
@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from hvff_gym import geometry
 from hvff_gym.known_map import KnownMap
+from hvff_gym.planning.paths import smooth_path
 from hvff_gym.policies.base import Info, ScriptedPolicy
 from hvff_gym.policies.ga.geisler import GAResult, GeislerParams, plan_geisler
 from hvff_gym.policies.ga.grid import (
@@ -28,7 +28,6 @@ from hvff_gym.policies.ga.grid import (
     DEFAULT_MARGIN_M,
     Cell,
     PlanningGrid,
-    known_workspace,
     planning_grid,
 )
 from hvff_gym.policies.ga.sedighi import SedighiParams, plan_sedighi
@@ -92,8 +91,7 @@ class GAPolicy(ScriptedPolicy):
             self.planned_path = np.zeros((0, 2))
             return
         raw = [(x, y), *(self.grid.centre(c) for c in self.result.cells), (gx, gy)]
-        smooth = geometry.smooth_path(known_workspace(self.known_map), raw,
-                                      self.grid.margin_m, known_only=True)
+        smooth = smooth_path(self.known_map.scene(), raw, self.grid.margin_m)
         self.planned_path = np.asarray(smooth, dtype=np.float64).reshape(-1, 2)
         self.tracker.set_path(self.planned_path)
 
