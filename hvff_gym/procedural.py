@@ -269,7 +269,12 @@ def _draw_endpoints(rng: np.random.Generator, p: ProceduralParams
 
 def _line_of_sight_trap(d: _Draw, start: tuple[float, float], goal: tuple[float, float],
                         depth_m: float) -> None:
-    """A U or V across the start-goal segment, its opening toward the start."""
+    """A U or V across the start-goal segment, its opening toward the start, kept only if
+    it is a line-of-sight trap by the one definition (:mod:`hvff_gym.planning.traps`)."""
+    from hvff_gym.planning.scene import Scene
+    from hvff_gym.planning.traps import line_of_sight_trap
+
+    radius = 0.5 * d.p.robot_diameter_m
     sx, sy = start
     gx, gy = goal
     # Local +y (the opening) must point from the trap toward the start.
@@ -279,7 +284,8 @@ def _line_of_sight_trap(d: _Draw, start: tuple[float, float], goal: tuple[float,
         t = d.rng.uniform(0.45, 0.7)  # the base sits this far along the way to the goal
         base = (sx + t * (gx - sx), sy + t * (gy - sy))
         poly = _place(shape, angle, base)
-        if d.fits(poly):
+        if d.fits(poly) and line_of_sight_trap(Scene(d.p.size_m, (poly,), radius), start,
+                                               goal) is not None:
             d.polygons.append(poly)
             return
 
