@@ -1,4 +1,4 @@
-"""Compiled certainty-grid update (numba, ``cache=True``): exact beam traversal.
+"""Compiled certainty-grid update of Section 3.1.1 (numba, ``cache=True``): exact beam traversal.
 
 Each beam walks the cells it crosses with Amanatides and Woo's voxel traversal (1987), so
 every cell the beam passes through, however short the chord, is visited once. About 10 us

@@ -9,9 +9,10 @@ the beam crossed lose ``decrement`` (floored at 0), so evidence builds up where 
 keep ending and fades where they pass through.
 
 Beam traversal is exact: each beam walks every cell it passes through (Amanatides and Woo's
-voxel traversal, compiled with numba in ``_grid_kernel``), about 10 us for 24 beams of 4 m
-in 0.1 m cells. An earlier numpy version sampled the beams at half-cell spacing; it took
-about 100 us and missed the cells a beam clips at a corner (12 % of crossed cells).
+voxel traversal, compiled with numba in :mod:`~hvff_gym.policies.vff._grid_kernel`), about
+10 us for 24 beams of 4 m in 0.1 m cells. An earlier numpy version sampled the beams at
+half-cell spacing; it took about 100 us and missed the cells a beam clips at a corner (12 %
+of crossed cells).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import math
 import numpy as np
 
 from hvff_gym._config import check_finite
-from hvff_gym.policies import _grid_kernel
+from hvff_gym.policies.vff import _grid_kernel
 
 
 class CertaintyGrid:

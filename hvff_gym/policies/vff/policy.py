@@ -1,8 +1,8 @@
-"""The Virtual Force Field (VFF) of section 3.1, after Borenstein and Koren (1989).
+"""The VFF policy (Section 3.1, Models 20-27), after Borenstein and Koren (1989).
 
 Every step the policy
 
-1. updates a :class:`~hvff_gym.policies.certainty_grid.CertaintyGrid` from the range
+1. updates a :class:`~hvff_gym.policies.vff.certainty_grid.CertaintyGrid` from the range
    readings (section 3.1.1);
 2. sums the repulsion of the occupied cells of a ``w_s x w_s`` active window around the
    robot (Models 22-25), plus any extra sources a subclass adds;
@@ -29,7 +29,7 @@ import numpy as np
 from hvff_gym._config import check_finite
 from hvff_gym.known_map import KnownMap
 from hvff_gym.policies.base import Info, ScriptedPolicy, wrap_angle
-from hvff_gym.policies.certainty_grid import CertaintyGrid
+from hvff_gym.policies.vff.certainty_grid import CertaintyGrid
 
 Vector = tuple[float, float]
 """A 2-D vector or point ``(x, y)`` in the world frame."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hvff_gym.policies.certainty_grid import CertaintyGrid
+from hvff_gym.policies.vff.certainty_grid import CertaintyGrid
 
 
 def tiny() -> CertaintyGrid:
