@@ -1,6 +1,6 @@
 """Free space and the visibility graph of inflated polygonal obstacles in a walled field.
 
-Used by HVFF's Virtual Goal Concept (``hvff_gym.policies.virtual``) on the known obstacles,
+Used by HVFF's Virtual Goal Concept (:mod:`hvff_gym.policies.hvff.vgc`) on the known obstacles,
 and available to planners that know more. Pure shapely and numpy.
 """
 

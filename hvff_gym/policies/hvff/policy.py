@@ -1,4 +1,4 @@
-"""The Hybrid Virtual Force Field (HVFF): VFF + Virtual Obstacle + Virtual Goal Concepts.
+"""Step V of the paper (Section 5): the HVFF policy, VFF driven by the VOC and the VGC.
 
 The paper's Steps I-V (section 5) on the robot's sensors and a-priori map:
 
@@ -6,8 +6,8 @@ The paper's Steps I-V (section 5) on the robot's sensors and a-priori map:
 * Step II: at construction, the areas prone to local minima are mapped automatically:
   the concave pockets of each known obstacle and of each group of obstacles closer than the
   robot's diameter, each with its mouth ``p-p'``
-  (:func:`~hvff_gym.policies.virtual.find_pockets`), and the narrow openings between
-  obstacles (:func:`~hvff_gym.policies.virtual.find_narrow_openings`).
+  (:func:`~hvff_gym.policies.hvff.survey.find_pockets`), and the narrow openings between
+  obstacles (:func:`~hvff_gym.policies.hvff.survey.find_narrow_openings`).
 * Step III: at the start of an episode, ``I_LS`` (does the line of sight ``o-o'`` from robot
   to goal cross a mouth going into a trap?) and ``T_nso`` (are robot and goal on opposite
   sides of a narrow opening?). Neither: Step IV, plain VFF.
@@ -18,7 +18,7 @@ The paper's Steps I-V (section 5) on the robot's sensors and a-priori map:
 * VGC (sections 4.1.3-4.1.4.2): if ``f_voc = 1`` or ``T_nso = 1``, virtual goals are placed
   by backtracking from the real goal around the intervening known obstacles: the inner
   nodes of the shortest path on the visibility graph of the known obstacles inflated by the
-  virtual-goal clearance ``d`` (see :mod:`hvff_gym.policies.virtual` for why that chain meets
+  virtual-goal clearance ``d`` (see :mod:`hvff_gym.policies.hvff.vgc` for why that chain meets
   every condition of section 4.1.4.2).
 * Step V: VFF attracts toward the current virtual goal, moving on when it is reached or when
   a later one (or the real goal) comes into sight of the robot; the real goal last. "In
@@ -27,43 +27,36 @@ The paper's Steps I-V (section 5) on the robot's sensors and a-priori map:
   diagonally is one VFF cannot follow.
   Unknown obstacles are avoided by the VFF from the sensors alone.
 
-:class:`HVFFPlusPolicy` (``"hvff+"``) goes beyond the paper: it detects a local minimum
-from lack of progress and re-runs Steps II-V with the obstacles sensed so far (certainty
-grid cells above a threshold) added to the map, which lets it escape traps it was not told
-about. Its effect is reported separately from the paper's HVFF.
+:class:`~hvff_gym.policies.hvff.plus.HVFFPlusPolicy` (``"hvff+"``) adds stall detection and
+re-planning, beyond the paper.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import shapely
-from shapely.geometry import Polygon, box
 
 from hvff_gym.known_map import KnownMap
 from hvff_gym.policies.base import Info
-from hvff_gym.policies.vff import Vector, VFFParams, VFFPolicy
-from hvff_gym.policies.virtual import (
-    NarrowOpening,
-    Placement,
-    Pocket,
-    VirtualObstacle,
-    find_narrow_openings,
-    find_pockets,
+from hvff_gym.policies.hvff.line_of_sight import (
     line_of_sight_index,
     mouth_crossings,
     narrow_opening_index,
-    place_virtual_obstacle,
     pocket_containing,
-    virtual_goal_chain,
 )
+from hvff_gym.policies.hvff.survey import (
+    NarrowOpening,
+    Pocket,
+    find_narrow_openings,
+    find_pockets,
+)
+from hvff_gym.policies.hvff.vgc import virtual_goal_chain
+from hvff_gym.policies.hvff.voc import Placement, VirtualObstacle, place_virtual_obstacle
+from hvff_gym.policies.vff import Vector, VFFParams, VFFPolicy
 from hvff_gym.visibility import FreeSpace, VisibilityGraph
-from hvff_gym.workspace import Obstacle
 
 
 @dataclass(frozen=True)
@@ -116,28 +109,6 @@ class HVFFParams:
         if not isinstance(self.sight_check_every, int) or self.sight_check_every < 1:
             raise ValueError(f"HVFFParams.sight_check_every must be an int >= 1, got "
                              f"{self.sight_check_every!r}")
-
-
-@dataclass(frozen=True)
-class StallParams:
-    """Local-minimum detection and re-planning of :class:`HVFFPlusPolicy` (beyond the paper).
-
-    Attributes:
-        window_s: Length of the window over which progress is judged [s]. Ours, 15: long
-            enough that VFF's slow swing around a convex obstacle is not mistaken for a trap.
-        min_displacement_m: A stall is less net displacement than this over the window [m].
-            Ours, 1.0: two robot diameters.
-        sensed_certainty: Grid cells at or above this certainty become obstacles on the
-            re-planning map. Ours, 6: hit at least twice, so one noisy reading is not a wall.
-        cooldown_s: Least time between two re-plans [s]. Ours: the window length.
-        max_replans: Re-plans per episode at most. Ours, 8.
-    """
-
-    window_s: float = 15.0
-    min_displacement_m: float = 1.0
-    sensed_certainty: int = 6
-    cooldown_s: float = 15.0
-    max_replans: int = 8
 
 
 @dataclass(frozen=True)
@@ -356,100 +327,3 @@ class HVFFPolicy(VFFPolicy):
                 canvas.marker(vg, colour, size_px=6, shape="o")
                 canvas.text((vg[0] + 0.15, vg[1] + 0.15), f"VG{k + 1}", colour, size_px=13)
         super().draw(canvas)
-
-
-class HVFFPlusPolicy(HVFFPolicy):
-    """HVFF plus stall detection and re-planning with sensed obstacles (beyond the paper).
-
-    When the robot's net displacement over ``stall.window_s`` stays below
-    ``stall.min_displacement_m`` (a local minimum: the classic symptom), Steps II-V are re-run
-    on the a-priori map with the obstacles sensed so far (certainty grid cells at or above
-    ``stall.sensed_certainty``, as polygons) added, and virtual goals are placed from the
-    robot's position whatever I_LS says. Only sensor data is added: the unknown obstacles are
-    never read from a map.
-
-    Args:
-        known_map: The a-priori map (known obstacles only).
-        params: HVFF tuning.
-        stall: Stall detection and re-planning; see :class:`StallParams`.
-    """
-
-    name = "hvff+"
-
-    def __init__(self, known_map: KnownMap, params: HVFFParams | None = None,
-                 stall: StallParams | None = None) -> None:
-        super().__init__(known_map, params)
-        self.stall = stall if stall is not None else StallParams()
-        self.base_map = known_map
-        dt = known_map.drive.control_dt_s
-        self._window_steps = max(1, round(self.stall.window_s / dt))
-        self._cooldown_steps = max(1, round(self.stall.cooldown_s / dt))
-        self._history: deque[Vector] = deque(maxlen=self._window_steps + 1)
-        self._last_plan_step = 0
-        self.replans = 0
-
-    def reset(self, observation: np.ndarray, info: Info) -> None:
-        """New episode: back to the a-priori map, no history."""
-        if self.planning_map is not self.base_map:
-            self._map_for(self.base_map)
-        super().reset(observation, info)
-        self._history.clear()
-        self._last_plan_step = 0
-        self.replans = 0
-
-    def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
-        """Detect a stall, re-plan if one is found, then act as HVFF."""
-        x, y, _ = info["pose"]
-        robot = (float(x), float(y))
-        self._history.append(robot)
-        if self._stalled():
-            self._replan(robot, info)
-        return super().act(observation, info)
-
-    def _stalled(self) -> bool:
-        s = self.stall
-        if len(self._history) <= self._window_steps or self.replans >= s.max_replans:
-            return False
-        if self._steps - self._last_plan_step < self._cooldown_steps:
-            return False
-        return math.dist(self._history[0], self._history[-1]) < s.min_displacement_m
-
-    def _replan(self, robot: Vector, info: Info) -> None:
-        sensed = self.sensed_obstacles()
-        km = dataclasses.replace(self.base_map,
-                                 obstacles=self.base_map.obstacles + tuple(sensed))
-        self._map_for(km)
-        gx, gy = info["goal"]
-        self._adopt(self.make_plan(robot, (float(gx), float(gy)), force_goals=True,
-                                   replanned=True))
-        self.replans += 1
-        self._last_plan_step = self._steps
-        self._history.clear()
-
-    def sensed_obstacles(self) -> list[Obstacle]:
-        """Certainty-grid cells at or above the threshold, merged into simple polygons.
-
-        Cells within the robot's radius of each other are merged (the robot cannot pass
-        between them), then simplified to a tenth of the radius so the visibility graph
-        stays small.
-        """
-        g = self.grid
-        rows, cols = np.nonzero(g.values >= self.stall.sensed_certainty)
-        if rows.size == 0:
-            return []
-        c = g.cell_m
-        w, h = self.base_map.size_m
-        cells = shapely.box(cols * c, rows * c, (cols + 1) * c, (rows + 1) * c)
-        half_gap = 0.5 * self.base_map.robot_radius_m
-        merged = shapely.union_all(shapely.buffer(cells, half_gap, quad_segs=1))
-        merged = merged.buffer(-half_gap, quad_segs=1).intersection(box(0.0, 0.0, w, h))
-        out = []
-        for poly in getattr(merged, "geoms", [merged]):
-            if not isinstance(poly, Polygon) or poly.area < c * c:
-                continue
-            simple = Polygon(poly.exterior).simplify(0.1 * self.base_map.robot_radius_m)
-            if isinstance(simple, Polygon) and simple.is_valid and not simple.is_empty:
-                coords = tuple((float(px), float(py)) for px, py in simple.exterior.coords[:-1])
-                if len(coords) >= 3:
-                    out.append(Obstacle(vertices=coords, known=True))
-        return out

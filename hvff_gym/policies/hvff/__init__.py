@@ -1,0 +1,65 @@
+"""The Hybrid Virtual Force Field (HVFF) of the paper's Sections 4-5, one module per step.
+
+- :mod:`~hvff_gym.policies.hvff.survey`: Step II, the areas prone to local minima: the
+  pockets of the known obstacles and obstacle groups with their mouths ``p-p'``
+  (:func:`find_pockets`), and the narrow openings (:func:`find_narrow_openings`);
+- :mod:`~hvff_gym.policies.hvff.line_of_sight`: Step III, the trap test ``I_LS``
+  (:func:`line_of_sight_index`, Section 4.1.2) and ``T_nso`` (:func:`narrow_opening_index`,
+  Section 4.1.4.1);
+- :mod:`~hvff_gym.policies.hvff.voc`: the Virtual Obstacle Concept, Step 5 of Section
+  4.1.2.2 (:func:`place_virtual_obstacle`);
+- :mod:`~hvff_gym.policies.hvff.vgc`: the Virtual Goal Concept, Section 4.1.4
+  (:func:`virtual_goal_chain`);
+- :mod:`~hvff_gym.policies.hvff.policy`: Step V, :class:`HVFFPolicy` (``"hvff"``), VFF
+  toward the virtual goals with the virtual obstacle's push;
+- :mod:`~hvff_gym.policies.hvff.plus`: :class:`HVFFPlusPolicy` (``"hvff+"``), re-planning
+  from a stall with sensed obstacles (beyond the paper).
+"""
+
+from __future__ import annotations
+
+from hvff_gym.policies.hvff.line_of_sight import (
+    MouthCrossing,
+    line_of_sight_index,
+    mouth_crossings,
+    narrow_opening_crossings,
+    narrow_opening_index,
+    pocket_containing,
+)
+from hvff_gym.policies.hvff.plus import HVFFPlusPolicy, StallParams
+from hvff_gym.policies.hvff.policy import HVFFParams, HVFFPlan, HVFFPolicy
+from hvff_gym.policies.hvff.survey import (
+    NARROW_OPENING_MAX_DIAMETERS,
+    NarrowOpening,
+    Pocket,
+    find_narrow_openings,
+    find_pockets,
+    obstacle_groups,
+)
+from hvff_gym.policies.hvff.vgc import VirtualGoalChain, virtual_goal_chain
+from hvff_gym.policies.hvff.voc import Placement, VirtualObstacle, place_virtual_obstacle
+
+__all__ = [
+    "NARROW_OPENING_MAX_DIAMETERS",
+    "HVFFParams",
+    "HVFFPlan",
+    "HVFFPlusPolicy",
+    "HVFFPolicy",
+    "MouthCrossing",
+    "NarrowOpening",
+    "Placement",
+    "Pocket",
+    "StallParams",
+    "VirtualGoalChain",
+    "VirtualObstacle",
+    "find_narrow_openings",
+    "find_pockets",
+    "line_of_sight_index",
+    "mouth_crossings",
+    "narrow_opening_crossings",
+    "narrow_opening_index",
+    "obstacle_groups",
+    "place_virtual_obstacle",
+    "pocket_containing",
+    "virtual_goal_chain",
+]
