@@ -13,7 +13,8 @@ Geisler's GA on SPSet02 and SPSet05-08 is this limitation).
 Fitness (minimised), in cells: ``blocked_penalty * (blocked cells on the path) + length``,
 length being the horizontal cells moved plus one per row step. A path is feasible iff it
 visits no blocked cell. Operators: tournament selection, one-point crossover, and per-gene
-mutation (a small shift of the column, or a random free column of that row), with elitism.
+mutation (a small shift of the column, or a random free column of that row), with elitism,
+in the shared loop of :mod:`~hvff_gym.policies.ga.evolve`.
 The initial population mixes random free columns per row with noisy straight lines from the
 start column to the goal column. Fitness is evaluated for the whole population at once with
 per-row prefix sums of blocked cells.
@@ -25,25 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvff_gym.policies.ga.evolve import GAResult, check_ga_sizes, evolve
 from hvff_gym.policies.ga.grid import Cell, PlanningGrid
-
-
-def check_ga_sizes(params: object, population_size: int, generations: int,
-                   stall_generations: int, tournament_size: int, elite: int) -> None:
-    """Validate the counts every GA's parameters share; the message names ``params``' class.
-
-    Raises:
-        ValueError: naming the field, the value and the allowed range.
-    """
-    name = type(params).__name__
-    if population_size < 4 or generations < 1 or stall_generations < 1:
-        raise ValueError(f"{name}: population_size >= 4, generations >= 1 and "
-                         f"stall_generations >= 1 needed, got {params}")
-    if not 1 <= tournament_size <= population_size:
-        raise ValueError(f"{name}: tournament_size must be in [1, population_size], got "
-                         f"{tournament_size}")
-    if not 0 <= elite < population_size:
-        raise ValueError(f"{name}: elite must be in [0, population_size), got {elite}")
 
 
 @dataclass(frozen=True)
@@ -86,23 +70,6 @@ class GeislerParams:
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"GeislerParams: {name} must be in [0, 1], got "
                                  f"{getattr(self, name)!r}")
-
-
-@dataclass(frozen=True)
-class GAResult:
-    """The best path a GA run found.
-
-    Attributes:
-        cells: The path as grid cells, start cell to goal cell.
-        feasible: Whether it visits no blocked cell / crosses none.
-        cost: Its fitness (lower is better).
-        generations_run: Generations evaluated before stopping.
-    """
-
-    cells: list[Cell]
-    feasible: bool
-    cost: float
-    generations_run: int
 
 
 def monotone_path_exists(grid: PlanningGrid, start: Cell, goal: Cell) -> bool:
@@ -172,9 +139,52 @@ def _initial(rng: np.random.Generator, n_pop: int, rows: np.ndarray, c0: int, c1
     return genes
 
 
-def _tournament(rng: np.random.Generator, costs: np.ndarray, k: int, count: int) -> np.ndarray:
-    draws = rng.integers(costs.shape[0], size=(count, k))
-    return draws[np.arange(count), np.argmin(costs[draws], axis=1)]
+class _GeislerEncoding:
+    """Geisler and Manikas's encoding as an :class:`~hvff_gym.policies.ga.evolve.Encoding`:
+    a population is a ``(P, n)`` array of columns, one gene per row of ``rows``."""
+
+    def __init__(self, grid: PlanningGrid, rows: np.ndarray, c0: int, c1: int,
+                 p: GeislerParams) -> None:
+        self.grid, self.rows, self.c0, self.c1, self.p = grid, rows, c0, c1, p
+        self.free_options = [np.flatnonzero(grid.free[r]) for r in rows.tolist()]
+
+    def initial(self, rng: np.random.Generator) -> np.ndarray:
+        """Noisy straight lines and random free columns (:func:`_initial`)."""
+        return _initial(rng, self.p.population_size, self.rows, self.c0, self.c1, self.grid,
+                        self.p)
+
+    def evaluate(self, genes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Fitness and blocked cells of every chromosome (:func:`_costs`)."""
+        return _costs(genes, self.rows, self.grid, self.p.blocked_penalty)
+
+    def breed(self, rng: np.random.Generator, genes: np.ndarray, first: np.ndarray,
+              second: np.ndarray) -> np.ndarray:
+        """One-point crossover and per-gene mutation (shift or random free column)."""
+        p, free_options = self.p, self.free_options
+        n, cols = self.rows.shape[0], self.grid.shape[1]
+        n_child = len(first)
+        pa = genes[first]
+        pb = genes[second]
+        if n > 2:
+            cut = rng.integers(1, n - 1, size=n_child)
+            cross = rng.random(n_child) < p.crossover_rate
+            take_b = (np.arange(n)[None, :] >= cut[:, None]) & cross[:, None]
+            kids = np.where(take_b, pb, pa)
+            mutate = rng.random((n_child, n)) < p.mutation_rate
+            mutate[:, 0] = mutate[:, -1] = False
+            shift = rng.random((n_child, n)) < p.shift_fraction
+            delta = rng.integers(-p.max_shift_cells, p.max_shift_cells + 1, size=(n_child, n))
+            kids = np.where(mutate & shift, np.clip(kids + delta, 0, cols - 1), kids)
+            for k, i in zip(*np.nonzero(mutate & ~shift), strict=True):
+                options = free_options[i]
+                kids[k, i] = rng.choice(options) if options.size else rng.integers(cols)
+        else:
+            kids = pa
+        return kids
+
+    def survivors(self, genes: np.ndarray, elite: np.ndarray, kids: np.ndarray) -> np.ndarray:
+        """The elite's rows, then the children's."""
+        return np.concatenate([genes[elite].copy(), kids])
 
 
 def plan_geisler(grid: PlanningGrid, start: Cell, goal: Cell, rng: np.random.Generator,
@@ -191,44 +201,10 @@ def plan_geisler(grid: PlanningGrid, start: Cell, goal: Cell, rng: np.random.Gen
     p = params or GeislerParams()
     step = 1 if goal[0] >= start[0] else -1
     rows = np.arange(start[0], goal[0] + step, step, dtype=np.int64)
-    n, cols = rows.shape[0], grid.shape[1]
-    genes = _initial(rng, p.population_size, rows, start[1], goal[1], grid, p)
-    costs, blocked = _costs(genes, rows, grid, p.blocked_penalty)
-    best_cost, stall, gen = float(costs.min()), 0, 0
-    free_options = [np.flatnonzero(grid.free[r]) for r in rows.tolist()]
-    for gen in range(1, p.generations + 1):  # noqa: B007 - gen is read after the loop
-        order = np.argsort(costs, kind="stable")
-        children = genes[order[:p.elite]].copy()
-        n_child = p.population_size - p.elite
-        pa = genes[_tournament(rng, costs, p.tournament_size, n_child)]
-        pb = genes[_tournament(rng, costs, p.tournament_size, n_child)]
-        if n > 2:
-            cut = rng.integers(1, n - 1, size=n_child)
-            cross = rng.random(n_child) < p.crossover_rate
-            take_b = (np.arange(n)[None, :] >= cut[:, None]) & cross[:, None]
-            kids = np.where(take_b, pb, pa)
-            mutate = rng.random((n_child, n)) < p.mutation_rate
-            mutate[:, 0] = mutate[:, -1] = False
-            shift = rng.random((n_child, n)) < p.shift_fraction
-            delta = rng.integers(-p.max_shift_cells, p.max_shift_cells + 1, size=(n_child, n))
-            kids = np.where(mutate & shift, np.clip(kids + delta, 0, cols - 1), kids)
-            for k, i in zip(*np.nonzero(mutate & ~shift), strict=True):
-                options = free_options[i]
-                kids[k, i] = rng.choice(options) if options.size else rng.integers(cols)
-        else:
-            kids = pa
-        genes = np.concatenate([children, kids])
-        costs, blocked = _costs(genes, rows, grid, p.blocked_penalty)
-        current = float(costs.min())
-        if current < best_cost - 1e-9:
-            best_cost, stall = current, 0
-        else:
-            stall += 1
-        if stall >= p.stall_generations and blocked[int(np.argmin(costs))] == 0:
-            break
-    b = int(np.argmin(costs))
-    return GAResult(cells=decode(genes[b], rows), feasible=bool(blocked[b] == 0),
-                    cost=float(costs[b]), generations_run=gen)
+    run = evolve(_GeislerEncoding(grid, rows, start[1], goal[1], p), rng, p, pairing="halves")
+    b = run.best
+    return GAResult(cells=decode(run.population[b], rows), feasible=bool(run.blocked[b] == 0),
+                    cost=float(run.costs[b]), generations_run=run.generations_run)
 
 
 def decode(genes: np.ndarray, rows: np.ndarray) -> list[Cell]:

@@ -22,7 +22,8 @@ import numpy as np
 from hvff_gym import geometry
 from hvff_gym.known_map import KnownMap
 from hvff_gym.policies.base import Info, ScriptedPolicy
-from hvff_gym.policies.ga.geisler import GAResult, GeislerParams, plan_geisler
+from hvff_gym.policies.ga.evolve import GAResult
+from hvff_gym.policies.ga.geisler import GeislerParams, plan_geisler
 from hvff_gym.policies.ga.grid import (
     DEFAULT_CELL_M,
     DEFAULT_MARGIN_M,

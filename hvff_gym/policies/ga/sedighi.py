@@ -14,7 +14,8 @@ run (a dict cache), which keeps a run to a fraction of a second.
 
 Operators: tournament selection, one-point crossover of the via lists (a cut in each
 parent, so children change length), mutations (move a via point by a few cells, insert a
-via point near a segment's midpoint, delete a via point), and elitism. The initial
+via point near a segment's midpoint, delete a via point), and elitism, in the shared loop of
+:mod:`~hvff_gym.policies.ga.evolve`. The initial
 population has random walks of visible hops (each segment feasible, the last one toward
 the goal perhaps not) and random via points (0 to ``max_initial_vias`` free cells).
 """
@@ -27,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hvff_gym.policies.ga.geisler import GAResult, check_ga_sizes
+from hvff_gym.policies.ga.evolve import GAResult, check_ga_sizes, evolve
 from hvff_gym.policies.ga.grid import Cell, PlanningGrid
 
 
@@ -192,6 +193,49 @@ def _mutate(rng: np.random.Generator, vias: list[Cell], ev: _Evaluator,
     return vias
 
 
+class _SedighiEncoding:
+    """The via-point encoding as an :class:`~hvff_gym.policies.ga.evolve.Encoding`: a
+    population is a list of via tuples, scored with one :class:`_Evaluator` per run."""
+
+    def __init__(self, ev: _Evaluator) -> None:
+        self.ev, self.grid, self.p = ev, ev.grid, ev.p
+
+    def initial(self, rng: np.random.Generator) -> list[Chromosome]:
+        """Random walks of visible hops (:func:`_walk`), then random free via cells."""
+        p, ev, grid = self.p, self.ev, self.grid
+        n_walk = round(p.walk_fraction * p.population_size)
+        pop: list[Chromosome] = [_walk(rng, ev, p) for _ in range(n_walk)]
+        pop += [tuple(_random_free(rng, grid) for _ in range(int(rng.integers(
+            p.max_initial_vias + 1)))) for _ in range(p.population_size - n_walk)]
+        return pop
+
+    def evaluate(self, pop: list[Chromosome]) -> tuple[np.ndarray, np.ndarray]:
+        """Fitness and blocked samples of every chromosome (:meth:`_Evaluator.cost`)."""
+        scored = [self.ev.cost(c) for c in pop]
+        return np.array([s[0] for s in scored]), np.array([s[1] for s in scored])
+
+    def breed(self, rng: np.random.Generator, pop: list[Chromosome], first: np.ndarray,
+              second: np.ndarray) -> list[Chromosome]:
+        """Cut-and-splice crossover of the via lists, then :func:`_mutate`."""
+        p, ev = self.p, self.ev
+        kids: list[Chromosome] = []
+        for k in range(first.shape[0]):
+            a, b = pop[int(first[k])], pop[int(second[k])]
+            if rng.random() < p.crossover_rate:
+                child = list(a[:int(rng.integers(len(a) + 1))]) + list(
+                    b[int(rng.integers(len(b) + 1)):])
+            else:
+                child = list(a)
+            child = _mutate(rng, child, ev, p)[:p.max_vias]
+            kids.append(tuple(child))
+        return kids
+
+    def survivors(self, pop: list[Chromosome], elite: np.ndarray,
+                  kids: list[Chromosome]) -> list[Chromosome]:
+        """The elite's chromosomes, then the children."""
+        return [pop[int(i)] for i in elite] + kids
+
+
 def plan_sedighi(grid: PlanningGrid, start: Cell, goal: Cell, rng: np.random.Generator,
                  params: SedighiParams | None = None) -> GAResult:
     """Run the via-point GA from cell ``start`` to cell ``goal``.
@@ -204,43 +248,12 @@ def plan_sedighi(grid: PlanningGrid, start: Cell, goal: Cell, rng: np.random.Gen
         params: GA parameters (:class:`SedighiParams` defaults if None).
     """
     p = params or SedighiParams()
-    ev = _Evaluator(grid, start, goal, p)
-    n_walk = round(p.walk_fraction * p.population_size)
-    pop: list[Chromosome] = [_walk(rng, ev, p) for _ in range(n_walk)]
-    pop += [tuple(_random_free(rng, grid) for _ in range(int(rng.integers(
-        p.max_initial_vias + 1)))) for _ in range(p.population_size - n_walk)]
-    scored = [ev.cost(c) for c in pop]
-    costs = np.array([s[0] for s in scored])
-    best_cost, stall, gen = float(costs.min()), 0, 0
-    n_child = p.population_size - p.elite
-    for gen in range(1, p.generations + 1):  # noqa: B007 - gen is read after the loop
-        order = np.argsort(costs, kind="stable")
-        nxt: list[Chromosome] = [pop[int(i)] for i in order[:p.elite]]
-        draws = rng.integers(p.population_size, size=(2 * n_child, p.tournament_size))
-        winners = draws[np.arange(2 * n_child), np.argmin(costs[draws], axis=1)].tolist()
-        for k in range(n_child):
-            a, b = pop[winners[2 * k]], pop[winners[2 * k + 1]]
-            if rng.random() < p.crossover_rate:
-                child = list(a[:int(rng.integers(len(a) + 1))]) + list(
-                    b[int(rng.integers(len(b) + 1)):])
-            else:
-                child = list(a)
-            child = _mutate(rng, child, ev, p)[:p.max_vias]
-            nxt.append(tuple(child))
-        pop = nxt
-        scored = [ev.cost(c) for c in pop]
-        costs = np.array([s[0] for s in scored])
-        current = float(costs.min())
-        if current < best_cost - 1e-9:
-            best_cost, stall = current, 0
-        else:
-            stall += 1
-        if stall >= p.stall_generations and scored[int(np.argmin(costs))][1] == 0:
-            break
-    b = int(np.argmin(costs))
+    run = evolve(_SedighiEncoding(_Evaluator(grid, start, goal, p)), rng, p,
+                 pairing="interleaved")
+    b = run.best
     cells = [start]
-    for c in (*pop[b], goal):
+    for c in (*run.population[b], goal):
         if c != cells[-1]:
             cells.append(c)
-    return GAResult(cells=cells, feasible=scored[b][1] == 0, cost=float(costs[b]),
-                    generations_run=gen)
+    return GAResult(cells=cells, feasible=bool(run.blocked[b] == 0), cost=float(run.costs[b]),
+                    generations_run=run.generations_run)
