@@ -8,7 +8,8 @@ its centre is inside the convex hull of the touched cluster of obstacles
 attractive-repulsive potential cannot slide out of sideways. Field walls are not part of a
 cluster, so pockets closed only by a wall are not seen (the test errs toward "no trap").
 
-HVFF's own ``I_LS`` (:func:`hvff_gym.policies.virtual.line_of_sight_index`) asks a related
+HVFF's own ``I_LS``
+(:func:`hvff_gym.policies.hvff.line_of_sight.line_of_sight_index`) asks a related
 but different question of the robot's current position: does the segment to the goal cross
 the mouth of a known pocket (a group of obstacles closer than a robot diameter)?
 """
