@@ -29,8 +29,8 @@ import shapely
 from shapely.geometry import Polygon, box
 
 from hvff_gym import Workspace
-from hvff_gym import geometry as geo
 from hvff_gym.envs.random_nav import RandomNavigationEnv
+from hvff_gym.planning.search import path_exists
 
 PASSAGE_MARGIN_M = 0.25
 """Clearance beyond the robot radius of the solvability check [m] (the procedural
@@ -201,8 +201,8 @@ def add_staggered_walls(base: Workspace, rng: np.random.Generator | int,
                                for q in kept + walls])
         try:
             ws = Workspace.from_dict(data, source=f"<{base.name}-staggered>")
-            if geo.grid_path_exists(ws, cell_m=CHECK_CELL_M, margin_m=PASSAGE_MARGIN_M,
-                                    approx="under"):
+            if path_exists(ws.scene(), (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y),
+                           cell_m=CHECK_CELL_M, margin_m=PASSAGE_MARGIN_M, approx="under"):
                 return ws
         except ValueError:  # a block on the start or goal, or no free cell there
             continue

@@ -171,7 +171,7 @@ def test_staggered_walls_cross_the_start_goal_leg_and_stay_solvable() -> None:
 
     from baselines.imitation.maps import StaggeredParams, add_staggered_walls
     from hvff_gym import ProceduralParams, generate_workspace
-    from hvff_gym.geometry import grid_path_exists
+    from hvff_gym.planning.search import path_exists
 
     params = ProceduralParams(difficulty=0.5, obstacle_count=dagger.STAGGERED_OBSTACLES)
     composed = 0
@@ -182,7 +182,8 @@ def test_staggered_walls_cross_the_start_goal_leg_and_stay_solvable() -> None:
         if ws is base:
             continue
         composed += 1
-        assert grid_path_exists(ws, cell_m=0.1, margin_m=0.25, approx="under")
+        assert path_exists(ws.scene(), (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y),
+                           cell_m=0.1, margin_m=0.25, approx="under")
         leg = LineString([(ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y)])
         added = [o for o in ws.obstacles if o not in base.obstacles]
         assert len(added) >= 3  # at least one wall with a gap: two pieces, and more
