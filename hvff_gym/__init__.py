@@ -7,7 +7,6 @@
 
 from __future__ import annotations
 
-from hvff_gym.procedural import GenerationError, ProceduralParams, generate_workspace
 from hvff_gym.workspace import (
     GoalPoint,
     Obstacle,
@@ -17,6 +16,7 @@ from hvff_gym.workspace import (
     load_workspace,
     shipped_workspace_names,
 )
+from hvff_gym.workspace.procedural import GenerationError, ProceduralParams, generate_workspace
 
 # The one version source: pyproject.toml reads it from here.
 __version__ = "0.1.0"

@@ -49,7 +49,7 @@ HVFF-SPSet07-v0:
 # (training only; evaluation starts at the workspace's start) shows it the way in.
 HVFF-SPSet08-v0:
   <<: *specialist
-  env_wrapper: [{"hvff_gym.wrappers.ExploringStarts": {"probability": 0.5}}]
+  env_wrapper: [{"hvff_gym.envs.wrappers.ExploringStarts": {"probability": 0.5}}]
 
 # Generalist: a new procedural workspace every episode (up to 2,800 steps), 3M steps.
 # With the specialists' gamma 0.995 (a horizon of ~200 steps), a first run learned to stop

@@ -32,7 +32,7 @@ from hvff_gym.sim.config import DriveConfig
 from hvff_gym.workspace import Workspace
 
 if TYPE_CHECKING:
-    from hvff_gym.procedural import ProceduralParams
+    from hvff_gym.workspace.procedural import ProceduralParams
 
 EPISODE_SPEED_MPS = 0.25
 """Speed used to size the step limit: half the default v_max, a realistic average [m/s]."""
@@ -65,7 +65,7 @@ def random_max_episode_steps(params: ProceduralParams | None = None,
     40 x 40 m). Fixed per field size, not per workspace, so that every episode has the same
     limit.
     """
-    from hvff_gym.procedural import ProceduralParams
+    from hvff_gym.workspace.procedural import ProceduralParams
 
     params = params if params is not None else ProceduralParams()
     return _steps_for(math.hypot(*params.size_m), drive)

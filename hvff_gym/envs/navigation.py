@@ -14,8 +14,8 @@ from gymnasium import spaces
 
 from hvff_gym._config import check_finite, coerce_config, is_int, is_real, plain_numbers
 from hvff_gym.distance_field import GoalDistanceField
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.envs.limits import check_max_episode_steps, default_max_episode_steps
-from hvff_gym.known_map import KnownMap
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.sim.world import World
 from hvff_gym.workspace import MAX_HEADING_DEG, Workspace, load_workspace

@@ -25,7 +25,7 @@ from gymnasium import spaces
 
 from hvff_gym import geometry
 from hvff_gym.distance_field import DEFAULT_FIELD_CELL_M, GoalDistanceField
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.workspace import GoalPoint, StartPose, Workspace
 
 Channel = Literal["cost", "obstacles"]

@@ -9,13 +9,13 @@ import numpy as np
 import shapely
 
 from hvff_gym._config import coerce_config, is_real
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.envs.limits import random_max_episode_steps
 from hvff_gym.envs.navigation import NavigationEnv
-from hvff_gym.known_map import KnownMap
-from hvff_gym.procedural import ProceduralParams, generate_workspace
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.sim.world import World
 from hvff_gym.workspace import Workspace
+from hvff_gym.workspace.procedural import ProceduralParams, generate_workspace
 
 _SEED_BOUND = 2**31
 """Workspace seeds are drawn from ``[0, _SEED_BOUND)``."""
@@ -28,8 +28,8 @@ class RandomNavigationEnv(NavigationEnv):
     """## Description
 
     :class:`~hvff_gym.envs.navigation.NavigationEnv` on a procedural workspace
-    (:func:`hvff_gym.procedural.generate_workspace`) drawn anew on every ``reset``: concave
-    U and V traps, stars, walls with gaps and convex clutter on a 16 x 16 m field, always
+    (:func:`hvff_gym.workspace.procedural.generate_workspace`) drawn anew on every
+    ``reset``: concave U and V traps, stars, walls with gaps and convex clutter on a 16 x 16 m field, always
     solvable through passages at least 1 m wide. For training policies that generalise
     beyond the shipped workspaces.
 
@@ -66,7 +66,8 @@ class RandomNavigationEnv(NavigationEnv):
     env = gym.make("HVFF-Random-v0", procedural={"difficulty": 0.8, "obstacle_count": [4, 8]})
     ```
 
-    - ``procedural``: a :class:`~hvff_gym.procedural.ProceduralParams` or a dict of its fields.
+    - ``procedural``: a :class:`~hvff_gym.workspace.procedural.ProceduralParams` or a dict of
+      its fields.
     - every other ``NavigationEnv`` argument except ``workspace``; ``goal_radius_m`` must be
       below ``procedural.min_start_goal_m``.
 

@@ -6,7 +6,7 @@ starts" of Sutton and Barto, the uniform-start end of Florensa et al.'s reverse
 curriculum). It is a training aid: benchmarks evaluate from the workspace's own start.
 rl-zoo3 can apply it from a hyperparameter file::
 
-    env_wrapper: [{"hvff_gym.wrappers.ExploringStarts": {"probability": 0.5}}]
+    env_wrapper: [{"hvff_gym.envs.wrappers.ExploringStarts": {"probability": 0.5}}]
 """
 
 from __future__ import annotations

@@ -45,7 +45,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon, box
 
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies.base import Info
 from hvff_gym.policies.vff import Vector, VFFParams, VFFPolicy
 from hvff_gym.policies.virtual import (

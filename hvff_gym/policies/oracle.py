@@ -31,7 +31,7 @@ import shapely
 from shapely.geometry import LineString
 
 from hvff_gym import geometry
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies.base import Info, ScriptedPolicy
 from hvff_gym.policies.tracking import PurePursuitParams, PurePursuitTracker
 from hvff_gym.workspace import Workspace

@@ -27,7 +27,7 @@ from typing import Any, Literal
 import numpy as np
 
 from hvff_gym._config import check_finite
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies.base import Info, ScriptedPolicy, wrap_angle
 from hvff_gym.policies.certainty_grid import CertaintyGrid
 

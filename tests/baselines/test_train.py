@@ -38,7 +38,7 @@ def test_ppo_yml_has_the_table2_specialists_and_the_generalist() -> None:
         assert table[env_id]["env_kwargs"] == geodesic
         gym.make(env_id, **table[env_id]["env_kwargs"]).close()  # the kwargs are valid
     assert table["HVFF-SPSet08-v0"]["env_wrapper"] == [
-        {"hvff_gym.wrappers.ExploringStarts": {"probability": 0.5}}]
+        {"hvff_gym.envs.wrappers.ExploringStarts": {"probability": 0.5}}]
     assert all("env_wrapper" not in table[e] for e in TABLE2_IDS if e != "HVFF-SPSet08-v0")
     assert table["HVFF-Random-v0"]["gamma"] == 0.999
     assert table["HVFF-Random-v0"]["n_timesteps"] == 3_000_000
@@ -75,24 +75,24 @@ def test_policy_kwargs_strings_parse_without_eval() -> None:
 def test_env_wrappers_parse_in_rl_zoo_format_and_only_from_trusted_modules() -> None:
     from gymnasium.wrappers import ClipAction
 
-    from hvff_gym.wrappers import ExploringStarts
+    from hvff_gym.envs.wrappers import ExploringStarts
 
     assert hp.parse_env_wrappers(None) == []
     assert hp.parse_env_wrappers("gymnasium.wrappers.ClipAction") == [(ClipAction, {})]
-    assert hp.parse_env_wrappers([{"hvff_gym.wrappers.ExploringStarts": {"probability": 0.2}},
+    assert hp.parse_env_wrappers([{"hvff_gym.envs.wrappers.ExploringStarts": {"probability": 0.2}},
                                   "gymnasium.wrappers.ClipAction"]) == [
         (ExploringStarts, {"probability": 0.2}), (ClipAction, {})]
     for bad, match in (("os.system", "is not under"), ([{"a": 1, "b": 2}], "each entry"),
-                       ("hvff_gym.wrappers.Nope", "cannot import"),
-                       ("hvff_gym.wrappers.math", "cannot import|is not a class")):
+                       ("hvff_gym.envs.wrappers.Nope", "cannot import"),
+                       ("hvff_gym.envs.wrappers.math", "cannot import|is not a class")):
         with pytest.raises(hp.HyperparamsError, match=match):
             hp.parse_env_wrappers(bad)
 
 
 def test_make_vec_env_applies_the_env_wrappers() -> None:
-    from hvff_gym.wrappers import ExploringStarts
+    from hvff_gym.envs.wrappers import ExploringStarts
 
-    wrapper = [{"hvff_gym.wrappers.ExploringStarts": {"probability": 1.0}}]
+    wrapper = [{"hvff_gym.envs.wrappers.ExploringStarts": {"probability": 1.0}}]
     venv = tr.make_vec_env("HVFF-SPSet08-v0", 2, 0, {}, env_wrapper=wrapper)
     assert all(isinstance(e, ExploringStarts) for e in venv.venv.envs)
     venv.reset()

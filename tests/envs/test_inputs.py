@@ -10,8 +10,8 @@ import pytest
 
 import hvff_gym
 from hvff_gym.envs.navigation import NavigationEnv
-from hvff_gym.procedural import ProceduralParams
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
+from hvff_gym.workspace.procedural import ProceduralParams
 
 OPEN = hvff_gym.Workspace.from_dict({
     "format": "hvff-workspace/1", "name": "Open", "size_m": [10.0, 10.0],

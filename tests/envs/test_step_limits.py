@@ -12,7 +12,7 @@ import hvff_gym
 from hvff_gym.envs import CUSTOM_ENV_ID, RANDOM_ENV_ID, random_max_episode_steps
 from hvff_gym.envs.limits import default_max_episode_steps
 from hvff_gym.envs.navigation import NavigationEnv
-from hvff_gym.procedural import ProceduralParams
+from hvff_gym.workspace.procedural import ProceduralParams
 
 STILL = np.zeros(2, dtype=np.float32)
 """Standing still: no contact, no goal, so only the step limit can end the episode."""

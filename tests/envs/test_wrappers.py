@@ -1,4 +1,4 @@
-"""hvff_gym.wrappers.ExploringStarts: drawn starts are free, reachable, seeded; bad input."""
+"""hvff_gym.envs.wrappers.ExploringStarts: drawn starts are free, reachable, seeded; bad input."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 
 import hvff_gym  # noqa: F401 - registers the ids
 from hvff_gym.distance_field import GoalDistanceField
-from hvff_gym.wrappers import ExploringStarts
+from hvff_gym.envs.wrappers import ExploringStarts
 
 
 def test_drawn_starts_are_free_reachable_and_about_the_requested_share() -> None:

@@ -11,7 +11,7 @@ import pytest
 
 import hvff_gym
 from hvff_gym.envs import env_id
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies import SCRIPTED_POLICIES, HVFFParams, HVFFPlusPolicy, HVFFPolicy
 from hvff_gym.policies.base import rollout
 from hvff_gym.policies.vff import VFFPolicy

@@ -17,7 +17,7 @@ from shapely import affinity
 import hvff_gym
 from hvff_gym import Workspace
 from hvff_gym import geometry as geo
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies import virtual as vr
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.visibility import VisibilityGraph

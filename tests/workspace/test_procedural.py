@@ -15,10 +15,10 @@ from hvff_gym import (
     ProceduralParams,
     Workspace,
     generate_workspace,
-    procedural,
 )
 from hvff_gym import geometry as geo
-from hvff_gym.procedural import PASSAGE_MARGIN_M
+from hvff_gym.workspace import procedural
+from hvff_gym.workspace.procedural import PASSAGE_MARGIN_M
 
 # As tests/test_workspaces.py, on the generator's 0.1 m grid.
 CELL_M = 0.1

@@ -24,7 +24,7 @@ import numpy as np
 import shapely
 
 from hvff_gym import geometry
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.workspace import GoalPoint, StartPose, Workspace
 
 DEFAULT_CELL_M = 0.25

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from hvff_gym import geometry
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies.base import Info, ScriptedPolicy
 from hvff_gym.policies.ga.geisler import GAResult, GeislerParams, plan_geisler
 from hvff_gym.policies.ga.grid import (

@@ -1,0 +1,45 @@
+"""Workspaces: the ``hvff-workspace/1`` model, its validating loader and the shipped files.
+
+- :mod:`~hvff_gym.workspace.model`: the frozen dataclasses (:class:`Workspace`,
+  :class:`Obstacle`, :class:`StartPose`, :class:`GoalPoint`), :class:`WorkspaceError` and the
+  format's limits; imports neither gymnasium nor pymunk.
+- :mod:`~hvff_gym.workspace.io`: :func:`load_workspace` (a shipped name, a path or a
+  ``Workspace``), validation, :func:`shipped_workspace_names`.
+- :mod:`~hvff_gym.workspace.procedural`: random solvable workspaces (``HVFF-Random-v0``);
+  not imported here, import it by its module path.
+- ``data/*.json``: the shipped workspaces, one registered env id each.
+"""
+
+from __future__ import annotations
+
+from hvff_gym.workspace.io import load_workspace, parse_workspace, shipped_workspace_names
+from hvff_gym.workspace.model import (
+    DEFAULT_ROBOT_DIAMETER_M,
+    FORMAT_TAG,
+    MAX_FIELD_SIZE_M,
+    MAX_HEADING_DEG,
+    MAX_ROBOT_DIAMETER_M,
+    MIN_ROBOT_DIAMETER_M,
+    GoalPoint,
+    Obstacle,
+    StartPose,
+    Workspace,
+    WorkspaceError,
+)
+
+__all__ = [
+    "DEFAULT_ROBOT_DIAMETER_M",
+    "FORMAT_TAG",
+    "MAX_FIELD_SIZE_M",
+    "MAX_HEADING_DEG",
+    "MAX_ROBOT_DIAMETER_M",
+    "MIN_ROBOT_DIAMETER_M",
+    "GoalPoint",
+    "Obstacle",
+    "StartPose",
+    "Workspace",
+    "WorkspaceError",
+    "load_workspace",
+    "parse_workspace",
+    "shipped_workspace_names",
+]
