@@ -1,4 +1,11 @@
-"""Gymnasium face of the package: the navigation env and its registration."""
+"""Gymnasium face of the package: the navigation env, its registration, :func:`unwrap`.
+
+Modules: ``navigation`` (the env, ``step`` and ``reset`` as hooks), ``random_nav`` (a new
+procedural workspace per episode), ``episode`` (:class:`EpisodeConfig`, starts), ``rewards``,
+``actions``, ``known_map`` (what a policy may know), ``limits`` (step limits), ``wrappers``
+(``ExploringStarts``), ``observations``, ``heuristic``. Importing this package imports
+neither pymunk nor pygame.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +16,7 @@ from hvff_gym.envs.limits import (
     default_max_episode_steps,
     random_max_episode_steps,
 )
+from hvff_gym.envs.unwrap import unwrap
 from hvff_gym.workspace import load_workspace, shipped_workspace_names
 
 ENTRY_POINT = "hvff_gym.envs.navigation:NavigationEnv"
@@ -20,7 +28,7 @@ RANDOM_ENV_ID = "HVFF-Random-v0"
 RANDOM_ENTRY_POINT = "hvff_gym.envs.random_nav:RandomNavigationEnv"
 
 __all__ = ["CUSTOM_ENV_ID", "ENTRY_POINT", "RANDOM_ENTRY_POINT", "RANDOM_ENV_ID", "env_id",
-           "random_max_episode_steps", "register_envs"]
+           "random_max_episode_steps", "register_envs", "unwrap"]
 
 
 def env_id(workspace_name: str) -> str:

@@ -1,10 +1,16 @@
-"""NavigationEnv: a differential-drive robot with a range-sensor ring in a pymunk workspace."""
+"""NavigationEnv: a differential-drive robot with a range-sensor ring in a pymunk workspace.
+
+``step`` and ``reset`` are templates of hooks (HighwayEnv's, Minigrid's): a subclass
+overrides one hook, never ``step`` or ``reset``. The reward lives in
+:mod:`hvff_gym.envs.rewards`, the episode settings and starts in :mod:`hvff_gym.envs.episode`,
+the action's parsing in :mod:`hvff_gym.envs.actions`.
+"""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import gymnasium as gym
@@ -12,13 +18,32 @@ import numpy as np
 import shapely
 from gymnasium import spaces
 
-from hvff_gym._config import check_finite, coerce_config, is_int, is_real, plain_numbers
+from hvff_gym._config import coerce_config, is_int
 from hvff_gym.distance_field import GoalDistanceField
+from hvff_gym.envs.actions import wheel_speeds_mps
+from hvff_gym.envs.episode import (
+    MAX_HEADING_JITTER_DEG,
+    EpisodeConfig,
+    OnCollision,
+    check_start_away_from_goal,
+    draw_start,
+    parse_point,
+)
 from hvff_gym.envs.known_map import KnownMap
-from hvff_gym.envs.limits import check_max_episode_steps, default_max_episode_steps
+from hvff_gym.envs.limits import default_max_episode_steps
+from hvff_gym.envs.rewards import (
+    RewardConfig,
+    reward_signals,
+    total_reward,
+    weighted_terms,
+    zero_terms,
+)
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.sim.world import World
 from hvff_gym.workspace import MAX_HEADING_DEG, Workspace, load_workspace
+
+__all__ = ["MAX_HEADING_JITTER_DEG", "RENDER_PX_RANGE", "EpisodeConfig", "NavigationEnv",
+           "Overlay", "RewardConfig", "StepOutcome"]
 
 Overlay = Callable[[Any], None]
 """An overlay draws on a :class:`hvff_gym.render.Canvas` (world coordinates, metres)."""
@@ -26,40 +51,24 @@ Overlay = Callable[[Any], None]
 RENDER_PX_RANGE = (64, 8192)
 """Accepted ``render_long_side_px`` [px]: the renderer's minimum, and a frame of at most
 8192 x 8192 x 3 bytes (200 MB)."""
-MAX_HEADING_JITTER_DEG = 180.0
-"""Largest ``heading_jitter_deg`` [deg]: +-180 already draws every heading."""
-_REAL_KINDS = "iuf"
-"""numpy dtype kinds of a real-valued action: signed, unsigned, float (no bool, complex, str)."""
+
 
 @dataclass(frozen=True)
-class RewardConfig:
-    """Weights of the named reward terms (``info["rewards"]`` shows each weighted term).
+class StepOutcome:
+    """What a control step did, as the hooks after ``_simulate`` read it.
 
     Attributes:
-        progress_per_m: Reward per metre of decrease in distance to the goal.
-        collision: Reward for a step with a contact (a penalty: negative).
-        success: Reward for reaching the goal.
-        time_per_step: Reward per step (a penalty: negative).
-        progress_metric: Which distance ``progress`` measures: ``"euclidean"`` (straight
-            line, the paper's attraction, which leads into traps) or ``"geodesic"``
-            (collision-free path length, :class:`~hvff_gym.distance_field.GoalDistanceField`,
-            a potential-based shaping that points out of traps; the shipped PPO agents
-            train with it).
+        collided: A contact with a wall or obstacle during the step (``info["collision"]``).
+        reached: The robot's centre is within ``goal_radius_m`` of the goal.
+        progress_before_m: The progress distance before the step [m] (see
+            ``RewardConfig.progress_metric``); the distance after it is the env's current.
+        clearance_m: Rim to the nearest edge after the step [m].
     """
 
-    progress_per_m: float = 1.0
-    collision: float = -10.0
-    success: float = 10.0
-    time_per_step: float = -0.01
-    progress_metric: Literal["euclidean", "geodesic"] = "euclidean"
-
-    def __post_init__(self) -> None:
-        plain_numbers(self, ("progress_per_m", "collision", "success", "time_per_step"))
-        if self.progress_metric not in ("euclidean", "geodesic"):
-            raise ValueError(f"RewardConfig.progress_metric must be 'euclidean' or 'geodesic', "
-                             f"got {self.progress_metric!r}")
-        check_finite("RewardConfig.", ((f.name, getattr(self, f.name)) for f in fields(self)
-                                       if f.name != "progress_metric"), minimum=None)
+    collided: bool
+    reached: bool
+    progress_before_m: float
+    clearance_m: float
 
 
 class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -109,8 +118,9 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Rewards
 
-    The reward is the sum of named terms, weighted by ``reward`` (a :class:`RewardConfig`);
-    ``info["rewards"]`` holds each weighted term:
+    The reward is the sum of named terms, weighted by ``reward`` (a
+    :class:`~hvff_gym.envs.rewards.RewardConfig`); ``info["rewards"]`` holds each weighted
+    term (all 0.0 after ``reset``):
 
     - ``progress``: ``progress_per_m`` (1.0) times the decrease in goal distance [m], the
       straight-line distance or, with ``reward={"progress_metric": "geodesic"}``, the
@@ -118,6 +128,8 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
     - ``collision``: ``collision`` (-10) on a step with any contact;
     - ``success``: ``success`` (+10) on the step that reaches the goal;
     - ``time``: ``time_per_step`` (-0.01) on every step.
+
+    A subclass adds a term by overriding ``_reward_terms`` (see :mod:`hvff_gym.envs.rewards`).
 
     ## Starting State
 
@@ -134,7 +146,8 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     - Termination: the robot's centre is within ``goal_radius_m`` (0.3 m) of the goal
       (``info["is_success"] = True``).
-    - Termination: a contact with a wall or obstacle, unless ``collision="continue"``.
+    - Termination: a contact with a wall or obstacle, unless ``collision="continue"``
+      (``EpisodeConfig.on_collision``).
     - Truncation: ``max_episode_steps`` steps (``env.unwrapped.max_episode_steps``, also
       ``env.spec.max_episode_steps``). The default fits a path three times the start-goal
       distance at 0.25 m/s, rounded up to 100 steps (1,600 for SPSet08); a shipped
@@ -162,8 +175,12 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
     - ``drive``, ``sensor``, ``reward``: a config dataclass or a dict of its fields.
     - ``goal_radius_m`` (> 0), ``collision`` (``"terminate"`` or ``"continue"``),
       ``start_jitter_m`` (>= 0), ``heading_jitter_deg`` (0 to 180), ``max_episode_steps``
-      (an int >= 1; None: the default above), ``render_long_side_px`` (an int, 64 to 8192;
-      default 512).
+      (an int >= 1; None: the default above): the episode settings, validated by
+      :class:`~hvff_gym.envs.episode.EpisodeConfig` (``collision`` is its ``on_collision``).
+    - ``episode``: the same settings as an ``EpisodeConfig`` or a dict of its fields,
+      instead of the five keywords (giving a keyword other than its default as well raises
+      ``ValueError``). ``env.unwrapped.episode`` holds them, with the step limit in force.
+    - ``render_long_side_px`` (an int, 64 to 8192; default 512).
 
     Numbers may be Python or numpy scalars (``np.float32`` as well as ``np.float64``); bools
     and strings are refused. Every argument is checked here, not at the first ``step`` or
@@ -175,6 +192,9 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Notes
 
+    - ``env.unwrapped.goal_xy`` is the episode's goal and ``env.unwrapped.is_free(x, y)``
+      tells whether the robot fits at a point (inside the field, clear of every obstacle);
+      :func:`hvff_gym.envs.unwrap` reaches the env through any wrappers, typed.
     - Info keys: ``pose`` (x, y, heading_rad), ``goal`` (x, y), ``distance_to_goal``,
       ``is_success``, ``collision`` (a contact this step), ``collisions`` (steps with a
       contact so far), ``path_length_m``, ``clearance_m`` (rim to nearest edge now),
@@ -206,6 +226,10 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         "render_fps": 10,
     }
 
+    _WORKSPACE_STATE: tuple[str, ...] = ("workspace", "known_map", "world", "_solid",
+                                         "_inv_diag", "_goal", "_start_xy")
+    """What :meth:`_install_workspace` sets; ``reset`` puts it back if it fails."""
+
     _steps: int
     _collisions: int
     _path_length: float
@@ -221,18 +245,21 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         drive: DriveConfig | Mapping[str, Any] | None = None,
         sensor: RangeSensorConfig | Mapping[str, Any] | None = None,
         reward: RewardConfig | Mapping[str, Any] | None = None,
-        goal_radius_m: float = 0.3,
-        collision: Literal["terminate", "continue"] = "terminate",
-        start_jitter_m: float = 0.25,
-        heading_jitter_deg: float = 15.0,
+        episode: EpisodeConfig | Mapping[str, Any] | None = None,
+        goal_radius_m: float = EpisodeConfig.goal_radius_m,
+        collision: OnCollision = EpisodeConfig.on_collision,
+        start_jitter_m: float = EpisodeConfig.start_jitter_m,
+        heading_jitter_deg: float = EpisodeConfig.heading_jitter_deg,
         max_episode_steps: int | None = None,
         render_long_side_px: int = 512,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
                              f"None, got {render_mode!r}")
-        if collision not in ("terminate", "continue"):
-            raise ValueError(f"collision must be 'terminate' or 'continue', got {collision!r}")
+        config = EpisodeConfig.from_arguments(
+            episode, goal_radius_m=goal_radius_m, collision=collision,
+            start_jitter_m=start_jitter_m, heading_jitter_deg=heading_jitter_deg,
+            max_episode_steps=max_episode_steps)
         if workspace is None:
             raise TypeError(
                 "NavigationEnv (HVFF-Custom-v0) needs workspace=: a shipped name, a path to a "
@@ -240,14 +267,6 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
                 "workspace=\"SPSet08\") or gym.make(\"HVFF-Custom-v0\", "
                 "workspace=\"my_room.json\"); a shipped workspace also has its own id, "
                 "e.g. gym.make(\"HVFF-SPSet08-v0\")")
-        check_finite("", (("goal_radius_m", goal_radius_m), ("start_jitter_m", start_jitter_m),
-                          ("heading_jitter_deg", heading_jitter_deg)), strict=False)
-        if goal_radius_m <= 0:
-            raise ValueError(f"goal_radius_m must be > 0, got {goal_radius_m!r}")
-        if heading_jitter_deg > MAX_HEADING_JITTER_DEG:
-            raise ValueError(f"heading_jitter_deg must be in [0, {MAX_HEADING_JITTER_DEG:g}] "
-                             f"(+-180 deg already covers every heading), got "
-                             f"{heading_jitter_deg!r}")
         lo, hi = RENDER_PX_RANGE
         if not (is_int(render_long_side_px) and lo <= render_long_side_px <= hi):
             raise ValueError(f"render_long_side_px must be an int in [{lo}, {hi}], got "
@@ -255,25 +274,16 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         self.drive = coerce_config(drive, DriveConfig, "NavigationEnv(drive=...)")
         self.sensor = coerce_config(sensor, RangeSensorConfig, "NavigationEnv(sensor=...)")
         self.reward_config = coerce_config(reward, RewardConfig, "NavigationEnv(reward=...)")
-        self.goal_radius_m = float(goal_radius_m)
-        self.collision_mode = collision
-        self.start_jitter_m = float(start_jitter_m)
-        self.heading_jitter_deg = float(heading_jitter_deg)
-        self.workspace: Workspace = load_workspace(workspace)
-        self._check_start_away_from_goal(self.workspace)
-        self.max_episode_steps = (
-            default_max_episode_steps(self.workspace, self.drive) if max_episode_steps is None
-            else max_episode_steps)
+        self.episode = config
+        first = load_workspace(workspace)
+        check_start_away_from_goal(first, config.goal_radius_m)
+        if config.max_episode_steps is None:
+            self.episode = config.with_max_episode_steps(
+                default_max_episode_steps(first, self.drive))
         self.render_mode = render_mode
         self.render_long_side_px = int(render_long_side_px)
         self.metadata = {**self.metadata, "render_fps": 1.0 / self.drive.control_dt_s}
-
-        self.known_map = KnownMap.from_workspace(self.workspace, self.sensor, self.drive,
-                                                 self.goal_radius_m)
-        self.world = World(self.workspace, self.drive, self.sensor)
-        # Point-in-obstacle tests for start and goal placement (known and unknown).
-        self._solid = shapely.union_all([o.polygon for o in self.workspace.obstacles])
-        shapely.prepare(self._solid)
+        self._install_workspace(first)
 
         n = self.sensor.num_rays
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
@@ -284,25 +294,57 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._v_max = self.drive.max_wheel_speed_mps
         self._omega_max = self.known_map.max_turn_rate_rad_s
         self._inv_range = 1.0 / self.sensor.max_range_m
-        self._inv_diag = 1.0 / self.workspace.diagonal_m
         self.overlays: list[Overlay] = []
         self._renderer: Any = None
-        self._goal = (self.workspace.goal.x, self.workspace.goal.y)
-        self._start_xy = (self.workspace.start.x, self.workspace.start.y)
         self._ranges = np.full(n, self.sensor.max_range_m)
         self._trail: list[tuple[float, float]] = []
         self._field: GoalDistanceField | None = None
         self._progress_m = 0.0
         self._reset_episode_state()
 
+    # ------------------------------------------------------------------ settings
+
     @property
     def max_episode_steps(self) -> int:
         """The step limit: an episode is truncated after this many steps (see Episode End)."""
-        return self._max_episode_steps
+        steps = self.episode.max_episode_steps
+        assert steps is not None  # resolved in __init__
+        return steps
 
     @max_episode_steps.setter
     def max_episode_steps(self, value: int) -> None:
-        self._max_episode_steps = check_max_episode_steps(value)
+        self.episode = self.episode.with_max_episode_steps(value)
+
+    @property
+    def goal_radius_m(self) -> float:
+        """The goal is reached within this distance of its centre [m]."""
+        return self.episode.goal_radius_m
+
+    @property
+    def start_jitter_m(self) -> float:
+        """Start positions are drawn within this radius of the workspace's start [m]."""
+        return self.episode.start_jitter_m
+
+    @property
+    def heading_jitter_deg(self) -> float:
+        """Start headings are drawn within +- this of the workspace's [deg]."""
+        return self.episode.heading_jitter_deg
+
+    @property
+    def goal_xy(self) -> tuple[float, float]:
+        """The goal of the running episode (the workspace's, or ``reset``'s option) [m]."""
+        return self._goal
+
+    def is_free(self, x: float, y: float) -> bool:
+        """Whether the robot fits at ``(x, y)`` [m]: inside the field, clear of every wall
+        and obstacle (known or not); the test ``reset`` applies to starts and goals."""
+        r = self.workspace.robot_radius_m
+        w, h = self.workspace.size_m
+        if not (r <= x <= w - r and r <= y <= h - r):
+            return False
+        if self.world.caster.min_distance(x, y) < r:
+            return False
+        return not bool(shapely.contains_xy(self._solid, x, y))
 
     # ------------------------------------------------------------------ Gymnasium API
 
@@ -310,15 +352,25 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode; see the class docstring's Starting State.
 
+        Template: :meth:`_next_workspace`, then :meth:`_plan_episode`, then the episode is
+        installed; :meth:`_observe` and :meth:`_info` as in ``step``.
+
         Raises:
             ValueError: for bad ``options``; the env is then exactly as before the call.
         """
-        saved = self._save_rng()
+        saved_rng = self._save_rng()
+        saved = {name: getattr(self, name) for name in self._WORKSPACE_STATE}
         try:
             super().reset(seed=seed)
+            workspace = self._next_workspace()
+            if workspace is not self.workspace:
+                # Installed before the options are checked, which they are against it.
+                self._install_workspace(workspace)
             x, y, heading, goal, field = self._plan_episode(options)
         except BaseException:
-            self._restore_rng(saved)
+            for name, value in saved.items():
+                setattr(self, name, value)
+            self._restore_rng(saved_rng)
             raise
         # Nothing below can fail on valid input: the episode is installed as a whole.
         self._field = field
@@ -331,9 +383,11 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._progress_m = self._progress_distance(math.inf)
         clearance = self.world.clearance_m()
         self._min_clearance = clearance
-        obs = self._observation()
-        info = self._info(clearance, {"progress": 0.0, "collision": 0.0, "success": 0.0,
-                                      "time": 0.0}, False, False)
+        obs = self._observe()
+        info = self._info(StepOutcome(collided=False, reached=False,
+                                      progress_before_m=self._progress_m,
+                                      clearance_m=clearance),
+                          zero_terms(self.reward_config.weights))
         if self.render_mode == "human":
             self.render()
         return obs, info
@@ -341,60 +395,30 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Advance one control step (``drive.control_dt_s``); see Episode End.
 
+        Template: :meth:`_apply_action`, :meth:`_simulate`, :meth:`_sense`,
+        :meth:`_observe`, :meth:`_reward_terms` (summed), :meth:`_is_terminated`,
+        :meth:`_is_truncated`, :meth:`_info`.
+
         Raises:
             ValueError: for an action that is not two finite real numbers; the env is then
                 unchanged.
         """
-        if (type(action) is np.ndarray and action.shape == (2,)
-                and action.dtype.kind in _REAL_KINDS):
-            left, right = float(action[0]), float(action[1])
-        else:
-            left, right = _parse_action(action)
-        if not (math.isfinite(left) and math.isfinite(right)):
-            raise ValueError(f"action must be finite, got {action!r}; check the policy's output")
-        # Documented: finite out-of-range actions are clipped to [-1, 1].
-        left = min(max(left, -1.0), 1.0) * self._v_max
-        right = min(max(right, -1.0), 1.0) * self._v_max
-
-        # Simulate.
-        x0, y0, _ = self.world.pose
-        collided = self.world.step((left, right))
-        x, y, _ = self.world.pose
-        self._path_length += math.hypot(x - x0, y - y0)
-        self._trail.append((x, y))
-        self._steps += 1
-        if collided:
-            self._collisions += 1
-
-        # Observe.
-        self._ranges = self.world.ranges(self.np_random)
-        previous = self._progress_m
-        self._distance = self._goal_distance()
-        self._progress_m = self._progress_distance(previous)
-        clearance = self.world.clearance_m()
-        self._min_clearance = min(self._min_clearance, clearance)
-        obs = self._observation()
-
-        # Reward, end of episode.
+        wheels_mps = self._apply_action(action)
+        collided = self._simulate(wheels_mps)
+        progress_before_m = self._progress_m
+        clearance = self._sense()
+        obs = self._observe()
         reached = self._distance <= self.goal_radius_m
         self._success = self._success or reached
-        w = self.reward_config
-        rewards = {
-            # No progress is measured from an unmeasurable (inf) distance, never inf - x.
-            "progress": (w.progress_per_m * (previous - self._progress_m)
-                         if math.isfinite(previous) and math.isfinite(self._progress_m)
-                         else 0.0),
-            "collision": w.collision if collided else 0.0,
-            "success": w.success if reached else 0.0,
-            "time": w.time_per_step,
-        }
-        reward = rewards["progress"] + rewards["collision"] + rewards["success"] + rewards["time"]
-        terminated = reached or (collided and self.collision_mode == "terminate")
-        truncated = not terminated and self._steps >= self.max_episode_steps
-        info = self._info(clearance, rewards, collided, reached)
+        outcome = StepOutcome(collided=collided, reached=reached,
+                              progress_before_m=progress_before_m, clearance_m=clearance)
+        terms = self._reward_terms(outcome)
+        terminated = self._is_terminated(outcome)
+        truncated = self._is_truncated(terminated)
+        info = self._info(outcome, terms)
         if self.render_mode == "human":
             self.render()
-        return obs, float(reward), terminated, truncated, info
+        return obs, total_reward(terms), terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
         """Draw the workspace, robot, rays, trail and overlays (see ``add_overlay``)."""
@@ -446,6 +470,147 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         """Stop drawing ``overlay``."""
         self.overlays.remove(overlay)
 
+    # ------------------------------------------------------------------ step hooks
+
+    def _apply_action(self, action: Any) -> tuple[float, float]:
+        """The ``(left, right)`` wheel speeds [m/s] that ``action`` commands; changes nothing.
+
+        Raises:
+            ValueError: for an action that is not two finite real numbers.
+        """
+        return wheel_speeds_mps(action, self._v_max)
+
+    def _simulate(self, wheels_mps: tuple[float, float]) -> bool:
+        """One control step of physics and odometry; whether a contact happened."""
+        x0, y0, _ = self.world.pose
+        collided = self.world.step(wheels_mps)
+        x, y, _ = self.world.pose
+        self._path_length += math.hypot(x - x0, y - y0)
+        self._trail.append((x, y))
+        self._steps += 1
+        if collided:
+            self._collisions += 1
+        return collided
+
+    def _sense(self) -> float:
+        """Read the sensors and distances after a step; the clearance [m]."""
+        previous = self._progress_m
+        self._ranges = self.world.ranges(self.np_random)
+        self._distance = self._goal_distance()
+        self._progress_m = self._progress_distance(previous)
+        clearance = self.world.clearance_m()
+        self._min_clearance = min(self._min_clearance, clearance)
+        return clearance
+
+    def _observe(self) -> np.ndarray:
+        """The observation vector (see Observation Space) of the current state."""
+        n = self.sensor.num_rays
+        x, y, heading = self.world.pose
+        v, omega = self.world.velocity
+        bearing = math.atan2(self._goal[1] - y, self._goal[0] - x) - heading
+        obs = np.empty(n + 5, dtype=np.float32)
+        obs[:n] = self._ranges * self._inv_range
+        obs[n] = min(self._distance * self._inv_diag, 1.0)
+        obs[n + 1] = math.sin(bearing)
+        obs[n + 2] = math.cos(bearing)
+        obs[n + 3] = min(max(v / self._v_max, -1.0), 1.0)
+        obs[n + 4] = min(max(omega / self._omega_max, -1.0), 1.0)
+        return obs
+
+    def _reward_terms(self, outcome: StepOutcome) -> dict[str, float]:
+        """The weighted reward terms of a step, keyed like ``reward_config.weights``.
+
+        The reward is their sum and ``info["rewards"]`` shows them, so a subclass adds a
+        term in one place: ``return {**super()._reward_terms(outcome), "name": value}``.
+        """
+        signals = reward_signals(outcome.progress_before_m, self._progress_m,
+                                 outcome.collided, outcome.reached)
+        return weighted_terms(self.reward_config.weights, signals)
+
+    def _is_terminated(self, outcome: StepOutcome) -> bool:
+        """Goal reached, or a contact with ``on_collision="terminate"``."""
+        return outcome.reached or (outcome.collided
+                                   and self.episode.on_collision == "terminate")
+
+    def _is_truncated(self, terminated: bool) -> bool:
+        """The step limit reached, and the episode not terminated."""
+        return not terminated and self._steps >= self.max_episode_steps
+
+    def _info(self, outcome: StepOutcome, rewards: dict[str, float]) -> dict[str, Any]:
+        """The documented ``info`` dict (see Notes)."""
+        return {
+            "pose": self.world.pose,
+            "goal": self._goal,
+            "distance_to_goal": self._distance,
+            "is_success": outcome.reached,
+            "collision": outcome.collided,
+            "collisions": self._collisions,
+            "path_length_m": self._path_length,
+            "clearance_m": outcome.clearance_m,
+            "min_clearance_m": self._min_clearance,
+            # Rounded, so that 518 steps of 0.1 s read 51.8, not 51.800000000000004.
+            "time_s": round(self._steps * self.drive.control_dt_s, 9),
+            "rewards": rewards,
+        }
+
+    # ------------------------------------------------------------------ reset hooks
+
+    def _next_workspace(self) -> Workspace:
+        """The workspace of the next episode: this one (a subclass may draw another from
+        ``np_random``, already seeded)."""
+        return self.workspace
+
+    def _install_workspace(self, workspace: Workspace) -> None:
+        """Build everything derived from ``workspace`` (the names in ``_WORKSPACE_STATE``).
+
+        Raises:
+            ValueError: if its start is within ``goal_radius_m`` of its goal.
+        """
+        check_start_away_from_goal(workspace, self.goal_radius_m)
+        self.workspace = workspace
+        self.known_map = KnownMap.from_workspace(workspace, self.sensor, self.drive,
+                                                 self.goal_radius_m)
+        self.world = World(workspace, self.drive, self.sensor)
+        # Point-in-obstacle tests for start and goal placement (known and unknown).
+        self._solid = shapely.union_all([o.polygon for o in workspace.obstacles])
+        shapely.prepare(self._solid)
+        self._inv_diag = 1.0 / workspace.diagonal_m
+        self._goal = (workspace.goal.x, workspace.goal.y)
+        self._start_xy = (workspace.start.x, workspace.start.y)
+
+    def _plan_episode(self, options: dict[str, Any] | None
+                      ) -> tuple[float, float, float, tuple[float, float],
+                                 GoalDistanceField | None]:
+        """Validate ``options`` and draw the start: ``(x, y, heading_rad, goal, field)``.
+
+        Changes nothing but ``np_random`` (which ``reset`` restores if this raises).
+        """
+        options = dict(options) if options else {}
+        unknown = sorted(set(options) - {"start", "goal"}, key=str)
+        if unknown:
+            raise ValueError(f"reset(options=...): unknown key(s) {unknown}; valid keys are "
+                             f"'start' (x, y, heading_deg) and 'goal' (x, y)")
+        goal = (self.workspace.goal.x, self.workspace.goal.y)
+        if "goal" in options:
+            gx, gy = parse_point(options["goal"], "goal", 2)
+            self._check_free(gx, gy, "goal")
+            goal = (gx, gy)
+        if "start" in options:
+            x, y, heading_deg = parse_point(options["start"], "start", 3)
+            if abs(heading_deg) > MAX_HEADING_DEG:
+                raise ValueError(f"reset(options={{'start': ...}}): heading_deg must be within "
+                                 f"[-{MAX_HEADING_DEG:g}, {MAX_HEADING_DEG:g}], got "
+                                 f"{heading_deg!r}")
+            self._check_free(x, y, "start")
+            heading = math.radians(heading_deg)
+        else:
+            x, y, heading = draw_start(self.np_random, self.workspace.start, goal,
+                                       self.episode, self.is_free)
+        if math.hypot(goal[0] - x, goal[1] - y) <= self.goal_radius_m:
+            raise ValueError(f"reset(options=...): start ({x:g}, {y:g}) is already within "
+                             f"goal_radius_m of the goal {goal}; move one of them")
+        return x, y, heading, goal, self._goal_field(goal)
+
     # ------------------------------------------------------------------ internals
 
     def _reset_episode_state(self) -> None:
@@ -484,69 +649,6 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         # Inf only when pressed into an obstacle beyond one cell: keep the last distance.
         return d if math.isfinite(d) else previous
 
-    def _observation(self) -> np.ndarray:
-        n = self.sensor.num_rays
-        x, y, heading = self.world.pose
-        v, omega = self.world.velocity
-        bearing = math.atan2(self._goal[1] - y, self._goal[0] - x) - heading
-        obs = np.empty(n + 5, dtype=np.float32)
-        obs[:n] = self._ranges * self._inv_range
-        obs[n] = min(self._distance * self._inv_diag, 1.0)
-        obs[n + 1] = math.sin(bearing)
-        obs[n + 2] = math.cos(bearing)
-        obs[n + 3] = min(max(v / self._v_max, -1.0), 1.0)
-        obs[n + 4] = min(max(omega / self._omega_max, -1.0), 1.0)
-        return obs
-
-    def _info(self, clearance: float, rewards: dict[str, float], collided: bool,
-              reached: bool) -> dict[str, Any]:
-        return {
-            "pose": self.world.pose,
-            "goal": self._goal,
-            "distance_to_goal": self._distance,
-            "is_success": reached,
-            "collision": collided,
-            "collisions": self._collisions,
-            "path_length_m": self._path_length,
-            "clearance_m": clearance,
-            "min_clearance_m": self._min_clearance,
-            # Rounded, so that 518 steps of 0.1 s read 51.8, not 51.800000000000004.
-            "time_s": round(self._steps * self.drive.control_dt_s, 9),
-            "rewards": rewards,
-        }
-
-    def _plan_episode(self, options: dict[str, Any] | None
-                      ) -> tuple[float, float, float, tuple[float, float],
-                                 GoalDistanceField | None]:
-        """Validate ``options`` and draw the start: ``(x, y, heading_rad, goal, field)``.
-
-        Changes nothing but ``np_random`` (which ``reset`` restores if this raises).
-        """
-        options = dict(options) if options else {}
-        unknown = sorted(set(options) - {"start", "goal"}, key=str)
-        if unknown:
-            raise ValueError(f"reset(options=...): unknown key(s) {unknown}; valid keys are "
-                             f"'start' (x, y, heading_deg) and 'goal' (x, y)")
-        goal = (self.workspace.goal.x, self.workspace.goal.y)
-        if "goal" in options:
-            gx, gy = self._parse_point(options["goal"], "goal", 2)
-            self._check_free(gx, gy, "goal")
-            goal = (gx, gy)
-        if "start" in options:
-            x, y, heading_deg = self._parse_point(options["start"], "start", 3)
-            if abs(heading_deg) > MAX_HEADING_DEG:
-                raise ValueError(f"reset(options={{'start': ...}}): heading_deg must be within "
-                                 f"[-{MAX_HEADING_DEG:g}, {MAX_HEADING_DEG:g}], got "
-                                 f"{heading_deg!r}")
-            self._check_free(x, y, "start")
-            heading = math.radians(heading_deg)
-        else:
-            x, y, heading = self._draw_start(goal)
-        if math.hypot(goal[0] - x, goal[1] - y) <= self.goal_radius_m:
-            raise ValueError(f"reset(options=...): start ({x:g}, {y:g}) is already within "
-                             f"goal_radius_m of the goal {goal}; move one of them")
-        return x, y, heading, goal, self._goal_field(goal)
-
     def _save_rng(self) -> tuple[Any, ...]:
         """What ``reset`` may change in the generator: the object, its state, its seed."""
         rng = self._np_random
@@ -559,65 +661,11 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
             rng.bit_generator.state = state
         self._np_random_seed = seed
 
-    def _check_start_away_from_goal(self, workspace: Workspace) -> None:
-        """Refuse a workspace whose nominal start already reaches the goal."""
-        d = math.hypot(workspace.goal.x - workspace.start.x,
-                       workspace.goal.y - workspace.start.y)
-        if d <= self.goal_radius_m:
-            raise ValueError(f"workspace {workspace.name!r} ({workspace.source}): the start is "
-                             f"{d:.3g} m from the goal, within goal_radius_m={self.goal_radius_m:g}"
-                             f", so every episode would end before it began; lower "
-                             f"goal_radius_m below {d:.3g} or move the goal")
-
-    def _parse_point(self, value: Any, key: str, size: int) -> tuple[float, ...]:
-        form = "(x, y, heading_deg)" if size == 3 else "(x, y)"
-        # A string is iterable, but "123" is not the point (1, 2, 3).
-        if isinstance(value, (str, bytes, Mapping)) or not isinstance(
-                value, (list, tuple, np.ndarray)):
-            raise ValueError(f"reset(options={{'{key}': ...}}) must be {form}, a list, tuple "
-                             f"or array of {size} numbers, got {value!r}")
-        items = list(np.asarray(value).reshape(-1)) if isinstance(value, np.ndarray) else list(
-            value)
-        if not all(is_real(v) for v in items):
-            raise ValueError(f"reset(options={{'{key}': ...}}) must be {form}: {size} real "
-                             f"numbers, got {value!r}")
-        out = tuple(float(v) for v in items)
-        if len(out) != size or not all(math.isfinite(v) for v in out):
-            raise ValueError(f"reset(options={{'{key}': ...}}) must be {size} finite numbers "
-                             f"{form}, got {value!r}")
-        return out
-
-    def _is_free(self, x: float, y: float) -> bool:
-        r = self.workspace.robot_radius_m
-        w, h = self.workspace.size_m
-        if not (r <= x <= w - r and r <= y <= h - r):
-            return False
-        if self.world.caster.min_distance(x, y) < r:
-            return False
-        return not bool(shapely.contains_xy(self._solid, x, y))
-
     def _check_free(self, x: float, y: float, key: str) -> None:
-        if not self._is_free(x, y):
+        if not self.is_free(x, y):
             raise ValueError(f"reset(options={{'{key}': ...}}): ({x:g}, {y:g}) is outside the "
                              f"field or the robot (radius {self.workspace.robot_radius_m:g} m) "
                              f"would overlap an obstacle or wall there; choose a free point")
-
-    def _draw_start(self, goal: tuple[float, float]) -> tuple[float, float, float]:
-        s = self.workspace.start
-        rng = self.np_random
-        for _ in range(100):
-            radius = self.start_jitter_m * math.sqrt(rng.random())
-            angle = 2.0 * math.pi * rng.random()
-            x = s.x + radius * math.cos(angle)
-            y = s.y + radius * math.sin(angle)
-            heading = s.heading_rad + math.radians(self.heading_jitter_deg) * (
-                2.0 * rng.random() - 1.0)
-            # A start inside the goal disc would end the episode before it began.
-            if self._is_free(x, y) and math.hypot(goal[0] - x, goal[1] - y) > self.goal_radius_m:
-                return x, y, heading
-        # The nominal start is validated collision-free and (for the workspace's own goal)
-        # outside the goal disc.
-        return s.x, s.y, s.heading_rad
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
@@ -629,25 +677,3 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         self.__dict__.update(state)
         self._solid = shapely.union_all([o.polygon for o in self.workspace.obstacles])
         shapely.prepare(self._solid)
-
-
-def _parse_action(action: Any) -> tuple[float, float]:
-    """``(left, right)`` from any array-like of two real numbers.
-
-    Raises:
-        ValueError: for anything else (complex, strings, bools, objects, dicts, sets,
-            generators, a wrong number of elements).
-    """
-    try:
-        array = np.asarray(action)
-    except (TypeError, ValueError) as exc:  # e.g. ragged nested lists
-        raise ValueError(f"action must be two real numbers (left, right), got {action!r} "
-                         f"({exc})") from None
-    if array.dtype.kind not in _REAL_KINDS:
-        raise ValueError(f"action must be two real numbers (left, right), got {action!r} "
-                         f"(a {type(action).__name__} of dtype {array.dtype})")
-    flat = array.reshape(-1)
-    if flat.shape != (2,):
-        raise ValueError(f"action must have 2 elements (left, right), got shape "
-                         f"{np.shape(action)}")
-    return float(flat[0]), float(flat[1])

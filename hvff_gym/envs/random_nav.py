@@ -5,23 +5,16 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, Literal
 
-import numpy as np
-import shapely
-
-from hvff_gym._config import coerce_config, is_real
-from hvff_gym.envs.known_map import KnownMap
+from hvff_gym._config import coerce_config
+from hvff_gym.envs.episode import EPISODE_KEYWORDS, EpisodeConfig
 from hvff_gym.envs.limits import random_max_episode_steps
-from hvff_gym.envs.navigation import NavigationEnv
-from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
-from hvff_gym.sim.world import World
+from hvff_gym.envs.navigation import NavigationEnv, StepOutcome
+from hvff_gym.sim.config import DriveConfig
 from hvff_gym.workspace import Workspace
 from hvff_gym.workspace.procedural import ProceduralParams, generate_workspace
 
 _SEED_BOUND = 2**31
 """Workspace seeds are drawn from ``[0, _SEED_BOUND)``."""
-_WORKSPACE_STATE = ("workspace", "known_map", "world", "_solid", "_inv_diag", "_goal",
-                    "_start_xy", "workspace_seed")
-"""What a reset replaces with the new workspace; restored if the reset fails."""
 
 
 class RandomNavigationEnv(NavigationEnv):
@@ -29,9 +22,9 @@ class RandomNavigationEnv(NavigationEnv):
 
     :class:`~hvff_gym.envs.navigation.NavigationEnv` on a procedural workspace
     (:func:`hvff_gym.workspace.procedural.generate_workspace`) drawn anew on every
-    ``reset``: concave U and V traps, stars, walls with gaps and convex clutter on a 16 x 16 m field, always
-    solvable through passages at least 1 m wide. For training policies that generalise
-    beyond the shipped workspaces.
+    ``reset``: concave U and V traps, stars, walls with gaps and convex clutter on a
+    16 x 16 m field, always solvable through passages at least 1 m wide. For training
+    policies that generalise beyond the shipped workspaces.
 
     ## Action Space, Observation Space, Rewards
 
@@ -84,14 +77,15 @@ class RandomNavigationEnv(NavigationEnv):
       workspace drawing); in ``human`` mode that reopens the window.
     """
 
+    _WORKSPACE_STATE = (*NavigationEnv._WORKSPACE_STATE, "workspace_seed")
+
     def __init__(
         self,
         render_mode: Literal["human", "rgb_array"] | None = None,
         *,
         procedural: ProceduralParams | Mapping[str, Any] | None = None,
         drive: DriveConfig | Mapping[str, Any] | None = None,
-        sensor: RangeSensorConfig | Mapping[str, Any] | None = None,
-        max_episode_steps: int | None = None,
+        episode: EpisodeConfig | Mapping[str, Any] | None = None,
         **kwargs: Any,
     ) -> None:
         if "workspace" in kwargs:
@@ -100,57 +94,28 @@ class RandomNavigationEnv(NavigationEnv):
         self.procedural = ProceduralParams.from_mapping(
             dict(procedural) if isinstance(procedural, Mapping) else procedural)
         drive_config = coerce_config(drive, DriveConfig, "NavigationEnv(drive=...)")
-        goal_radius_m = kwargs.get("goal_radius_m", 0.3)
-        if is_real(goal_radius_m) and goal_radius_m >= self.procedural.min_start_goal_m:
-            raise ValueError(f"RandomNavigationEnv: goal_radius_m ({goal_radius_m:g} m) must be "
-                             f"below procedural.min_start_goal_m "
+        config = EpisodeConfig.from_arguments(
+            episode, **{k: kwargs.pop(k) for k in EPISODE_KEYWORDS if k in kwargs})
+        if config.goal_radius_m >= self.procedural.min_start_goal_m:
+            raise ValueError(f"RandomNavigationEnv: goal_radius_m ({config.goal_radius_m:g} m) "
+                             f"must be below procedural.min_start_goal_m "
                              f"({self.procedural.min_start_goal_m:g} m), or every start would "
                              f"already be at the goal; lower goal_radius_m")
-        if max_episode_steps is None:
-            max_episode_steps = random_max_episode_steps(self.procedural, drive_config)
+        if config.max_episode_steps is None:
+            # Fixed per field, not per workspace, so that every episode has the same limit.
+            config = config.with_max_episode_steps(
+                random_max_episode_steps(self.procedural, drive_config))
         self.workspace_seed = 0
         super().__init__(generate_workspace(0, self.procedural), render_mode, drive=drive,
-                         sensor=sensor, max_episode_steps=max_episode_steps, **kwargs)
+                         episode=config, **kwargs)
 
-    def reset(self, *, seed: int | None = None,
-              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
-        """Draw a new workspace, then start an episode in it; see Starting State.
+    def _next_workspace(self) -> Workspace:
+        """A new procedural workspace, from a seed drawn from the (seeded) ``np_random``."""
+        self.workspace_seed = int(self.np_random.integers(_SEED_BOUND))
+        return generate_workspace(self.workspace_seed, self.procedural)
 
-        Raises:
-            ValueError: for bad ``options``; the env is then exactly as before the call.
-        """
-        saved_rng = self._save_rng()
-        saved = {name: getattr(self, name) for name in _WORKSPACE_STATE}
-        try:
-            # Seed first (Gymnasium's reset), so the workspace is drawn from the seeded
-            # np_random; NavigationEnv.reset with seed=None then keeps that generator.
-            super(NavigationEnv, self).reset(seed=seed)
-            self.workspace_seed = int(self.np_random.integers(_SEED_BOUND))
-            self._set_workspace(generate_workspace(self.workspace_seed, self.procedural))
-            return super().reset(seed=None, options=options)
-        except BaseException:
-            # The new workspace was installed to check the options against it: put the old
-            # one back, so that the running episode goes on as if nothing had happened.
-            for name, value in saved.items():
-                setattr(self, name, value)
-            self._restore_rng(saved_rng)
-            raise
-
-    def _set_workspace(self, workspace: Workspace) -> None:
-        """Rebuild everything NavigationEnv.__init__ derives from the workspace."""
-        self._check_start_away_from_goal(workspace)
-        self.workspace = workspace
-        self.known_map = KnownMap.from_workspace(workspace, self.sensor, self.drive,
-                                                 self.goal_radius_m)
-        self.world = World(workspace, self.drive, self.sensor)
-        self._solid = shapely.union_all([o.polygon for o in workspace.obstacles])
-        shapely.prepare(self._solid)
-        self._inv_diag = 1.0 / workspace.diagonal_m
-        self._goal = (workspace.goal.x, workspace.goal.y)
-        self._start_xy = (workspace.start.x, workspace.start.y)
-
-    def _info(self, clearance: float, rewards: dict[str, float], collided: bool,
-              reached: bool) -> dict[str, Any]:
-        info = super()._info(clearance, rewards, collided, reached)
+    def _info(self, outcome: StepOutcome, rewards: dict[str, float]) -> dict[str, Any]:
+        """``NavigationEnv``'s info and ``workspace_seed``."""
+        info = super()._info(outcome, rewards)
         info["workspace_seed"] = self.workspace_seed
         return info

@@ -12,13 +12,17 @@ rl-zoo3 can apply it from a hyperparameter file::
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
 
 from hvff_gym._config import is_real
 from hvff_gym.distance_field import GoalDistanceField
+from hvff_gym.envs.unwrap import unwrap
+
+if TYPE_CHECKING:
+    from hvff_gym.envs.navigation import NavigationEnv
 
 _MAX_DRAWS = 10_000
 
@@ -71,7 +75,7 @@ class ExploringStarts(gym.Wrapper[np.ndarray, np.ndarray, np.ndarray, np.ndarray
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset as usual, then, with probability ``probability``, move the start."""
         obs, info = self.env.reset(seed=seed, options=options)
-        inner: Any = self.env.unwrapped
+        inner = unwrap(self.env)
         rng = inner.np_random
         if options or rng.random() >= self.probability:
             info["exploring_start"] = False
@@ -81,17 +85,18 @@ class ExploringStarts(gym.Wrapper[np.ndarray, np.ndarray, np.ndarray, np.ndarray
         info["exploring_start"] = True
         return obs, info
 
-    def _draw(self, inner: Any, rng: np.random.Generator) -> tuple[float, float, float]:
+    def _draw(self, inner: NavigationEnv, rng: np.random.Generator
+              ) -> tuple[float, float, float]:
         ws = inner.workspace
-        if self._field is None or self._field.goal_xy != inner._goal:
-            self._field = GoalDistanceField(ws, inner._goal)
+        if self._field is None or self._field.goal_xy != inner.goal_xy:
+            self._field = GoalDistanceField(ws, inner.goal_xy)
         field = self._field
         w, h = ws.size_m
         need = ws.robot_radius_m + self.margin_m
         for _ in range(_MAX_DRAWS):
             x = float(rng.uniform(need, w - need))
             y = float(rng.uniform(need, h - need))
-            if inner.world.caster.min_distance(x, y) < need or not inner._is_free(x, y):
+            if inner.world.caster.min_distance(x, y) < need or not inner.is_free(x, y):
                 continue
             d = field.distance_m(x, y)
             if math.isfinite(d) and d >= max(self.min_goal_distance_m, inner.goal_radius_m):

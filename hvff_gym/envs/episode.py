@@ -1,0 +1,196 @@
+"""Episode settings (:class:`EpisodeConfig`) and the start of an episode: options, jitter.
+
+Imports neither pymunk nor gymnasium: the env hands in its ``np_random`` and a free-space
+test, so that the rules for a start live here once.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from hvff_gym._config import check_finite, coerce_config, is_real
+from hvff_gym.envs.limits import check_max_episode_steps
+from hvff_gym.workspace import StartPose, Workspace
+
+OnCollision = Literal["terminate", "continue"]
+"""What a contact with a wall or obstacle does to the episode."""
+ON_COLLISION_CHOICES: tuple[OnCollision, ...] = ("terminate", "continue")
+"""The valid :attr:`EpisodeConfig.on_collision` values."""
+MAX_HEADING_JITTER_DEG = 180.0
+"""Largest ``heading_jitter_deg`` [deg]: +-180 already draws every heading."""
+START_DRAWS = 100
+"""Jittered starts tried before falling back to the nominal start."""
+
+
+@dataclass(frozen=True)
+class EpisodeConfig:
+    """How an episode starts and ends (validated here, once, for every env).
+
+    ``NavigationEnv(episode=...)`` takes one (or a dict of its fields); the loose keyword
+    arguments of ``gym.make`` (``goal_radius_m=``, ``collision=``, ``start_jitter_m=``,
+    ``heading_jitter_deg=``, ``max_episode_steps=``) build one as well, see
+    :meth:`from_arguments`.
+
+    Attributes:
+        goal_radius_m: The goal is reached within this distance of its centre [m], > 0.
+        on_collision: ``"terminate"`` ends the episode at a contact, ``"continue"`` goes on
+            (the keyword argument is ``collision=``).
+        start_jitter_m: Start position drawn uniformly within this radius of the workspace's
+            start [m], >= 0.
+        heading_jitter_deg: Start heading drawn within +- this of the workspace's [deg],
+            0 to 180.
+        max_episode_steps: Truncation after this many steps, an int >= 1; None: the
+            workspace's default (:mod:`hvff_gym.envs.limits`). An env's own
+            ``env.unwrapped.episode`` always holds the limit in force.
+    """
+
+    goal_radius_m: float = 0.3
+    on_collision: OnCollision = "terminate"
+    start_jitter_m: float = 0.25
+    heading_jitter_deg: float = 15.0
+    max_episode_steps: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.on_collision not in ON_COLLISION_CHOICES:
+            raise ValueError(f"EpisodeConfig.on_collision (the collision= argument) must be "
+                             f"'terminate' or 'continue', got {self.on_collision!r}; "
+                             f"'continue' keeps the episode going after a contact")
+        check_finite("EpisodeConfig.", (("goal_radius_m", self.goal_radius_m),
+                                        ("start_jitter_m", self.start_jitter_m),
+                                        ("heading_jitter_deg", self.heading_jitter_deg)),
+                     strict=False)
+        if self.goal_radius_m <= 0:
+            raise ValueError(f"EpisodeConfig.goal_radius_m must be > 0, got "
+                             f"{self.goal_radius_m!r}; use e.g. 0.3 (metres)")
+        if self.heading_jitter_deg > MAX_HEADING_JITTER_DEG:
+            raise ValueError(f"EpisodeConfig.heading_jitter_deg must be in "
+                             f"[0, {MAX_HEADING_JITTER_DEG:g}] (+-180 deg already covers "
+                             f"every heading), got {self.heading_jitter_deg!r}")
+        for name in ("goal_radius_m", "start_jitter_m", "heading_jitter_deg"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+        if self.max_episode_steps is not None:
+            object.__setattr__(self, "max_episode_steps",
+                               check_max_episode_steps(self.max_episode_steps))
+
+    @classmethod
+    def from_arguments(cls, episode: EpisodeConfig | Mapping[str, Any] | None = None, *,
+                       goal_radius_m: float = 0.3,
+                       collision: OnCollision = "terminate",
+                       start_jitter_m: float = 0.25,
+                       heading_jitter_deg: float = 15.0,
+                       max_episode_steps: int | None = None) -> EpisodeConfig:
+        """The config of ``episode=`` or, without it, of the loose keyword arguments.
+
+        Args:
+            episode: A config, a dict of its fields, or None (then the keywords apply).
+            goal_radius_m, collision, start_jitter_m, heading_jitter_deg, max_episode_steps:
+                The keyword arguments of ``gym.make`` (``collision`` is ``on_collision``).
+
+        Raises:
+            ValueError: for a bad value (naming the field, the value and the fix), an unknown
+                key in a dict, or a keyword that differs from its default while
+                ``episode=`` is given too (say each setting once).
+            TypeError: for an ``episode`` that is neither a config, a dict nor None.
+        """
+        loose: dict[str, Any] = {"goal_radius_m": goal_radius_m, "on_collision": collision,
+                                 "start_jitter_m": start_jitter_m,
+                                 "heading_jitter_deg": heading_jitter_deg,
+                                 "max_episode_steps": max_episode_steps}
+        if episode is None:
+            return cls(**loose)
+        config = coerce_config(dict(episode) if isinstance(episode, Mapping) else episode,
+                               cls, "NavigationEnv(episode=...)")
+        defaults = cls()
+        for name, value in loose.items():
+            default = getattr(defaults, name)
+            if value is not default and value != default:
+                keyword = "collision" if name == "on_collision" else name
+                raise ValueError(f"NavigationEnv: {keyword}={value!r} and episode= are both "
+                                 f"given; put {name} into episode= (or drop episode=)")
+        return config
+
+    def as_keywords(self) -> dict[str, Any]:
+        """The settings under the names of ``gym.make``'s keyword arguments.
+
+        The order and names are those of ``summary.json``'s ``config.env`` (a contract):
+        ``max_episode_steps``, ``goal_radius_m``, ``start_jitter_m``, ``heading_jitter_deg``,
+        ``collision``.
+        """
+        return {"max_episode_steps": self.max_episode_steps,
+                "goal_radius_m": self.goal_radius_m, "start_jitter_m": self.start_jitter_m,
+                "heading_jitter_deg": self.heading_jitter_deg, "collision": self.on_collision}
+
+    def with_max_episode_steps(self, steps: int) -> EpisodeConfig:
+        """This config with another step limit (validated)."""
+        return dataclasses.replace(self, max_episode_steps=steps)
+
+
+EPISODE_KEYWORDS = ("goal_radius_m", "collision", "start_jitter_m", "heading_jitter_deg",
+                    "max_episode_steps")
+"""The loose keyword arguments that :meth:`EpisodeConfig.from_arguments` takes."""
+
+
+def check_start_away_from_goal(workspace: Workspace, goal_radius_m: float) -> None:
+    """Refuse a workspace whose nominal start already reaches the goal.
+
+    Raises:
+        ValueError: naming the workspace, the distance and the fix.
+    """
+    d = math.hypot(workspace.goal.x - workspace.start.x,
+                   workspace.goal.y - workspace.start.y)
+    if d <= goal_radius_m:
+        raise ValueError(f"workspace {workspace.name!r} ({workspace.source}): the start is "
+                         f"{d:.3g} m from the goal, within goal_radius_m={goal_radius_m:g}"
+                         f", so every episode would end before it began; lower "
+                         f"goal_radius_m below {d:.3g} or move the goal")
+
+
+def parse_point(value: Any, key: str, size: int) -> tuple[float, ...]:
+    """``reset(options={key: value})`` as ``size`` finite floats (3: x, y, heading_deg).
+
+    Raises:
+        ValueError: for anything but a list, tuple or array of ``size`` finite real numbers.
+    """
+    form = "(x, y, heading_deg)" if size == 3 else "(x, y)"
+    # A string is iterable, but "123" is not the point (1, 2, 3).
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(
+            value, (list, tuple, np.ndarray)):
+        raise ValueError(f"reset(options={{'{key}': ...}}) must be {form}, a list, tuple "
+                         f"or array of {size} numbers, got {value!r}")
+    items = list(np.asarray(value).reshape(-1)) if isinstance(value, np.ndarray) else list(
+        value)
+    if not all(is_real(v) for v in items):
+        raise ValueError(f"reset(options={{'{key}': ...}}) must be {form}: {size} real "
+                         f"numbers, got {value!r}")
+    out = tuple(float(v) for v in items)
+    if len(out) != size or not all(math.isfinite(v) for v in out):
+        raise ValueError(f"reset(options={{'{key}': ...}}) must be {size} finite numbers "
+                         f"{form}, got {value!r}")
+    return out
+
+
+def draw_start(rng: np.random.Generator, start: StartPose, goal_xy: tuple[float, float],
+               config: EpisodeConfig, is_free: Callable[[float, float], bool]
+               ) -> tuple[float, float, float]:
+    """A jittered start ``(x, y, heading_rad)``: free, and outside the goal disc.
+
+    Redrawn up to :data:`START_DRAWS` times; then the nominal start, which the workspace's
+    validation keeps collision-free and the env keeps outside its own goal disc.
+    """
+    for _ in range(START_DRAWS):
+        radius = config.start_jitter_m * math.sqrt(rng.random())
+        angle = 2.0 * math.pi * rng.random()
+        x = start.x + radius * math.cos(angle)
+        y = start.y + radius * math.sin(angle)
+        heading = start.heading_rad + math.radians(config.heading_jitter_deg) * (
+            2.0 * rng.random() - 1.0)
+        # A start inside the goal disc would end the episode before it began.
+        if is_free(x, y) and math.hypot(goal_xy[0] - x, goal_xy[1] - y) > config.goal_radius_m:
+            return x, y, heading
+    return start.x, start.y, start.heading_rad
