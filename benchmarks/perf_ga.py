@@ -12,7 +12,7 @@ import gymnasium as gym
 import numpy as np
 
 import hvff_gym  # noqa: F401 - registers the envs
-from hvff_gym.envs import env_id
+from hvff_gym.envs import env_id, unwrap
 from hvff_gym.policies.ga import monotone_path_exists, plan_geisler, plan_sedighi, planning_grid
 
 WORKSPACES = ("SPSet01", "SPSet02", "SPSet04", "SPSet05", "SPSet06", "SPSet07", "SPSet08")
@@ -25,8 +25,8 @@ def main(seeds: int = 15) -> None:
     print("|---|---|---:|---:|---:|---:|")
     for name in WORKSPACES:
         env = gym.make(env_id(name))
-        ws = env.unwrapped.workspace  # type: ignore[attr-defined]
-        grid = planning_grid(env.unwrapped.known_map)  # type: ignore[attr-defined]
+        ws = unwrap(env).workspace
+        grid = planning_grid(unwrap(env).known_map)
         s, g = grid.cell_of((ws.start.x, ws.start.y)), grid.cell_of((ws.goal.x, ws.goal.y))
         row = [name, str(monotone_path_exists(grid, s, g))]
         for plan in (plan_geisler, plan_sedighi):

@@ -25,6 +25,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from hvff_gym.envs import unwrap
 from hvff_gym.envs.observations import (
     KnownMapFeatures,
     KnownMapObservation,
@@ -115,7 +116,7 @@ class StudentObservation:
         """Start an episode in ``env`` (its current known map and ``info["goal"]``)."""
         self._env = env
         if self.known_map is not None:
-            known = env.unwrapped.known_map  # type: ignore[attr-defined]
+            known = unwrap(env).known_map
             self._features = features_for(self._features, known, info["goal"], self.known_map)
         self._frames = None
         return self(observation, info)

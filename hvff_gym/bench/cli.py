@@ -36,6 +36,7 @@ from hvff_gym.bench.registry import (
     shipped_ppo_available,
     validate_policy,
 )
+from hvff_gym.envs import unwrap
 from hvff_gym.policies import SCRIPTED_POLICIES
 
 
@@ -116,10 +117,8 @@ def _prepare_out(parser: argparse.ArgumentParser, out: Path) -> None:
 def _env_config(spec: WorkspaceSpec) -> dict[str, Any]:
     env = make_env(spec)
     try:
-        u: Any = env.unwrapped
-        return {"source": spec.workspace.source, "max_episode_steps": u.max_episode_steps,
-                "goal_radius_m": u.goal_radius_m, "start_jitter_m": u.start_jitter_m,
-                "heading_jitter_deg": u.heading_jitter_deg, "collision": u.collision_mode,
+        u = unwrap(env)
+        return {"source": spec.workspace.source, **u.episode.as_keywords(),
                 "sensor": dataclasses.asdict(u.sensor), "drive": dataclasses.asdict(u.drive)}
     finally:
         env.close()

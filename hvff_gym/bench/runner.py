@@ -37,6 +37,7 @@ import numpy as np
 
 from hvff_gym.bench.metrics import Episode, EpisodeRun, smoothness_rad_per_m
 from hvff_gym.bench.registry import WorkspaceSpec, make_env, make_policy
+from hvff_gym.envs import unwrap
 from hvff_gym.policies.base import Policy
 from hvff_gym.policies.oracle import shortest_feasible_length_m
 
@@ -125,7 +126,7 @@ def run_episode(task: Task) -> EpisodeRun:
     reached = bool(info["is_success"])
     outcome = "collision" if touched else "success" if reached else "timeout"
     path_m = float(info["path_length_m"])
-    goal_radius_m = float(env.unwrapped.goal_radius_m)  # type: ignore[attr-defined]
+    goal_radius_m = float(unwrap(env).goal_radius_m)
     reference = None
     efficiency = None
     if outcome == "success":

@@ -10,13 +10,16 @@ import dataclasses
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+if TYPE_CHECKING:
+    import gymnasium as gym
+
 from hvff_gym._config import check_finite, coerce_config, is_real
 from hvff_gym.envs.limits import check_max_episode_steps
-from hvff_gym.workspace import StartPose, Workspace
+from hvff_gym.workspace import MAX_HEADING_DEG, StartPose, Workspace
 
 OnCollision = Literal["terminate", "continue"]
 """What a contact with a wall or obstacle does to the episode."""
@@ -47,7 +50,9 @@ class EpisodeConfig:
             0 to 180.
         max_episode_steps: Truncation after this many steps, an int >= 1; None: the
             workspace's default (:mod:`hvff_gym.envs.limits`). An env's own
-            ``env.unwrapped.episode`` always holds the limit in force.
+            ``env.unwrapped.episode`` always holds the limit in force. Through ``gym.make``
+            of a shipped id, give the limit as ``gym.make``'s own ``max_episode_steps=``: the
+            id's registered ``TimeLimit`` overrides this field.
     """
 
     goal_radius_m: float = 0.3
@@ -131,6 +136,24 @@ class EpisodeConfig:
         return dataclasses.replace(self, max_episode_steps=steps)
 
 
+@dataclass(frozen=True)
+class StepOutcome:
+    """What a control step did, as the hooks after ``_simulate`` read it.
+
+    Attributes:
+        collided: A contact with a wall or obstacle during the step (``info["collision"]``).
+        reached: The robot's centre is within ``goal_radius_m`` of the goal.
+        progress_before_m: The progress distance before the step [m] (see
+            ``RewardConfig.progress_metric``); the distance after it is the env's current.
+        clearance_m: Rim to the nearest edge after the step [m].
+    """
+
+    collided: bool
+    reached: bool
+    progress_before_m: float
+    clearance_m: float
+
+
 EPISODE_KEYWORDS = ("goal_radius_m", "collision", "start_jitter_m", "heading_jitter_deg",
                     "max_episode_steps")
 """The loose keyword arguments that :meth:`EpisodeConfig.from_arguments` takes."""
@@ -194,3 +217,69 @@ def draw_start(rng: np.random.Generator, start: StartPose, goal_xy: tuple[float,
         if is_free(x, y) and math.hypot(goal_xy[0] - x, goal_xy[1] - y) > config.goal_radius_m:
             return x, y, heading
     return start.x, start.y, start.heading_rad
+
+
+def plan_start(options: Mapping[str, Any] | None, workspace: Workspace, config: EpisodeConfig,
+               rng: np.random.Generator, is_free: Callable[[float, float], bool]
+               ) -> tuple[float, float, float, tuple[float, float]]:
+    """Validate ``reset``'s ``options`` and draw the start: ``(x, y, heading_rad, goal)``.
+
+    Draws from ``rng`` only for a jittered start (:func:`draw_start`).
+
+    Raises:
+        ValueError: for an unknown key, a malformed point, a start or goal where the robot
+            does not fit (``is_free``), or a start already within ``goal_radius_m``.
+    """
+    options = dict(options) if options else {}
+    unknown = sorted(set(options) - {"start", "goal"}, key=str)
+    if unknown:
+        raise ValueError(f"reset(options=...): unknown key(s) {unknown}; valid keys are "
+                         f"'start' (x, y, heading_deg) and 'goal' (x, y)")
+
+    def check_free(x: float, y: float, key: str) -> None:
+        if not is_free(x, y):
+            raise ValueError(f"reset(options={{'{key}': ...}}): ({x:g}, {y:g}) is outside the "
+                             f"field or the robot (radius {workspace.robot_radius_m:g} m) "
+                             f"would overlap an obstacle or wall there; choose a free point")
+
+    goal = (workspace.goal.x, workspace.goal.y)
+    if "goal" in options:
+        gx, gy = parse_point(options["goal"], "goal", 2)
+        check_free(gx, gy, "goal")
+        goal = (gx, gy)
+    if "start" in options:
+        x, y, heading_deg = parse_point(options["start"], "start", 3)
+        if abs(heading_deg) > MAX_HEADING_DEG:
+            raise ValueError(f"reset(options={{'start': ...}}): heading_deg must be within "
+                             f"[-{MAX_HEADING_DEG:g}, {MAX_HEADING_DEG:g}], got "
+                             f"{heading_deg!r}")
+        check_free(x, y, "start")
+        heading = math.radians(heading_deg)
+    else:
+        x, y, heading = draw_start(rng, workspace.start, goal, config, is_free)
+    if math.hypot(goal[0] - x, goal[1] - y) <= config.goal_radius_m:
+        raise ValueError(f"reset(options=...): start ({x:g}, {y:g}) is already within "
+                         f"goal_radius_m of the goal {goal}; move one of them")
+    return x, y, heading, goal
+
+
+RngState = tuple[Any, Any, Any]
+"""What :func:`save_rng` keeps: the generator, its bit generator's state, its seed."""
+
+
+def save_rng(env: gym.Env[Any, Any]) -> RngState:
+    """What ``reset`` may change in ``env``'s generator: the object, its state, its seed.
+
+    So that a ``reset`` that raises leaves ``np_random`` exactly as it was, even with a seed.
+    """
+    rng = env._np_random
+    return (rng, None if rng is None else rng.bit_generator.state, env._np_random_seed)
+
+
+def restore_rng(env: gym.Env[Any, Any], saved: RngState) -> None:
+    """Put back what :func:`save_rng` kept."""
+    rng, state, seed = saved
+    env._np_random = rng
+    if rng is not None:
+        rng.bit_generator.state = state
+    env._np_random_seed = seed

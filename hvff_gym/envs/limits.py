@@ -28,6 +28,7 @@ import gymnasium as gym
 from gymnasium.envs.registration import EnvSpec, WrapperSpec
 from gymnasium.wrappers import TimeLimit
 
+from hvff_gym.envs.unwrap import unwrap
 from hvff_gym.sim.config import DriveConfig
 from hvff_gym.workspace import Workspace
 
@@ -92,7 +93,8 @@ class SyncStepLimit(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructor
     the stack, above any ``TimeLimit``. It does nothing per step. See the module notes.
 
     Args:
-        env: The wrapped stack; its ``unwrapped`` env must have a ``max_episode_steps``.
+        env: The wrapped stack; its ``unwrapped`` env must be a ``NavigationEnv`` (see
+            :func:`~hvff_gym.envs.unwrap.unwrap`).
     """
 
     def __init__(self, env: gym.Env[Any, Any]) -> None:
@@ -105,9 +107,8 @@ class SyncStepLimit(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructor
                 # Gymnasium keeps it private but has named it so since gym 0.x.
                 limits.append(layer._max_episode_steps)
             layer = layer.env
-        inner: Any = env.unwrapped
         if limits:
-            inner.max_episode_steps = check_max_episode_steps(min(limits))
+            unwrap(env).max_episode_steps = check_max_episode_steps(min(limits))
 
     # Read-only, as gym.Wrapper.spec itself (whose override mypy does not see).
     @property
@@ -115,7 +116,7 @@ class SyncStepLimit(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructor
         """The stack's spec with ``max_episode_steps`` the env's limit, the one in force."""
         spec = super().spec
         if spec is not None:
-            limit = self.env.unwrapped.max_episode_steps  # type: ignore[attr-defined]
+            limit = unwrap(self.env).max_episode_steps
             if spec.max_episode_steps != limit:
                 spec = deepcopy(spec)
                 spec.max_episode_steps = limit

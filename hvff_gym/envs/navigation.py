@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 from typing import Any, Literal
 
 import gymnasium as gym
@@ -25,9 +24,11 @@ from hvff_gym.envs.episode import (
     MAX_HEADING_JITTER_DEG,
     EpisodeConfig,
     OnCollision,
+    StepOutcome,
     check_start_away_from_goal,
-    draw_start,
-    parse_point,
+    plan_start,
+    restore_rng,
+    save_rng,
 )
 from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.envs.limits import default_max_episode_steps
@@ -40,7 +41,7 @@ from hvff_gym.envs.rewards import (
 )
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.sim.world import World
-from hvff_gym.workspace import MAX_HEADING_DEG, Workspace, load_workspace
+from hvff_gym.workspace import Workspace, load_workspace
 
 __all__ = ["MAX_HEADING_JITTER_DEG", "RENDER_PX_RANGE", "EpisodeConfig", "NavigationEnv",
            "Overlay", "RewardConfig", "StepOutcome"]
@@ -51,24 +52,6 @@ Overlay = Callable[[Any], None]
 RENDER_PX_RANGE = (64, 8192)
 """Accepted ``render_long_side_px`` [px]: the renderer's minimum, and a frame of at most
 8192 x 8192 x 3 bytes (200 MB)."""
-
-
-@dataclass(frozen=True)
-class StepOutcome:
-    """What a control step did, as the hooks after ``_simulate`` read it.
-
-    Attributes:
-        collided: A contact with a wall or obstacle during the step (``info["collision"]``).
-        reached: The robot's centre is within ``goal_radius_m`` of the goal.
-        progress_before_m: The progress distance before the step [m] (see
-            ``RewardConfig.progress_metric``); the distance after it is the env's current.
-        clearance_m: Rim to the nearest edge after the step [m].
-    """
-
-    collided: bool
-    reached: bool
-    progress_before_m: float
-    clearance_m: float
 
 
 class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -358,7 +341,7 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         Raises:
             ValueError: for bad ``options``; the env is then exactly as before the call.
         """
-        saved_rng = self._save_rng()
+        saved_rng = save_rng(self)
         saved = {name: getattr(self, name) for name in self._WORKSPACE_STATE}
         try:
             super().reset(seed=seed)
@@ -370,7 +353,7 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         except BaseException:
             for name, value in saved.items():
                 setattr(self, name, value)
-            self._restore_rng(saved_rng)
+            restore_rng(self, saved_rng)
             raise
         # Nothing below can fail on valid input: the episode is installed as a whole.
         self._field = field
@@ -585,30 +568,8 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
 
         Changes nothing but ``np_random`` (which ``reset`` restores if this raises).
         """
-        options = dict(options) if options else {}
-        unknown = sorted(set(options) - {"start", "goal"}, key=str)
-        if unknown:
-            raise ValueError(f"reset(options=...): unknown key(s) {unknown}; valid keys are "
-                             f"'start' (x, y, heading_deg) and 'goal' (x, y)")
-        goal = (self.workspace.goal.x, self.workspace.goal.y)
-        if "goal" in options:
-            gx, gy = parse_point(options["goal"], "goal", 2)
-            self._check_free(gx, gy, "goal")
-            goal = (gx, gy)
-        if "start" in options:
-            x, y, heading_deg = parse_point(options["start"], "start", 3)
-            if abs(heading_deg) > MAX_HEADING_DEG:
-                raise ValueError(f"reset(options={{'start': ...}}): heading_deg must be within "
-                                 f"[-{MAX_HEADING_DEG:g}, {MAX_HEADING_DEG:g}], got "
-                                 f"{heading_deg!r}")
-            self._check_free(x, y, "start")
-            heading = math.radians(heading_deg)
-        else:
-            x, y, heading = draw_start(self.np_random, self.workspace.start, goal,
-                                       self.episode, self.is_free)
-        if math.hypot(goal[0] - x, goal[1] - y) <= self.goal_radius_m:
-            raise ValueError(f"reset(options=...): start ({x:g}, {y:g}) is already within "
-                             f"goal_radius_m of the goal {goal}; move one of them")
+        x, y, heading, goal = plan_start(options, self.workspace, self.episode,
+                                         self.np_random, self.is_free)
         return x, y, heading, goal, self._goal_field(goal)
 
     # ------------------------------------------------------------------ internals
@@ -648,24 +609,6 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
         d = field.distance_m(x, y)
         # Inf only when pressed into an obstacle beyond one cell: keep the last distance.
         return d if math.isfinite(d) else previous
-
-    def _save_rng(self) -> tuple[Any, ...]:
-        """What ``reset`` may change in the generator: the object, its state, its seed."""
-        rng = self._np_random
-        return (rng, None if rng is None else rng.bit_generator.state, self._np_random_seed)
-
-    def _restore_rng(self, saved: tuple[Any, ...]) -> None:
-        rng, state, seed = saved
-        self._np_random = rng
-        if rng is not None:
-            rng.bit_generator.state = state
-        self._np_random_seed = seed
-
-    def _check_free(self, x: float, y: float, key: str) -> None:
-        if not self.is_free(x, y):
-            raise ValueError(f"reset(options={{'{key}': ...}}): ({x:g}, {y:g}) is outside the "
-                             f"field or the robot (radius {self.workspace.robot_radius_m:g} m) "
-                             f"would overlap an obstacle or wall there; choose a free point")
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()

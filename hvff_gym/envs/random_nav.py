@@ -6,9 +6,9 @@ from collections.abc import Mapping
 from typing import Any, Literal
 
 from hvff_gym._config import coerce_config
-from hvff_gym.envs.episode import EPISODE_KEYWORDS, EpisodeConfig
+from hvff_gym.envs.episode import EPISODE_KEYWORDS, EpisodeConfig, StepOutcome
 from hvff_gym.envs.limits import random_max_episode_steps
-from hvff_gym.envs.navigation import NavigationEnv, StepOutcome
+from hvff_gym.envs.navigation import NavigationEnv
 from hvff_gym.sim.config import DriveConfig
 from hvff_gym.workspace import Workspace
 from hvff_gym.workspace.procedural import ProceduralParams, generate_workspace

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import hvff_gym  # noqa: F401 - registers the envs
-from hvff_gym.envs import env_id
+from hvff_gym.envs import env_id, unwrap
 from hvff_gym.policies import SCRIPTED_POLICIES
 from hvff_gym.policies.ga import (
     GeislerParams,
@@ -25,8 +25,8 @@ from hvff_gym.policies.ga.grid import PlanningGrid
 
 def _problem(name: str) -> tuple[PlanningGrid, tuple[int, int], tuple[int, int]]:
     env = gym.make(env_id(name))
-    ws = env.unwrapped.workspace  # type: ignore[attr-defined]
-    grid = planning_grid(env.unwrapped.known_map)  # type: ignore[attr-defined]
+    ws = unwrap(env).workspace
+    grid = planning_grid(unwrap(env).known_map)
     return grid, grid.cell_of((ws.start.x, ws.start.y)), grid.cell_of((ws.goal.x, ws.goal.y))
 
 
