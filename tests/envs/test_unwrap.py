@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 import pytest
-from gymnasium.wrappers import RecordEpisodeStatistics, TimeLimit
+from gymnasium.wrappers import RecordEpisodeStatistics
 
 import hvff_gym  # noqa: F401 - registers the envs
 from hvff_gym.envs import unwrap
@@ -24,8 +24,7 @@ def test_unwrap_reaches_through_wrappers() -> None:
 
 def test_unwrap_refuses_other_envs() -> None:
     with pytest.raises(TypeError, match=r"unwrap\(\) needs an HVFF navigation env .*got "
-                                        r"TimeLimit around CartPoleEnv"):
+                                        r"\w*TimeLimit around CartPoleEnv"):  # rl-zoo3 may patch it
         unwrap(gym.make("CartPole-v1"))
     with pytest.raises(TypeError, match="got int around int"):
         unwrap(3)
-    assert isinstance(TimeLimit, type)
