@@ -218,9 +218,9 @@ class StaggeredNavigationEnv(RandomNavigationEnv):
     plus ``staggered`` (a :class:`StaggeredParams`).
 
     Notes:
-        Hooks ``RandomNavigationEnv._set_workspace`` (the one place that installs a new
-        workspace), so that everything derived from it (known map, world, distance field,
-        failed-reset restore) follows as for the base env.
+        Overrides ``RandomNavigationEnv._next_workspace`` (the one hook that chooses the
+        next workspace), so that everything derived from it (known map, world, distance
+        field, failed-reset restore) follows as for the base env.
     """
 
     def __init__(self, *args: Any, staggered: StaggeredParams | None = None,
@@ -230,8 +230,9 @@ class StaggeredNavigationEnv(RandomNavigationEnv):
         """Workspaces that received walls (the rest kept the base map)."""
         super().__init__(*args, **kwargs)
 
-    def _set_workspace(self, workspace: Workspace) -> None:
+    def _next_workspace(self) -> Workspace:
+        workspace = super()._next_workspace()
         ws = add_staggered_walls(workspace, np.random.default_rng(
             [self.workspace_seed, 0x57A6]), self.staggered)
         self.composed += ws is not workspace
-        super()._set_workspace(ws)
+        return ws

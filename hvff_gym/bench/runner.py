@@ -35,6 +35,7 @@ import numpy as np
 
 from hvff_gym.bench.metrics import EpisodeRun, measure
 from hvff_gym.bench.registry import WorkspaceSpec, make_env, make_policy
+from hvff_gym.envs import unwrap
 from hvff_gym.planning import shortest_feasible_length_m
 from hvff_gym.policies.base import PlanSummary, Policy
 from hvff_gym.policies.rollout import rollout
@@ -93,7 +94,7 @@ def run_episode(task: Task) -> EpisodeRun:
     """Run one episode (:func:`~hvff_gym.policies.rollout.rollout`, env and policy seeded
     with the trial's seed) and measure it (:func:`~hvff_gym.bench.metrics.measure`)."""
     env, policy = _env_and_policy(task)
-    unwrapped: Any = env.unwrapped
+    unwrapped = unwrap(env)
     run = rollout(env, policy, seed=task.seed)
     full_reference_m = None
     if run.outcome == "success":

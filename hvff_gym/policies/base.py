@@ -1,6 +1,6 @@
 """The interface every scripted policy shares, and the helpers they have in common.
 
-A scripted policy is built from the env's a-priori map (:class:`~hvff_gym.known_map.KnownMap`:
+A scripted policy is built from the env's a-priori map (:class:`~hvff_gym.envs.known_map.KnownMap`:
 bounds, known obstacles, robot diameter, sensor geometry), e.g. ``VFFPolicy.from_env(env)``.
 At each step it reads the ranges from the observation and the pose and goal from ``info``
 (the robot's localisation, which the paper assumes solved), and nothing else: never the
@@ -16,7 +16,7 @@ from typing import Any, Protocol, TypeVar, runtime_checkable
 import gymnasium as gym
 import numpy as np
 
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 
 Info = dict[str, Any]
 """The env's ``info`` dict."""

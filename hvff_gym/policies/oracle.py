@@ -22,7 +22,7 @@ from typing import Any, TypeVar
 import gymnasium as gym
 import numpy as np
 
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning import DEFAULT_MARGIN_M, PlannedPath, plan_path
 from hvff_gym.planning.grid import DEFAULT_CELL_M
 from hvff_gym.policies.base import Info, ScriptedPolicy

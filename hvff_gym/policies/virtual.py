@@ -43,7 +43,7 @@ def __getattr__(name: str) -> object:
     """Point the removed test-only checks to their replacement (PEP 562)."""
     if name in _REMOVED:
         raise AttributeError(f"hvff_gym.policies.virtual.{name} was removed; use "
-                             f"{_REMOVED[name]} (FreeSpace from hvff_gym.visibility)")
+                             f"{_REMOVED[name]} (FreeSpace from hvff_gym.planning.visibility)")
     raise AttributeError(f"module 'hvff_gym.policies.virtual' has no attribute {name!r}")
 
 

@@ -16,10 +16,10 @@ from hvff_gym import (
     ProceduralParams,
     Workspace,
     generate_workspace,
-    procedural,
 )
 from hvff_gym.planning import clusters, cspace, paths, search, traps
-from hvff_gym.procedural import PASSAGE_MARGIN_M
+from hvff_gym.workspace import procedural
+from hvff_gym.workspace.procedural import PASSAGE_MARGIN_M
 
 
 def _ends(ws: Workspace) -> tuple[tuple[float, float], tuple[float, float]]:

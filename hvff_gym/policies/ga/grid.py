@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning.grid import Cell, cell_centre, free_grid, point_to_cell
 from hvff_gym.planning.scene import Point2
 

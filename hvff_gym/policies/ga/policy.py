@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning.paths import smooth_path
 from hvff_gym.policies.base import Info, ScriptedPolicy
 from hvff_gym.policies.ga.evolve import GAResult

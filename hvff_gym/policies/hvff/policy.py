@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning.visibility import FreeSpace, VisibilityGraph
 from hvff_gym.policies.base import Info, PlanSummary
 from hvff_gym.policies.hvff.line_of_sight import (

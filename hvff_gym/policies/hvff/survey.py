@@ -1,6 +1,6 @@
 """Step II of the paper (Section 5): the areas of the known map prone to local minima.
 
-Everything here reads a :class:`~hvff_gym.known_map.KnownMap` (field bounds, *known*
+Everything here reads a :class:`~hvff_gym.envs.known_map.KnownMap` (field bounds, *known*
 obstacles, robot diameter) and nothing else, so it never sees the unknown obstacles. It is
 pure geometry (shapely and numpy).
 
@@ -31,7 +31,7 @@ from shapely.geometry import LineString, MultiLineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import unary_union
 
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning import clusters
 from hvff_gym.planning.visibility import EPS_M, Point2, as_point, lines_in, polygons_in
 

@@ -16,7 +16,7 @@ from typing import Literal
 
 from shapely.geometry import LineString
 
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning.visibility import Point2, check_point
 from hvff_gym.policies.hvff.line_of_sight import _robot_trapped_inside, mouth_crossings
 from hvff_gym.policies.hvff.survey import Pocket

@@ -12,7 +12,7 @@ from typing import Any
 
 import hvff_gym
 from hvff_gym import Workspace
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning.visibility import FreeSpace
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 

@@ -13,7 +13,7 @@ import pytest
 from hvff_maps import TOL, close, known_map_of, make_workspace, rect, shipped
 from shapely import affinity
 
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies.hvff.survey import find_narrow_openings, find_pockets
 from hvff_gym.workspace import Obstacle
 
