@@ -39,6 +39,7 @@ def models(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return dest
 
 
+@pytest.mark.slow
 def test_ship_copies_the_model_and_writes_a_card_from_the_run(models: Path) -> None:
     out = models / "ppo" / "HVFF-SPSet01-v0"
     assert sorted(p.name for p in out.iterdir()) == [
@@ -50,6 +51,7 @@ def test_ship_copies_the_model_and_writes_a_card_from_the_run(models: Path) -> N
     assert "generalist" in (models / "ppo" / "HVFF-Random-v0" / "README.md").read_text()
 
 
+@pytest.mark.slow
 def test_shipped_policies_run_through_hvff_bench(models: Path, tmp_path: Path,
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv(registry.MODELS_DIR_ENV, str(models))
@@ -69,6 +71,7 @@ def test_shipped_policies_run_through_hvff_bench(models: Path, tmp_path: Path,
     assert "ppo" in default_policies(hidden)
 
 
+@pytest.mark.slow
 def test_card_reads_the_benchmark_of_this_model(tmp_path: Path) -> None:
     run_dir = _smoke("HVFF-SPSet01-v0", tmp_path / "runs")
     out = tmp_path / "out"
@@ -103,6 +106,7 @@ def test_missing_specialist_is_a_clear_error(models: Path, tmp_path: Path,
     assert "no model at" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_validate_counts_every_episode_once(models: Path) -> None:
     from baselines.validate import main as validate_main
 

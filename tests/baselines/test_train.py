@@ -121,6 +121,7 @@ def test_unknown_entries_and_hyperparameters_are_reported(tmp_path: Path) -> Non
 # ------------------------------------------------------------------------------ training
 
 
+@pytest.mark.slow
 def test_smoke_training_saves_a_model_that_loads_and_acts(tmp_path: Path) -> None:
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
@@ -177,6 +178,7 @@ def test_same_seed_same_model(tmp_path: Path) -> None:
     assert all(np.array_equal(a[k].numpy(), b[k].numpy()) for k in a)
 
 
+@pytest.mark.slow
 def test_training_stops_early_once_evaluations_succeed(tmp_path: Path) -> None:
     # SPSet01 with the goal 0.5 m ahead of the start: every evaluation episode succeeds.
     from unittest import mock

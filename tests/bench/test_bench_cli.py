@@ -38,6 +38,7 @@ def _csv_without_timing(out: Path) -> list[dict[str, str]]:
         return [{k: v for k, v in row.items() if k not in TIMING_KEYS} for row in csv.DictReader(f)]
 
 
+@pytest.mark.slow
 def test_every_output_exists(tiny_runs: dict[int, Path]) -> None:
     out = tiny_runs[2]
     for name in ("table.md", "metrics.md", "summary.json", "episodes.csv", "figures/SPSet01.png",
@@ -99,6 +100,7 @@ def test_seed_shifts_the_trials(tmp_path: Path) -> None:
         assert [r["seed"] for r in csv.DictReader(f)] == ["7"]
 
 
+@pytest.mark.slow
 def test_custom_workspace_file(tmp_path: Path) -> None:
     data = hvff_gym.load_workspace("Fig3b-TouchingPair").to_dict()
     data["name"] = "MyRoom"
@@ -203,6 +205,7 @@ def test_unsolvable_workspace_is_refused_before_anything_runs(
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_a_policy_error_names_the_episode_and_the_error(
         capsys: pytest.CaptureFixture[str], tmp_path: Path, jobs: int) -> None:
@@ -220,6 +223,7 @@ def test_a_policy_error_names_the_episode_and_the_error(
     assert not (tmp_path / "table.md").exists()
 
 
+@pytest.mark.slow
 def test_a_dead_worker_is_reported_without_a_pool_traceback(
         capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     assert main(["--workspaces", "Fig3b-TouchingPair", "--policies", "bench_plugin:DyingPolicy",

@@ -47,7 +47,6 @@ def test_plugin_with_the_old_reset_signature_still_runs(tmp_path: Path) -> None:
     assert rows[1]["outcome"] == "timeout"
 
 
-@pytest.mark.slow
 def test_ppo_model(tmp_path: Path) -> None:
     gym = pytest.importorskip("gymnasium")
     sb3 = pytest.importorskip("stable_baselines3")
@@ -64,7 +63,6 @@ def test_ppo_model(tmp_path: Path) -> None:
     assert cell["decision_ms_median"] > 0
 
 
-@pytest.mark.slow
 def test_ppo_model_with_vecnormalize_normalises_observations(tmp_path: Path) -> None:
     gym = pytest.importorskip("gymnasium")
     sb3 = pytest.importorskip("stable_baselines3")

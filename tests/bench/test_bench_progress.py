@@ -15,6 +15,7 @@ LINE = re.compile(r"hvff-bench: (\S+) (\S+) (\d+)/(\d+) trials, (\d+\.\d) % succ
                   r"\[(\d+)/(\d+) cells, (\d+) s\]")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_one_line_per_finished_cell_when_stderr_is_not_a_terminal(
         capsys: pytest.CaptureFixture[str], tmp_path: Path, jobs: int) -> None:

@@ -70,6 +70,7 @@ def _without_timing(runs: list[EpisodeRun]) -> list[dict]:
             for r in runs]
 
 
+@pytest.mark.slow
 def test_plugin_on_sys_path_runs_in_fresh_workers() -> None:
     # pytest put tests/bench on sys.path (not on PYTHONPATH): a fresh worker imports the
     # plugin only because multiprocessing hands it the parent's sys.path.

@@ -57,7 +57,6 @@ def run_episode(env: gym.Env, policy: PathFollowerPolicy, seed: int | None = Non
     return run.info, run.collided, run.poses
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("name", hvff_gym.shipped_workspace_names())
 def test_oracle_reaches_every_shipped_goal_without_contact(name: str) -> None:
     env = gym.make(f"HVFF-{name}-v0")

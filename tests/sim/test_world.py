@@ -105,7 +105,6 @@ def _approach_poses(workspace: hvff_gym.Workspace, standoff_m: float
     return poses
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("v_max", sorted(PENETRATION_TOL_M))
 @pytest.mark.parametrize("name", hvff_gym.shipped_workspace_names())
 def test_full_speed_into_every_edge_never_tunnels(name: str, v_max: float) -> None:
@@ -210,7 +209,6 @@ def test_overlap_at_5_mps_driving_at_random_stays_within_the_documented_bound(
     assert worst > -PENETRATION_TOL_M[5.0]
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("v_max", sorted(PENETRATION_TOL_M))
 @pytest.mark.parametrize("name", hvff_gym.shipped_workspace_names())
 def test_overlap_driving_at_random_into_every_workspace(name: str, v_max: float) -> None:

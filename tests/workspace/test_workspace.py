@@ -669,6 +669,7 @@ BASE_PATHS = field_paths(valid_dict())
           suppress_health_check=[HealthCheck.too_slow])
 @given(path=st.sampled_from(BASE_PATHS), op=st.sampled_from(["set", "delete", "add"]),
        garbage=json_values, key=st.text(max_size=6))
+@pytest.mark.slow
 def test_property_garbage_at_any_field_raises_only_workspace_error(
         path: tuple[Any, ...], op: str, garbage: Any, key: str) -> None:
     data: Any = valid_dict()
