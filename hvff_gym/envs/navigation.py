@@ -9,7 +9,7 @@ the action's parsing in :mod:`hvff_gym.envs.actions`.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import Any, Literal
 
 import gymnasium as gym
@@ -31,6 +31,7 @@ from hvff_gym.envs.episode import (
 )
 from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.envs.limits import default_max_episode_steps
+from hvff_gym.envs.rendering import RENDER_PX_RANGE, Overlay, RenderingMixin
 from hvff_gym.envs.rewards import (
     RewardConfig,
     reward_signals,
@@ -46,15 +47,8 @@ from hvff_gym.workspace import Workspace, load_workspace
 __all__ = ["MAX_HEADING_JITTER_DEG", "RENDER_PX_RANGE", "EpisodeConfig", "NavigationEnv",
            "Overlay", "RewardConfig", "StepOutcome"]
 
-Overlay = Callable[[Any], None]
-"""An overlay draws on a :class:`hvff_gym.render.Canvas` (world coordinates, metres)."""
 
-RENDER_PX_RANGE = (64, 8192)
-"""Accepted ``render_long_side_px`` [px]: the renderer's minimum, and a frame of at most
-8192 x 8192 x 3 bytes (200 MB)."""
-
-
-class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
+class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
     """## Description
 
     A circular differential-drive robot must reach a goal in a walled 2-D workspace with
@@ -403,23 +397,10 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
             self.render()
         return obs, total_reward(terms), terminated, truncated, info
 
-    def render(self) -> np.ndarray | None:
-        """Draw the workspace, robot, rays, trail and overlays (see ``add_overlay``)."""
-        if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; pass render_mode="
-                            "'rgb_array' or 'human' to gym.make")
-            return None
-        from hvff_gym.render import Renderer, Scene
+    def _render_scene(self) -> Any:
+        """What the renderer draws this frame: robot, goal, rays, trail (a ``render.Scene``)."""
+        from hvff_gym.render import Scene
 
-        if self._renderer is not None and self._renderer.workspace is not self.workspace:
-            # It caches the static drawing of another workspace (HVFF-Random-v0 resets).
-            self._renderer.close()
-            self._renderer = None
-        if self._renderer is None:
-            mode: Literal["human", "rgb_array"] = (
-                "human" if self.render_mode == "human" else "rgb_array")
-            self._renderer = Renderer(self.workspace, mode,
-                                      self.metadata["render_fps"], self.render_long_side_px)
         x, y, heading = self.world.pose
         directions = self.world.ray_directions()
         hit = self._ranges < self.sensor.max_range_m
@@ -430,28 +411,7 @@ class NavigationEnv(gym.Env[np.ndarray, np.ndarray]):
             trail_xy=np.asarray(self._trail, dtype=np.float64).reshape(-1, 2),
             collided=self._collisions > 0,
         )
-        frame: np.ndarray | None = self._renderer.render(scene, self.overlays)
-        return frame
-
-    def close(self) -> None:
-        """Close the window, if any; safe to call more than once."""
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
-
-    # ------------------------------------------------------------------ overlays
-
-    def add_overlay(self, overlay: Overlay) -> None:
-        """Draw ``overlay(canvas)`` on top of every frame, after the env's own drawing.
-
-        The canvas draws in world coordinates (metres), so policies can show their state
-        without knowing about pygame or the env's internals.
-        """
-        self.overlays.append(overlay)
-
-    def remove_overlay(self, overlay: Overlay) -> None:
-        """Stop drawing ``overlay``."""
-        self.overlays.remove(overlay)
+        return scene
 
     # ------------------------------------------------------------------ step hooks
 
