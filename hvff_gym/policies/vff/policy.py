@@ -21,120 +21,20 @@ HVFF's job (``hvff_gym.policies.hvff``), which subclasses this policy through tw
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
-from typing import Any, Literal
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from hvff_gym._config import check_finite
 from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies.base import Info, ScriptedPolicy, wrap_angle
 from hvff_gym.policies.vff.certainty_grid import CertaintyGrid
+from hvff_gym.policies.vff.params import VFFParams
 
 Vector = tuple[float, float]
 """A 2-D vector or point ``(x, y)`` in the world frame."""
 
 _NO_SOURCES = (np.zeros((0, 2)), np.zeros(0))
-
-
-@dataclass(frozen=True)
-class VFFParams:
-    """Parameters of :class:`VFFPolicy`; forces are dimensionless, as in the paper.
-
-    Sources: "B&K" is Borenstein and Koren's VFF (1989) and their histogramic in-motion
-    mapping (1991), which the paper follows for the grid and the repulsion; "ours" marks a
-    value the paper and B&K leave open, with the reason for it.
-
-    Attributes:
-        cell_m: Certainty grid cell side [m]. B&K: 10 cm.
-        window_cells: Side ``w_s`` of the active window [cells], odd. B&K: 33 (3.3 m).
-        certainty_increment: Gain of a hit cell per reading. B&K (1991): 3.
-        certainty_decrement: Loss of a crossed cell per reading. B&K (1991): 1.
-        certainty_max: Cap of a cell's certainty. B&K (1991): 15.
-        repulsion: ``"constant"`` (default): B&K's constant F_cr, Models 22-23 with
-            ``F_cr = repulsion_gain_m2``. ``"paper"``: the paper's Model 24, ``F_cr = 3
-            rel_angle / d_obstacle``, scaled by ``paper_repulsion_gain_m3``, with
-            ``rel_angle`` read as ``pi - |bearing of the cell from the heading|`` (see
-            :meth:`VFFPolicy.repulsion` for why).
-        repulsion_gain_m2: F_cr of the constant law: a cell of certainty c at distance d
-            pushes with ``F_cr c / d^2``. Ours, 0.002: a wall filled at certainty 15
-            pushes with about ``F_cr (15 / cell_m) pi / h`` at distance h, which balances
-            the unit attraction at h = 0.95 m. Measured (rim to wall): driving face-on at
-            a wall the robot closes to 0.4 m and settles back at 0.85 m; sliding along one
-            at speed it keeps 0.4-0.65 m. 0.0015-0.003 reach the goal on SPSet01 from 15 of
-            15 seeds, 0.004 from 13 (two time out in front of a passage).
-        paper_repulsion_gain_m3: Scale k of Model 24, ``F_cr = k * 3 rel_angle / d``; with
-            Model 22's ``F_cr / 3`` a cell pushes with ``k rel_angle c / d^3``. Ours,
-            0.00045: equal to the constant law for a cell 0.7 m dead ahead
-            (``k = 0.7 m * repulsion_gain_m2 / pi``).
-        attraction_gain: F_ct, magnitude of the attraction toward the target. The paper's
-            Models 20-21 are a unit vector: 1.
-        min_cell_distance_m: Distances to cells are clamped to at least this [m], so a
-            cell under the robot cannot produce an infinite force. Ours: half a cell.
-        turn_gain_per_s: K_s of B&K's steering law ``omega = K_s * heading error`` [1/s].
-            Ours, 2: the drive's limit (2 rad/s) is reached at a 57 deg error, so the robot
-            turns about as sharply as it can when it must; 1 and 3 reach the goal on
-            SPSet01 as often (8 of 8 seeds each).
-        max_turn_rate_rad_s: Turn rate limit [rad/s]; None: the drive's ``2 v_max / b``.
-        max_speed_mps: Forward speed limit [m/s]; None: the drive's v_max.
-        speed_heading_exponent: Forward speed scales with ``max(0, cos(error))`` to this
-            power, so the robot turns on the spot toward a resultant behind it. Ours: 1.
-        corridor_margin_m: Extra half-width, beyond the robot's radius, of the corridor
-            ahead in which sensed points and occupied cells limit the forward speed [m].
-            Ours, 0.02: wider corridors stop the robot beside corners it would clear.
-        stop_distance_m: Free travel ahead at which the forward speed reaches 0 [m].
-            Ours, 0.05: the linear slow-down below brakes at under 1 m/s^2, so the robot
-            comes to rest before this.
-        slow_distance_m: Free travel ahead below which the forward speed falls linearly to
-            0 at ``stop_distance_m`` [m]. Ours, 0.8: braking starts well before contact
-            (stopping from v_max takes 0.125 m at the drive's 1 m/s^2).
-    """
-
-    cell_m: float = 0.1
-    window_cells: int = 33
-    certainty_increment: int = 3
-    certainty_decrement: int = 1
-    certainty_max: int = 15
-    repulsion: Literal["constant", "paper"] = "constant"
-    repulsion_gain_m2: float = 0.002
-    paper_repulsion_gain_m3: float = 0.00045
-    attraction_gain: float = 1.0
-    min_cell_distance_m: float = 0.05
-    turn_gain_per_s: float = 2.0
-    max_turn_rate_rad_s: float | None = None
-    max_speed_mps: float | None = None
-    speed_heading_exponent: float = 1.0
-    corridor_margin_m: float = 0.02
-    stop_distance_m: float = 0.05
-    slow_distance_m: float = 0.8
-
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if f.name == "repulsion":
-                if value not in ("constant", "paper"):
-                    raise ValueError(f"VFFParams.repulsion must be 'constant' or 'paper', "
-                                     f"got {value!r}")
-                continue
-            if f.name in ("window_cells", "certainty_increment", "certainty_decrement",
-                          "certainty_max"):
-                least = 0 if f.name == "certainty_decrement" else 1
-                if not isinstance(value, int) or isinstance(value, bool) or value < least:
-                    raise ValueError(f"VFFParams.{f.name} must be an int >= {least}, got "
-                                     f"{value!r}")
-                continue
-            if value is None and f.name in ("max_turn_rate_rad_s", "max_speed_mps"):
-                continue
-            check_finite("VFFParams.", ((f.name, value),), strict=False)
-        if self.window_cells % 2 == 0:
-            raise ValueError(f"VFFParams.window_cells must be odd (the robot's cell is the "
-                             f"centre), got {self.window_cells}; use {self.window_cells + 1}")
-        if not self.cell_m > 0 or not self.min_cell_distance_m > 0:
-            raise ValueError(f"VFFParams.cell_m and min_cell_distance_m must be > 0, got "
-                             f"{self.cell_m!r} and {self.min_cell_distance_m!r}")
-        if not self.slow_distance_m > self.stop_distance_m:
-            raise ValueError(f"VFFParams.slow_distance_m ({self.slow_distance_m}) must "
-                             f"exceed stop_distance_m ({self.stop_distance_m})")
 
 
 @dataclass(frozen=True)
