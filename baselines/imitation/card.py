@@ -78,6 +78,12 @@ def card_text(run: dict[str, Any], rows: list[dict[str, str]], bench: dict[str, 
               f"{best_row['wall_time_s']:.0f} s to the selected round, {run['wall_time_s']:.0f}"
               f" s for the whole run ({run['machine']['processor']}, one torch thread, "
               f"`nice -n 10`, the machine shared with other jobs).", ""]
+    return _results(lines, bench, test, note)
+
+
+def _results(lines: list[str], bench: dict[str, Any], test: list[dict[str, Any]],
+             note: str) -> str:
+    """``lines`` followed by the Table 2 and test-split results, the note and the use."""
     lines += ["**Table 2** (`HVFF_IL_MODEL=<model.zip> PYTHONPATH=. hvff-bench --workspaces "
               "SPSet01,SPSet02,SPSet04,SPSet05,SPSet06,SPSet07,SPSet08 --policies "
               f"{STUDENT_COLUMN} --trials 15 --jobs 1`):", "",
@@ -109,6 +115,46 @@ def card_text(run: dict[str, Any], rows: list[dict[str, str]], bench: dict[str, 
     return "\n".join(lines) + "\n"
 
 
+def finetune_card_text(run: dict[str, Any], parent: dict[str, Any], bench: dict[str, Any],
+                       test: list[dict[str, Any]], note: str = "") -> str:
+    """The card of a PPO fine-tuning run (``run.json`` of ``baselines.imitation finetune``)
+    of the DAgger run ``parent``."""
+    cfg = run["config"]
+    pb = parent["rows"][int(parent["best_round"])]
+    best = int(run["best_timesteps"])
+    row = next(r for r in run["rows"] if int(r["timesteps"]) == best)
+    lines = [
+        "# Imitation generalist for HVFF-Random-v0 (DAgger of the oracle, then PPO)", "",
+        "Written by `python -m baselines.imitation ship` from the files beside it: `run.json`"
+        " and `progress.csv` (the PPO fine-tuning), `dagger-run.json` (the DAgger run it "
+        "started from), `bench-table2-summary.json` (hvff-bench) and `test-split.json`.", "",
+        f"**Start.** `{cfg['model']}`: the round-{parent['best_round']} student of "
+        f"`{parent['command']}` (validation {pb['val_success_rate']:.3f}, "
+        f"{int(pb['env_steps_total']):,} labelled env steps, {pb['wall_time_s']:.0f} s).", "",
+        f"**Fine-tuning.** `{run['command']}` (seed {cfg['seed']}): SB3 PPO on "
+        f"{', '.join(f'{f}:{d}' for f, d in cfg['sets'])} ({cfg['n_envs']} envs), geodesic "
+        f"progress reward, learning rate {cfg['learning_rate']:g}, clip {cfg['clip_range']:g},"
+        f" entropy {cfg['ent_coef']:g}, {cfg['n_steps']} steps per env and rollout; the actor "
+        f"frozen for the first {cfg['value_warmup_steps']:,} steps (DAgger never trained the "
+        f"critic). {cfg['timesteps']:,} steps in {run['wall_time_s']:.0f} s (validations "
+        f"included; one torch thread, `nice -n 10`, the machine shared with other jobs).", "",
+        f"**Selection.** Every {cfg['eval_every_steps']:,} steps on "
+        f"{', '.join(f'{f}:{d}' for f, d in cfg['validation_sets'])} "
+        f"({cfg['validation_episodes']} episodes each, the DAgger run's validation seeds); "
+        f"the checkpoint at {best:,} steps is the best: {row['val_success_rate']:.3f}, "
+        f"collisions {row['val_collision_rate']:.3f}.", "",
+        "| PPO steps | val success | val collisions | train success | run wall time [s] |",
+        "|---:|---:|---:|---:|---:|"]
+    for r in run["rows"]:
+        mark = "**" if int(r["timesteps"]) == best else ""
+        ts = r["train_success_rate"]
+        lines.append(f"| {mark}{int(r['timesteps']):,}{mark} | {r['val_success_rate']:.3f} | "
+                     f"{r['val_collision_rate']:.3f} | "
+                     f"{'-' if ts != ts else f'{ts:.2f}'} | {r['wall_time_s']:.0f} |")
+    lines.append("")
+    return _results(lines, bench, test, note)
+
+
 def ship(run_dir: str | Path, bench_summary: str | Path, test_json: str | Path,
          dest: str | Path, note: str = "") -> Path:
     """Copy the run's files into ``dest`` and write ``dest/README.md``; returns its path.
@@ -122,13 +168,22 @@ def ship(run_dir: str | Path, bench_summary: str | Path, test_json: str | Path,
         raise ValueError(f"{bench_summary}: no {STUDENT_COLUMN} column in every workspace; "
                          f"benchmark the run with --policies {STUDENT_COLUMN}")
     run = json.loads((run_dir / "run.json").read_text())
-    rows = list(csv.DictReader((run_dir / "progress.csv").open()))
     test = json.loads(Path(test_json).read_text())
     dest.mkdir(parents=True, exist_ok=True)
     for name in SHIPPED_FILES:
         shutil.copyfile(run_dir / name, dest / name)
+    stale = dest / "dagger-run.json"
+    if run.get("format") == "hvff-imitation-finetune/1":
+        parent_path = Path(run["config"]["model"]).parent / "run.json"
+        parent = json.loads(parent_path.read_text())
+        shutil.copyfile(parent_path, stale)
+        text = finetune_card_text(run, parent, bench, test, note)
+    else:
+        stale.unlink(missing_ok=True)
+        rows = list(csv.DictReader((run_dir / "progress.csv").open()))
+        text = card_text(run, rows, bench, test, note)
     shutil.copyfile(bench_summary, dest / "bench-table2-summary.json")
     shutil.copyfile(test_json, dest / "test-split.json")
     path = dest / "README.md"
-    path.write_text(card_text(run, rows, bench, test, note))
+    path.write_text(text)
     return path
