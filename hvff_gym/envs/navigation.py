@@ -39,7 +39,7 @@ from hvff_gym.envs.rewards import (
     weighted_terms,
     zero_terms,
 )
-from hvff_gym.planning._compat import GoalDistanceField
+from hvff_gym.planning.distance_field import GoalDistanceField
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.sim.world import World
 from hvff_gym.workspace import Workspace, load_workspace
@@ -204,7 +204,7 @@ class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
     }
 
     _WORKSPACE_STATE: tuple[str, ...] = ("workspace", "known_map", "world", "_solid",
-                                         "_inv_diag", "_goal", "_start_xy")
+                                         "_scene", "_inv_diag", "_goal", "_start_xy")
     """What :meth:`_install_workspace` sets; ``reset`` puts it back if it fails."""
 
     _steps: int
@@ -517,6 +517,7 @@ class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
         # Point-in-obstacle tests for start and goal placement (known and unknown).
         self._solid = shapely.union_all([o.polygon for o in workspace.obstacles])
         shapely.prepare(self._solid)
+        self._scene = workspace.scene()  # all obstacles: the geodesic progress's ground truth
         self._inv_diag = 1.0 / workspace.diagonal_m
         self._goal = (workspace.goal.x, workspace.goal.y)
         self._start_xy = (workspace.start.x, workspace.start.y)
@@ -556,8 +557,8 @@ class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
         if self.reward_config.progress_metric == "euclidean":
             return None
         field = self._field
-        if field is None or field.workspace is not self.workspace or field.goal_xy != goal:
-            field = GoalDistanceField(self.workspace, goal)
+        if field is None or field.scene is not self._scene or field.goal_xy != goal:
+            field = GoalDistanceField(self._scene, goal)
         return field
 
     def _progress_distance(self, previous: float) -> float:

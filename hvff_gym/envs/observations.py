@@ -24,8 +24,8 @@ import numpy as np
 from gymnasium import spaces
 
 from hvff_gym.envs.known_map import KnownMap
-from hvff_gym.planning import _compat as geometry
-from hvff_gym.planning._compat import DEFAULT_FIELD_CELL_M, GoalDistanceField
+from hvff_gym.planning.distance_field import DEFAULT_FIELD_CELL_M, GoalDistanceField
+from hvff_gym.planning.grid import free_grid
 from hvff_gym.workspace import GoalPoint, StartPose, Workspace
 
 Channel = Literal["cost", "obstacles"]
@@ -156,10 +156,11 @@ class KnownMapFeatures:
         cfg = self.config
         ws = _known_workspace(known_map, self.goal_xy)
         try:
-            field = GoalDistanceField(ws, self.goal_xy, cell_m=cfg.field_cell_m,
+            field = GoalDistanceField(ws.scene(), self.goal_xy, cell_m=cfg.field_cell_m,
                                       margin_m=cfg.margin_m)
         except ValueError:  # the goal lies within the margin: plan without it
-            field = GoalDistanceField(ws, self.goal_xy, cell_m=cfg.field_cell_m, margin_m=0.0)
+            field = GoalDistanceField(ws.scene(), self.goal_xy, cell_m=cfg.field_cell_m,
+                                      margin_m=0.0)
         self.cost_m: np.ndarray = field.cost_m
         """Cost-to-go [m] per cell ``[row, col]`` of the known map; inf where blocked."""
         self._field = field
@@ -167,7 +168,7 @@ class KnownMapFeatures:
         """Known-obstacle occupancy of the robot centre per cell (1 = the robot would
         overlap a known obstacle or wall), only with the ``obstacles`` channel."""
         if "obstacles" in cfg.channels:
-            free = geometry.free_grid(ws, cfg.field_cell_m, 0.0, known_only=True)
+            free = free_grid(ws.scene(known_only=True), cfg.field_cell_m, 0.0)
             self.occupied = (~free).astype(np.float32)
         k = cfg.window_cells
         offsets = (np.arange(k) - (k - 1) / 2) * cfg.window_cell_m
@@ -278,7 +279,7 @@ class KnownMapObservation(gym.ObservationWrapper[np.ndarray, np.ndarray, np.ndar
 
     The cost-to-go is the collision-free path length to the goal over the known obstacles,
     with ``margin_m`` clearance beyond the robot radius (a Dijkstra search on a
-    ``field_cell_m`` grid, :class:`~hvff_gym.distance_field.GoalDistanceField`), sampled at
+    ``field_cell_m`` grid, :class:`~hvff_gym.planning.distance_field.GoalDistanceField`), sampled at
     the cell holding each sample; ``cost_scale_m`` defaults to the window's half-diagonal.
     Negative values point the way to the goal.
 

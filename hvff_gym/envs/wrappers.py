@@ -19,7 +19,7 @@ import numpy as np
 
 from hvff_gym._config import is_real
 from hvff_gym.envs.unwrap import unwrap
-from hvff_gym.planning._compat import GoalDistanceField
+from hvff_gym.planning.distance_field import GoalDistanceField
 
 if TYPE_CHECKING:
     from hvff_gym.envs.navigation import NavigationEnv
@@ -89,7 +89,7 @@ class ExploringStarts(gym.Wrapper[np.ndarray, np.ndarray, np.ndarray, np.ndarray
               ) -> tuple[float, float, float]:
         ws = inner.workspace
         if self._field is None or self._field.goal_xy != inner.goal_xy:
-            self._field = GoalDistanceField(ws, inner.goal_xy)
+            self._field = GoalDistanceField(ws.scene(), inner.goal_xy)
         field = self._field
         w, h = ws.size_m
         need = ws.robot_radius_m + self.margin_m

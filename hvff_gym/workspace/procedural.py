@@ -26,7 +26,7 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon, box
 
 from hvff_gym._config import check_finite, coerce_config, is_int, is_real, plain_numbers
-from hvff_gym.planning import _compat as geo
+from hvff_gym.planning import search
 from hvff_gym.workspace import (
     DEFAULT_ROBOT_DIAMETER_M,
     MAX_ROBOT_DIAMETER_M,
@@ -361,8 +361,9 @@ def is_solvable(workspace: Workspace, cell_m: float = 0.1) -> bool:
     ``robot_diameter_m + 2 * PASSAGE_MARGIN_M`` wide.
     """
     try:
-        return geo.grid_path_exists(workspace, cell_m=cell_m, margin_m=PASSAGE_MARGIN_M,
-                                    approx="under")
+        return search.path_exists(workspace.scene(), (workspace.start.x, workspace.start.y),
+                                  (workspace.goal.x, workspace.goal.y), cell_m=cell_m,
+                                  margin_m=PASSAGE_MARGIN_M, approx="under")
     except ValueError:  # start or goal in a blocked cell at this margin
         return False
 

@@ -121,7 +121,7 @@ def test_geodesic_field_follows_the_goal_and_the_workspace() -> None:
     random_env.reset(seed=0)
     a = random_env._field
     random_env.reset(seed=1)
-    assert random_env._field is not a and random_env._field.workspace is random_env.workspace
+    assert random_env._field is not a and random_env._field.scene == random_env.workspace.scene()
 
 
 def test_geodesic_progress_from_an_unmeasurable_distance_is_zero_not_inf() -> None:
