@@ -26,17 +26,9 @@ def _pct(x: float) -> str:
     return f"{100 * x:.0f} %"
 
 
-def card_text(run: dict[str, Any], rows: list[dict[str, str]], bench: dict[str, Any],
-              test: list[dict[str, Any]], note: str = "") -> str:
-    """The model card's Markdown."""
-    cfg = run["config"]
-    obs = cfg["observation"]
+def _sees(obs: dict[str, Any]) -> str:
+    """What a student with this ``observation.json`` layout reads."""
     km = obs.get("known_map")
-    best = int(run["best_round"])
-    best_row = run["rows"][best]
-    sets = run["seeds"].get("training_sets") or [f"procedural:{d}" for d in cfg["difficulties"]]
-    vsets = (run["seeds"].get("validation_sets")
-             or [f"procedural:{d}" for d in cfg["validation_difficulties"]])
     sees = "The env's observation (24 ranges, goal distance and bearing, velocities)"
     if km:
         sees += (f" plus a {km['window_cells']} x {km['window_cells']} egocentric window, "
@@ -44,6 +36,20 @@ def card_text(run: dict[str, Any], rows: list[dict[str, str]], bench: dict[str, 
                  f"(channels {', '.join(km['channels'])}, margin {km['margin_m']} m)")
     if obs.get("frame_stack", 1) > 1:
         sees += f", stacked over {obs['frame_stack']} steps"
+    return sees
+
+
+def card_text(run: dict[str, Any], rows: list[dict[str, str]], bench: dict[str, Any],
+              test: list[dict[str, Any]], note: str = "") -> str:
+    """The model card's Markdown."""
+    cfg = run["config"]
+    obs = cfg["observation"]
+    best = int(run["best_round"])
+    best_row = run["rows"][best]
+    sets = run["seeds"].get("training_sets") or [f"procedural:{d}" for d in cfg["difficulties"]]
+    vsets = (run["seeds"].get("validation_sets")
+             or [f"procedural:{d}" for d in cfg["validation_difficulties"]])
+    sees = _sees(obs)
     lines = [
         "# Imitation generalist for HVFF-Random-v0 (DAgger of the oracle)", "",
         "Written by `python -m baselines.imitation ship` from the files beside it: `run.json`"
@@ -128,6 +134,8 @@ def finetune_card_text(run: dict[str, Any], parent: dict[str, Any], bench: dict[
         "Written by `python -m baselines.imitation ship` from the files beside it: `run.json`"
         " and `progress.csv` (the PPO fine-tuning), `dagger-run.json` (the DAgger run it "
         "started from), `bench-table2-summary.json` (hvff-bench) and `test-split.json`.", "",
+        f"**What it sees.** {_sees(parent['config']['observation'])}; layout in "
+        "`observation.json`. Known obstacles only.", "",
         f"**Start.** `{cfg['model']}`: the round-{parent['best_round']} student of "
         f"`{parent['command']}` (validation {pb['val_success_rate']:.3f}, "
         f"{int(pb['env_steps_total']):,} labelled env steps, {pb['wall_time_s']:.0f} s).", "",
@@ -174,9 +182,13 @@ def ship(run_dir: str | Path, bench_summary: str | Path, test_json: str | Path,
         shutil.copyfile(run_dir / name, dest / name)
     stale = dest / "dagger-run.json"
     if run.get("format") == "hvff-imitation-finetune/1":
-        parent_path = Path(run["config"]["model"]).parent / "run.json"
+        # A shipped fine-tuning carries its DAgger run beside it; a run folder points at it.
+        parent_path = run_dir / "dagger-run.json"
+        if not parent_path.is_file():
+            parent_path = Path(run["config"]["model"]).parent / "run.json"
         parent = json.loads(parent_path.read_text())
-        shutil.copyfile(parent_path, stale)
+        if parent_path.resolve() != stale.resolve():
+            shutil.copyfile(parent_path, stale)
         text = finetune_card_text(run, parent, bench, test, note)
     else:
         stale.unlink(missing_ok=True)
