@@ -2,12 +2,19 @@
 
     hvff-bench [--workspaces SPSet01,SPSet02,my_room.json] [--policies hvff,vff]
                [--trials 15] [--out results/] [--jobs N] [--seed S]
+    hvff-bench --procedural N [--difficulty D] [--families a,b,...] [--procedural-seed S]
 
 Defaults: the paper's Table 2 workspaces, every scripted policy, 15 trials, ``results/``,
 one process per core, seed 0. Writes ``episodes.csv``, ``metrics.md``, ``summary.json``,
 ``table.md`` and then ``figures/`` into ``--out`` (see the README, "Benchmark: hvff-bench");
 a figure that fails is a warning. An earlier run's outputs in ``--out`` are first moved to
 ``--out/previous/`` (see :mod:`hvff_gym.bench.outputs`).
+
+``--procedural N`` replaces ``--workspaces`` by N seeded maps of the trap families
+(:mod:`hvff_gym.bench.families`; map ``i`` is family ``i mod len(families)`` with seed
+``S + i``) and adds the robustness summary (success over workspaces, CVaR-10 %, the
+failures' families and seeds; :mod:`hvff_gym.bench.robustness`) to ``summary.json`` and
+``metrics.md``; no figures are drawn.
 """
 
 from __future__ import annotations
@@ -22,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from hvff_gym.bench import TABLE2_WORKSPACES
+from hvff_gym.bench.families import FAMILIES, HELD_OUT_SEED_MIN
 from hvff_gym.bench.registry import (
     PPO_GENERALIST,
     PPO_SPECIALIST,
@@ -63,6 +71,36 @@ def _names(text: str) -> list[str]:
     return names
 
 
+def _difficulty(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text!r}") from None
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"must be in [0, 1], got {value}")
+    return value
+
+
+def procedural_specs(count: int, families: list[str], seed: int,
+                     difficulty: float) -> list[WorkspaceSpec]:
+    """The ``--procedural`` maps as workspace specs (see the module docstring).
+
+    Raises:
+        BenchInputError: for an unknown family (listing the valid ones).
+    """
+    from hvff_gym.bench.families import procedural_workspaces
+
+    unknown = [f for f in families if f not in FAMILIES]
+    if unknown:
+        raise BenchInputError(f"--families: unknown family '{unknown[0]}'; valid: "
+                              f"{', '.join(FAMILIES)}")
+    try:
+        maps = procedural_workspaces(count, families, seed, difficulty)
+    except ValueError as exc:
+        raise BenchInputError(str(exc)) from None
+    return [WorkspaceSpec(key=ws.name, workspace=ws, shipped=False) for ws in maps]
+
+
 def default_policies(workspaces: list[WorkspaceSpec] | None = None) -> list[str]:
     """Every scripted policy, then ``ppo`` and ``ppo-general`` if they can run here: SB3
     installed, the models present, and (for ``ppo``) a specialist for every workspace."""
@@ -96,6 +134,16 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--jobs", type=_positive_int, default=os.cpu_count() or 1,
                         help="worker processes (default: the number of cores)")
     parser.add_argument("--seed", type=_int, default=0, help="base seed S (default 0)")
+    parser.add_argument("--procedural", type=_positive_int, default=None, metavar="N",
+                        help="run on N seeded trap-family maps instead of --workspaces")
+    parser.add_argument("--difficulty", type=_difficulty, default=1.0,
+                        help="difficulty in [0, 1] of the --procedural maps (default 1.0)")
+    parser.add_argument("--families", type=_names, default=None,
+                        help="comma-separated families for --procedural (default: all but "
+                        "'mixed': " + ",".join(f for f in FAMILIES if f != "mixed") + ")")
+    parser.add_argument("--procedural-seed", type=_int, default=0,
+                        help="seed of the first --procedural map (default 0; seeds >= "
+                        f"{HELD_OUT_SEED_MIN} are the held-out split)")
     parser.add_argument("--hide-map", action="store_true",
                         help="mark every obstacle unknown, so no policy has an a-priori map "
                         "(the workspaces are renamed <name>-Hidden)")
@@ -131,7 +179,12 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        workspaces = resolve_workspaces(args.workspaces)
+        if args.procedural is not None:
+            families = args.families or [f for f in FAMILIES if f != "mixed"]
+            workspaces = procedural_specs(args.procedural, families, args.procedural_seed,
+                                          args.difficulty)
+        else:
+            workspaces = resolve_workspaces(args.workspaces)
         check_solvable(workspaces)
         if args.hide_map:
             workspaces = hide_maps(workspaces)
@@ -169,6 +222,12 @@ def main(argv: list[str] | None = None) -> int:
         "workspaces": [w.key for w in workspaces], "policies": args.policies,
         "trials": args.trials, "seed": args.seed,
         "trial_seed": "reset(seed=seed + k) for trial k", "hide_map": args.hide_map,
+        "procedural": args.procedural is not None,
+        **({"procedural_count": args.procedural, "difficulty": args.difficulty,
+            "families": args.families or [f for f in FAMILIES if f != "mixed"],
+            "procedural_seed": args.procedural_seed,
+            "held_out": f"seeds >= {HELD_OUT_SEED_MIN} of every family, and every seed of "
+                        "the held-out families"} if args.procedural is not None else {}),
         "env": env_config, "models": models,
         "jobs": args.jobs, "cpu_count": os.cpu_count(),
         "wall_time_s": time.perf_counter() - start,

@@ -22,7 +22,7 @@ import struct
 from pathlib import Path
 from typing import Any
 
-from hvff_gym.bench import figures, report
+from hvff_gym.bench import figures, report, robustness
 from hvff_gym.bench.metrics import EpisodeRun
 from hvff_gym.bench.registry import WorkspaceSpec
 
@@ -46,7 +46,9 @@ def write_outputs(out: Path, workspaces: list[WorkspaceSpec], policies: list[str
         workspaces: The run's workspaces, in report order.
         policies: The run's policy specs, in report order.
         runs: Every episode, from :func:`hvff_gym.bench.runner.run_tasks`.
-        config: ``summary.json``'s ``config`` (see :func:`hvff_gym.bench.report.summary_json`).
+        config: ``summary.json``'s ``config`` (see :func:`hvff_gym.bench.report.summary_json`);
+            a true ``config["procedural"]`` adds the robustness summary
+            (:mod:`hvff_gym.bench.robustness`) and skips the figures (hundreds of maps).
 
     Returns:
         One warning per figure that could not be written (its file and the error); the data
@@ -54,20 +56,28 @@ def write_outputs(out: Path, workspaces: list[WorkspaceSpec], policies: list[str
     """
     names = [w.key for w in workspaces]
     summary = report.summarise(runs, names, policies)
+    procedural = bool(config.get("procedural"))
+    extra = {"procedural": robustness.summarise(summary, policies)} if procedural else {}
+    metrics = report.metrics_md(summary)
+    if procedural:
+        metrics += robustness.markdown(extra["procedural"])
     report.write_text(out / "episodes.csv", report.episodes_csv([r.episode for r in runs]))
-    report.write_text(out / "metrics.md", report.metrics_md(summary))
-    report.write_text(out / "summary.json", report.summary_json(summary, config))
+    report.write_text(out / "metrics.md", metrics)
+    report.write_text(out / "summary.json", report.summary_json(summary, config, extra))
     report.write_text(out / "table.md", report.table_md(summary, policies, config))
 
     warnings = []
     (out / FIGURES_DIR).mkdir(exist_ok=True)
-    for spec in workspaces:
+    # A --procedural run has hundreds of maps: no figure per map, the success figure only.
+    for spec in [] if procedural else workspaces:
         trial0 = [r for r in runs if r.episode.workspace == spec.key and r.episode.trial == 0]
         name = figures.figure_name(spec.key)
         try:
             figures.workspace_figure(out / FIGURES_DIR / name, spec.workspace, trial0)
         except Exception as exc:
             warnings.append(_figure_warning(name, exc))
+    if procedural:
+        return warnings
     try:
         figures.success_figure(out / FIGURES_DIR / SUCCESS_FIGURE, summary, policies)
     except Exception as exc:

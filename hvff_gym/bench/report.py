@@ -152,7 +152,8 @@ def _clean(value: Any) -> Any:
     return value
 
 
-def summary_json(summary: dict[str, Any], config: dict[str, Any]) -> str:
+def summary_json(summary: dict[str, Any], config: dict[str, Any],
+                 extra: dict[str, Any] | None = None) -> str:
     """The ``summary.json`` text (format :data:`SUMMARY_FORMAT`, schema in the README,
     "Benchmark: hvff-bench").
 
@@ -160,10 +161,12 @@ def summary_json(summary: dict[str, Any], config: dict[str, Any]) -> str:
     :func:`hvff_gym.bench.metrics.aggregate`); ``config`` as given (the CLI's holds
     ``workspaces``, ``policies``, ``trials``, ``seed``, ``trial_seed``, ``hide_map``, ``env``,
     ``models`` (:func:`models_config`), ``jobs``, ``cpu_count``, ``wall_time_s``); and
-    ``versions`` (:func:`versions`). Keys are only ever added within one format.
+    ``versions`` (:func:`versions`); then the keys of ``extra`` (``procedural`` of a
+    ``--procedural`` run, :func:`hvff_gym.bench.robustness.summarise`). Keys are only ever
+    added within one format.
     """
     doc = {"format": SUMMARY_FORMAT, "workspaces": summary, "config": config,
-           "versions": versions()}
+           "versions": versions(), **(extra or {})}
     return json.dumps(_clean(doc), indent=2) + "\n"
 
 

@@ -17,12 +17,20 @@ from __future__ import annotations
 
 from hvff_gym.policies.base import Policy, ScriptedPolicy
 from hvff_gym.policies.ga import GeislerGAPolicy, SedighiGAPolicy
-from hvff_gym.policies.hvff import HVFFParams, HVFFPlusPolicy, HVFFPolicy, StallParams
+from hvff_gym.policies.hvff import (
+    HVFFExtensions,
+    HVFFLiteralPolicy,
+    HVFFParams,
+    HVFFPlusPolicy,
+    HVFFPolicy,
+    StallParams,
+)
 from hvff_gym.policies.oracle import PathFollowerPolicy
 from hvff_gym.policies.vff import VFFParams, VFFPolicy
 
 SCRIPTED_POLICIES: dict[str, type[ScriptedPolicy]] = {
-    cls.name: cls for cls in (VFFPolicy, HVFFPolicy, HVFFPlusPolicy, PathFollowerPolicy,
+    cls.name: cls for cls in (VFFPolicy, HVFFPolicy, HVFFLiteralPolicy, HVFFPlusPolicy,
+                              PathFollowerPolicy,
                               GeislerGAPolicy, SedighiGAPolicy)
 }
 """Every shipped scripted policy by its short name; build one with ``cls.from_env(env)``."""
@@ -30,6 +38,8 @@ SCRIPTED_POLICIES: dict[str, type[ScriptedPolicy]] = {
 __all__ = [
     "SCRIPTED_POLICIES",
     "GeislerGAPolicy",
+    "HVFFExtensions",
+    "HVFFLiteralPolicy",
     "HVFFParams",
     "HVFFPlusPolicy",
     "HVFFPolicy",

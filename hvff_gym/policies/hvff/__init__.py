@@ -10,14 +10,20 @@
   4.1.2.2 (:func:`place_virtual_obstacle`);
 - :mod:`~hvff_gym.policies.hvff.vgc`: the Virtual Goal Concept, Section 4.1.4
   (:func:`virtual_goal_chain`);
-- :mod:`~hvff_gym.policies.hvff.policy`: Step V, :class:`HVFFPolicy` (``"hvff"``), VFF
-  toward the virtual goals with the virtual obstacle's push;
+- :mod:`~hvff_gym.policies.hvff.policy`: Step V read literally,
+  :class:`HVFFLiteralPolicy` (``"hvff-literal"``), VFF toward the virtual goals with the
+  virtual obstacle's push, the trap tests made once at the start;
+- :mod:`~hvff_gym.policies.hvff.step3` and :mod:`~hvff_gym.policies.hvff.extended`:
+  :class:`HVFFPolicy` (``"hvff"``), Step II as a grid survey of the VFF field's minima,
+  Step III re-checked along the way, a virtual obstacle that never seals the way, ``T_nso``
+  from the way to the goal;
 - :mod:`~hvff_gym.policies.hvff.plus`: :class:`HVFFPlusPolicy` (``"hvff+"``), re-planning
   from a stall with sensed obstacles (beyond the paper).
 """
 
 from __future__ import annotations
 
+from hvff_gym.policies.hvff.extended import HVFFExtensions, HVFFPolicy
 from hvff_gym.policies.hvff.line_of_sight import (
     MouthCrossing,
     line_of_sight_index,
@@ -27,7 +33,7 @@ from hvff_gym.policies.hvff.line_of_sight import (
     pocket_containing,
 )
 from hvff_gym.policies.hvff.plus import HVFFPlusPolicy, StallParams
-from hvff_gym.policies.hvff.policy import HVFFParams, HVFFPlan, HVFFPolicy
+from hvff_gym.policies.hvff.policy import HVFFLiteralPolicy, HVFFParams, HVFFPlan
 from hvff_gym.policies.hvff.survey import (
     NARROW_OPENING_MAX_DIAMETERS,
     NarrowOpening,
@@ -41,6 +47,8 @@ from hvff_gym.policies.hvff.voc import Placement, VirtualObstacle, place_virtual
 
 __all__ = [
     "NARROW_OPENING_MAX_DIAMETERS",
+    "HVFFExtensions",
+    "HVFFLiteralPolicy",
     "HVFFParams",
     "HVFFPlan",
     "HVFFPlusPolicy",

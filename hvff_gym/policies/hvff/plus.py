@@ -19,7 +19,7 @@ from shapely.geometry import Polygon, box
 
 from hvff_gym.known_map import KnownMap
 from hvff_gym.policies.base import Info
-from hvff_gym.policies.hvff.policy import HVFFParams, HVFFPolicy
+from hvff_gym.policies.hvff.policy import HVFFLiteralPolicy, HVFFParams
 from hvff_gym.policies.vff import Vector
 from hvff_gym.workspace import Obstacle
 
@@ -46,7 +46,7 @@ class StallParams:
     max_replans: int = 8
 
 
-class HVFFPlusPolicy(HVFFPolicy):
+class HVFFPlusPolicy(HVFFLiteralPolicy):
     """HVFF plus stall detection and re-planning with sensed obstacles (beyond the paper).
 
     When the robot's net displacement over ``stall.window_s`` stays below

@@ -1,4 +1,10 @@
-"""Step V of the paper (Section 5): the HVFF policy, VFF driven by the VOC and the VGC.
+"""Step V of the paper (Section 5), read literally: ``hvff-literal``, VFF driven by the VOC
+and the VGC with the trap tests made once, at the start.
+
+:class:`HVFFLiteralPolicy` is the reading that reaches 100 % on the reconstructed
+workspaces and fails the trap families of issue 12; it is kept unchanged, bit for bit, as
+``hvff-literal``. The shipped ``hvff``
+(:class:`~hvff_gym.policies.hvff.extended.HVFFPolicy`) extends it.
 
 The paper's Steps I-V (section 5) on the robot's sensors and a-priori map:
 
@@ -140,8 +146,9 @@ class HVFFPlan:
     replanned: bool = False
 
 
-class HVFFPolicy(VFFPolicy):
-    """HVFF navigation (paper sections 4-5): VFF plus virtual obstacles and virtual goals.
+class HVFFLiteralPolicy(VFFPolicy):
+    """HVFF navigation (paper sections 4-5) read literally: VFF plus virtual obstacles and
+    virtual goals, the trap tests made once, from the start (``hvff-literal``).
 
     Args:
         known_map: The a-priori map (known obstacles only).
@@ -158,7 +165,7 @@ class HVFFPolicy(VFFPolicy):
             real goal is the target.
     """
 
-    name = "hvff"
+    name = "hvff-literal"
 
     def __init__(self, known_map: KnownMap, params: HVFFParams | None = None) -> None:
         params = params if params is not None else HVFFParams()

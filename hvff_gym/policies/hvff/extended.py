@@ -1,0 +1,279 @@
+"""``hvff``: the paper's HVFF with Step II as a full survey and Step III along the way.
+
+:class:`HVFFPolicy` keeps every part of ``hvff-literal``
+(:class:`~hvff_gym.policies.hvff.policy.HVFFLiteralPolicy`): VFF (Models 20-27), the VGC's
+visibility-graph chain (Section 4.1.4.2), the virtual obstacle next to the robot (Section
+4.1.2.2, Step 5). What it adds, each switchable for the ablation (:class:`HVFFExtensions`):
+
+* ``survey`` (Step II, Section 5): the areas prone to local minima are wherever the VFF
+  field toward the target comes to rest away from it, found on the known map's grid
+  (:class:`~hvff_gym.policies.hvff.step3.GridSurvey`), not only the concave pockets of
+  obstacle groups. ``I_LS = 1`` when the robot's descent ends in such a basin (or when the
+  literal mouth test fires).
+* ``recheck`` (Step III along the way): the test is repeated whenever a target is reached, a
+  virtual goal is skipped, or progress toward the target stalls; the virtual goals are then
+  recomputed from where the robot is. A stall with the target unchanged since the last
+  re-plan makes the chain follow the known map's grid path instead (escalation).
+* ``safe_vo`` (VOC): the virtual obstacle never seals the way to the first virtual goal
+  (:func:`~hvff_gym.policies.hvff.step3.safe_virtual_obstacle`).
+* ``tnso`` (``T_nso``, Section 4.1.4.1): robot and goal on opposite sides of a narrow opening
+  means the way crosses it, on the line of sight or not; two virtual goals line the robot up
+  with it and are not skipped.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from hvff_gym.known_map import KnownMap
+from hvff_gym.planning import DEFAULT_MARGIN_M, plan_path
+from hvff_gym.planning.visibility import VisibilityGraph
+from hvff_gym.policies.base import Info
+from hvff_gym.policies.hvff.line_of_sight import line_of_sight_index
+from hvff_gym.policies.hvff.policy import HVFFLiteralPolicy, HVFFParams, HVFFPlan
+from hvff_gym.policies.hvff.step3 import (
+    GridSurvey,
+    opening_crossed,
+    opening_goals,
+    safe_virtual_obstacle,
+)
+from hvff_gym.policies.hvff.vgc import virtual_goal_chain
+from hvff_gym.policies.hvff.voc import VirtualObstacle
+from hvff_gym.policies.vff import Vector
+
+
+@dataclass(frozen=True)
+class HVFFExtensions:
+    """What :class:`HVFFPolicy` adds to ``hvff-literal``; all off is ``hvff-literal``'s
+    behaviour (not its code path: use that policy for the bitwise reading).
+
+    Attributes:
+        survey: Step II on the grid: a descent basin on the way is a trap.
+        recheck: Step III at every target reached or skipped and on a stall.
+        safe_vo: The virtual obstacle is checked against the free space.
+        tnso: ``T_nso`` from the way to the goal, with two aligning virtual goals.
+        stall_s: No progress of ``stall_progress_m`` toward the target for this long is a
+            stall [s]. Ours, 8: VFF swinging round a convex obstacle keeps closing in.
+        stall_progress_m: See ``stall_s`` [m]. Ours, 0.5: one robot diameter.
+        opening_lead_m: Distance of the aligning virtual goals before and after a narrow
+            opening [m]; None: two robot diameters.
+        max_replans: Re-plans per episode at most. Ours, 12.
+    """
+
+    survey: bool = True
+    recheck: bool = True
+    safe_vo: bool = True
+    tnso: bool = True
+    stall_s: float = 8.0
+    stall_progress_m: float = 0.5
+    opening_lead_m: float | None = None
+    max_replans: int = 12
+
+    def __post_init__(self) -> None:
+        for name in ("stall_s", "stall_progress_m"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"HVFFExtensions.{name} must be a finite number > 0, got "
+                                 f"{value!r}")
+        if self.opening_lead_m is not None and not self.opening_lead_m > 0:
+            raise ValueError(f"HVFFExtensions.opening_lead_m must be > 0 or None, got "
+                             f"{self.opening_lead_m!r}")
+        if not (isinstance(self.max_replans, int) and self.max_replans >= 0):
+            raise ValueError(f"HVFFExtensions.max_replans must be an int >= 0, got "
+                             f"{self.max_replans!r}")
+
+
+class HVFFPolicy(HVFFLiteralPolicy):
+    """HVFF (paper sections 4-5) with the full Step II survey and Step III along the way.
+
+    Args:
+        known_map: The a-priori map (known obstacles only).
+        params: HVFF tuning, as ``hvff-literal``'s (:class:`HVFFParams`).
+        extensions: What is added; see :class:`HVFFExtensions`.
+
+    Attributes:
+        replans: Re-plans made in this episode.
+        plan_ms: Wall-clock time of every plan of the episode [ms].
+    """
+
+    name = "hvff"
+
+    def __init__(self, known_map: KnownMap, params: HVFFParams | None = None,
+                 extensions: HVFFExtensions | None = None) -> None:
+        self.ext = extensions if extensions is not None else HVFFExtensions()
+        if not isinstance(self.ext, HVFFExtensions):
+            raise TypeError(f"HVFFPolicy(extensions=...) must be an HVFFExtensions, got "
+                            f"{type(self.ext).__name__}")
+        super().__init__(known_map, params)
+        self.survey = GridSurvey(known_map)
+        self.fallback_graph = VisibilityGraph.from_scene(known_map.scene(),
+                                                         clearance_m=known_map.robot_radius_m)
+        dt = known_map.drive.control_dt_s
+        self._stall_steps = max(1, round(self.ext.stall_s / dt))
+        self._barrier = -1  # index of a virtual goal not to skip past (T_nso), -1: none
+        self._last_reason = "start"
+        self.replans = 0
+        self.plan_ms: list[float] = []
+        self._best_m = math.inf
+        self._best_step = 0
+        self._tracked = -1
+
+    # ------------------------------------------------------------------ planning
+
+    def _chain(self, a: Vector, b: Vector) -> list[Vector] | None:
+        chain = virtual_goal_chain(self.graph, a, b)
+        if chain is None:
+            chain = virtual_goal_chain(self.fallback_graph, a, b)
+        return None if chain is None else list(chain.virtual_goals)
+
+    def _grid_goals(self, robot: Vector, goal: Vector) -> list[Vector] | None:
+        """Virtual goals along the known map's shortest grid path (the stall escalation)."""
+        try:
+            path = plan_path(self.planning_map.scene(), robot, goal, margin_m=DEFAULT_MARGIN_M)
+        except ValueError:
+            return None
+        return [(float(x), float(y)) for x, y in path.points[1:-1]]
+
+    def make_plan(self, robot: Vector, goal: Vector, force_goals: bool = False,
+                  replanned: bool = False) -> HVFFPlan:
+        """Steps II-III from ``robot``: the trap tests, the virtual obstacle and goals."""
+        t0 = time.perf_counter()
+        ext = self.ext
+        i_ls = line_of_sight_index(self.pockets, robot, goal)
+        if ext.survey and not i_ls:
+            i_ls = int(self.survey.trapped(robot, goal))
+        goals: list[Vector] = []
+        barrier = -1
+        # A second stall with no target reached in between: the chain does not get VFF
+        # through, so follow the known map's grid path instead.
+        escalate = force_goals and self._last_reason == "stall-again"
+        if i_ls or force_goals:
+            chain = self._grid_goals(robot, goal) if escalate else self._chain(robot, goal)
+            goals = chain or []
+        t_nso = 0
+        if ext.tnso:
+            crossed = opening_crossed(self.openings, [robot, *goals, goal])
+            if crossed is not None:
+                opening, leg = crossed
+                before = ([robot, *goals])[leg]
+                lead = ext.opening_lead_m or 2.0 * self.planning_map.robot_diameter_m
+                pair = opening_goals(opening, before, self.sight, lead)
+                if pair is not None:
+                    t_nso = 1
+                    head = self._chain(robot, pair[0]) or []
+                    tail = self._chain(pair[1], goal) or []
+                    goals = [*head, pair[0], pair[1], *tail]
+                    barrier = len(head)
+        vo = None
+        if i_ls and goals:
+            seg = None
+            if ext.safe_vo:
+                seg = safe_virtual_obstacle(self.survey, self.planning_map, robot, goal,
+                                            goals[0])
+            else:
+                seg = _literal_segment(self.planning_map.robot_diameter_m, robot, goal)
+            if seg is not None:
+                vo = VirtualObstacle(centre=_mid(seg), segment=seg, placement="robot",
+                                     pocket=None)  # type: ignore[arg-type]
+        self._barrier = barrier
+        self.plan_ms.append(1e3 * (time.perf_counter() - t0))
+        return HVFFPlan(robot=robot, goal=goal, i_ls=i_ls, t_nso=t_nso,
+                        f_voc=int(vo is not None), virtual_obstacle=vo,
+                        virtual_goals=tuple(goals), pockets=self.pockets,
+                        openings=self.openings, replanned=replanned)
+
+    def _replan(self, robot: Vector, goal: Vector, reason: str) -> None:
+        self.replans += 1
+        if reason == "stall" and self._last_reason in ("stall", "stall-again"):
+            reason = "stall-again"
+        self._last_reason = reason
+        self._adopt(self.make_plan(robot, goal, force_goals=reason.startswith("stall"),
+                                   replanned=True))
+        self._best_m = math.inf
+        self._best_step = self._steps
+
+    # ------------------------------------------------------------------ Policy API
+
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
+        """New episode: Steps II-III from the start pose."""
+        self._barrier = -1
+        self._last_reason = "start"
+        self.replans = 0
+        self.plan_ms = []
+        self._best_m = math.inf
+        self._best_step = 0
+        self._tracked = -1
+        super().reset(observation, info, seed=seed)
+
+    def current_target(self, observation: np.ndarray, info: Info) -> Vector:
+        """The current virtual goal (Step V), with Step III's re-checks along the way."""
+        plan = self.plan
+        gx, gy = info["goal"]
+        goal = (float(gx), float(gy))
+        x, y, _ = info["pose"]
+        robot = (float(x), float(y))
+        if plan is None or plan.goal != goal:
+            self._adopt(self.make_plan(robot, goal))
+            plan = self.plan
+            assert plan is not None
+        goals = plan.virtual_goals
+        before = self.target_index
+        reach = self.hvff_params.virtual_goal_reached_m
+        while self.target_index < len(goals) and math.dist(robot, goals[self.target_index]) \
+                < reach:
+            self.target_index += 1
+        if self.target_index != before:
+            self._last_reason = "target"
+        barrier = self._barrier
+        if (self.target_index < len(goals) and self.target_index != barrier
+                and self._steps % self.hvff_params.sight_check_every == 0):
+            last = len(goals) if barrier < self.target_index else barrier
+            later = self._sight_targets[self.target_index + 1:last + 1]
+            seen = self.sight.visible_from(robot, later, targets_clear=True)
+            if seen.any():
+                self.target_index += 1 + int(np.flatnonzero(seen)[-1])
+        can_replan = self.ext.recheck and self.replans < self.ext.max_replans
+        # A target reached or skipped, the real goal next: is the way to it clear?
+        if (can_replan and self.ext.survey and self.target_index != before
+                and self.target_index >= len(goals) and self.survey.trapped(robot, goal)):
+            self._replan(robot, goal, "target")
+            return self._target(goal)
+        target = self._target(goal)
+        if self._tracked != self.target_index:
+            self._tracked, self._best_m, self._best_step = self.target_index, math.inf, \
+                self._steps
+        d = math.dist(robot, target)
+        if d < self._best_m - self.ext.stall_progress_m or self._best_m == math.inf:
+            self._best_m, self._best_step = d, self._steps
+        elif can_replan and self._steps - self._best_step > self._stall_steps:
+            self._replan(robot, goal, "stall")
+            self._tracked = self.target_index
+            return self._target(goal)
+        return target
+
+    def _target(self, goal: Vector) -> Vector:
+        plan = self.plan
+        assert plan is not None
+        if self.target_index >= len(plan.virtual_goals):
+            return goal
+        return plan.virtual_goals[self.target_index]
+
+
+def _mid(seg: tuple[Vector, Vector]) -> Vector:
+    (ax, ay), (bx, by) = seg
+    return (0.5 * (ax + bx), 0.5 * (ay + by))
+
+
+def _literal_segment(dia: float, robot: Vector, goal: Vector) -> tuple[Vector, Vector] | None:
+    """``hvff-literal``'s virtual obstacle: across the line of sight, one diameter ahead,
+    one diameter to either side (the ablation without ``safe_vo``)."""
+    length = math.dist(robot, goal)
+    if length <= dia:
+        return None
+    ux, uy = (goal[0] - robot[0]) / length, (goal[1] - robot[1]) / length
+    cx, cy = robot[0] + dia * ux, robot[1] + dia * uy
+    return ((cx - dia * uy, cy + dia * ux), (cx + dia * uy, cy - dia * ux))
