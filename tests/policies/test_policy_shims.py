@@ -73,9 +73,17 @@ def test_virtual_shim_still_works_and_points_to_free_space_for_removed_checks() 
 
 
 def test_packages_keep_the_old_import_names() -> None:
-    from hvff_gym.policies.hvff import HVFFParams, HVFFPlusPolicy, HVFFPolicy, StallParams
+    from hvff_gym.policies.hvff import (
+        HVFFLiteralPolicy,
+        HVFFParams,
+        HVFFPlusPolicy,
+        HVFFPolicy,
+        StallParams,
+    )
     from hvff_gym.policies.vff import VFFParams, VFFPolicy
 
-    assert issubclass(HVFFPlusPolicy, HVFFPolicy) and issubclass(HVFFPolicy, VFFPolicy)
+    # hvff+ re-plans on top of the literal reading; hvff extends the literal reading too.
+    assert issubclass(HVFFPlusPolicy, HVFFLiteralPolicy)
+    assert issubclass(HVFFPolicy, HVFFLiteralPolicy) and issubclass(HVFFPolicy, VFFPolicy)
     assert HVFFParams().vff == VFFParams() and StallParams().max_replans == 8
     assert (HVFFPolicy.name, HVFFPlusPolicy.name, VFFPolicy.name) == ("hvff", "hvff+", "vff")

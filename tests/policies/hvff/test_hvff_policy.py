@@ -13,14 +13,14 @@ import hvff_gym
 from hvff_gym.envs import env_id
 from hvff_gym.known_map import KnownMap
 from hvff_gym.planning.visibility import FreeSpace
-from hvff_gym.policies import SCRIPTED_POLICIES, HVFFParams, HVFFPlusPolicy, HVFFPolicy
+from hvff_gym.policies import SCRIPTED_POLICIES, HVFFParams, HVFFPlusPolicy, HVFFLiteralPolicy
 from hvff_gym.policies.rollout import rollout
 from hvff_gym.policies.vff import VFFPolicy
 
 TRIALS = 15  # the paper's Table 2 rates are out of 15 runs (93.3 % = 14/15)
 
 
-def run_episode(env: gym.Env, policy: HVFFPolicy | VFFPolicy, seed: int
+def run_episode(env: gym.Env, policy: HVFFLiteralPolicy | VFFPolicy, seed: int
                 ) -> tuple[dict, bool, list[tuple[float, float, float]]]:
     """One episode; returns the last info, whether any step had a contact, the poses."""
     run = rollout(env, policy, seed=seed)
@@ -31,7 +31,7 @@ def run_episode(env: gym.Env, policy: HVFFPolicy | VFFPolicy, seed: int
 @pytest.mark.parametrize("name", hvff_gym.shipped_workspace_names())
 def test_hvff_reaches_the_goal_in_15_of_15_trials(name: str) -> None:
     env = gym.make(env_id(name))
-    policy = HVFFPolicy.from_env(env)
+    policy = HVFFLiteralPolicy.from_env(env)
     outcomes = []
     for seed in range(TRIALS):
         info, touched, _ = run_episode(env, policy, seed)
@@ -40,9 +40,9 @@ def test_hvff_reaches_the_goal_in_15_of_15_trials(name: str) -> None:
     assert failures == []
 
 
-def _plan_for(name: str) -> tuple[HVFFPolicy, dict]:
+def _plan_for(name: str) -> tuple[HVFFLiteralPolicy, dict]:
     env = gym.make(env_id(name), start_jitter_m=0.0, heading_jitter_deg=0.0)
-    policy = HVFFPolicy.from_env(env)
+    policy = HVFFLiteralPolicy.from_env(env)
     obs, info = env.reset(seed=0)
     policy.reset(obs, info)
     return policy, info
@@ -67,7 +67,7 @@ def test_fig2_utrap_triggers_the_voc_with_the_obstacle_next_to_the_robot() -> No
 
 def test_mouth_placement_puts_the_virtual_obstacle_on_p_p() -> None:
     env = gym.make("HVFF-Fig2-UTrap-v0", start_jitter_m=0.0, heading_jitter_deg=0.0)
-    policy = HVFFPolicy.from_env(env, params=HVFFParams(virtual_obstacle_placement="mouth"))
+    policy = HVFFLiteralPolicy.from_env(env, params=HVFFParams(virtual_obstacle_placement="mouth"))
     obs, info = env.reset(seed=0)
     policy.reset(obs, info)
     vo = policy.plan.virtual_obstacle  # type: ignore[union-attr]
@@ -101,7 +101,7 @@ def test_plain_vff_where_no_trap_and_no_narrow_opening() -> None:
         "obstacles": [{"vertices": [[4.5, 6.5], [5.5, 6.5], [5.5, 7.5], [4.5, 7.5]]}],
     })
     env = gym.make("HVFF-Custom-v0", workspace=ws)
-    hvff, vff = HVFFPolicy.from_env(env), VFFPolicy.from_env(env)
+    hvff, vff = HVFFLiteralPolicy.from_env(env), VFFPolicy.from_env(env)
     _, _, poses_h = run_episode(env, hvff, 3)
     assert hvff.plan is not None and hvff.plan.virtual_goals == ()
     assert hvff.plan.virtual_obstacle is None
@@ -111,8 +111,8 @@ def test_plain_vff_where_no_trap_and_no_narrow_opening() -> None:
 
 def test_same_seed_same_trajectory() -> None:
     env = gym.make("HVFF-SPSet06-v0")
-    a = run_episode(env, HVFFPolicy.from_env(env), 4)[2]
-    b = run_episode(env, HVFFPolicy.from_env(env), 4)[2]
+    a = run_episode(env, HVFFLiteralPolicy.from_env(env), 4)[2]
+    b = run_episode(env, HVFFLiteralPolicy.from_env(env), 4)[2]
     assert a == b
 
 
@@ -130,14 +130,14 @@ def test_policy_never_sees_unknown_obstacles() -> None:
     km_plain: KnownMap = plain.unwrapped.known_map
     km_hidden: KnownMap = hidden.unwrapped.known_map
     assert km_hidden == km_plain  # the unknown bar is not on the map it is built from
-    p_plain, p_hidden, p_shown = (HVFFPolicy.from_env(e) for e in (plain, hidden, shown))
+    p_plain, p_hidden, p_shown = (HVFFLiteralPolicy.from_env(e) for e in (plain, hidden, shown))
     assert len(p_hidden.graph.nodes) == len(p_plain.graph.nodes)
     assert len(p_shown.graph.nodes) > len(p_plain.graph.nodes)  # the test could fail
 
 
 def test_overlay_draws_pockets_virtual_goals_and_forces() -> None:
     env = gym.make("HVFF-SPSet08-v0", render_mode="rgb_array")
-    policy = HVFFPolicy.from_env(env)
+    policy = HVFFLiteralPolicy.from_env(env)
     assert rollout(env, policy, seed=0, max_steps=5).steps == 5
     plain = env.render()
     env.unwrapped.add_overlay(policy.draw)
@@ -153,7 +153,7 @@ def test_hvff_plus_escapes_a_trap_that_is_not_on_the_map() -> None:
     for o in ws["obstacles"]:
         o["known"] = False
     env = gym.make("HVFF-Custom-v0", workspace=hvff_gym.Workspace.from_dict(ws))
-    paper, plus = HVFFPolicy.from_env(env), HVFFPlusPolicy.from_env(env)
+    paper, plus = HVFFLiteralPolicy.from_env(env), HVFFPlusPolicy.from_env(env)
     for seed in range(3):
         info_p, _, _ = run_episode(env, paper, seed)
         info_q, touched, _ = run_episode(env, plus, seed)
@@ -163,8 +163,8 @@ def test_hvff_plus_escapes_a_trap_that_is_not_on_the_map() -> None:
 
 
 def test_policy_registry_names() -> None:
-    assert sorted(SCRIPTED_POLICIES) == ["ga-geisler", "ga-sedighi", "hvff", "hvff+", "oracle",
-                                         "vff"]
+    assert sorted(SCRIPTED_POLICIES) == ["ga-geisler", "ga-sedighi", "hvff", "hvff+",
+                                         "hvff-literal", "oracle", "vff"]
     env = gym.make("HVFF-SPSet01-v0")
     obs, info = env.reset(seed=0)
     for cls in SCRIPTED_POLICIES.values():
