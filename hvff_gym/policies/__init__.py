@@ -1,9 +1,12 @@
 """Scripted policies that act from the observation, ``info`` and the a-priori map only.
 
 - ``vff``: :class:`VFFPolicy`, sensors only (section 3.1);
-- ``hvff``: :class:`HVFFPolicy`, sensors and the known obstacles (sections 4-5);
-- ``hvff+``: :class:`HVFFPlusPolicy`, as ``hvff``, re-planning with sensed obstacles on a
-  stall (beyond the paper);
+- ``hvff``: :class:`HVFFPolicy`, sensors and the known obstacles (sections 4-5), Step II as
+  a survey of the VFF field's minima on the known map and Step III re-checked on the way;
+- ``hvff-literal``: :class:`HVFFLiteralPolicy`, the literal reading (trap tests once, at
+  the start, from the pockets of obstacle groups), kept bit for bit;
+- ``hvff+``: :class:`HVFFPlusPolicy`, as ``hvff-literal``, re-planning with sensed obstacles
+  on a stall (beyond the paper);
 - ``oracle``: :class:`PathFollowerPolicy`, every obstacle, known or not: an upper bound that
   cheats on knowledge;
 - ``ga-geisler``, ``ga-sedighi``: :class:`GeislerGAPolicy`, :class:`SedighiGAPolicy`, the

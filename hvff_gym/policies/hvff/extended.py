@@ -36,6 +36,7 @@ from hvff_gym.policies.base import Info
 from hvff_gym.policies.hvff.line_of_sight import line_of_sight_index
 from hvff_gym.policies.hvff.policy import HVFFLiteralPolicy, HVFFParams, HVFFPlan
 from hvff_gym.policies.hvff.step3 import (
+    SURVEY_MARGIN_M,
     GridSurvey,
     opening_crossed,
     opening_goals,
@@ -110,8 +111,19 @@ class HVFFPolicy(HVFFLiteralPolicy):
                             f"{type(self.ext).__name__}")
         super().__init__(known_map, params)
         self.survey = GridSurvey(known_map)
-        self.fallback_graph = VisibilityGraph.from_scene(known_map.scene(),
-                                                         clearance_m=known_map.robot_radius_m)
+        r = known_map.robot_radius_m
+        polys = [o.polygon for o in known_map.obstacles]
+        # The chain's legs keep the survey margin (then half of it) beyond the radius, so
+        # that no leg threads a gap VFF's repulsion will not let it through (a corner gap of
+        # a U of separate bars); the literal graphs (legs at the radius) are the fallback.
+        d = self.graph.clearance_m
+        self.chain_graphs = [VisibilityGraph(polys, known_map.size_m, r + m,
+                                             clearance_m=max(d, r + m))
+                             for m in (SURVEY_MARGIN_M, 0.5 * SURVEY_MARGIN_M)]
+        self.chain_graphs += [self.graph, VisibilityGraph.from_scene(known_map.scene(),
+                                                                     clearance_m=r)]
+        passable = 2.0 * (r + SURVEY_MARGIN_M)
+        self.passable_openings = tuple(o for o in self.openings if o.width_m >= passable)
         dt = known_map.drive.control_dt_s
         self._stall_steps = max(1, round(self.ext.stall_s / dt))
         self._barrier = -1  # index of a virtual goal not to skip past (T_nso), -1: none
@@ -125,10 +137,13 @@ class HVFFPolicy(HVFFLiteralPolicy):
     # ------------------------------------------------------------------ planning
 
     def _chain(self, a: Vector, b: Vector) -> list[Vector] | None:
-        chain = virtual_goal_chain(self.graph, a, b)
-        if chain is None:
-            chain = virtual_goal_chain(self.fallback_graph, a, b)
-        return None if chain is None else list(chain.virtual_goals)
+        """The VGC's chain (Section 4.1.4.2) on the first of :attr:`chain_graphs` that
+        joins ``a`` to ``b``."""
+        for graph in self.chain_graphs:
+            chain = virtual_goal_chain(graph, a, b)
+            if chain is not None:
+                return list(chain.virtual_goals)
+        return None
 
     def _grid_goals(self, robot: Vector, goal: Vector) -> list[Vector] | None:
         """Virtual goals along the known map's shortest grid path (the stall escalation)."""
@@ -156,7 +171,7 @@ class HVFFPolicy(HVFFLiteralPolicy):
             goals = chain or []
         t_nso = 0
         if ext.tnso:
-            crossed = opening_crossed(self.openings, [robot, *goals, goal])
+            crossed = opening_crossed(self.passable_openings, [robot, *goals, goal])
             if crossed is not None:
                 opening, leg = crossed
                 before = ([robot, *goals])[leg]

@@ -13,7 +13,13 @@ import hvff_gym
 from hvff_gym.envs import env_id
 from hvff_gym.known_map import KnownMap
 from hvff_gym.planning.visibility import FreeSpace
-from hvff_gym.policies import SCRIPTED_POLICIES, HVFFParams, HVFFPlusPolicy, HVFFLiteralPolicy
+from hvff_gym.policies import (
+    SCRIPTED_POLICIES,
+    HVFFLiteralPolicy,
+    HVFFParams,
+    HVFFPlusPolicy,
+    HVFFPolicy,
+)
 from hvff_gym.policies.rollout import rollout
 from hvff_gym.policies.vff import VFFPolicy
 
@@ -28,10 +34,11 @@ def run_episode(env: gym.Env, policy: HVFFLiteralPolicy | VFFPolicy, seed: int
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("cls", [HVFFPolicy, HVFFLiteralPolicy], ids=["hvff", "hvff-literal"])
 @pytest.mark.parametrize("name", hvff_gym.shipped_workspace_names())
-def test_hvff_reaches_the_goal_in_15_of_15_trials(name: str) -> None:
+def test_hvff_reaches_the_goal_in_15_of_15_trials(name: str, cls: type) -> None:
     env = gym.make(env_id(name))
-    policy = HVFFLiteralPolicy.from_env(env)
+    policy = cls.from_env(env)
     outcomes = []
     for seed in range(TRIALS):
         info, touched, _ = run_episode(env, policy, seed)
