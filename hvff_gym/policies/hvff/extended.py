@@ -12,8 +12,9 @@ visibility-graph chain (Section 4.1.4.2), the virtual obstacle next to the robot
   literal mouth test fires).
 * ``recheck`` (Step III along the way): the test is repeated whenever a target is reached, a
   virtual goal is skipped, or progress toward the target stalls; the virtual goals are then
-  recomputed from where the robot is. A stall with the target unchanged since the last
-  re-plan makes the chain follow the known map's grid path instead (escalation).
+  recomputed from where the robot is. From the second stall of an episode on, the virtual
+  goals follow the known map's grid path instead, at a margin growing with every stall
+  (escalation: the chain has not got VFF through).
 * ``safe_vo`` (VOC): the virtual obstacle never seals the way to the first virtual goal
   (:func:`~hvff_gym.policies.hvff.step3.safe_virtual_obstacle`).
 * ``tnso`` (``T_nso``, Section 4.1.4.1): robot and goal on opposite sides of a narrow opening
@@ -127,7 +128,7 @@ class HVFFPolicy(HVFFLiteralPolicy):
         dt = known_map.drive.control_dt_s
         self._stall_steps = max(1, round(self.ext.stall_s / dt))
         self._barrier = -1  # index of a virtual goal not to skip past (T_nso), -1: none
-        self._last_reason = "start"
+        self._stalls = 0  # stall re-plans in this episode
         self.replans = 0
         self.plan_ms: list[float] = []
         self._best_m = math.inf
@@ -145,10 +146,11 @@ class HVFFPolicy(HVFFLiteralPolicy):
                 return list(chain.virtual_goals)
         return None
 
-    def _grid_goals(self, robot: Vector, goal: Vector) -> list[Vector] | None:
-        """Virtual goals along the known map's shortest grid path (the stall escalation)."""
+    def _grid_goals(self, robot: Vector, goal: Vector, margin_m: float) -> list[Vector] | None:
+        """Virtual goals along the known map's shortest grid path at ``margin_m`` beyond the
+        radius (less if none exists there): the stall escalation."""
         try:
-            path = plan_path(self.planning_map.scene(), robot, goal, margin_m=DEFAULT_MARGIN_M)
+            path = plan_path(self.planning_map.scene(), robot, goal, margin_m=margin_m)
         except ValueError:
             return None
         return [(float(x), float(y)) for x, y in path.points[1:-1]]
@@ -163,11 +165,14 @@ class HVFFPolicy(HVFFLiteralPolicy):
             i_ls = int(self.survey.trapped(robot, goal))
         goals: list[Vector] = []
         barrier = -1
-        # A second stall with no target reached in between: the chain does not get VFF
-        # through, so follow the known map's grid path instead.
-        escalate = force_goals and self._last_reason == "stall-again"
+        # From the second stall on, the chain has not got VFF through: follow the known
+        # map's grid path instead, at a margin that grows by 0.1 m a stall (up to 0.65 m)
+        # so that a passage VFF could not take is given up for a wider one.
+        escalate = force_goals and self._stalls >= 2
         if i_ls or force_goals:
-            chain = self._grid_goals(robot, goal) if escalate else self._chain(robot, goal)
+            margin = min(DEFAULT_MARGIN_M + 0.1 * (self._stalls - 2), 0.65)
+            chain = self._grid_goals(robot, goal, margin) if escalate else \
+                self._chain(robot, goal)
             goals = chain or []
         t_nso = 0
         if ext.tnso:
@@ -203,10 +208,8 @@ class HVFFPolicy(HVFFLiteralPolicy):
 
     def _replan(self, robot: Vector, goal: Vector, reason: str) -> None:
         self.replans += 1
-        if reason == "stall" and self._last_reason in ("stall", "stall-again"):
-            reason = "stall-again"
-        self._last_reason = reason
-        self._adopt(self.make_plan(robot, goal, force_goals=reason.startswith("stall"),
+        self._stalls += reason == "stall"
+        self._adopt(self.make_plan(robot, goal, force_goals=reason == "stall",
                                    replanned=True))
         self._best_m = math.inf
         self._best_step = self._steps
@@ -216,7 +219,7 @@ class HVFFPolicy(HVFFLiteralPolicy):
     def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
         """New episode: Steps II-III from the start pose."""
         self._barrier = -1
-        self._last_reason = "start"
+        self._stalls = 0
         self.replans = 0
         self.plan_ms = []
         self._best_m = math.inf
@@ -241,8 +244,6 @@ class HVFFPolicy(HVFFLiteralPolicy):
         while self.target_index < len(goals) and math.dist(robot, goals[self.target_index]) \
                 < reach:
             self.target_index += 1
-        if self.target_index != before:
-            self._last_reason = "target"
         barrier = self._barrier
         if (self.target_index < len(goals) and self.target_index != barrier
                 and self._steps % self.hvff_params.sight_check_every == 0):
