@@ -197,6 +197,7 @@ class HVFFPolicy(HVFFLiteralPolicy):
             else:
                 seg = _literal_segment(self.planning_map.robot_diameter_m, robot, goal)
             if seg is not None:
+                # A survey trap need not be a Step II pocket, so the VO records none.
                 vo = VirtualObstacle(centre=_mid(seg), segment=seg, placement="robot",
                                      pocket=None)  # type: ignore[arg-type]
         self._barrier = barrier
