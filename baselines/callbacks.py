@@ -36,7 +36,9 @@ class StopOnSuccessRate(BaseCallback):
         self.streak = self.streak + 1 if last >= self.rate else 0
         if self.streak >= self.evals:
             if self.verbose:
-                print(f"stopping: {self.streak} evaluations in a row at success >= "
-                      f"{self.rate:.2f} after {self.num_timesteps} steps")
+                print(
+                    f"stopping: {self.streak} evaluations in a row at success >= "
+                    f"{self.rate:.2f} after {self.num_timesteps} steps"
+                )
             return False
         return True

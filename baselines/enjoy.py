@@ -69,16 +69,24 @@ def zoo_hyperparams(settings_path: Path, norm_reward: bool = False) -> dict[str,
     return settings
 
 
-def _shipped_model_path(original: Callable[..., tuple[str, str, str]]
-                        ) -> Callable[..., tuple[str, str, str]]:
+def _shipped_model_path(
+    original: Callable[..., tuple[str, str, str]],
+) -> Callable[..., tuple[str, str, str]]:
     """rl-zoo3's ``get_model_path``, falling back to ``<folder>/<algo>/<env-id>/model.zip``."""
 
-    def get_model_path(exp_id: int, folder: str, algo: str, env_name: Any,
-                       load_best: bool = False, load_checkpoint: Any = None,
-                       load_last_checkpoint: bool = False) -> tuple[str, str, str]:
+    def get_model_path(
+        exp_id: int,
+        folder: str,
+        algo: str,
+        env_name: Any,
+        load_best: bool = False,
+        load_checkpoint: Any = None,
+        load_last_checkpoint: bool = False,
+    ) -> tuple[str, str, str]:
         try:
-            return original(exp_id, folder, algo, env_name, load_best, load_checkpoint,
-                            load_last_checkpoint)
+            return original(
+                exp_id, folder, algo, env_name, load_best, load_checkpoint, load_last_checkpoint
+            )
         except (AssertionError, ValueError) as exc:
             model = Path(folder) / algo / str(env_name) / SHIPPED_MODEL
             if load_best or load_checkpoint is not None or load_last_checkpoint:
@@ -91,12 +99,14 @@ def _shipped_model_path(original: Callable[..., tuple[str, str, str]]
     return get_model_path
 
 
-def _shipped_settings(original: Callable[..., tuple[dict[str, Any], str | None]]
-                      ) -> Callable[..., tuple[dict[str, Any], str | None]]:
+def _shipped_settings(
+    original: Callable[..., tuple[dict[str, Any], str | None]],
+) -> Callable[..., tuple[dict[str, Any], str | None]]:
     """rl-zoo3's ``get_saved_hyperparams``, reading ``hyperparams.json`` without a config.yml."""
 
-    def get_saved_hyperparams(stats_path: str, norm_reward: bool = False,
-                              test_mode: bool = False) -> tuple[dict[str, Any], str | None]:
+    def get_saved_hyperparams(
+        stats_path: str, norm_reward: bool = False, test_mode: bool = False
+    ) -> tuple[dict[str, Any], str | None]:
         folder = Path(stats_path)
         if (folder / "config.yml").is_file() or not (folder / SHIPPED_SETTINGS).is_file():
             return original(stats_path, norm_reward=norm_reward, test_mode=test_mode)
@@ -107,8 +117,12 @@ def _shipped_settings(original: Callable[..., tuple[dict[str, Any], str | None]]
 
 def _has_folder(argv: Sequence[str]) -> bool:
     """Whether ``argv`` gives the zoo's folder (``-f X``, ``-fX``, ``--folder[=]X``)."""
-    return any(a == "--folder" or a.startswith("--folder=")
-               or (a.startswith("-f") and not a.startswith("--")) for a in argv)
+    return any(
+        a == "--folder"
+        or a.startswith("--folder=")
+        or (a.startswith("-f") and not a.startswith("--"))
+        for a in argv
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> None:

@@ -86,8 +86,9 @@ def training_facts(run_dir: Path, wall_time_s: float | None = None) -> dict[str,
     if evals.exists():
         data = np.load(evals)
         successes = np.asarray(data["successes"])
-        facts["evaluations"] = [(int(t), float(np.mean(s)))
-                                for t, s in zip(data["timesteps"], successes, strict=True)]
+        facts["evaluations"] = [
+            (int(t), float(np.mean(s))) for t, s in zip(data["timesteps"], successes, strict=True)
+        ]
         recorded = dict(facts.get("evaluation") or {})
         # Runs from before train_result.json recorded "evaluation": baselines.train has
         # always evaluated deterministically on an env seeded seed + EVAL_SEED_OFFSET.
@@ -108,8 +109,9 @@ def _same_bytes(a: Path, b: Path) -> bool:
     return a.is_file() and b.is_file() and a.read_bytes() == b.read_bytes()
 
 
-def this_models_rows(summary_path: Path, env_id: str, model: Path,
-                     shipped: Path) -> tuple[str, Rows]:
+def this_models_rows(
+    summary_path: Path, env_id: str, model: Path, shipped: Path
+) -> tuple[str, Rows]:
     """The column of ``summary_path`` that ran ``model``, and its rows.
 
     A column counts when it provably ran these bytes: ``ppo:<path>`` with ``<path>`` (as
@@ -125,16 +127,21 @@ def this_models_rows(summary_path: Path, env_id: str, model: Path,
     """
     doc = json.loads(summary_path.read_text())
     cells_by_workspace: dict[str, dict[str, Any]] = doc["workspaces"]
-    columns = list(dict.fromkeys(
-        [*doc.get("config", {}).get("policies", []),
-         *(p for cells in cells_by_workspace.values() for p in cells)]))
+    columns = list(
+        dict.fromkeys(
+            [
+                *doc.get("config", {}).get("policies", []),
+                *(p for cells in cells_by_workspace.values() for p in cells),
+            ]
+        )
+    )
     generalist = env_id == GENERALIST_ENV_ID
     own_policy = "ppo-general" if generalist else "ppo"
     name = env_id.removeprefix("HVFF-").removesuffix("-v0")
     why_not = []
     for column in columns:
         if column.startswith(PPO_PREFIX):
-            path = Path(column[len(PPO_PREFIX):])
+            path = Path(column[len(PPO_PREFIX) :])
             if not _same_bytes(path, model):
                 reason = "a different model" if path.is_file() else "no such file"
                 why_not.append(f"{column} ({reason})")
@@ -148,15 +155,19 @@ def this_models_rows(summary_path: Path, env_id: str, model: Path,
             keep = None if generalist else name
         else:
             continue
-        rows = [(w, cells[column]) for w, cells in cells_by_workspace.items()
-                if column in cells and (keep is None or w.removesuffix("-Hidden") == keep)]
+        rows = [
+            (w, cells[column])
+            for w, cells in cells_by_workspace.items()
+            if column in cells and (keep is None or w.removesuffix("-Hidden") == keep)
+        ]
         if rows:
             return column, rows
         why_not.append(f"{column} (not run on {name})")
     raise ValueError(
         f"ship: {summary_path} has no column that ran this model ({model}): "
         f"{'; '.join(why_not) or 'no ppo column at all'}; benchmark it first with "
-        f"hvff-bench --policies {PPO_PREFIX}{model} (and pass that summary.json)")
+        f"hvff-bench --policies {PPO_PREFIX}{model} (and pass that summary.json)"
+    )
 
 
 def _conf_from_command(command: str, algo: str) -> str:
@@ -178,17 +189,25 @@ def _machine_line(facts: dict[str, Any], machine: str | None, note: str | None) 
         n = int(facts["torch_threads"])
         load.append(f"{n} torch thread{'s' if n != 1 else ''}")
     if facts.get("load_average"):
-        load.append(f"load average {facts['load_average'][0]:.1f} (1 min) when training "
-                    f"ended")
+        load.append(f"load average {facts['load_average'][0]:.1f} (1 min) when training ended")
     shown = [p for p in (facts.get("machine") or machine, ", ".join(load), note) if p]
     return "- Machine: " + "; ".join(shown) if shown else None
 
 
-def card(env_id: str, facts: dict[str, Any], command: str, rows: Rows,
-         bench_command: str | None, throughput: tuple[float, float] | None,
-         machine_line: str | None = None, *, machine_note: str | None = None,
-         column: str | None = None, bench_seed: int | None = 0,
-         throughput_n_envs: int = THROUGHPUT_N_ENVS) -> str:
+def card(
+    env_id: str,
+    facts: dict[str, Any],
+    command: str,
+    rows: Rows,
+    bench_command: str | None,
+    throughput: tuple[float, float] | None,
+    machine_line: str | None = None,
+    *,
+    machine_note: str | None = None,
+    column: str | None = None,
+    bench_seed: int | None = 0,
+    throughput_n_envs: int = THROUGHPUT_N_ENVS,
+) -> str:
     """The model card's Markdown.
 
     ``machine_line`` describes the training machine when the run did not record it;
@@ -197,12 +216,18 @@ def card(env_id: str, facts: dict[str, Any], command: str, rows: Rows,
     seed of its trial 0.
     """
     generalist = env_id == GENERALIST_ENV_ID
-    kind = ("generalist: trained on a new procedural workspace every episode, never on a "
-            "benchmark workspace; hvff-bench policy `ppo-general`" if generalist else
-            f"specialist: trained on {env_id} alone (with its start jitter); hvff-bench "
-            f"policy `ppo`")
-    net = ("Feed-forward MLP" if facts.get("policy", "MlpPolicy") == "MlpPolicy"
-           else f"`{facts['policy']}`")
+    kind = (
+        "generalist: trained on a new procedural workspace every episode, never on a "
+        "benchmark workspace; hvff-bench policy `ppo-general`"
+        if generalist
+        else f"specialist: trained on {env_id} alone (with its start jitter); hvff-bench "
+        f"policy `ppo`"
+    )
+    net = (
+        "Feed-forward MLP"
+        if facts.get("policy", "MlpPolicy") == "MlpPolicy"
+        else f"`{facts['policy']}`"
+    )
     minutes = facts["wall_time_s"] / 60.0
     machine = _machine_line(facts, machine_line, machine_note)
     if facts["first_success_episode"] is not None:
@@ -221,65 +246,95 @@ def card(env_id: str, facts: dict[str, Any], command: str, rows: Rows,
         "",
         f"- Command: `{command}`",
         f"- Timesteps: {facts['timesteps']:,} (budget {facts['n_timesteps']:,}"
-        + (", stopped early by `--stop-success-rate`" if facts["timesteps"] <
-           facts["n_timesteps"] else "") + ")",
+        + (
+            ", stopped early by `--stop-success-rate`"
+            if facts["timesteps"] < facts["n_timesteps"]
+            else ""
+        )
+        + ")",
         f"- Wall time: {facts['wall_time_s']:,.0f} s ({minutes:.1f} min), "
-        + (f"{facts['timesteps'] / facts['wall_time_s']:,.0f} timesteps/s including PPO's "
-           f"updates and evaluations" if facts["wall_time_s"] > 0 else "under a second"),
+        + (
+            f"{facts['timesteps'] / facts['wall_time_s']:,.0f} timesteps/s including PPO's "
+            f"updates and evaluations"
+            if facts["wall_time_s"] > 0
+            else "under a second"
+        ),
         *([machine] if machine else []),
         f"- Seed {facts['seed']}, `{facts['vec']}` VecEnv with {facts['n_envs']} envs, "
         f"env_kwargs `{json.dumps(facts.get('env_kwargs') or {})}`"
-        + (f", env_wrapper `{json.dumps(facts['env_wrapper'])}` (training envs only: the "
-           f"training episodes below include its starts, evaluations do not)"
-           if facts.get("env_wrapper") else ""),
-        *([f"- Shipped: the checkpoint at {facts['shipped_checkpoint']:,} steps, not the "
-           f"final model. {facts['selection'] or ''}".rstrip()]
-          if facts.get("shipped_checkpoint") else []),
+        + (
+            f", env_wrapper `{json.dumps(facts['env_wrapper'])}` (training envs only: the "
+            f"training episodes below include its starts, evaluations do not)"
+            if facts.get("env_wrapper")
+            else ""
+        ),
+        *(
+            [
+                f"- Shipped: the checkpoint at {facts['shipped_checkpoint']:,} steps, not the "
+                f"final model. {facts['selection'] or ''}".rstrip()
+            ]
+            if facts.get("shipped_checkpoint")
+            else []
+        ),
         f"- Training episodes: {facts['train_episodes']:,}; {first}"
-        + (f"success rate of the last {facts['train_success_window']}: "
-           f"{100 * facts['train_success_last100']:.0f} %"
-           if facts["train_success_last100"] is not None else "success not logged"),
+        + (
+            f"success rate of the last {facts['train_success_window']}: "
+            f"{100 * facts['train_success_last100']:.0f} %"
+            if facts["train_success_last100"] is not None
+            else "success not logged"
+        ),
     ]
     evals = facts.get("evaluations") or []
     if evals:
-        shown = evals if len(evals) <= 12 else [*evals[::max(len(evals) // 12, 1)], evals[-1]]
+        shown = evals if len(evals) <= 12 else [*evals[:: max(len(evals) // 12, 1)], evals[-1]]
         how = facts["evaluation"]
-        what = [f"{how['episodes']}" if how.get("episodes") else "",
-                "deterministic" if how.get("deterministic") else "stochastic", "episodes"]
+        what = [
+            f"{how['episodes']}" if how.get("episodes") else "",
+            "deterministic" if how.get("deterministic") else "stochastic",
+            "episodes",
+        ]
         offset = int(how["seed"]) - int(facts["seed"])
-        lines.append(f"- EvalCallback success rate ({' '.join(w for w in what if w)}, env "
-                     f"seeded seed + {offset}) at steps: "
-                     + ", ".join(f"{t // 1000}k {100 * s:.0f} %" for t, s in shown))
+        lines.append(
+            f"- EvalCallback success rate ({' '.join(w for w in what if w)}, env "
+            f"seeded seed + {offset}) at steps: "
+            + ", ".join(f"{t // 1000}k {100 * s:.0f} %" for t, s in shown)
+        )
     if throughput is not None:
         faster = "DummyVecEnv" if throughput[0] >= throughput[1] else "SubprocVecEnv"
         used = {"dummy": "DummyVecEnv", "subproc": "SubprocVecEnv"}.get(facts["vec"])
-        lines.append(f"- Env throughput on this machine (`python -m baselines.throughput`, "
-                     f"{throughput_n_envs} envs, random actions): DummyVecEnv "
-                     f"{throughput[0]:,.0f} steps/s, SubprocVecEnv {throughput[1]:,.0f} "
-                     f"steps/s" + (f", hence {used}" if used == faster else ""))
+        lines.append(
+            f"- Env throughput on this machine (`python -m baselines.throughput`, "
+            f"{throughput_n_envs} envs, random actions): DummyVecEnv "
+            f"{throughput[0]:,.0f} steps/s, SubprocVecEnv {throughput[1]:,.0f} "
+            f"steps/s" + (f", hence {used}" if used == faster else "")
+        )
     conf = facts.get("conf") or _conf_from_command(command, facts.get("algo", "ppo"))
-    lines += ["", f"Hyperparameters: `hyperparams.json` (from `{conf}`).",
-              "", "## Benchmark", ""]
+    lines += ["", f"Hyperparameters: `hyperparams.json` (from `{conf}`).", "", "## Benchmark", ""]
     if rows:
         trials = {a["trials"] for _, a in rows}
         seed = ("k" if not bench_seed else f"{bench_seed}+k") if bench_seed is not None else None
         own = column in (None, "ppo", "ppo-general")
-        lines += [f"`{bench_command or 'hvff-bench'}`"
-                  + ("" if own else f", policy `{column}`") + ": "
-                  + (f"{trials.pop()} trials per workspace" if len(trials) == 1 else
-                     "the trials below")
-                  + (f" (trial k = reset(seed={seed}), the env's start jitter)" if seed else "")
-                  + ", deterministic actions; success = goal reached without contact.", "",
-                  "| workspace | success | collisions | timeouts | path length [m] | "
-                  "path efficiency |", "|---|---:|---:|---:|---:|---:|"]
+        lines += [
+            f"`{bench_command or 'hvff-bench'}`"
+            + ("" if own else f", policy `{column}`")
+            + ": "
+            + (f"{trials.pop()} trials per workspace" if len(trials) == 1 else "the trials below")
+            + (f" (trial k = reset(seed={seed}), the env's start jitter)" if seed else "")
+            + ", deterministic actions; success = goal reached without contact.",
+            "",
+            "| workspace | success | collisions | timeouts | path length [m] | path efficiency |",
+            "|---|---:|---:|---:|---:|---:|",
+        ]
         for w, a in rows:
             n = a["trials"]
             eff = a.get("path_efficiency")
             length = a.get("path_length_m")
-            lines.append(f"| {w} | {a['successes']}/{n} | {round(a['collision_rate'] * n)} | "
-                         f"{round(a['timeout_rate'] * n)} | "
-                         f"{'' if length is None else f'{length:.1f}'} | "
-                         f"{'' if eff is None else f'{eff:.2f}'} |")
+            lines.append(
+                f"| {w} | {a['successes']}/{n} | {round(a['collision_rate'] * n)} | "
+                f"{round(a['timeout_rate'] * n)} | "
+                f"{'' if length is None else f'{length:.1f}'} | "
+                f"{'' if eff is None else f'{eff:.2f}'} |"
+            )
     else:
         lines.append("Not benchmarked yet.")
     return "\n".join(lines) + "\n"
@@ -290,22 +345,36 @@ def _sources(run_dir: Path, checkpoint: int | None) -> dict[str, Path]:
     if checkpoint is None:
         return {name: run_dir / name for name in SHIPPED_FILES if (run_dir / name).exists()}
     ckpt = run_dir / "checkpoints"
-    files = {"model.zip": ckpt / f"model_{checkpoint}_steps.zip",
-             "vecnormalize.pkl": ckpt / f"model_vecnormalize_{checkpoint}_steps.pkl",
-             "hyperparams.json": run_dir / "hyperparams.json"}
+    files = {
+        "model.zip": ckpt / f"model_{checkpoint}_steps.zip",
+        "vecnormalize.pkl": ckpt / f"model_vecnormalize_{checkpoint}_steps.pkl",
+        "hyperparams.json": run_dir / "hyperparams.json",
+    }
     missing = [str(p) for p in files.values() if not p.exists()]
     if missing:
-        raise FileNotFoundError(f"ship: checkpoint {checkpoint} is incomplete, missing "
-                                f"{', '.join(missing)}; see {ckpt} for the steps saved")
+        raise FileNotFoundError(
+            f"ship: checkpoint {checkpoint} is incomplete, missing "
+            f"{', '.join(missing)}; see {ckpt} for the steps saved"
+        )
     return files
 
 
-def ship(run_dir: Path, dest: Path = DEFAULT_DEST, *, command: str,
-         bench: Path | None = None, bench_command: str | None = None,
-         throughput: tuple[float, float] | None = None, card_only: bool = False,
-         checkpoint: int | None = None, selection: str | None = None,
-         wall_time_s: float | None = None, machine: str | None = None,
-         machine_note: str | None = None, throughput_n_envs: int = THROUGHPUT_N_ENVS) -> Path:
+def ship(
+    run_dir: Path,
+    dest: Path = DEFAULT_DEST,
+    *,
+    command: str,
+    bench: Path | None = None,
+    bench_command: str | None = None,
+    throughput: tuple[float, float] | None = None,
+    card_only: bool = False,
+    checkpoint: int | None = None,
+    selection: str | None = None,
+    wall_time_s: float | None = None,
+    machine: str | None = None,
+    machine_note: str | None = None,
+    throughput_n_envs: int = THROUGHPUT_N_ENVS,
+) -> Path:
     """Copy the run's model into ``dest/<algo>/<env-id>/`` and write ``README.md`` there.
 
     ``checkpoint`` ships ``checkpoints/model_<checkpoint>_steps.zip`` (and its statistics)
@@ -328,46 +397,80 @@ def ship(run_dir: Path, dest: Path = DEFAULT_DEST, *, command: str,
     rows: Rows = []
     bench_seed: int | None = 0
     if bench is not None:  # before copying: what lay at dest is what the bench ran
-        column, rows = this_models_rows(bench, env_id, sources["model.zip"],
-                                        out / "model.zip")
+        column, rows = this_models_rows(bench, env_id, sources["model.zip"], out / "model.zip")
         bench_seed = json.loads(bench.read_text()).get("config", {}).get("seed")
     out.mkdir(parents=True, exist_ok=True)
     if not card_only:
         for name, source in sources.items():
             shutil.copy2(source, out / name)
-    (out / "README.md").write_text(card(env_id, facts, command, rows, bench_command,
-                                        throughput, machine, machine_note=machine_note,
-                                        column=column, bench_seed=bench_seed,
-                                        throughput_n_envs=throughput_n_envs))
+    (out / "README.md").write_text(
+        card(
+            env_id,
+            facts,
+            command,
+            rows,
+            bench_command,
+            throughput,
+            machine,
+            machine_note=machine_note,
+            column=column,
+            bench_seed=bench_seed,
+            throughput_n_envs=throughput_n_envs,
+        )
+    )
     return out
 
 
 def main(argv: Sequence[str] | None = None) -> None:
     """The command line."""
-    p = argparse.ArgumentParser(prog="python -m baselines.ship", description=__doc__.split(
-        "\n\n")[0])
+    p = argparse.ArgumentParser(
+        prog="python -m baselines.ship", description=__doc__.split("\n\n")[0]
+    )
     p.add_argument("run_dir", type=Path)
     p.add_argument("--dest", type=Path, default=DEFAULT_DEST)
     p.add_argument("--command", required=True, help="the training command, for the card")
-    p.add_argument("--bench", type=Path, default=None,
-                   help="an hvff-bench summary.json with a column that ran this model")
+    p.add_argument(
+        "--bench",
+        type=Path,
+        default=None,
+        help="an hvff-bench summary.json with a column that ran this model",
+    )
     p.add_argument("--bench-command", default=None, help="the hvff-bench command, for the card")
-    p.add_argument("--throughput", default=None, metavar="DUMMY,SUBPROC[,N_ENVS]",
-                   help="env steps/s of both VecEnv kinds, for the card (N_ENVS default "
-                   f"{THROUGHPUT_N_ENVS}, baselines.throughput's)")
+    p.add_argument(
+        "--throughput",
+        default=None,
+        metavar="DUMMY,SUBPROC[,N_ENVS]",
+        help="env steps/s of both VecEnv kinds, for the card (N_ENVS default "
+        f"{THROUGHPUT_N_ENVS}, baselines.throughput's)",
+    )
     p.add_argument("--card-only", action="store_true", help="rewrite README.md only")
-    p.add_argument("--checkpoint", type=int, default=None, metavar="STEPS",
-                   help="ship checkpoints/model_<STEPS>_steps.zip instead of the final model")
+    p.add_argument(
+        "--checkpoint",
+        type=int,
+        default=None,
+        metavar="STEPS",
+        help="ship checkpoints/model_<STEPS>_steps.zip instead of the final model",
+    )
     p.add_argument("--selection", default=None, help="why that checkpoint, for the card")
-    p.add_argument("--wall-time-s", type=float, default=None,
-                   help="the training wall time that baselines.train printed (default: "
-                   "train_result.json, else progress.csv's last elapsed time)")
-    p.add_argument("--machine", default=None,
-                   help="the training machine, for runs whose train_result.json does not "
-                   "record it (default: left out)")
-    p.add_argument("--machine-note", default=None,
-                   help="added to the card's machine line, e.g. 'other training runs shared "
-                   "it (one torch thread each), so the wall time is an upper bound'")
+    p.add_argument(
+        "--wall-time-s",
+        type=float,
+        default=None,
+        help="the training wall time that baselines.train printed (default: "
+        "train_result.json, else progress.csv's last elapsed time)",
+    )
+    p.add_argument(
+        "--machine",
+        default=None,
+        help="the training machine, for runs whose train_result.json does not "
+        "record it (default: left out)",
+    )
+    p.add_argument(
+        "--machine-note",
+        default=None,
+        help="added to the card's machine line, e.g. 'other training runs shared "
+        "it (one torch thread each), so the wall time is an upper bound'",
+    )
     args = p.parse_args(argv)
     tp = None
     n_envs = THROUGHPUT_N_ENVS
@@ -379,11 +482,21 @@ def main(argv: Sequence[str] | None = None) -> None:
         if len(values) == 3:
             n_envs = int(values[2])
     try:
-        out = ship(args.run_dir, args.dest, command=args.command, bench=args.bench,
-                   bench_command=args.bench_command, throughput=tp, card_only=args.card_only,
-                   checkpoint=args.checkpoint, selection=args.selection,
-                   wall_time_s=args.wall_time_s, machine=args.machine,
-                   machine_note=args.machine_note, throughput_n_envs=n_envs)
+        out = ship(
+            args.run_dir,
+            args.dest,
+            command=args.command,
+            bench=args.bench,
+            bench_command=args.bench_command,
+            throughput=tp,
+            card_only=args.card_only,
+            checkpoint=args.checkpoint,
+            selection=args.selection,
+            wall_time_s=args.wall_time_s,
+            machine=args.machine,
+            machine_note=args.machine_note,
+            throughput_n_envs=n_envs,
+        )
     except (ValueError, FileNotFoundError) as exc:
         p.exit(2, f"error: {exc}\n")
     print(f"wrote {out}")

@@ -27,12 +27,14 @@ DEFAULT_N_ENVS = 8
 """Envs per VecEnv when ``--n-envs`` is not given (as many as ``ppo.yml`` trains with)."""
 
 
-def measure(env_id: str, vec: VecKind, n_envs: int, steps: int, seed: int = 0,
-            bare: bool = False) -> float:
+def measure(
+    env_id: str, vec: VecKind, n_envs: int, steps: int, seed: int = 0, bare: bool = False
+) -> float:
     """Env steps per second of ``n_envs`` copies of ``env_id`` under ``vec``."""
     params = {} if bare else load_hyperparams(env_id)
-    venv = make_vec_env(env_id, n_envs, seed, params.get("env_kwargs"), vec,
-                        env_wrapper=params.get("env_wrapper"))
+    venv = make_vec_env(
+        env_id, n_envs, seed, params.get("env_kwargs"), vec, env_wrapper=params.get("env_wrapper")
+    )
     try:
         venv.reset()
         rng = np.random.default_rng(seed)
@@ -54,8 +56,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.add_argument("--steps", type=int, default=20_000)
     p.add_argument("--bare", action="store_true", help="default env settings, not ppo.yml's")
     args = p.parse_args(argv)
-    print(f"| env | DummyVecEnv [steps/s] | SubprocVecEnv [steps/s] |  ({args.n_envs} envs, "
-          f"{args.steps} steps)")
+    print(
+        f"| env | DummyVecEnv [steps/s] | SubprocVecEnv [steps/s] |  ({args.n_envs} envs, "
+        f"{args.steps} steps)"
+    )
     print("|---|---|---|")
     for env_id in args.env:
         dummy = measure(env_id, "dummy", args.n_envs, args.steps, bare=args.bare)

@@ -86,12 +86,18 @@ def machine() -> str:
             if line.startswith("model name"):
                 model = line.partition(":")[2].strip()
                 break
-    return (f"{os.cpu_count()} cores ({model}), Python {platform.python_version()}, "
-            f"torch {torch.__version__}, {platform.system()}")
+    return (
+        f"{os.cpu_count()} cores ({model}), Python {platform.python_version()}, "
+        f"torch {torch.__version__}, {platform.system()}"
+    )
 
 
-def load_hyperparams(env_id: str, conf: str | Path | None = None, algo: str = "ppo",
-                     overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
+def load_hyperparams(
+    env_id: str,
+    conf: str | Path | None = None,
+    algo: str = "ppo",
+    overrides: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
     """The settings for ``env_id`` from ``conf`` (default ``hyperparams/<algo>.yml``).
 
     ``overrides`` replace single keys (as ``--hyperparams key:value``).
@@ -102,15 +108,18 @@ def load_hyperparams(env_id: str, conf: str | Path | None = None, algo: str = "p
     path = Path(conf) if conf is not None else DEFAULT_CONF_DIR / f"{algo}.yml"
     table = load_file(path)
     if env_id not in table:
-        raise HyperparamsError(f"{path}: no entry for {env_id!r}; entries: {sorted(table)}. "
-                               f"Add one, or pass --conf another file")
+        raise HyperparamsError(
+            f"{path}: no entry for {env_id!r}; entries: {sorted(table)}. "
+            f"Add one, or pass --conf another file"
+        )
     params = dict(table[env_id])
     params.update(overrides or {})
     return params
 
 
-def _make_env_fn(env_id: str, env_kwargs: Mapping[str, Any],
-                 env_wrapper: Any = None) -> Callable[[], Any]:
+def _make_env_fn(
+    env_id: str, env_kwargs: Mapping[str, Any], env_wrapper: Any = None
+) -> Callable[[], Any]:
     """A picklable env factory (SubprocVecEnv sends it to its workers)."""
     parse_env_wrappers(env_wrapper)  # fail here, in the parent, on a bad entry
     return _EnvFactory(env_id, dict(env_kwargs), env_wrapper)
@@ -133,9 +142,15 @@ class _EnvFactory:
         return env
 
 
-def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: Mapping[str, Any] | None,
-                 vec: VecKind = "dummy", monitor_path: Path | None = None,
-                 env_wrapper: Any = None) -> Any:
+def make_vec_env(
+    env_id: str,
+    n_envs: int,
+    seed: int,
+    env_kwargs: Mapping[str, Any] | None,
+    vec: VecKind = "dummy",
+    monitor_path: Path | None = None,
+    env_wrapper: Any = None,
+) -> Any:
     """``n_envs`` copies of ``env_id`` in a ``VecMonitor`` (logging ``is_success``), seeded.
 
     Env ``i`` is seeded ``seed + i`` at its first reset. ``env_wrapper`` (rl-zoo3's format,
@@ -150,21 +165,30 @@ def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: Mapping[str, A
     fns = [_make_env_fn(env_id, env_kwargs or {}, env_wrapper) for _ in range(n_envs)]
     venv = DummyVecEnv(fns) if vec == "dummy" else SubprocVecEnv(fns)
     venv.seed(seed)
-    return VecMonitor(venv, str(monitor_path) if monitor_path else None,
-                      info_keywords=("is_success",))
+    return VecMonitor(
+        venv, str(monitor_path) if monitor_path else None, info_keywords=("is_success",)
+    )
 
 
 def _algo_kwargs(params: Mapping[str, Any], algo_cls: type) -> dict[str, Any]:
     import inspect
 
     valid = set(inspect.signature(algo_cls).parameters) - {
-        "policy", "env", "policy_kwargs", "seed", "verbose", "tensorboard_log",
-        "_init_setup_model"}
+        "policy",
+        "env",
+        "policy_kwargs",
+        "seed",
+        "verbose",
+        "tensorboard_log",
+        "_init_setup_model",
+    }
     kwargs = {k: v for k, v in params.items() if k not in SPECIAL_KEYS}
     unknown = sorted(set(kwargs) - valid)
     if unknown:
-        raise HyperparamsError(f"unknown hyperparameter(s) {unknown} for {algo_cls.__name__}; "
-                               f"valid: {sorted(valid | set(SPECIAL_KEYS))}")
+        raise HyperparamsError(
+            f"unknown hyperparameter(s) {unknown} for {algo_cls.__name__}; "
+            f"valid: {sorted(valid | set(SPECIAL_KEYS))}"
+        )
     for key in ("learning_rate", "clip_range"):
         if key in kwargs:
             kwargs[key] = schedule(kwargs[key], key)
@@ -179,12 +203,26 @@ def _normalize_kwargs(value: Any) -> dict[str, Any] | None:
     return parse_kwargs_string(value, "normalize")
 
 
-def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, seed: int = 0,
-          vec: VecKind = "dummy", log_dir: str | Path = "runs", conf: str | Path | None = None,
-          overrides: Mapping[str, Any] | None = None, eval_freq: int = 50_000,
-          n_eval_episodes: int = 10, save_freq: int = 250_000, progress_bar: bool = True,
-          verbose: int = 1, device: str = "cpu", stop_success_rate: float | None = None,
-          stop_after_evals: int = 2, torch_threads: int | None = None) -> TrainResult:
+def train(
+    env_id: str,
+    *,
+    algo: str = "ppo",
+    n_timesteps: int | None = None,
+    seed: int = 0,
+    vec: VecKind = "dummy",
+    log_dir: str | Path = "runs",
+    conf: str | Path | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    eval_freq: int = 50_000,
+    n_eval_episodes: int = 10,
+    save_freq: int = 250_000,
+    progress_bar: bool = True,
+    verbose: int = 1,
+    device: str = "cpu",
+    stop_success_rate: float | None = None,
+    stop_after_evals: int = 2,
+    torch_threads: int | None = None,
+) -> TrainResult:
     """Train ``algo`` on ``env_id`` with the settings from ``conf``; see the module docstring.
 
     Args:
@@ -225,8 +263,10 @@ def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, see
     from baselines.callbacks import StopOnSuccessRate
 
     if stop_success_rate is not None and not (0.0 < stop_success_rate <= 1.0 and eval_freq > 0):
-        raise ValueError(f"stop_success_rate must be in (0, 1] with eval_freq > 0, got "
-                         f"{stop_success_rate!r} (eval_freq {eval_freq})")
+        raise ValueError(
+            f"stop_success_rate must be in (0, 1] with eval_freq > 0, got "
+            f"{stop_success_rate!r} (eval_freq {eval_freq})"
+        )
     if torch_threads is not None:
         import torch
 
@@ -245,48 +285,79 @@ def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, see
 
     run_dir = Path(log_dir) / algo / f"{env_id}_{seed}"
     run_dir.mkdir(parents=True, exist_ok=True)
-    used = {**params, "n_timesteps": total, "seed": seed, "vec": vec, "algo": algo,
-            "env_id": env_id}
+    used = {
+        **params,
+        "n_timesteps": total,
+        "seed": seed,
+        "vec": vec,
+        "algo": algo,
+        "env_id": env_id,
+    }
     (run_dir / "hyperparams.json").write_text(json.dumps(used, indent=2, default=repr))
 
     set_random_seed(seed)
     # The wrappers (e.g. ExploringStarts) shape training only: evaluation starts where the
     # benchmark does.
-    train_env = make_vec_env(env_id, n_envs, seed, env_kwargs, vec, run_dir / "monitor.csv",
-                             params.get("env_wrapper"))
+    train_env = make_vec_env(
+        env_id, n_envs, seed, env_kwargs, vec, run_dir / "monitor.csv", params.get("env_wrapper")
+    )
     eval_env = make_vec_env(env_id, 1, seed + EVAL_SEED_OFFSET, env_kwargs, "dummy")
     if norm_kwargs is not None:
         train_env = VecNormalize(train_env, **norm_kwargs)
         # Evaluation uses the training statistics (EvalCallback copies them) and raw rewards.
-        eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
-                                **{k: v for k, v in norm_kwargs.items()
-                                   if k not in ("training", "norm_reward")})
+        eval_env = VecNormalize(
+            eval_env,
+            training=False,
+            norm_reward=False,
+            **{k: v for k, v in norm_kwargs.items() if k not in ("training", "norm_reward")},
+        )
 
     formats = ["stdout"] if verbose else []
     formats.append("csv")
     if importlib.util.find_spec("tensorboard") is not None:
         formats.append("tensorboard")
     elif verbose:
-        print("tensorboard is not installed: skipping TensorBoard logs "
-              "(pip install tensorboard); progress.csv has the same scalars")
+        print(
+            "tensorboard is not installed: skipping TensorBoard logs "
+            "(pip install tensorboard); progress.csv has the same scalars"
+        )
 
-    model = PPO(params.get("policy", "MlpPolicy"), train_env, policy_kwargs=policy_kwargs,
-                seed=seed, verbose=verbose, device=device, **algo_kwargs)
+    model = PPO(
+        params.get("policy", "MlpPolicy"),
+        train_env,
+        policy_kwargs=policy_kwargs,
+        seed=seed,
+        verbose=verbose,
+        device=device,
+        **algo_kwargs,
+    )
     model.set_logger(configure(str(run_dir), formats))
 
     callbacks: list[BaseCallback] = []
     if save_freq > 0:
-        callbacks.append(CheckpointCallback(max(save_freq // n_envs, 1),
-                                            str(run_dir / "checkpoints"), name_prefix="model",
-                                            save_vecnormalize=norm_kwargs is not None))
+        callbacks.append(
+            CheckpointCallback(
+                max(save_freq // n_envs, 1),
+                str(run_dir / "checkpoints"),
+                name_prefix="model",
+                save_vecnormalize=norm_kwargs is not None,
+            )
+        )
     if eval_freq > 0:
-        callbacks.append(EvalCallback(eval_env, n_eval_episodes=n_eval_episodes,
-                                      eval_freq=max(eval_freq // n_envs, 1),
-                                      log_path=str(run_dir), best_model_save_path=str(run_dir),
-                                      deterministic=True, verbose=verbose,
-                                      callback_after_eval=None if stop_success_rate is None
-                                      else StopOnSuccessRate(stop_success_rate,
-                                                             stop_after_evals, verbose)))
+        callbacks.append(
+            EvalCallback(
+                eval_env,
+                n_eval_episodes=n_eval_episodes,
+                eval_freq=max(eval_freq // n_envs, 1),
+                log_path=str(run_dir),
+                best_model_save_path=str(run_dir),
+                deterministic=True,
+                verbose=verbose,
+                callback_after_eval=None
+                if stop_success_rate is None
+                else StopOnSuccessRate(stop_success_rate, stop_after_evals, verbose),
+            )
+        )
     start = time.perf_counter()
     try:
         model.learn(total, callback=callbacks, progress_bar=progress_bar)
@@ -297,18 +368,39 @@ def train(env_id: str, *, algo: str = "ppo", n_timesteps: int | None = None, see
         if norm_kwargs is not None:
             norm_path = run_dir / "vecnormalize.pkl"
             train_env.save(str(norm_path))
-        (run_dir / "train_result.json").write_text(json.dumps(_run_record(
-            model, seconds, conf, algo, seed, eval_freq, n_eval_episodes,
-            stop_success_rate, stop_after_evals), indent=2))
+        (run_dir / "train_result.json").write_text(
+            json.dumps(
+                _run_record(
+                    model,
+                    seconds,
+                    conf,
+                    algo,
+                    seed,
+                    eval_freq,
+                    n_eval_episodes,
+                    stop_success_rate,
+                    stop_after_evals,
+                ),
+                indent=2,
+            )
+        )
     finally:
         train_env.close()
         eval_env.close()
     return TrainResult(run_dir, model_path, norm_path, int(model.num_timesteps), seconds)
 
 
-def _run_record(model: Any, seconds: float, conf: str | Path | None, algo: str, seed: int,
-                eval_freq: int, n_eval_episodes: int,
-                stop_success_rate: float | None, stop_after_evals: int) -> dict[str, Any]:
+def _run_record(
+    model: Any,
+    seconds: float,
+    conf: str | Path | None,
+    algo: str,
+    seed: int,
+    eval_freq: int,
+    n_eval_episodes: int,
+    stop_success_rate: float | None,
+    stop_after_evals: int,
+) -> dict[str, Any]:
     """``train_result.json``: what a model card states about the run, measured or set here."""
     import torch
 
@@ -319,14 +411,23 @@ def _run_record(model: Any, seconds: float, conf: str | Path | None, algo: str, 
     except ValueError:
         conf_text = str(conf_path)
     return {
-        "timesteps": int(model.num_timesteps), "wall_time_s": seconds,
+        "timesteps": int(model.num_timesteps),
+        "wall_time_s": seconds,
         "conf": conf_text,
-        "machine": machine(), "torch_threads": torch.get_num_threads(),
+        "machine": machine(),
+        "torch_threads": torch.get_num_threads(),
         # 1, 5 and 15 min: above the torch threads, other work shared the cores.
         "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
-        "evaluation": ({"episodes": n_eval_episodes, "deterministic": True,
-                        "seed": seed + EVAL_SEED_OFFSET, "every_steps": eval_freq}
-                       if eval_freq > 0 else None),
+        "evaluation": (
+            {
+                "episodes": n_eval_episodes,
+                "deterministic": True,
+                "seed": seed + EVAL_SEED_OFFSET,
+                "every_steps": eval_freq,
+            }
+            if eval_freq > 0
+            else None
+        ),
         "stop_success_rate": stop_success_rate,
         "stop_after_evals": stop_after_evals if stop_success_rate is not None else None,
     }
@@ -345,30 +446,55 @@ def _parse_override(text: str) -> tuple[str, Any]:
 
 def build_parser() -> argparse.ArgumentParser:
     """The command-line interface."""
-    p = argparse.ArgumentParser(prog="python -m baselines.train", description=__doc__.split(
-        "\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog="python -m baselines.train",
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("--algo", choices=ALGOS, default="ppo")
     p.add_argument("--env", required=True, help="registered env id, e.g. HVFF-SPSet08-v0")
-    p.add_argument("--n-timesteps", type=int, default=None,
-                   help="steps to train (default: the file's n_timesteps)")
+    p.add_argument(
+        "--n-timesteps",
+        type=int,
+        default=None,
+        help="steps to train (default: the file's n_timesteps)",
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--vec", choices=("dummy", "subproc"), default="dummy")
     p.add_argument("--log-dir", default="runs")
-    p.add_argument("--conf", default=None, help="hyperparameter file (default: "
-                   "baselines/hyperparams/<algo>.yml)")
-    p.add_argument("--hyperparams", nargs="*", type=_parse_override, default=[],
-                   metavar="KEY:VALUE", help="override single hyperparameters (JSON values)")
+    p.add_argument(
+        "--conf",
+        default=None,
+        help="hyperparameter file (default: baselines/hyperparams/<algo>.yml)",
+    )
+    p.add_argument(
+        "--hyperparams",
+        nargs="*",
+        type=_parse_override,
+        default=[],
+        metavar="KEY:VALUE",
+        help="override single hyperparameters (JSON values)",
+    )
     p.add_argument("--eval-freq", type=int, default=50_000, help="env steps; 0 disables")
     p.add_argument("--eval-episodes", type=int, default=10)
     p.add_argument("--save-freq", type=int, default=250_000, help="env steps; 0 disables")
     p.add_argument("--no-progress-bar", action="store_true")
     p.add_argument("--verbose", type=int, default=1)
     p.add_argument("--device", default="cpu")
-    p.add_argument("--stop-success-rate", type=float, default=None, metavar="RATE",
-                   help="stop early once --stop-after-evals evaluations in a row reach RATE")
+    p.add_argument(
+        "--stop-success-rate",
+        type=float,
+        default=None,
+        metavar="RATE",
+        help="stop early once --stop-after-evals evaluations in a row reach RATE",
+    )
     p.add_argument("--stop-after-evals", type=int, default=2)
-    p.add_argument("--torch-threads", type=int, default=None,
-                   help="torch.set_num_threads (1 lets two runs share two cores)")
+    p.add_argument(
+        "--torch-threads",
+        type=int,
+        default=None,
+        help="torch.set_num_threads (1 lets two runs share two cores)",
+    )
     return p
 
 
@@ -376,20 +502,33 @@ def main(argv: Sequence[str] | None = None) -> TrainResult:
     """Run the command line; returns what was trained."""
     args = build_parser().parse_args(argv)
     try:
-        result = train(args.env, algo=args.algo, n_timesteps=args.n_timesteps, seed=args.seed,
-                       vec=args.vec, log_dir=args.log_dir, conf=args.conf,
-                       overrides=dict(args.hyperparams), eval_freq=args.eval_freq,
-                       n_eval_episodes=args.eval_episodes, save_freq=args.save_freq,
-                       progress_bar=not args.no_progress_bar, verbose=args.verbose,
-                       device=args.device, stop_success_rate=args.stop_success_rate,
-                       stop_after_evals=args.stop_after_evals,
-                       torch_threads=args.torch_threads)
+        result = train(
+            args.env,
+            algo=args.algo,
+            n_timesteps=args.n_timesteps,
+            seed=args.seed,
+            vec=args.vec,
+            log_dir=args.log_dir,
+            conf=args.conf,
+            overrides=dict(args.hyperparams),
+            eval_freq=args.eval_freq,
+            n_eval_episodes=args.eval_episodes,
+            save_freq=args.save_freq,
+            progress_bar=not args.no_progress_bar,
+            verbose=args.verbose,
+            device=args.device,
+            stop_success_rate=args.stop_success_rate,
+            stop_after_evals=args.stop_after_evals,
+            torch_threads=args.torch_threads,
+        )
     except HyperparamsError as exc:
         print(f"error: {exc}", file=sys.stderr)
         raise SystemExit(2) from None
-    print(f"trained {result.timesteps} steps in {result.seconds:.1f} s "
-          f"({result.timesteps_per_s:.0f} steps/s); saved {result.model_path}"
-          + (f" and {result.vecnormalize_path}" if result.vecnormalize_path else ""))
+    print(
+        f"trained {result.timesteps} steps in {result.seconds:.1f} s "
+        f"({result.timesteps_per_s:.0f} steps/s); saved {result.model_path}"
+        + (f" and {result.vecnormalize_path}" if result.vecnormalize_path else "")
+    )
     return result
 
 

@@ -78,8 +78,13 @@ class _PerEpisode:
         return self.policy.act(observation, info)
 
 
-def validate(model_path: str, episodes: int = 50, first_seed: int = 20_000,
-             difficulty: float = 0.5, vecnormalize_path: str | None = None) -> Validation:
+def validate(
+    model_path: str,
+    episodes: int = 50,
+    first_seed: int = 20_000,
+    difficulty: float = 0.5,
+    vecnormalize_path: str | None = None,
+) -> Validation:
     """Run the model (deterministically) or scripted policy on ``episodes`` workspaces.
 
     Args:
@@ -96,8 +101,11 @@ def validate(model_path: str, episodes: int = 50, first_seed: int = 20_000,
     env = gym.make("HVFF-Random-v0", procedural={"difficulty": difficulty})
     ok = hit = late = 0
     try:
-        policy: Policy = (_PerEpisode(env, scripted) if scripted is not None
-                          else SB3Policy(model_path, vecnormalize_path))
+        policy: Policy = (
+            _PerEpisode(env, scripted)
+            if scripted is not None
+            else SB3Policy(model_path, vecnormalize_path)
+        )
         for k in range(episodes):
             run = rollout(env, policy, seed=first_seed + k, record=False)
             ok += run.outcome == "success"
@@ -110,22 +118,29 @@ def validate(model_path: str, episodes: int = 50, first_seed: int = 20_000,
 
 def main(argv: Sequence[str] | None = None) -> Validation:
     """The command line."""
-    p = argparse.ArgumentParser(prog="python -m baselines.validate",
-                                description=__doc__.split("\n\n")[0])
-    p.add_argument("model", help="a model.zip (vecnormalize.pkl beside it is used), or a "
-                   "scripted policy's name")
+    p = argparse.ArgumentParser(
+        prog="python -m baselines.validate", description=__doc__.split("\n\n")[0]
+    )
+    p.add_argument(
+        "model",
+        help="a model.zip (vecnormalize.pkl beside it is used), or a scripted policy's name",
+    )
     p.add_argument("--episodes", type=int, default=50)
     p.add_argument("--first-seed", type=int, default=20_000)
     p.add_argument("--difficulty", type=float, default=0.5)
-    p.add_argument("--vecnormalize", default=None,
-                   help="statistics to use instead of the vecnormalize.pkl beside the model")
+    p.add_argument(
+        "--vecnormalize",
+        default=None,
+        help="statistics to use instead of the vecnormalize.pkl beside the model",
+    )
     args = p.parse_args(argv)
-    v = validate(args.model, args.episodes, args.first_seed, args.difficulty,
-                 args.vecnormalize)
-    print(f"{args.model}: {v.successes}/{v.episodes} successes ({100 * v.success_rate:.1f} %), "
-          f"{v.collisions} collisions, {v.timeouts} timeouts (HVFF-Random-v0 seeds "
-          f"{args.first_seed}..{args.first_seed + args.episodes - 1}, difficulty "
-          f"{args.difficulty:g})")
+    v = validate(args.model, args.episodes, args.first_seed, args.difficulty, args.vecnormalize)
+    print(
+        f"{args.model}: {v.successes}/{v.episodes} successes ({100 * v.success_rate:.1f} %), "
+        f"{v.collisions} collisions, {v.timeouts} timeouts (HVFF-Random-v0 seeds "
+        f"{args.first_seed}..{args.first_seed + args.episodes - 1}, difficulty "
+        f"{args.difficulty:g})"
+    )
     return v
 
 

@@ -26,8 +26,13 @@ from hvff_gym.policies import HVFFExtensions, HVFFLiteralPolicy, HVFFPolicy
 from hvff_gym.policies.rollout import rollout
 
 _SWITCHES = ("survey", "recheck", "safe_vo", "tnso")
-VARIANTS: tuple[str, ...] = ("hvff-literal", "none", *(f"+{k}" for k in _SWITCHES), "hvff",
-                             *(f"-{k}" for k in _SWITCHES))
+VARIANTS: tuple[str, ...] = (
+    "hvff-literal",
+    "none",
+    *(f"+{k}" for k in _SWITCHES),
+    "hvff",
+    *(f"-{k}" for k in _SWITCHES),
+)
 """Columns: the literal reading; hvff with no extension, with one only (``+x``), with all,
 and with all but one (``-x``)."""
 
@@ -57,13 +62,19 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args()
     families = args.families.split(",")
-    jobs = [(f, s, args.difficulty, v) for f in families
-            for s in range(args.seed, args.seed + args.count) for v in VARIANTS]
+    jobs = [
+        (f, s, args.difficulty, v)
+        for f in families
+        for s in range(args.seed, args.seed + args.count)
+        for v in VARIANTS
+    ]
     with ProcessPoolExecutor(args.jobs, mp_context=pool_context()) as pool:
         results = list(pool.map(_run, jobs, chunksize=4))
-    print(f"Success [%] over seeds {args.seed}..{args.seed + args.count - 1}, difficulty "
-          f"{args.difficulty:g}, trial reset(seed=0); '+x' is hvff with extension x only, "
-          f"'-x' without it.\n")
+    print(
+        f"Success [%] over seeds {args.seed}..{args.seed + args.count - 1}, difficulty "
+        f"{args.difficulty:g}, trial reset(seed=0); '+x' is hvff with extension x only, "
+        f"'-x' without it.\n"
+    )
     print("| family | " + " | ".join(VARIANTS) + " |")
     print("|---|" + "---:|" * len(VARIANTS))
     for f in families:

@@ -37,10 +37,14 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("tests/regressions"))
     args = parser.parse_args()
-    specs = [WorkspaceSpec(key=ws.name, workspace=ws, shipped=False)
-             for family in args.families.split(",")
-             for ws in (family_workspace(family, s, args.difficulty)
-                        for s in range(args.seed, args.seed + args.count))]
+    specs = [
+        WorkspaceSpec(key=ws.name, workspace=ws, shipped=False)
+        for family in args.families.split(",")
+        for ws in (
+            family_workspace(family, s, args.difficulty)
+            for s in range(args.seed, args.seed + args.count)
+        )
+    ]
     tasks = runner.make_tasks(specs, [args.policy], args.trials, 0)
     runs = runner.run_tasks(tasks, args.jobs)
     outcomes: dict[str, list[str]] = {}
@@ -53,17 +57,21 @@ def main() -> None:
             continue
         ws = spec.workspace
         family, _, seed = ws.name.rpartition("-")
-        note = (f"Mined failure of {args.policy} (benchmarks/mine_failures.py): family "
-                f"{family}, seed {seed}, difficulty {args.difficulty:g}; trials "
-                f"reset(seed=0..{args.trials - 1}) gave {', '.join(got)}. ")
+        note = (
+            f"Mined failure of {args.policy} (benchmarks/mine_failures.py): family "
+            f"{family}, seed {seed}, difficulty {args.difficulty:g}; trials "
+            f"reset(seed=0..{args.trials - 1}) gave {', '.join(got)}. "
+        )
         data = {**ws.to_dict(), "description": note + ws.description}
         Workspace.from_dict(data)  # still valid
         path = args.out / f"{ws.name}.json"
         path.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
         print(f"{path}: {', '.join(got)}")
     failed = sum(any(o != "success" for o in outcomes[s.key]) for s in specs)
-    print(f"{failed} of {len(specs)} maps with a failed trial ({args.policy}, "
-          f"{args.trials} trials each)")
+    print(
+        f"{failed} of {len(specs)} maps with a failed trial ({args.policy}, "
+        f"{args.trials} trials each)"
+    )
 
 
 if __name__ == "__main__":

@@ -78,15 +78,22 @@ def main() -> None:
     frame = render_env.render()
     shape = getattr(frame, "shape", None)
 
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python "
-          f"{platform.python_version()}")
+    print(
+        f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+    )
     best = max(ours_rates)
-    print(f"{ours_id:22s} {best:10,.0f} steps/s  (rounds: "
-          + ", ".join(f"{r:,.0f}" for r in ours_rates) + ")")
+    print(
+        f"{ours_id:22s} {best:10,.0f} steps/s  (rounds: "
+        + ", ".join(f"{r:,.0f}" for r in ours_rates)
+        + ")"
+    )
     if peer_rates:
         peer_best = max(peer_rates)
-        print(f"{'LunarLander-v3':22s} {peer_best:10,.0f} steps/s  (rounds: "
-              + ", ".join(f"{r:,.0f}" for r in peer_rates) + ")")
+        print(
+            f"{'LunarLander-v3':22s} {peer_best:10,.0f} steps/s  (rounds: "
+            + ", ".join(f"{r:,.0f}" for r in peer_rates)
+            + ")"
+        )
         print(f"ratio {ours_id} / LunarLander-v3: {best / peer_best:.2f}")
     print(f"reset: {reset_ms:.3f} ms (median of 200)")
     print(f"rgb_array frame {shape}: {frame_ms:.2f} ms (median of 100)")

@@ -20,8 +20,10 @@ WORKSPACES = ("SPSet01", "SPSet02", "SPSet04", "SPSet05", "SPSet06", "SPSet07", 
 
 def main(seeds: int = 15) -> None:
     """Print one row per workspace: feasible plans / seeds and median planning time."""
-    print("| workspace | y-monotone path | geisler feasible | geisler median [s] "
-          "| sedighi feasible | sedighi median [s] |")
+    print(
+        "| workspace | y-monotone path | geisler feasible | geisler median [s] "
+        "| sedighi feasible | sedighi median [s] |"
+    )
     print("|---|---|---:|---:|---:|---:|")
     for name in WORKSPACES:
         env = gym.make(env_id(name))

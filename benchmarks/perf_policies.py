@@ -25,8 +25,7 @@ import hvff_gym
 from hvff_gym.bench.registry import SHIPPED_PPO, make_policy, shipped_ppo_available
 
 
-def time_policy(name: str, ident: str, episodes: int
-                ) -> tuple[np.ndarray, np.ndarray, float, int]:
+def time_policy(name: str, ident: str, episodes: int) -> tuple[np.ndarray, np.ndarray, float, int]:
     """``act()`` durations [s], plan durations [s], env+policy steps/s, and successes over
     ``episodes``."""
     env = gym.make(ident)
@@ -66,8 +65,10 @@ def main() -> None:
     ident = hvff_gym.envs.env_id(args.workspace)
     baseline = steps_per_s(gym.make(ident), 20_000)
     print(f"{ident}, {args.episodes} episodes per policy")
-    print(f"{'policy':12s} {'act median':>11s} {'act p99':>9s} {'plan median':>12s} "
-          f"{'plan max':>10s} {'env+policy':>12s} {'ratio to env':>12s} {'success':>8s}")
+    print(
+        f"{'policy':12s} {'act median':>11s} {'act p99':>9s} {'plan median':>12s} "
+        f"{'plan max':>10s} {'env+policy':>12s} {'ratio to env':>12s} {'success':>8s}"
+    )
     names = ["vff", "hvff", "hvff-literal", "hvff+", "oracle"]
     if shipped_ppo_available():
         names += list(SHIPPED_PPO)
@@ -76,11 +77,15 @@ def main() -> None:
         median_ms = 1e3 * np.median(durations)
         p99_ms = 1e3 * np.percentile(durations, 99)
         plan_ms, plan_max_ms = 1e3 * np.median(plans), 1e3 * np.max(plans)
-        print(f"{name:12s} {median_ms:8.3f} ms {p99_ms:6.3f} ms {plan_ms:9.2f} ms "
-              f"{plan_max_ms:7.1f} ms {rate:8,.0f} st/s {rate / baseline:12.2f} "
-              f"{ok:>5d}/{args.episodes}")
-    print(f"{'env only':12s} {'':>11s} {'':>9s} {'':>12s} {'':>10s} {baseline:8,.0f} st/s  "
-          f"(random actions)")
+        print(
+            f"{name:12s} {median_ms:8.3f} ms {p99_ms:6.3f} ms {plan_ms:9.2f} ms "
+            f"{plan_max_ms:7.1f} ms {rate:8,.0f} st/s {rate / baseline:12.2f} "
+            f"{ok:>5d}/{args.episodes}"
+        )
+    print(
+        f"{'env only':12s} {'':>11s} {'':>9s} {'':>12s} {'':>10s} {baseline:8,.0f} st/s  "
+        f"(random actions)"
+    )
 
 
 if __name__ == "__main__":

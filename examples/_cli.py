@@ -16,8 +16,11 @@ import gymnasium as gym
 import hvff_gym
 from hvff_gym.envs import CUSTOM_ENV_ID, env_id
 
-OUTCOME_TEXT: dict[str, str] = {"success": "reached the goal", "collision": "collided",
-                                "timeout": "timed out"}
+OUTCOME_TEXT: dict[str, str] = {
+    "success": "reached the goal",
+    "collision": "collided",
+    "timeout": "timed out",
+}
 """How the examples print a :class:`~hvff_gym.policies.rollout.Rollout`'s outcome."""
 
 

@@ -25,8 +25,14 @@ from hvff_gym.policies import SCRIPTED_POLICIES
 from hvff_gym.policies.rollout import Step, rollout
 
 
-def run(workspace: str, policy_name: str, out_dir: Path, seed: int, every: int,
-        max_steps: int | None = None) -> None:
+def run(
+    workspace: str,
+    policy_name: str,
+    out_dir: Path,
+    seed: int,
+    every: int,
+    max_steps: int | None = None,
+) -> None:
     """Run one episode, save ``<workspace>-<policy>.gif`` and its last frame as PNG.
 
     ``workspace`` is a shipped name or a file; ``max_steps`` truncates the episode earlier
@@ -34,8 +40,11 @@ def run(workspace: str, policy_name: str, out_dir: Path, seed: int, every: int,
     """
     if every < 1:
         raise ValueError(f"every must be >= 1, got {every!r}")
-    env = make_env(workspace, render_mode="rgb_array",
-                   **({} if max_steps is None else {"max_episode_steps": max_steps}))
+    env = make_env(
+        workspace,
+        render_mode="rgb_array",
+        **({} if max_steps is None else {"max_episode_steps": max_steps}),
+    )
     policy = SCRIPTED_POLICIES[policy_name].from_env(env)
     env.unwrapped.add_overlay(policy.draw)  # type: ignore[attr-defined]
     frames: list[np.ndarray] = []
@@ -52,9 +61,11 @@ def run(workspace: str, policy_name: str, out_dir: Path, seed: int, every: int,
     out_dir.mkdir(parents=True, exist_ok=True)
     stem = out_dir / f"{label(workspace)}-{policy_name}"
     _save(frames, stem)
-    print(f"{policy_name} on {label(workspace)}: {OUTCOME_TEXT[run.outcome]} after "
-          f"{run.steps} steps, path "
-          f"{info['path_length_m']:.2f} m; wrote {stem}.gif and {stem}.png")
+    print(
+        f"{policy_name} on {label(workspace)}: {OUTCOME_TEXT[run.outcome]} after "
+        f"{run.steps} steps, path "
+        f"{info['path_length_m']:.2f} m; wrote {stem}.gif and {stem}.png"
+    )
 
 
 def _save(frames: list[np.ndarray], stem: Path) -> None:
@@ -63,29 +74,38 @@ def _save(frames: list[np.ndarray], stem: Path) -> None:
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     import pygame
 
-    pygame.image.save(pygame.surfarray.make_surface(frames[-1].swapaxes(0, 1)),
-                      f"{stem}.png")
+    pygame.image.save(pygame.surfarray.make_surface(frames[-1].swapaxes(0, 1)), f"{stem}.png")
     try:
         from PIL import Image
     except ImportError:  # the GIF needs the "plot" extra (pillow); the PNG does not
         return
     images = [Image.fromarray(f).quantize(colors=128) for f in frames]
-    images[0].save(f"{stem}.gif", save_all=True, append_images=images[1:], duration=80,
-                   loop=0, optimize=True)
+    images[0].save(
+        f"{stem}.gif", save_all=True, append_images=images[1:], duration=80, loop=0, optimize=True
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> None:
     """Parse arguments and run."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--workspace", default="SPSet08", type=workspace,
-                        help="a shipped name or a workspace file (default: SPSet08)")
+    parser.add_argument(
+        "--workspace",
+        default="SPSet08",
+        type=workspace,
+        help="a shipped name or a workspace file (default: SPSet08)",
+    )
     parser.add_argument("--policy", default="hvff", choices=sorted(SCRIPTED_POLICIES))
     parser.add_argument("--out", type=Path, default=Path("examples/out"))
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--every", type=positive_int, default=8,
-                        help="steps between GIF frames (default: 8)")
-    parser.add_argument("--max-steps", type=positive_int, default=None,
-                        help="end the episode after this many steps (default: the env's limit)")
+    parser.add_argument(
+        "--every", type=positive_int, default=8, help="steps between GIF frames (default: 8)"
+    )
+    parser.add_argument(
+        "--max-steps",
+        type=positive_int,
+        default=None,
+        help="end the episode after this many steps (default: the env's limit)",
+    )
     args = parser.parse_args(argv)
     run(args.workspace, args.policy, args.out, args.seed, args.every, args.max_steps)
 

@@ -31,8 +31,13 @@ def contact_sheet(columns: int = 5, tile_px: int = 256) -> np.ndarray:
     """Frames of all shipped workspaces at their nominal start, tiled row-major."""
     tiles = []
     for name in hvff_gym.shipped_workspace_names():
-        env = gym.make(hvff_gym.envs.env_id(name), render_mode="rgb_array",
-                       render_long_side_px=tile_px, start_jitter_m=0.0, heading_jitter_deg=0.0)
+        env = gym.make(
+            hvff_gym.envs.env_id(name),
+            render_mode="rgb_array",
+            render_long_side_px=tile_px,
+            start_jitter_m=0.0,
+            heading_jitter_deg=0.0,
+        )
         env.reset(seed=0)
         frame = env.render()
         assert isinstance(frame, np.ndarray)
@@ -43,7 +48,7 @@ def contact_sheet(columns: int = 5, tile_px: int = 256) -> np.ndarray:
     sheet = np.full((rows * h, columns * w, 3), 255, dtype=np.uint8)
     for k, tile in enumerate(tiles):
         r, c = divmod(k, columns)
-        sheet[r * h:(r + 1) * h, c * w:(c + 1) * w] = tile
+        sheet[r * h : (r + 1) * h, c * w : (c + 1) * w] = tile
     return sheet
 
 
@@ -67,7 +72,8 @@ def png_path(text: str) -> Path:
     if path.suffix.lower() != ".png":
         raise argparse.ArgumentTypeError(
             f"writes PNG only, got {text!r} (pygame would choose the format from "
-            f"{path.suffix!r}); give a name ending in .png, or none")
+            f"{path.suffix!r}); give a name ending in .png, or none"
+        )
     return path
 
 
@@ -75,11 +81,18 @@ def build_parser() -> argparse.ArgumentParser:
     """The command line."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--out", type=png_path, default=None,
-                       help=f"the PNG to write (default: {DEFAULT_OUT}; .png is appended "
-                       f"to a name without an extension)")
-    where.add_argument("--docs", action="store_true",
-                       help="regenerate the tracked docs/images/workspaces.png instead")
+    where.add_argument(
+        "--out",
+        type=png_path,
+        default=None,
+        help=f"the PNG to write (default: {DEFAULT_OUT}; .png is appended "
+        f"to a name without an extension)",
+    )
+    where.add_argument(
+        "--docs",
+        action="store_true",
+        help="regenerate the tracked docs/images/workspaces.png instead",
+    )
     return parser
 
 

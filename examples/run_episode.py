@@ -40,8 +40,9 @@ class HeuristicPolicy:
         return potential_field_heuristic(observation, self.sensor)
 
 
-def run(workspace: str, out_dir: Path, seed: int, gif_every: int,
-        max_steps: int | None = None) -> Path:
+def run(
+    workspace: str, out_dir: Path, seed: int, gif_every: int, max_steps: int | None = None
+) -> Path:
     """Run one episode of the heuristic on ``workspace``; return the PNG's path.
 
     ``workspace`` is a shipped name or a file; ``max_steps`` truncates the episode earlier
@@ -49,8 +50,11 @@ def run(workspace: str, out_dir: Path, seed: int, gif_every: int,
     """
     if gif_every < 1:
         raise ValueError(f"gif_every must be >= 1, got {gif_every!r}")
-    env = make_env(workspace, render_mode="rgb_array",
-                   **({} if max_steps is None else {"max_episode_steps": max_steps}))
+    env = make_env(
+        workspace,
+        render_mode="rgb_array",
+        **({} if max_steps is None else {"max_episode_steps": max_steps}),
+    )
     policy = HeuristicPolicy(env.unwrapped.sensor)  # type: ignore[attr-defined]
     frames: list[np.ndarray] = []
 
@@ -70,8 +74,10 @@ def run(workspace: str, out_dir: Path, seed: int, gif_every: int,
     png = out_dir / f"{name}.png"
     _save_png(last, png)
     gif = _save_gif(frames, out_dir / f"{name}.gif")
-    print(f"{name}: {OUTCOME_TEXT[run.outcome]} after {run.steps} steps ({info['time_s']:.1f} s), "
-          f"path {info['path_length_m']:.2f} m, {info['distance_to_goal']:.2f} m from the goal")
+    print(
+        f"{name}: {OUTCOME_TEXT[run.outcome]} after {run.steps} steps ({info['time_s']:.1f} s), "
+        f"path {info['path_length_m']:.2f} m, {info['distance_to_goal']:.2f} m from the goal"
+    )
     print(f"wrote {png}" + (f" and {gif}" if gif else ""))
     return png
 
@@ -98,14 +104,23 @@ def _save_gif(frames: list[np.ndarray], path: Path) -> Path | None:
 def main(argv: Sequence[str] | None = None) -> None:
     """Parse arguments and run."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--workspace", default="SPSet01", type=workspace,
-                        help="a shipped name or a workspace file (default: SPSet01)")
+    parser.add_argument(
+        "--workspace",
+        default="SPSet01",
+        type=workspace,
+        help="a shipped name or a workspace file (default: SPSet01)",
+    )
     parser.add_argument("--out", type=Path, default=Path("examples/out"))
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--gif-every", type=positive_int, default=5,
-                        help="steps between GIF frames (default: 5)")
-    parser.add_argument("--max-steps", type=positive_int, default=None,
-                        help="end the episode after this many steps (default: the env's limit)")
+    parser.add_argument(
+        "--gif-every", type=positive_int, default=5, help="steps between GIF frames (default: 5)"
+    )
+    parser.add_argument(
+        "--max-steps",
+        type=positive_int,
+        default=None,
+        help="end the episode after this many steps (default: the env's limit)",
+    )
     args = parser.parse_args(argv)
     run(args.workspace, args.out, args.seed, args.gif_every, args.max_steps)
 

@@ -46,14 +46,21 @@ def coerce_config(value: Any, cls: type[_Config], where: str) -> _Config:
         names = {f.name for f in fields(cls)}  # type: ignore[arg-type]
         unknown = sorted(set(value) - names)
         if unknown:
-            raise ValueError(f"{where}: unknown key(s) {unknown} for {cls.__name__}; valid "
-                             f"keys are {sorted(names)}")
+            raise ValueError(
+                f"{where}: unknown key(s) {unknown} for {cls.__name__}; valid "
+                f"keys are {sorted(names)}"
+            )
         return cls(**value)
     raise TypeError(f"{where} must be a {cls.__name__} or a dict, got {type(value).__name__}")
 
 
-def check_finite(where: str, items: Iterable[tuple[str, Any]], minimum: float | None = 0.0,
-                 *, strict: bool = True) -> None:
+def check_finite(
+    where: str,
+    items: Iterable[tuple[str, Any]],
+    minimum: float | None = 0.0,
+    *,
+    strict: bool = True,
+) -> None:
     """Check that every value is a finite real number (:func:`is_real`) above ``minimum``.
 
     Args:

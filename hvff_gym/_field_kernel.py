@@ -9,7 +9,10 @@ import warnings
 
 from hvff_gym.planning._compat import dijkstra_8
 
-warnings.warn("hvff_gym._field_kernel is deprecated; use hvff_gym.planning.search.cost_to_go",
-              DeprecationWarning, stacklevel=2)
+warnings.warn(
+    "hvff_gym._field_kernel is deprecated; use hvff_gym.planning.search.cost_to_go",
+    DeprecationWarning,
+    stacklevel=2,
+)
 
 __all__ = ["dijkstra_8"]

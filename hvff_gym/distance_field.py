@@ -11,8 +11,11 @@ import warnings
 from hvff_gym.planning._compat import GoalDistanceField
 from hvff_gym.planning.distance_field import DEFAULT_FIELD_CELL_M
 
-warnings.warn("hvff_gym.distance_field is deprecated; use hvff_gym.planning.distance_field "
-              "(GoalDistanceField(workspace.scene(), goal_xy))", DeprecationWarning,
-              stacklevel=2)
+warnings.warn(
+    "hvff_gym.distance_field is deprecated; use hvff_gym.planning.distance_field "
+    "(GoalDistanceField(workspace.scene(), goal_xy))",
+    DeprecationWarning,
+    stacklevel=2,
+)
 
 __all__ = ["DEFAULT_FIELD_CELL_M", "GoalDistanceField"]

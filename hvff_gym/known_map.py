@@ -8,5 +8,8 @@ from hvff_gym.envs.known_map import KnownMap
 
 __all__ = ["KnownMap"]
 
-warnings.warn("hvff_gym.known_map is deprecated: import KnownMap from hvff_gym.envs.known_map "
-              "instead", DeprecationWarning, stacklevel=2)
+warnings.warn(
+    "hvff_gym.known_map is deprecated: import KnownMap from hvff_gym.envs.known_map instead",
+    DeprecationWarning,
+    stacklevel=2,
+)

@@ -13,8 +13,18 @@ from hvff_gym.workspace.procedural import (
     is_solvable,
 )
 
-__all__ = ["BAR_THICKNESS_M", "PASSAGE_MARGIN_M", "GenerationError", "ProceduralParams",
-           "generate_workspace", "is_solvable"]
+__all__ = [
+    "BAR_THICKNESS_M",
+    "PASSAGE_MARGIN_M",
+    "GenerationError",
+    "ProceduralParams",
+    "generate_workspace",
+    "is_solvable",
+]
 
-warnings.warn("hvff_gym.procedural is deprecated: import from hvff_gym.workspace.procedural "
-              "(or hvff_gym) instead", DeprecationWarning, stacklevel=2)
+warnings.warn(
+    "hvff_gym.procedural is deprecated: import from hvff_gym.workspace.procedural "
+    "(or hvff_gym) instead",
+    DeprecationWarning,
+    stacklevel=2,
+)

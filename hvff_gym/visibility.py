@@ -18,9 +18,21 @@ from hvff_gym.planning.visibility import (
     polygons_in,
 )
 
-warnings.warn("hvff_gym.visibility is deprecated; use hvff_gym.planning.visibility "
-              "(FreeSpace.from_scene, VisibilityGraph.from_scene)", DeprecationWarning,
-              stacklevel=2)
+warnings.warn(
+    "hvff_gym.visibility is deprecated; use hvff_gym.planning.visibility "
+    "(FreeSpace.from_scene, VisibilityGraph.from_scene)",
+    DeprecationWarning,
+    stacklevel=2,
+)
 
-__all__ = ["EPS_M", "VIRTUAL_GOAL_CLEARANCE_DIAMETERS", "FreeSpace", "Point2",
-           "VisibilityGraph", "as_point", "check_point", "lines_in", "polygons_in"]
+__all__ = [
+    "EPS_M",
+    "VIRTUAL_GOAL_CLEARANCE_DIAMETERS",
+    "FreeSpace",
+    "Point2",
+    "VisibilityGraph",
+    "as_point",
+    "check_point",
+    "lines_in",
+    "polygons_in",
+]

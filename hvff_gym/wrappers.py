@@ -12,5 +12,8 @@ from hvff_gym.envs.wrappers import ExploringStarts
 
 __all__ = ["ExploringStarts"]
 
-warnings.warn("hvff_gym.wrappers is deprecated: import ExploringStarts from "
-              "hvff_gym.envs.wrappers instead", DeprecationWarning, stacklevel=2)
+warnings.warn(
+    "hvff_gym.wrappers is deprecated: import ExploringStarts from hvff_gym.envs.wrappers instead",
+    DeprecationWarning,
+    stacklevel=2,
+)

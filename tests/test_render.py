@@ -23,34 +23,55 @@ UNKNOWN_VERTICES = [[11, 4], [13, 4], [13, 5.5], [11, 5.5]]
 
 def _workspace(size_m: tuple[float, float] = (16.0, 8.0), obstacles: bool = True) -> Any:
     w, h = size_m
-    return hvff_gym.Workspace.from_dict({
-        "format": "hvff-workspace/1",
-        "name": "RenderTest",
-        "size_m": [w, h],
-        "start": {"x": 1.5, "y": 1.5, "heading_deg": 0.0},
-        "goal": {"x": w - 1.5, "y": h - 1.5},
-        "obstacles": [
-            {"vertices": U_VERTICES, "known": True},
-            {"vertices": UNKNOWN_VERTICES, "known": False},
-        ] if obstacles else [],
-    })
+    return hvff_gym.Workspace.from_dict(
+        {
+            "format": "hvff-workspace/1",
+            "name": "RenderTest",
+            "size_m": [w, h],
+            "start": {"x": 1.5, "y": 1.5, "heading_deg": 0.0},
+            "goal": {"x": w - 1.5, "y": h - 1.5},
+            "obstacles": [
+                {"vertices": U_VERTICES, "known": True},
+                {"vertices": UNKNOWN_VERTICES, "known": False},
+            ]
+            if obstacles
+            else [],
+        }
+    )
 
 
 WS = _workspace()
 
 
-def _scene(robot_xy: tuple[float, float] = (2.5, 1.3), heading_rad: float = 0.0,
-           rays: bool = False, trail: bool = False, collided: bool = False) -> Scene:
+def _scene(
+    robot_xy: tuple[float, float] = (2.5, 1.3),
+    heading_rad: float = 0.0,
+    rays: bool = False,
+    trail: bool = False,
+    collided: bool = False,
+) -> Scene:
     if rays:  # one ray that hits at 1 m to the right, one that misses 2 m upwards
         ends = np.array([[robot_xy[0] + 1.0, robot_xy[1]], [robot_xy[0], robot_xy[1] + 2.0]])
         hits = np.array([True, False])
     else:
         ends, hits = np.zeros((0, 2)), np.zeros(0, dtype=bool)
-    trail_xy = np.stack([np.linspace(1.5, robot_xy[0], 500),
-                         np.full(500, robot_xy[1])], axis=1) if trail else np.zeros((0, 2))
-    return Scene(robot_xy=robot_xy, robot_heading_rad=heading_rad, goal_xy=(14.5, 6.5),
-                 goal_radius_m=0.4, start_xy=(1.5, 1.5), ray_origin_xy=robot_xy,
-                 ray_end_xy=ends, ray_hit=hits, trail_xy=trail_xy, collided=collided)
+    trail_xy = (
+        np.stack([np.linspace(1.5, robot_xy[0], 500), np.full(500, robot_xy[1])], axis=1)
+        if trail
+        else np.zeros((0, 2))
+    )
+    return Scene(
+        robot_xy=robot_xy,
+        robot_heading_rad=heading_rad,
+        goal_xy=(14.5, 6.5),
+        goal_radius_m=0.4,
+        start_xy=(1.5, 1.5),
+        ray_origin_xy=robot_xy,
+        ray_end_xy=ends,
+        ray_hit=hits,
+        trail_xy=trail_xy,
+        collided=collided,
+    )
 
 
 def _pixel(renderer: Renderer, frame: np.ndarray, xy: tuple[float, float]) -> tuple[int, ...]:
@@ -74,8 +95,10 @@ def renderer() -> Iterator[Renderer]:
 # ------------------------------------------------------------------ frame basics
 
 
-@pytest.mark.parametrize(("size_m", "long_side"), [((16.0, 8.0), 512), ((8.0, 16.0), 512),
-                                                   ((10.0, 10.0), 300), ((20.0, 5.0), 800)])
+@pytest.mark.parametrize(
+    ("size_m", "long_side"),
+    [((16.0, 8.0), 512), ((8.0, 16.0), 512), ((10.0, 10.0), 300), ((20.0, 5.0), 800)],
+)
 def test_frame_shape_and_dtype(size_m: tuple[float, float], long_side: int) -> None:
     r = Renderer(_workspace(size_m, obstacles=False), "rgb_array", 30, long_side_px=long_side)
     frame = _rgb(r, _scene())
@@ -188,13 +211,34 @@ def test_goal_circle_uses_goal_radius(renderer: Renderer) -> None:
 
 def test_scene_validates_ray_shapes() -> None:
     with pytest.raises(ValueError, match="ray_hit has 1 entries but ray_end_xy has 2 rays"):
-        Scene((1, 1), 0.0, (5, 5), 0.3, (1, 1), (1, 1), np.zeros((2, 2)), np.array([True]),
-              np.zeros((0, 2)), False)
+        Scene(
+            (1, 1),
+            0.0,
+            (5, 5),
+            0.3,
+            (1, 1),
+            (1, 1),
+            np.zeros((2, 2)),
+            np.array([True]),
+            np.zeros((0, 2)),
+            False,
+        )
     with pytest.raises(ValueError, match=r"trail_xy must have shape \(K, 2\)"):
-        Scene((1, 1), 0.0, (5, 5), 0.3, (1, 1), (1, 1), np.zeros((0, 2)), np.zeros(0, bool),
-              np.zeros((4, 3)), False)
-    empty = Scene((1, 1), 0.0, (5, 5), 0.3, (1, 1), (1, 1), np.zeros(0), np.zeros(0), np.zeros(0),
-                  False)
+        Scene(
+            (1, 1),
+            0.0,
+            (5, 5),
+            0.3,
+            (1, 1),
+            (1, 1),
+            np.zeros((0, 2)),
+            np.zeros(0, bool),
+            np.zeros((4, 3)),
+            False,
+        )
+    empty = Scene(
+        (1, 1), 0.0, (5, 5), 0.3, (1, 1), (1, 1), np.zeros(0), np.zeros(0), np.zeros(0), False
+    )
     assert empty.ray_end_xy.shape == (0, 2) and empty.trail_xy.shape == (0, 2)
 
 
@@ -215,8 +259,9 @@ def test_overlay_draws_and_frames_are_deterministic(renderer: Renderer) -> None:
     colour = (200, 0, 200)
     plain1 = _rgb(renderer, _scene(rays=True, trail=True))
     plain2 = _rgb(renderer, _scene(rays=True, trail=True))
-    drawn = _rgb(renderer, _scene(rays=True, trail=True),
-                            overlays=[lambda c: c.circle(spot, 0.5, colour)])
+    drawn = _rgb(
+        renderer, _scene(rays=True, trail=True), overlays=[lambda c: c.circle(spot, 0.5, colour)]
+    )
     plain3 = _rgb(renderer, _scene(rays=True, trail=True))
     assert np.array_equal(plain1, plain2)
     assert np.array_equal(plain1, plain3)  # the overlay did not leak into the cache
@@ -231,10 +276,14 @@ def test_overlay_draws_and_frames_are_deterministic(renderer: Renderer) -> None:
 
 
 def test_overlays_draw_in_order(renderer: Renderer) -> None:
-    frame = _rgb(renderer, _scene(), overlays=[
-        lambda c: c.circle((10.0, 2.0), 0.5, (255, 0, 0)),
-        lambda c: c.circle((10.0, 2.0), 0.2, (0, 0, 255)),
-    ])
+    frame = _rgb(
+        renderer,
+        _scene(),
+        overlays=[
+            lambda c: c.circle((10.0, 2.0), 0.5, (255, 0, 0)),
+            lambda c: c.circle((10.0, 2.0), 0.2, (0, 0, 255)),
+        ],
+    )
     assert _pixel(renderer, frame, (10.0, 2.0)) == (0, 0, 255)
     assert _pixel(renderer, frame, (10.0, 2.35)) == (255, 0, 0)
 
@@ -267,8 +316,11 @@ def test_grid_draws_where_values_are_positive(renderer: Renderer) -> None:
     values[2, 5] = 2.0
     origin, cell = (9.0, 0.25), 1.0  # cell centres off the 1 m lines
     base = _rgb(renderer, _scene())
-    frame = _rgb(renderer, _scene(), overlays=[
-        lambda c: c.grid(values, origin, cell, (255, 0, 0), alpha_max=200)])
+    frame = _rgb(
+        renderer,
+        _scene(),
+        overlays=[lambda c: c.grid(values, origin, cell, (255, 0, 0), alpha_max=200)],
+    )
 
     def at(i: int, j: int, img: np.ndarray) -> np.ndarray:
         xy = (origin[0] + (i + 0.5) * cell, origin[1] + (j + 0.5) * cell)
@@ -287,14 +339,16 @@ def test_grid_draws_where_values_are_positive(renderer: Renderer) -> None:
 
 def test_grid_of_zeros_draws_nothing_and_rejects_bad_input(renderer: Renderer) -> None:
     base = _rgb(renderer, _scene())
-    frame = _rgb(renderer, _scene(), overlays=[
-        lambda c: c.grid(np.zeros((3, 3)), (1, 1), 0.5, (255, 0, 0))])
+    frame = _rgb(
+        renderer, _scene(), overlays=[lambda c: c.grid(np.zeros((3, 3)), (1, 1), 0.5, (255, 0, 0))]
+    )
     assert np.array_equal(base, frame)
     with pytest.raises(ValueError, match="2-D"):
         _rgb(renderer, _scene(), overlays=[lambda c: c.grid(np.zeros(3), (0, 0), 1, (0, 0, 0))])
     with pytest.raises(ValueError, match="cell_m"):
-        _rgb(renderer, _scene(), overlays=[
-            lambda c: c.grid(np.ones((2, 2)), (0, 0), 0.0, (0, 0, 0))])
+        _rgb(
+            renderer, _scene(), overlays=[lambda c: c.grid(np.ones((2, 2)), (0, 0), 0.0, (0, 0, 0))]
+        )
 
 
 def test_line_polyline_marker_arrow_text(renderer: Renderer) -> None:
@@ -316,8 +370,7 @@ def test_line_polyline_marker_arrow_text(renderer: Renderer) -> None:
     text_box = np.any(frame[r0:r1, c0:c1] != base[r0:r1, c0:c1], axis=2)
     assert text_box.sum() > 20
     with pytest.raises(ValueError, match="unknown shape 'star'"):
-        _rgb(renderer, _scene(), overlays=[
-            lambda c: c.marker((1, 1), black, shape="star")])  # type: ignore[arg-type]
+        _rgb(renderer, _scene(), overlays=[lambda c: c.marker((1, 1), black, shape="star")])  # type: ignore[arg-type]
 
 
 # ------------------------------------------------------------------ lifecycle, lazy import
@@ -334,8 +387,9 @@ def test_close_twice_is_safe_and_render_after_close_works(renderer: Renderer) ->
 def _run(*parts: str) -> subprocess.CompletedProcess[str]:
     """Run the dedented, joined code parts in a fresh interpreter with an empty environment."""
     code = "\n".join(textwrap.dedent(part) for part in parts)
-    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env={},
-                          timeout=120)
+    return subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env={}, timeout=120
+    )
 
 
 _SCENE_CODE = """
@@ -352,11 +406,14 @@ _SCENE_CODE = """
 
 
 def test_pygame_is_imported_only_when_a_frame_is_drawn() -> None:
-    done = _run("""
+    done = _run(
+        """
         import sys
         import hvff_gym.render
         assert "pygame" not in sys.modules, "import hvff_gym.render imported pygame"
-    """, _SCENE_CODE, """
+    """,
+        _SCENE_CODE,
+        """
         r = Renderer(ws, "rgb_array", 30)
         assert "pygame" not in sys.modules, "Renderer() imported pygame"
         frame = r.render(scene)
@@ -364,17 +421,21 @@ def test_pygame_is_imported_only_when_a_frame_is_drawn() -> None:
         import pygame
         assert not pygame.display.get_init()
         print(frame.shape)
-    """)
+    """,
+    )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "(512, 512, 3)"
     assert "Hello from the pygame community" not in done.stdout  # support prompt hidden
 
 
 def test_missing_pygame_raises_dependency_not_installed() -> None:
-    done = _run("""
+    done = _run(
+        """
         import sys
         sys.modules["pygame"] = None  # makes `import pygame` raise ImportError
-    """, _SCENE_CODE, """
+    """,
+        _SCENE_CODE,
+        """
         from gymnasium.error import DependencyNotInstalled
         try:
             Renderer(ws, "rgb_array", 30).render(scene)
@@ -382,17 +443,22 @@ def test_missing_pygame_raises_dependency_not_installed() -> None:
             print(exc)
         else:
             raise SystemExit("no error")
-    """)
+    """,
+    )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == (
-        'pygame is not installed, run `pip install "hvff-gym"` or `pip install pygame-ce`')
+        'pygame is not installed, run `pip install "hvff-gym"` or `pip install pygame-ce`'
+    )
 
 
 def test_human_mode_with_dummy_video_driver() -> None:
-    done = _run("""
+    done = _run(
+        """
         import os
         os.environ["SDL_VIDEODRIVER"] = "dummy"
-    """, _SCENE_CODE, """
+    """,
+        _SCENE_CODE,
+        """
         import time
         import pygame
         r = Renderer(ws, "human", render_fps=20)
@@ -406,7 +472,8 @@ def test_human_mode_with_dummy_video_driver() -> None:
         assert not pygame.display.get_init()
         r.close()
         print(f"{elapsed:.3f}")
-    """)
+    """,
+    )
     assert done.returncode == 0, done.stderr
     assert float(done.stdout) >= 4 / 20 * 0.9  # throttled by the clock at render_fps
 

@@ -58,23 +58,29 @@ def _sets(text: str) -> tuple[tuple[str, float], ...]:
     for item in text.split(","):
         family, _, d = item.partition(":")
         if family not in FAMILIES or not d:
-            raise argparse.ArgumentTypeError(f"{item!r}: need family:difficulty with a "
-                                             f"family from {FAMILIES}")
+            raise argparse.ArgumentTypeError(
+                f"{item!r}: need family:difficulty with a family from {FAMILIES}"
+            )
         out.append((family, float(d)))
     return tuple(out)
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser."""
-    p = argparse.ArgumentParser(prog="python -m baselines.imitation",
-                                description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(
+        prog="python -m baselines.imitation", description=__doc__.split("\n\n")[0]
+    )
     sub = p.add_subparsers(dest="cmd", required=True)
     t = sub.add_parser("train", help="behaviour cloning then DAgger; writes a run folder")
     d = DaggerConfig(out_dir="")
     t.add_argument("--out", required=True, help="the run folder")
     t.add_argument("--seed", type=int, default=d.seed)
-    t.add_argument("--known-map", default="", help="comma-separated channels of the "
-                   "known-map window (cost, obstacles); empty: the env's observation only")
+    t.add_argument(
+        "--known-map",
+        default="",
+        help="comma-separated channels of the "
+        "known-map window (cost, obstacles); empty: the env's observation only",
+    )
     t.add_argument("--window-cells", type=int, default=9)
     t.add_argument("--window-cell-m", type=float, default=0.5)
     t.add_argument("--frame-stack", type=int, default=1)
@@ -90,20 +96,34 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--learning-rate", type=float, default=d.learning_rate)
     t.add_argument("--max-steps", type=int, default=d.max_steps)
     t.add_argument("--validation-episodes", type=int, default=d.validation_episodes)
-    t.add_argument("--validation-difficulties", type=_floats,
-                   default=d.validation_difficulties)
-    t.add_argument("--net-arch", default="", help="hidden layers, e.g. 64,64 (default: "
-                   "ppo.yml's)")
+    t.add_argument("--validation-difficulties", type=_floats, default=d.validation_difficulties)
+    t.add_argument("--net-arch", default="", help="hidden layers, e.g. 64,64 (default: ppo.yml's)")
     t.add_argument("--max-wall-time-min", type=float, default=d.max_wall_time_s / 60)
-    t.add_argument("--turned-start-share", type=float, default=d.turned_start_share,
-                   help="share of training episodes started with a uniform heading")
-    t.add_argument("--staggered-difficulties", type=_floats, default=(),
-                   help="also train on procedural maps crossed by staggered walls with gaps "
-                   "(baselines.imitation.maps) at these base difficulties")
-    t.add_argument("--validation-staggered-difficulties", type=_floats, default=(),
-                   help="also validate on the staggered family at these")
-    t.add_argument("--train-maps", type=int, default=0,
-                   help="distinct training workspaces in all (0: a new one every episode)")
+    t.add_argument(
+        "--turned-start-share",
+        type=float,
+        default=d.turned_start_share,
+        help="share of training episodes started with a uniform heading",
+    )
+    t.add_argument(
+        "--staggered-difficulties",
+        type=_floats,
+        default=(),
+        help="also train on procedural maps crossed by staggered walls with gaps "
+        "(baselines.imitation.maps) at these base difficulties",
+    )
+    t.add_argument(
+        "--validation-staggered-difficulties",
+        type=_floats,
+        default=(),
+        help="also validate on the staggered family at these",
+    )
+    t.add_argument(
+        "--train-maps",
+        type=int,
+        default=0,
+        help="distinct training workspaces in all (0: a new one every episode)",
+    )
     f = sub.add_parser("finetune", help="PPO fine-tuning of a student (geodesic reward)")
     c = FinetuneConfig(model="", out_dir="")
     f.add_argument("model", help="the student's model.zip (observation.json beside it)")
@@ -112,8 +132,12 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--timesteps", type=int, default=c.timesteps)
     f.add_argument("--value-warmup-steps", type=int, default=c.value_warmup_steps)
     f.add_argument("--n-envs", type=int, default=c.n_envs)
-    f.add_argument("--sets", type=_sets, default=c.sets,
-                   help="training sets, e.g. procedural:0.5,procedural:0.9,staggered:0.5")
+    f.add_argument(
+        "--sets",
+        type=_sets,
+        default=c.sets,
+        help="training sets, e.g. procedural:0.5,procedural:0.9,staggered:0.5",
+    )
     f.add_argument("--learning-rate", type=float, default=c.learning_rate)
     f.add_argument("--clip-range", type=float, default=c.clip_range)
     f.add_argument("--ent-coef", type=float, default=c.ent_coef)
@@ -132,12 +156,20 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--split", choices=("validation", "test"), default="test")
     e.add_argument("--episodes", type=int, default=100)
     e.add_argument("--difficulties", type=_floats, default=(0.5,))
-    e.add_argument("--family", choices=FAMILIES, default="procedural",
-                   help="map family (staggered: procedural maps crossed by staggered walls)")
-    e.add_argument("--first-index", type=int, default=0,
-                   help="seeds start at the split's first seed + 1000 * (this + i) for the "
-                   "i-th difficulty (validation: the staggered sets follow the procedural "
-                   "ones, index 2 with the default two)")
+    e.add_argument(
+        "--family",
+        choices=FAMILIES,
+        default="procedural",
+        help="map family (staggered: procedural maps crossed by staggered walls)",
+    )
+    e.add_argument(
+        "--first-index",
+        type=int,
+        default=0,
+        help="seeds start at the split's first seed + 1000 * (this + i) for the "
+        "i-th difficulty (validation: the staggered sets follow the procedural "
+        "ones, index 2 with the default two)",
+    )
     e.add_argument("--json", default=None, help="also write the results to this file")
     return p
 
@@ -145,16 +177,27 @@ def build_parser() -> argparse.ArgumentParser:
 def _train(args: argparse.Namespace, command: str) -> dict[str, Any]:
     known = None
     if args.known_map:
-        known = KnownMapObservationConfig(window_cells=args.window_cells,
-                                          window_cell_m=args.window_cell_m,
-                                          channels=tuple(args.known_map.split(",")))
+        known = KnownMapObservationConfig(
+            window_cells=args.window_cells,
+            window_cell_m=args.window_cell_m,
+            channels=tuple(args.known_map.split(",")),
+        )
     observe = StudentObservation(known, args.frame_stack)
     config = DaggerConfig(
-        out_dir=args.out, seed=args.seed, observation=observe.to_dict(), rounds=args.rounds,
-        bc_episodes=args.bc_episodes, episodes_per_round=args.episodes_per_round,
-        difficulties=args.difficulties, beta0=args.beta0, beta_decay=args.beta_decay,
-        epochs=args.epochs, bc_epochs=args.bc_epochs, batch_size=args.batch_size,
-        learning_rate=args.learning_rate, max_steps=args.max_steps,
+        out_dir=args.out,
+        seed=args.seed,
+        observation=observe.to_dict(),
+        rounds=args.rounds,
+        bc_episodes=args.bc_episodes,
+        episodes_per_round=args.episodes_per_round,
+        difficulties=args.difficulties,
+        beta0=args.beta0,
+        beta_decay=args.beta_decay,
+        epochs=args.epochs,
+        bc_epochs=args.bc_epochs,
+        batch_size=args.batch_size,
+        learning_rate=args.learning_rate,
+        max_steps=args.max_steps,
         validation_episodes=args.validation_episodes,
         validation_difficulties=args.validation_difficulties,
         net_arch=tuple(int(v) for v in args.net_arch.split(",")) if args.net_arch else None,
@@ -162,7 +205,8 @@ def _train(args: argparse.Namespace, command: str) -> dict[str, Any]:
         turned_start_share=args.turned_start_share,
         staggered_difficulties=args.staggered_difficulties,
         validation_staggered_difficulties=args.validation_staggered_difficulties,
-        train_maps=args.train_maps)
+        train_maps=args.train_maps,
+    )
     return run_dagger(config, command)
 
 
@@ -172,16 +216,20 @@ def _evaluate(args: argparse.Namespace, command: str) -> list[dict[str, Any]]:
     if scripted is not None:
         factory: Any = scripted.from_env
     else:
-        factory = student_factory(load_model(args.policy), StudentObservation.beside(
-            args.policy))
+        factory = student_factory(load_model(args.policy), StudentObservation.beside(args.policy))
     results = []
     for i, d in enumerate(args.difficulties):
         t0 = time.perf_counter()
-        v = evaluate(factory, args.episodes, first + 1000 * (args.first_index + i), d,
-                     args.family)
-        res = {"policy": args.policy, "split": args.split, **asdict(v),
-               "success_rate": v.success_rate, "collision_rate": v.collision_rate,
-               "wall_time_s": round(time.perf_counter() - t0, 1), "command": command}
+        v = evaluate(factory, args.episodes, first + 1000 * (args.first_index + i), d, args.family)
+        res = {
+            "policy": args.policy,
+            "split": args.split,
+            **asdict(v),
+            "success_rate": v.success_rate,
+            "collision_rate": v.collision_rate,
+            "wall_time_s": round(time.perf_counter() - t0, 1),
+            "command": command,
+        }
         print(json.dumps(res), flush=True)
         results.append(res)
     if args.json:
@@ -207,8 +255,9 @@ def main(argv: Sequence[str] | None = None) -> Any:
         return path
     if args.cmd == "finetune":
         keys = [k for k in vars(args) if k not in ("cmd", "out")]
-        return run_finetune(FinetuneConfig(out_dir=args.out, **{k: getattr(args, k)
-                                                                 for k in keys}), command)
+        return run_finetune(
+            FinetuneConfig(out_dir=args.out, **{k: getattr(args, k) for k in keys}), command
+        )
     return _evaluate(args, command)
 
 

@@ -76,30 +76,33 @@ def make_env(difficulty: float = 0.5, family: str = "procedural") -> gym.Env:
     or (``family="staggered"``) the same crossed by staggered walls."""
     reward = {"progress_metric": "geodesic"}
     if family == "procedural":
-        return gym.make("HVFF-Random-v0", procedural={"difficulty": difficulty},
-                        reward=reward)
+        return gym.make("HVFF-Random-v0", procedural={"difficulty": difficulty}, reward=reward)
     if family == "staggered":
         from baselines.imitation.maps import StaggeredNavigationEnv
 
-        return StaggeredNavigationEnv(procedural={"difficulty": difficulty,
-                                                  "obstacle_count": STAGGERED_OBSTACLES},
-                                      reward=reward)
+        return StaggeredNavigationEnv(
+            procedural={"difficulty": difficulty, "obstacle_count": STAGGERED_OBSTACLES},
+            reward=reward,
+        )
     raise ValueError(f"make_env: unknown family {family!r}; valid: {FAMILIES}")
 
 
 def train_seed(seed: int, round_index: int, episode: int) -> int:
     """The ``reset`` seed of a training episode (disjoint from validation and test)."""
     if not (0 <= round_index < 100 and 0 <= episode < 10_000 and seed >= 0):
-        raise ValueError(f"train_seed: need seed >= 0, round in [0, 100), episode in "
-                         f"[0, 10000), got {seed}, {round_index}, {episode}")
+        raise ValueError(
+            f"train_seed: need seed >= 0, round in [0, 100), episode in "
+            f"[0, 10000), got {seed}, {round_index}, {episode}"
+        )
     return TRAIN_SEED_BASE * (1 + seed) + 10_000 * round_index + episode
 
 
 # ------------------------------------------------------------------------------ model
 
 
-def new_student(observe: StudentObservation, seed: int = 0,
-                net_arch: Sequence[int] | None = None) -> Any:
+def new_student(
+    observe: StudentObservation, seed: int = 0, net_arch: Sequence[int] | None = None
+) -> Any:
     """A fresh SB3 ``PPO`` model whose observation space is ``observe``'s.
 
     Network and PPO settings come from ``ppo.yml``'s :data:`PPO_ENTRY` entry; ``net_arch``
@@ -119,14 +122,29 @@ def new_student(observe: StudentObservation, seed: int = 0,
     venv: Any = DummyVecEnv([lambda: observe.wrap(make_env())])
     if observe.frame_stack > 1:
         venv = VecFrameStack(venv, observe.frame_stack)
-    ppo_keys = ("n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "ent_coef",
-                "vf_coef", "max_grad_norm")
+    ppo_keys = (
+        "n_steps",
+        "batch_size",
+        "n_epochs",
+        "gamma",
+        "gae_lambda",
+        "ent_coef",
+        "vf_coef",
+        "max_grad_norm",
+    )
     kwargs = {k: params[k] for k in ppo_keys if k in params}
     for k in ("learning_rate", "clip_range"):
         if k in params:
             kwargs[k] = schedule(params[k], k)
-    return PPO(params.get("policy", "MlpPolicy"), venv, policy_kwargs=policy_kwargs,
-               seed=seed, device="cpu", verbose=0, **kwargs)
+    return PPO(
+        params.get("policy", "MlpPolicy"),
+        venv,
+        policy_kwargs=policy_kwargs,
+        seed=seed,
+        device="cpu",
+        verbose=0,
+        **kwargs,
+    )
 
 
 def policy_mean(model: Any, observations: Any) -> Any:
@@ -136,8 +154,9 @@ def policy_mean(model: Any, observations: Any) -> Any:
     return policy.action_net(policy.mlp_extractor.forward_actor(features))
 
 
-def imitation_loss(model: Any, observations: np.ndarray, actions: np.ndarray,
-                   batch_size: int = 4096) -> float:
+def imitation_loss(
+    model: Any, observations: np.ndarray, actions: np.ndarray, batch_size: int = 4096
+) -> float:
     """Mean squared error of the policy's mean against ``actions`` (no gradients)."""
     import torch
 
@@ -146,14 +165,22 @@ def imitation_loss(model: Any, observations: np.ndarray, actions: np.ndarray,
     total = 0.0
     with torch.no_grad():
         for i in range(0, len(observations), batch_size):
-            obs = torch.as_tensor(observations[i:i + batch_size])
-            act = torch.as_tensor(actions[i:i + batch_size])
+            obs = torch.as_tensor(observations[i : i + batch_size])
+            act = torch.as_tensor(actions[i : i + batch_size])
             total += float(((policy_mean(model, obs) - act) ** 2).sum())
     return total / (len(observations) * actions.shape[1])
 
 
-def bc_fit(model: Any, observations: np.ndarray, actions: np.ndarray, *, epochs: int,
-           batch_size: int = 256, learning_rate: float = 1e-3, seed: int = 0) -> list[float]:
+def bc_fit(
+    model: Any,
+    observations: np.ndarray,
+    actions: np.ndarray,
+    *,
+    epochs: int,
+    batch_size: int = 256,
+    learning_rate: float = 1e-3,
+    seed: int = 0,
+) -> list[float]:
     """Fit the policy's mean to ``actions`` (MSE, Adam), then set ``log_std``.
 
     Only the actor (features, policy MLP, action head) is trained; the value head is left
@@ -162,12 +189,16 @@ def bc_fit(model: Any, observations: np.ndarray, actions: np.ndarray, *, epochs:
     import torch
 
     if len(observations) != len(actions) or len(observations) == 0:
-        raise ValueError(f"bc_fit: need as many observations as actions (> 0), got "
-                         f"{len(observations)} and {len(actions)}")
+        raise ValueError(
+            f"bc_fit: need as many observations as actions (> 0), got "
+            f"{len(observations)} and {len(actions)}"
+        )
     policy = model.policy
-    params = (list(policy.pi_features_extractor.parameters())
-              + list(policy.mlp_extractor.policy_net.parameters())
-              + list(policy.action_net.parameters()))
+    params = (
+        list(policy.pi_features_extractor.parameters())
+        + list(policy.mlp_extractor.policy_net.parameters())
+        + list(policy.action_net.parameters())
+    )
     optimizer = torch.optim.Adam(params, lr=learning_rate)
     obs_t = torch.as_tensor(observations, dtype=torch.float32)
     act_t = torch.as_tensor(actions, dtype=torch.float32)
@@ -178,7 +209,7 @@ def bc_fit(model: Any, observations: np.ndarray, actions: np.ndarray, *, epochs:
         order = torch.as_tensor(rng.permutation(len(obs_t)))
         total, batches = 0.0, 0
         for i in range(0, len(order), batch_size):
-            idx = order[i:i + batch_size]
+            idx = order[i : i + batch_size]
             loss = ((policy_mean(model, obs_t[idx]) - act_t[idx]) ** 2).mean()
             optimizer.zero_grad()
             loss.backward()
@@ -225,11 +256,18 @@ class Batch:
         return len(self.actions)
 
 
-def collect(env: gym.Env, observe: StudentObservation, seeds: Sequence[int], *,
-            model: Any = None, beta: float = 1.0, max_steps: int = 1500,
-            rng: np.random.Generator | None = None,
-            replan_distance_m: float = DEFAULT_REPLAN_DISTANCE_M,
-            turned_start_share: float = 0.0) -> Batch:
+def collect(
+    env: gym.Env,
+    observe: StudentObservation,
+    seeds: Sequence[int],
+    *,
+    model: Any = None,
+    beta: float = 1.0,
+    max_steps: int = 1500,
+    rng: np.random.Generator | None = None,
+    replan_distance_m: float = DEFAULT_REPLAN_DISTANCE_M,
+    turned_start_share: float = 0.0,
+) -> Batch:
     """Run one episode per seed, the oracle labelling every state.
 
     At each step the oracle drives with probability ``beta``, else the student (its
@@ -271,9 +309,15 @@ def collect(env: gym.Env, observe: StudentObservation, seeds: Sequence[int], *,
         successes += bool(info["is_success"]) and info["collisions"] == 0
         collisions += bool(info["collision"])
     dim = observe.space(env.observation_space).shape[0]
-    return Batch(np.asarray(observations, dtype=np.float32).reshape(-1, dim),
-                 np.asarray(actions, dtype=np.float32).reshape(-1, 2), student_steps,
-                 len(seeds), successes, collisions, labeller.replans)
+    return Batch(
+        np.asarray(observations, dtype=np.float32).reshape(-1, dim),
+        np.asarray(actions, dtype=np.float32).reshape(-1, 2),
+        student_steps,
+        len(seeds),
+        successes,
+        collisions,
+        labeller.replans,
+    )
 
 
 # ------------------------------------------------------------------------------ evaluation
@@ -336,8 +380,13 @@ class _PerEpisode:
         return self.policy.act(observation, info)
 
 
-def evaluate(factory: Callable[[gym.Env], Policy], episodes: int, first_seed: int,
-             difficulty: float = 0.5, family: str = "procedural") -> Evaluation:
+def evaluate(
+    factory: Callable[[gym.Env], Policy],
+    episodes: int,
+    first_seed: int,
+    difficulty: float = 0.5,
+    family: str = "procedural",
+) -> Evaluation:
     """Run ``factory(env)``'s policy on ``reset(seed=first_seed + k)``, k < ``episodes``."""
     if episodes < 1:
         raise ValueError(f"evaluate: episodes must be >= 1, got {episodes}")
@@ -357,8 +406,7 @@ def evaluate(factory: Callable[[gym.Env], Policy], episodes: int, first_seed: in
                 inner: Any = env.unwrapped
                 try:
                     ws = inner.workspace
-                    ref = shortest_feasible_length_m(ws.scene(), (x0, y0),
-                                                     (ws.goal.x, ws.goal.y))
+                    ref = shortest_feasible_length_m(ws.scene(), (x0, y0), (ws.goal.x, ws.goal.y))
                     effs.append((ref - inner.goal_radius_m) / run.info["path_length_m"])
                 except ValueError:
                     pass
@@ -444,13 +492,15 @@ class DaggerConfig:
 
     def training_sets(self) -> list[tuple[str, float]]:
         """``(family, difficulty)`` of each training set."""
-        return ([("procedural", d) for d in self.difficulties]
-                + [("staggered", d) for d in self.staggered_difficulties])
+        return [("procedural", d) for d in self.difficulties] + [
+            ("staggered", d) for d in self.staggered_difficulties
+        ]
 
     def validation_sets(self) -> list[tuple[str, float]]:
         """``(family, difficulty)`` of each validation set, in seed order."""
-        return ([("procedural", d) for d in self.validation_difficulties]
-                + [("staggered", d) for d in self.validation_staggered_difficulties])
+        return [("procedural", d) for d in self.validation_difficulties] + [
+            ("staggered", d) for d in self.validation_staggered_difficulties
+        ]
 
     def beta(self, round_index: int) -> float:
         """The oracle's share of the driving in a round."""
@@ -460,10 +510,25 @@ class DaggerConfig:
         return b if b >= 0.05 else 0.0
 
 
-PROGRESS_FIELDS = ("round", "beta", "episodes", "labelled_steps", "student_steps",
-                   "dataset_size", "env_steps_total", "replans", "on_policy_loss",
-                   "train_loss", "val_success_rate", "val_collision_rate", "val_timeout_rate",
-                   "val_path_efficiency", "val_steps", "log_std", "wall_time_s")
+PROGRESS_FIELDS = (
+    "round",
+    "beta",
+    "episodes",
+    "labelled_steps",
+    "student_steps",
+    "dataset_size",
+    "env_steps_total",
+    "replans",
+    "on_policy_loss",
+    "train_loss",
+    "val_success_rate",
+    "val_collision_rate",
+    "val_timeout_rate",
+    "val_path_efficiency",
+    "val_steps",
+    "log_std",
+    "wall_time_s",
+)
 """Columns of ``progress.csv``, one row per round."""
 
 
@@ -488,8 +553,10 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
     envs = [make_env(d, family) for family, d in sets]
     per_set = config.train_maps // len(sets) if config.train_maps else 0
     if config.train_maps and not 1 <= per_set <= 10_000 // len(sets):
-        raise ValueError(f"run_dagger: train_maps must give each of the {len(sets)} training "
-                         f"sets 1-{10_000 // len(sets)} maps, got {config.train_maps}")
+        raise ValueError(
+            f"run_dagger: train_maps must give each of the {len(sets)} training "
+            f"sets 1-{10_000 // len(sets)} maps, got {config.train_maps}"
+        )
     episodes_run = [0] * len(sets)
     data_obs: list[np.ndarray] = []
     data_act: list[np.ndarray] = []
@@ -497,16 +564,28 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
     env_steps = 0
     best: tuple[float, float, int] | None = None
     record: dict[str, Any] = {
-        "format": "hvff-imitation-run/1", "command": command, "config": asdict(config),
-        "seeds": {"train": (f"{TRAIN_SEED_BASE} * (1 + seed) + 10000 * 99 + set * {per_set}"
-                            f" + episode % {per_set}" if per_set else
-                            f"{TRAIN_SEED_BASE} * (1 + seed) + 10000 * round + episode"),
-                  "training_sets": [f"{f}:{d}" for f, d in sets],
-                  "validation_sets": [f"{f}:{d}" for f, d in config.validation_sets()],
-                  "validation_first": VALIDATION_FIRST_SEED, "test_first": TEST_FIRST_SEED},
-        "machine": {"python": sys.version.split()[0], "platform": platform.platform(),
-                    "processor": platform.processor() or platform.machine()},
-        "rows": rows}
+        "format": "hvff-imitation-run/1",
+        "command": command,
+        "config": asdict(config),
+        "seeds": {
+            "train": (
+                f"{TRAIN_SEED_BASE} * (1 + seed) + 10000 * 99 + set * {per_set}"
+                f" + episode % {per_set}"
+                if per_set
+                else f"{TRAIN_SEED_BASE} * (1 + seed) + 10000 * round + episode"
+            ),
+            "training_sets": [f"{f}:{d}" for f, d in sets],
+            "validation_sets": [f"{f}:{d}" for f, d in config.validation_sets()],
+            "validation_first": VALIDATION_FIRST_SEED,
+            "test_first": TEST_FIRST_SEED,
+        },
+        "machine": {
+            "python": sys.version.split()[0],
+            "platform": platform.platform(),
+            "processor": platform.processor() or platform.machine(),
+        },
+        "rows": rows,
+    }
     csv_path = out / "progress.csv"
     with csv_path.open("w", newline="") as f:
         csv.writer(f).writerow(PROGRESS_FIELDS)
@@ -519,14 +598,25 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
         batches = []
         for j, env in enumerate(envs):
             if per_set:  # a fixed pool of maps: round index 99 is reserved for it
-                seeds = [train_seed(config.seed, 99, j * per_set + (episodes_run[j] + i)
-                                    % per_set) for i in range(n_eps)]
+                seeds = [
+                    train_seed(config.seed, 99, j * per_set + (episodes_run[j] + i) % per_set)
+                    for i in range(n_eps)
+                ]
             else:
                 seeds = [train_seed(config.seed, r, j * n_eps + i) for i in range(n_eps)]
             episodes_run[j] += n_eps
-            batches.append(collect(env, observe, seeds, model=None if r == 0 else model,
-                                   beta=beta, max_steps=config.max_steps, rng=rng,
-                                   turned_start_share=config.turned_start_share))
+            batches.append(
+                collect(
+                    env,
+                    observe,
+                    seeds,
+                    model=None if r == 0 else model,
+                    beta=beta,
+                    max_steps=config.max_steps,
+                    rng=rng,
+                    turned_start_share=config.turned_start_share,
+                )
+            )
         new_obs = np.concatenate([b.observations for b in batches])
         new_act = np.concatenate([b.actions for b in batches])
         on_policy = imitation_loss(model, new_obs, new_act) if r > 0 else math.nan
@@ -535,33 +625,56 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
         env_steps += len(new_act)
         all_obs = np.concatenate(data_obs)
         all_act = np.concatenate(data_act)
-        losses = bc_fit(model, all_obs, all_act, epochs=config.bc_epochs if r == 0 else
-                        config.epochs, batch_size=config.batch_size,
-                        learning_rate=config.learning_rate, seed=config.seed + r)
+        losses = bc_fit(
+            model,
+            all_obs,
+            all_act,
+            epochs=config.bc_epochs if r == 0 else config.epochs,
+            batch_size=config.batch_size,
+            learning_rate=config.learning_rate,
+            seed=config.seed + r,
+        )
         ckpt = out / "checkpoints" / f"round_{r}.zip"
         model.save(ckpt)
-        vals = [evaluate(student_factory(model, observe), config.validation_episodes,
-                         VALIDATION_FIRST_SEED + 1000 * i, d, family)
-                for i, (family, d) in enumerate(config.validation_sets())]
+        vals = [
+            evaluate(
+                student_factory(model, observe),
+                config.validation_episodes,
+                VALIDATION_FIRST_SEED + 1000 * i,
+                d,
+                family,
+            )
+            for i, (family, d) in enumerate(config.validation_sets())
+        ]
         n_val = sum(v.episodes for v in vals)
         effs = [v.path_efficiency * v.successes for v in vals if v.successes]
         row: dict[str, Any] = {
-            "round": r, "beta": beta, "episodes": sum(b.episodes for b in batches),
-            "labelled_steps": len(new_act), "student_steps": sum(b.student_steps for b in batches),
-            "dataset_size": len(all_act), "env_steps_total": env_steps,
-            "replans": sum(b.replans for b in batches), "on_policy_loss": on_policy,
+            "round": r,
+            "beta": beta,
+            "episodes": sum(b.episodes for b in batches),
+            "labelled_steps": len(new_act),
+            "student_steps": sum(b.student_steps for b in batches),
+            "dataset_size": len(all_act),
+            "env_steps_total": env_steps,
+            "replans": sum(b.replans for b in batches),
+            "on_policy_loss": on_policy,
             "train_loss": losses[-1],
             "val_success_rate": sum(v.successes for v in vals) / n_val,
             "val_collision_rate": sum(v.collisions for v in vals) / n_val,
             "val_timeout_rate": sum(v.timeouts for v in vals) / n_val,
-            "val_path_efficiency": (sum(effs) / sum(v.successes for v in vals)
-                                    if effs else math.nan),
+            "val_path_efficiency": (
+                sum(effs) / sum(v.successes for v in vals) if effs else math.nan
+            ),
             "val_steps": sum(v.steps for v in vals),
             "log_std": [round(float(x), 3) for x in model.policy.log_std.detach()],
             "wall_time_s": round(time.perf_counter() - t_start, 1),
         }
-        row["val_by_difficulty"] = {(str(v.difficulty) if v.family == "procedural" else
-                                     f"{v.family}:{v.difficulty}"): asdict(v) for v in vals}
+        row["val_by_difficulty"] = {
+            (
+                str(v.difficulty) if v.family == "procedural" else f"{v.family}:{v.difficulty}"
+            ): asdict(v)
+            for v in vals
+        }
         rows.append(row)
         with csv_path.open("a", newline="") as f:
             csv.writer(f).writerow([row[k] for k in PROGRESS_FIELDS])
@@ -573,10 +686,13 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
         record["wall_time_s"] = round(time.perf_counter() - t_start, 1)
         record["env_steps"] = env_steps
         (out / "run.json").write_text(json.dumps(record, indent=2, default=float) + "\n")
-        print(f"round {r}: beta {beta:.3f}, dataset {len(all_act)}, on-policy loss "
-              f"{on_policy:.4f}, train loss {losses[-1]:.4f}, val success "
-              f"{row['val_success_rate']:.2f} (collisions {row['val_collision_rate']:.2f}), "
-              f"{row['wall_time_s']:.0f} s", flush=True)
+        print(
+            f"round {r}: beta {beta:.3f}, dataset {len(all_act)}, on-policy loss "
+            f"{on_policy:.4f}, train loss {losses[-1]:.4f}, val success "
+            f"{row['val_success_rate']:.2f} (collisions {row['val_collision_rate']:.2f}), "
+            f"{row['wall_time_s']:.0f} s",
+            flush=True,
+        )
     for env in envs:
         env.close()
     return record

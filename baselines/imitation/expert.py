@@ -36,11 +36,11 @@ class OracleLabeller:
         replan_distance_m: Re-plan when the robot is farther than this from the plan [m].
     """
 
-    def __init__(self, env: gym.Env, replan_distance_m: float = DEFAULT_REPLAN_DISTANCE_M
-                 ) -> None:
+    def __init__(self, env: gym.Env, replan_distance_m: float = DEFAULT_REPLAN_DISTANCE_M) -> None:
         if not (math.isfinite(replan_distance_m) and replan_distance_m > 0):
-            raise ValueError(f"OracleLabeller: replan_distance_m must be > 0, got "
-                             f"{replan_distance_m!r}")
+            raise ValueError(
+                f"OracleLabeller: replan_distance_m must be > 0, got {replan_distance_m!r}"
+            )
         self.env = env
         self.replan_distance_m = float(replan_distance_m)
         self.replans = 0

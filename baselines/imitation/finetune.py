@@ -58,29 +58,43 @@ class FinetuneConfig:
     timesteps: int = 200_000
     value_warmup_steps: int = 20_000
     n_envs: int = 4
-    sets: tuple[tuple[str, float], ...] = (("procedural", 0.5), ("procedural", 0.9),
-                                           ("staggered", 0.5))
+    sets: tuple[tuple[str, float], ...] = (
+        ("procedural", 0.5),
+        ("procedural", 0.9),
+        ("staggered", 0.5),
+    )
     learning_rate: float = 5e-5
     clip_range: float = 0.1
     ent_coef: float = 0.0
     n_steps: int = 1024
     eval_every_steps: int = 40_000
-    validation_sets: tuple[tuple[str, float], ...] = (("procedural", 0.5),
-                                                      ("procedural", 0.9),
-                                                      ("staggered", 0.5))
+    validation_sets: tuple[tuple[str, float], ...] = (
+        ("procedural", 0.5),
+        ("procedural", 0.9),
+        ("staggered", 0.5),
+    )
     validation_episodes: int = 15
 
 
-FIELDS = ("timesteps", "val_success_rate", "val_collision_rate", "train_success_rate",
-          "train_episodes", "wall_time_s")
+FIELDS = (
+    "timesteps",
+    "val_success_rate",
+    "val_collision_rate",
+    "train_success_rate",
+    "train_episodes",
+    "wall_time_s",
+)
 """Columns of the run's ``progress.csv``."""
 
 
 def _actor_parameters(model: Any) -> list[Any]:
     policy = model.policy
-    return (list(policy.pi_features_extractor.parameters())
-            + list(policy.mlp_extractor.policy_net.parameters())
-            + list(policy.action_net.parameters()) + [policy.log_std])
+    return (
+        list(policy.pi_features_extractor.parameters())
+        + list(policy.mlp_extractor.policy_net.parameters())
+        + list(policy.action_net.parameters())
+        + [policy.log_std]
+    )
 
 
 def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
@@ -101,24 +115,38 @@ def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
         family, d = config.sets[k % len(config.sets)]
         return lambda: observe.wrap(make_env(d, family))
 
-    venv: Any = VecMonitor(DummyVecEnv([factory(k) for k in range(config.n_envs)]),
-                           info_keywords=("is_success",))
+    venv: Any = VecMonitor(
+        DummyVecEnv([factory(k) for k in range(config.n_envs)]), info_keywords=("is_success",)
+    )
     if observe.frame_stack > 1:
         venv = VecFrameStack(venv, observe.frame_stack)
     venv.seed(config.seed)
     # Floats here: PPO._setup_model turns them into the constant schedules.
-    model = PPO.load(config.model, env=venv, device="cpu", seed=config.seed,
-                     custom_objects={"learning_rate": config.learning_rate,
-                                     "clip_range": config.clip_range,
-                                     "n_steps": config.n_steps, "ent_coef": config.ent_coef})
+    model = PPO.load(
+        config.model,
+        env=venv,
+        device="cpu",
+        seed=config.seed,
+        custom_objects={
+            "learning_rate": config.learning_rate,
+            "clip_range": config.clip_range,
+            "n_steps": config.n_steps,
+            "ent_coef": config.ent_coef,
+        },
+    )
     rows: list[dict[str, Any]] = []
     best: tuple[float, float, int] | None = None
     record: dict[str, Any] = {
-        "format": "hvff-imitation-finetune/1", "command": command, "config": asdict(config),
-        "seeds": {"validation_first": VALIDATION_FIRST_SEED,
-                  "validation": "VALIDATION_FIRST_SEED + 1000 * set + episode"},
+        "format": "hvff-imitation-finetune/1",
+        "command": command,
+        "config": asdict(config),
+        "seeds": {
+            "validation_first": VALIDATION_FIRST_SEED,
+            "validation": "VALIDATION_FIRST_SEED + 1000 * set + episode",
+        },
         "machine": {"python": sys.version.split()[0], "platform": platform.platform()},
-        "rows": rows}
+        "rows": rows,
+    }
     csv_path = out / "progress.csv"
     with csv_path.open("w", newline="") as f:
         csv.writer(f).writerow(FIELDS)
@@ -128,18 +156,26 @@ def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
         nonlocal best
         ckpt = out / "checkpoints" / f"step_{steps}.zip"
         model.save(ckpt)
-        vals = [evaluate(student_factory(model, observe), config.validation_episodes,
-                         VALIDATION_FIRST_SEED + 1000 * i, d, family)
-                for i, (family, d) in enumerate(config.validation_sets)]
+        vals = [
+            evaluate(
+                student_factory(model, observe),
+                config.validation_episodes,
+                VALIDATION_FIRST_SEED + 1000 * i,
+                d,
+                family,
+            )
+            for i, (family, d) in enumerate(config.validation_sets)
+        ]
         n = sum(v.episodes for v in vals)
         row: dict[str, Any] = {
-               "timesteps": steps, "val_success_rate": sum(v.successes for v in vals) / n,
-               "val_collision_rate": sum(v.collisions for v in vals) / n,
-               "train_success_rate": (sum(episodes) / len(episodes) if episodes
-                                      else math.nan),
-               "train_episodes": len(episodes),
-               "wall_time_s": round(time.perf_counter() - t0, 1),
-               "val_by_set": {f"{v.family}:{v.difficulty}": asdict(v) for v in vals}}
+            "timesteps": steps,
+            "val_success_rate": sum(v.successes for v in vals) / n,
+            "val_collision_rate": sum(v.collisions for v in vals) / n,
+            "train_success_rate": (sum(episodes) / len(episodes) if episodes else math.nan),
+            "train_episodes": len(episodes),
+            "wall_time_s": round(time.perf_counter() - t0, 1),
+            "val_by_set": {f"{v.family}:{v.difficulty}": asdict(v) for v in vals},
+        }
         episodes.clear()
         rows.append(row)
         with csv_path.open("a", newline="") as f:
@@ -150,10 +186,13 @@ def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
             shutil.copyfile(ckpt, out / "model.zip")
         record.update(best_timesteps=best[2], wall_time_s=row["wall_time_s"])
         (out / "run.json").write_text(json.dumps(record, indent=2, default=float) + "\n")
-        print(f"{steps} steps: val success {row['val_success_rate']:.3f} (collisions "
-              f"{row['val_collision_rate']:.3f}), train success "
-              f"{row['train_success_rate']:.2f} of {row['train_episodes']}, "
-              f"{row['wall_time_s']:.0f} s", flush=True)
+        print(
+            f"{steps} steps: val success {row['val_success_rate']:.3f} (collisions "
+            f"{row['val_collision_rate']:.3f}), train success "
+            f"{row['train_success_rate']:.2f} of {row['train_episodes']}, "
+            f"{row['wall_time_s']:.0f} s",
+            flush=True,
+        )
 
     class _Every(BaseCallback):
         def __init__(self, offset: int) -> None:
@@ -181,8 +220,7 @@ def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
         for p in actor:
             p.requires_grad_(True)
     if config.timesteps > warm:
-        model.learn(config.timesteps - warm, callback=_Every(warm),
-                    reset_num_timesteps=True)
+        model.learn(config.timesteps - warm, callback=_Every(warm), reset_num_timesteps=True)
     if not rows or rows[-1]["timesteps"] < config.timesteps:
         validate(config.timesteps)
     venv.close()

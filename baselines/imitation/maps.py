@@ -74,23 +74,31 @@ class StaggeredParams:
         for name in ("walls", "gaps", "blocks_per_corridor"):
             lo, hi = getattr(self, name)
             if not (isinstance(lo, int) and isinstance(hi, int) and 0 <= lo <= hi):
-                raise ValueError(f"StaggeredParams.{name} must be (min, max) ints with "
-                                 f"0 <= min <= max, got {getattr(self, name)!r}")
+                raise ValueError(
+                    f"StaggeredParams.{name} must be (min, max) ints with "
+                    f"0 <= min <= max, got {getattr(self, name)!r}"
+                )
         if self.gaps[0] < 1 or self.walls[0] < 1:
-            raise ValueError(f"StaggeredParams: walls and gaps need min >= 1, got walls "
-                             f"{self.walls!r}, gaps {self.gaps!r}")
+            raise ValueError(
+                f"StaggeredParams: walls and gaps need min >= 1, got walls "
+                f"{self.walls!r}, gaps {self.gaps!r}"
+            )
         for name in ("gap_width_m", "thickness_m", "corridor_m"):
             lo, hi = getattr(self, name)
             if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):
-                raise ValueError(f"StaggeredParams.{name} must be (min, max) with "
-                                 f"0 < min <= max, got {getattr(self, name)!r}")
+                raise ValueError(
+                    f"StaggeredParams.{name} must be (min, max) with "
+                    f"0 < min <= max, got {getattr(self, name)!r}"
+                )
         if not self.max_attempts >= 1:
-            raise ValueError(f"StaggeredParams.max_attempts must be >= 1, got "
-                             f"{self.max_attempts!r}")
+            raise ValueError(
+                f"StaggeredParams.max_attempts must be >= 1, got {self.max_attempts!r}"
+            )
 
 
-def _wall_positions(rng: np.random.Generator, lo: float, hi: float, n: int,
-                    p: StaggeredParams) -> list[float] | None:
+def _wall_positions(
+    rng: np.random.Generator, lo: float, hi: float, n: int, p: StaggeredParams
+) -> list[float] | None:
     """``n`` wall centre lines in ``[lo, hi]``, corridors within ``p.corridor_m``."""
     t_max = p.thickness_m[1]
     for _ in range(20):
@@ -103,8 +111,9 @@ def _wall_positions(rng: np.random.Generator, lo: float, hi: float, n: int,
     return None
 
 
-def _gaps(rng: np.random.Generator, length_m: float, previous: list[float],
-          p: StaggeredParams) -> list[tuple[float, float]] | None:
+def _gaps(
+    rng: np.random.Generator, length_m: float, previous: list[float], p: StaggeredParams
+) -> list[tuple[float, float]] | None:
     """Gap intervals along a wall of ``length_m``, away from the ``previous`` wall's gaps."""
     n = int(rng.integers(p.gaps[0], p.gaps[1] + 1))
     for _ in range(30):
@@ -114,13 +123,15 @@ def _gaps(rng: np.random.Generator, length_m: float, previous: list[float],
             continue
         if previous and min(abs(c - q) for c in centres for q in previous) < p.min_gap_offset_m:
             continue
-        return [(float(c - 0.5 * w), float(c + 0.5 * w)) for c, w in zip(centres, widths,
-                                                                         strict=True)]
+        return [
+            (float(c - 0.5 * w), float(c + 0.5 * w)) for c, w in zip(centres, widths, strict=True)
+        ]
     return None
 
 
-def _draw_walls(rng: np.random.Generator, ws: Workspace, p: StaggeredParams
-                ) -> list[Polygon] | None:
+def _draw_walls(
+    rng: np.random.Generator, ws: Workspace, p: StaggeredParams
+) -> list[Polygon] | None:
     """One draw of walls (and corridor blocks) for ``ws``; None if it does not fit."""
     w, h = ws.size_m
     s, g = (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y)
@@ -149,18 +160,21 @@ def _draw_walls(rng: np.random.Generator, ws: Workspace, p: StaggeredParams
         for a, b in zip(edges[::2], edges[1::2], strict=True):
             if b - a < 0.3:
                 return None
-            polys.append(box(a, pos - half, b, pos + half) if horizontal
-                         else box(pos - half, a, pos + half, b))
+            polys.append(
+                box(a, pos - half, b, pos + half)
+                if horizontal
+                else box(pos - half, a, pos + half, b)
+            )
     for a, b in itertools.pairwise(positions):
-        for _ in range(int(rng.integers(p.blocks_per_corridor[0],
-                                        p.blocks_per_corridor[1] + 1))):
+        for _ in range(int(rng.integers(p.blocks_per_corridor[0], p.blocks_per_corridor[1] + 1))):
             along = rng.uniform(1.0, length - 1.0)
             across = 0.5 * (a + b) + rng.uniform(-0.15, 0.15) * (b - a)
             bw, bd = rng.uniform(0.6, 1.0), min(rng.uniform(0.5, 0.8), 0.3 * (b - a))
-            polys.append(box(along - 0.5 * bw, across - 0.5 * bd, along + 0.5 * bw,
-                             across + 0.5 * bd) if horizontal
-                         else box(across - 0.5 * bd, along - 0.5 * bw, across + 0.5 * bd,
-                                  along + 0.5 * bw))
+            polys.append(
+                box(along - 0.5 * bw, across - 0.5 * bd, along + 0.5 * bw, across + 0.5 * bd)
+                if horizontal
+                else box(across - 0.5 * bd, along - 0.5 * bw, across + 0.5 * bd, along + 0.5 * bw)
+            )
     return polys
 
 
@@ -169,8 +183,9 @@ def _vertices(poly: Polygon) -> list[list[float]]:
     return [[float(x), float(y)] for x, y in coords]
 
 
-def add_staggered_walls(base: Workspace, rng: np.random.Generator | int,
-                        params: StaggeredParams | None = None) -> Workspace:
+def add_staggered_walls(
+    base: Workspace, rng: np.random.Generator | int, params: StaggeredParams | None = None
+) -> Workspace:
     """``base`` crossed by staggered walls with gaps between its start and goal.
 
     Args:
@@ -191,18 +206,28 @@ def add_staggered_walls(base: Workspace, rng: np.random.Generator | int,
             continue
         union = shapely.union_all(walls)
         kept = [q for q in base_polys if q.distance(union) >= p.obstacle_clearance_m]
-        description = (f"{base.name} (baselines.imitation.maps.add_staggered_walls, attempt "
-                       f"{attempt}): {len(walls)} wall pieces and blocks added, "
-                       f"{len(base_polys) - len(kept)} of the base obstacles dropped. "
-                       f"{base.description}")
+        description = (
+            f"{base.name} (baselines.imitation.maps.add_staggered_walls, attempt "
+            f"{attempt}): {len(walls)} wall pieces and blocks added, "
+            f"{len(base_polys) - len(kept)} of the base obstacles dropped. "
+            f"{base.description}"
+        )
         data: dict[str, Any] = base.to_dict()
-        data.update(name=f"{base.name}-staggered", description=description,
-                    obstacles=[{"vertices": _vertices(q), "known": True}
-                               for q in kept + walls])
+        data.update(
+            name=f"{base.name}-staggered",
+            description=description,
+            obstacles=[{"vertices": _vertices(q), "known": True} for q in kept + walls],
+        )
         try:
             ws = Workspace.from_dict(data, source=f"<{base.name}-staggered>")
-            if path_exists(ws.scene(), (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y),
-                           cell_m=CHECK_CELL_M, margin_m=PASSAGE_MARGIN_M, approx="under"):
+            if path_exists(
+                ws.scene(),
+                (ws.start.x, ws.start.y),
+                (ws.goal.x, ws.goal.y),
+                cell_m=CHECK_CELL_M,
+                margin_m=PASSAGE_MARGIN_M,
+                approx="under",
+            ):
                 return ws
         except ValueError:  # a block on the start or goal, or no free cell there
             continue
@@ -223,8 +248,7 @@ class StaggeredNavigationEnv(RandomNavigationEnv):
         field, failed-reset restore) follows as for the base env.
     """
 
-    def __init__(self, *args: Any, staggered: StaggeredParams | None = None,
-                 **kwargs: Any) -> None:
+    def __init__(self, *args: Any, staggered: StaggeredParams | None = None, **kwargs: Any) -> None:
         self.staggered = staggered if staggered is not None else StaggeredParams()
         self.composed = 0
         """Workspaces that received walls (the rest kept the base map)."""
@@ -232,7 +256,8 @@ class StaggeredNavigationEnv(RandomNavigationEnv):
 
     def _next_workspace(self) -> Workspace:
         workspace = super()._next_workspace()
-        ws = add_staggered_walls(workspace, np.random.default_rng(
-            [self.workspace_seed, 0x57A6]), self.staggered)
+        ws = add_staggered_walls(
+            workspace, np.random.default_rng([self.workspace_seed, 0x57A6]), self.staggered
+        )
         self.composed += ws is not workspace
         return ws

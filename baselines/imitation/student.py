@@ -41,8 +41,9 @@ OBSERVATION_FILE = "observation.json"
 MODEL_ENV = "HVFF_IL_MODEL"
 """Environment variable naming the model that :class:`ILStudent` loads."""
 
-SHIPPED_MODEL = (Path(__file__).resolve().parents[1] / "models" / "il" / "HVFF-Random-v0"
-                 / "model.zip")
+SHIPPED_MODEL = (
+    Path(__file__).resolve().parents[1] / "models" / "il" / "HVFF-Random-v0" / "model.zip"
+)
 """The shipped imitation generalist (if one is shipped)."""
 
 
@@ -54,11 +55,13 @@ class StudentObservation:
         frame_stack: Stack this many consecutive observations (1: no stacking).
     """
 
-    def __init__(self, known_map: KnownMapObservationConfig | None = None,
-                 frame_stack: int = 1) -> None:
+    def __init__(
+        self, known_map: KnownMapObservationConfig | None = None, frame_stack: int = 1
+    ) -> None:
         if not (isinstance(frame_stack, int) and frame_stack >= 1):
-            raise ValueError(f"StudentObservation: frame_stack must be an int >= 1, got "
-                             f"{frame_stack!r}")
+            raise ValueError(
+                f"StudentObservation: frame_stack must be an int >= 1, got {frame_stack!r}"
+            )
         self.known_map = known_map
         self.frame_stack = frame_stack
         self._features: KnownMapFeatures | None = None
@@ -69,15 +72,19 @@ class StudentObservation:
 
     def to_dict(self) -> dict[str, Any]:
         """The layout as JSON (``observation.json``)."""
-        return {"known_map": None if self.known_map is None else self.known_map.to_dict(),
-                "frame_stack": self.frame_stack}
+        return {
+            "known_map": None if self.known_map is None else self.known_map.to_dict(),
+            "frame_stack": self.frame_stack,
+        }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> StudentObservation:
         """Inverse of :meth:`to_dict`."""
         km = data.get("known_map")
-        return cls(None if km is None else KnownMapObservationConfig.from_dict(km),
-                   int(data.get("frame_stack", 1)))
+        return cls(
+            None if km is None else KnownMapObservationConfig.from_dict(km),
+            int(data.get("frame_stack", 1)),
+        )
 
     def save(self, model_dir: str | Path) -> Path:
         """Write ``observation.json`` into ``model_dir``."""
@@ -178,10 +185,12 @@ class StudentPolicy:
         self.env = env
         expected = self.observe.space(env.observation_space).shape
         if model.observation_space.shape != expected:
-            raise ValueError(f"StudentPolicy: the model expects observations of shape "
-                             f"{model.observation_space.shape}, the layout "
-                             f"{observe.to_dict()} gives {expected}; keep the model's "
-                             f"{OBSERVATION_FILE} beside it")
+            raise ValueError(
+                f"StudentPolicy: the model expects observations of shape "
+                f"{model.observation_space.shape}, the layout "
+                f"{observe.to_dict()} gives {expected}; keep the model's "
+                f"{OBSERVATION_FILE} beside it"
+            )
         self._obs: np.ndarray | None = None
         self._started = False
 
@@ -217,6 +226,7 @@ class ILStudent(StudentPolicy):
         """The student for ``env``."""
         path = os.environ.get(MODEL_ENV) or str(SHIPPED_MODEL)
         if not Path(path).is_file():
-            raise FileNotFoundError(f"ILStudent: no model at {path}; set {MODEL_ENV} to a "
-                                    f"student's model.zip")
+            raise FileNotFoundError(
+                f"ILStudent: no model at {path}; set {MODEL_ENV} to a student's model.zip"
+            )
         return cls(load_model(path), StudentObservation.beside(path), env)

@@ -14,7 +14,13 @@
 from __future__ import annotations
 
 TABLE2_WORKSPACES: tuple[str, ...] = (
-    "SPSet01", "SPSet02", "SPSet04", "SPSet05", "SPSet06", "SPSet07", "SPSet08",
+    "SPSet01",
+    "SPSet02",
+    "SPSet04",
+    "SPSet05",
+    "SPSet06",
+    "SPSet07",
+    "SPSet08",
 )
 """The workspaces of the paper's Table 2, the benchmark's default."""
 

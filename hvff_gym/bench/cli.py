@@ -82,8 +82,9 @@ def _difficulty(text: str) -> float:
     return value
 
 
-def procedural_specs(count: int, families: list[str], seed: int,
-                     difficulty: float) -> list[WorkspaceSpec]:
+def procedural_specs(
+    count: int, families: list[str], seed: int, difficulty: float
+) -> list[WorkspaceSpec]:
     """The ``--procedural`` maps as workspace specs (see the module docstring).
 
     Raises:
@@ -93,8 +94,9 @@ def procedural_specs(count: int, families: list[str], seed: int,
 
     unknown = [f for f in families if f not in FAMILIES]
     if unknown:
-        raise BenchInputError(f"--families: unknown family '{unknown[0]}'; valid: "
-                              f"{', '.join(FAMILIES)}")
+        raise BenchInputError(
+            f"--families: unknown family '{unknown[0]}'; valid: {', '.join(FAMILIES)}"
+        )
     try:
         maps = procedural_workspaces(count, families, seed, difficulty)
     except ValueError as exc:
@@ -116,38 +118,78 @@ def default_policies(workspaces: list[WorkspaceSpec] | None = None) -> list[str]
 def build_parser() -> argparse.ArgumentParser:
     """The command-line parser."""
     parser = argparse.ArgumentParser(
-        prog="hvff-bench", description="Run policies on workspaces over seeded trials and "
-        "write table.md, metrics.md, summary.json, episodes.csv and figures/.")
-    parser.add_argument("--workspaces", type=_names, default=list(TABLE2_WORKSPACES),
-                        help="comma-separated shipped names or workspace file paths "
-                        f"(default: Table 2's {','.join(TABLE2_WORKSPACES)})")
-    parser.add_argument("--policies", type=_names, default=None,
-                        help="comma-separated scripted names (" + ", ".join(SCRIPTED_POLICIES)
-                        + "), ppo (the shipped specialist of each workspace), ppo-general "
-                        "(the shipped generalist), ppo:<model.zip> or <module>:<Class> "
-                        "(default: every scripted one, plus ppo and ppo-general when "
-                        "stable-baselines3 is installed and the models are present; ppo only "
-                        "if every workspace has a specialist)")
-    parser.add_argument("--trials", type=_positive_int, default=15,
-                        help="trials per (workspace, policy); trial k is reset(seed=S+k)")
-    parser.add_argument("--out", type=Path, default=Path("results"),
-                        help="output folder (default: results/)")
-    parser.add_argument("--jobs", type=_positive_int, default=os.cpu_count() or 1,
-                        help="worker processes (default: the number of cores)")
+        prog="hvff-bench",
+        description="Run policies on workspaces over seeded trials and "
+        "write table.md, metrics.md, summary.json, episodes.csv and figures/.",
+    )
+    parser.add_argument(
+        "--workspaces",
+        type=_names,
+        default=list(TABLE2_WORKSPACES),
+        help="comma-separated shipped names or workspace file paths "
+        f"(default: Table 2's {','.join(TABLE2_WORKSPACES)})",
+    )
+    parser.add_argument(
+        "--policies",
+        type=_names,
+        default=None,
+        help="comma-separated scripted names ("
+        + ", ".join(SCRIPTED_POLICIES)
+        + "), ppo (the shipped specialist of each workspace), ppo-general "
+        "(the shipped generalist), ppo:<model.zip> or <module>:<Class> "
+        "(default: every scripted one, plus ppo and ppo-general when "
+        "stable-baselines3 is installed and the models are present; ppo only "
+        "if every workspace has a specialist)",
+    )
+    parser.add_argument(
+        "--trials",
+        type=_positive_int,
+        default=15,
+        help="trials per (workspace, policy); trial k is reset(seed=S+k)",
+    )
+    parser.add_argument(
+        "--out", type=Path, default=Path("results"), help="output folder (default: results/)"
+    )
+    parser.add_argument(
+        "--jobs",
+        type=_positive_int,
+        default=os.cpu_count() or 1,
+        help="worker processes (default: the number of cores)",
+    )
     parser.add_argument("--seed", type=_int, default=0, help="base seed S (default 0)")
-    parser.add_argument("--procedural", type=_positive_int, default=None, metavar="N",
-                        help="run on N seeded trap-family maps instead of --workspaces")
-    parser.add_argument("--difficulty", type=_difficulty, default=1.0,
-                        help="difficulty in [0, 1] of the --procedural maps (default 1.0)")
-    parser.add_argument("--families", type=_names, default=None,
-                        help="comma-separated families for --procedural (default: all but "
-                        "'mixed': " + ",".join(f for f in FAMILIES if f != "mixed") + ")")
-    parser.add_argument("--procedural-seed", type=_int, default=0,
-                        help="seed of the first --procedural map (default 0; seeds >= "
-                        f"{HELD_OUT_SEED_MIN} are the held-out split)")
-    parser.add_argument("--hide-map", action="store_true",
-                        help="mark every obstacle unknown, so no policy has an a-priori map "
-                        "(the workspaces are renamed <name>-Hidden)")
+    parser.add_argument(
+        "--procedural",
+        type=_positive_int,
+        default=None,
+        metavar="N",
+        help="run on N seeded trap-family maps instead of --workspaces",
+    )
+    parser.add_argument(
+        "--difficulty",
+        type=_difficulty,
+        default=1.0,
+        help="difficulty in [0, 1] of the --procedural maps (default 1.0)",
+    )
+    parser.add_argument(
+        "--families",
+        type=_names,
+        default=None,
+        help="comma-separated families for --procedural (default: all but "
+        "'mixed': " + ",".join(f for f in FAMILIES if f != "mixed") + ")",
+    )
+    parser.add_argument(
+        "--procedural-seed",
+        type=_int,
+        default=0,
+        help="seed of the first --procedural map (default 0; seeds >= "
+        f"{HELD_OUT_SEED_MIN} are the held-out split)",
+    )
+    parser.add_argument(
+        "--hide-map",
+        action="store_true",
+        help="mark every obstacle unknown, so no policy has an a-priori map "
+        "(the workspaces are renamed <name>-Hidden)",
+    )
     return parser
 
 
@@ -158,16 +200,21 @@ def _prepare_out(parser: argparse.ArgumentParser, out: Path) -> None:
         with tempfile.TemporaryFile(dir=out):
             pass
     except OSError as exc:
-        parser.error(f"--out {out}: cannot write there ({exc.strerror or exc}); give a "
-                     f"writable folder")
+        parser.error(
+            f"--out {out}: cannot write there ({exc.strerror or exc}); give a writable folder"
+        )
 
 
 def _env_config(spec: WorkspaceSpec) -> dict[str, Any]:
     env = make_env(spec)
     try:
         u = unwrap(env)
-        return {"source": spec.workspace.source, **u.episode.as_keywords(),
-                "sensor": dataclasses.asdict(u.sensor), "drive": dataclasses.asdict(u.drive)}
+        return {
+            "source": spec.workspace.source,
+            **u.episode.as_keywords(),
+            "sensor": dataclasses.asdict(u.sensor),
+            "drive": dataclasses.asdict(u.drive),
+        }
     finally:
         env.close()
 
@@ -180,8 +227,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.procedural is not None:
             families = args.families or [f for f in FAMILIES if f != "mixed"]
-            workspaces = procedural_specs(args.procedural, families, args.procedural_seed,
-                                          args.difficulty)
+            workspaces = procedural_specs(
+                args.procedural, families, args.procedural_seed, args.difficulty
+            )
         else:
             workspaces = resolve_workspaces(args.workspaces)
         check_solvable(workspaces)
@@ -218,32 +266,52 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     out: Path = args.out
     config = {
-        "workspaces": [w.key for w in workspaces], "policies": args.policies,
-        "trials": args.trials, "seed": args.seed,
-        "trial_seed": "reset(seed=seed + k) for trial k", "hide_map": args.hide_map,
+        "workspaces": [w.key for w in workspaces],
+        "policies": args.policies,
+        "trials": args.trials,
+        "seed": args.seed,
+        "trial_seed": "reset(seed=seed + k) for trial k",
+        "hide_map": args.hide_map,
         "procedural": args.procedural is not None,
-        **({"procedural_count": args.procedural, "difficulty": args.difficulty,
-            "families": args.families or [f for f in FAMILIES if f != "mixed"],
-            "procedural_seed": args.procedural_seed,
-            "held_out": f"seeds >= {HELD_OUT_SEED_MIN} of every family, and every seed of "
-                        "the held-out families"} if args.procedural is not None else {}),
-        "env": env_config, "models": models,
-        "jobs": args.jobs, "cpu_count": os.cpu_count(),
+        **(
+            {
+                "procedural_count": args.procedural,
+                "difficulty": args.difficulty,
+                "families": args.families or [f for f in FAMILIES if f != "mixed"],
+                "procedural_seed": args.procedural_seed,
+                "held_out": f"seeds >= {HELD_OUT_SEED_MIN} of every family, and every seed of "
+                "the held-out families",
+            }
+            if args.procedural is not None
+            else {}
+        ),
+        "env": env_config,
+        "models": models,
+        "jobs": args.jobs,
+        "cpu_count": os.cpu_count(),
         "wall_time_s": time.perf_counter() - start,
     }
     retired, moved_to = outputs.retire_previous_run(out)
     if retired:
-        where = f"moved the previous run's outputs to {moved_to}" if moved_to else \
-            f"deleted the previous run's outputs in {out}"
-        print(f"hvff-bench: {where} ({len(retired)} files: "
-              f"{', '.join(str(p.relative_to(out)) for p in retired)})", file=sys.stderr)
+        where = (
+            f"moved the previous run's outputs to {moved_to}"
+            if moved_to
+            else f"deleted the previous run's outputs in {out}"
+        )
+        print(
+            f"hvff-bench: {where} ({len(retired)} files: "
+            f"{', '.join(str(p.relative_to(out)) for p in retired)})",
+            file=sys.stderr,
+        )
     warnings = outputs.write_outputs(out, workspaces, args.policies, runs, config)
     for warning in warnings:
         print(f"hvff-bench: warning: {warning}", file=sys.stderr)
-    print(f"hvff-bench: {len(runs)} episodes in {config['wall_time_s']:.1f} s; wrote "
-          f"{out}/episodes.csv, metrics.md, summary.json, table.md, figures/"
-          + (f" ({len(warnings)} figure(s) missing, see the warnings)" if warnings else ""),
-          file=sys.stderr)
+    print(
+        f"hvff-bench: {len(runs)} episodes in {config['wall_time_s']:.1f} s; wrote "
+        f"{out}/episodes.csv, metrics.md, summary.json, table.md, figures/"
+        + (f" ({len(warnings)} figure(s) missing, see the warnings)" if warnings else ""),
+        file=sys.stderr,
+    )
     return 0
 
 

@@ -81,15 +81,20 @@ def _bar(x0: float, y0: float, x1: float, y1: float) -> Polygon:
     return box(min(x0, x1), min(y0, y1), max(x0, x1), max(y0, y1))
 
 
-def _u(cx: float, y_mouth: float, width_m: float, depth_m: float, gap_m: float = 0.0,
-       opening: str = "down") -> list[Polygon]:
+def _u(
+    cx: float,
+    y_mouth: float,
+    width_m: float,
+    depth_m: float,
+    gap_m: float = 0.0,
+    opening: str = "down",
+) -> list[Polygon]:
     """A U of three bars, inner width ``width_m``, arms ``depth_m`` long, opening down (or up)
     at ``y_mouth``; ``gap_m > 0`` leaves that gap at both corners (separate bars)."""
     sign = 1.0 if opening == "down" else -1.0
     half = 0.5 * width_m
     y_back = y_mouth + sign * depth_m
-    back = _bar(cx - half - BAR_M + gap_m, y_back, cx + half + BAR_M - gap_m,
-                y_back + sign * BAR_M)
+    back = _bar(cx - half - BAR_M + gap_m, y_back, cx + half + BAR_M - gap_m, y_back + sign * BAR_M)
     arm_end = y_back - sign * gap_m
     left = _bar(cx - half - BAR_M, y_mouth, cx - half, arm_end)
     right = _bar(cx + half, y_mouth, cx + half + BAR_M, arm_end)
@@ -132,8 +137,12 @@ def _draw_wall_corner(rng: np.random.Generator, w: float, h: float, d: float) ->
         obstacles.append(_bar(length - BAR_M, y - depth, length, y - gap))
     start = (_uniform(rng, 0.3, 0.7) * length, _uniform(rng, 1.2, y - 2.8))
     goal = (_uniform(rng, 0.8, 0.3 * length), _uniform(rng, y + 2.0, h - 1.2))
-    return obstacles, start, goal, f"bar {length:.1f} m on a side wall" + (" with a lip" if lip
-                                                                            else "")
+    return (
+        obstacles,
+        start,
+        goal,
+        f"bar {length:.1f} m on a side wall" + (" with a lip" if lip else ""),
+    )
 
 
 def _draw_split_u(rng: np.random.Generator, w: float, h: float, d: float) -> Draw:
@@ -170,9 +179,11 @@ def _draw_dead_end(rng: np.random.Generator, w: float, h: float, d: float) -> Dr
     cx = 0.5 * w + _uniform(rng, -2.0, 2.0)
     y0 = _uniform(rng, 2.5, 3.5)
     half = 0.5 * inner
-    walls = [_bar(cx - half - BAR_M, y0, cx - half, y0 + length),
-             _bar(cx + half, y0, cx + half + BAR_M, y0 + length),
-             _bar(cx - half - BAR_M, y0 + length, cx + half + BAR_M, y0 + length + BAR_M)]
+    walls = [
+        _bar(cx - half - BAR_M, y0, cx - half, y0 + length),
+        _bar(cx + half, y0, cx + half + BAR_M, y0 + length),
+        _bar(cx - half - BAR_M, y0 + length, cx + half + BAR_M, y0 + length + BAR_M),
+    ]
     start = (cx + _uniform(rng, -0.05, 0.05), y0 + length - _uniform(rng, 0.8, 1.2))
     goal = (cx + _uniform(rng, -2.5, 2.5), _uniform(rng, y0 + length + 2.0, h - 1.2))
     return walls, start, goal, f"start in a 1.2 m dead-end corridor {length:.1f} m long"
@@ -242,8 +253,9 @@ def is_held_out(family: str, seed: int) -> bool:
     return seed >= HELD_OUT_SEED_MIN or family in HELD_OUT_FAMILIES
 
 
-def _transform(rng: np.random.Generator, w: float, h: float
-               ) -> tuple[Callable[[float, float], tuple[float, float]], tuple[float, float]]:
+def _transform(
+    rng: np.random.Generator, w: float, h: float
+) -> tuple[Callable[[float, float], tuple[float, float]], tuple[float, float]]:
     """A random mirror (and transpose on a square field): canonical -> field frame."""
     fx, fy = bool(rng.integers(2)), bool(rng.integers(2))
     swap = w == h and bool(rng.integers(2))
@@ -255,18 +267,24 @@ def _transform(rng: np.random.Generator, w: float, h: float
     return apply, ((h, w) if swap else (w, h))
 
 
-def _solvable(size_m: tuple[float, float], polygons: list[Polygon], start: tuple[float, float],
-              goal: tuple[float, float]) -> bool:
+def _solvable(
+    size_m: tuple[float, float],
+    polygons: list[Polygon],
+    start: tuple[float, float],
+    goal: tuple[float, float],
+) -> bool:
     scene = Scene.of(size_m, polygons, 0.5 * ROBOT_DIAMETER_M)
     try:
-        return path_exists(scene, start, goal, cell_m=SOLVE_CELL_M, margin_m=DEFAULT_MARGIN_M,
-                           approx="under")
+        return path_exists(
+            scene, start, goal, cell_m=SOLVE_CELL_M, margin_m=DEFAULT_MARGIN_M, approx="under"
+        )
     except ValueError:  # start or goal cell blocked at this margin
         return False
 
 
-def _clear(size_m: tuple[float, float], polygons: list[Polygon], p: tuple[float, float],
-           clearance_m: float) -> bool:
+def _clear(
+    size_m: tuple[float, float], polygons: list[Polygon], p: tuple[float, float], clearance_m: float
+) -> bool:
     w, h = size_m
     x, y = p
     if min(x, y, w - x, h - y) < clearance_m:
@@ -306,8 +324,11 @@ def family_workspace(family: str, seed: int, difficulty: float = 1.0) -> Workspa
     rng = np.random.default_rng([int(seed), sum(map(ord, family))])
     chosen = family
     if family == "mixed":
-        pool = [*DRAWS, "procedural"] if seed >= HELD_OUT_SEED_MIN else \
-            [*TUNING_FAMILIES, "procedural"]
+        pool = (
+            [*DRAWS, "procedural"]
+            if seed >= HELD_OUT_SEED_MIN
+            else [*TUNING_FAMILIES, "procedural"]
+        )
         chosen = str(pool[int(rng.integers(len(pool)))])
         if chosen == "procedural":
             ws = generate_workspace(int(seed), ProceduralParams(difficulty=difficulty))
@@ -316,8 +337,9 @@ def family_workspace(family: str, seed: int, difficulty: float = 1.0) -> Workspa
         w, h = FIELDS_M[int(rng.integers(len(FIELDS_M)))]
         polys, start, goal, note = DRAWS[chosen](rng, w, h, difficulty)
         apply, size = _transform(rng, w, h)
-        moved = [_clip(Polygon([apply(x, y) for x, y in p.exterior.coords[:-1]]), size)
-                 for p in polys]
+        moved = [
+            _clip(Polygon([apply(x, y) for x, y in p.exterior.coords[:-1]]), size) for p in polys
+        ]
         if any(p is None for p in moved):
             continue
         obstacles = [p for p in moved if p is not None]
@@ -330,26 +352,36 @@ def family_workspace(family: str, seed: int, difficulty: float = 1.0) -> Workspa
         heading += float(_uniform(rng, -30.0, 30.0))
         split = "held-out" if is_held_out(family, seed) else "tuning"
         data: dict[str, Any] = {
-            "format": "hvff-workspace/1", "name": name,
-            "description": (f"Trap family '{chosen}'" + (" (via 'mixed')" if family == "mixed"
-                                                         else "")
-                            + f" (hvff_gym.bench.families), seed {seed}, attempt {attempt}, "
-                            f"difficulty {difficulty:g}, {split} split: {note}; every "
-                            f"obstacle known; solvable at the oracle's margin "
-                            f"{DEFAULT_MARGIN_M:g} m."),
-            "size_m": list(size), "robot_diameter_m": ROBOT_DIAMETER_M,
+            "format": "hvff-workspace/1",
+            "name": name,
+            "description": (
+                f"Trap family '{chosen}'"
+                + (" (via 'mixed')" if family == "mixed" else "")
+                + f" (hvff_gym.bench.families), seed {seed}, attempt {attempt}, "
+                f"difficulty {difficulty:g}, {split} split: {note}; every "
+                f"obstacle known; solvable at the oracle's margin "
+                f"{DEFAULT_MARGIN_M:g} m."
+            ),
+            "size_m": list(size),
+            "robot_diameter_m": ROBOT_DIAMETER_M,
             "start": {"x": round(s[0], 3), "y": round(s[1], 3), "heading_deg": round(heading, 1)},
             "goal": {"x": round(g[0], 3), "y": round(g[1], 3)},
-            "obstacles": [{"vertices": [[round(x, 3), round(y, 3)]
-                                        for x, y in p.exterior.coords[:-1]], "known": True}
-                          for p in obstacles],
+            "obstacles": [
+                {
+                    "vertices": [[round(x, 3), round(y, 3)] for x, y in p.exterior.coords[:-1]],
+                    "known": True,
+                }
+                for p in obstacles
+            ],
         }
         try:
             return Workspace.from_dict(data, source=f"<{name}>")
         except ValueError:
             continue
-    raise ValueError(f"family_workspace({family!r}, seed={seed}): no solvable draw in "
-                     f"{MAX_ATTEMPTS} attempts at difficulty {difficulty:g}")
+    raise ValueError(
+        f"family_workspace({family!r}, seed={seed}): no solvable draw in "
+        f"{MAX_ATTEMPTS} attempts at difficulty {difficulty:g}"
+    )
 
 
 def family_of(workspace_name: str) -> tuple[str, int]:
@@ -360,8 +392,9 @@ def family_of(workspace_name: str) -> tuple[str, int]:
     return family, int(seed)
 
 
-def procedural_workspaces(count: int, families: tuple[str, ...] | list[str], seed: int = 0,
-                          difficulty: float = 1.0) -> list[Workspace]:
+def procedural_workspaces(
+    count: int, families: tuple[str, ...] | list[str], seed: int = 0, difficulty: float = 1.0
+) -> list[Workspace]:
     """``count`` maps, the families taken in turn, map ``i`` drawn with seed ``seed + i``."""
     fams = list(families)
     if not fams:

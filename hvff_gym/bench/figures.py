@@ -49,8 +49,12 @@ def _save(fig: Any, path: Path) -> None:
     from hvff_gym import __version__
 
     software = f"{SOFTWARE_TAG} (hvff-gym {__version__})"
-    atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight",
-                                               metadata={"Software": software}))
+    atomic_write(
+        path,
+        lambda tmp: fig.savefig(
+            tmp, format="png", dpi=110, bbox_inches="tight", metadata={"Software": software}
+        ),
+    )
 
 
 def workspace_figure(path: Path, workspace: Workspace, runs: list[EpisodeRun]) -> None:
@@ -62,48 +66,104 @@ def workspace_figure(path: Path, workspace: Workspace, runs: list[EpisodeRun]) -
     w, h = workspace.size_m
     fig, ax = plt.subplots(figsize=(6.0, 6.0 * h / w + 0.6))
     try:
-        ax.add_patch(MplPolygon([(0, 0), (w, 0), (w, h), (0, h)], closed=True, fill=False,
-                                edgecolor="black", linewidth=2))
+        ax.add_patch(
+            MplPolygon(
+                [(0, 0), (w, 0), (w, h), (0, h)],
+                closed=True,
+                fill=False,
+                edgecolor="black",
+                linewidth=2,
+            )
+        )
         for obstacle in workspace.obstacles:
             if obstacle.known:
-                patch = MplPolygon(obstacle.vertices, closed=True, facecolor="0.45",
-                                   edgecolor="0.2")
+                patch = MplPolygon(
+                    obstacle.vertices, closed=True, facecolor="0.45", edgecolor="0.2"
+                )
             else:
-                patch = MplPolygon(obstacle.vertices, closed=True, facecolor="0.85",
-                                   edgecolor="0.3", hatch="///", linestyle="--")
+                patch = MplPolygon(
+                    obstacle.vertices,
+                    closed=True,
+                    facecolor="0.85",
+                    edgecolor="0.3",
+                    hatch="///",
+                    linestyle="--",
+                )
             ax.add_patch(patch)
         labels = short_labels([run.episode.policy for run in runs])
         for i, (run, label) in enumerate(zip(runs, labels, strict=True)):
             colour = _COLOURS[i % len(_COLOURS)]
             e = run.episode
             if run.trajectory.size:
-                ax.plot(run.trajectory[:, 0], run.trajectory[:, 1], color=colour, linewidth=1.6,
-                        linestyle=_STYLES[i % len(_STYLES)], label=f"{label} ({e.outcome})")
+                ax.plot(
+                    run.trajectory[:, 0],
+                    run.trajectory[:, 1],
+                    color=colour,
+                    linewidth=1.6,
+                    linestyle=_STYLES[i % len(_STYLES)],
+                    label=f"{label} ({e.outcome})",
+                )
             if run.virtual_goals:
                 xs, ys = zip(*run.virtual_goals, strict=True)
-                ax.plot(xs, ys, linestyle="none", marker="X", markersize=8, color=colour,
-                        markeredgecolor="black", label=f"{label} virtual goals")
+                ax.plot(
+                    xs,
+                    ys,
+                    linestyle="none",
+                    marker="X",
+                    markersize=8,
+                    color=colour,
+                    markeredgecolor="black",
+                    label=f"{label} virtual goals",
+                )
             if run.virtual_obstacle is not None:
                 (ax_, ay), (bx, by) = run.virtual_obstacle
-                ax.plot([ax_, bx], [ay, by], color=colour, linewidth=4, alpha=0.7,
-                        solid_capstyle="butt", label=f"{label} virtual obstacle")
+                ax.plot(
+                    [ax_, bx],
+                    [ay, by],
+                    color=colour,
+                    linewidth=4,
+                    alpha=0.7,
+                    solid_capstyle="butt",
+                    label=f"{label} virtual obstacle",
+                )
         if runs:
             e = runs[0].episode
-            ax.plot([e.start_x_m], [e.start_y_m], marker="o", color="black", markersize=7,
-                    linestyle="none", label="start (trial 0)")
-        ax.add_patch(Circle((workspace.goal.x, workspace.goal.y), 0.3, facecolor="#009E73",
-                            edgecolor="black", alpha=0.8, label="goal"))
+            ax.plot(
+                [e.start_x_m],
+                [e.start_y_m],
+                marker="o",
+                color="black",
+                markersize=7,
+                linestyle="none",
+                label="start (trial 0)",
+            )
+        ax.add_patch(
+            Circle(
+                (workspace.goal.x, workspace.goal.y),
+                0.3,
+                facecolor="#009E73",
+                edgecolor="black",
+                alpha=0.8,
+                label="goal",
+            )
+        )
         ax.plot([], [], marker="s", color="0.45", linestyle="none", label="known obstacle")
-        ax.plot([], [], marker="s", color="0.85", markeredgecolor="0.3", linestyle="none",
-                label="unknown obstacle")
+        ax.plot(
+            [],
+            [],
+            marker="s",
+            color="0.85",
+            markeredgecolor="0.3",
+            linestyle="none",
+            label="unknown obstacle",
+        )
         ax.set_xlim(-0.2, w + 0.2)
         ax.set_ylim(-0.2, h + 0.2)
         ax.set_aspect("equal")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.set_title(f"{workspace.name}: trajectories of trial 0")
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=7,
-                  frameon=False)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=7, frameon=False)
         _save(fig, path)
     finally:
         plt.close(fig)
@@ -117,9 +177,8 @@ def short_labels(policies: list[str]) -> list[str]:
     for spec in policies:
         label = spec
         if spec.startswith(PPO_PREFIX):
-            path = PurePath(spec[len(PPO_PREFIX):])
-            name = path.parent.name if path.name == "model.zip" and path.parent.name \
-                else path.name
+            path = PurePath(spec[len(PPO_PREFIX) :])
+            name = path.parent.name if path.name == "model.zip" and path.parent.name else path.name
             label = PPO_PREFIX + name
         elif ":" in spec:
             module, _, cls = spec.partition(":")
@@ -130,6 +189,7 @@ def short_labels(policies: list[str]) -> list[str]:
 
 def text_colour(rgba: tuple[float, float, float, float]) -> str:
     """``"white"`` on a dark cell, ``"black"`` on a light one (relative luminance, sRGB)."""
+
     def linear(c: float) -> float:
         return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
 
@@ -143,8 +203,7 @@ def _percent(value: float) -> str:
     return f"{value:.0f}" if abs(value - round(value)) < 0.05 else f"{value:.1f}"
 
 
-def success_heatmap(summary: dict[str, dict[str, dict[str, Any]]],
-                    policies: list[str]) -> Any:
+def success_heatmap(summary: dict[str, dict[str, dict[str, Any]]], policies: list[str]) -> Any:
     """The success heat map as a matplotlib figure (close it after use).
 
     Rows are the workspaces and columns the policies, in the report's order; each cell is
@@ -152,8 +211,9 @@ def success_heatmap(summary: dict[str, dict[str, dict[str, Any]]],
     """
     plt = _pyplot()
     workspaces = list(summary)
-    rates = np.array([[100.0 * summary[w][p]["success_rate"] for p in policies]
-                      for w in workspaces], dtype=float)
+    rates = np.array(
+        [[100.0 * summary[w][p]["success_rate"] for p in policies] for w in workspaces], dtype=float
+    )
     labels = short_labels(policies)
     longest = max((len(w) for w in workspaces), default=8)
     width = 1.6 + 0.07 * longest + 0.75 * len(policies)
@@ -164,8 +224,15 @@ def success_heatmap(summary: dict[str, dict[str, dict[str, Any]]],
     for row in range(len(workspaces)):
         for col in range(len(policies)):
             value = rates[row, col]
-            ax.text(col, row, _percent(value), ha="center", va="center", fontsize=9,
-                    color=text_colour(cmap(value / 100.0)))
+            ax.text(
+                col,
+                row,
+                _percent(value),
+                ha="center",
+                va="center",
+                fontsize=9,
+                color=text_colour(cmap(value / 100.0)),
+            )
     ax.set_xticks(range(len(policies)), labels, rotation=30, ha="right")
     ax.set_yticks(range(len(workspaces)), workspaces)
     ax.tick_params(length=0)
@@ -182,8 +249,9 @@ def success_heatmap(summary: dict[str, dict[str, dict[str, Any]]],
     return fig
 
 
-def success_figure(path: Path, summary: dict[str, dict[str, dict[str, Any]]],
-                   policies: list[str]) -> None:
+def success_figure(
+    path: Path, summary: dict[str, dict[str, dict[str, Any]]], policies: list[str]
+) -> None:
     """Write :func:`success_heatmap` to ``path``."""
     plt = _pyplot()
     fig = success_heatmap(summary, policies)

@@ -102,8 +102,7 @@ def wilson_interval(successes: int, trials: int, z: float = WILSON_Z) -> tuple[f
     if trials <= 0:
         raise ValueError(f"wilson_interval: trials must be >= 1, got {trials}")
     if not 0 <= successes <= trials:
-        raise ValueError(f"wilson_interval: successes must be in [0, {trials}], got "
-                         f"{successes}")
+        raise ValueError(f"wilson_interval: successes must be in [0, {trials}], got {successes}")
     p = successes / trials
     denom = 1.0 + z * z / trials
     centre = (p + z * z / (2 * trials)) / denom
@@ -122,8 +121,16 @@ def smoothness_rad_per_m(headings_rad: np.ndarray, path_length_m: float) -> floa
     return float(np.sum(np.abs(dh)) / path_length_m)
 
 
-def measure(run: Rollout, *, workspace: str, policy: str, trial: int, seed: int,
-            goal_radius_m: float, full_reference_length_m: float | None) -> Episode:
+def measure(
+    run: Rollout,
+    *,
+    workspace: str,
+    policy: str,
+    trial: int,
+    seed: int,
+    goal_radius_m: float,
+    full_reference_length_m: float | None,
+) -> Episode:
     """An episode's metrics, from its :class:`~hvff_gym.policies.rollout.Rollout`.
 
     Args:
@@ -143,9 +150,17 @@ def measure(run: Rollout, *, workspace: str, policy: str, trial: int, seed: int,
         efficiency = reference / path_m if path_m > 0 else None
     times = run.decision_ms
     return Episode(
-        workspace=workspace, policy=policy, trial=trial, seed=seed,
-        start_x_m=x0, start_y_m=y0, start_heading_rad=h0, outcome=run.outcome,
-        steps=run.steps, path_length_m=path_m, reference_length_m=reference,
+        workspace=workspace,
+        policy=policy,
+        trial=trial,
+        seed=seed,
+        start_x_m=x0,
+        start_y_m=y0,
+        start_heading_rad=h0,
+        outcome=run.outcome,
+        steps=run.steps,
+        path_length_m=path_m,
+        reference_length_m=reference,
         path_efficiency=efficiency,
         time_to_goal_s=float(info["time_s"]) if success else None,
         smoothness_rad_per_m=smoothness_rad_per_m(run.poses[:, 2], path_m),

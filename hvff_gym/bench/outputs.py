@@ -37,8 +37,13 @@ PREVIOUS_DIR = "previous"
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
-def write_outputs(out: Path, workspaces: list[WorkspaceSpec], policies: list[str],
-                  runs: list[EpisodeRun], config: dict[str, Any]) -> list[str]:
+def write_outputs(
+    out: Path,
+    workspaces: list[WorkspaceSpec],
+    policies: list[str],
+    runs: list[EpisodeRun],
+    config: dict[str, Any],
+) -> list[str]:
     """Write every output of a run into ``out`` (which must exist): data, then figures.
 
     Args:
@@ -86,8 +91,7 @@ def write_outputs(out: Path, workspaces: list[WorkspaceSpec], policies: list[str
 
 
 def _figure_warning(name: str, exc: Exception) -> str:
-    hint = (" (pip install 'hvff_gym[plot]' for the figures)"
-            if isinstance(exc, ImportError) else "")
+    hint = " (pip install 'hvff_gym[plot]' for the figures)" if isinstance(exc, ImportError) else ""
     return f"{FIGURES_DIR}/{name} not written: {type(exc).__name__}: {exc}{hint}"
 
 
@@ -131,12 +135,14 @@ def run_files(folder: Path) -> list[Path]:
     found = [folder / n for n in DATA_FILES if (folder / n).is_file()]
     figs = folder / FIGURES_DIR
     if figs.is_dir():
-        listed = {SUCCESS_FIGURE} | {figures.figure_name(w)
-                                     for w in _listed_workspaces(folder / "summary.json")}
+        listed = {SUCCESS_FIGURE} | {
+            figures.figure_name(w) for w in _listed_workspaces(folder / "summary.json")
+        }
         for path in sorted(figs.glob("*.png")):
             software = _png_software(path) or ""
-            if path.is_file() and (path.name in listed
-                                   or software.startswith(figures.SOFTWARE_TAG)):
+            if path.is_file() and (
+                path.name in listed or software.startswith(figures.SOFTWARE_TAG)
+            ):
                 found.append(path)
     return found
 

@@ -53,8 +53,7 @@ class Progress:
         if _is_terminal(self.stream) and importlib.util.find_spec("tqdm") is not None:
             # Through importlib: tqdm ships no type stubs.
             tqdm = importlib.import_module("tqdm").tqdm
-            self._bar = tqdm(total=len(tasks), unit="episode", file=self.stream,
-                             desc="hvff-bench")
+            self._bar = tqdm(total=len(tasks), unit="episode", file=self.stream, desc="hvff-bench")
 
     def update(self, run: EpisodeRun) -> None:
         """Count one finished episode; print its cell's line if that was the cell's last."""
@@ -69,10 +68,13 @@ class Progress:
         self._cells_done += 1
         n = self._trials[cell]
         elapsed_s = time.perf_counter() - self._start
-        print(f"hvff-bench: {cell[0]} {cell[1]} {n}/{n} trials, "
-              f"{100.0 * self._successes[cell] / n:.1f} % success "
-              f"[{self._cells_done}/{len(self._trials)} cells, {elapsed_s:.0f} s]",
-              file=self.stream, flush=True)
+        print(
+            f"hvff-bench: {cell[0]} {cell[1]} {n}/{n} trials, "
+            f"{100.0 * self._successes[cell] / n:.1f} % success "
+            f"[{self._cells_done}/{len(self._trials)} cells, {elapsed_s:.0f} s]",
+            file=self.stream,
+            flush=True,
+        )
 
     def close(self) -> None:
         """Close the bar, if any."""
@@ -82,6 +84,10 @@ class Progress:
     def __enter__(self) -> Progress:
         return self
 
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
-                 tb: TracebackType | None) -> None:
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
         self.close()

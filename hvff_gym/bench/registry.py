@@ -93,8 +93,11 @@ class WorkspaceSpec:
 
 def _differences(ws: Workspace, ref: Workspace) -> list[str]:
     """The parts of the map in which ``ws`` differs from ``ref`` (the description aside)."""
-    diff = [f for f in ("size_m", "robot_diameter_m", "start", "goal")
-            if getattr(ws, f) != getattr(ref, f)]
+    diff = [
+        f
+        for f in ("size_m", "robot_diameter_m", "start", "goal")
+        if getattr(ws, f) != getattr(ref, f)
+    ]
     if [o.vertices for o in ws.obstacles] != [o.vertices for o in ref.obstacles]:
         diff.append("obstacles")
     elif [o.known for o in ws.obstacles] != [o.known for o in ref.obstacles]:
@@ -124,8 +127,9 @@ def check_not_impostor(ws: Workspace) -> None:
     diff = _differences(ws, ref)
     if not diff:
         return
-    stem = "".join(c if (c.isascii() and c.isalnum()) or c in "_-" else "_"
-                   for c in Path(ws.source).stem)
+    stem = "".join(
+        c if (c.isascii() and c.isalnum()) or c in "_-" else "_" for c in Path(ws.source).stem
+    )
     taken = {*shipped, *(n + HIDDEN_SUFFIX for n in shipped)}
     free = stem if stem and stem not in taken else f"{ws.name}-custom"
     shown = f"{base} with --hide-map" if hidden else base
@@ -133,7 +137,8 @@ def check_not_impostor(ws: Workspace) -> None:
         f"{ws.source}: name '{ws.name}' is a shipped workspace's, but this map differs from "
         f"the shipped {shown} ({', '.join(diff)}); the paper's values and the {base} PPO "
         f"specialist belong to the shipped map only: give the file another name, e.g. "
-        f"\"name\": \"{free}\"")
+        f'"name": "{free}"'
+    )
 
 
 def resolve_workspaces(values: list[str]) -> list[WorkspaceSpec]:
@@ -149,8 +154,10 @@ def resolve_workspaces(values: list[str]) -> list[WorkspaceSpec]:
     for value in values:
         is_path = value.endswith(".json") or "/" in value or "\\" in value or Path(value).exists()
         if value not in shipped and not is_path:
-            raise BenchInputError(f"unknown workspace '{value}';{did_you_mean(value, shipped)} "
-                                  f"valid names: {', '.join(shipped)} (or a path to a .json file)")
+            raise BenchInputError(
+                f"unknown workspace '{value}';{did_you_mean(value, shipped)} "
+                f"valid names: {', '.join(shipped)} (or a path to a .json file)"
+            )
         try:
             ws = load_workspace(value)
         except WorkspaceError as exc:
@@ -161,8 +168,10 @@ def resolve_workspaces(values: list[str]) -> list[WorkspaceSpec]:
     keys = [s.key for s in specs]
     duplicates = sorted({k for k in keys if keys.count(k) > 1})
     if duplicates:
-        raise BenchInputError(f"workspace name(s) given twice: {', '.join(duplicates)}; each "
-                              f"workspace's 'name' must be unique in one run")
+        raise BenchInputError(
+            f"workspace name(s) given twice: {', '.join(duplicates)}; each "
+            f"workspace's 'name' must be unique in one run"
+        )
     return specs
 
 
@@ -189,7 +198,8 @@ def check_solvable(specs: list[WorkspaceSpec]) -> None:
                 f"goal ({goal[0]:g}, {goal[1]:g}) for the robot's diameter "
                 f"{ws.robot_diameter_m:g} m (the oracle's grid planner finds none, even "
                 f"touching the obstacles): the workspace is valid but cannot be solved; open "
-                f"a passage wider than the robot") from None
+                f"a passage wider than the robot"
+            ) from None
 
 
 def hide_maps(specs: list[WorkspaceSpec]) -> list[WorkspaceSpec]:
@@ -245,9 +255,13 @@ def specialist_workspaces() -> list[str]:
         return []
     names = []
     for d in root.iterdir():
-        if (d / "model.zip").is_file() and d.name.startswith("HVFF-") and d.name.endswith(
-                "-v0") and d.name != _GENERALIST_ENV_ID:
-            names.append(d.name[len("HVFF-"):-len("-v0")])
+        if (
+            (d / "model.zip").is_file()
+            and d.name.startswith("HVFF-")
+            and d.name.endswith("-v0")
+            and d.name != _GENERALIST_ENV_ID
+        ):
+            names.append(d.name[len("HVFF-") : -len("-v0")])
     return sorted(names)
 
 
@@ -258,14 +272,16 @@ def rl_available() -> bool:
 
 def shipped_ppo_available() -> bool:
     """Whether ``ppo`` and ``ppo-general`` can run: SB3 installed and the models present."""
-    return (rl_available() and shipped_model_path(PPO_GENERALIST).is_file()
-            and bool(specialist_workspaces()))
+    return (
+        rl_available()
+        and shipped_model_path(PPO_GENERALIST).is_file()
+        and bool(specialist_workspaces())
+    )
 
 
 def missing_specialists(workspaces: list[WorkspaceSpec]) -> list[str]:
     """The workspaces (their keys) for which no ``ppo`` specialist is shipped."""
-    return [w.key for w in workspaces
-            if not shipped_model_path(PPO_SPECIALIST, w.key).is_file()]
+    return [w.key for w in workspaces if not shipped_model_path(PPO_SPECIALIST, w.key).is_file()]
 
 
 def check_policy_workspaces(policies: list[str], workspaces: list[WorkspaceSpec]) -> None:
@@ -283,7 +299,8 @@ def check_policy_workspaces(policies: list[str], workspaces: list[WorkspaceSpec]
             f"policy 'ppo' has no shipped specialist for workspace(s) {', '.join(missing)} "
             f"(looked in {models_dir() / 'ppo'}); specialists exist for "
             f"{', '.join(have) or 'none'}; use ppo-general, or train one with "
-            f"python -m baselines.train --env HVFF-<name>-v0")
+            f"python -m baselines.train --env HVFF-<name>-v0"
+        )
 
 
 def vecnormalize_beside(model_path: Path) -> Path | None:
@@ -298,7 +315,7 @@ def model_files(policy: str, workspace_name: str) -> tuple[Path, Path | None] | 
     if policy in SHIPPED_PPO:
         model = shipped_model_path(policy, workspace_name)
     elif policy.startswith(PPO_PREFIX):
-        model = Path(policy[len(PPO_PREFIX):])
+        model = Path(policy[len(PPO_PREFIX) :])
     else:
         return None
     return model, vecnormalize_beside(model)
@@ -322,8 +339,11 @@ class SB3Policy:
 
         self.model = PPO.load(path, device="cpu")
         self.normalizer: Any = None
-        stats = (Path(vecnormalize_path) if vecnormalize_path is not None
-                 else vecnormalize_beside(Path(path)))
+        stats = (
+            Path(vecnormalize_path)
+            if vecnormalize_path is not None
+            else vecnormalize_beside(Path(path))
+        )
         if stats is not None and vecnormalize_path is not None and not stats.is_file():
             raise FileNotFoundError(f"SB3Policy: no VecNormalize statistics at {stats}")
         if stats is not None:
@@ -350,14 +370,18 @@ def _import_class(spec: str) -> type:
     try:
         module = importlib.import_module(module_name)
     except ImportError as exc:
-        raise BenchInputError(f"policy '{spec}': cannot import module '{module_name}' ({exc}); "
-                              f"check that it is on PYTHONPATH") from None
+        raise BenchInputError(
+            f"policy '{spec}': cannot import module '{module_name}' ({exc}); "
+            f"check that it is on PYTHONPATH"
+        ) from None
     cls = getattr(module, attr, None)
     if not isinstance(cls, type):
         raise BenchInputError(f"policy '{spec}': module '{module_name}' has no class '{attr}'")
     if not (callable(getattr(cls, "reset", None)) and callable(getattr(cls, "act", None))):
-        raise BenchInputError(f"policy '{spec}': class '{attr}' needs reset(obs, info, *, "
-                              f"seed=None) and act(obs, info) methods")
+        raise BenchInputError(
+            f"policy '{spec}': class '{attr}' needs reset(obs, info, *, "
+            f"seed=None) and act(obs, info) methods"
+        )
     return cls
 
 
@@ -371,24 +395,31 @@ def validate_policy(spec: str) -> None:
         return
     if spec in SHIPPED_PPO:
         if not rl_available():
-            raise BenchInputError(f"policy '{spec}' needs stable-baselines3: pip install "
-                                  f"'hvff_gym[rl]' (and torch==2.13.0 first for the CPU wheel)")
+            raise BenchInputError(
+                f"policy '{spec}' needs stable-baselines3: pip install "
+                f"'hvff_gym[rl]' (and torch==2.13.0 first for the CPU wheel)"
+            )
         if spec == PPO_GENERALIST and not shipped_model_path(spec).is_file():
-            raise BenchInputError(f"policy '{spec}': no model at {shipped_model_path(spec)}; "
-                                  f"set {MODELS_DIR_ENV} to the folder holding ppo/")
+            raise BenchInputError(
+                f"policy '{spec}': no model at {shipped_model_path(spec)}; "
+                f"set {MODELS_DIR_ENV} to the folder holding ppo/"
+            )
         return
     if spec.startswith(PPO_PREFIX):
-        path = Path(spec[len(PPO_PREFIX):])
+        path = Path(spec[len(PPO_PREFIX) :])
         if not path.is_file():
-            raise BenchInputError(f"policy '{spec}': no model file '{path}'; give the .zip "
-                                  f"written by PPO.save")
+            raise BenchInputError(
+                f"policy '{spec}': no model file '{path}'; give the .zip written by PPO.save"
+            )
         return
     if ":" in spec:
         _import_class(spec)
         return
     names = sorted(SCRIPTED_POLICIES) + list(SHIPPED_PPO)
-    raise BenchInputError(f"unknown policy '{spec}';{did_you_mean(spec, names)} valid names: "
-                          f"{', '.join(names)}, ppo:<model.zip> or <module>:<Class>")
+    raise BenchInputError(
+        f"unknown policy '{spec}';{did_you_mean(spec, names)} valid names: "
+        f"{', '.join(names)}, ppo:<model.zip> or <module>:<Class>"
+    )
 
 
 def make_policy(spec: str, env: gym.Env) -> Policy:

@@ -40,8 +40,16 @@ PAPER_TABLE2: dict[str, tuple[float, float, float, float]] = {
 }
 """Success rates [%] reported in the paper's Table 2, per workspace, in PAPER_COLUMNS order."""
 
-_VERSIONED = ("hvff-gym", "gymnasium", "numpy", "pymunk", "shapely", "numba",
-              "stable-baselines3", "torch")
+_VERSIONED = (
+    "hvff-gym",
+    "gymnasium",
+    "numpy",
+    "pymunk",
+    "shapely",
+    "numba",
+    "stable-baselines3",
+    "torch",
+)
 
 
 def _create_temporary(path: Path) -> Path:
@@ -79,6 +87,7 @@ def atomic_write(path: Path, write: Callable[[str], None]) -> None:
 
 def write_text(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` atomically (UTF-8)."""
+
     def write(tmp: str) -> None:
         Path(tmp).write_text(text, encoding="utf-8")
 
@@ -125,15 +134,18 @@ def models_config(policies: list[str], workspaces: list[str]) -> dict[str, Any]:
             if files is None:
                 break
             model, stats = files
-            per_workspace[workspace] = {**_file_record(model), "vecnormalize": (
-                None if stats is None else _file_record(stats))}
+            per_workspace[workspace] = {
+                **_file_record(model),
+                "vecnormalize": (None if stats is None else _file_record(stats)),
+            }
         if per_workspace:
             models[policy] = per_workspace
     return models
 
 
-def summarise(runs: list[EpisodeRun], workspaces: list[str],
-              policies: list[str]) -> dict[str, dict[str, dict[str, Any]]]:
+def summarise(
+    runs: list[EpisodeRun], workspaces: list[str], policies: list[str]
+) -> dict[str, dict[str, dict[str, Any]]]:
     """``{workspace: {policy: aggregate}}`` in the given order."""
     groups: dict[tuple[str, str], list[EpisodeRun]] = {}
     for run in runs:
@@ -152,8 +164,9 @@ def _clean(value: Any) -> Any:
     return value
 
 
-def summary_json(summary: dict[str, Any], config: dict[str, Any],
-                 extra: dict[str, Any] | None = None) -> str:
+def summary_json(
+    summary: dict[str, Any], config: dict[str, Any], extra: dict[str, Any] | None = None
+) -> str:
     """The ``summary.json`` text (format :data:`SUMMARY_FORMAT`, schema in the README,
     "Benchmark: hvff-bench").
 
@@ -165,8 +178,13 @@ def summary_json(summary: dict[str, Any], config: dict[str, Any],
     ``--procedural`` run, :func:`hvff_gym.bench.robustness.summarise`). Keys are only ever
     added within one format.
     """
-    doc = {"format": SUMMARY_FORMAT, "workspaces": summary, "config": config,
-           "versions": versions(), **(extra or {})}
+    doc = {
+        "format": SUMMARY_FORMAT,
+        "workspaces": summary,
+        "config": config,
+        "versions": versions(),
+        **(extra or {}),
+    }
     return json.dumps(_clean(doc), indent=2) + "\n"
 
 
@@ -187,21 +205,31 @@ def table_md(summary: dict[str, Any], policies: list[str], config: dict[str, Any
     """
     with_paper = any(w in PAPER_TABLE2 for w in summary)
     paper = [f"{m} (reported in the paper)" for m in PAPER_COLUMNS] if with_paper else []
-    intro = (f"Success rate [%] over {config['trials']} trials (trial k = reset(seed="
-             f"{config['seed']}+k), default start jitter); success = goal reached without "
-             f"contact.")
+    intro = (
+        f"Success rate [%] over {config['trials']} trials (trial k = reset(seed="
+        f"{config['seed']}+k), default start jitter); success = goal reached without "
+        f"contact."
+    )
     if paper:
-        intro += (f" The last {len(paper)} columns are the paper's Table 2 as reported there, "
-                  f"not measured here.")
-    lines = [intro, "", "| " + " | ".join(["workspace", *policies, *paper]) + " |",
-             "|---|" + "---:|" * (len(policies) + len(paper))]
+        intro += (
+            f" The last {len(paper)} columns are the paper's Table 2 as reported there, "
+            f"not measured here."
+        )
+    lines = [
+        intro,
+        "",
+        "| " + " | ".join(["workspace", *policies, *paper]) + " |",
+        "|---|" + "---:|" * (len(policies) + len(paper)),
+    ]
     for w, cells in summary.items():
         measured = [_pct(cells[p]["success_rate"]) for p in policies]
-        reported = ([_paper(v) for v in PAPER_TABLE2[w]] if w in PAPER_TABLE2
-                    else [""] * len(paper))
+        reported = [_paper(v) for v in PAPER_TABLE2[w]] if w in PAPER_TABLE2 else [""] * len(paper)
         lines.append("| " + " | ".join([w, *measured, *reported]) + " |")
-    lines += ["", f"Wall time {config['wall_time_s']:.1f} s on a machine with "
-              f"{config['cpu_count']} cores, --jobs {config['jobs']}."]
+    lines += [
+        "",
+        f"Wall time {config['wall_time_s']:.1f} s on a machine with "
+        f"{config['cpu_count']} cores, --jobs {config['jobs']}.",
+    ]
     return "\n".join(lines) + "\n"
 
 
@@ -215,14 +243,18 @@ def _fmt(value: Any, digits: int = 3) -> str:
 
 def metrics_md(summary: dict[str, Any]) -> str:
     """One table of every aggregate metric per (workspace, policy)."""
-    head = ("| workspace | policy | success [%] (95% Wilson) | collision [%] | timeout [%] "
-            "| path [m] (std) | efficiency | time to goal [s] | smoothness [rad/m] "
-            "| min clearance [m] | decision median / p99 [ms] |")
+    head = (
+        "| workspace | policy | success [%] (95% Wilson) | collision [%] | timeout [%] "
+        "| path [m] (std) | efficiency | time to goal [s] | smoothness [rad/m] "
+        "| min clearance [m] | decision median / p99 [ms] |"
+    )
     lines = [
         "Path length, efficiency, time to goal and smoothness are over successful episodes. "
         "Efficiency = (oracle's shortest feasible length - goal radius) / path length. "
         "Decision times are wall-clock and vary between runs.",
-        "", head, "|---|---|" + "---:|" * 9,
+        "",
+        head,
+        "|---|---|" + "---:|" * 9,
     ]
     for w, cells in summary.items():
         for p, m in cells.items():
@@ -233,7 +265,8 @@ def metrics_md(summary: dict[str, Any]) -> str:
                 f"| {_fmt(m['path_length_m'], 2)} ({_fmt(m['path_length_std_m'], 2)}) "
                 f"| {_fmt(m['path_efficiency'])} | {_fmt(m['time_to_goal_s'], 1)} "
                 f"| {_fmt(m['smoothness_rad_per_m'])} | {_fmt(m['min_clearance_m'])} "
-                f"| {_fmt(m['decision_ms_median'])} / {_fmt(m['decision_ms_p99'])} |")
+                f"| {_fmt(m['decision_ms_median'])} / {_fmt(m['decision_ms_p99'])} |"
+            )
     return "\n".join(lines) + "\n"
 
 
@@ -244,6 +277,10 @@ def episodes_csv(episodes: list[Episode]) -> str:
     writer = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
     writer.writeheader()
     for e in episodes:
-        writer.writerow({k: ("" if v is None else repr(v) if isinstance(v, float) else v)
-                         for k, v in e.row().items()})
+        writer.writerow(
+            {
+                k: ("" if v is None else repr(v) if isinstance(v, float) else v)
+                for k, v in e.row().items()
+            }
+        )
     return buf.getvalue()

@@ -29,14 +29,15 @@ def cvar(rates: list[float], fraction: float = CVAR_FRACTION) -> float | None:
 
 def _scores(cells: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
     rates = [m["success_rate"] for _, m in cells]
-    return {"workspaces": len(cells),
-            "success_rate": float(sum(rates) / len(rates)) if rates else None,
-            "workspaces_all_success": sum(m["successes"] == m["trials"] for _, m in cells),
-            "cvar10_success_rate": cvar(rates)}
+    return {
+        "workspaces": len(cells),
+        "success_rate": float(sum(rates) / len(rates)) if rates else None,
+        "workspaces_all_success": sum(m["successes"] == m["trials"] for _, m in cells),
+        "cvar10_success_rate": cvar(rates),
+    }
 
 
-def summarise(summary: dict[str, dict[str, dict[str, Any]]],
-              policies: list[str]) -> dict[str, Any]:
+def summarise(summary: dict[str, dict[str, dict[str, Any]]], policies: list[str]) -> dict[str, Any]:
     """``summary.json``'s ``procedural`` entry: per policy overall, per split, per family and
     split, and the failures (``{workspace, family, seed, split, successes, trials}``)."""
     out: dict[str, Any] = {"cvar_fraction": CVAR_FRACTION, "policies": {}}
@@ -51,9 +52,16 @@ def summarise(summary: dict[str, dict[str, dict[str, Any]]],
             splits[split].append((name, m))
             families.setdefault(family, {"tuning": [], "held-out": []})[split].append((name, m))
             if m["successes"] < m["trials"]:
-                failures.append({"workspace": name, "family": family, "seed": seed,
-                                 "split": split, "successes": m["successes"],
-                                 "trials": m["trials"]})
+                failures.append(
+                    {
+                        "workspace": name,
+                        "family": family,
+                        "seed": seed,
+                        "split": split,
+                        "successes": m["successes"],
+                        "trials": m["trials"],
+                    }
+                )
         out["policies"][policy] = {
             **_scores(cells),
             "splits": {k: _scores(v) for k, v in splits.items()},
@@ -69,23 +77,32 @@ def _pct(rate: float | None) -> str:
 
 def markdown(robust: dict[str, Any]) -> str:
     """The ``metrics.md`` section of :func:`summarise`."""
-    lines = ["", "## Procedural workspaces", "",
-             "Success rate over workspaces (mean of per-workspace rates), CVaR-10 % (mean of "
-             "the worst 10 % of workspaces), workspaces where every trial succeeded.", "",
-             "| policy | family | split | workspaces | success [%] | CVaR-10 % [%] "
-             "| all trials ok |", "|---|---|---|---:|---:|---:|---:|"]
+    lines = [
+        "",
+        "## Procedural workspaces",
+        "",
+        "Success rate over workspaces (mean of per-workspace rates), CVaR-10 % (mean of "
+        "the worst 10 % of workspaces), workspaces where every trial succeeded.",
+        "",
+        "| policy | family | split | workspaces | success [%] | CVaR-10 % [%] | all trials ok |",
+        "|---|---|---|---:|---:|---:|---:|",
+    ]
     for policy, p in robust["policies"].items():
         rows = [("all", "all", p)] + [("all", k, v) for k, v in p["splits"].items()]
         for family, d in p["families"].items():
             rows += [(family, k, v) for k, v in d.items()]
         for family, split, s in rows:
             if s["workspaces"]:
-                lines.append(f"| {policy} | {family} | {split} | {s['workspaces']} "
-                             f"| {_pct(s['success_rate'])} | {_pct(s['cvar10_success_rate'])} "
-                             f"| {s['workspaces_all_success']} |")
+                lines.append(
+                    f"| {policy} | {family} | {split} | {s['workspaces']} "
+                    f"| {_pct(s['success_rate'])} | {_pct(s['cvar10_success_rate'])} "
+                    f"| {s['workspaces_all_success']} |"
+                )
     lines += ["", "Failures (workspace: successes/trials):", ""]
     for policy, p in robust["policies"].items():
-        shown = ", ".join(f"{f['workspace']} {f['successes']}/{f['trials']}"
-                          for f in p["failures"]) or "none"
+        shown = (
+            ", ".join(f"{f['workspace']} {f['successes']}/{f['trials']}" for f in p["failures"])
+            or "none"
+        )
         lines.append(f"- {policy}: {shown}")
     return "\n".join(lines) + "\n"

@@ -83,8 +83,9 @@ def _reference_length_m(spec: WorkspaceSpec, start_xy: tuple[float, float]) -> f
     if key not in _REFERENCES:
         try:
             ws = spec.workspace
-            _REFERENCES[key] = shortest_feasible_length_m(ws.scene(), start_xy,
-                                                          (ws.goal.x, ws.goal.y))
+            _REFERENCES[key] = shortest_feasible_length_m(
+                ws.scene(), start_xy, (ws.goal.x, ws.goal.y)
+            )
         except ValueError:
             _REFERENCES[key] = None
     return _REFERENCES[key]
@@ -100,16 +101,26 @@ def run_episode(task: Task) -> EpisodeRun:
     if run.outcome == "success":
         x0, y0 = (float(v) for v in run.poses[0, :2])
         full_reference_m = _reference_length_m(task.workspace, (x0, y0))
-    episode = measure(run, workspace=task.workspace.key, policy=task.policy, trial=task.trial,
-                      seed=task.seed, goal_radius_m=float(unwrapped.goal_radius_m),
-                      full_reference_length_m=full_reference_m)
+    episode = measure(
+        run,
+        workspace=task.workspace.key,
+        policy=task.policy,
+        trial=task.trial,
+        seed=task.seed,
+        goal_radius_m=float(unwrapped.goal_radius_m),
+        full_reference_length_m=full_reference_m,
+    )
     decision_ms = run.decision_ms.astype(np.float32)
     if task.trial != 0:  # the figures draw trial 0 only
         return EpisodeRun(episode=episode, decision_ms=decision_ms)
     plan = run.initial_plan or PlanSummary()
-    return EpisodeRun(episode=episode, decision_ms=decision_ms, trajectory=run.poses[:, :2],
-                      virtual_goals=list(plan.virtual_goals),
-                      virtual_obstacle=plan.virtual_obstacle_segment)
+    return EpisodeRun(
+        episode=episode,
+        decision_ms=decision_ms,
+        trajectory=run.poses[:, :2],
+        virtual_goals=list(plan.virtual_goals),
+        virtual_obstacle=plan.virtual_obstacle_segment,
+    )
 
 
 class EpisodeError(RuntimeError):
@@ -136,8 +147,10 @@ class EpisodeError(RuntimeError):
 
 def describe(task: Task) -> str:
     """``workspace 'X', policy 'Y', trial k, seed s``: a task as error messages name it."""
-    return (f"workspace '{task.workspace.key}', policy '{task.policy}', trial {task.trial}, "
-            f"seed {task.seed}")
+    return (
+        f"workspace '{task.workspace.key}', policy '{task.policy}', trial {task.trial}, "
+        f"seed {task.seed}"
+    )
 
 
 def _run_task(task: Task) -> EpisodeRun:
@@ -145,12 +158,14 @@ def _run_task(task: Task) -> EpisodeRun:
     try:
         return run_episode(task)
     except Exception as exc:
-        raise EpisodeError(describe(task), f"{type(exc).__name__}: {exc}",
-                           traceback.format_exc()) from None
+        raise EpisodeError(
+            describe(task), f"{type(exc).__name__}: {exc}", traceback.format_exc()
+        ) from None
 
 
-def make_tasks(workspaces: list[WorkspaceSpec], policies: list[str], trials: int,
-               seed: int) -> list[Task]:
+def make_tasks(
+    workspaces: list[WorkspaceSpec], policies: list[str], trials: int, seed: int
+) -> list[Task]:
     """Every (workspace, policy, trial), in the report's order."""
     return [Task(w, p, k, seed + k) for w in workspaces for p in policies for k in range(trials)]
 
@@ -191,8 +206,12 @@ def _init_worker(environ: dict[str, str]) -> None:
 def worker_pool(jobs: int) -> ProcessPoolExecutor:
     """A pool of ``jobs`` worker processes started by :func:`pool_context`, each with the
     parent's ``sys.path``, working directory and environment (see :func:`_init_worker`)."""
-    return ProcessPoolExecutor(max_workers=jobs, mp_context=pool_context(),
-                               initializer=_init_worker, initargs=(dict(os.environ),))
+    return ProcessPoolExecutor(
+        max_workers=jobs,
+        mp_context=pool_context(),
+        initializer=_init_worker,
+        initargs=(dict(os.environ),),
+    )
 
 
 def _completed(tasks: list[Task], jobs: int) -> Iterator[tuple[int, EpisodeRun]]:
@@ -208,17 +227,19 @@ def _completed(tasks: list[Task], jobs: int) -> Iterator[tuple[int, EpisodeRun]]
                 try:
                     run = future.result()
                 except BrokenProcessPool:
-                    raise EpisodeError(describe(tasks[i]) + " (or another one running then)",
-                                       "a worker process died (killed, out of memory, or a "
-                                       "crash in native code)") from None
+                    raise EpisodeError(
+                        describe(tasks[i]) + " (or another one running then)",
+                        "a worker process died (killed, out of memory, or a crash in native code)",
+                    ) from None
                 yield i, run
         finally:
             for future in futures:  # on a failure, do not run the rest first
                 future.cancel()
 
 
-def run_tasks(tasks: list[Task], jobs: int,
-              progress: Callable[[EpisodeRun], None] | None = None) -> list[EpisodeRun]:
+def run_tasks(
+    tasks: list[Task], jobs: int, progress: Callable[[EpisodeRun], None] | None = None
+) -> list[EpisodeRun]:
     """Run every task on ``jobs`` processes (in this process if 1); results in task order.
 
     Args:

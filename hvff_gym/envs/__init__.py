@@ -27,8 +27,16 @@ RANDOM_ENV_ID = "HVFF-Random-v0"
 """Id that draws a procedural workspace on every reset (``procedural=`` its parameters)."""
 RANDOM_ENTRY_POINT = "hvff_gym.envs.random_nav:RandomNavigationEnv"
 
-__all__ = ["CUSTOM_ENV_ID", "ENTRY_POINT", "RANDOM_ENTRY_POINT", "RANDOM_ENV_ID", "env_id",
-           "random_max_episode_steps", "register_envs", "unwrap"]
+__all__ = [
+    "CUSTOM_ENV_ID",
+    "ENTRY_POINT",
+    "RANDOM_ENTRY_POINT",
+    "RANDOM_ENV_ID",
+    "env_id",
+    "random_max_episode_steps",
+    "register_envs",
+    "unwrap",
+]
 
 
 def env_id(workspace_name: str) -> str:
@@ -63,10 +71,10 @@ def register_envs() -> list[str]:
         )
     ids.append(CUSTOM_ENV_ID)
     if CUSTOM_ENV_ID not in registry:
-        register(id=CUSTOM_ENV_ID, entry_point=ENTRY_POINT,
-                 additional_wrappers=(SYNC_STEP_LIMIT,))
+        register(id=CUSTOM_ENV_ID, entry_point=ENTRY_POINT, additional_wrappers=(SYNC_STEP_LIMIT,))
     ids.append(RANDOM_ENV_ID)
     if RANDOM_ENV_ID not in registry:
-        register(id=RANDOM_ENV_ID, entry_point=RANDOM_ENTRY_POINT,
-                 additional_wrappers=(SYNC_STEP_LIMIT,))
+        register(
+            id=RANDOM_ENV_ID, entry_point=RANDOM_ENTRY_POINT, additional_wrappers=(SYNC_STEP_LIMIT,)
+        )
     return ids

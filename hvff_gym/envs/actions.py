@@ -18,21 +18,22 @@ def parse_action(action: Any) -> tuple[float, float]:
         ValueError: for anything else (complex, strings, bools, objects, dicts, sets,
             generators, a wrong number of elements).
     """
-    if (type(action) is np.ndarray and action.shape == (2,)
-            and action.dtype.kind in _REAL_KINDS):
+    if type(action) is np.ndarray and action.shape == (2,) and action.dtype.kind in _REAL_KINDS:
         return float(action[0]), float(action[1])
     try:
         array = np.asarray(action)
     except (TypeError, ValueError) as exc:  # e.g. ragged nested lists
-        raise ValueError(f"action must be two real numbers (left, right), got {action!r} "
-                         f"({exc})") from None
+        raise ValueError(
+            f"action must be two real numbers (left, right), got {action!r} ({exc})"
+        ) from None
     if array.dtype.kind not in _REAL_KINDS:
-        raise ValueError(f"action must be two real numbers (left, right), got {action!r} "
-                         f"(a {type(action).__name__} of dtype {array.dtype})")
+        raise ValueError(
+            f"action must be two real numbers (left, right), got {action!r} "
+            f"(a {type(action).__name__} of dtype {array.dtype})"
+        )
     flat = array.reshape(-1)
     if flat.shape != (2,):
-        raise ValueError(f"action must have 2 elements (left, right), got shape "
-                         f"{np.shape(action)}")
+        raise ValueError(f"action must have 2 elements (left, right), got shape {np.shape(action)}")
     return float(flat[0]), float(flat[1])
 
 
@@ -47,5 +48,7 @@ def wheel_speeds_mps(action: Any, max_wheel_speed_mps: float) -> tuple[float, fl
     left, right = parse_action(action)
     if not (math.isfinite(left) and math.isfinite(right)):
         raise ValueError(f"action must be finite, got {action!r}; check the policy's output")
-    return (min(max(left, -1.0), 1.0) * max_wheel_speed_mps,
-            min(max(right, -1.0), 1.0) * max_wheel_speed_mps)
+    return (
+        min(max(left, -1.0), 1.0) * max_wheel_speed_mps,
+        min(max(right, -1.0), 1.0) * max_wheel_speed_mps,
+    )

@@ -63,33 +63,49 @@ class EpisodeConfig:
 
     def __post_init__(self) -> None:
         if self.on_collision not in ON_COLLISION_CHOICES:
-            raise ValueError(f"EpisodeConfig.on_collision (the collision= argument) must be "
-                             f"'terminate' or 'continue', got {self.on_collision!r}; "
-                             f"'continue' keeps the episode going after a contact")
-        check_finite("EpisodeConfig.", (("goal_radius_m", self.goal_radius_m),
-                                        ("start_jitter_m", self.start_jitter_m),
-                                        ("heading_jitter_deg", self.heading_jitter_deg)),
-                     strict=False)
+            raise ValueError(
+                f"EpisodeConfig.on_collision (the collision= argument) must be "
+                f"'terminate' or 'continue', got {self.on_collision!r}; "
+                f"'continue' keeps the episode going after a contact"
+            )
+        check_finite(
+            "EpisodeConfig.",
+            (
+                ("goal_radius_m", self.goal_radius_m),
+                ("start_jitter_m", self.start_jitter_m),
+                ("heading_jitter_deg", self.heading_jitter_deg),
+            ),
+            strict=False,
+        )
         if self.goal_radius_m <= 0:
-            raise ValueError(f"EpisodeConfig.goal_radius_m must be > 0, got "
-                             f"{self.goal_radius_m!r}; use e.g. 0.3 (metres)")
+            raise ValueError(
+                f"EpisodeConfig.goal_radius_m must be > 0, got "
+                f"{self.goal_radius_m!r}; use e.g. 0.3 (metres)"
+            )
         if self.heading_jitter_deg > MAX_HEADING_JITTER_DEG:
-            raise ValueError(f"EpisodeConfig.heading_jitter_deg must be in "
-                             f"[0, {MAX_HEADING_JITTER_DEG:g}] (+-180 deg already covers "
-                             f"every heading), got {self.heading_jitter_deg!r}")
+            raise ValueError(
+                f"EpisodeConfig.heading_jitter_deg must be in "
+                f"[0, {MAX_HEADING_JITTER_DEG:g}] (+-180 deg already covers "
+                f"every heading), got {self.heading_jitter_deg!r}"
+            )
         for name in ("goal_radius_m", "start_jitter_m", "heading_jitter_deg"):
             object.__setattr__(self, name, float(getattr(self, name)))
         if self.max_episode_steps is not None:
-            object.__setattr__(self, "max_episode_steps",
-                               check_max_episode_steps(self.max_episode_steps))
+            object.__setattr__(
+                self, "max_episode_steps", check_max_episode_steps(self.max_episode_steps)
+            )
 
     @classmethod
-    def from_arguments(cls, episode: EpisodeConfig | Mapping[str, Any] | None = None, *,
-                       goal_radius_m: float = 0.3,
-                       collision: OnCollision = "terminate",
-                       start_jitter_m: float = 0.25,
-                       heading_jitter_deg: float = 15.0,
-                       max_episode_steps: int | None = None) -> EpisodeConfig:
+    def from_arguments(
+        cls,
+        episode: EpisodeConfig | Mapping[str, Any] | None = None,
+        *,
+        goal_radius_m: float = 0.3,
+        collision: OnCollision = "terminate",
+        start_jitter_m: float = 0.25,
+        heading_jitter_deg: float = 15.0,
+        max_episode_steps: int | None = None,
+    ) -> EpisodeConfig:
         """The config of ``episode=`` or, without it, of the loose keyword arguments.
 
         Args:
@@ -103,21 +119,29 @@ class EpisodeConfig:
                 ``episode=`` is given too (say each setting once).
             TypeError: for an ``episode`` that is neither a config, a dict nor None.
         """
-        loose: dict[str, Any] = {"goal_radius_m": goal_radius_m, "on_collision": collision,
-                                 "start_jitter_m": start_jitter_m,
-                                 "heading_jitter_deg": heading_jitter_deg,
-                                 "max_episode_steps": max_episode_steps}
+        loose: dict[str, Any] = {
+            "goal_radius_m": goal_radius_m,
+            "on_collision": collision,
+            "start_jitter_m": start_jitter_m,
+            "heading_jitter_deg": heading_jitter_deg,
+            "max_episode_steps": max_episode_steps,
+        }
         if episode is None:
             return cls(**loose)
-        config = coerce_config(dict(episode) if isinstance(episode, Mapping) else episode,
-                               cls, "NavigationEnv(episode=...)")
+        config = coerce_config(
+            dict(episode) if isinstance(episode, Mapping) else episode,
+            cls,
+            "NavigationEnv(episode=...)",
+        )
         defaults = cls()
         for name, value in loose.items():
             default = getattr(defaults, name)
             if value is not default and value != default:
                 keyword = "collision" if name == "on_collision" else name
-                raise ValueError(f"NavigationEnv: {keyword}={value!r} and episode= are both "
-                                 f"given; put {name} into episode= (or drop episode=)")
+                raise ValueError(
+                    f"NavigationEnv: {keyword}={value!r} and episode= are both "
+                    f"given; put {name} into episode= (or drop episode=)"
+                )
         return config
 
     def as_keywords(self) -> dict[str, Any]:
@@ -127,9 +151,13 @@ class EpisodeConfig:
         ``max_episode_steps``, ``goal_radius_m``, ``start_jitter_m``, ``heading_jitter_deg``,
         ``collision``.
         """
-        return {"max_episode_steps": self.max_episode_steps,
-                "goal_radius_m": self.goal_radius_m, "start_jitter_m": self.start_jitter_m,
-                "heading_jitter_deg": self.heading_jitter_deg, "collision": self.on_collision}
+        return {
+            "max_episode_steps": self.max_episode_steps,
+            "goal_radius_m": self.goal_radius_m,
+            "start_jitter_m": self.start_jitter_m,
+            "heading_jitter_deg": self.heading_jitter_deg,
+            "collision": self.on_collision,
+        }
 
     def with_max_episode_steps(self, steps: int) -> EpisodeConfig:
         """This config with another step limit (validated)."""
@@ -154,8 +182,13 @@ class StepOutcome:
     clearance_m: float
 
 
-EPISODE_KEYWORDS = ("goal_radius_m", "collision", "start_jitter_m", "heading_jitter_deg",
-                    "max_episode_steps")
+EPISODE_KEYWORDS = (
+    "goal_radius_m",
+    "collision",
+    "start_jitter_m",
+    "heading_jitter_deg",
+    "max_episode_steps",
+)
 """The loose keyword arguments that :meth:`EpisodeConfig.from_arguments` takes."""
 
 
@@ -165,13 +198,14 @@ def check_start_away_from_goal(workspace: Workspace, goal_radius_m: float) -> No
     Raises:
         ValueError: naming the workspace, the distance and the fix.
     """
-    d = math.hypot(workspace.goal.x - workspace.start.x,
-                   workspace.goal.y - workspace.start.y)
+    d = math.hypot(workspace.goal.x - workspace.start.x, workspace.goal.y - workspace.start.y)
     if d <= goal_radius_m:
-        raise ValueError(f"workspace {workspace.name!r} ({workspace.source}): the start is "
-                         f"{d:.3g} m from the goal, within goal_radius_m={goal_radius_m:g}"
-                         f", so every episode would end before it began; lower "
-                         f"goal_radius_m below {d:.3g} or move the goal")
+        raise ValueError(
+            f"workspace {workspace.name!r} ({workspace.source}): the start is "
+            f"{d:.3g} m from the goal, within goal_radius_m={goal_radius_m:g}"
+            f", so every episode would end before it began; lower "
+            f"goal_radius_m below {d:.3g} or move the goal"
+        )
 
 
 def parse_point(value: Any, key: str, size: int) -> tuple[float, ...]:
@@ -182,25 +216,31 @@ def parse_point(value: Any, key: str, size: int) -> tuple[float, ...]:
     """
     form = "(x, y, heading_deg)" if size == 3 else "(x, y)"
     # A string is iterable, but "123" is not the point (1, 2, 3).
-    if isinstance(value, (str, bytes, Mapping)) or not isinstance(
-            value, (list, tuple, np.ndarray)):
-        raise ValueError(f"reset(options={{'{key}': ...}}) must be {form}, a list, tuple "
-                         f"or array of {size} numbers, got {value!r}")
-    items = list(np.asarray(value).reshape(-1)) if isinstance(value, np.ndarray) else list(
-        value)
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, (list, tuple, np.ndarray)):
+        raise ValueError(
+            f"reset(options={{'{key}': ...}}) must be {form}, a list, tuple "
+            f"or array of {size} numbers, got {value!r}"
+        )
+    items = list(np.asarray(value).reshape(-1)) if isinstance(value, np.ndarray) else list(value)
     if not all(is_real(v) for v in items):
-        raise ValueError(f"reset(options={{'{key}': ...}}) must be {form}: {size} real "
-                         f"numbers, got {value!r}")
+        raise ValueError(
+            f"reset(options={{'{key}': ...}}) must be {form}: {size} real numbers, got {value!r}"
+        )
     out = tuple(float(v) for v in items)
     if len(out) != size or not all(math.isfinite(v) for v in out):
-        raise ValueError(f"reset(options={{'{key}': ...}}) must be {size} finite numbers "
-                         f"{form}, got {value!r}")
+        raise ValueError(
+            f"reset(options={{'{key}': ...}}) must be {size} finite numbers {form}, got {value!r}"
+        )
     return out
 
 
-def draw_start(rng: np.random.Generator, start: StartPose, goal_xy: tuple[float, float],
-               config: EpisodeConfig, is_free: Callable[[float, float], bool]
-               ) -> tuple[float, float, float]:
+def draw_start(
+    rng: np.random.Generator,
+    start: StartPose,
+    goal_xy: tuple[float, float],
+    config: EpisodeConfig,
+    is_free: Callable[[float, float], bool],
+) -> tuple[float, float, float]:
     """A jittered start ``(x, y, heading_rad)``: free, and outside the goal disc.
 
     Redrawn up to :data:`START_DRAWS` times; then the nominal start, which the workspace's
@@ -212,16 +252,21 @@ def draw_start(rng: np.random.Generator, start: StartPose, goal_xy: tuple[float,
         x = start.x + radius * math.cos(angle)
         y = start.y + radius * math.sin(angle)
         heading = start.heading_rad + math.radians(config.heading_jitter_deg) * (
-            2.0 * rng.random() - 1.0)
+            2.0 * rng.random() - 1.0
+        )
         # A start inside the goal disc would end the episode before it began.
         if is_free(x, y) and math.hypot(goal_xy[0] - x, goal_xy[1] - y) > config.goal_radius_m:
             return x, y, heading
     return start.x, start.y, start.heading_rad
 
 
-def plan_start(options: Mapping[str, Any] | None, workspace: Workspace, config: EpisodeConfig,
-               rng: np.random.Generator, is_free: Callable[[float, float], bool]
-               ) -> tuple[float, float, float, tuple[float, float]]:
+def plan_start(
+    options: Mapping[str, Any] | None,
+    workspace: Workspace,
+    config: EpisodeConfig,
+    rng: np.random.Generator,
+    is_free: Callable[[float, float], bool],
+) -> tuple[float, float, float, tuple[float, float]]:
     """Validate ``reset``'s ``options`` and draw the start: ``(x, y, heading_rad, goal)``.
 
     Draws from ``rng`` only for a jittered start (:func:`draw_start`).
@@ -233,14 +278,18 @@ def plan_start(options: Mapping[str, Any] | None, workspace: Workspace, config: 
     options = dict(options) if options else {}
     unknown = sorted(set(options) - {"start", "goal"}, key=str)
     if unknown:
-        raise ValueError(f"reset(options=...): unknown key(s) {unknown}; valid keys are "
-                         f"'start' (x, y, heading_deg) and 'goal' (x, y)")
+        raise ValueError(
+            f"reset(options=...): unknown key(s) {unknown}; valid keys are "
+            f"'start' (x, y, heading_deg) and 'goal' (x, y)"
+        )
 
     def check_free(x: float, y: float, key: str) -> None:
         if not is_free(x, y):
-            raise ValueError(f"reset(options={{'{key}': ...}}): ({x:g}, {y:g}) is outside the "
-                             f"field or the robot (radius {workspace.robot_radius_m:g} m) "
-                             f"would overlap an obstacle or wall there; choose a free point")
+            raise ValueError(
+                f"reset(options={{'{key}': ...}}): ({x:g}, {y:g}) is outside the "
+                f"field or the robot (radius {workspace.robot_radius_m:g} m) "
+                f"would overlap an obstacle or wall there; choose a free point"
+            )
 
     goal = (workspace.goal.x, workspace.goal.y)
     if "goal" in options:
@@ -250,16 +299,20 @@ def plan_start(options: Mapping[str, Any] | None, workspace: Workspace, config: 
     if "start" in options:
         x, y, heading_deg = parse_point(options["start"], "start", 3)
         if abs(heading_deg) > MAX_HEADING_DEG:
-            raise ValueError(f"reset(options={{'start': ...}}): heading_deg must be within "
-                             f"[-{MAX_HEADING_DEG:g}, {MAX_HEADING_DEG:g}], got "
-                             f"{heading_deg!r}")
+            raise ValueError(
+                f"reset(options={{'start': ...}}): heading_deg must be within "
+                f"[-{MAX_HEADING_DEG:g}, {MAX_HEADING_DEG:g}], got "
+                f"{heading_deg!r}"
+            )
         check_free(x, y, "start")
         heading = math.radians(heading_deg)
     else:
         x, y, heading = draw_start(rng, workspace.start, goal, config, is_free)
     if math.hypot(goal[0] - x, goal[1] - y) <= config.goal_radius_m:
-        raise ValueError(f"reset(options=...): start ({x:g}, {y:g}) is already within "
-                         f"goal_radius_m of the goal {goal}; move one of them")
+        raise ValueError(
+            f"reset(options=...): start ({x:g}, {y:g}) is already within "
+            f"goal_radius_m of the goal {goal}; move one of them"
+        )
     return x, y, heading, goal
 
 

@@ -20,8 +20,9 @@ REPULSION_GAIN = 0.6
 """Weight of the summed repulsion against the unit attraction toward the goal."""
 
 
-def potential_field_heuristic(observation: np.ndarray,
-                              sensor: RangeSensorConfig | None = None) -> np.ndarray:
+def potential_field_heuristic(
+    observation: np.ndarray, sensor: RangeSensorConfig | None = None
+) -> np.ndarray:
     """Wheel command in ``[-1, 1]^2`` that descends a potential field built from the rays.
 
     Args:
@@ -43,8 +44,11 @@ def potential_field_heuristic(observation: np.ndarray,
     fx = cos_b - REPULSION_GAIN * float(np.sum(strength * np.cos(angles)))
     fy = sin_b - REPULSION_GAIN * float(np.sum(strength * np.sin(angles)))
     heading_error = math.atan2(fy, fx)
-    front = float(ranges_m[np.abs(np.angle(np.exp(1j * angles))) < math.radians(30)].min(
-        initial=sensor.max_range_m))
+    front = float(
+        ranges_m[np.abs(np.angle(np.exp(1j * angles))) < math.radians(30)].min(
+            initial=sensor.max_range_m
+        )
+    )
     forward = max(0.0, math.cos(heading_error)) * min(1.0, max(0.0, (front - 0.3) / 0.7))
     turn = max(-1.0, min(1.0, 1.5 * heading_error / math.pi * 2.0))
     left, right = forward - turn, forward + turn

@@ -39,13 +39,23 @@ class KnownMap:
     drive: DriveConfig
 
     @classmethod
-    def from_workspace(cls, workspace: Workspace, sensor: RangeSensorConfig,
-                       drive: DriveConfig, goal_radius_m: float) -> KnownMap:
+    def from_workspace(
+        cls,
+        workspace: Workspace,
+        sensor: RangeSensorConfig,
+        drive: DriveConfig,
+        goal_radius_m: float,
+    ) -> KnownMap:
         """The a-priori map of ``workspace``: its known obstacles, without the unknown ones."""
-        return cls(name=workspace.name, size_m=workspace.size_m,
-                   obstacles=workspace.known_obstacles,
-                   robot_diameter_m=workspace.robot_diameter_m, goal_radius_m=goal_radius_m,
-                   sensor=sensor, drive=drive)
+        return cls(
+            name=workspace.name,
+            size_m=workspace.size_m,
+            obstacles=workspace.known_obstacles,
+            robot_diameter_m=workspace.robot_diameter_m,
+            goal_radius_m=goal_radius_m,
+            sensor=sensor,
+            drive=drive,
+        )
 
     @property
     def robot_radius_m(self) -> float:
@@ -59,5 +69,9 @@ class KnownMap:
 
     def scene(self) -> Scene:
         """The planning scene of the a-priori map: the known obstacles only."""
-        return Scene(self.size_m, tuple(o.polygon for o in self.obstacles),
-                     self.robot_radius_m, f"<known map of {self.name}>")
+        return Scene(
+            self.size_m,
+            tuple(o.polygon for o in self.obstacles),
+            self.robot_radius_m,
+            f"<known map of {self.name}>",
+        )

@@ -54,12 +54,15 @@ def default_max_episode_steps(workspace: Workspace, drive: DriveConfig | None = 
 
     Rounded up to a multiple of 100 steps (1,600 for SPSet08).
     """
-    return _steps_for(math.hypot(workspace.goal.x - workspace.start.x,
-                                 workspace.goal.y - workspace.start.y), drive)
+    return _steps_for(
+        math.hypot(workspace.goal.x - workspace.start.x, workspace.goal.y - workspace.start.y),
+        drive,
+    )
 
 
-def random_max_episode_steps(params: ProceduralParams | None = None,
-                             drive: DriveConfig | None = None) -> int:
+def random_max_episode_steps(
+    params: ProceduralParams | None = None, drive: DriveConfig | None = None
+) -> int:
     """Step limit of ``HVFF-Random-v0``: a path 3x the field diagonal at 0.25 m/s.
 
     Rounded up to a multiple of 100 steps (2,800 for the default 16 x 16 m field, 6,800 for
@@ -81,8 +84,9 @@ def check_max_episode_steps(value: Any) -> int:
     from hvff_gym._config import is_int
 
     if not is_int(value) or value < 1:
-        raise ValueError(f"max_episode_steps must be an int >= 1 or None (the default), got "
-                         f"{value!r}")
+        raise ValueError(
+            f"max_episode_steps must be an int >= 1 or None (the default), got {value!r}"
+        )
     return int(value)
 
 
@@ -124,6 +128,7 @@ class SyncStepLimit(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructor
         return spec
 
 
-SYNC_STEP_LIMIT = WrapperSpec(name="SyncStepLimit",
-                              entry_point="hvff_gym.envs.limits:SyncStepLimit", kwargs={})
+SYNC_STEP_LIMIT = WrapperSpec(
+    name="SyncStepLimit", entry_point="hvff_gym.envs.limits:SyncStepLimit", kwargs={}
+)
 """How registration names :class:`SyncStepLimit` (``register(additional_wrappers=...)``)."""

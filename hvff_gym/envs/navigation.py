@@ -44,8 +44,15 @@ from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.sim.world import World
 from hvff_gym.workspace import Workspace, load_workspace
 
-__all__ = ["MAX_HEADING_JITTER_DEG", "RENDER_PX_RANGE", "EpisodeConfig", "NavigationEnv",
-           "Overlay", "RewardConfig", "StepOutcome"]
+__all__ = [
+    "MAX_HEADING_JITTER_DEG",
+    "RENDER_PX_RANGE",
+    "EpisodeConfig",
+    "NavigationEnv",
+    "Overlay",
+    "RewardConfig",
+    "StepOutcome",
+]
 
 
 class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
@@ -203,8 +210,16 @@ class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
         "render_fps": 10,
     }
 
-    _WORKSPACE_STATE: tuple[str, ...] = ("workspace", "known_map", "world", "_solid",
-                                         "_scene", "_inv_diag", "_goal", "_start_xy")
+    _WORKSPACE_STATE: tuple[str, ...] = (
+        "workspace",
+        "known_map",
+        "world",
+        "_solid",
+        "_scene",
+        "_inv_diag",
+        "_goal",
+        "_start_xy",
+    )
     """What :meth:`_install_workspace` sets; ``reset`` puts it back if it fails."""
 
     _steps: int
@@ -231,23 +246,32 @@ class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
         render_long_side_px: int = 512,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
-                             f"None, got {render_mode!r}")
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']} or "
+                f"None, got {render_mode!r}"
+            )
         config = EpisodeConfig.from_arguments(
-            episode, goal_radius_m=goal_radius_m, collision=collision,
-            start_jitter_m=start_jitter_m, heading_jitter_deg=heading_jitter_deg,
-            max_episode_steps=max_episode_steps)
+            episode,
+            goal_radius_m=goal_radius_m,
+            collision=collision,
+            start_jitter_m=start_jitter_m,
+            heading_jitter_deg=heading_jitter_deg,
+            max_episode_steps=max_episode_steps,
+        )
         if workspace is None:
             raise TypeError(
                 "NavigationEnv (HVFF-Custom-v0) needs workspace=: a shipped name, a path to a "
-                "workspace file or a Workspace, e.g. gym.make(\"HVFF-Custom-v0\", "
-                "workspace=\"SPSet08\") or gym.make(\"HVFF-Custom-v0\", "
-                "workspace=\"my_room.json\"); a shipped workspace also has its own id, "
-                "e.g. gym.make(\"HVFF-SPSet08-v0\")")
+                'workspace file or a Workspace, e.g. gym.make("HVFF-Custom-v0", '
+                'workspace="SPSet08") or gym.make("HVFF-Custom-v0", '
+                'workspace="my_room.json"); a shipped workspace also has its own id, '
+                'e.g. gym.make("HVFF-SPSet08-v0")'
+            )
         lo, hi = RENDER_PX_RANGE
         if not (is_int(render_long_side_px) and lo <= render_long_side_px <= hi):
-            raise ValueError(f"render_long_side_px must be an int in [{lo}, {hi}], got "
-                             f"{render_long_side_px!r}; use e.g. 512")
+            raise ValueError(
+                f"render_long_side_px must be an int in [{lo}, {hi}], got "
+                f"{render_long_side_px!r}; use e.g. 512"
+            )
         self.drive = coerce_config(drive, DriveConfig, "NavigationEnv(drive=...)")
         self.sensor = coerce_config(sensor, RangeSensorConfig, "NavigationEnv(sensor=...)")
         self.reward_config = coerce_config(reward, RewardConfig, "NavigationEnv(reward=...)")
@@ -256,7 +280,8 @@ class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
         check_start_away_from_goal(first, config.goal_radius_m)
         if config.max_episode_steps is None:
             self.episode = config.with_max_episode_steps(
-                default_max_episode_steps(first, self.drive))
+                default_max_episode_steps(first, self.drive)
+            )
         self.render_mode = render_mode
         self.render_long_side_px = int(render_long_side_px)
         self.metadata = {**self.metadata, "render_fps": 1.0 / self.drive.control_dt_s}
@@ -325,8 +350,9 @@ class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
 
     # ------------------------------------------------------------------ Gymnasium API
 
-    def reset(self, *, seed: int | None = None,
-              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode; see the class docstring's Starting State.
 
         Template: :meth:`_next_workspace`, then :meth:`_plan_episode`, then the episode is
@@ -361,10 +387,15 @@ class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
         clearance = self.world.clearance_m()
         self._min_clearance = clearance
         obs = self._observe()
-        info = self._info(StepOutcome(collided=False, reached=False,
-                                      progress_before_m=self._progress_m,
-                                      clearance_m=clearance),
-                          zero_terms(self.reward_config.weights))
+        info = self._info(
+            StepOutcome(
+                collided=False,
+                reached=False,
+                progress_before_m=self._progress_m,
+                clearance_m=clearance,
+            ),
+            zero_terms(self.reward_config.weights),
+        )
         if self.render_mode == "human":
             self.render()
         return obs, info
@@ -387,8 +418,12 @@ class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
         obs = self._observe()
         reached = self._distance <= self.goal_radius_m
         self._success = self._success or reached
-        outcome = StepOutcome(collided=collided, reached=reached,
-                              progress_before_m=progress_before_m, clearance_m=clearance)
+        outcome = StepOutcome(
+            collided=collided,
+            reached=reached,
+            progress_before_m=progress_before_m,
+            clearance_m=clearance,
+        )
         terms = self._reward_terms(outcome)
         terminated = self._is_terminated(outcome)
         truncated = self._is_truncated(terminated)
@@ -405,9 +440,14 @@ class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
         directions = self.world.ray_directions()
         hit = self._ranges < self.sensor.max_range_m
         scene = Scene(
-            robot_xy=(x, y), robot_heading_rad=heading, goal_xy=self._goal,
-            goal_radius_m=self.goal_radius_m, start_xy=self._start_xy, ray_origin_xy=(x, y),
-            ray_end_xy=np.array([x, y]) + directions * self._ranges[:, None], ray_hit=hit,
+            robot_xy=(x, y),
+            robot_heading_rad=heading,
+            goal_xy=self._goal,
+            goal_radius_m=self.goal_radius_m,
+            start_xy=self._start_xy,
+            ray_origin_xy=(x, y),
+            ray_end_xy=np.array([x, y]) + directions * self._ranges[:, None],
+            ray_hit=hit,
             trail_xy=np.asarray(self._trail, dtype=np.float64).reshape(-1, 2),
             collided=self._collisions > 0,
         )
@@ -466,14 +506,14 @@ class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
         The reward is their sum and ``info["rewards"]`` shows them, so a subclass adds a
         term in one place: ``return {**super()._reward_terms(outcome), "name": value}``.
         """
-        signals = reward_signals(outcome.progress_before_m, self._progress_m,
-                                 outcome.collided, outcome.reached)
+        signals = reward_signals(
+            outcome.progress_before_m, self._progress_m, outcome.collided, outcome.reached
+        )
         return weighted_terms(self.reward_config.weights, signals)
 
     def _is_terminated(self, outcome: StepOutcome) -> bool:
         """Goal reached, or a contact with ``on_collision="terminate"``."""
-        return outcome.reached or (outcome.collided
-                                   and self.episode.on_collision == "terminate")
+        return outcome.reached or (outcome.collided and self.episode.on_collision == "terminate")
 
     def _is_truncated(self, terminated: bool) -> bool:
         """The step limit reached, and the episode not terminated."""
@@ -511,8 +551,9 @@ class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
         """
         check_start_away_from_goal(workspace, self.goal_radius_m)
         self.workspace = workspace
-        self.known_map = KnownMap.from_workspace(workspace, self.sensor, self.drive,
-                                                 self.goal_radius_m)
+        self.known_map = KnownMap.from_workspace(
+            workspace, self.sensor, self.drive, self.goal_radius_m
+        )
         self.world = World(workspace, self.drive, self.sensor)
         # Point-in-obstacle tests for start and goal placement (known and unknown).
         self._solid = shapely.union_all([o.polygon for o in workspace.obstacles])
@@ -522,15 +563,16 @@ class NavigationEnv(RenderingMixin, gym.Env[np.ndarray, np.ndarray]):
         self._goal = (workspace.goal.x, workspace.goal.y)
         self._start_xy = (workspace.start.x, workspace.start.y)
 
-    def _plan_episode(self, options: dict[str, Any] | None
-                      ) -> tuple[float, float, float, tuple[float, float],
-                                 GoalDistanceField | None]:
+    def _plan_episode(
+        self, options: dict[str, Any] | None
+    ) -> tuple[float, float, float, tuple[float, float], GoalDistanceField | None]:
         """Validate ``options`` and draw the start: ``(x, y, heading_rad, goal, field)``.
 
         Changes nothing but ``np_random`` (which ``reset`` restores if this raises).
         """
-        x, y, heading, goal = plan_start(options, self.workspace, self.episode,
-                                         self.np_random, self.is_free)
+        x, y, heading, goal = plan_start(
+            options, self.workspace, self.episode, self.np_random, self.is_free
+        )
         return x, y, heading, goal, self._goal_field(goal)
 
     # ------------------------------------------------------------------ internals

@@ -65,27 +65,43 @@ class KnownMapObservationConfig:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "channels", tuple(self.channels))
-        if not (isinstance(self.window_cells, int) and self.window_cells >= 1
-                and self.window_cells % 2 == 1):
-            raise ValueError(f"KnownMapObservationConfig.window_cells must be an odd int >= 1, "
-                             f"got {self.window_cells!r}")
+        if not (
+            isinstance(self.window_cells, int)
+            and self.window_cells >= 1
+            and self.window_cells % 2 == 1
+        ):
+            raise ValueError(
+                f"KnownMapObservationConfig.window_cells must be an odd int >= 1, "
+                f"got {self.window_cells!r}"
+            )
         bad = [c for c in self.channels if c not in CHANNELS]
         if bad or not self.channels or len(set(self.channels)) != len(self.channels):
-            raise ValueError(f"KnownMapObservationConfig.channels must be distinct names from "
-                             f"{CHANNELS}, got {self.channels!r}")
+            raise ValueError(
+                f"KnownMapObservationConfig.channels must be distinct names from "
+                f"{CHANNELS}, got {self.channels!r}"
+            )
         for name in ("window_cell_m", "field_cell_m"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"KnownMapObservationConfig.{name} must be a finite number "
-                                 f"> 0, got {value!r}")
-        if not (isinstance(self.margin_m, (int, float)) and math.isfinite(self.margin_m)
-                and self.margin_m >= 0):
-            raise ValueError(f"KnownMapObservationConfig.margin_m must be a finite number "
-                             f">= 0, got {self.margin_m!r}")
-        if self.cost_scale_m is not None and not (math.isfinite(self.cost_scale_m)
-                                                  and self.cost_scale_m > 0):
-            raise ValueError(f"KnownMapObservationConfig.cost_scale_m must be > 0 or None, "
-                             f"got {self.cost_scale_m!r}")
+                raise ValueError(
+                    f"KnownMapObservationConfig.{name} must be a finite number > 0, got {value!r}"
+                )
+        if not (
+            isinstance(self.margin_m, (int, float))
+            and math.isfinite(self.margin_m)
+            and self.margin_m >= 0
+        ):
+            raise ValueError(
+                f"KnownMapObservationConfig.margin_m must be a finite number "
+                f">= 0, got {self.margin_m!r}"
+            )
+        if self.cost_scale_m is not None and not (
+            math.isfinite(self.cost_scale_m) and self.cost_scale_m > 0
+        ):
+            raise ValueError(
+                f"KnownMapObservationConfig.cost_scale_m must be > 0 or None, "
+                f"got {self.cost_scale_m!r}"
+            )
 
     @property
     def window_size(self) -> int:
@@ -107,9 +123,14 @@ class KnownMapObservationConfig:
 
     def to_dict(self) -> dict[str, Any]:
         """The fields as JSON-ready values (for a model's ``observation.json``)."""
-        return {"window_cells": self.window_cells, "window_cell_m": self.window_cell_m,
-                "channels": list(self.channels), "margin_m": self.margin_m,
-                "field_cell_m": self.field_cell_m, "cost_scale_m": self.cost_scale_m}
+        return {
+            "window_cells": self.window_cells,
+            "window_cell_m": self.window_cell_m,
+            "channels": list(self.channels),
+            "margin_m": self.margin_m,
+            "field_cell_m": self.field_cell_m,
+            "cost_scale_m": self.cost_scale_m,
+        }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> KnownMapObservationConfig:
@@ -121,19 +142,25 @@ class KnownMapObservationConfig:
         valid = set(cls().to_dict())
         unknown = sorted(set(data) - valid)
         if unknown:
-            raise ValueError(f"KnownMapObservationConfig: unknown key(s) {unknown}; valid "
-                             f"keys are {sorted(valid)}")
-        kwargs: dict[str, Any] = {k: tuple(v) if k == "channels" else v
-                                  for k, v in data.items()}
+            raise ValueError(
+                f"KnownMapObservationConfig: unknown key(s) {unknown}; valid "
+                f"keys are {sorted(valid)}"
+            )
+        kwargs: dict[str, Any] = {k: tuple(v) if k == "channels" else v for k, v in data.items()}
         return cls(**kwargs)
 
 
 def _known_workspace(known_map: KnownMap, goal_xy: tuple[float, float]) -> Workspace:
     """A workspace holding only the known obstacles (the start is unused)."""
-    return Workspace(name=f"{known_map.name}-known", description="a-priori map",
-                     size_m=known_map.size_m, robot_diameter_m=known_map.robot_diameter_m,
-                     start=StartPose(goal_xy[0], goal_xy[1], 0.0),
-                     goal=GoalPoint(goal_xy[0], goal_xy[1]), obstacles=known_map.obstacles)
+    return Workspace(
+        name=f"{known_map.name}-known",
+        description="a-priori map",
+        size_m=known_map.size_m,
+        robot_diameter_m=known_map.robot_diameter_m,
+        start=StartPose(goal_xy[0], goal_xy[1], 0.0),
+        goal=GoalPoint(goal_xy[0], goal_xy[1]),
+        obstacles=known_map.obstacles,
+    )
 
 
 class KnownMapFeatures:
@@ -148,19 +175,25 @@ class KnownMapFeatures:
         config: The window layout.
     """
 
-    def __init__(self, known_map: KnownMap, goal_xy: Sequence[float],
-                 config: KnownMapObservationConfig | None = None) -> None:
+    def __init__(
+        self,
+        known_map: KnownMap,
+        goal_xy: Sequence[float],
+        config: KnownMapObservationConfig | None = None,
+    ) -> None:
         self.config = config if config is not None else KnownMapObservationConfig()
         self.known_map = known_map
         self.goal_xy = (float(goal_xy[0]), float(goal_xy[1]))
         cfg = self.config
         ws = _known_workspace(known_map, self.goal_xy)
         try:
-            field = GoalDistanceField(ws.scene(), self.goal_xy, cell_m=cfg.field_cell_m,
-                                      margin_m=cfg.margin_m)
+            field = GoalDistanceField(
+                ws.scene(), self.goal_xy, cell_m=cfg.field_cell_m, margin_m=cfg.margin_m
+            )
         except ValueError:  # the goal lies within the margin: plan without it
-            field = GoalDistanceField(ws.scene(), self.goal_xy, cell_m=cfg.field_cell_m,
-                                      margin_m=0.0)
+            field = GoalDistanceField(
+                ws.scene(), self.goal_xy, cell_m=cfg.field_cell_m, margin_m=0.0
+            )
         self.cost_m: np.ndarray = field.cost_m
         """Cost-to-go [m] per cell ``[row, col]`` of the known map; inf where blocked."""
         self._field = field
@@ -216,10 +249,10 @@ class KnownMapFeatures:
                 if not math.isfinite(here):
                     here = float(cost[finite].min()) if finite.any() else 0.0
                 rel = np.clip((cost - here) * self._inv_scale, -1.0, 1.0)
-                out[at:at + n] = np.where(finite, rel, BLOCKED_COST)
+                out[at : at + n] = np.where(finite, rel, BLOCKED_COST)
             else:
                 assert self.occupied is not None
-                out[at:at + n] = np.where(inside, self.occupied[row, col], 1.0)
+                out[at : at + n] = np.where(inside, self.occupied[row, col], 1.0)
             at += n
         return out
 
@@ -227,25 +260,34 @@ class KnownMapFeatures:
 def known_map_space(base: spaces.Box, config: KnownMapObservationConfig) -> spaces.Box:
     """The space of ``base`` observations with ``config``'s windows appended."""
     n = config.window_size
-    low = np.concatenate([base.low] + [np.full(n, -1.0 if c == "cost" else 0.0)
-                                       for c in config.channels])
+    low = np.concatenate(
+        [base.low] + [np.full(n, -1.0 if c == "cost" else 0.0) for c in config.channels]
+    )
     high = np.concatenate([base.high, np.ones(config.feature_size)])
     return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
 
 
-def features_for(previous: KnownMapFeatures | None, known_map: KnownMap,
-                 goal_xy: Sequence[float], config: KnownMapObservationConfig
-                 ) -> KnownMapFeatures:
+def features_for(
+    previous: KnownMapFeatures | None,
+    known_map: KnownMap,
+    goal_xy: Sequence[float],
+    config: KnownMapObservationConfig,
+) -> KnownMapFeatures:
     """``previous`` if it is of this very map, goal and layout, else a new search."""
     goal = (float(goal_xy[0]), float(goal_xy[1]))
-    if (previous is not None and previous.known_map is known_map
-            and previous.goal_xy == goal and previous.config == config):
+    if (
+        previous is not None
+        and previous.known_map is known_map
+        and previous.goal_xy == goal
+        and previous.config == config
+    ):
         return previous
     return KnownMapFeatures(known_map, goal, config)
 
 
-class KnownMapObservation(gym.ObservationWrapper[np.ndarray, np.ndarray, np.ndarray],
-                          gym.utils.RecordConstructorArgs):
+class KnownMapObservation(
+    gym.ObservationWrapper[np.ndarray, np.ndarray, np.ndarray], gym.utils.RecordConstructorArgs
+):
     """The env's observation with egocentric windows of the a-priori map appended.
 
     ## Description
@@ -301,18 +343,20 @@ class KnownMapObservation(gym.ObservationWrapper[np.ndarray, np.ndarray, np.ndar
     - Reads ``info["pose"]`` and ``info["goal"]``, which every navigation env provides.
     """
 
-    def __init__(self, env: gym.Env, config: KnownMapObservationConfig | None = None,
-                 **kwargs: Any) -> None:
+    def __init__(
+        self, env: gym.Env, config: KnownMapObservationConfig | None = None, **kwargs: Any
+    ) -> None:
         super().__init__(env)
         if config is not None and kwargs:
-            raise ValueError("KnownMapObservation: pass config or its fields as keywords, "
-                             "not both")
+            raise ValueError("KnownMapObservation: pass config or its fields as keywords, not both")
         self.config = config if config is not None else KnownMapObservationConfig(**kwargs)
         # Recorded as plain fields, so that env.spec can rebuild the wrapper (check_env does).
         gym.utils.RecordConstructorArgs.__init__(self, **self.config.to_dict())
         if getattr(env.unwrapped, "known_map", None) is None:
-            raise TypeError(f"KnownMapObservation needs an hvff_gym navigation env "
-                            f"(env.unwrapped.known_map), got {type(env.unwrapped).__name__}")
+            raise TypeError(
+                f"KnownMapObservation needs an hvff_gym navigation env "
+                f"(env.unwrapped.known_map), got {type(env.unwrapped).__name__}"
+            )
         base = env.observation_space
         if not isinstance(base, spaces.Box) or len(base.shape) != 1:
             raise TypeError(f"KnownMapObservation wraps a flat Box observation, got {base}")
@@ -320,8 +364,9 @@ class KnownMapObservation(gym.ObservationWrapper[np.ndarray, np.ndarray, np.ndar
         self._features: KnownMapFeatures | None = None
         self._pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
-              ) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset the env, then (re)build the features of its known map and goal."""
         obs, info = self.env.reset(seed=seed, options=options)
         known_map = self.env.unwrapped.known_map  # type: ignore[attr-defined]
@@ -339,5 +384,6 @@ class KnownMapObservation(gym.ObservationWrapper[np.ndarray, np.ndarray, np.ndar
         """``observation`` with the map features at the last pose appended."""
         if self._features is None:
             raise RuntimeError("KnownMapObservation: call reset() before step()")
-        return np.concatenate([np.asarray(observation, dtype=np.float32),
-                               self._features.features(self._pose)])
+        return np.concatenate(
+            [np.asarray(observation, dtype=np.float32), self._features.features(self._pose)]
+        )

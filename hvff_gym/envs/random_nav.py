@@ -89,25 +89,37 @@ class RandomNavigationEnv(NavigationEnv):
         **kwargs: Any,
     ) -> None:
         if "workspace" in kwargs:
-            raise ValueError("RandomNavigationEnv draws its own workspaces: drop workspace=..., "
-                             "or use HVFF-Custom-v0 for a fixed one")
+            raise ValueError(
+                "RandomNavigationEnv draws its own workspaces: drop workspace=..., "
+                "or use HVFF-Custom-v0 for a fixed one"
+            )
         self.procedural = ProceduralParams.from_mapping(
-            dict(procedural) if isinstance(procedural, Mapping) else procedural)
+            dict(procedural) if isinstance(procedural, Mapping) else procedural
+        )
         drive_config = coerce_config(drive, DriveConfig, "NavigationEnv(drive=...)")
         config = EpisodeConfig.from_arguments(
-            episode, **{k: kwargs.pop(k) for k in EPISODE_KEYWORDS if k in kwargs})
+            episode, **{k: kwargs.pop(k) for k in EPISODE_KEYWORDS if k in kwargs}
+        )
         if config.goal_radius_m >= self.procedural.min_start_goal_m:
-            raise ValueError(f"RandomNavigationEnv: goal_radius_m ({config.goal_radius_m:g} m) "
-                             f"must be below procedural.min_start_goal_m "
-                             f"({self.procedural.min_start_goal_m:g} m), or every start would "
-                             f"already be at the goal; lower goal_radius_m")
+            raise ValueError(
+                f"RandomNavigationEnv: goal_radius_m ({config.goal_radius_m:g} m) "
+                f"must be below procedural.min_start_goal_m "
+                f"({self.procedural.min_start_goal_m:g} m), or every start would "
+                f"already be at the goal; lower goal_radius_m"
+            )
         if config.max_episode_steps is None:
             # Fixed per field, not per workspace, so that every episode has the same limit.
             config = config.with_max_episode_steps(
-                random_max_episode_steps(self.procedural, drive_config))
+                random_max_episode_steps(self.procedural, drive_config)
+            )
         self.workspace_seed = 0
-        super().__init__(generate_workspace(0, self.procedural), render_mode, drive=drive,
-                         episode=config, **kwargs)
+        super().__init__(
+            generate_workspace(0, self.procedural),
+            render_mode,
+            drive=drive,
+            episode=config,
+            **kwargs,
+        )
 
     def _next_workspace(self) -> Workspace:
         """A new procedural workspace, from a seed drawn from the (seeded) ``np_random``."""

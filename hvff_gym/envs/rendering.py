@@ -45,8 +45,10 @@ class RenderingMixin:
     def render(self) -> np.ndarray | None:
         """Draw the workspace, robot, rays, trail and overlays (see ``add_overlay``)."""
         if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; pass render_mode="
-                            "'rgb_array' or 'human' to gym.make")
+            gym.logger.warn(
+                "render() called without a render_mode; pass render_mode="
+                "'rgb_array' or 'human' to gym.make"
+            )
             return None
         from hvff_gym.render import Renderer
 
@@ -56,9 +58,11 @@ class RenderingMixin:
             self._renderer = None
         if self._renderer is None:
             mode: Literal["human", "rgb_array"] = (
-                "human" if self.render_mode == "human" else "rgb_array")
-            self._renderer = Renderer(self.workspace, mode,
-                                      self.metadata["render_fps"], self.render_long_side_px)
+                "human" if self.render_mode == "human" else "rgb_array"
+            )
+            self._renderer = Renderer(
+                self.workspace, mode, self.metadata["render_fps"], self.render_long_side_px
+            )
         scene = self._render_scene()
         frame: np.ndarray | None = self._renderer.render(scene, self.overlays)
         return frame
@@ -82,4 +86,3 @@ class RenderingMixin:
     def remove_overlay(self, overlay: Overlay) -> None:
         """Stop drawing ``overlay``."""
         self.overlays.remove(overlay)
-

@@ -47,20 +47,27 @@ class RewardConfig:
     def __post_init__(self) -> None:
         plain_numbers(self, ("progress_per_m", "collision", "success", "time_per_step"))
         if self.progress_metric not in ("euclidean", "geodesic"):
-            raise ValueError(f"RewardConfig.progress_metric must be 'euclidean' or 'geodesic', "
-                             f"got {self.progress_metric!r}")
-        check_finite("RewardConfig.", ((f.name, getattr(self, f.name)) for f in fields(self)
-                                       if f.name != "progress_metric"), minimum=None)
+            raise ValueError(
+                f"RewardConfig.progress_metric must be 'euclidean' or 'geodesic', "
+                f"got {self.progress_metric!r}"
+            )
+        check_finite(
+            "RewardConfig.",
+            ((f.name, getattr(self, f.name)) for f in fields(self) if f.name != "progress_metric"),
+            minimum=None,
+        )
 
     @property
     def weights(self) -> dict[str, float]:
         """Each term's weight, keyed by term name, in the order of the fields."""
-        return {f.metadata["term"]: getattr(self, f.name) for f in fields(self)
-                if "term" in f.metadata}
+        return {
+            f.metadata["term"]: getattr(self, f.name) for f in fields(self) if "term" in f.metadata
+        }
 
 
-def reward_signals(progress_before_m: float, progress_after_m: float, collided: bool,
-                   reached: bool) -> dict[str, float]:
+def reward_signals(
+    progress_before_m: float, progress_after_m: float, collided: bool, reached: bool
+) -> dict[str, float]:
     """The unweighted signal of every term that applies this step.
 
     A term that does not apply is left out (its weighted term is then 0.0), so that a
@@ -84,8 +91,7 @@ def reward_signals(progress_before_m: float, progress_after_m: float, collided: 
     return signals
 
 
-def weighted_terms(weights: Mapping[str, float], signals: Mapping[str, float]
-                   ) -> dict[str, float]:
+def weighted_terms(weights: Mapping[str, float], signals: Mapping[str, float]) -> dict[str, float]:
     """``weight * signal`` for every weight (0.0 where no signal), in the weights' order.
 
     Raises:
@@ -93,11 +99,14 @@ def weighted_terms(weights: Mapping[str, float], signals: Mapping[str, float]
     """
     unknown = sorted(set(signals) - set(weights))
     if unknown:
-        raise ValueError(f"reward signal(s) {unknown} have no weight; the weighted terms are "
-                         f"{list(weights)}: add a RewardConfig field with metadata "
-                         f"{{'term': name}}")
-    return {name: weight * signals[name] if name in signals else 0.0
-            for name, weight in weights.items()}
+        raise ValueError(
+            f"reward signal(s) {unknown} have no weight; the weighted terms are "
+            f"{list(weights)}: add a RewardConfig field with metadata "
+            f"{{'term': name}}"
+        )
+    return {
+        name: weight * signals[name] if name in signals else 0.0 for name, weight in weights.items()
+    }
 
 
 def zero_terms(weights: Mapping[str, float]) -> dict[str, float]:

@@ -24,7 +24,9 @@ def unwrap(env: Any) -> NavigationEnv:
 
     inner = getattr(env, "unwrapped", env)
     if not isinstance(inner, NavigationEnv):
-        raise TypeError(f"unwrap() needs an HVFF navigation env (gym.make('HVFF-...-v0'), "
-                        f"wrapped or not), got {type(env).__name__} around "
-                        f"{type(inner).__name__}")
+        raise TypeError(
+            f"unwrap() needs an HVFF navigation env (gym.make('HVFF-...-v0'), "
+            f"wrapped or not), got {type(env).__name__} around "
+            f"{type(inner).__name__}"
+        )
     return inner

@@ -50,29 +50,38 @@ class ExploringStarts(gym.Wrapper[np.ndarray, np.ndarray, np.ndarray, np.ndarray
         TypeError: for an env that is not a fixed-workspace navigation env.
     """
 
-    def __init__(self, env: gym.Env, probability: float = 0.5, margin_m: float = 0.15,
-                 min_goal_distance_m: float = 1.0) -> None:
+    def __init__(
+        self,
+        env: gym.Env,
+        probability: float = 0.5,
+        margin_m: float = 0.15,
+        min_goal_distance_m: float = 1.0,
+    ) -> None:
         super().__init__(env)
         from hvff_gym.envs.navigation import NavigationEnv
         from hvff_gym.envs.random_nav import RandomNavigationEnv
 
         inner = env.unwrapped
         if not isinstance(inner, NavigationEnv) or isinstance(inner, RandomNavigationEnv):
-            raise TypeError(f"ExploringStarts wraps a fixed-workspace NavigationEnv "
-                            f"(HVFF-<Name>-v0, HVFF-Custom-v0), got {type(inner).__name__}")
-        for name, value, high in (("probability", probability, 1.0),
-                                  ("margin_m", margin_m, math.inf),
-                                  ("min_goal_distance_m", min_goal_distance_m, math.inf)):
+            raise TypeError(
+                f"ExploringStarts wraps a fixed-workspace NavigationEnv "
+                f"(HVFF-<Name>-v0, HVFF-Custom-v0), got {type(inner).__name__}"
+            )
+        for name, value, high in (
+            ("probability", probability, 1.0),
+            ("margin_m", margin_m, math.inf),
+            ("min_goal_distance_m", min_goal_distance_m, math.inf),
+        ):
             if not (is_real(value) and 0.0 <= value <= high):  # numpy too; bools, NaN never
-                raise ValueError(f"ExploringStarts: {name} must be in [0, {high:g}], got "
-                                 f"{value!r}")
+                raise ValueError(f"ExploringStarts: {name} must be in [0, {high:g}], got {value!r}")
         self.probability = float(probability)
         self.margin_m = float(margin_m)
         self.min_goal_distance_m = float(min_goal_distance_m)
         self._field: GoalDistanceField | None = None
 
-    def reset(self, *, seed: int | None = None,
-              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset as usual, then, with probability ``probability``, move the start."""
         obs, info = self.env.reset(seed=seed, options=options)
         inner = unwrap(self.env)
@@ -85,8 +94,7 @@ class ExploringStarts(gym.Wrapper[np.ndarray, np.ndarray, np.ndarray, np.ndarray
         info["exploring_start"] = True
         return obs, info
 
-    def _draw(self, inner: NavigationEnv, rng: np.random.Generator
-              ) -> tuple[float, float, float]:
+    def _draw(self, inner: NavigationEnv, rng: np.random.Generator) -> tuple[float, float, float]:
         ws = inner.workspace
         if self._field is None or self._field.goal_xy != inner.goal_xy:
             self._field = GoalDistanceField(ws.scene(), inner.goal_xy)
@@ -101,5 +109,7 @@ class ExploringStarts(gym.Wrapper[np.ndarray, np.ndarray, np.ndarray, np.ndarray
             d = field.distance_m(x, y)
             if math.isfinite(d) and d >= max(self.min_goal_distance_m, inner.goal_radius_m):
                 return x, y, float(rng.uniform(-180.0, 180.0))
-        raise RuntimeError(f"ExploringStarts: no free start found in {_MAX_DRAWS} draws in "
-                           f"workspace {ws.name!r}; lower margin_m or min_goal_distance_m")
+        raise RuntimeError(
+            f"ExploringStarts: no free start found in {_MAX_DRAWS} draws in "
+            f"workspace {ws.name!r}; lower margin_m or min_goal_distance_m"
+        )

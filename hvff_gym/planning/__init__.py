@@ -20,5 +20,11 @@ from hvff_gym.planning.reference_length import (
 )
 from hvff_gym.planning.scene import Point2, Scene
 
-__all__ = ["DEFAULT_MARGIN_M", "PlannedPath", "Point2", "Scene", "plan_path",
-           "shortest_feasible_length_m"]
+__all__ = [
+    "DEFAULT_MARGIN_M",
+    "PlannedPath",
+    "Point2",
+    "Scene",
+    "plan_path",
+    "shortest_feasible_length_m",
+]

@@ -32,13 +32,34 @@ from hvff_gym.planning.scene import Point2, Scene
 from hvff_gym.planning.search import Monotone, cells_connected
 from hvff_gym.planning.traps import LineOfSightTrap
 
-__all__ = ["DEFAULT_CELL_M", "DEFAULT_FIELD_CELL_M", "Approx", "BoolGrid", "FreeSpace",
-           "GoalDistanceField", "LineOfSightTrap", "Monotone", "Point2", "VisibilityGraph",
-           "WorkspaceLike",
-           "cell_centre", "cells_connected", "clearance_m", "dijkstra_8", "free_grid",
-           "grid_path_exists", "grid_shape", "grid_shortest_path", "inflated_obstacles",
-           "line_of_sight_trap", "obstacle_clusters", "path_length", "point_to_cell",
-           "segment_crosses_obstacle", "smooth_path"]
+__all__ = [
+    "DEFAULT_CELL_M",
+    "DEFAULT_FIELD_CELL_M",
+    "Approx",
+    "BoolGrid",
+    "FreeSpace",
+    "GoalDistanceField",
+    "LineOfSightTrap",
+    "Monotone",
+    "Point2",
+    "VisibilityGraph",
+    "WorkspaceLike",
+    "cell_centre",
+    "cells_connected",
+    "clearance_m",
+    "dijkstra_8",
+    "free_grid",
+    "grid_path_exists",
+    "grid_shape",
+    "grid_shortest_path",
+    "inflated_obstacles",
+    "line_of_sight_trap",
+    "obstacle_clusters",
+    "path_length",
+    "point_to_cell",
+    "segment_crosses_obstacle",
+    "smooth_path",
+]
 
 
 class WorkspaceLike(Protocol):
@@ -77,8 +98,9 @@ def _indices(ws: WorkspaceLike, known_only: bool) -> list[int]:
     return [i for i, o in enumerate(ws.obstacles) if o.known or not known_only]
 
 
-def inflated_obstacles(workspace: WorkspaceLike, margin_m: float = 0.0,
-                       known_only: bool = False) -> BaseGeometry:
+def inflated_obstacles(
+    workspace: WorkspaceLike, margin_m: float = 0.0, known_only: bool = False
+) -> BaseGeometry:
     """:func:`hvff_gym.planning.cspace.inflated_obstacles` of ``workspace.scene(known_only)``."""
     return cspace.inflated_obstacles(workspace.scene(known_only), margin_m)
 
@@ -88,14 +110,20 @@ def clearance_m(workspace: WorkspaceLike, point: Point2, known_only: bool = Fals
     return cspace.clearance_m(workspace.scene(known_only), point)
 
 
-def segment_crosses_obstacle(workspace: WorkspaceLike, p0: Point2, p1: Point2,
-                             inflate_m: float = 0.0, known_only: bool = False) -> bool:
+def segment_crosses_obstacle(
+    workspace: WorkspaceLike,
+    p0: Point2,
+    p1: Point2,
+    inflate_m: float = 0.0,
+    known_only: bool = False,
+) -> bool:
     """:func:`hvff_gym.planning.cspace.segment_crosses_obstacle` of the workspace."""
     return cspace.segment_crosses_obstacle(workspace.scene(known_only), p0, p1, inflate_m)
 
 
-def obstacle_clusters(workspace: WorkspaceLike, known_only: bool = False
-                      ) -> list[tuple[Polygon, tuple[int, ...]]]:
+def obstacle_clusters(
+    workspace: WorkspaceLike, known_only: bool = False
+) -> list[tuple[Polygon, tuple[int, ...]]]:
     """:func:`hvff_gym.planning.clusters.obstacle_clusters`, indices into
     ``workspace.obstacles``."""
     index = _indices(workspace, known_only)
@@ -103,17 +131,20 @@ def obstacle_clusters(workspace: WorkspaceLike, known_only: bool = False
     return [(poly, tuple(index[k] for k in members)) for poly, members in found]
 
 
-def line_of_sight_trap(workspace: WorkspaceLike,
-                       known_only: bool = False) -> LineOfSightTrap | None:
+def line_of_sight_trap(
+    workspace: WorkspaceLike, known_only: bool = False
+) -> LineOfSightTrap | None:
     """:func:`hvff_gym.planning.traps.line_of_sight_trap` from the workspace's start to its
     goal, indices into ``workspace.obstacles``."""
-    trap = traps.line_of_sight_trap(workspace.scene(known_only), _start(workspace, None),
-                                    _goal(workspace, None))
+    trap = traps.line_of_sight_trap(
+        workspace.scene(known_only), _start(workspace, None), _goal(workspace, None)
+    )
     if trap is None:
         return None
     index = _indices(workspace, known_only)
-    return LineOfSightTrap(trap.contact_xy, trap.travel_in_pocket_m,
-                           tuple(index[k] for k in trap.obstacle_indices))
+    return LineOfSightTrap(
+        trap.contact_xy, trap.travel_in_pocket_m, tuple(index[k] for k in trap.obstacle_indices)
+    )
 
 
 def grid_shape(workspace: WorkspaceLike, cell_m: float = DEFAULT_CELL_M) -> tuple[int, int]:
@@ -121,40 +152,75 @@ def grid_shape(workspace: WorkspaceLike, cell_m: float = DEFAULT_CELL_M) -> tupl
     return grid.grid_shape(workspace.scene(), cell_m)
 
 
-def free_grid(workspace: WorkspaceLike, cell_m: float = DEFAULT_CELL_M, margin_m: float = 0.0,
-              known_only: bool = False, approx: Approx = "centre") -> BoolGrid:
+def free_grid(
+    workspace: WorkspaceLike,
+    cell_m: float = DEFAULT_CELL_M,
+    margin_m: float = 0.0,
+    known_only: bool = False,
+    approx: Approx = "centre",
+) -> BoolGrid:
     """:func:`hvff_gym.planning.grid.free_grid` of ``workspace.scene(known_only)``."""
     return grid.free_grid(workspace.scene(known_only), cell_m, margin_m, approx)
 
 
-def grid_path_exists(workspace: WorkspaceLike, monotone: Monotone = None,
-                     cell_m: float = DEFAULT_CELL_M, margin_m: float = 0.0,
-                     known_only: bool = False, approx: Approx = "centre",
-                     start: Point2 | None = None, goal: Point2 | None = None) -> bool:
+def grid_path_exists(
+    workspace: WorkspaceLike,
+    monotone: Monotone = None,
+    cell_m: float = DEFAULT_CELL_M,
+    margin_m: float = 0.0,
+    known_only: bool = False,
+    approx: Approx = "centre",
+    start: Point2 | None = None,
+    goal: Point2 | None = None,
+) -> bool:
     """:func:`hvff_gym.planning.search.path_exists`, from the workspace's start to its goal
     unless given."""
-    return search.path_exists(workspace.scene(known_only), _start(workspace, start),
-                              _goal(workspace, goal), monotone, cell_m, margin_m, approx)
+    return search.path_exists(
+        workspace.scene(known_only),
+        _start(workspace, start),
+        _goal(workspace, goal),
+        monotone,
+        cell_m,
+        margin_m,
+        approx,
+    )
 
 
-def grid_shortest_path(workspace: WorkspaceLike, monotone: Monotone = None,
-                       cell_m: float = DEFAULT_CELL_M, margin_m: float = 0.0,
-                       known_only: bool = False, approx: Approx = "centre",
-                       start: Point2 | None = None, goal: Point2 | None = None
-                       ) -> list[Point2] | None:
+def grid_shortest_path(
+    workspace: WorkspaceLike,
+    monotone: Monotone = None,
+    cell_m: float = DEFAULT_CELL_M,
+    margin_m: float = 0.0,
+    known_only: bool = False,
+    approx: Approx = "centre",
+    start: Point2 | None = None,
+    goal: Point2 | None = None,
+) -> list[Point2] | None:
     """:func:`hvff_gym.planning.search.shortest_path` (was A*; the length is the same)."""
-    return search.shortest_path(workspace.scene(known_only), _start(workspace, start),
-                                _goal(workspace, goal), monotone, cell_m, margin_m, approx)
+    return search.shortest_path(
+        workspace.scene(known_only),
+        _start(workspace, start),
+        _goal(workspace, goal),
+        monotone,
+        cell_m,
+        margin_m,
+        approx,
+    )
 
 
-def smooth_path(workspace: WorkspaceLike, path: Sequence[Point2], margin_m: float = 0.0,
-                known_only: bool = False) -> list[Point2]:
+def smooth_path(
+    workspace: WorkspaceLike,
+    path: Sequence[Point2],
+    margin_m: float = 0.0,
+    known_only: bool = False,
+) -> list[Point2]:
     """:func:`hvff_gym.planning.paths.smooth_path` of ``workspace.scene(known_only)``."""
     return paths.smooth_path(workspace.scene(known_only), path, margin_m)
 
 
-def dijkstra_8(free: np.ndarray, source_row: int, source_col: int,
-               source_cost: float) -> np.ndarray:
+def dijkstra_8(
+    free: np.ndarray, source_row: int, source_col: int, source_cost: float
+) -> np.ndarray:
     """Octile path length [cells] from the source cell to every cell of ``free`` (a new
     array; inf where blocked or unreachable), by :func:`hvff_gym.planning.search.cost_to_go`."""
     if not free[source_row, source_col]:
@@ -167,11 +233,18 @@ class GoalDistanceField(_field.GoalDistanceField):
     """:class:`hvff_gym.planning.distance_field.GoalDistanceField` of all the workspace's
     obstacles, to its goal unless ``goal_xy`` is given; keeps ``.workspace``."""
 
-    def __init__(self, workspace: WorkspaceLike, goal_xy: Point2 | None = None, *,
-                 cell_m: float = _field.DEFAULT_FIELD_CELL_M, margin_m: float = 0.0) -> None:
+    def __init__(
+        self,
+        workspace: WorkspaceLike,
+        goal_xy: Point2 | None = None,
+        *,
+        cell_m: float = _field.DEFAULT_FIELD_CELL_M,
+        margin_m: float = 0.0,
+    ) -> None:
         self.workspace = workspace
-        super().__init__(workspace.scene(), _goal(workspace, goal_xy), cell_m=cell_m,
-                         margin_m=margin_m)
+        super().__init__(
+            workspace.scene(), _goal(workspace, goal_xy), cell_m=cell_m, margin_m=margin_m
+        )
 
 
 class FreeSpace(_vis.FreeSpace):
@@ -189,8 +262,7 @@ class VisibilityGraph(_vis.VisibilityGraph):
     ``from_known_map``."""
 
     @classmethod
-    def from_known_map(cls, known_map: Any,
-                       clearance_m: float | None = None) -> VisibilityGraph:
+    def from_known_map(cls, known_map: Any, clearance_m: float | None = None) -> VisibilityGraph:
         """The graph of ``known_map.scene()`` (its known obstacles)."""
         scene = known_map.scene()
         return cls(scene.obstacles, scene.size_m, scene.robot_radius_m, clearance_m)

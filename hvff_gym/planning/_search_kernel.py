@@ -19,9 +19,15 @@ UNREACHED = -1
 
 
 @njit(cache=True)
-def cost_to_go(free: np.ndarray, source_flat: np.ndarray, source_cost: np.ndarray,
-               move_dr: np.ndarray, move_dc: np.ndarray, move_cost: np.ndarray,
-               stop_flat: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - compiled
+def cost_to_go(
+    free: np.ndarray,
+    source_flat: np.ndarray,
+    source_cost: np.ndarray,
+    move_dr: np.ndarray,
+    move_dc: np.ndarray,
+    move_cost: np.ndarray,
+    stop_flat: int,
+) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - compiled
     """Least path cost [cells] from every cell to the nearest source, and the next cell.
 
     Args:

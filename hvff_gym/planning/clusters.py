@@ -37,8 +37,7 @@ def obstacle_groups(polygons: Sequence[Polygon], gap_m: float) -> list[tuple[int
 
     With ``gap_m`` the robot diameter, the robot cannot pass between members of a group.
     """
-    return linked_components(len(polygons),
-                             lambda i, j: polygons[i].distance(polygons[j]) < gap_m)
+    return linked_components(len(polygons), lambda i, j: polygons[i].distance(polygons[j]) < gap_m)
 
 
 def obstacle_clusters(polygons: Sequence[Polygon]) -> list[tuple[Polygon, tuple[int, ...]]]:
@@ -49,8 +48,9 @@ def obstacle_clusters(polygons: Sequence[Polygon]) -> list[tuple[Polygon, tuple[
     union is not one polygon; it is then taken after growing each member by 1 um.
     """
     out: list[tuple[Polygon, tuple[int, ...]]] = []
-    for members in linked_components(len(polygons),
-                                     lambda i, j: polygons[i].intersects(polygons[j])):
+    for members in linked_components(
+        len(polygons), lambda i, j: polygons[i].intersects(polygons[j])
+    ):
         union = unary_union([polygons[i] for i in members])
         if union.geom_type != "Polygon":  # touching in one point only: keep it whole
             union = unary_union([polygons[i].buffer(1e-6) for i in members])

@@ -34,9 +34,11 @@ def inflated_obstacles(scene: Scene, margin_m: float = 0.0) -> BaseGeometry:
     """
     grow = scene.robot_radius_m + margin_m
     if grow < 0.0:
-        raise ValueError(f"margin_m={margin_m!r} shrinks the robot below zero radius "
-                         f"(robot radius {scene.robot_radius_m:g} m); use margin_m >= "
-                         f"{-scene.robot_radius_m:g}")
+        raise ValueError(
+            f"margin_m={margin_m!r} shrinks the robot below zero radius "
+            f"(robot radius {scene.robot_radius_m:g} m); use margin_m >= "
+            f"{-scene.robot_radius_m:g}"
+        )
     w, h = scene.size_m
     outer = box(-grow - 1.0, -grow - 1.0, w + grow + 1.0, h + grow + 1.0)
     parts: list[BaseGeometry] = []
@@ -74,8 +76,7 @@ def clearance_m(scene: Scene, point: Point2) -> float:
     return max(best, 0.0)
 
 
-def segment_crosses_obstacle(scene: Scene, p0: Point2, p1: Point2,
-                             inflate_m: float = 0.0) -> bool:
+def segment_crosses_obstacle(scene: Scene, p0: Point2, p1: Point2, inflate_m: float = 0.0) -> bool:
     """Whether the straight segment ``p0 -> p1`` meets an obstacle (touching counts).
 
     Args:
@@ -87,5 +88,7 @@ def segment_crosses_obstacle(scene: Scene, p0: Point2, p1: Point2,
             could drive the segment. Walls are not included.
     """
     seg = LineString([p0, p1]) if p0 != p1 else Point(p0)
-    return any((poly.buffer(inflate_m) if inflate_m > 0.0 else poly).intersects(seg)
-               for poly in scene.obstacles)
+    return any(
+        (poly.buffer(inflate_m) if inflate_m > 0.0 else poly).intersects(seg)
+        for poly in scene.obstacles
+    )

@@ -44,8 +44,14 @@ class GoalDistanceField:
         ValueError: if no free cell lies within three cells of the goal.
     """
 
-    def __init__(self, scene: Scene, goal_xy: Point2, *, cell_m: float = DEFAULT_FIELD_CELL_M,
-                 margin_m: float = 0.0) -> None:
+    def __init__(
+        self,
+        scene: Scene,
+        goal_xy: Point2,
+        *,
+        cell_m: float = DEFAULT_FIELD_CELL_M,
+        margin_m: float = 0.0,
+    ) -> None:
         self.scene = scene
         self.goal_xy = (float(goal_xy[0]), float(goal_xy[1]))
         self.cell_m = float(cell_m)
@@ -53,9 +59,11 @@ class GoalDistanceField:
         gr, gc = point_to_cell(self.goal_xy, self.cell_m, (free.shape[0], free.shape[1]))
         source = self._nearest_free(free, gr, gc)
         if source is None:
-            raise ValueError(f"GoalDistanceField: no free cell within "
-                             f"{_SOURCE_SEARCH_CELLS} cells of the goal {self.goal_xy} in "
-                             f"{scene.source}; move the goal away from obstacles")
+            raise ValueError(
+                f"GoalDistanceField: no free cell within "
+                f"{_SOURCE_SEARCH_CELLS} cells of the goal {self.goal_xy} in "
+                f"{scene.source}; move the goal away from obstacles"
+            )
         sr, sc, source_cost = source
         cost = cost_to_go(free, [((sr, sc), source_cost)]).cost_cells * self.cell_m
         cost.flags.writeable = False
@@ -63,8 +71,7 @@ class GoalDistanceField:
         """Path length from each cell centre to the goal [m], ``[row, col]``; inf if
         blocked."""
 
-    def _nearest_free(self, free: np.ndarray, gr: int, gc: int
-                      ) -> tuple[int, int, float] | None:
+    def _nearest_free(self, free: np.ndarray, gr: int, gc: int) -> tuple[int, int, float] | None:
         rows, cols = free.shape
         best: tuple[int, int, float] | None = None
         k = _SOURCE_SEARCH_CELLS

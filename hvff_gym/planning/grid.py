@@ -53,17 +53,25 @@ def grid_shape(scene: Scene, cell_m: float = DEFAULT_CELL_M) -> tuple[int, int]:
         ValueError: for a cell size that is not a finite number > 0, or one so small that
             the grid would exceed :data:`MAX_GRID_CELLS`.
     """
-    if not (isinstance(cell_m, (int, float)) and not isinstance(cell_m, bool)
-            and math.isfinite(cell_m) and cell_m > 0.0):
-        raise ValueError(f"{scene.source}: cell_m must be a finite number > 0 [m], got "
-                         f"{cell_m!r}; use e.g. {DEFAULT_CELL_M}")
+    if not (
+        isinstance(cell_m, (int, float))
+        and not isinstance(cell_m, bool)
+        and math.isfinite(cell_m)
+        and cell_m > 0.0
+    ):
+        raise ValueError(
+            f"{scene.source}: cell_m must be a finite number > 0 [m], got "
+            f"{cell_m!r}; use e.g. {DEFAULT_CELL_M}"
+        )
     w, h = scene.size_m
     rows, cols = math.ceil(h / cell_m - 1e-9), math.ceil(w / cell_m - 1e-9)
     if rows * cols > MAX_GRID_CELLS:
-        raise ValueError(f"{scene.source}: cell_m={cell_m!r} m gives a {rows} x {cols} grid "
-                         f"on the {w:g} x {h:g} m field, more than MAX_GRID_CELLS="
-                         f"{MAX_GRID_CELLS}; use cell_m >= "
-                         f"{math.sqrt(w * h / MAX_GRID_CELLS):.3g}")
+        raise ValueError(
+            f"{scene.source}: cell_m={cell_m!r} m gives a {rows} x {cols} grid "
+            f"on the {w:g} x {h:g} m field, more than MAX_GRID_CELLS="
+            f"{MAX_GRID_CELLS}; use cell_m >= "
+            f"{math.sqrt(w * h / MAX_GRID_CELLS):.3g}"
+        )
     return (rows, cols)
 
 
@@ -82,8 +90,9 @@ def cell_centre(row: int, col: int, cell_m: float) -> Point2:
     return ((col + 0.5) * cell_m, (row + 0.5) * cell_m)
 
 
-def free_grid(scene: Scene, cell_m: float = DEFAULT_CELL_M, margin_m: float = 0.0,
-              approx: Approx = "centre") -> BoolGrid:
+def free_grid(
+    scene: Scene, cell_m: float = DEFAULT_CELL_M, margin_m: float = 0.0, approx: Approx = "centre"
+) -> BoolGrid:
     """Occupancy grid of the robot centre: ``True`` where the robot may be (a new array).
 
     Indexed ``grid[row, col]`` (see :func:`point_to_cell`, :func:`cell_centre`), shape
@@ -122,8 +131,9 @@ def free_grid(scene: Scene, cell_m: float = DEFAULT_CELL_M, margin_m: float = 0.
 
 
 @functools.lru_cache(maxsize=32)
-def cached_free_grid(scene: Scene, cell_m: float = DEFAULT_CELL_M, margin_m: float = 0.0,
-                     approx: Approx = "centre") -> BoolGrid:
+def cached_free_grid(
+    scene: Scene, cell_m: float = DEFAULT_CELL_M, margin_m: float = 0.0, approx: Approx = "centre"
+) -> BoolGrid:
     """:func:`free_grid`, cached per arguments and read-only."""
     grid = free_grid(scene, cell_m, margin_m, approx)
     grid.flags.writeable = False

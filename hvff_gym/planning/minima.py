@@ -85,7 +85,7 @@ def descent_field(free: BoolGrid, cell_m: float, target_xy: Point2) -> DescentFi
     nxt = np.arange(rows * cols, dtype=np.int64).reshape(rows, cols)
     index = nxt.copy()
     for dr, dc in _NEIGHBOURS:
-        shifted = padded[1 + dr:1 + dr + rows, 1 + dc:1 + dc + cols]
+        shifted = padded[1 + dr : 1 + dr + rows, 1 + dc : 1 + dc + cols]
         better = shifted < best - 1e-9
         best = np.where(better, shifted, best)
         nxt = np.where(better, index + dr * cols + dc, nxt)
@@ -100,5 +100,9 @@ def descent_field(free: BoolGrid, cell_m: float, target_xy: Point2) -> DescentFi
     end[~free] = -1
     dist.flags.writeable = False
     end.flags.writeable = False
-    return DescentField(target_xy=(float(target_xy[0]), float(target_xy[1])), cell_m=cell_m,
-                        distance_m=dist, end=end)
+    return DescentField(
+        target_xy=(float(target_xy[0]), float(target_xy[1])),
+        cell_m=cell_m,
+        distance_m=dist,
+        end=end,
+    )

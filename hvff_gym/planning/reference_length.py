@@ -63,8 +63,9 @@ def _connector_margin(scene: Scene, point: Point2, margin_m: float) -> float:
     return min(margin_m, 0.5 * spare)
 
 
-def _candidates(grid: np.ndarray, point: Point2, cell_m: float, radius_m: float
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _candidates(
+    grid: np.ndarray, point: Point2, cell_m: float, radius_m: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Free cells within ``radius_m`` of ``point``: rows, cols and distances [m]."""
     rows, cols = grid.shape
     r0 = max(math.floor((point[1] - radius_m) / cell_m), 0)
@@ -79,8 +80,9 @@ def _candidates(grid: np.ndarray, point: Point2, cell_m: float, radius_m: float
 
 
 @functools.lru_cache(maxsize=16)
-def goal_cost_to_go(scene: Scene, margin_m: float, cell_m: float,
-                    goal_xy: Point2) -> tuple[CostToGo, bool] | None:
+def goal_cost_to_go(
+    scene: Scene, margin_m: float, cell_m: float, goal_xy: Point2
+) -> tuple[CostToGo, bool] | None:
     """The search from ``goal_xy`` over the grid at ``margin_m`` (cached), and whether the
     goal had to be joined by straight legs (it lies within the margin of an edge); None if
     it cannot be joined at all."""
@@ -104,8 +106,9 @@ def goal_cost_to_go(scene: Scene, margin_m: float, cell_m: float,
     return cost_to_go(grid, sources), goal_connected
 
 
-def _grid_path(scene: Scene, start: Point2, goal: Point2, margin_m: float,
-               cell_m: float) -> tuple[list[Point2], bool, bool] | None:
+def _grid_path(
+    scene: Scene, start: Point2, goal: Point2, margin_m: float, cell_m: float
+) -> tuple[list[Point2], bool, bool] | None:
     """``[start, cell centres..., goal]`` at ``margin_m``, or None if there is none."""
     found = goal_cost_to_go(scene, margin_m, cell_m, goal)
     if found is None:
@@ -127,8 +130,7 @@ def _grid_path(scene: Scene, start: Point2, goal: Point2, margin_m: float,
         for k in np.argsort(total, kind="stable").tolist():
             if math.isinf(total[k]):
                 break
-            if segment_clear(scene, start, cell_centre(int(rr[k]), int(cc[k]), cell_m),
-                             leg_margin):
+            if segment_clear(scene, start, cell_centre(int(rr[k]), int(cc[k]), cell_m), leg_margin):
                 first = int(flat[k])
                 start_connected = True
                 break
@@ -142,8 +144,13 @@ def _grid_path(scene: Scene, start: Point2, goal: Point2, margin_m: float,
     return [start, *centres, goal], start_connected, goal_connected
 
 
-def plan_path(scene: Scene, start_xy: Point2, goal_xy: Point2,
-              margin_m: float = DEFAULT_MARGIN_M, cell_m: float = DEFAULT_CELL_M) -> PlannedPath:
+def plan_path(
+    scene: Scene,
+    start_xy: Point2,
+    goal_xy: Point2,
+    margin_m: float = DEFAULT_MARGIN_M,
+    cell_m: float = DEFAULT_CELL_M,
+) -> PlannedPath:
     """The shortest path the oracle plans over every obstacle of ``scene``.
 
     An 8-connected grid path at ``margin_m`` beyond the robot radius (cached search from
@@ -173,19 +180,30 @@ def plan_path(scene: Scene, start_xy: Point2, goal_xy: Point2,
             continue
         raw, start_connected, goal_connected = found
         smooth = smooth_path(scene, raw, m)
-        return PlannedPath(points=np.asarray(smooth, dtype=np.float64).reshape(-1, 2),
-                           length_m=path_length(smooth), grid_length_m=path_length(raw),
-                           margin_m=m, requested_margin_m=margin_m,
-                           start_connected=start_connected, goal_connected=goal_connected)
-    raise ValueError(f"{scene.source}: no collision-free path from {start} to {goal} for "
-                     f"a robot of radius {scene.robot_radius_m:g} m, even with no margin "
-                     f"(grid cell {cell_m:g} m); check the workspace with "
-                     f"hvff_gym.planning.search.path_exists or try a smaller cell_m")
+        return PlannedPath(
+            points=np.asarray(smooth, dtype=np.float64).reshape(-1, 2),
+            length_m=path_length(smooth),
+            grid_length_m=path_length(raw),
+            margin_m=m,
+            requested_margin_m=margin_m,
+            start_connected=start_connected,
+            goal_connected=goal_connected,
+        )
+    raise ValueError(
+        f"{scene.source}: no collision-free path from {start} to {goal} for "
+        f"a robot of radius {scene.robot_radius_m:g} m, even with no margin "
+        f"(grid cell {cell_m:g} m); check the workspace with "
+        f"hvff_gym.planning.search.path_exists or try a smaller cell_m"
+    )
 
 
-def shortest_feasible_length_m(scene: Scene, start_xy: Point2, goal_xy: Point2,
-                               margin_m: float = DEFAULT_MARGIN_M,
-                               cell_m: float = DEFAULT_CELL_M) -> float:
+def shortest_feasible_length_m(
+    scene: Scene,
+    start_xy: Point2,
+    goal_xy: Point2,
+    margin_m: float = DEFAULT_MARGIN_M,
+    cell_m: float = DEFAULT_CELL_M,
+) -> float:
     """The benchmark's reference length for path efficiency [m]: the oracle's planned path.
 
     The path keeps ``margin_m`` (0.25 m by default) of clearance beyond the robot radius
@@ -209,7 +227,9 @@ def shortest_feasible_length_m(scene: Scene, start_xy: Point2, goal_xy: Point2,
     """
     plan = plan_path(scene, start_xy, goal_xy, margin_m, cell_m)
     if plan.margin_m != margin_m:
-        raise ValueError(f"{scene.source}: no path from {tuple(start_xy)} to {tuple(goal_xy)} "
-                         f"keeps margin_m={margin_m:g} m (one exists at {plan.margin_m:g} m); "
-                         f"pass a smaller margin_m")
+        raise ValueError(
+            f"{scene.source}: no path from {tuple(start_xy)} to {tuple(goal_xy)} "
+            f"keeps margin_m={margin_m:g} m (one exists at {plan.margin_m:g} m); "
+            f"pass a smaller margin_m"
+        )
     return plan.length_m

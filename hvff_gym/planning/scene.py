@@ -43,27 +43,38 @@ class Scene:
     def __post_init__(self) -> None:
         w, h = (float(v) for v in self.size_m)
         if not (w > 0.0 and h > 0.0 and math.isfinite(w) and math.isfinite(h)):
-            raise ValueError(f"{self.source}: Scene.size_m must be two finite numbers > 0, "
-                             f"got {self.size_m!r}")
+            raise ValueError(
+                f"{self.source}: Scene.size_m must be two finite numbers > 0, got {self.size_m!r}"
+            )
         r = float(self.robot_radius_m)
         if not (r > 0.0 and math.isfinite(r)):
-            raise ValueError(f"{self.source}: Scene.robot_radius_m must be a finite number "
-                             f"> 0, got {self.robot_radius_m!r}")
+            raise ValueError(
+                f"{self.source}: Scene.robot_radius_m must be a finite number "
+                f"> 0, got {self.robot_radius_m!r}"
+            )
         obstacles = tuple(self.obstacles)
         for k, poly in enumerate(obstacles):
             if not isinstance(poly, Polygon):
-                raise ValueError(f"{self.source}: Scene.obstacles[{k}] must be a shapely "
-                                 f"Polygon, got {type(poly).__name__}")
+                raise ValueError(
+                    f"{self.source}: Scene.obstacles[{k}] must be a shapely "
+                    f"Polygon, got {type(poly).__name__}"
+                )
         object.__setattr__(self, "size_m", (w, h))
         object.__setattr__(self, "robot_radius_m", r)
         object.__setattr__(self, "obstacles", obstacles)
 
     @classmethod
-    def of(cls, size_m: tuple[float, float], obstacles: Iterable[Polygon],
-           robot_radius_m: float, source: str = "<scene>") -> Scene:
+    def of(
+        cls,
+        size_m: tuple[float, float],
+        obstacles: Iterable[Polygon],
+        robot_radius_m: float,
+        source: str = "<scene>",
+    ) -> Scene:
         """A scene from any iterable of polygons."""
-        return cls(size_m=size_m, obstacles=tuple(obstacles), robot_radius_m=robot_radius_m,
-                   source=source)
+        return cls(
+            size_m=size_m, obstacles=tuple(obstacles), robot_radius_m=robot_radius_m, source=source
+        )
 
     def with_obstacles(self, obstacles: Iterable[Polygon]) -> Scene:
         """The same field and robot with other obstacles."""

@@ -91,8 +91,12 @@ class CostToGo:
         return [divmod(k, cols) for k in chain]
 
 
-def cost_to_go(grid: BoolGrid, sources: Sequence[tuple[Cell, float]],
-               monotone: Monotone = None, stop_cell: Cell | None = None) -> CostToGo:
+def cost_to_go(
+    grid: BoolGrid,
+    sources: Sequence[tuple[Cell, float]],
+    monotone: Monotone = None,
+    stop_cell: Cell | None = None,
+) -> CostToGo:
     """Dijkstra from ``sources`` over the free cells of ``grid`` (8-connected, octile).
 
     Args:
@@ -117,8 +121,9 @@ def cost_to_go(grid: BoolGrid, sources: Sequence[tuple[Cell, float]],
     flat = np.array([r * cols + c for (r, c), _ in sources], dtype=np.int64)
     start_cost = np.array([d for _, d in sources], dtype=np.float64)
     stop = -1 if stop_cell is None else stop_cell[0] * cols + stop_cell[1]
-    cost, parent = kernel(np.ascontiguousarray(grid, dtype=np.bool_), flat, start_cost,
-                          dr, dc, step_cost, stop)
+    cost, parent = kernel(
+        np.ascontiguousarray(grid, dtype=np.bool_), flat, start_cost, dr, dc, step_cost, stop
+    )
     cost.flags.writeable = False
     parent.flags.writeable = False
     return CostToGo(cost, parent, monotone)
@@ -131,8 +136,9 @@ def _check_cells(grid: BoolGrid, **cells: Cell) -> None:
             raise ValueError(f"{label} {(r, c)} is outside the {rows} x {cols} grid or blocked")
 
 
-def shortest_cell_path(grid: BoolGrid, start_cell: Cell, goal_cell: Cell,
-                       monotone: Monotone = None) -> list[Cell] | None:
+def shortest_cell_path(
+    grid: BoolGrid, start_cell: Cell, goal_cell: Cell, monotone: Monotone = None
+) -> list[Cell] | None:
     """A shortest 8-connected path of free cells from ``start_cell`` to ``goal_cell``.
 
     Under ``monotone="+y"`` the path's row never decreases; ``"-y"``, ``"+x"`` (col never
@@ -147,8 +153,9 @@ def shortest_cell_path(grid: BoolGrid, start_cell: Cell, goal_cell: Cell,
     return field.path_from(start_cell)
 
 
-def cells_connected(grid: BoolGrid, start_cell: Cell, goal_cell: Cell,
-                    monotone: Monotone = None) -> bool:
+def cells_connected(
+    grid: BoolGrid, start_cell: Cell, goal_cell: Cell, monotone: Monotone = None
+) -> bool:
     """Whether an 8-connected path of free cells joins two cells of ``grid`` (see
     :func:`shortest_cell_path` for ``monotone``).
 
@@ -158,21 +165,30 @@ def cells_connected(grid: BoolGrid, start_cell: Cell, goal_cell: Cell,
     return shortest_cell_path(grid, start_cell, goal_cell, monotone) is not None
 
 
-def _end_cells(scene: Scene, grid: BoolGrid, cell_m: float, start_xy: Point2,
-               goal_xy: Point2) -> tuple[Cell, Cell]:
+def _end_cells(
+    scene: Scene, grid: BoolGrid, cell_m: float, start_xy: Point2, goal_xy: Point2
+) -> tuple[Cell, Cell]:
     shape = (int(grid.shape[0]), int(grid.shape[1]))
     c0 = point_to_cell(start_xy, cell_m, shape)
     c1 = point_to_cell(goal_xy, cell_m, shape)
     for label, p, c in (("start", start_xy, c0), ("goal", goal_xy, c1)):
         if not grid[c]:
-            raise ValueError(f"{scene.source}: {label} {p} lies in a blocked grid cell {c} "
-                             f"at this margin/approximation; use a smaller margin_m or cell_m")
+            raise ValueError(
+                f"{scene.source}: {label} {p} lies in a blocked grid cell {c} "
+                f"at this margin/approximation; use a smaller margin_m or cell_m"
+            )
     return c0, c1
 
 
-def shortest_path(scene: Scene, start_xy: Point2, goal_xy: Point2, monotone: Monotone = None,
-                  cell_m: float = DEFAULT_CELL_M, margin_m: float = 0.0,
-                  approx: Approx = "centre") -> list[Point2] | None:
+def shortest_path(
+    scene: Scene,
+    start_xy: Point2,
+    goal_xy: Point2,
+    monotone: Monotone = None,
+    cell_m: float = DEFAULT_CELL_M,
+    margin_m: float = 0.0,
+    approx: Approx = "centre",
+) -> list[Point2] | None:
     """The shortest 8-connected grid path from start to goal on :func:`free_grid`, or None.
 
     The path is ``[start, centres of the cells visited..., goal]`` [m]. Its length is at
@@ -203,9 +219,15 @@ def shortest_path(scene: Scene, start_xy: Point2, goal_xy: Point2, monotone: Mon
     return [start_xy, *(cell_centre(r, c, cell_m) for r, c in cells), goal_xy]
 
 
-def path_exists(scene: Scene, start_xy: Point2, goal_xy: Point2, monotone: Monotone = None,
-                cell_m: float = DEFAULT_CELL_M, margin_m: float = 0.0,
-                approx: Approx = "centre") -> bool:
+def path_exists(
+    scene: Scene,
+    start_xy: Point2,
+    goal_xy: Point2,
+    monotone: Monotone = None,
+    cell_m: float = DEFAULT_CELL_M,
+    margin_m: float = 0.0,
+    approx: Approx = "centre",
+) -> bool:
     """Whether :func:`shortest_path` finds a path (same arguments).
 
     Use ``approx="under"`` to certify that a path exists and ``approx="over"`` to certify
@@ -215,5 +237,4 @@ def path_exists(scene: Scene, start_xy: Point2, goal_xy: Point2, monotone: Monot
     Raises:
         ValueError: if the start or goal cell is not free at this margin and approximation.
     """
-    return shortest_path(scene, start_xy, goal_xy, monotone, cell_m, margin_m,
-                         approx) is not None
+    return shortest_path(scene, start_xy, goal_xy, monotone, cell_m, margin_m, approx) is not None

@@ -43,8 +43,7 @@ class LineOfSightTrap:
     obstacle_indices: tuple[int, ...]
 
 
-def line_of_sight_trap(scene: Scene, start_xy: Point2, goal_xy: Point2
-                       ) -> LineOfSightTrap | None:
+def line_of_sight_trap(scene: Scene, start_xy: Point2, goal_xy: Point2) -> LineOfSightTrap | None:
     """The concave trap a robot driving straight from ``start_xy`` to ``goal_xy`` runs into.
 
     Returns:
@@ -72,6 +71,8 @@ def line_of_sight_trap(scene: Scene, start_xy: Point2, goal_xy: Point2
     if not hull.contains(contact):
         return None
     approach = LineString([start, (contact.x, contact.y)])
-    return LineOfSightTrap(contact_xy=(contact.x, contact.y),
-                           travel_in_pocket_m=approach.intersection(hull).length,
-                           obstacle_indices=members)
+    return LineOfSightTrap(
+        contact_xy=(contact.x, contact.y),
+        travel_in_pocket_m=approach.intersection(hull).length,
+        obstacle_indices=members,
+    )

@@ -90,23 +90,23 @@ class FreeSpace:
         ValueError: for a non-positive size or radius.
     """
 
-    def __init__(self, obstacles: Sequence[Polygon], size_m: tuple[float, float],
-                 robot_radius_m: float) -> None:
+    def __init__(
+        self, obstacles: Sequence[Polygon], size_m: tuple[float, float], robot_radius_m: float
+    ) -> None:
         w, h = float(size_m[0]), float(size_m[1])
         if not (w > 0.0 and h > 0.0 and math.isfinite(w) and math.isfinite(h)):
             raise ValueError(f"size_m must be two finite numbers > 0, got {size_m!r}")
         if not (robot_radius_m > 0.0 and math.isfinite(robot_radius_m)):
-            raise ValueError(f"robot_radius_m must be a finite number > 0, got "
-                             f"{robot_radius_m!r}")
+            raise ValueError(f"robot_radius_m must be a finite number > 0, got {robot_radius_m!r}")
         self.size_m = (w, h)
         self.robot_radius_m = float(robot_radius_m)
         self.obstacles: BaseGeometry = unary_union(list(obstacles))
         pad = max(w, h)  # the frame reaches far beyond any inflation we take of it
-        self.walls: BaseGeometry = box(-pad, -pad, w + pad, h + pad).difference(
-            box(0.0, 0.0, w, h))
+        self.walls: BaseGeometry = box(-pad, -pad, w + pad, h + pad).difference(box(0.0, 0.0, w, h))
         self.solid: BaseGeometry = unary_union([self.obstacles, self.walls])
-        self.blocked: BaseGeometry = self.solid.buffer(self.robot_radius_m - EPS_M,
-                                                       quad_segs=_BLOCK_QUAD_SEGS)
+        self.blocked: BaseGeometry = self.solid.buffer(
+            self.robot_radius_m - EPS_M, quad_segs=_BLOCK_QUAD_SEGS
+        )
         shapely.prepare(self.solid)
         shapely.prepare(self.blocked)
 
@@ -146,8 +146,9 @@ class FreeSpace:
         out = self.robot_radius_m + EPS_M
         return (near.x + out * ux, near.y + out * uy)
 
-    def visible_from(self, a: Point2, targets: npt.NDArray[np.float64],
-                     targets_clear: bool = False) -> npt.NDArray[np.bool_]:
+    def visible_from(
+        self, a: Point2, targets: npt.NDArray[np.float64], targets_clear: bool = False
+    ) -> npt.NDArray[np.bool_]:
         """Visibility of each row of ``targets`` ``(N, 2)`` from ``a``, vectorised.
 
         ``targets_clear=True`` promises that every target keeps the robot radius (graph
@@ -194,15 +195,25 @@ class VisibilityGraph:
         ValueError: for a non-positive size or radius, or a clearance below the radius.
     """
 
-    def __init__(self, obstacles: Sequence[Polygon], size_m: tuple[float, float],
-                 robot_radius_m: float, clearance_m: float | None = None) -> None:
+    def __init__(
+        self,
+        obstacles: Sequence[Polygon],
+        size_m: tuple[float, float],
+        robot_radius_m: float,
+        clearance_m: float | None = None,
+    ) -> None:
         self.free_space = FreeSpace(obstacles, size_m, robot_radius_m)
-        d = 2.0 * VIRTUAL_GOAL_CLEARANCE_DIAMETERS * robot_radius_m if clearance_m is None \
+        d = (
+            2.0 * VIRTUAL_GOAL_CLEARANCE_DIAMETERS * robot_radius_m
+            if clearance_m is None
             else float(clearance_m)
+        )
         if not (d >= robot_radius_m and math.isfinite(d)):
-            raise ValueError(f"clearance_m must be at least the robot radius "
-                             f"{robot_radius_m:g} m (Section 4.1.4.2: d >= 0.5 dia_robot), got "
-                             f"{clearance_m!r}")
+            raise ValueError(
+                f"clearance_m must be at least the robot radius "
+                f"{robot_radius_m:g} m (Section 4.1.4.2: d >= 0.5 dia_robot), got "
+                f"{clearance_m!r}"
+            )
         self.clearance_m = d
         self.nodes = self._make_nodes(d)
         n = len(self.nodes)
@@ -210,15 +221,18 @@ class VisibilityGraph:
         np.fill_diagonal(dist, 0.0)
         if n > 1:
             i, j = np.triu_indices(n, k=1)
-            ok = ~shapely.intersects(self.free_space.blocked, shapely.linestrings(
-                np.stack((self.nodes[i], self.nodes[j]), axis=1)))
+            ok = ~shapely.intersects(
+                self.free_space.blocked,
+                shapely.linestrings(np.stack((self.nodes[i], self.nodes[j]), axis=1)),
+            )
             lengths = np.hypot(*(self.nodes[i[ok]] - self.nodes[j[ok]]).T)
             dist[i[ok], j[ok]] = lengths
             dist[j[ok], i[ok]] = lengths
         self.num_edges = int(np.isfinite(dist).sum() - n) // 2
         self._dist, self._next = _floyd_warshall(dist)
-        self._goal_cache: tuple[Point2, npt.NDArray[np.bool_], npt.NDArray[np.float64]] | None \
-            = None
+        self._goal_cache: tuple[Point2, npt.NDArray[np.bool_], npt.NDArray[np.float64]] | None = (
+            None
+        )
 
     @classmethod
     def from_scene(cls, scene: Scene, clearance_m: float | None = None) -> VisibilityGraph:
@@ -288,17 +302,18 @@ class VisibilityGraph:
         return (pa, *(as_point(self.nodes[c]) for c in chain), pb)
 
 
-def _floyd_warshall(dist: npt.NDArray[np.float64]
-                    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
+def _floyd_warshall(
+    dist: npt.NDArray[np.float64],
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
     """All-pairs shortest paths and the next hop on each (numpy, O(n^3) vectorised)."""
     n = dist.shape[0]
     d = dist.copy()
     nxt = np.tile(np.arange(n, dtype=np.int64), (n, 1))
     nxt[~np.isfinite(d)] = -1
     for k in range(n):
-        alt = d[:, k:k + 1] + d[k:k + 1, :]
+        alt = d[:, k : k + 1] + d[k : k + 1, :]
         better = alt < d - 1e-12
         if better.any():
             d = np.where(better, alt, d)
-            nxt = np.where(better, nxt[:, k:k + 1], nxt)
+            nxt = np.where(better, nxt[:, k : k + 1], nxt)
     return d, nxt

@@ -32,9 +32,16 @@ from hvff_gym.policies.oracle import PathFollowerPolicy
 from hvff_gym.policies.vff import VFFParams, VFFPolicy
 
 SCRIPTED_POLICIES: dict[str, type[ScriptedPolicy]] = {
-    cls.name: cls for cls in (VFFPolicy, HVFFPolicy, HVFFLiteralPolicy, HVFFPlusPolicy,
-                              PathFollowerPolicy,
-                              GeislerGAPolicy, SedighiGAPolicy)
+    cls.name: cls
+    for cls in (
+        VFFPolicy,
+        HVFFPolicy,
+        HVFFLiteralPolicy,
+        HVFFPlusPolicy,
+        PathFollowerPolicy,
+        GeislerGAPolicy,
+        SedighiGAPolicy,
+    )
 }
 """Every shipped scripted policy by its short name; build one with ``cls.from_env(env)``."""
 

@@ -89,8 +89,10 @@ class ScriptedPolicy:
         """Build the policy from ``env.unwrapped.known_map`` (and nothing else of the env)."""
         known_map = getattr(env.unwrapped, "known_map", None)
         if not isinstance(known_map, KnownMap):
-            raise TypeError(f"{cls.__name__}.from_env needs an hvff_gym NavigationEnv "
-                            f"(env.unwrapped.known_map), got {type(env.unwrapped).__name__}")
+            raise TypeError(
+                f"{cls.__name__}.from_env needs an hvff_gym NavigationEnv "
+                f"(env.unwrapped.known_map), got {type(env.unwrapped).__name__}"
+            )
         return cls(known_map, **kwargs)
 
     def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
@@ -135,8 +137,9 @@ class ScriptedPolicy:
         right = (forward_mps + turn_rad_s * half_base) / v_max
         scale = max(1.0, abs(left), abs(right))
         if not (math.isfinite(left) and math.isfinite(right)):
-            raise FloatingPointError(f"{type(self).__name__}: non-finite command "
-                                     f"v={forward_mps!r}, omega={turn_rad_s!r}")
+            raise FloatingPointError(
+                f"{type(self).__name__}: non-finite command v={forward_mps!r}, omega={turn_rad_s!r}"
+            )
         return np.array([left / scale, right / scale], dtype=np.float32)
 
 
@@ -153,7 +156,10 @@ def __getattr__(name: str) -> Any:
         import warnings
 
         module = importlib.import_module("hvff_gym.policies.rollout")
-        warnings.warn(f"hvff_gym.policies.base.{name} moved: import it from "
-                      f"hvff_gym.policies.rollout", DeprecationWarning, stacklevel=2)
+        warnings.warn(
+            f"hvff_gym.policies.base.{name} moved: import it from hvff_gym.policies.rollout",
+            DeprecationWarning,
+            stacklevel=2,
+        )
         return getattr(module, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -6,8 +6,11 @@ import warnings
 
 from hvff_gym.policies.vff.certainty_grid import CertaintyGrid
 
-warnings.warn("hvff_gym.policies.certainty_grid is deprecated: import CertaintyGrid from "
-              "hvff_gym.policies.vff (or hvff_gym.policies.vff.certainty_grid)",
-              DeprecationWarning, stacklevel=2)
+warnings.warn(
+    "hvff_gym.policies.certainty_grid is deprecated: import CertaintyGrid from "
+    "hvff_gym.policies.vff (or hvff_gym.policies.vff.certainty_grid)",
+    DeprecationWarning,
+    stacklevel=2,
+)
 
 __all__ = ["CertaintyGrid"]

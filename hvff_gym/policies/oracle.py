@@ -64,20 +64,31 @@ class PathFollowerPolicy(ScriptedPolicy):
 
     name = "oracle"
 
-    def __init__(self, known_map: KnownMap, workspace: Workspace, *,
-                 margin_m: float = DEFAULT_MARGIN_M, cell_m: float = DEFAULT_CELL_M,
-                 params: PurePursuitParams | None = None) -> None:
+    def __init__(
+        self,
+        known_map: KnownMap,
+        workspace: Workspace,
+        *,
+        margin_m: float = DEFAULT_MARGIN_M,
+        cell_m: float = DEFAULT_CELL_M,
+        params: PurePursuitParams | None = None,
+    ) -> None:
         super().__init__(known_map)
-        if (workspace.name != known_map.name or workspace.size_m != known_map.size_m
-                or workspace.robot_diameter_m != known_map.robot_diameter_m
-                or workspace.known_obstacles != known_map.obstacles):
-            raise ValueError(f"PathFollowerPolicy: workspace {workspace.name!r} does not match "
-                             f"the known map {known_map.name!r}; pass the env's own "
-                             f"workspace (use PathFollowerPolicy.from_env(env))")
-        if not (isinstance(margin_m, (int, float)) and math.isfinite(margin_m)
-                and margin_m >= 0.0):
-            raise ValueError(f"PathFollowerPolicy: margin_m must be a finite number >= 0, got "
-                             f"{margin_m!r}")
+        if (
+            workspace.name != known_map.name
+            or workspace.size_m != known_map.size_m
+            or workspace.robot_diameter_m != known_map.robot_diameter_m
+            or workspace.known_obstacles != known_map.obstacles
+        ):
+            raise ValueError(
+                f"PathFollowerPolicy: workspace {workspace.name!r} does not match "
+                f"the known map {known_map.name!r}; pass the env's own "
+                f"workspace (use PathFollowerPolicy.from_env(env))"
+            )
+        if not (isinstance(margin_m, (int, float)) and math.isfinite(margin_m) and margin_m >= 0.0):
+            raise ValueError(
+                f"PathFollowerPolicy: margin_m must be a finite number >= 0, got {margin_m!r}"
+            )
         self.workspace = workspace
         self.margin_m = float(margin_m)
         self.cell_m = float(cell_m)
@@ -97,9 +108,11 @@ class PathFollowerPolicy(ScriptedPolicy):
         known_map = getattr(unwrapped, "known_map", None)
         workspace = getattr(unwrapped, "workspace", None)
         if not isinstance(known_map, KnownMap) or not isinstance(workspace, Workspace):
-            raise TypeError(f"{cls.__name__}.from_env needs an hvff_gym NavigationEnv "
-                            f"(env.unwrapped.known_map and .workspace), got "
-                            f"{type(unwrapped).__name__}")
+            raise TypeError(
+                f"{cls.__name__}.from_env needs an hvff_gym NavigationEnv "
+                f"(env.unwrapped.known_map and .workspace), got "
+                f"{type(unwrapped).__name__}"
+            )
         return cls(known_map, workspace, **kwargs)
 
     # ------------------------------------------------------------------ episode
@@ -110,8 +123,7 @@ class PathFollowerPolicy(ScriptedPolicy):
         x, y, _ = info["pose"]
         gx, gy = info["goal"]
         t0 = time.perf_counter()
-        self._plan = plan_path(self.workspace.scene(), (x, y), (gx, gy), self.margin_m,
-                               self.cell_m)
+        self._plan = plan_path(self.workspace.scene(), (x, y), (gx, gy), self.margin_m, self.cell_m)
         self.planning_time_s = time.perf_counter() - t0
         self.tracker.set_path(self._plan.points)
 
@@ -159,8 +171,16 @@ class PathFollowerPolicy(ScriptedPolicy):
         for p in self._plan.points[1:-1]:
             canvas.marker(p, (204, 121, 167), 3, "o")
         if self.tracker.lookahead_point is not None:
-            canvas.line(self.tracker.point_at(self.tracker.progress_m),
-                        self.tracker.lookahead_point, (230, 159, 0), 2)
+            canvas.line(
+                self.tracker.point_at(self.tracker.progress_m),
+                self.tracker.lookahead_point,
+                (230, 159, 0),
+                2,
+            )
             canvas.marker(self.tracker.lookahead_point, (230, 159, 0), 5, "+")
-        canvas.text((0.2, self.workspace.size_m[1] - 0.2), f"oracle (knows all obstacles): plan "
-                    f"{self._plan.length_m:.2f} m", (0, 0, 0), 16)
+        canvas.text(
+            (0.2, self.workspace.size_m[1] - 0.2),
+            f"oracle (knows all obstacles): plan {self._plan.length_m:.2f} m",
+            (0, 0, 0),
+            16,
+        )

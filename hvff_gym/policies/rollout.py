@@ -133,13 +133,14 @@ def _reset_takes_seed(policy_type: type[Any]) -> bool:
         params = inspect.signature(policy_type.reset).parameters.values()
     except (AttributeError, TypeError, ValueError):
         return True
-    return any(p.kind is p.VAR_KEYWORD
-               or (p.name == "seed" and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD))
-               for p in params)
+    return any(
+        p.kind is p.VAR_KEYWORD
+        or (p.name == "seed" and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD))
+        for p in params
+    )
 
 
-def reset_policy(policy: AnyPolicy, observation: np.ndarray, info: Info,
-                 seed: int | None) -> None:
+def reset_policy(policy: AnyPolicy, observation: np.ndarray, info: Info, seed: int | None) -> None:
     """``policy.reset(observation, info, seed=seed)``, or the old contract for a
     :class:`LegacyPolicy`: ``policy.seed(seed)`` if it has a ``seed`` method and ``seed``
     is not None, then ``policy.reset(observation, info)``.
@@ -160,9 +161,16 @@ def _pose(info: Info) -> tuple[float, float, float]:
     return float(x_m), float(y_m), float(heading_rad)
 
 
-def rollout(env: gym.Env, policy: AnyPolicy, seed: int | None = None, *,
-            options: dict[str, Any] | None = None, max_steps: int | None = None,
-            on_step: Callable[[Step], None] | None = None, record: bool = True) -> Rollout:
+def rollout(
+    env: gym.Env,
+    policy: AnyPolicy,
+    seed: int | None = None,
+    *,
+    options: dict[str, Any] | None = None,
+    max_steps: int | None = None,
+    on_step: Callable[[Step], None] | None = None,
+    record: bool = True,
+) -> Rollout:
     """Run one episode of ``policy`` in ``env`` to its end.
 
     Args:
@@ -204,15 +212,29 @@ def rollout(env: gym.Env, policy: AnyPolicy, seed: int | None = None, *,
             poses.append(_pose(info))
             actions.append(action)
         if on_step is not None:
-            on_step(Step(index=len(decision_ms), observation=obs, action=action,
-                         reward=float(reward), terminated=bool(terminated),
-                         truncated=bool(truncated), info=info, decision_ms=decision_ms[-1]))
+            on_step(
+                Step(
+                    index=len(decision_ms),
+                    observation=obs,
+                    action=action,
+                    reward=float(reward),
+                    terminated=bool(terminated),
+                    truncated=bool(truncated),
+                    info=info,
+                    decision_ms=decision_ms[-1],
+                )
+            )
     if not record and decision_ms:
         poses.append(_pose(info))
-    outcome: Outcome = ("collision" if touched else "success" if info["is_success"]
-                        else "timeout")
-    return Rollout(observation=obs, info=info, poses=np.asarray(poses, dtype=np.float64),
-                   actions=np.asarray(actions, dtype=np.float32).reshape(-1, 2),
-                   decision_ms=np.asarray(decision_ms, dtype=np.float64), outcome=outcome,
-                   terminated=bool(terminated), truncated=bool(truncated),
-                   initial_plan=initial_plan)
+    outcome: Outcome = "collision" if touched else "success" if info["is_success"] else "timeout"
+    return Rollout(
+        observation=obs,
+        info=info,
+        poses=np.asarray(poses, dtype=np.float64),
+        actions=np.asarray(actions, dtype=np.float32).reshape(-1, 2),
+        decision_ms=np.asarray(decision_ms, dtype=np.float64),
+        outcome=outcome,
+        terminated=bool(terminated),
+        truncated=bool(truncated),
+        initial_plan=initial_plan,
+    )

@@ -88,22 +88,27 @@ class PurePursuitParams:
     search_window_m: float = 1.0
 
     def __post_init__(self) -> None:
-        check_finite("PurePursuitParams.", ((f.name, getattr(self, f.name))
-                                            for f in fields(self)))
+        check_finite("PurePursuitParams.", ((f.name, getattr(self, f.name)) for f in fields(self)))
         for name in ("cruise_speed_fraction", "turn_brake_fraction", "min_speed_fraction"):
             if getattr(self, name) > 1.0:
-                raise ValueError(f"PurePursuitParams.{name} is a fraction in (0, 1], got "
-                                 f"{getattr(self, name)!r}")
+                raise ValueError(
+                    f"PurePursuitParams.{name} is a fraction in (0, 1], got {getattr(self, name)!r}"
+                )
         if self.resume_driving_rad >= self.turn_in_place_rad:
-            raise ValueError(f"PurePursuitParams.resume_driving_rad ({self.resume_driving_rad})"
-                             f" must be below turn_in_place_rad ({self.turn_in_place_rad}), "
-                             f"or turning on the spot never ends")
+            raise ValueError(
+                f"PurePursuitParams.resume_driving_rad ({self.resume_driving_rad})"
+                f" must be below turn_in_place_rad ({self.turn_in_place_rad}), "
+                f"or turning on the spot never ends"
+            )
         if self.turn_in_place_rad >= math.pi:
-            raise ValueError(f"PurePursuitParams.turn_in_place_rad must be < pi, got "
-                             f"{self.turn_in_place_rad!r}")
+            raise ValueError(
+                f"PurePursuitParams.turn_in_place_rad must be < pi, got {self.turn_in_place_rad!r}"
+            )
         if self.search_window_m <= self.lookahead_m / 2:
-            raise ValueError(f"PurePursuitParams.search_window_m ({self.search_window_m}) "
-                             f"must exceed half of lookahead_m ({self.lookahead_m})")
+            raise ValueError(
+                f"PurePursuitParams.search_window_m ({self.search_window_m}) "
+                f"must exceed half of lookahead_m ({self.lookahead_m})"
+            )
 
 
 class PurePursuitTracker:
@@ -123,12 +128,15 @@ class PurePursuitTracker:
         ValueError: if ``wheel_base_m`` is not a positive number.
     """
 
-    def __init__(self, drive: DriveConfig, wheel_base_m: float,
-                 params: PurePursuitParams | None = None) -> None:
-        if not (isinstance(wheel_base_m, (int, float)) and math.isfinite(wheel_base_m)
-                and wheel_base_m > 0):
-            raise ValueError(f"PurePursuitTracker: wheel_base_m must be > 0, got "
-                             f"{wheel_base_m!r}")
+    def __init__(
+        self, drive: DriveConfig, wheel_base_m: float, params: PurePursuitParams | None = None
+    ) -> None:
+        if not (
+            isinstance(wheel_base_m, (int, float))
+            and math.isfinite(wheel_base_m)
+            and wheel_base_m > 0
+        ):
+            raise ValueError(f"PurePursuitTracker: wheel_base_m must be > 0, got {wheel_base_m!r}")
         self.params = params if params is not None else PurePursuitParams()
         self.drive = drive
         self.wheel_base_m = float(wheel_base_m)
@@ -138,8 +146,9 @@ class PurePursuitTracker:
         self._v_min = p.min_speed_fraction * v_max
         self._dv = p.max_accel_mps2 * drive.control_dt_s
         self._omega_max = min(p.max_turn_rate_rad_s, 2.0 * v_max / self.wheel_base_m)
-        self._turn_brake = (p.turn_brake_fraction * 2.0 * drive.max_wheel_accel_mps2
-                            / self.wheel_base_m)
+        self._turn_brake = (
+            p.turn_brake_fraction * 2.0 * drive.max_wheel_accel_mps2 / self.wheel_base_m
+        )
         self._xs: list[float] = []
         self._ys: list[float] = []
         self._cum: list[float] = [0.0]
@@ -163,8 +172,10 @@ class PurePursuitTracker:
         """
         pts = np.asarray(points, dtype=np.float64)
         if pts.ndim != 2 or pts.shape[1] != 2 or pts.shape[0] < 1:
-            raise ValueError(f"PurePursuitTracker.set_path: points must have shape (K, 2) "
-                             f"with K >= 1, got {pts.shape}")
+            raise ValueError(
+                f"PurePursuitTracker.set_path: points must have shape (K, 2) "
+                f"with K >= 1, got {pts.shape}"
+            )
         if not np.isfinite(pts).all():
             raise ValueError("PurePursuitTracker.set_path: points must be finite")
         keep = np.ones(len(pts), dtype=bool)

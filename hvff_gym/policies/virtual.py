@@ -29,9 +29,12 @@ from hvff_gym.policies.hvff import (
     virtual_goal_chain,
 )
 
-warnings.warn("hvff_gym.policies.virtual is deprecated: import its names from "
-              "hvff_gym.policies.hvff (modules survey, line_of_sight, voc, vgc)",
-              DeprecationWarning, stacklevel=2)
+warnings.warn(
+    "hvff_gym.policies.virtual is deprecated: import its names from "
+    "hvff_gym.policies.hvff (modules survey, line_of_sight, voc, vgc)",
+    DeprecationWarning,
+    stacklevel=2,
+)
 
 _REMOVED = {
     "is_visible": "FreeSpace.from_known_map(known_map).is_visible(a, b)",
@@ -42,8 +45,10 @@ _REMOVED = {
 def __getattr__(name: str) -> object:
     """Point the removed test-only checks to their replacement (PEP 562)."""
     if name in _REMOVED:
-        raise AttributeError(f"hvff_gym.policies.virtual.{name} was removed; use "
-                             f"{_REMOVED[name]} (FreeSpace from hvff_gym.planning.visibility)")
+        raise AttributeError(
+            f"hvff_gym.policies.virtual.{name} was removed; use "
+            f"{_REMOVED[name]} (FreeSpace from hvff_gym.planning.visibility)"
+        )
     raise AttributeError(f"module 'hvff_gym.policies.virtual' has no attribute {name!r}")
 
 

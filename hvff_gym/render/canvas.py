@@ -20,10 +20,9 @@ PointLike: TypeAlias = Sequence[float] | np.ndarray
 
 RenderMode: TypeAlias = Literal["human", "rgb_array"]
 
-_PYGAME_MISSING = (
-    'pygame is not installed, run `pip install "hvff-gym"` or `pip install pygame-ce`'
-)
+_PYGAME_MISSING = 'pygame is not installed, run `pip install "hvff-gym"` or `pip install pygame-ce`'
 _MARKER_SHAPES = ("x", "+", "o")
+
 
 def _load_pygame() -> None:
     """Import pygame (once), or raise the install hint."""
@@ -55,8 +54,9 @@ class Canvas:
     :meth:`to_px` and :attr:`px_per_m` for overlays that need the scale.
     """
 
-    def __init__(self, surface: pygame.Surface, origin_px: tuple[float, float],
-                 px_per_m: float) -> None:
+    def __init__(
+        self, surface: pygame.Surface, origin_px: tuple[float, float], px_per_m: float
+    ) -> None:
         """Wrap ``surface`` with a world-to-pixel transform.
 
         Args:
@@ -97,8 +97,13 @@ class Canvas:
         out[:, 1] = self._oy - pts[:, 1] * self._ppm
         return np.rint(out).astype(np.int64)
 
-    def _draw(self, color: Color, px: np.ndarray, pad: int,
-              draw: Callable[[pygame.Surface, Color, np.ndarray], object]) -> None:
+    def _draw(
+        self,
+        color: Color,
+        px: np.ndarray,
+        pad: int,
+        draw: Callable[[pygame.Surface, Color, np.ndarray], object],
+    ) -> None:
         """Call ``draw(surface, color, offset)``, through a temporary SRCALPHA surface if
         ``color`` is translucent (pygame.draw writes alpha instead of blending it)."""
         if len(color) == 3 or color[3] >= 255:
@@ -128,8 +133,13 @@ class Canvas:
         """
         self.polyline([p0, p1], color, width_px)
 
-    def polyline(self, points: Sequence[PointLike] | np.ndarray, color: Color,
-                 width_px: int = 1, closed: bool = False) -> None:
+    def polyline(
+        self,
+        points: Sequence[PointLike] | np.ndarray,
+        color: Color,
+        width_px: int = 1,
+        closed: bool = False,
+    ) -> None:
         """Draw connected segments through ``points``; fewer than two points draw nothing.
 
         Args:
@@ -143,11 +153,16 @@ class Canvas:
         px = self._px(points)
         if len(px) < 2:
             return
-        self._draw(color, px, width_px, lambda s, c, o: pygame.draw.lines(
-            s, c, closed, (px - o).tolist(), width_px))
+        self._draw(
+            color,
+            px,
+            width_px,
+            lambda s, c, o: pygame.draw.lines(s, c, closed, (px - o).tolist(), width_px),
+        )
 
-    def polygon(self, points: Sequence[PointLike] | np.ndarray, color: Color,
-                width_px: int = 0) -> None:
+    def polygon(
+        self, points: Sequence[PointLike] | np.ndarray, color: Color, width_px: int = 0
+    ) -> None:
         """Draw a simple polygon (concave allowed), filled or outlined.
 
         Args:
@@ -160,8 +175,12 @@ class Canvas:
         px = self._px(points)
         if len(px) < 3:
             return
-        self._draw(color, px, width_px, lambda s, c, o: pygame.draw.polygon(
-            s, c, (px - o).tolist(), width_px))
+        self._draw(
+            color,
+            px,
+            width_px,
+            lambda s, c, o: pygame.draw.polygon(s, c, (px - o).tolist(), width_px),
+        )
 
     def circle(self, center: PointLike, radius_m: float, color: Color, width_px: int = 0) -> None:
         """Draw a circle of a radius given in metres (at least one pixel).
@@ -176,12 +195,16 @@ class Canvas:
 
         c_px = self._px([center])
         r_px = max(1, round(radius_m * self._ppm))
-        self._draw(color, np.vstack([c_px - r_px, c_px + r_px]), 1,
-                   lambda s, c, o: pygame.draw.circle(s, c, (c_px[0] - o).tolist(), r_px,
-                                                      width_px))
+        self._draw(
+            color,
+            np.vstack([c_px - r_px, c_px + r_px]),
+            1,
+            lambda s, c, o: pygame.draw.circle(s, c, (c_px[0] - o).tolist(), r_px, width_px),
+        )
 
-    def marker(self, p: PointLike, color: Color, size_px: int = 5,
-               shape: Literal["x", "+", "o"] = "x") -> None:
+    def marker(
+        self, p: PointLike, color: Color, size_px: int = 5, shape: Literal["x", "+", "o"] = "x"
+    ) -> None:
         """Draw a fixed-size marker that does not scale with the field.
 
         Args:
@@ -196,8 +219,10 @@ class Canvas:
         import pygame
 
         if shape not in _MARKER_SHAPES:
-            raise ValueError(f"Canvas.marker: unknown shape {shape!r}; use one of "
-                             f"{', '.join(repr(s) for s in _MARKER_SHAPES)}")
+            raise ValueError(
+                f"Canvas.marker: unknown shape {shape!r}; use one of "
+                f"{', '.join(repr(s) for s in _MARKER_SHAPES)}"
+            )
         c = self._px([p])[0]
         k = int(size_px)
         width = max(1, k // 3)
@@ -207,15 +232,19 @@ class Canvas:
             if shape == "o":
                 pygame.draw.circle(s, col, (x, y), k, width)
                 return
-            pairs = (((x - k, y - k), (x + k, y + k)), ((x - k, y + k), (x + k, y - k))) \
-                if shape == "x" else (((x - k, y), (x + k, y)), ((x, y - k), (x, y + k)))
+            pairs = (
+                (((x - k, y - k), (x + k, y + k)), ((x - k, y + k), (x + k, y - k)))
+                if shape == "x"
+                else (((x - k, y), (x + k, y)), ((x, y - k), (x, y + k)))
+            )
             for a, b in pairs:
                 pygame.draw.line(s, col, a, b, width)
 
         self._draw(color, np.vstack([c - k, c + k]), width, draw)
 
-    def arrow(self, origin: PointLike, vector_m: PointLike, color: Color,
-              width_px: int = 2) -> None:
+    def arrow(
+        self, origin: PointLike, vector_m: PointLike, color: Color, width_px: int = 2
+    ) -> None:
         """Draw an arrow from ``origin`` along ``vector_m``; nothing if it is under a pixel.
 
         Args:
@@ -243,14 +272,19 @@ class Canvas:
 
         def draw(s: pygame.Surface, col: Color, o: np.ndarray) -> None:
             if head < length:
-                pygame.draw.line(s, col, (tail_px - o).tolist(), (shaft_end - o).tolist(),
-                                 width_px)
+                pygame.draw.line(s, col, (tail_px - o).tolist(), (shaft_end - o).tolist(), width_px)
             pygame.draw.polygon(s, col, (head_pts - o).tolist())
 
         self._draw(color, np.vstack([tail_px, head_pts]), width_px, draw)
 
-    def grid(self, values: np.ndarray, origin_xy: PointLike, cell_m: float, color: Color,
-             alpha_max: int = 160) -> None:
+    def grid(
+        self,
+        values: np.ndarray,
+        origin_xy: PointLike,
+        cell_m: float,
+        color: Color,
+        alpha_max: int = 160,
+    ) -> None:
         """Draw a 2-D array of non-negative values as translucent cells of one colour.
 
         Cell ``(i, j)`` is ``values[j, i]`` (row ``j`` is the y index, column ``i`` the x
@@ -272,8 +306,9 @@ class Canvas:
 
         v = np.asarray(values, dtype=np.float64)
         if v.ndim != 2:
-            raise ValueError(f"Canvas.grid: values must be 2-D (rows=y, cols=x), got shape "
-                             f"{v.shape}")
+            raise ValueError(
+                f"Canvas.grid: values must be 2-D (rows=y, cols=x), got shape {v.shape}"
+            )
         if not cell_m > 0.0:
             raise ValueError(f"Canvas.grid: cell_m must be positive, got {cell_m!r}")
         v = np.where(np.isfinite(v) & (v > 0.0), v, 0.0)
@@ -289,15 +324,23 @@ class Canvas:
         view[:] = alpha.T[:, ::-1]
         del view  # releases the surface lock
         x0, y0 = float(origin_xy[0]), float(origin_xy[1])
-        (left, top_px), (right, bottom) = self._px([(x0, y0 + rows * cell_m),
-                                                    (x0 + cols * cell_m, y0)]).tolist()
+        (left, top_px), (right, bottom) = self._px(
+            [(x0, y0 + rows * cell_m), (x0 + cols * cell_m, y0)]
+        ).tolist()
         if right <= left or bottom <= top_px:
             return
-        self._surface.blit(pygame.transform.scale(cells, (right - left, bottom - top_px)),
-                           (left, top_px))
+        self._surface.blit(
+            pygame.transform.scale(cells, (right - left, bottom - top_px)), (left, top_px)
+        )
 
-    def text(self, p: PointLike, s: str, color: Color, size_px: int = 14,
-             anchor: Literal["topleft", "center"] = "topleft") -> None:
+    def text(
+        self,
+        p: PointLike,
+        s: str,
+        color: Color,
+        size_px: int = 14,
+        anchor: Literal["topleft", "center"] = "topleft",
+    ) -> None:
         """Write a line of text in pygame's default font; silently skipped without fonts.
 
         Args:
@@ -338,5 +381,3 @@ def _font(size_px: int) -> pygame.font.Font | None:
         except (ImportError, NotImplementedError, OSError, pygame.error):
             _FONTS[size_px] = None
     return _FONTS[size_px]
-
-

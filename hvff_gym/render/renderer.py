@@ -75,8 +75,9 @@ def _points_array(value: object, name: str) -> np.ndarray:
     if arr.size == 0:
         return arr.reshape(0, 2)
     if arr.ndim != 2 or arr.shape[1] != 2:
-        raise ValueError(f"Scene: {name} must have shape (K, 2) (one x, y row per point), got "
-                         f"{arr.shape}")
+        raise ValueError(
+            f"Scene: {name} must have shape (K, 2) (one x, y row per point), got {arr.shape}"
+        )
     return arr
 
 
@@ -143,8 +144,13 @@ class Renderer:
         render_fps: Frame rate a ``human`` window is throttled to [Hz].
     """
 
-    def __init__(self, workspace: Workspace, render_mode: RenderMode, render_fps: float,
-                 long_side_px: int = 512) -> None:
+    def __init__(
+        self,
+        workspace: Workspace,
+        render_mode: RenderMode,
+        render_fps: float,
+        long_side_px: int = 512,
+    ) -> None:
         """Set up the scale; pygame is not imported until the first frame.
 
         Args:
@@ -158,24 +164,29 @@ class Renderer:
             ValueError: on an unknown mode, a non-positive fps or a too small image.
         """
         if render_mode not in ("human", "rgb_array"):
-            raise ValueError(f"Renderer: unknown render_mode {render_mode!r}; use 'human' or "
-                             "'rgb_array'")
-        if not (isinstance(render_fps, (int, float)) and math.isfinite(render_fps)
-                and render_fps > 0):
-            raise ValueError(f"Renderer: render_fps must be a positive number, got "
-                             f"{render_fps!r}; use e.g. 30")
-        if isinstance(long_side_px, bool) or not isinstance(long_side_px, int) \
-                or long_side_px < 64:
-            raise ValueError(f"Renderer: long_side_px must be an int >= 64, got "
-                             f"{long_side_px!r}; use e.g. 512")
+            raise ValueError(
+                f"Renderer: unknown render_mode {render_mode!r}; use 'human' or 'rgb_array'"
+            )
+        if not (
+            isinstance(render_fps, (int, float)) and math.isfinite(render_fps) and render_fps > 0
+        ):
+            raise ValueError(
+                f"Renderer: render_fps must be a positive number, got {render_fps!r}; use e.g. 30"
+            )
+        if isinstance(long_side_px, bool) or not isinstance(long_side_px, int) or long_side_px < 64:
+            raise ValueError(
+                f"Renderer: long_side_px must be an int >= 64, got {long_side_px!r}; use e.g. 512"
+            )
         self.workspace = workspace
         self.render_mode: RenderMode = render_mode
         self.render_fps = float(render_fps)
         w_m, h_m = workspace.size_m
         self._margin = max(4, round(long_side_px / 64))
         self._ppm = (long_side_px - 2 * self._margin) / max(w_m, h_m)
-        self._size = (round(w_m * self._ppm) + 2 * self._margin,
-                      round(h_m * self._ppm) + 2 * self._margin)
+        self._size = (
+            round(w_m * self._ppm) + 2 * self._margin,
+            round(h_m * self._ppm) + 2 * self._margin,
+        )
         self._origin = (float(self._margin), self._margin + h_m * self._ppm)
         self._static: pygame.Surface | None = None
         self._background: pygame.Surface | None = None
@@ -333,7 +344,8 @@ class Renderer:
         edge = _COLLIDED if scene.collided else _ROBOT_EDGE
         pygame.draw.aacircle(frame, _ROBOT_FILL, centre, r_px)
         pygame.draw.aacircle(frame, edge, centre, r_px, 3 if scene.collided else 2)
-        nose = (centre[0] + r_px * math.cos(scene.robot_heading_rad),
-                centre[1] - r_px * math.sin(scene.robot_heading_rad))
+        nose = (
+            centre[0] + r_px * math.cos(scene.robot_heading_rad),
+            centre[1] - r_px * math.sin(scene.robot_heading_rad),
+        )
         pygame.draw.line(frame, edge, centre, nose, 2)
-

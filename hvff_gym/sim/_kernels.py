@@ -16,9 +16,16 @@ from numba import njit
 
 
 @njit(cache=True)
-def cast_rays(ox: float, oy: float, heading_rad: float, ray_angles_rad: np.ndarray,
-              p: np.ndarray, e: np.ndarray, max_range_m: float,
-              out: np.ndarray) -> None:  # pragma: no cover - compiled
+def cast_rays(
+    ox: float,
+    oy: float,
+    heading_rad: float,
+    ray_angles_rad: np.ndarray,
+    p: np.ndarray,
+    e: np.ndarray,
+    max_range_m: float,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
     """Write into ``out[k]`` the distance along ray k to the first of the segments ``p + u e``.
 
     Ray k starts at ``(ox, oy)`` with world angle ``heading_rad + ray_angles_rad[k]``;
@@ -48,8 +55,9 @@ def cast_rays(ox: float, oy: float, heading_rad: float, ray_angles_rad: np.ndarr
 
 
 @njit(cache=True)
-def min_distance(x: float, y: float, p: np.ndarray,
-                 e: np.ndarray) -> float:  # pragma: no cover - compiled
+def min_distance(
+    x: float, y: float, p: np.ndarray, e: np.ndarray
+) -> float:  # pragma: no cover - compiled
     """Distance from ``(x, y)`` to the nearest of the segments ``p + u e`` (inf if none)."""
     best2 = math.inf
     for s in range(p.shape[0]):

@@ -42,14 +42,23 @@ class DriveConfig:
     max_drive_torque_nm: float = 50.0
 
     def __post_init__(self) -> None:
-        names = ("max_wheel_speed_mps", "max_wheel_accel_mps2", "physics_dt_s", "control_dt_s",
-                 "robot_mass_kg", "max_drive_force_n", "max_drive_torque_nm")
+        names = (
+            "max_wheel_speed_mps",
+            "max_wheel_accel_mps2",
+            "physics_dt_s",
+            "control_dt_s",
+            "robot_mass_kg",
+            "max_drive_force_n",
+            "max_drive_torque_nm",
+        )
         plain_numbers(self, names)
         check_finite("DriveConfig.", ((name, getattr(self, name)) for name in names))
         ratio = self.control_dt_s / self.physics_dt_s
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-            raise ValueError(f"DriveConfig.control_dt_s ({self.control_dt_s}) must be a whole "
-                             f"multiple of physics_dt_s ({self.physics_dt_s})")
+            raise ValueError(
+                f"DriveConfig.control_dt_s ({self.control_dt_s}) must be a whole "
+                f"multiple of physics_dt_s ({self.physics_dt_s})"
+            )
 
     @property
     def substeps(self) -> int:
@@ -77,28 +86,28 @@ class RangeSensorConfig:
     dropout_prob: float = 0.0
 
     def __post_init__(self) -> None:
-        plain_numbers(self, ("num_rays", "fov_deg", "max_range_m", "noise_std_m",
-                             "dropout_prob"))
+        plain_numbers(self, ("num_rays", "fov_deg", "max_range_m", "noise_std_m", "dropout_prob"))
         if not is_int(self.num_rays) or self.num_rays < 1:
-            raise ValueError(f"RangeSensorConfig.num_rays must be an int >= 1, got "
-                             f"{self.num_rays!r}")
+            raise ValueError(
+                f"RangeSensorConfig.num_rays must be an int >= 1, got {self.num_rays!r}"
+            )
 
         def real(name: str) -> bool:
             value = getattr(self, name)
             return is_real(value) and math.isfinite(value)
 
         if not (real("fov_deg") and 0.0 < self.fov_deg <= 360.0):
-            raise ValueError(f"RangeSensorConfig.fov_deg must be in (0, 360], got "
-                             f"{self.fov_deg!r}")
+            raise ValueError(f"RangeSensorConfig.fov_deg must be in (0, 360], got {self.fov_deg!r}")
         if not (real("max_range_m") and self.max_range_m > 0.0):
-            raise ValueError(f"RangeSensorConfig.max_range_m must be > 0, got "
-                             f"{self.max_range_m!r}")
+            raise ValueError(f"RangeSensorConfig.max_range_m must be > 0, got {self.max_range_m!r}")
         if not (real("noise_std_m") and self.noise_std_m >= 0.0):
-            raise ValueError(f"RangeSensorConfig.noise_std_m must be >= 0, got "
-                             f"{self.noise_std_m!r}")
+            raise ValueError(
+                f"RangeSensorConfig.noise_std_m must be >= 0, got {self.noise_std_m!r}"
+            )
         if not (real("dropout_prob") and 0.0 <= self.dropout_prob <= 1.0):
-            raise ValueError(f"RangeSensorConfig.dropout_prob must be in [0, 1], got "
-                             f"{self.dropout_prob!r}")
+            raise ValueError(
+                f"RangeSensorConfig.dropout_prob must be in [0, 1], got {self.dropout_prob!r}"
+            )
 
     @property
     def ray_angles_rad(self) -> np.ndarray:

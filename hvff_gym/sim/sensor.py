@@ -62,8 +62,13 @@ class RayCaster:
         cell_m: Bucket size [m].
     """
 
-    def __init__(self, segments: FloatArray, size_m: tuple[float, float], max_range_m: float,
-                 cell_m: float = 1.0) -> None:
+    def __init__(
+        self,
+        segments: FloatArray,
+        size_m: tuple[float, float],
+        max_range_m: float,
+        cell_m: float = 1.0,
+    ) -> None:
         self.segments = np.ascontiguousarray(segments, dtype=np.float64).reshape(-1, 4)
         self.max_range_m = float(max_range_m)
         self.cell_m = float(cell_m)
@@ -95,8 +100,7 @@ class RayCaster:
             js = np.arange(j0, j1 + 1)
             slab = max(1, _BUCKET_CHUNK_CELLS // js.size)
             for a in range(i0, i1 + 1, slab):
-                grid_i, grid_j = np.meshgrid(np.arange(a, min(a + slab, i1 + 1)), js,
-                                             indexing="ij")
+                grid_i, grid_j = np.meshgrid(np.arange(a, min(a + slab, i1 + 1)), js, indexing="ij")
                 ii, jj = grid_i.ravel(), grid_j.ravel()
                 centres = np.stack(((ii + 0.5) * cell, (jj + 0.5) * cell), axis=1)
                 near = segment_point_distances(self.segments[k], centres) <= reach
@@ -131,8 +135,9 @@ class RayCaster:
         state["_views"] = {}  # views would pickle as copies; they are rebuilt on demand
         return state
 
-    def cast(self, x_m: float, y_m: float, heading_rad: float,
-             ray_angles_rad: FloatArray) -> FloatArray:
+    def cast(
+        self, x_m: float, y_m: float, heading_rad: float, ray_angles_rad: FloatArray
+    ) -> FloatArray:
         """Distance along each ray to the first segment, capped at max range.
 
         Args:
@@ -174,8 +179,9 @@ def segment_point_distances(segment: FloatArray, points: FloatArray) -> FloatArr
     return np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
 
 
-def apply_noise(ranges_m: FloatArray, config: RangeSensorConfig,
-                rng: np.random.Generator) -> FloatArray:
+def apply_noise(
+    ranges_m: FloatArray, config: RangeSensorConfig, rng: np.random.Generator
+) -> FloatArray:
     """Perturb ranges with Gaussian noise and dropout drawn from ``rng``, in place.
 
     Noise is drawn for every ray on every call (also for dropped rays) so that the number of
@@ -189,8 +195,13 @@ def apply_noise(ranges_m: FloatArray, config: RangeSensorConfig,
     return ranges_m
 
 
-def pymunk_ranges(space: pymunk.Space, origin: tuple[float, float], directions: FloatArray,
-                  max_range_m: float, shape_filter: pymunk.ShapeFilter) -> FloatArray:
+def pymunk_ranges(
+    space: pymunk.Space,
+    origin: tuple[float, float],
+    directions: FloatArray,
+    max_range_m: float,
+    shape_filter: pymunk.ShapeFilter,
+) -> FloatArray:
     """Reference ranges from pymunk's ``segment_query_first``, one query per ray.
 
     ``shape_filter`` must exclude the robot's own shape (pymunk 7 queries return every shape,

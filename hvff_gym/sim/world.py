@@ -51,16 +51,19 @@ MAX_SUBSTEP_TRAVEL_M = 0.01
 """Farthest a point of the robot may move in one physics substep at full speed [m]. It bounds
 the overlap during contact; the default drive (0.5 m/s, 0.02 s substeps) just meets it."""
 # pymunk's stubs type these properties as overloaded methods; they are plain properties.
-_SET_VELOCITY = cast(Callable[[pymunk.Body, Any], None],
-                     cast(property, pymunk.Body.velocity).fset)
-_SET_ANGULAR_VELOCITY = cast(Callable[[pymunk.Body, float], None],
-                             cast(property, pymunk.Body.angular_velocity).fset)
-_SET_COLLISION_TYPE = cast(Callable[[pymunk.Shape, int], None],
-                           cast(property, pymunk.Shape.collision_type).fset)
-_SET_FILTER = cast(Callable[[pymunk.Shape, pymunk.ShapeFilter], None],
-                   cast(property, pymunk.Shape.filter).fset)
-_SET_FRICTION = cast(Callable[[pymunk.Shape, float], None],
-                     cast(property, pymunk.Shape.friction).fset)
+_SET_VELOCITY = cast(Callable[[pymunk.Body, Any], None], cast(property, pymunk.Body.velocity).fset)
+_SET_ANGULAR_VELOCITY = cast(
+    Callable[[pymunk.Body, float], None], cast(property, pymunk.Body.angular_velocity).fset
+)
+_SET_COLLISION_TYPE = cast(
+    Callable[[pymunk.Shape, int], None], cast(property, pymunk.Shape.collision_type).fset
+)
+_SET_FILTER = cast(
+    Callable[[pymunk.Shape, pymunk.ShapeFilter], None], cast(property, pymunk.Shape.filter).fset
+)
+_SET_FRICTION = cast(
+    Callable[[pymunk.Shape, float], None], cast(property, pymunk.Shape.friction).fset
+)
 
 
 def _raw_space_step(space: pymunk.Space) -> Callable[[float], None]:
@@ -106,8 +109,12 @@ class World:
     before it. Pickling stores the robot's state and rebuilds the space.
     """
 
-    def __init__(self, workspace: Workspace, drive: DriveConfig | None = None,
-                 sensor: RangeSensorConfig | None = None) -> None:
+    def __init__(
+        self,
+        workspace: Workspace,
+        drive: DriveConfig | None = None,
+        sensor: RangeSensorConfig | None = None,
+    ) -> None:
         self.workspace = workspace
         self.drive = drive if drive is not None else DriveConfig()
         self.sensor = sensor if sensor is not None else RangeSensorConfig()
@@ -159,8 +166,7 @@ class World:
         gear.max_bias = 0.0
         gear.max_force = self.drive.max_drive_torque_nm
         space.add(body, shape, control, pivot, gear)
-        space.on_collision(ROBOT_COLLISION_TYPE, STATIC_COLLISION_TYPE,
-                           pre_solve=self._on_contact)
+        space.on_collision(ROBOT_COLLISION_TYPE, STATIC_COLLISION_TYPE, pre_solve=self._on_contact)
         self.space = space
         self.body = body
         self.shape = shape
@@ -260,8 +266,9 @@ class World:
     def reference_ranges(self) -> np.ndarray:
         """Noise-free ranges from pymunk's own ray queries (the test reference)."""
         x, y, _ = self.pose
-        return pymunk_ranges(self.space, (x, y), self.ray_directions(),
-                             self.sensor.max_range_m, RAY_FILTER)
+        return pymunk_ranges(
+            self.space, (x, y), self.ray_directions(), self.sensor.max_range_m, RAY_FILTER
+        )
 
     def clearance_m(self) -> float:
         """Distance from the robot's rim to the nearest wall or obstacle edge [m].
@@ -275,12 +282,17 @@ class World:
 
     def __getstate__(self) -> dict[str, Any]:
         body, control = self.body, self.control
-        state = {k: v for k, v in self.__dict__.items()
-                 if k not in ("space", "body", "shape", "control")}
+        state = {
+            k: v for k, v in self.__dict__.items() if k not in ("space", "body", "shape", "control")
+        }
         state["_bodies"] = (
             (tuple(body.position), body.angle, tuple(body.velocity), body.angular_velocity),
-            (tuple(control.position), control.angle, tuple(control.velocity),
-             control.angular_velocity),
+            (
+                tuple(control.position),
+                control.angle,
+                tuple(control.velocity),
+                control.angular_velocity,
+            ),
         )
         return state
 

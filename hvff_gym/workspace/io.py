@@ -44,8 +44,11 @@ _DATA_DIR = "data"
 def shipped_workspace_names() -> list[str]:
     """Names of the workspaces shipped with the package, sorted."""
     folder = resources.files(_DATA_PACKAGE) / _DATA_DIR
-    return sorted(p.name[: -len(".json")] for p in folder.iterdir()
-                  if p.name.endswith(".json") and p.is_file())
+    return sorted(
+        p.name[: -len(".json")]
+        for p in folder.iterdir()
+        if p.name.endswith(".json") and p.is_file()
+    )
 
 
 def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
@@ -59,15 +62,18 @@ def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
     if isinstance(name_or_path, Workspace):
         return name_or_path
     if not isinstance(name_or_path, (str, os.PathLike)):
-        raise TypeError(f"load_workspace() takes a shipped name, a path or a Workspace, "
-                        f"not {type(name_or_path).__name__}")
+        raise TypeError(
+            f"load_workspace() takes a shipped name, a path or a Workspace, "
+            f"not {type(name_or_path).__name__}"
+        )
     text_name = str(name_or_path)
     shipped = shipped_workspace_names()
     if isinstance(name_or_path, str) and text_name in shipped:
         ref = resources.files(_DATA_PACKAGE) / _DATA_DIR / f"{text_name}.json"
         return Workspace.from_json(ref.read_text(encoding="utf-8"), source=f"{text_name}.json")
     looks_like_path = isinstance(name_or_path, os.PathLike) or (
-        text_name.endswith(".json") or "/" in text_name or "\\" in text_name)
+        text_name.endswith(".json") or "/" in text_name or "\\" in text_name
+    )
     path = Path(name_or_path)
     try:
         # Path("") is "."; an empty name is a name, not the working directory.
@@ -77,32 +83,49 @@ def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
     if not exists:
         if looks_like_path:
             raise WorkspaceError(
-                text_name, "<file>", "no such file", text_name,
+                text_name,
+                "<file>",
+                "no such file",
+                text_name,
                 "check the path, or give a shipped name: " + ", ".join(shipped),
             )
         raise WorkspaceError(
-            "<name>", "workspace", "unknown workspace name", text_name,
-            _did_you_mean(text_name, shipped) + "use a shipped name (" + ", ".join(shipped)
+            "<name>",
+            "workspace",
+            "unknown workspace name",
+            text_name,
+            _did_you_mean(text_name, shipped)
+            + "use a shipped name ("
+            + ", ".join(shipped)
             + ") or a path to a .json file",
         )
     if path.is_dir():
         raise WorkspaceError(
-            str(path), "<file>", "is a directory, not a workspace file", text_name,
+            str(path),
+            "<file>",
+            "is a directory, not a workspace file",
+            text_name,
             "give the path of a .json file inside it",
         )
     try:
         raw = path.read_bytes()
     except OSError as exc:
         raise WorkspaceError(
-            str(path), "<file>", f"cannot read file: {exc.strerror or exc}", text_name,
+            str(path),
+            "<file>",
+            f"cannot read file: {exc.strerror or exc}",
+            text_name,
             "check that the file exists and is readable",
         ) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise WorkspaceError(
-            str(path), "<file>", f"not UTF-8 text (byte offset {exc.start})",
-            raw[max(0, exc.start - 10): exc.start + 10], "save the file as UTF-8",
+            str(path),
+            "<file>",
+            f"not UTF-8 text (byte offset {exc.start})",
+            raw[max(0, exc.start - 10) : exc.start + 10],
+            "save the file as UTF-8",
         ) from None
     return Workspace.from_json(text, source=str(path))
 
@@ -126,43 +149,72 @@ def _number(value: Any, src: str, path: str) -> float:
     # Python and numpy reals (np.float32 as well as np.float64); never a bool, which is an
     # int to Python but not a number in a file.
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise WorkspaceError(src, path, f"expected a number, found {_type_name(value)}", value,
-                             "write a plain JSON number")
+        raise WorkspaceError(
+            src,
+            path,
+            f"expected a number, found {_type_name(value)}",
+            value,
+            "write a plain JSON number",
+        )
     try:
         out = float(value)
     except OverflowError:  # an int literal beyond the float range
-        raise WorkspaceError(src, path, "number is out of range", value,
-                             "use a number of metres or degrees of a sensible size") from None
+        raise WorkspaceError(
+            src,
+            path,
+            "number is out of range",
+            value,
+            "use a number of metres or degrees of a sensible size",
+        ) from None
     if not math.isfinite(out):
-        raise WorkspaceError(src, path, "number is not finite", value,
-                             "use a finite number of metres or degrees")
+        raise WorkspaceError(
+            src, path, "number is not finite", value, "use a finite number of metres or degrees"
+        )
     return out
 
 
-def _mapping(value: Any, src: str, path: str, required: tuple[str, ...],
-             optional: tuple[str, ...] = ()) -> Mapping[str, Any]:
+def _mapping(
+    value: Any, src: str, path: str, required: tuple[str, ...], optional: tuple[str, ...] = ()
+) -> Mapping[str, Any]:
     where = path if path else "<top level>"
     if not isinstance(value, Mapping):
-        raise WorkspaceError(src, where, f"expected an object, found {_type_name(value)}", value,
-                             f"write an object with keys {list(required + optional)}")
+        raise WorkspaceError(
+            src,
+            where,
+            f"expected an object, found {_type_name(value)}",
+            value,
+            f"write an object with keys {list(required + optional)}",
+        )
     for key in required:
         if key not in value:
             # key=str: from_dict may see keys of mixed types, which do not sort together.
-            raise WorkspaceError(src, f"{path}.{key}" if path else key, "missing required key",
-                                 sorted(value.keys(), key=str), f"add '{key}' to {where}")
+            raise WorkspaceError(
+                src,
+                f"{path}.{key}" if path else key,
+                "missing required key",
+                sorted(value.keys(), key=str),
+                f"add '{key}' to {where}",
+            )
     allowed = set(required) | set(optional)
     for key in value:
         if key not in allowed:
-            raise WorkspaceError(src, f"{path}.{key}" if path else str(key), "unknown key", key,
-                                 f"remove it; {where} accepts only {sorted(allowed)}")
+            raise WorkspaceError(
+                src,
+                f"{path}.{key}" if path else str(key),
+                "unknown key",
+                key,
+                f"remove it; {where} accepts only {sorted(allowed)}",
+            )
     return value
 
 
-def _point(value: Any, src: str, path: str, what: str = "a point [x, y]",
-           example: str = "[1.0, 2.5]") -> tuple[float, float]:
+def _point(
+    value: Any, src: str, path: str, what: str = "a point [x, y]", example: str = "[1.0, 2.5]"
+) -> tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise WorkspaceError(src, path, f"expected {what}", value,
-                             f"write two numbers, e.g. {example}")
+        raise WorkspaceError(
+            src, path, f"expected {what}", value, f"write two numbers, e.g. {example}"
+        )
     return (_number(value[0], src, f"{path}[0]"), _number(value[1], src, f"{path}[1]"))
 
 
@@ -175,113 +227,184 @@ def parse_workspace(data: Any, src: str) -> Workspace:
     # The format tag first: a file of another format is best told so, not that its keys
     # are unknown.
     if isinstance(data, Mapping) and "format" in data and data["format"] != FORMAT_TAG:
-        raise WorkspaceError(src, "format", "unsupported format tag", data["format"],
-                             f"set \"format\": \"{FORMAT_TAG}\"")
+        raise WorkspaceError(
+            src, "format", "unsupported format tag", data["format"], f'set "format": "{FORMAT_TAG}"'
+        )
     top = _mapping(data, src, "", _TOP_KEYS_REQUIRED, _TOP_KEYS_OPTIONAL)
     name = top["name"]
-    if not isinstance(name, str) or not name or not all(
-            (c.isascii() and c.isalnum()) or c in "_-" for c in name):
-        raise WorkspaceError(src, "name", "name must be a non-empty string of ASCII letters, "
-                             "digits, '-' or '_'", name,
-                             "pick a name usable in an env id, e.g. \"MyRoom\"")
+    if (
+        not isinstance(name, str)
+        or not name
+        or not all((c.isascii() and c.isalnum()) or c in "_-" for c in name)
+    ):
+        raise WorkspaceError(
+            src,
+            "name",
+            "name must be a non-empty string of ASCII letters, digits, '-' or '_'",
+            name,
+            'pick a name usable in an env id, e.g. "MyRoom"',
+        )
     description = top.get("description", "")
     if not isinstance(description, str):
-        raise WorkspaceError(src, "description", f"expected a string, found "
-                             f"{_type_name(description)}", description, "write free text in quotes")
+        raise WorkspaceError(
+            src,
+            "description",
+            f"expected a string, found {_type_name(description)}",
+            description,
+            "write free text in quotes",
+        )
 
     size = _point(top["size_m"], src, "size_m", "the field size [W, H]", "[16.0, 16.0]")
     for i, extent in enumerate(size):
         if not 0.0 < extent <= MAX_FIELD_SIZE_M:
-            raise WorkspaceError(src, f"size_m[{i}]", f"field size must be positive and at "
-                                 f"most {MAX_FIELD_SIZE_M:g} m", extent,
-                                 "give width and height in metres, e.g. [16.0, 16.0]")
+            raise WorkspaceError(
+                src,
+                f"size_m[{i}]",
+                f"field size must be positive and at most {MAX_FIELD_SIZE_M:g} m",
+                extent,
+                "give width and height in metres, e.g. [16.0, 16.0]",
+            )
     width, height = size
-    diameter = _number(top.get("robot_diameter_m", DEFAULT_ROBOT_DIAMETER_M), src,
-                       "robot_diameter_m")
+    diameter = _number(
+        top.get("robot_diameter_m", DEFAULT_ROBOT_DIAMETER_M), src, "robot_diameter_m"
+    )
     if diameter < MIN_ROBOT_DIAMETER_M:
-        raise WorkspaceError(src, "robot_diameter_m", f"robot diameter must be at least "
-                             f"{MIN_ROBOT_DIAMETER_M:g} m", diameter,
-                             f"give the diameter in metres, {MIN_ROBOT_DIAMETER_M:g} to "
-                             f"{MAX_ROBOT_DIAMETER_M:g}, e.g. 0.5")
+        raise WorkspaceError(
+            src,
+            "robot_diameter_m",
+            f"robot diameter must be at least {MIN_ROBOT_DIAMETER_M:g} m",
+            diameter,
+            f"give the diameter in metres, {MIN_ROBOT_DIAMETER_M:g} to "
+            f"{MAX_ROBOT_DIAMETER_M:g}, e.g. 0.5",
+        )
     if diameter >= min(size):
-        raise WorkspaceError(src, "robot_diameter_m", "robot diameter must be smaller than "
-                             "the field", diameter, "use e.g. 0.5, or a larger size_m")
+        raise WorkspaceError(
+            src,
+            "robot_diameter_m",
+            "robot diameter must be smaller than the field",
+            diameter,
+            "use e.g. 0.5, or a larger size_m",
+        )
     if diameter > MAX_ROBOT_DIAMETER_M:
-        raise WorkspaceError(src, "robot_diameter_m", f"robot diameter must be at most "
-                             f"{MAX_ROBOT_DIAMETER_M:g} m", diameter,
-                             f"give the diameter in metres, {MIN_ROBOT_DIAMETER_M:g} to "
-                             f"{MAX_ROBOT_DIAMETER_M:g}, e.g. 0.5")
+        raise WorkspaceError(
+            src,
+            "robot_diameter_m",
+            f"robot diameter must be at most {MAX_ROBOT_DIAMETER_M:g} m",
+            diameter,
+            f"give the diameter in metres, {MIN_ROBOT_DIAMETER_M:g} to "
+            f"{MAX_ROBOT_DIAMETER_M:g}, e.g. 0.5",
+        )
     radius = 0.5 * diameter
 
     s = _mapping(top["start"], src, "start", ("x", "y", "heading_deg"))
     heading_deg = _number(s["heading_deg"], src, "start.heading_deg")
     if abs(heading_deg) > MAX_HEADING_DEG:
-        raise WorkspaceError(src, "start.heading_deg", f"heading must be within "
-                             f"[-{MAX_HEADING_DEG:g}, {MAX_HEADING_DEG:g}] deg", heading_deg,
-                             "give the heading in degrees counter-clockwise from +x, e.g. "
-                             f"{math.remainder(heading_deg, 360.0):g} for this one"
-                             if abs(heading_deg) < 1e15 else
-                             "give the heading in degrees counter-clockwise from +x, e.g. 90")
-    start = StartPose(_number(s["x"], src, "start.x"), _number(s["y"], src, "start.y"),
-                      heading_deg)
+        raise WorkspaceError(
+            src,
+            "start.heading_deg",
+            f"heading must be within [-{MAX_HEADING_DEG:g}, {MAX_HEADING_DEG:g}] deg",
+            heading_deg,
+            "give the heading in degrees counter-clockwise from +x, e.g. "
+            f"{math.remainder(heading_deg, 360.0):g} for this one"
+            if abs(heading_deg) < 1e15
+            else "give the heading in degrees counter-clockwise from +x, e.g. 90",
+        )
+    start = StartPose(_number(s["x"], src, "start.x"), _number(s["y"], src, "start.y"), heading_deg)
     g = _mapping(top["goal"], src, "goal", ("x", "y"))
     goal = GoalPoint(_number(g["x"], src, "goal.x"), _number(g["y"], src, "goal.y"))
 
     raw_obstacles = top["obstacles"]
     if not isinstance(raw_obstacles, (list, tuple)):
-        raise WorkspaceError(src, "obstacles", f"expected a list, found "
-                             f"{_type_name(raw_obstacles)}", raw_obstacles,
-                             "write a list of {\"vertices\": [...]} objects (it may be empty)")
-    obstacles = tuple(_obstacle(o, src, f"obstacles[{i}]", width, height)
-                      for i, o in enumerate(raw_obstacles))
+        raise WorkspaceError(
+            src,
+            "obstacles",
+            f"expected a list, found {_type_name(raw_obstacles)}",
+            raw_obstacles,
+            'write a list of {"vertices": [...]} objects (it may be empty)',
+        )
+    obstacles = tuple(
+        _obstacle(o, src, f"obstacles[{i}]", width, height) for i, o in enumerate(raw_obstacles)
+    )
 
     for label, x, y in (("start", start.x, start.y), ("goal", goal.x, goal.y)):
         _check_free_point(src, label, x, y, radius, width, height, obstacles)
     if math.hypot(goal.x - start.x, goal.y - start.y) < 1e-9:
-        raise WorkspaceError(src, "goal", "goal equals start", [goal.x, goal.y],
-                             "move the goal away from the start")
-    return Workspace(name=name, description=description, size_m=(width, height),
-                     robot_diameter_m=diameter, start=start, goal=goal, obstacles=obstacles,
-                     source=src)
+        raise WorkspaceError(
+            src, "goal", "goal equals start", [goal.x, goal.y], "move the goal away from the start"
+        )
+    return Workspace(
+        name=name,
+        description=description,
+        size_m=(width, height),
+        robot_diameter_m=diameter,
+        start=start,
+        goal=goal,
+        obstacles=obstacles,
+        source=src,
+    )
 
 
 def _obstacle(value: Any, src: str, path: str, width: float, height: float) -> Obstacle:
     o = _mapping(value, src, path, ("vertices",), ("known",))
     known = o.get("known", True)
     if not isinstance(known, bool):
-        raise WorkspaceError(src, f"{path}.known", f"expected true or false, found "
-                             f"{_type_name(known)}", known, "write true or false")
+        raise WorkspaceError(
+            src,
+            f"{path}.known",
+            f"expected true or false, found {_type_name(known)}",
+            known,
+            "write true or false",
+        )
     raw = o["vertices"]
     vpath = f"{path}.vertices"
     if not isinstance(raw, (list, tuple)):
-        raise WorkspaceError(src, vpath, f"expected a list of points, found {_type_name(raw)}",
-                             raw, "write [[x0, y0], [x1, y1], [x2, y2], ...]")
+        raise WorkspaceError(
+            src,
+            vpath,
+            f"expected a list of points, found {_type_name(raw)}",
+            raw,
+            "write [[x0, y0], [x1, y1], [x2, y2], ...]",
+        )
     vertices = tuple(_point(p, src, f"{vpath}[{k}]") for k, p in enumerate(raw))
     if len(vertices) >= 2 and vertices[0] == vertices[-1]:
         vertices = vertices[:-1]  # tolerate an explicitly closed ring
     if len(vertices) < 3:
-        raise WorkspaceError(src, vpath, f"a polygon needs at least 3 vertices, found "
-                             f"{len(vertices)}", raw, "give 3 or more distinct points")
+        raise WorkspaceError(
+            src,
+            vpath,
+            f"a polygon needs at least 3 vertices, found {len(vertices)}",
+            raw,
+            "give 3 or more distinct points",
+        )
     for k in range(len(vertices)):
         # shapely accepts repeated points, but they make zero-length edges for the
         # sensor and pymunk.
         if vertices[k] == vertices[k - 1]:
-            raise WorkspaceError(src, f"{vpath}[{k}]", f"repeats vertex "
-                                 f"{(k - 1) % len(vertices)}", list(vertices[k]),
-                                 "remove the duplicate point")
+            raise WorkspaceError(
+                src,
+                f"{vpath}[{k}]",
+                f"repeats vertex {(k - 1) % len(vertices)}",
+                list(vertices[k]),
+                "remove the duplicate point",
+            )
     for k, (x, y) in enumerate(vertices):
         if not (0.0 <= x <= width and 0.0 <= y <= height):
-            raise WorkspaceError(src, f"{vpath}[{k}]", f"vertex outside the field "
-                                 f"[0, {width:g}] x [0, {height:g}]", [x, y],
-                                 "move it inside size_m")
+            raise WorkspaceError(
+                src,
+                f"{vpath}[{k}]",
+                f"vertex outside the field [0, {width:g}] x [0, {height:g}]",
+                [x, y],
+                "move it inside size_m",
+            )
     poly = Polygon(vertices)
     if not poly.is_valid or poly.area < 1e-9:
         _explain_invalid(vertices, poly, raw, src, vpath)
     return Obstacle(vertices=vertices, known=known)
 
 
-def _explain_invalid(vertices: tuple[tuple[float, float], ...], poly: Polygon, raw: Any,
-                     src: str, vpath: str) -> None:
+def _explain_invalid(
+    vertices: tuple[tuple[float, float], ...], poly: Polygon, raw: Any, src: str, vpath: str
+) -> None:
     """Raise the most specific error for an invalid or zero-area polygon.
 
     Three vertices on a line are fine when the outline runs straight through the middle one
@@ -295,42 +418,82 @@ def _explain_invalid(vertices: tuple[tuple[float, float], ...], poly: Polygon, r
         return (bx - ax) * (cy - by) - (by - ay) * (cx - bx)
 
     if all(cross(i) == 0.0 for i in range(n)):
-        raise WorkspaceError(src, vpath, "all vertices lie on one line: the polygon has zero "
-                             "area", raw, "give vertices that enclose an area")
+        raise WorkspaceError(
+            src,
+            vpath,
+            "all vertices lie on one line: the polygon has zero area",
+            raw,
+            "give vertices that enclose an area",
+        )
     for i in range(n):
         (ax, ay), (bx, by), (cx, cy) = vertices[i - 1], vertices[i], vertices[(i + 1) % n]
         back = (bx - ax) * (cx - bx) + (by - ay) * (cy - by) < 0.0
         if cross(i) == 0.0 and back:
-            raise WorkspaceError(src, vpath, f"vertices {(i - 1) % n}, {i}, {(i + 1) % n} are "
-                                 f"collinear and the outline doubles back at vertex {i}", raw,
-                                 f"remove vertex {i} {list(vertices[i])}")
+            raise WorkspaceError(
+                src,
+                vpath,
+                f"vertices {(i - 1) % n}, {i}, {(i + 1) % n} are "
+                f"collinear and the outline doubles back at vertex {i}",
+                raw,
+                f"remove vertex {i} {list(vertices[i])}",
+            )
     if not poly.is_valid:
-        raise WorkspaceError(src, vpath, f"polygon is not simple ({explain_validity(poly)})",
-                             raw, "reorder the vertices so that edges do not cross or repeat")
-    raise WorkspaceError(src, vpath, "polygon has zero area", raw,
-                         "give vertices that enclose an area")
+        raise WorkspaceError(
+            src,
+            vpath,
+            f"polygon is not simple ({explain_validity(poly)})",
+            raw,
+            "reorder the vertices so that edges do not cross or repeat",
+        )
+    raise WorkspaceError(
+        src, vpath, "polygon has zero area", raw, "give vertices that enclose an area"
+    )
 
 
-def _check_free_point(src: str, label: str, x: float, y: float, radius: float, width: float,
-                      height: float, obstacles: tuple[Obstacle, ...]) -> None:
+def _check_free_point(
+    src: str,
+    label: str,
+    x: float,
+    y: float,
+    radius: float,
+    width: float,
+    height: float,
+    obstacles: tuple[Obstacle, ...],
+) -> None:
     if not (0.0 <= x <= width and 0.0 <= y <= height):
-        raise WorkspaceError(src, label, f"{label} is outside the field [0, {width:g}] x "
-                             f"[0, {height:g}]", [x, y],
-                             f"move {label} inside size_m, at least the robot radius "
-                             f"({radius:g} m) from every wall")
+        raise WorkspaceError(
+            src,
+            label,
+            f"{label} is outside the field [0, {width:g}] x [0, {height:g}]",
+            [x, y],
+            f"move {label} inside size_m, at least the robot radius ({radius:g} m) from every wall",
+        )
     if not (radius <= x <= width - radius and radius <= y <= height - radius):
-        raise WorkspaceError(src, label, f"{label} is closer than the robot radius "
-                             f"({radius:g} m) to a wall", [x, y],
-                             f"keep {label} within [{radius:g}, W-{radius:g}] x "
-                             f"[{radius:g}, H-{radius:g}]")
+        raise WorkspaceError(
+            src,
+            label,
+            f"{label} is closer than the robot radius ({radius:g} m) to a wall",
+            [x, y],
+            f"keep {label} within [{radius:g}, W-{radius:g}] x [{radius:g}, H-{radius:g}]",
+        )
     p = Point(x, y)
     for i, o in enumerate(obstacles):
         poly = o.polygon
         if poly.contains(p):
-            raise WorkspaceError(src, label, f"{label} is inside obstacles[{i}]", [x, y],
-                                 f"move {label} out of the obstacle")
+            raise WorkspaceError(
+                src,
+                label,
+                f"{label} is inside obstacles[{i}]",
+                [x, y],
+                f"move {label} out of the obstacle",
+            )
         d = poly.exterior.distance(p)
         if d < radius:
-            raise WorkspaceError(src, label, f"{label} is {d:.3f} m from obstacles[{i}], closer "
-                                 f"than the robot radius {radius:g} m", [x, y],
-                                 f"move {label} at least {radius:g} m away from every obstacle")
+            raise WorkspaceError(
+                src,
+                label,
+                f"{label} is {d:.3f} m from obstacles[{i}], closer "
+                f"than the robot radius {radius:g} m",
+                [x, y],
+                f"move {label} at least {radius:g} m away from every obstacle",
+            )

@@ -202,9 +202,11 @@ class Workspace:
         The obstacles are physically unchanged; policies only meet them through the sensors.
         """
         return dataclasses.replace(
-            self, name=f"{self.name}-Hidden",
+            self,
+            name=f"{self.name}-Hidden",
             description=f"{self.name} with every obstacle unknown. {self.description}",
-            obstacles=tuple(dataclasses.replace(o, known=False) for o in self.obstacles))
+            obstacles=tuple(dataclasses.replace(o, known=False) for o in self.obstacles),
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """The workspace as a JSON-ready dict in format ``hvff-workspace/1``."""
@@ -250,23 +252,36 @@ class Workspace:
         except json.JSONDecodeError as exc:
             lines = exc.doc.splitlines() or [""]
             line = lines[min(exc.lineno, len(lines)) - 1]
-            near = line[max(0, exc.colno - 41): exc.colno + 40]  # one-line files can be long
+            near = line[max(0, exc.colno - 41) : exc.colno + 40]  # one-line files can be long
             raise WorkspaceError(
-                source, "<file>",
+                source,
+                "<file>",
                 f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}",
-                near.strip(), "fix the JSON syntax",
+                near.strip(),
+                "fix the JSON syntax",
             ) from None
         except RecursionError:
-            raise WorkspaceError(source, "<file>", "JSON nested too deeply to parse",
-                                 text[:60], "a workspace file nests at most 4 levels") from None
+            raise WorkspaceError(
+                source,
+                "<file>",
+                "JSON nested too deeply to parse",
+                text[:60],
+                "a workspace file nests at most 4 levels",
+            ) from None
         except ValueError as exc:  # e.g. an integer beyond Python's digit limit
-            raise WorkspaceError(source, "<file>", f"JSON value cannot be read: {exc}",
-                                 text[:60], "write plain numbers of a sensible size") from None
+            raise WorkspaceError(
+                source,
+                "<file>",
+                f"JSON value cannot be read: {exc}",
+                text[:60],
+                "write plain numbers of a sensible size",
+            ) from None
         return cls.from_dict(data, source)
 
     def scene(self, known_only: bool = False) -> Scene:
         """The planning scene: field, obstacle polygons (all, or the known ones only) and
         robot radius, for :mod:`hvff_gym.planning`."""
         obstacles = self.known_obstacles if known_only else self.obstacles
-        return Scene(self.size_m, tuple(o.polygon for o in obstacles), self.robot_radius_m,
-                     self.source)
+        return Scene(
+            self.size_m, tuple(o.polygon for o in obstacles), self.robot_radius_m, self.source
+        )

@@ -81,45 +81,77 @@ class ProceduralParams:
     def __post_init__(self) -> None:
         # Lists from YAML or JSON become tuples of plain numbers, so params stay hashable,
         # comparable and JSON-ready; numpy scalars are accepted, bools and strings are not.
-        plain_numbers(self, ("difficulty", "robot_diameter_m", "min_start_goal_m",
-                             "endpoint_clearance_m", "min_gap_m", "cell_m", "max_attempts"))
+        plain_numbers(
+            self,
+            (
+                "difficulty",
+                "robot_diameter_m",
+                "min_start_goal_m",
+                "endpoint_clearance_m",
+                "min_gap_m",
+                "cell_m",
+                "max_attempts",
+            ),
+        )
         if not (is_real(self.difficulty) and 0.0 <= self.difficulty <= 1.0):
-            raise ValueError(f"ProceduralParams.difficulty must be in [0, 1], got "
-                             f"{self.difficulty!r}")
+            raise ValueError(
+                f"ProceduralParams.difficulty must be in [0, 1], got {self.difficulty!r}"
+            )
         lo_hi = _as_tuple(self.obstacle_count)
-        if (len(lo_hi) != 2 or not all(is_int(v) for v in lo_hi)
-                or not 0 <= lo_hi[0] <= lo_hi[1]):
-            raise ValueError(f"ProceduralParams.obstacle_count must be (min, max) ints with "
-                             f"0 <= min <= max, got {self.obstacle_count!r}")
+        if len(lo_hi) != 2 or not all(is_int(v) for v in lo_hi) or not 0 <= lo_hi[0] <= lo_hi[1]:
+            raise ValueError(
+                f"ProceduralParams.obstacle_count must be (min, max) ints with "
+                f"0 <= min <= max, got {self.obstacle_count!r}"
+            )
         object.__setattr__(self, "obstacle_count", tuple(int(v) for v in lo_hi))
         size = _as_tuple(self.size_m)
-        if (len(size) != 2 or not all(is_real(v) for v in size)
-                or not all(4.0 <= v <= 200.0 for v in size)):
-            raise ValueError(f"ProceduralParams.size_m must be (W, H) in [4, 200] m, got "
-                             f"{self.size_m!r}")
+        if (
+            len(size) != 2
+            or not all(is_real(v) for v in size)
+            or not all(4.0 <= v <= 200.0 for v in size)
+        ):
+            raise ValueError(
+                f"ProceduralParams.size_m must be (W, H) in [4, 200] m, got {self.size_m!r}"
+            )
         object.__setattr__(self, "size_m", tuple(float(v) for v in size))
-        check_finite("ProceduralParams.", ((name, getattr(self, name)) for name in (
-            "robot_diameter_m", "min_start_goal_m", "endpoint_clearance_m", "min_gap_m",
-            "cell_m")))
+        check_finite(
+            "ProceduralParams.",
+            (
+                (name, getattr(self, name))
+                for name in (
+                    "robot_diameter_m",
+                    "min_start_goal_m",
+                    "endpoint_clearance_m",
+                    "min_gap_m",
+                    "cell_m",
+                )
+            ),
+        )
         if not MIN_ROBOT_DIAMETER_M <= self.robot_diameter_m <= MAX_ROBOT_DIAMETER_M:
-            raise ValueError(f"ProceduralParams.robot_diameter_m must be in "
-                             f"[{MIN_ROBOT_DIAMETER_M:g}, {MAX_ROBOT_DIAMETER_M:g}] m (the "
-                             f"workspace format's limits), got {self.robot_diameter_m!r}")
+            raise ValueError(
+                f"ProceduralParams.robot_diameter_m must be in "
+                f"[{MIN_ROBOT_DIAMETER_M:g}, {MAX_ROBOT_DIAMETER_M:g}] m (the "
+                f"workspace format's limits), got {self.robot_diameter_m!r}"
+            )
         if self.endpoint_clearance_m < 0.5 * self.robot_diameter_m:
-            raise ValueError(f"ProceduralParams.endpoint_clearance_m "
-                             f"({self.endpoint_clearance_m}) must be at least the robot "
-                             f"radius ({0.5 * self.robot_diameter_m})")
+            raise ValueError(
+                f"ProceduralParams.endpoint_clearance_m "
+                f"({self.endpoint_clearance_m}) must be at least the robot "
+                f"radius ({0.5 * self.robot_diameter_m})"
+            )
         reach = math.hypot(*self.size_m) - 2.0 * math.sqrt(2.0) * self.endpoint_clearance_m
         if self.min_start_goal_m >= 0.9 * reach:
-            raise ValueError(f"ProceduralParams.min_start_goal_m ({self.min_start_goal_m} m) "
-                             f"cannot be met in a {self.size_m} m field; use at most "
-                             f"{0.9 * reach:.1f} m or a larger size_m")
+            raise ValueError(
+                f"ProceduralParams.min_start_goal_m ({self.min_start_goal_m} m) "
+                f"cannot be met in a {self.size_m} m field; use at most "
+                f"{0.9 * reach:.1f} m or a larger size_m"
+            )
         if not 0.0 < self.cell_m <= 0.25:
-            raise ValueError(f"ProceduralParams.cell_m must be in (0, 0.25] m, got "
-                             f"{self.cell_m!r}")
+            raise ValueError(f"ProceduralParams.cell_m must be in (0, 0.25] m, got {self.cell_m!r}")
         if not (is_int(self.max_attempts) and self.max_attempts >= 1):
-            raise ValueError(f"ProceduralParams.max_attempts must be an int >= 1, got "
-                             f"{self.max_attempts!r}")
+            raise ValueError(
+                f"ProceduralParams.max_attempts must be an int >= 1, got {self.max_attempts!r}"
+            )
 
     @classmethod
     def from_mapping(cls, value: ProceduralParams | dict[str, Any] | None) -> ProceduralParams:
@@ -145,8 +177,7 @@ class GenerationError(RuntimeError):
 
 def _bar_polyline(points: Sequence[tuple[float, float]]) -> Polygon:
     """A polyline thickened to ``BAR_THICKNESS_M`` with square ends and mitred corners."""
-    poly = LineString(points).buffer(0.5 * BAR_THICKNESS_M, cap_style="flat",
-                                     join_style="mitre")
+    poly = LineString(points).buffer(0.5 * BAR_THICKNESS_M, cap_style="flat", join_style="mitre")
     return Polygon(poly.exterior.coords)
 
 
@@ -182,8 +213,12 @@ def _star(rng: np.random.Generator, depth_m: float) -> Polygon:
 def _convex(rng: np.random.Generator) -> Polygon:
     """A convex polygon of 3-7 vertices, 0.3-0.9 m in radius, or a rectangle."""
     if rng.random() < 0.3:
-        return box(-rng.uniform(0.25, 0.8), -rng.uniform(0.25, 0.8),
-                   rng.uniform(0.25, 0.8), rng.uniform(0.25, 0.8))
+        return box(
+            -rng.uniform(0.25, 0.8),
+            -rng.uniform(0.25, 0.8),
+            rng.uniform(0.25, 0.8),
+            rng.uniform(0.25, 0.8),
+        )
     n = int(rng.integers(3, 8))
     radius = rng.uniform(0.3, 0.9)
     angles = np.sort(rng.uniform(0.0, 2.0 * math.pi, n))
@@ -201,8 +236,7 @@ def _place(shape: Polygon, angle_deg: float, xy: tuple[float, float]) -> Polygon
     return Polygon(_placed_coords(shapely.get_coordinates(shape.exterior), angle_deg, xy))
 
 
-def _placed_coords(coords: np.ndarray, angle_deg: float, xy: tuple[float, float]
-                   ) -> np.ndarray:
+def _placed_coords(coords: np.ndarray, angle_deg: float, xy: tuple[float, float]) -> np.ndarray:
     a = math.radians(angle_deg)
     c, s = math.cos(a), math.sin(a)
     rot = np.array([[c, s], [-s, c]])
@@ -215,8 +249,13 @@ def _placed_coords(coords: np.ndarray, angle_deg: float, xy: tuple[float, float]
 class _Draw:
     """One attempt: obstacles placed so far and the constraints new ones must meet."""
 
-    def __init__(self, rng: np.random.Generator, params: ProceduralParams,
-                 start: tuple[float, float], goal: tuple[float, float]) -> None:
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        params: ProceduralParams,
+        start: tuple[float, float],
+        goal: tuple[float, float],
+    ) -> None:
         self.rng = rng
         self.p = params
         self.endpoints = shapely.union_all([Point(start), Point(goal)])
@@ -256,8 +295,9 @@ class _Draw:
         return False
 
 
-def _draw_endpoints(rng: np.random.Generator, p: ProceduralParams
-                    ) -> tuple[tuple[float, float], tuple[float, float]]:
+def _draw_endpoints(
+    rng: np.random.Generator, p: ProceduralParams
+) -> tuple[tuple[float, float], tuple[float, float]]:
     w, h = p.size_m
     c = p.endpoint_clearance_m
     while True:  # terminates: __post_init__ checks that the distance can be met
@@ -267,8 +307,9 @@ def _draw_endpoints(rng: np.random.Generator, p: ProceduralParams
             return s, g
 
 
-def _line_of_sight_trap(d: _Draw, start: tuple[float, float], goal: tuple[float, float],
-                        depth_m: float) -> None:
+def _line_of_sight_trap(
+    d: _Draw, start: tuple[float, float], goal: tuple[float, float], depth_m: float
+) -> None:
     """A U or V across the start-goal segment, its opening toward the start, kept only if
     it is a line-of-sight trap by the one definition (:mod:`hvff_gym.planning.traps`)."""
     from hvff_gym.planning.scene import Scene
@@ -284,8 +325,10 @@ def _line_of_sight_trap(d: _Draw, start: tuple[float, float], goal: tuple[float,
         t = d.rng.uniform(0.45, 0.7)  # the base sits this far along the way to the goal
         base = (sx + t * (gx - sx), sy + t * (gy - sy))
         poly = _place(shape, angle, base)
-        if d.fits(poly) and line_of_sight_trap(Scene(d.p.size_m, (poly,), radius), start,
-                                               goal) is not None:
+        if (
+            d.fits(poly)
+            and line_of_sight_trap(Scene(d.p.size_m, (poly,), radius), start, goal) is not None
+        ):
             d.polygons.append(poly)
             return
 
@@ -309,16 +352,20 @@ def _gap_wall(d: _Draw) -> None:
         for a, b in zip(edges[::2], edges[1::2], strict=True):
             if b - a < 0.3:  # gaps that merged or a stub: not a wall with gaps
                 break
-            bars.append(box(pos - 0.5 * t, a, pos + 0.5 * t, b) if vertical
-                        else box(a, pos - 0.5 * t, b, pos + 0.5 * t))
+            bars.append(
+                box(pos - 0.5 * t, a, pos + 0.5 * t, b)
+                if vertical
+                else box(a, pos - 0.5 * t, b, pos + 0.5 * t)
+            )
         else:
             if len(bars) == n_gaps + 1 and all(d.fits(bar, touches_wall=True) for bar in bars):
                 d.polygons.extend(bars)
                 return
 
 
-def _draw_once(rng: np.random.Generator, p: ProceduralParams
-               ) -> tuple[tuple[float, float], tuple[float, float], list[Polygon]]:
+def _draw_once(
+    rng: np.random.Generator, p: ProceduralParams
+) -> tuple[tuple[float, float], tuple[float, float], list[Polygon]]:
     start, goal = _draw_endpoints(rng, p)
     d = _Draw(rng, p, start, goal)
 
@@ -361,15 +408,21 @@ def is_solvable(workspace: Workspace, cell_m: float = 0.1) -> bool:
     ``robot_diameter_m + 2 * PASSAGE_MARGIN_M`` wide.
     """
     try:
-        return search.path_exists(workspace.scene(), (workspace.start.x, workspace.start.y),
-                                  (workspace.goal.x, workspace.goal.y), cell_m=cell_m,
-                                  margin_m=PASSAGE_MARGIN_M, approx="under")
+        return search.path_exists(
+            workspace.scene(),
+            (workspace.start.x, workspace.start.y),
+            (workspace.goal.x, workspace.goal.y),
+            cell_m=cell_m,
+            margin_m=PASSAGE_MARGIN_M,
+            approx="under",
+        )
     except ValueError:  # start or goal in a blocked cell at this margin
         return False
 
 
-def generate_workspace(seed: int | np.random.Generator,
-                       params: ProceduralParams = ProceduralParams()) -> Workspace:
+def generate_workspace(
+    seed: int | np.random.Generator, params: ProceduralParams = ProceduralParams()
+) -> Workspace:
     """Draw a new solvable workspace.
 
     Args:
@@ -390,8 +443,9 @@ def generate_workspace(seed: int | np.random.Generator,
     elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0:
         rng, name, seed_text = np.random.default_rng(int(seed)), f"Procedural-{seed}", str(seed)
     else:
-        raise TypeError(f"generate_workspace(seed=...) takes an int >= 0 or a "
-                        f"np.random.Generator, got {seed!r}")
+        raise TypeError(
+            f"generate_workspace(seed=...) takes an int >= 0 or a np.random.Generator, got {seed!r}"
+        )
     heading_span = 180.0
     for attempt in range(1, params.max_attempts + 1):
         start, goal, polygons = _draw_once(rng, params)
@@ -403,25 +457,44 @@ def generate_workspace(seed: int | np.random.Generator,
             f"{seed_text}, attempt {attempt}, difficulty {params.difficulty:g}, "
             f"{len(polygons)} obstacles: U and V traps, stars, walls with gaps and convex "
             f"clutter; solvable through passages >= "
-            f"{params.robot_diameter_m + 2 * PASSAGE_MARGIN_M:g} m wide.")
+            f"{params.robot_diameter_m + 2 * PASSAGE_MARGIN_M:g} m wide."
+        )
         try:
-            ws = Workspace.from_dict({
-                "format": "hvff-workspace/1", "name": name, "description": description,
-                "size_m": list(params.size_m), "robot_diameter_m": params.robot_diameter_m,
-                "start": {"x": round(start[0], 3), "y": round(start[1], 3),
-                          "heading_deg": round(heading, 1)},
-                "goal": {"x": round(goal[0], 3), "y": round(goal[1], 3)},
-                "obstacles": [{"vertices": [list(v) for v in _vertices(p)], "known": True}
-                              for p in polygons],
-            }, source=f"<{name}>")
+            ws = Workspace.from_dict(
+                {
+                    "format": "hvff-workspace/1",
+                    "name": name,
+                    "description": description,
+                    "size_m": list(params.size_m),
+                    "robot_diameter_m": params.robot_diameter_m,
+                    "start": {
+                        "x": round(start[0], 3),
+                        "y": round(start[1], 3),
+                        "heading_deg": round(heading, 1),
+                    },
+                    "goal": {"x": round(goal[0], 3), "y": round(goal[1], 3)},
+                    "obstacles": [
+                        {"vertices": [list(v) for v in _vertices(p)], "known": True}
+                        for p in polygons
+                    ],
+                },
+                source=f"<{name}>",
+            )
         except ValueError:  # rounding made a polygon degenerate: draw again
             continue
         if is_solvable(ws, params.cell_m):
             return ws
-    raise GenerationError(f"generate_workspace(seed={seed_text}): no solvable workspace in "
-                          f"{params.max_attempts} attempts with {params!r}; lower difficulty "
-                          f"or obstacle_count, or raise max_attempts")
+    raise GenerationError(
+        f"generate_workspace(seed={seed_text}): no solvable workspace in "
+        f"{params.max_attempts} attempts with {params!r}; lower difficulty "
+        f"or obstacle_count, or raise max_attempts"
+    )
 
 
-__all__ = ["PASSAGE_MARGIN_M", "GenerationError", "ProceduralParams", "generate_workspace",
-           "is_solvable"]
+__all__ = [
+    "PASSAGE_MARGIN_M",
+    "GenerationError",
+    "ProceduralParams",
+    "generate_workspace",
+    "is_solvable",
+]

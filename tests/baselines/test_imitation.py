@@ -75,12 +75,14 @@ def test_bc_reduces_the_imitation_loss_and_the_model_loads_with_ppo(tmp_path: Pa
 
     env = dagger.make_env(0.5)
     observe = StudentObservation(SMALL_MAP)
-    batch = dagger.collect(env, observe, [dagger.train_seed(0, 0, k) for k in range(2)],
-                           max_steps=400)
+    batch = dagger.collect(
+        env, observe, [dagger.train_seed(0, 0, k) for k in range(2)], max_steps=400
+    )
     model = dagger.new_student(observe, seed=0, net_arch=[32])
     before = dagger.imitation_loss(model, batch.observations, batch.actions)
-    losses = dagger.bc_fit(model, batch.observations, batch.actions, epochs=15,
-                           batch_size=128, learning_rate=3e-3)
+    losses = dagger.bc_fit(
+        model, batch.observations, batch.actions, epochs=15, batch_size=128, learning_rate=3e-3
+    )
     after = dagger.imitation_loss(model, batch.observations, batch.actions)
     assert after < 0.5 * before
     assert losses[-1] < losses[0]
@@ -107,8 +109,9 @@ def test_dagger_collect_grows_the_dataset_with_student_states() -> None:
     observe = StudentObservation()
     model = dagger.new_student(observe, seed=0, net_arch=[16])  # untrained: drives badly
     seeds = [dagger.train_seed(0, 1, 0)]
-    mixed = dagger.collect(env, observe, seeds, model=model, beta=0.0, max_steps=200,
-                           rng=np.random.default_rng(0))
+    mixed = dagger.collect(
+        env, observe, seeds, model=model, beta=0.0, max_steps=200, rng=np.random.default_rng(0)
+    )
     expert = dagger.collect(env, observe, seeds, max_steps=200)
     assert mixed.student_steps == mixed.steps > 0  # beta 0: the student drove every step
     assert not np.array_equal(mixed.observations[-1], expert.observations[-1])
@@ -146,11 +149,39 @@ def test_run_dagger_writes_a_run_folder_and_the_cli_evaluates_it(tmp_path: Path)
     from baselines.imitation.__main__ import main
 
     out = tmp_path / "run"
-    record = main(["train", "--out", str(out), "--known-map", "cost", "--window-cells", "3",
-                   "--rounds", "1", "--bc-episodes", "2", "--episodes-per-round", "1",
-                   "--difficulties", "0.5", "--validation-episodes", "1",
-                   "--validation-difficulties", "0.5", "--net-arch", "16", "--bc-epochs", "2",
-                   "--epochs", "1", "--max-steps", "300", "--train-maps", "1"])
+    record = main(
+        [
+            "train",
+            "--out",
+            str(out),
+            "--known-map",
+            "cost",
+            "--window-cells",
+            "3",
+            "--rounds",
+            "1",
+            "--bc-episodes",
+            "2",
+            "--episodes-per-round",
+            "1",
+            "--difficulties",
+            "0.5",
+            "--validation-episodes",
+            "1",
+            "--validation-difficulties",
+            "0.5",
+            "--net-arch",
+            "16",
+            "--bc-epochs",
+            "2",
+            "--epochs",
+            "1",
+            "--max-steps",
+            "300",
+            "--train-maps",
+            "1",
+        ]
+    )
     rows = list(csv.DictReader((out / "progress.csv").open()))
     assert [int(r["round"]) for r in rows] == [0, 1]
     assert float(rows[0]["beta"]) == 1.0 and float(rows[1]["beta"]) == 0.5
@@ -161,8 +192,7 @@ def test_run_dagger_writes_a_run_folder_and_the_cli_evaluates_it(tmp_path: Path)
     assert run["command"].startswith("python -m baselines.imitation train")
     assert "10000 * 99" in run["seeds"]["train"]  # --train-maps: one fixed map, replayed
     assert (out / "model.zip").is_file() and (out / "observation.json").is_file()
-    results = main(["evaluate", str(out / "model.zip"), "--split", "validation",
-                    "--episodes", "1"])
+    results = main(["evaluate", str(out / "model.zip"), "--split", "validation", "--episodes", "1"])
     assert results[0]["episodes"] == 1 and results[0]["first_seed"] == 500_000
 
 
@@ -182,8 +212,14 @@ def test_staggered_walls_cross_the_start_goal_leg_and_stay_solvable() -> None:
         if ws is base:
             continue
         composed += 1
-        assert path_exists(ws.scene(), (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y),
-                           cell_m=0.1, margin_m=0.25, approx="under")
+        assert path_exists(
+            ws.scene(),
+            (ws.start.x, ws.start.y),
+            (ws.goal.x, ws.goal.y),
+            cell_m=0.1,
+            margin_m=0.25,
+            approx="under",
+        )
         leg = LineString([(ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y)])
         added = [o for o in ws.obstacles if o not in base.obstacles]
         assert len(added) >= 3  # at least one wall with a gap: two pieces, and more
@@ -200,18 +236,17 @@ def test_staggered_env_is_deterministic_per_seed_and_dagger_validates_on_it() ->
     env.reset(seed=8)
     env.reset(seed=7)
     assert env.unwrapped.workspace == first and first.name.endswith("-staggered")
-    config = dagger.DaggerConfig(out_dir="", staggered_difficulties=(0.7,),
-                                 validation_staggered_difficulties=(0.5,))
-    assert config.training_sets() == [("procedural", 0.5), ("procedural", 0.9),
-                                      ("staggered", 0.7)]
+    config = dagger.DaggerConfig(
+        out_dir="", staggered_difficulties=(0.7,), validation_staggered_difficulties=(0.5,)
+    )
+    assert config.training_sets() == [("procedural", 0.5), ("procedural", 0.9), ("staggered", 0.7)]
     assert config.validation_sets()[-1] == ("staggered", 0.5)
     with pytest.raises(ValueError, match="unknown family"):
         dagger.make_env(0.5, "mazes")
 
 
 @pytest.mark.slow
-def test_finetune_keeps_the_actor_during_the_value_warmup_and_writes_a_run(tmp_path: Path
-                                                                           ) -> None:
+def test_finetune_keeps_the_actor_during_the_value_warmup_and_writes_a_run(tmp_path: Path) -> None:
     import torch
     from stable_baselines3 import PPO
 
@@ -222,11 +257,20 @@ def test_finetune_keeps_the_actor_during_the_value_warmup_and_writes_a_run(tmp_p
     student.save(tmp_path / "student.zip")
     observe.save(tmp_path)
     out = tmp_path / "ft"
-    record = run_finetune(FinetuneConfig(
-        model=str(tmp_path / "student.zip"), out_dir=str(out), timesteps=128,
-        value_warmup_steps=128, n_envs=1, n_steps=64, eval_every_steps=128,
-        sets=(("procedural", 0.5),), validation_sets=(("staggered", 0.5),),
-        validation_episodes=1))
+    record = run_finetune(
+        FinetuneConfig(
+            model=str(tmp_path / "student.zip"),
+            out_dir=str(out),
+            timesteps=128,
+            value_warmup_steps=128,
+            n_envs=1,
+            n_steps=64,
+            eval_every_steps=128,
+            sets=(("procedural", 0.5),),
+            validation_sets=(("staggered", 0.5),),
+            validation_episodes=1,
+        )
+    )
     assert [r["timesteps"] for r in record["rows"]] == [0, 128]
     tuned = PPO.load(out / "checkpoints" / "step_128.zip", device="cpu")
     before = dict(student.policy.named_parameters())
@@ -246,8 +290,10 @@ def test_ship_copies_the_run_and_writes_the_card_from_its_files(tmp_path: Path) 
     card = ship(shipped, bench, shipped / "test-split.json", tmp_path / "il").read_text()
     summary = json.loads(bench.read_text())
     total = sum(c[STUDENT_COLUMN]["successes"] for c in summary["workspaces"].values())
-    assert f"({total}/105)" in card and json.loads((shipped / "run.json").read_text())[
-        "command"] in card
+    assert (
+        f"({total}/105)" in card
+        and json.loads((shipped / "run.json").read_text())["command"] in card
+    )
     assert (tmp_path / "il" / "model.zip").read_bytes() == SHIPPED_MODEL.read_bytes()
     broken = tmp_path / "other.json"
     broken.write_text(json.dumps({"workspaces": {"SPSet01": {"hvff": {}}}}))

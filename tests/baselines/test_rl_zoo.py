@@ -26,8 +26,9 @@ def test_rl_zoo_reads_the_file_as_baselines_does(tmp_path: Path) -> None:
 
     table = hp.load_file(PPO_YML)
     for env_id in ("HVFF-SPSet08-v0", "HVFF-Random-v0"):
-        manager = ExperimentManager(argparse.Namespace(), "ppo", env_id, str(tmp_path),
-                                    config=str(PPO_YML))
+        manager = ExperimentManager(
+            argparse.Namespace(), "ppo", env_id, str(tmp_path), config=str(PPO_YML)
+        )
         hyperparams, saved = manager.read_hyperparameters()
         assert saved == table[env_id]
         assert hyperparams["env_kwargs"] == table[env_id]["env_kwargs"]
@@ -36,11 +37,34 @@ def test_rl_zoo_reads_the_file_as_baselines_does(tmp_path: Path) -> None:
 @pytest.mark.slow
 def test_rl_zoo_trains_an_hvff_env_from_the_file(tmp_path: Path) -> None:
     pytest.importorskip("rl_zoo3")
-    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "HVFF-SPSet08-v0",
-           "--gym-packages", "hvff_gym", "-conf", str(PPO_YML), "-n", "256",
-           "--eval-freq", "-1", "--save-freq", "-1", "-f", str(tmp_path), "--seed", "0",
-           "--hyperparams", "n_envs:2", "n_steps:128", "batch_size:64",
-           "policy_kwargs:dict(net_arch=[16])"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "rl_zoo3.train",
+        "--algo",
+        "ppo",
+        "--env",
+        "HVFF-SPSet08-v0",
+        "--gym-packages",
+        "hvff_gym",
+        "-conf",
+        str(PPO_YML),
+        "-n",
+        "256",
+        "--eval-freq",
+        "-1",
+        "--save-freq",
+        "-1",
+        "-f",
+        str(tmp_path),
+        "--seed",
+        "0",
+        "--hyperparams",
+        "n_envs:2",
+        "n_steps:128",
+        "batch_size:64",
+        "policy_kwargs:dict(net_arch=[16])",
+    ]
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     out = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
@@ -51,9 +75,24 @@ def test_rl_zoo_trains_an_hvff_env_from_the_file(tmp_path: Path) -> None:
     assert "progress_metric: geodesic" in config
     # The zoo's own enjoy script loads that run (it needs requests, which the zoo extra
     # installs: huggingface_hub no longer does).
-    enjoy = [sys.executable, "-m", "rl_zoo3.enjoy", "--algo", "ppo", "--env", "HVFF-SPSet08-v0",
-             "--gym-packages", "hvff_gym", "-f", str(tmp_path), "--exp-id", "1", "--no-render",
-             "-n", "50"]
+    enjoy = [
+        sys.executable,
+        "-m",
+        "rl_zoo3.enjoy",
+        "--algo",
+        "ppo",
+        "--env",
+        "HVFF-SPSet08-v0",
+        "--gym-packages",
+        "hvff_gym",
+        "-f",
+        str(tmp_path),
+        "--exp-id",
+        "1",
+        "--no-render",
+        "-n",
+        "50",
+    ]
     out = subprocess.run(enjoy, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
     assert f"Loading {run / 'HVFF-SPSet08-v0.zip'}" in out.stdout
@@ -78,8 +117,19 @@ def test_rl_zoo_enjoy_runs_a_shipped_model(capsys: pytest.CaptureFixture[str]) -
     from baselines import enjoy
 
     # -f baselines/models, the zoo's folder argument, is the default.
-    enjoy.main(["--algo", "ppo", "--env", "HVFF-SPSet01-v0", "--no-render", "-n", "800",
-                "--num-threads", "1"])
+    enjoy.main(
+        [
+            "--algo",
+            "ppo",
+            "--env",
+            "HVFF-SPSet01-v0",
+            "--no-render",
+            "-n",
+            "800",
+            "--num-threads",
+            "1",
+        ]
+    )
     out = capsys.readouterr().out
     model = Path(enjoy.DEFAULT_FOLDER) / "ppo" / "HVFF-SPSet01-v0" / "model.zip"
     assert f"Loading {model}" in out
@@ -95,6 +145,9 @@ def test_enjoy_names_both_places_it_looked(tmp_path: Path) -> None:
 
     assert enjoy._has_folder(["--env", "X", "-f", "a"]) and enjoy._has_folder(["--folder=a"])
     assert not enjoy._has_folder(["--env", "X", "-n", "5"])
-    with pytest.raises(ValueError, match=r"folder was not found; nor a shipped model at "
-                       r".*HVFF-SPSet01-v0/model\.zip"):
+    with pytest.raises(
+        ValueError,
+        match=r"folder was not found; nor a shipped model at "
+        r".*HVFF-SPSet01-v0/model\.zip",
+    ):
         enjoy.main(["--env", "HVFF-SPSet01-v0", "-f", str(tmp_path), "--no-render"])

@@ -17,15 +17,38 @@ from hvff_gym.bench.cli import default_policies, main
 
 pytest.importorskip("stable_baselines3")
 
-TINY = ["n_envs:2", "n_steps:64", "batch_size:64", "n_epochs:1",
-        'policy_kwargs:"dict(net_arch=[16])"']
+TINY = [
+    "n_envs:2",
+    "n_steps:64",
+    "batch_size:64",
+    "n_epochs:1",
+    'policy_kwargs:"dict(net_arch=[16])"',
+]
 SHIPPED = Path(sh.DEFAULT_DEST) / "ppo"
 
 
 def _smoke(env_id: str, log: Path) -> Path:
-    result = tr.main(["--env", env_id, "--n-timesteps", "128", "--log-dir", str(log),
-                      "--eval-freq", "64", "--eval-episodes", "1", "--save-freq", "0",
-                      "--verbose", "0", "--no-progress-bar", "--hyperparams", *TINY])
+    result = tr.main(
+        [
+            "--env",
+            env_id,
+            "--n-timesteps",
+            "128",
+            "--log-dir",
+            str(log),
+            "--eval-freq",
+            "64",
+            "--eval-episodes",
+            "1",
+            "--save-freq",
+            "0",
+            "--verbose",
+            "0",
+            "--no-progress-bar",
+            "--hyperparams",
+            *TINY,
+        ]
+    )
     return result.run_dir
 
 
@@ -43,7 +66,11 @@ def models(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_ship_copies_the_model_and_writes_a_card_from_the_run(models: Path) -> None:
     out = models / "ppo" / "HVFF-SPSet01-v0"
     assert sorted(p.name for p in out.iterdir()) == [
-        "README.md", "hyperparams.json", "model.zip", "vecnormalize.pkl"]
+        "README.md",
+        "hyperparams.json",
+        "model.zip",
+        "vecnormalize.pkl",
+    ]
     text = (out / "README.md").read_text()
     assert "- Command: `smoke HVFF-SPSet01-v0`" in text
     assert "- Timesteps: 128 (budget 128)" in text
@@ -52,13 +79,29 @@ def test_ship_copies_the_model_and_writes_a_card_from_the_run(models: Path) -> N
 
 
 @pytest.mark.slow
-def test_shipped_policies_run_through_hvff_bench(models: Path, tmp_path: Path,
-                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+def test_shipped_policies_run_through_hvff_bench(
+    models: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     monkeypatch.setenv(registry.MODELS_DIR_ENV, str(models))
     assert registry.specialist_workspaces() == ["SPSet01"]
     out = tmp_path / "out"
-    assert main(["--workspaces", "SPSet01", "--policies", "ppo,ppo-general", "--trials", "2",
-                 "--jobs", "1", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "--workspaces",
+                "SPSet01",
+                "--policies",
+                "ppo,ppo-general",
+                "--trials",
+                "2",
+                "--jobs",
+                "1",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     doc = json.loads((out / "summary.json").read_text())
     for policy in ("ppo", "ppo-general"):
         cell = doc["workspaces"]["SPSet01"][policy]
@@ -76,10 +119,30 @@ def test_card_reads_the_benchmark_of_this_model(tmp_path: Path) -> None:
     run_dir = _smoke("HVFF-SPSet01-v0", tmp_path / "runs")
     out = tmp_path / "out"
     policy = f"ppo:{run_dir / 'model.zip'}"
-    assert main(["--workspaces", "SPSet01,SPSet02", "--policies", f"hvff,{policy}",
-                 "--trials", "1", "--jobs", "1", "--out", str(out)]) == 0
-    card_dir = sh.ship(run_dir, tmp_path / "dest", command="c", bench=out / "summary.json",
-                       bench_command="hvff-bench --policies ppo:...")
+    assert (
+        main(
+            [
+                "--workspaces",
+                "SPSet01,SPSet02",
+                "--policies",
+                f"hvff,{policy}",
+                "--trials",
+                "1",
+                "--jobs",
+                "1",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    card_dir = sh.ship(
+        run_dir,
+        tmp_path / "dest",
+        command="c",
+        bench=out / "summary.json",
+        bench_command="hvff-bench --policies ppo:...",
+    )
     text = (card_dir / "README.md").read_text()
     assert f"`hvff-bench --policies ppo:...`, policy `{policy}`: 1 trials" in text
     rows = [line for line in text.splitlines() if line.startswith("| SPSet")]
@@ -87,13 +150,17 @@ def test_card_reads_the_benchmark_of_this_model(tmp_path: Path) -> None:
     assert all("/1 |" in r for r in rows)
 
 
-def test_missing_specialist_is_a_clear_error(models: Path, tmp_path: Path,
-                                             monkeypatch: pytest.MonkeyPatch,
-                                             capsys: pytest.CaptureFixture[str]) -> None:
+def test_missing_specialist_is_a_clear_error(
+    models: Path,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
     monkeypatch.setenv(registry.MODELS_DIR_ENV, str(models))
     with pytest.raises(SystemExit) as info:
-        main(["--workspaces", "SPSet01,SPSet02", "--policies", "ppo", "--out",
-              str(tmp_path / "out")])
+        main(
+            ["--workspaces", "SPSet01,SPSet02", "--policies", "ppo", "--out", str(tmp_path / "out")]
+        )
     assert info.value.code == 2
     err = capsys.readouterr().err
     assert "policy 'ppo' has no shipped specialist for workspace(s) SPSet02" in err
@@ -101,8 +168,9 @@ def test_missing_specialist_is_a_clear_error(models: Path, tmp_path: Path,
     monkeypatch.setenv(registry.MODELS_DIR_ENV, str(tmp_path / "empty"))
     assert "ppo" not in default_policies()  # nothing shipped there: defaults stay scripted
     with pytest.raises(SystemExit):
-        main(["--workspaces", "SPSet01", "--policies", "ppo-general", "--out",
-              str(tmp_path / "out")])
+        main(
+            ["--workspaces", "SPSet01", "--policies", "ppo-general", "--out", str(tmp_path / "out")]
+        )
     assert "no model at" in capsys.readouterr().err
 
 
@@ -117,16 +185,40 @@ def test_validate_counts_every_episode_once(models: Path) -> None:
 
 
 def test_ship_a_checkpoint_instead_of_the_final_model(tmp_path: Path) -> None:
-    result = tr.main(["--env", "HVFF-SPSet01-v0", "--n-timesteps", "256", "--log-dir",
-                      str(tmp_path / "runs"), "--eval-freq", "0", "--save-freq", "128",
-                      "--verbose", "0", "--no-progress-bar", "--hyperparams", *TINY])
-    out = sh.ship(result.run_dir, tmp_path / "dest", command="c", checkpoint=128,
-                  selection="Best on validation.")
+    result = tr.main(
+        [
+            "--env",
+            "HVFF-SPSet01-v0",
+            "--n-timesteps",
+            "256",
+            "--log-dir",
+            str(tmp_path / "runs"),
+            "--eval-freq",
+            "0",
+            "--save-freq",
+            "128",
+            "--verbose",
+            "0",
+            "--no-progress-bar",
+            "--hyperparams",
+            *TINY,
+        ]
+    )
+    out = sh.ship(
+        result.run_dir,
+        tmp_path / "dest",
+        command="c",
+        checkpoint=128,
+        selection="Best on validation.",
+    )
     ckpt = result.run_dir / "checkpoints"
     assert (out / "model.zip").read_bytes() == (ckpt / "model_128_steps.zip").read_bytes()
     assert (out / "vecnormalize.pkl").read_bytes() == (
-        ckpt / "model_vecnormalize_128_steps.pkl").read_bytes()
-    assert ("- Shipped: the checkpoint at 128 steps, not the final model. Best on validation."
-            in (out / "README.md").read_text())
+        ckpt / "model_vecnormalize_128_steps.pkl"
+    ).read_bytes()
+    assert (
+        "- Shipped: the checkpoint at 128 steps, not the final model. Best on validation."
+        in (out / "README.md").read_text()
+    )
     with pytest.raises(FileNotFoundError, match="checkpoint 999 is incomplete"):
         sh.ship(result.run_dir, tmp_path / "dest2", command="c", checkpoint=999)

@@ -19,22 +19,40 @@ from baselines import ship as sh
 SHIPPED = Path(sh.DEFAULT_DEST) / "ppo"
 
 
-def _fake_run(root: Path, env_id: str, *, model: bytes = b"model A", seed: int = 0,
-              eval_successes: list[list[float]] | None = None,
-              episode_success: list[bool] | None = None, timesteps: int = 4096,
-              wall_time_s: float = 8.0, result_extra: dict | None = None,
-              hyperparams: dict | None = None, eval_every: int = 2048) -> Path:
+def _fake_run(
+    root: Path,
+    env_id: str,
+    *,
+    model: bytes = b"model A",
+    seed: int = 0,
+    eval_successes: list[list[float]] | None = None,
+    episode_success: list[bool] | None = None,
+    timesteps: int = 4096,
+    wall_time_s: float = 8.0,
+    result_extra: dict | None = None,
+    hyperparams: dict | None = None,
+    eval_every: int = 2048,
+) -> Path:
     """A run folder as ``baselines.train`` writes it, with chosen contents."""
     run = root / "ppo" / f"{env_id}_{seed}"
     run.mkdir(parents=True)
-    params = hyperparams or {"n_envs": 2, "n_timesteps": timesteps, "policy": "MlpPolicy",
-                             "normalize": True, "env_kwargs": {}, "seed": seed,
-                             "vec": "dummy", "algo": "ppo", "env_id": env_id}
+    params = hyperparams or {
+        "n_envs": 2,
+        "n_timesteps": timesteps,
+        "policy": "MlpPolicy",
+        "normalize": True,
+        "env_kwargs": {},
+        "seed": seed,
+        "vec": "dummy",
+        "algo": "ppo",
+        "env_id": env_id,
+    }
     (run / "hyperparams.json").write_text(json.dumps(params))
     (run / "model.zip").write_bytes(model)
     (run / "vecnormalize.pkl").write_bytes(b"stats")
-    (run / "train_result.json").write_text(json.dumps(
-        {"timesteps": timesteps, "wall_time_s": wall_time_s, **(result_extra or {})}))
+    (run / "train_result.json").write_text(
+        json.dumps({"timesteps": timesteps, "wall_time_s": wall_time_s, **(result_extra or {})})
+    )
     with (run / "progress.csv").open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["time/total_timesteps", "time/time_elapsed"])
@@ -47,25 +65,41 @@ def _fake_run(root: Path, env_id: str, *, model: bytes = b"model A", seed: int =
         for k, s in enumerate(episodes):
             w.writerow([1.0, 10, 0.1 * k, str(s)])
     successes = np.array(eval_successes if eval_successes is not None else [[0.0, 1.0, 1.0]])
-    np.savez(run / "evaluations.npz", timesteps=np.arange(1, len(successes) + 1) * eval_every,
-             successes=successes, results=np.zeros_like(successes),
-             ep_lengths=np.zeros_like(successes))
+    np.savez(
+        run / "evaluations.npz",
+        timesteps=np.arange(1, len(successes) + 1) * eval_every,
+        successes=successes,
+        results=np.zeros_like(successes),
+        ep_lengths=np.zeros_like(successes),
+    )
     return run
 
 
-def _cell(successes: int, trials: int = 5, length: float | None = 20.0,
-          collisions: int = 0) -> dict:
-    return {"trials": trials, "successes": successes, "success_rate": successes / trials,
-            "collision_rate": collisions / trials,
-            "timeout_rate": (trials - successes - collisions) / trials,
-            "path_length_m": length if successes else None,
-            "path_efficiency": 0.5 if successes else None}
+def _cell(
+    successes: int, trials: int = 5, length: float | None = 20.0, collisions: int = 0
+) -> dict:
+    return {
+        "trials": trials,
+        "successes": successes,
+        "success_rate": successes / trials,
+        "collision_rate": collisions / trials,
+        "timeout_rate": (trials - successes - collisions) / trials,
+        "path_length_m": length if successes else None,
+        "path_efficiency": 0.5 if successes else None,
+    }
 
 
 def _summary(path: Path, cells: dict[str, dict[str, dict]], seed: int = 0) -> Path:
     policies = list(dict.fromkeys(p for row in cells.values() for p in row))
-    path.write_text(json.dumps({"format": "hvff-bench-summary/1", "workspaces": cells,
-                                "config": {"policies": policies, "trials": 5, "seed": seed}}))
+    path.write_text(
+        json.dumps(
+            {
+                "format": "hvff-bench-summary/1",
+                "workspaces": cells,
+                "config": {"policies": policies, "trials": 5, "seed": seed},
+            }
+        )
+    )
     return path
 
 
@@ -80,23 +114,33 @@ def test_specialist_card_reads_the_column_that_ran_this_model(tmp_path: Path) ->
     # The specialist shipped before: what the summary's `ppo` column ran.
     (dest / "ppo" / "HVFF-SPSet01-v0" / "model.zip").write_bytes(b"old specialist")
     column = f"ppo:{run / 'model.zip'}"
-    summary = _summary(tmp_path / "summary.json", {
-        "SPSet01": {"ppo": _cell(1), "ppo-general": _cell(0), column: _cell(4)},
-        "SPSet02": {"ppo": _cell(2), "ppo-general": _cell(0), column: _cell(3)}})
+    summary = _summary(
+        tmp_path / "summary.json",
+        {
+            "SPSet01": {"ppo": _cell(1), "ppo-general": _cell(0), column: _cell(4)},
+            "SPSet02": {"ppo": _cell(2), "ppo-general": _cell(0), column: _cell(3)},
+        },
+    )
     out = sh.ship(run, dest, command="c", bench=summary)
     text = (out / "README.md").read_text()
     # This model ran on both workspaces: both rows are its own; none is the old model's.
-    assert _table(text) == ["| SPSet01 | 4/5 | 0 | 1 | 20.0 | 0.50 |",
-                            "| SPSet02 | 3/5 | 0 | 2 | 20.0 | 0.50 |"]
+    assert _table(text) == [
+        "| SPSet01 | 4/5 | 0 | 1 | 20.0 | 0.50 |",
+        "| SPSet02 | 3/5 | 0 | 2 | 20.0 | 0.50 |",
+    ]
     assert f"policy `{column}`" in text
 
 
 def test_the_shipped_policy_column_counts_only_for_the_model_it_ran(tmp_path: Path) -> None:
     run = _fake_run(tmp_path / "runs", "HVFF-SPSet01-v0", model=b"the specialist")
     dest = tmp_path / "models"
-    summary = _summary(tmp_path / "summary.json", {
-        "SPSet01": {"ppo": _cell(5), "hvff": _cell(5)},
-        "SPSet02": {"ppo": _cell(2), "hvff": _cell(5)}})
+    summary = _summary(
+        tmp_path / "summary.json",
+        {
+            "SPSet01": {"ppo": _cell(5), "hvff": _cell(5)},
+            "SPSet02": {"ppo": _cell(2), "hvff": _cell(5)},
+        },
+    )
     # Nothing shipped yet: the `ppo` column ran some other specialist, never this run.
     with pytest.raises(ValueError, match=r"no column that ran this model.*ppo:"):
         sh.ship(run, dest, command="c", bench=summary)
@@ -104,8 +148,9 @@ def test_the_shipped_policy_column_counts_only_for_the_model_it_ran(tmp_path: Pa
     # Shipped (the same bytes now lie at dest), then re-carded: the ppo column is its own,
     # on its own workspace only (SPSet02's row ran the SPSet02 specialist).
     sh.ship(run, dest, command="c")
-    text = (sh.ship(run, dest, command="c", bench=summary, card_only=True)
-            / "README.md").read_text()
+    text = (
+        sh.ship(run, dest, command="c", bench=summary, card_only=True) / "README.md"
+    ).read_text()
     assert _table(text) == ["| SPSet01 | 5/5 | 0 | 0 | 20.0 | 0.50 |"]
 
 
@@ -115,16 +160,23 @@ def test_generalist_card_does_not_take_another_generalists_column(tmp_path: Path
     (dest / "ppo" / "HVFF-Random-v0").mkdir(parents=True)
     (dest / "ppo" / "HVFF-Random-v0" / "model.zip").write_bytes(b"old generalist")
     column = f"ppo:{run / 'model.zip'}"
-    summary = _summary(tmp_path / "summary.json", {
-        "SPSet01": {"ppo": _cell(5), "ppo-general": _cell(0), column: _cell(2)}}, seed=7)
+    summary = _summary(
+        tmp_path / "summary.json",
+        {"SPSet01": {"ppo": _cell(5), "ppo-general": _cell(0), column: _cell(2)}},
+        seed=7,
+    )
     text = (sh.ship(run, dest, command="c", bench=summary) / "README.md").read_text()
     assert _table(text) == ["| SPSet01 | 2/5 | 0 | 3 | 20.0 | 0.50 |"]
     assert "reset(seed=7+k)" in text  # the summary's seed, not a hard-coded 0
 
 
 def test_card_counts_evaluation_episodes_and_claims_nothing_unrecorded(tmp_path: Path) -> None:
-    run = _fake_run(tmp_path / "runs", "HVFF-SPSet02-v0", eval_successes=[[0, 0, 0]] * 2,
-                    episode_success=[False] * 7)
+    run = _fake_run(
+        tmp_path / "runs",
+        "HVFF-SPSet02-v0",
+        eval_successes=[[0, 0, 0]] * 2,
+        episode_success=[False] * 7,
+    )
     text = (sh.ship(run, tmp_path / "models", command="c") / "README.md").read_text()
     assert "(3 deterministic episodes, env seeded seed + 10000)" in text
     assert "10 deterministic" not in text
@@ -136,14 +188,25 @@ def test_card_counts_evaluation_episodes_and_claims_nothing_unrecorded(tmp_path:
 
 
 def test_card_reads_what_train_recorded(tmp_path: Path) -> None:
-    run = _fake_run(tmp_path / "runs", "HVFF-SPSet02-v0", seed=3, result_extra={
-        "machine": "2 cores (Test CPU), Python 3.11.7, torch 0.0, Linux",
-        "torch_threads": 1, "load_average": [2.6, 2.4, 2.1],
-        "evaluation": {"episodes": 3, "deterministic": True, "seed": 10003}})
-    text = (sh.ship(run, tmp_path / "models", command="c",
-                    machine_note="two other runs shared it") / "README.md").read_text()
-    assert ("- Machine: 2 cores (Test CPU), Python 3.11.7, torch 0.0, Linux; 1 torch thread, "
-            "load average 2.6 (1 min) when training ended; two other runs shared it") in text
+    run = _fake_run(
+        tmp_path / "runs",
+        "HVFF-SPSet02-v0",
+        seed=3,
+        result_extra={
+            "machine": "2 cores (Test CPU), Python 3.11.7, torch 0.0, Linux",
+            "torch_threads": 1,
+            "load_average": [2.6, 2.4, 2.1],
+            "evaluation": {"episodes": 3, "deterministic": True, "seed": 10003},
+        },
+    )
+    text = (
+        sh.ship(run, tmp_path / "models", command="c", machine_note="two other runs shared it")
+        / "README.md"
+    ).read_text()
+    assert (
+        "- Machine: 2 cores (Test CPU), Python 3.11.7, torch 0.0, Linux; 1 torch thread, "
+        "load average 2.6 (1 min) when training ended; two other runs shared it"
+    ) in text
     assert "(3 deterministic episodes, env seeded seed + 10000)" in text
 
 
@@ -154,44 +217,97 @@ def test_a_shipped_card_regenerates_from_its_own_facts(env_id: str, tmp_path: Pa
     lines = (shipped / "README.md").read_text().splitlines()
 
     def after(prefix: str) -> str:
-        return next(line for line in lines if line.startswith(prefix))[len(prefix):]
+        return next(line for line in lines if line.startswith(prefix))[len(prefix) :]
 
-    facts = {"HVFF-SPSet01-v0": (200_000, 145.66, 203, 52, 95,
-                                 [0.0, 0.1, 1.0, 1.0], (7949, 5076), (20.9, 1.00)),
-             "HVFF-SPSet08-v0": (300_000, 316.55, 358, 15, 85,
-                                 [0, 0, 0, 0, 1.0, 1.0], (7705, 4894), (22.7, 0.92))}[env_id]
+    facts = {
+        "HVFF-SPSet01-v0": (
+            200_000,
+            145.66,
+            203,
+            52,
+            95,
+            [0.0, 0.1, 1.0, 1.0],
+            (7949, 5076),
+            (20.9, 1.00),
+        ),
+        "HVFF-SPSet08-v0": (
+            300_000,
+            316.55,
+            358,
+            15,
+            85,
+            [0, 0, 0, 0, 1.0, 1.0],
+            (7705, 4894),
+            (22.7, 0.92),
+        ),
+    }[env_id]
     steps, wall, n_episodes, first, last100, evals, throughput, (length, eff) = facts
     episodes = [False] * n_episodes
     episodes[first - 1] = True
     for k in range(n_episodes - 100, n_episodes - 100 + last100):
         episodes[k] = True
     hyperparams = json.loads((shipped / "hyperparams.json").read_text())
-    run = _fake_run(tmp_path / "runs", env_id, model=(shipped / "model.zip").read_bytes(),
-                    timesteps=steps, wall_time_s=wall, episode_success=episodes,
-                    eval_successes=[[1.0] * round(10 * s) + [0.0] * (10 - round(10 * s))
-                                    for s in evals], hyperparams=hyperparams,
-                    eval_every=50_000)
+    run = _fake_run(
+        tmp_path / "runs",
+        env_id,
+        model=(shipped / "model.zip").read_bytes(),
+        timesteps=steps,
+        wall_time_s=wall,
+        episode_success=episodes,
+        eval_successes=[[1.0] * round(10 * s) + [0.0] * (10 - round(10 * s)) for s in evals],
+        hyperparams=hyperparams,
+        eval_every=50_000,
+    )
     dest = tmp_path / "models"
     shutil.copytree(shipped, dest / "ppo" / env_id)
     name = env_id.removeprefix("HVFF-").removesuffix("-v0")
-    cell = {"trials": 15, "successes": 15, "success_rate": 1.0, "collision_rate": 0.0,
-            "timeout_rate": 0.0, "path_length_m": length, "path_efficiency": eff}
-    summary = _summary(tmp_path / "summary.json", {
-        name: {"hvff": _cell(5), "ppo": cell, "ppo-general": _cell(0)},
-        "SPSet05": {"ppo": _cell(1, trials=15)}})
+    cell = {
+        "trials": 15,
+        "successes": 15,
+        "success_rate": 1.0,
+        "collision_rate": 0.0,
+        "timeout_rate": 0.0,
+        "path_length_m": length,
+        "path_efficiency": eff,
+    }
+    summary = _summary(
+        tmp_path / "summary.json",
+        {
+            name: {"hvff": _cell(5), "ppo": cell, "ppo-general": _cell(0)},
+            "SPSet05": {"ppo": _cell(1, trials=15)},
+        },
+    )
     machine, _, note = after("- Machine: ").partition("; ")
-    out = sh.ship(run, dest, command=after("- Command: ")[1:-1], bench=summary,
-                  throughput=throughput, card_only=True, machine=machine, machine_note=note)
+    out = sh.ship(
+        run,
+        dest,
+        command=after("- Command: ")[1:-1],
+        bench=summary,
+        throughput=throughput,
+        card_only=True,
+        machine=machine,
+        machine_note=note,
+    )
     assert (out / "README.md").read_text() == (shipped / "README.md").read_text()
 
 
 def test_the_command_line_refuses_a_summary_without_this_model(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     run = _fake_run(tmp_path / "runs", "HVFF-SPSet01-v0")
     summary = _summary(tmp_path / "summary.json", {"SPSet01": {"ppo": _cell(5)}})
     with pytest.raises(SystemExit) as info:
-        sh.main([str(run), "--dest", str(tmp_path / "models"), "--command", "c",
-                 "--bench", str(summary)])
+        sh.main(
+            [
+                str(run),
+                "--dest",
+                str(tmp_path / "models"),
+                "--command",
+                "c",
+                "--bench",
+                str(summary),
+            ]
+        )
     assert info.value.code == 2
     err = capsys.readouterr().err
     assert "has no column that ran this model" in err and "ppo (ran " in err

@@ -23,11 +23,16 @@ def test_shipped_models_are_the_table2_specialists_and_the_generalist() -> None:
     assert registry.models_dir() == Path(sh.DEFAULT_DEST)
     assert registry.specialist_workspaces() == sorted(TABLE2_WORKSPACES)
     assert sorted(p.name for p in SHIPPED.iterdir() if p.is_dir()) == sorted(
-        [f"HVFF-{w}-v0" for w in TABLE2_WORKSPACES] + ["HVFF-Random-v0"])
+        [f"HVFF-{w}-v0" for w in TABLE2_WORKSPACES] + ["HVFF-Random-v0"]
+    )
     assert registry.shipped_ppo_available()
     for folder in SHIPPED.iterdir():
         assert sorted(p.name for p in folder.iterdir()) == [
-            "README.md", "hyperparams.json", "model.zip", "vecnormalize.pkl"], folder
+            "README.md",
+            "hyperparams.json",
+            "model.zip",
+            "vecnormalize.pkl",
+        ], folder
         card = (folder / "README.md").read_text()
         assert f"- Command: `python -m baselines.train --algo ppo --env {folder.name}" in card
         assert "| workspace | success |" in card and "DummyVecEnv" in card, folder
@@ -35,8 +40,7 @@ def test_shipped_models_are_the_table2_specialists_and_the_generalist() -> None:
 
 @pytest.mark.parametrize("workspace", TABLE2_WORKSPACES)
 @pytest.mark.parametrize("policy", registry.SHIPPED_PPO)
-def test_shipped_models_load_and_act_in_every_table2_workspace(workspace: str,
-                                                               policy: str) -> None:
+def test_shipped_models_load_and_act_in_every_table2_workspace(workspace: str, policy: str) -> None:
     env = gym.make(registered_id(workspace))
     agent = registry.make_policy(policy, env)
     obs, info = env.reset(seed=0)
@@ -63,10 +67,26 @@ def test_shipped_policies_give_the_same_results_for_any_jobs(tmp_path: Path) -> 
     rows = {}
     for jobs in (1, 2):
         out = tmp_path / f"jobs{jobs}"
-        assert main(["--workspaces", "SPSet05", "--policies", "ppo,ppo-general", "--trials",
-                     "2", "--jobs", str(jobs), "--out", str(out)]) == 0
+        assert (
+            main(
+                [
+                    "--workspaces",
+                    "SPSet05",
+                    "--policies",
+                    "ppo,ppo-general",
+                    "--trials",
+                    "2",
+                    "--jobs",
+                    str(jobs),
+                    "--out",
+                    str(out),
+                ]
+            )
+            == 0
+        )
         with (out / "episodes.csv").open() as f:
-            rows[jobs] = [{k: v for k, v in r.items() if k not in TIMING_KEYS}
-                          for r in csv.DictReader(f)]
+            rows[jobs] = [
+                {k: v for k, v in r.items() if k not in TIMING_KEYS} for r in csv.DictReader(f)
+            ]
     assert rows[1] == rows[2] and len(rows[1]) == 4
     assert [r["outcome"] for r in rows[1] if r["policy"] == "ppo"] == ["success", "success"]

@@ -21,8 +21,13 @@ pytest.importorskip("stable_baselines3")
 
 PPO_YML = Path(tr.DEFAULT_CONF_DIR) / "ppo.yml"
 TABLE2_IDS = [f"HVFF-SPSet0{k}-v0" for k in (1, 2, 4, 5, 6, 7, 8)]
-TINY = ["n_envs:2", "n_steps:64", "batch_size:64", "n_epochs:1",
-        'policy_kwargs:"dict(net_arch=[16])"']
+TINY = [
+    "n_envs:2",
+    "n_steps:64",
+    "batch_size:64",
+    "n_epochs:1",
+    'policy_kwargs:"dict(net_arch=[16])"',
+]
 
 
 # ------------------------------------------------------------------------------ the file
@@ -38,12 +43,12 @@ def test_ppo_yml_has_the_table2_specialists_and_the_generalist() -> None:
         assert table[env_id]["env_kwargs"] == geodesic
         gym.make(env_id, **table[env_id]["env_kwargs"]).close()  # the kwargs are valid
     assert table["HVFF-SPSet08-v0"]["env_wrapper"] == [
-        {"hvff_gym.envs.wrappers.ExploringStarts": {"probability": 0.5}}]
+        {"hvff_gym.envs.wrappers.ExploringStarts": {"probability": 0.5}}
+    ]
     assert all("env_wrapper" not in table[e] for e in TABLE2_IDS if e != "HVFF-SPSet08-v0")
     assert table["HVFF-Random-v0"]["gamma"] == 0.999
     assert table["HVFF-Random-v0"]["n_timesteps"] == 3_000_000
-    assert table["HVFF-Random-v0"]["env_kwargs"] == {"procedural": {"difficulty": 0.5},
-                                                     **geodesic}
+    assert table["HVFF-Random-v0"]["env_kwargs"] == {"procedural": {"difficulty": 0.5}, **geodesic}
     from stable_baselines3 import PPO
 
     valid = set(inspect.signature(PPO.__init__).parameters)
@@ -61,13 +66,25 @@ def test_ppo_yml_has_the_table2_specialists_and_the_generalist() -> None:
 def test_policy_kwargs_strings_parse_without_eval() -> None:
     import torch.nn
 
-    out = hp.parse_kwargs_string("dict(net_arch=dict(pi=[64], vf=[64]), activation_fn=nn.Tanh,"
-                                 " log_std_init=-0.5, ortho_init=False)")
-    assert out == {"net_arch": {"pi": [64], "vf": [64]}, "activation_fn": torch.nn.Tanh,
-                   "log_std_init": -0.5, "ortho_init": False}
+    out = hp.parse_kwargs_string(
+        "dict(net_arch=dict(pi=[64], vf=[64]), activation_fn=nn.Tanh,"
+        " log_std_init=-0.5, ortho_init=False)"
+    )
+    assert out == {
+        "net_arch": {"pi": [64], "vf": [64]},
+        "activation_fn": torch.nn.Tanh,
+        "log_std_init": -0.5,
+        "ortho_init": False,
+    }
     assert hp.parse_kwargs_string("{'norm_obs': True}") == {"norm_obs": True}
-    for bad in ("__import__('os').system('true')", "dict(x=open('f'))", "dict(**{'a': 1})",
-                "nn.Module.__subclasses__()", "[1, 2]", "dict(x=os.sep)"):
+    for bad in (
+        "__import__('os').system('true')",
+        "dict(x=open('f'))",
+        "dict(**{'a': 1})",
+        "nn.Module.__subclasses__()",
+        "[1, 2]",
+        "dict(x=os.sep)",
+    ):
         with pytest.raises(hp.HyperparamsError):
             hp.parse_kwargs_string(bad)
 
@@ -79,12 +96,18 @@ def test_env_wrappers_parse_in_rl_zoo_format_and_only_from_trusted_modules() -> 
 
     assert hp.parse_env_wrappers(None) == []
     assert hp.parse_env_wrappers("gymnasium.wrappers.ClipAction") == [(ClipAction, {})]
-    assert hp.parse_env_wrappers([{"hvff_gym.envs.wrappers.ExploringStarts": {"probability": 0.2}},
-                                  "gymnasium.wrappers.ClipAction"]) == [
-        (ExploringStarts, {"probability": 0.2}), (ClipAction, {})]
-    for bad, match in (("os.system", "is not under"), ([{"a": 1, "b": 2}], "each entry"),
-                       ("hvff_gym.envs.wrappers.Nope", "cannot import"),
-                       ("hvff_gym.envs.wrappers.math", "cannot import|is not a class")):
+    assert hp.parse_env_wrappers(
+        [
+            {"hvff_gym.envs.wrappers.ExploringStarts": {"probability": 0.2}},
+            "gymnasium.wrappers.ClipAction",
+        ]
+    ) == [(ExploringStarts, {"probability": 0.2}), (ClipAction, {})]
+    for bad, match in (
+        ("os.system", "is not under"),
+        ([{"a": 1, "b": 2}], "each entry"),
+        ("hvff_gym.envs.wrappers.Nope", "cannot import"),
+        ("hvff_gym.envs.wrappers.math", "cannot import|is not a class"),
+    ):
         with pytest.raises(hp.HyperparamsError, match=match):
             hp.parse_env_wrappers(bad)
 
@@ -114,8 +137,14 @@ def test_unknown_entries_and_hyperparameters_are_reported(tmp_path: Path) -> Non
     with pytest.raises(hp.HyperparamsError, match="no entry for 'HVFF-Nope-v0'"):
         tr.load_hyperparams("HVFF-Nope-v0")
     with pytest.raises(hp.HyperparamsError, match=r"unknown hyperparameter\(s\) \['n_step'\]"):
-        tr.train("HVFF-SPSet08-v0", n_timesteps=64, log_dir=tmp_path,
-                 overrides={"n_step": 64}, progress_bar=False, verbose=0)
+        tr.train(
+            "HVFF-SPSet08-v0",
+            n_timesteps=64,
+            log_dir=tmp_path,
+            overrides={"n_step": 64},
+            progress_bar=False,
+            verbose=0,
+        )
 
 
 # ------------------------------------------------------------------------------ training
@@ -126,10 +155,30 @@ def test_smoke_training_saves_a_model_that_loads_and_acts(tmp_path: Path) -> Non
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    result = tr.main(["--algo", "ppo", "--env", "HVFF-SPSet08-v0", "--n-timesteps", "256",
-                      "--seed", "3", "--log-dir", str(tmp_path), "--eval-freq", "128",
-                      "--eval-episodes", "1", "--save-freq", "128", "--verbose", "0",
-                      "--hyperparams", *TINY])
+    result = tr.main(
+        [
+            "--algo",
+            "ppo",
+            "--env",
+            "HVFF-SPSet08-v0",
+            "--n-timesteps",
+            "256",
+            "--seed",
+            "3",
+            "--log-dir",
+            str(tmp_path),
+            "--eval-freq",
+            "128",
+            "--eval-episodes",
+            "1",
+            "--save-freq",
+            "128",
+            "--verbose",
+            "0",
+            "--hyperparams",
+            *TINY,
+        ]
+    )
     run = tmp_path / "ppo" / "HVFF-SPSet08-v0_3"
     assert result.run_dir == run and result.timesteps == 256
     assert result.model_path == run / "model.zip" and result.model_path.exists()
@@ -138,13 +187,20 @@ def test_smoke_training_saves_a_model_that_loads_and_acts(tmp_path: Path) -> Non
     assert done["timesteps"] == 256 and done["wall_time_s"] == result.seconds
     # What the model card reads instead of assuming it (baselines.ship).
     assert done["conf"] == "baselines/hyperparams/ppo.yml"
-    assert done["evaluation"] == {"episodes": 1, "deterministic": True,
-                                  "seed": 3 + tr.EVAL_SEED_OFFSET, "every_steps": 128}
+    assert done["evaluation"] == {
+        "episodes": 1,
+        "deterministic": True,
+        "seed": 3 + tr.EVAL_SEED_OFFSET,
+        "every_steps": 128,
+    }
     assert done["torch_threads"] >= 1 and done["machine"] == tr.machine()
     assert done["stop_success_rate"] is None
     assert sorted(p.name for p in (run / "checkpoints").iterdir()) == [
-        "model_128_steps.zip", "model_256_steps.zip",
-        "model_vecnormalize_128_steps.pkl", "model_vecnormalize_256_steps.pkl"]
+        "model_128_steps.zip",
+        "model_256_steps.zip",
+        "model_vecnormalize_128_steps.pkl",
+        "model_vecnormalize_256_steps.pkl",
+    ]
     # EvalCallback recorded success (from info["is_success"]), the monitor logs it too.
     evals = np.load(run / "evaluations.npz")
     assert evals["successes"].shape == (2, 1)
@@ -154,8 +210,9 @@ def test_smoke_training_saves_a_model_that_loads_and_acts(tmp_path: Path) -> Non
 
     model = PPO.load(result.model_path, device="cpu")
     assert model.policy.mlp_extractor.policy_net[0].out_features == 16
-    venv = VecNormalize.load(str(result.vecnormalize_path),
-                             DummyVecEnv([lambda: gym.make("HVFF-SPSet08-v0")]))
+    venv = VecNormalize.load(
+        str(result.vecnormalize_path), DummyVecEnv([lambda: gym.make("HVFF-SPSet08-v0")])
+    )
     venv.training = False
     obs = venv.reset()
     for _ in range(5):
@@ -169,9 +226,27 @@ def test_same_seed_same_model(tmp_path: Path) -> None:
     from stable_baselines3 import PPO
 
     def run(log: Path) -> dict:
-        r = tr.main(["--env", "HVFF-SPSet01-v0", "--n-timesteps", "128", "--seed", "1",
-                     "--log-dir", str(log), "--eval-freq", "0", "--save-freq", "0",
-                     "--verbose", "0", "--no-progress-bar", "--hyperparams", *TINY])
+        r = tr.main(
+            [
+                "--env",
+                "HVFF-SPSet01-v0",
+                "--n-timesteps",
+                "128",
+                "--seed",
+                "1",
+                "--log-dir",
+                str(log),
+                "--eval-freq",
+                "0",
+                "--save-freq",
+                "0",
+                "--verbose",
+                "0",
+                "--no-progress-bar",
+                "--hyperparams",
+                *TINY,
+            ]
+        )
         return PPO.load(r.model_path, device="cpu").policy.state_dict()
 
     a, b = run(tmp_path / "a"), run(tmp_path / "b")
@@ -187,32 +262,71 @@ def test_training_stops_early_once_evaluations_succeed(tmp_path: Path) -> None:
 
     real_reset = nav.NavigationEnv.reset
 
-    def near_goal_reset(self: nav.NavigationEnv, *, seed: int | None = None,
-                        options: dict | None = None) -> tuple:
+    def near_goal_reset(
+        self: nav.NavigationEnv, *, seed: int | None = None, options: dict | None = None
+    ) -> tuple:
         real_reset(self, seed=seed)  # the jittered start, drawn as usual
         x, y, heading = self.world.pose
-        return real_reset(self, options={"start": (x, y, math.degrees(heading)),
-                                         "goal": (x + 0.4 * math.cos(heading),
-                                                  y + 0.4 * math.sin(heading))})
+        return real_reset(
+            self,
+            options={
+                "start": (x, y, math.degrees(heading)),
+                "goal": (x + 0.4 * math.cos(heading), y + 0.4 * math.sin(heading)),
+            },
+        )
 
     with mock.patch.object(nav.NavigationEnv, "reset", near_goal_reset):
-        result = tr.train("HVFF-SPSet01-v0", n_timesteps=4096, log_dir=tmp_path,
-                          overrides=dict(tr._parse_override(t) for t in TINY),
-                          eval_freq=128, n_eval_episodes=2, save_freq=0, progress_bar=False,
-                          verbose=0, stop_success_rate=1.0, stop_after_evals=2)
+        result = tr.train(
+            "HVFF-SPSet01-v0",
+            n_timesteps=4096,
+            log_dir=tmp_path,
+            overrides=dict(tr._parse_override(t) for t in TINY),
+            eval_freq=128,
+            n_eval_episodes=2,
+            save_freq=0,
+            progress_bar=False,
+            verbose=0,
+            stop_success_rate=1.0,
+            stop_after_evals=2,
+        )
     assert result.timesteps < 4096
     evals = np.load(result.run_dir / "evaluations.npz")["successes"]
     assert evals[-2:].all()
     with pytest.raises(ValueError, match="stop_success_rate"):
-        tr.train("HVFF-SPSet01-v0", n_timesteps=64, log_dir=tmp_path, eval_freq=0,
-                 stop_success_rate=1.0, progress_bar=False, verbose=0)
+        tr.train(
+            "HVFF-SPSet01-v0",
+            n_timesteps=64,
+            log_dir=tmp_path,
+            eval_freq=0,
+            stop_success_rate=1.0,
+            progress_bar=False,
+            verbose=0,
+        )
 
 
 @pytest.mark.slow
 def test_generalist_trains_with_subprocess_envs(tmp_path: Path) -> None:
-    result = tr.main(["--env", "HVFF-Random-v0", "--n-timesteps", "256", "--vec", "subproc",
-                      "--log-dir", str(tmp_path), "--eval-freq", "0", "--save-freq", "0",
-                      "--verbose", "0", "--no-progress-bar", "--hyperparams", *TINY])
+    result = tr.main(
+        [
+            "--env",
+            "HVFF-Random-v0",
+            "--n-timesteps",
+            "256",
+            "--vec",
+            "subproc",
+            "--log-dir",
+            str(tmp_path),
+            "--eval-freq",
+            "0",
+            "--save-freq",
+            "0",
+            "--verbose",
+            "0",
+            "--no-progress-bar",
+            "--hyperparams",
+            *TINY,
+        ]
+    )
     assert result.timesteps == 256 and result.model_path.exists()
 
 

@@ -22,8 +22,9 @@ class FromEnvPolicy:
         """Build from the env, as the scripted policies do."""
         return cls(PathFollowerPolicy.from_env(env))
 
-    def reset(self, observation: np.ndarray, info: dict[str, Any], *,
-              seed: int | None = None) -> None:
+    def reset(
+        self, observation: np.ndarray, info: dict[str, Any], *, seed: int | None = None
+    ) -> None:
         """Delegate."""
         self.inner.reset(observation, info, seed=seed)
 
@@ -38,8 +39,9 @@ class KnownMapPolicy:
     def __init__(self, known_map: KnownMap) -> None:
         self.known_map = known_map
 
-    def reset(self, observation: np.ndarray, info: dict[str, Any], *,
-              seed: int | None = None) -> None:
+    def reset(
+        self, observation: np.ndarray, info: dict[str, Any], *, seed: int | None = None
+    ) -> None:
         """Nothing to forget."""
 
     def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
@@ -50,8 +52,9 @@ class KnownMapPolicy:
 class NoAct:
     """Lacks ``act``: rejected before anything runs."""
 
-    def reset(self, observation: np.ndarray, info: dict[str, Any], *,
-              seed: int | None = None) -> None:
+    def reset(
+        self, observation: np.ndarray, info: dict[str, Any], *, seed: int | None = None
+    ) -> None:
         """Nothing."""
 
 
@@ -66,8 +69,9 @@ class TorchPolicy:
         self.layer = torch.nn.Linear(256, 256)
         self.batch = torch.ones(512, 256)
 
-    def reset(self, observation: np.ndarray, info: dict[str, Any], *,
-              seed: int | None = None) -> None:
+    def reset(
+        self, observation: np.ndarray, info: dict[str, Any], *, seed: int | None = None
+    ) -> None:
         """One forward pass (an OpenMP parallel region when torch has several threads)."""
         with self.torch.no_grad():
             self.last_sum = float(self.layer(self.batch).sum())
@@ -94,8 +98,9 @@ def environment_variable(name: str) -> str | None:
 class CrashingPolicy(KnownMapPolicy):
     """Spins like :class:`KnownMapPolicy`, but raises at the 5th step of trial 1 (seed 1)."""
 
-    def reset(self, observation: np.ndarray, info: dict[str, Any], *,
-              seed: int | None = None) -> None:
+    def reset(
+        self, observation: np.ndarray, info: dict[str, Any], *, seed: int | None = None
+    ) -> None:
         """Count the steps of this episode; the runner passes the trial's seed."""
         self.steps = 0
         self.seed_value = seed

@@ -8,8 +8,7 @@ import pytest
 
 from hvff_gym.bench.cli import main
 
-TINY = ["--workspaces", "SPSet01,Fig3b-TouchingPair", "--policies", "hvff,oracle",
-        "--trials", "2"]
+TINY = ["--workspaces", "SPSet01,Fig3b-TouchingPair", "--policies", "hvff,oracle", "--trials", "2"]
 """2 workspaces x 2 policies x 2 trials: the fast ones."""
 
 

@@ -15,9 +15,20 @@ from hvff_gym.bench.metrics import Episode
 from hvff_gym.bench.report import PAPER_COLUMNS, SUMMARY_FORMAT
 
 AGGREGATE_KEYS = {
-    "trials", "successes", "success_rate", "success_ci95", "collision_rate", "timeout_rate",
-    "path_length_m", "path_length_std_m", "path_efficiency", "time_to_goal_s",
-    "smoothness_rad_per_m", "min_clearance_m", "decision_ms_median", "decision_ms_p99",
+    "trials",
+    "successes",
+    "success_rate",
+    "success_ci95",
+    "collision_rate",
+    "timeout_rate",
+    "path_length_m",
+    "path_length_std_m",
+    "path_efficiency",
+    "time_to_goal_s",
+    "smoothness_rad_per_m",
+    "min_clearance_m",
+    "decision_ms_median",
+    "decision_ms_p99",
 }
 """The documented keys of one (workspace, policy) entry of summary.json (README)."""
 
@@ -27,8 +38,10 @@ def _summary(out: Path) -> dict:
 
 
 def _without_timing(summary: dict) -> dict:
-    cells = {w: {p: {k: v for k, v in m.items() if k not in TIMING_KEYS}
-                 for p, m in by_policy.items()} for w, by_policy in summary["workspaces"].items()}
+    cells = {
+        w: {p: {k: v for k, v in m.items() if k not in TIMING_KEYS} for p, m in by_policy.items()}
+        for w, by_policy in summary["workspaces"].items()
+    }
     config = {k: v for k, v in summary["config"].items() if k not in RUN_KEYS}
     return {"workspaces": cells, "config": config}
 
@@ -41,8 +54,15 @@ def _csv_without_timing(out: Path) -> list[dict[str, str]]:
 @pytest.mark.slow
 def test_every_output_exists(tiny_runs: dict[int, Path]) -> None:
     out = tiny_runs[2]
-    for name in ("table.md", "metrics.md", "summary.json", "episodes.csv", "figures/SPSet01.png",
-                 "figures/Fig3b-TouchingPair.png", "figures/success.png"):
+    for name in (
+        "table.md",
+        "metrics.md",
+        "summary.json",
+        "episodes.csv",
+        "figures/SPSet01.png",
+        "figures/Fig3b-TouchingPair.png",
+        "figures/success.png",
+    ):
         assert (out / name).stat().st_size > 0, name
     assert not list(out.glob(".*.tmp")), "temporary files left behind"
     assert (out / "figures" / "success.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -94,8 +114,25 @@ def test_table_has_the_paper_columns(tiny_runs: dict[int, Path]) -> None:
 
 
 def test_seed_shifts_the_trials(tmp_path: Path) -> None:
-    assert main(["--workspaces", "SPSet01", "--policies", "oracle", "--trials", "1",
-                 "--seed", "7", "--jobs", "1", "--out", str(tmp_path)]) == 0
+    assert (
+        main(
+            [
+                "--workspaces",
+                "SPSet01",
+                "--policies",
+                "oracle",
+                "--trials",
+                "1",
+                "--seed",
+                "7",
+                "--jobs",
+                "1",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
     with (tmp_path / "episodes.csv").open() as f:
         assert [r["seed"] for r in csv.DictReader(f)] == ["7"]
 
@@ -109,8 +146,23 @@ def test_custom_workspace_file(tmp_path: Path) -> None:
     path.write_text(json.dumps(data))
     out = tmp_path / "out"
     # --jobs 2: the loaded workspace travels to fresh worker interpreters by pickling.
-    assert main(["--workspaces", str(path), "--policies", "oracle,vff", "--trials", "1",
-                 "--jobs", "2", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "--workspaces",
+                str(path),
+                "--policies",
+                "oracle,vff",
+                "--trials",
+                "1",
+                "--jobs",
+                "2",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     s = _summary(out)
     assert s["workspaces"]["MyRoom"]["oracle"]["success_rate"] == 1.0
     assert s["config"]["env"]["MyRoom"]["source"] == str(path)
@@ -120,8 +172,24 @@ def test_custom_workspace_file(tmp_path: Path) -> None:
 def test_hide_map_takes_the_a_priori_map_away(tmp_path: Path) -> None:
     # Fig2's U unknown: HVFF has no pocket to plan around and is trapped like VFF; hvff+
     # re-plans with what it sensed and gets out.
-    assert main(["--workspaces", "Fig2-UTrap", "--policies", "hvff,hvff+", "--trials", "1",
-                 "--hide-map", "--jobs", "1", "--out", str(tmp_path)]) == 0
+    assert (
+        main(
+            [
+                "--workspaces",
+                "Fig2-UTrap",
+                "--policies",
+                "hvff,hvff+",
+                "--trials",
+                "1",
+                "--hide-map",
+                "--jobs",
+                "1",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
     s = _summary(tmp_path)
     assert list(s["workspaces"]) == ["Fig2-UTrap-Hidden"] and s["config"]["hide_map"] is True
     cells = s["workspaces"]["Fig2-UTrap-Hidden"]
@@ -138,23 +206,29 @@ def _fails(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
     return err
 
 
-@pytest.mark.parametrize(("argv", "message"), [
-    (["--trials", "0"], "--trials: must be >= 1, got 0"),
-    (["--jobs", "-1"], "--jobs: must be >= 1, got -1"),
-    (["--trials", "many"], "expected an integer >= 1, got 'many'"),
-    (["--policies", "hvf"], "unknown policy 'hvf'; did you mean 'hvff'?"),
-    (["--policies", "Oracle"], "did you mean 'oracle'?"),
-    (["--workspaces", "SPSet1"], "unknown workspace 'SPSet1'; did you mean 'SPSet01'?"),
-    (["--workspaces", "missing.json"], "missing.json: <file>: no such file"),
-    (["--policies", "ppo:nowhere.zip"], "no model file 'nowhere.zip'"),
-    (["--policies", "no_such_module:X"], "cannot import module 'no_such_module'"),
-    (["--policies", "bench_plugin:Nope"], "has no class 'Nope'"),
-    (["--policies", "bench_plugin:NoAct"],
-     "needs reset(obs, info, *, seed=None) and act(obs, info)"),
-    (["--policies", "hvff,hvff"], "a policy is given twice"),
-])
-def test_bad_arguments(capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str],
-                       message: str) -> None:
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--trials", "0"], "--trials: must be >= 1, got 0"),
+        (["--jobs", "-1"], "--jobs: must be >= 1, got -1"),
+        (["--trials", "many"], "expected an integer >= 1, got 'many'"),
+        (["--policies", "hvf"], "unknown policy 'hvf'; did you mean 'hvff'?"),
+        (["--policies", "Oracle"], "did you mean 'oracle'?"),
+        (["--workspaces", "SPSet1"], "unknown workspace 'SPSet1'; did you mean 'SPSet01'?"),
+        (["--workspaces", "missing.json"], "missing.json: <file>: no such file"),
+        (["--policies", "ppo:nowhere.zip"], "no model file 'nowhere.zip'"),
+        (["--policies", "no_such_module:X"], "cannot import module 'no_such_module'"),
+        (["--policies", "bench_plugin:Nope"], "has no class 'Nope'"),
+        (
+            ["--policies", "bench_plugin:NoAct"],
+            "needs reset(obs, info, *, seed=None) and act(obs, info)",
+        ),
+        (["--policies", "hvff,hvff"], "a policy is given twice"),
+    ],
+)
+def test_bad_arguments(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str], message: str
+) -> None:
     err = _fails(capsys, [*argv, "--out", str(tmp_path / "out")])
     assert message in err
     assert not (tmp_path / "out").exists(), "nothing is written on bad input"
@@ -179,7 +253,6 @@ def test_unwritable_out(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> N
     assert f"--out {blocker / 'out'}: cannot write there" in err
 
 
-
 def _workspace_file(tmp_path: Path, name: str, obstacles: list[dict]) -> Path:
     data = hvff_gym.load_workspace("Fig3b-TouchingPair").to_dict()  # start (8, 1.5), goal (8, 14.5)
     data["name"] = name
@@ -191,33 +264,65 @@ def _workspace_file(tmp_path: Path, name: str, obstacles: list[dict]) -> Path:
 
 @pytest.mark.parametrize("gap_m", [0.0, 0.4])
 def test_unsolvable_workspace_is_refused_before_anything_runs(
-        capsys: pytest.CaptureFixture[str], tmp_path: Path, gap_m: float) -> None:
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, gap_m: float
+) -> None:
     # A wall across the whole room, or with a gap narrower than the robot (0.5 m): valid,
     # but the start cannot reach the goal.
-    wall = [{"vertices": [[0, 7.9], [8 - gap_m / 2, 7.9], [8 - gap_m / 2, 8.1], [0, 8.1]]},
-            {"vertices": [[8 + gap_m / 2, 7.9], [16, 7.9], [16, 8.1], [8 + gap_m / 2, 8.1]]}]
+    wall = [
+        {"vertices": [[0, 7.9], [8 - gap_m / 2, 7.9], [8 - gap_m / 2, 8.1], [0, 8.1]]},
+        {"vertices": [[8 + gap_m / 2, 7.9], [16, 7.9], [16, 8.1], [8 + gap_m / 2, 8.1]]},
+    ]
     path = _workspace_file(tmp_path, "Walled", wall)
     hvff_gym.load_workspace(path)  # valid
-    err = _fails(capsys, ["--workspaces", f"SPSet01,{path}", "--policies", "oracle",
-                          "--trials", "1", "--jobs", "2", "--out", str(tmp_path / "out")])
-    assert f"{path}: no feasible path from start (8, 1.5) to goal (8, 14.5) for the robot's " \
-           f"diameter 0.5 m" in err
+    err = _fails(
+        capsys,
+        [
+            "--workspaces",
+            f"SPSet01,{path}",
+            "--policies",
+            "oracle",
+            "--trials",
+            "1",
+            "--jobs",
+            "2",
+            "--out",
+            str(tmp_path / "out"),
+        ],
+    )
+    assert (
+        f"{path}: no feasible path from start (8, 1.5) to goal (8, 14.5) for the robot's "
+        f"diameter 0.5 m" in err
+    )
     assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_a_policy_error_names_the_episode_and_the_error(
-        capsys: pytest.CaptureFixture[str], tmp_path: Path, jobs: int) -> None:
-    code = main(["--workspaces", "Fig3b-TouchingPair", "--policies",
-                 "oracle,bench_plugin:CrashingPolicy", "--trials", "3", "--jobs", str(jobs),
-                 "--out", str(tmp_path)])
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, jobs: int
+) -> None:
+    code = main(
+        [
+            "--workspaces",
+            "Fig3b-TouchingPair",
+            "--policies",
+            "oracle,bench_plugin:CrashingPolicy",
+            "--trials",
+            "3",
+            "--jobs",
+            str(jobs),
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert code == 1
     err = capsys.readouterr().err
     last = err.strip().splitlines()[-1]
-    assert last == ("hvff-bench: error: episode failed: workspace 'Fig3b-TouchingPair', "
-                    "policy 'bench_plugin:CrashingPolicy', trial 1, seed 1: ValueError: sensor "
-                    "fault in the plugin")
+    assert last == (
+        "hvff-bench: error: episode failed: workspace 'Fig3b-TouchingPair', "
+        "policy 'bench_plugin:CrashingPolicy', trial 1, seed 1: ValueError: sensor "
+        "fault in the plugin"
+    )
     assert "concurrent.futures" not in err and "_RemoteTraceback" not in err
     assert 'bench_plugin.py", line' in err  # where the policy raised
     assert not (tmp_path / "table.md").exists()
@@ -225,34 +330,67 @@ def test_a_policy_error_names_the_episode_and_the_error(
 
 @pytest.mark.slow
 def test_a_dead_worker_is_reported_without_a_pool_traceback(
-        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    assert main(["--workspaces", "Fig3b-TouchingPair", "--policies", "bench_plugin:DyingPolicy",
-                 "--trials", "2", "--jobs", "2", "--out", str(tmp_path)]) == 1
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    assert (
+        main(
+            [
+                "--workspaces",
+                "Fig3b-TouchingPair",
+                "--policies",
+                "bench_plugin:DyingPolicy",
+                "--trials",
+                "2",
+                "--jobs",
+                "2",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 1
+    )
     err = capsys.readouterr().err
-    assert "hvff-bench: error: episode failed: workspace 'Fig3b-TouchingPair', policy " \
-           "'bench_plugin:DyingPolicy', trial " in err
+    assert (
+        "hvff-bench: error: episode failed: workspace 'Fig3b-TouchingPair', policy "
+        "'bench_plugin:DyingPolicy', trial " in err
+    )
     assert "a worker process died (killed, out of memory, or a crash in native code)" in err
     assert "Traceback" not in err and "concurrent.futures" not in err
 
 
 def test_a_different_map_under_a_shipped_name_is_refused(
-        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
     # Named SPSet01 but another map: the paper's SPSet01 values and the SPSet01 specialist
     # would be attached to it.
     data = hvff_gym.load_workspace("SPSet01").to_dict()
     data["obstacles"] = data["obstacles"][1:]
     path = tmp_path / "my_room.json"
     path.write_text(json.dumps(data))
-    err = _fails(capsys, ["--workspaces", str(path), "--policies", "oracle", "--trials", "1",
-                          "--out", str(tmp_path / "out")])
-    assert (f"{path}: name 'SPSet01' is a shipped workspace's, but this map differs from the "
-            f"shipped SPSet01 (obstacles)") in err
-    assert "\"name\": \"my_room\"" in err
+    err = _fails(
+        capsys,
+        [
+            "--workspaces",
+            str(path),
+            "--policies",
+            "oracle",
+            "--trials",
+            "1",
+            "--out",
+            str(tmp_path / "out"),
+        ],
+    )
+    assert (
+        f"{path}: name 'SPSet01' is a shipped workspace's, but this map differs from the "
+        f"shipped SPSet01 (obstacles)"
+    ) in err
+    assert '"name": "my_room"' in err
     assert not (tmp_path / "out").exists()
 
 
-def test_a_hidden_name_with_another_map_is_refused(capsys: pytest.CaptureFixture[str],
-                                                   tmp_path: Path) -> None:
+def test_a_hidden_name_with_another_map_is_refused(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
     # "<shipped>-Hidden" would get the specialist of <shipped>: the same check.
     data = hvff_gym.load_workspace("SPSet05").to_dict()
     data["name"] = "SPSet05-Hidden"
@@ -260,9 +398,11 @@ def test_a_hidden_name_with_another_map_is_refused(capsys: pytest.CaptureFixture
     path = tmp_path / "SPSet05.json"  # the file's name is no way out either
     path.write_text(json.dumps(data))
     err = _fails(capsys, ["--workspaces", str(path), "--out", str(tmp_path / "out")])
-    assert "name 'SPSet05-Hidden' is a shipped workspace's, but this map differs from the " \
-           "shipped SPSet05 with --hide-map (start, obstacles' known flags)" in err
-    assert "\"name\": \"SPSet05-Hidden-custom\"" in err
+    assert (
+        "name 'SPSet05-Hidden' is a shipped workspace's, but this map differs from the "
+        "shipped SPSet05 with --hide-map (start, obstacles' known flags)" in err
+    )
+    assert '"name": "SPSet05-Hidden-custom"' in err
 
 
 def test_a_copy_of_a_shipped_map_keeps_its_paper_values(tmp_path: Path) -> None:
@@ -270,7 +410,24 @@ def test_a_copy_of_a_shipped_map_keeps_its_paper_values(tmp_path: Path) -> None:
     data["description"] = "my copy"  # free text: not part of the map
     path = tmp_path / "copy.json"
     path.write_text(json.dumps(data))
-    assert main(["--workspaces", str(path), "--policies", "oracle", "--trials", "1",
-                 "--jobs", "1", "--out", str(tmp_path / "out")]) == 0
-    assert "| SPSet01 | 100.0 | 100 | 93.3 | 93.3 | 100 |" in (
-        tmp_path / "out" / "table.md").read_text()
+    assert (
+        main(
+            [
+                "--workspaces",
+                str(path),
+                "--policies",
+                "oracle",
+                "--trials",
+                "1",
+                "--jobs",
+                "1",
+                "--out",
+                str(tmp_path / "out"),
+            ]
+        )
+        == 0
+    )
+    assert (
+        "| SPSet01 | 100.0 | 100 | 93.3 | 93.3 | 100 |"
+        in (tmp_path / "out" / "table.md").read_text()
+    )

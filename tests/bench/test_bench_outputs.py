@@ -28,22 +28,48 @@ def _episode_run(policy: str, trial: int, outcome: str) -> EpisodeRun:
     ok = outcome == "success"
     end_y = 14.2 if ok else 7.0
     episode = Episode(
-        workspace=WORKSPACE, policy=policy, trial=trial, seed=trial, start_x_m=8.0,
-        start_y_m=1.5, start_heading_rad=math.pi / 2, outcome=outcome, steps=300,
-        path_length_m=end_y - 1.5, reference_length_m=12.4 if ok else None,
-        path_efficiency=12.4 / 12.7 if ok else None, time_to_goal_s=30.0 if ok else None,
-        smoothness_rad_per_m=0.05, min_clearance_m=0.3 + 0.01 * trial,
-        final_distance_m=14.5 - end_y, decision_ms_median=0.1, decision_ms_p99=0.2)
-    trajectory = (np.column_stack([np.full(20, 8.0), np.linspace(1.5, end_y, 20)])
-                  if trial == 0 else np.zeros((0, 2)))
-    return EpisodeRun(episode=episode, decision_ms=np.full(300, 0.1, dtype=np.float32),
-                      trajectory=trajectory)
+        workspace=WORKSPACE,
+        policy=policy,
+        trial=trial,
+        seed=trial,
+        start_x_m=8.0,
+        start_y_m=1.5,
+        start_heading_rad=math.pi / 2,
+        outcome=outcome,
+        steps=300,
+        path_length_m=end_y - 1.5,
+        reference_length_m=12.4 if ok else None,
+        path_efficiency=12.4 / 12.7 if ok else None,
+        time_to_goal_s=30.0 if ok else None,
+        smoothness_rad_per_m=0.05,
+        min_clearance_m=0.3 + 0.01 * trial,
+        final_distance_m=14.5 - end_y,
+        decision_ms_median=0.1,
+        decision_ms_p99=0.2,
+    )
+    trajectory = (
+        np.column_stack([np.full(20, 8.0), np.linspace(1.5, end_y, 20)])
+        if trial == 0
+        else np.zeros((0, 2))
+    )
+    return EpisodeRun(
+        episode=episode, decision_ms=np.full(300, 0.1, dtype=np.float32), trajectory=trajectory
+    )
 
 
 def _config(specs: list[WorkspaceSpec], policies: list[str], trials: int) -> dict[str, Any]:
-    return {"workspaces": [s.key for s in specs], "policies": policies, "trials": trials,
-            "seed": 0, "trial_seed": "reset(seed=seed + k) for trial k", "hide_map": False,
-            "env": {}, "jobs": 1, "cpu_count": 2, "wall_time_s": 1.0}
+    return {
+        "workspaces": [s.key for s in specs],
+        "policies": policies,
+        "trials": trials,
+        "seed": 0,
+        "trial_seed": "reset(seed=seed + k) for trial k",
+        "hide_map": False,
+        "env": {},
+        "jobs": 1,
+        "cpu_count": 2,
+        "wall_time_s": 1.0,
+    }
 
 
 def _assert_every_output(out: Path, workspace: str) -> dict[str, Any]:
@@ -70,8 +96,7 @@ def test_every_output_for_every_number_of_trials(tmp_path: Path) -> None:
         (out / "figures").mkdir(parents=True)
         outputs.write_outputs(out, specs, policies, runs, _config(specs, policies, n))
         cells = _assert_every_output(out, WORKSPACE)["workspaces"][WORKSPACE]
-        assert [cells[p]["success_rate"] for p in policies] == [1.0, 0.0, 0.0,
-                                                                 ((n + 1) // 2) / n]
+        assert [cells[p]["success_rate"] for p in policies] == [1.0, 0.0, 0.0, ((n + 1) // 2) / n]
         assert cells["always"]["success_ci95"][1] == 1.0
         assert cells["never"]["success_ci95"][0] == 0.0
         assert cells["collides"]["collision_rate"] == 1.0
@@ -80,8 +105,23 @@ def test_every_output_for_every_number_of_trials(tmp_path: Path) -> None:
 
 def test_a_real_run_with_a_policy_that_never_succeeds(tmp_path: Path) -> None:
     # 0/3 gave a Wilson lower bound of 5.6e-17 and the success figure refused its error bar.
-    assert main(["--workspaces", WORKSPACE, "--policies", "oracle,bench_plugin:KnownMapPolicy",
-                 "--trials", "3", "--jobs", "1", "--out", str(tmp_path)]) == 0
+    assert (
+        main(
+            [
+                "--workspaces",
+                WORKSPACE,
+                "--policies",
+                "oracle,bench_plugin:KnownMapPolicy",
+                "--trials",
+                "3",
+                "--jobs",
+                "1",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
     cells = _assert_every_output(tmp_path, WORKSPACE)["workspaces"][WORKSPACE]
     assert cells["oracle"]["success_rate"] == 1.0
     assert cells["bench_plugin:KnownMapPolicy"]["success_ci95"][0] == 0.0
@@ -91,8 +131,8 @@ ONE_TRIAL = ["--policies", "oracle", "--trials", "1", "--jobs", "1"]
 
 
 def test_a_failing_figure_is_a_warning_and_the_data_is_written(
-        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-        capsys: pytest.CaptureFixture[str]) -> None:
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     from hvff_gym.bench import figures
 
     def boom(*args: object, **kwargs: object) -> None:
@@ -110,7 +150,8 @@ def test_a_failing_figure_is_a_warning_and_the_data_is_written(
 
 
 def test_a_new_run_leaves_no_stale_outputs_under_current_names(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "results"
     assert main(["--workspaces", WORKSPACE, *ONE_TRIAL, "--out", str(out)]) == 0
     stale_figure = out / "figures" / f"{WORKSPACE}.png"
@@ -125,7 +166,10 @@ def test_a_new_run_leaves_no_stale_outputs_under_current_names(
     assert f"moved the previous run's outputs to {out / 'previous'}" in err
     assert not stale_figure.exists(), "a figure of the earlier run looks current"
     assert sorted(p.name for p in (out / "figures").iterdir()) == [
-        "SPSet01.png", "my_plot.png", "success.png"]
+        "SPSet01.png",
+        "my_plot.png",
+        "success.png",
+    ]
     assert json.loads((out / "summary.json").read_text())["config"]["workspaces"] == ["SPSet01"]
     assert WORKSPACE not in (out / "table.md").read_text()
     previous = out / "previous"
@@ -139,8 +183,10 @@ def test_a_new_run_leaves_no_stale_outputs_under_current_names(
     assert main(["--workspaces", "SPSet01", *ONE_TRIAL, "--out", str(out)]) == 0
     assert not (previous / "figures" / f"{WORKSPACE}.png").exists()
     assert "SPSet01" in (previous / "table.md").read_text()
-    assert sorted(p.name for p in (previous / "figures").iterdir()) == ["SPSet01.png",
-                                                                       "success.png"]
+    assert sorted(p.name for p in (previous / "figures").iterdir()) == [
+        "SPSet01.png",
+        "success.png",
+    ]
     assert (out / "figures" / "my_plot.png").exists() and (out / "notes.txt").exists()
 
 
@@ -152,8 +198,8 @@ def test_figures_are_recognised_by_their_mark_without_a_summary(tmp_path: Path) 
     user_png = tmp_path / "figures" / "my_plot.png"
     user_png.write_bytes(b"\x89PNG\r\n\x1a\n")
     assert outputs.run_files(tmp_path) == [
-        tmp_path / n for n in ("episodes.csv", "metrics.md", "table.md")] + [
-        figure, tmp_path / "figures" / "success.png"]
+        tmp_path / n for n in ("episodes.csv", "metrics.md", "table.md")
+    ] + [figure, tmp_path / "figures" / "success.png"]
 
 
 def test_previous_outputs_are_deleted_when_previous_is_not_a_folder(tmp_path: Path) -> None:

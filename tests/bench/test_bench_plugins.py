@@ -13,8 +13,23 @@ from hvff_gym.bench.cli import main
 
 def _run(tmp_path: Path, policy: str) -> dict:
     out = tmp_path / "out"
-    assert main(["--workspaces", "Fig3b-TouchingPair", "--policies", policy, "--trials", "1",
-                 "--jobs", "1", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "--workspaces",
+                "Fig3b-TouchingPair",
+                "--policies",
+                policy,
+                "--trials",
+                "1",
+                "--jobs",
+                "1",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     return json.loads((out / "summary.json").read_text())["workspaces"]["Fig3b-TouchingPair"]
 
 
@@ -36,9 +51,23 @@ def test_plugin_with_the_old_reset_signature_still_runs(tmp_path: Path) -> None:
     import csv
 
     out = tmp_path / "out"
-    assert main(["--workspaces", "Fig3b-TouchingPair", "--policies",
-                 "bench_plugin:LegacyResetPolicy", "--trials", "2", "--jobs", "1", "--out",
-                 str(out)]) == 0
+    assert (
+        main(
+            [
+                "--workspaces",
+                "Fig3b-TouchingPair",
+                "--policies",
+                "bench_plugin:LegacyResetPolicy",
+                "--trials",
+                "2",
+                "--jobs",
+                "1",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     with (out / "episodes.csv").open() as f:
         rows = list(csv.DictReader(f))
     assert [(r["trial"], r["seed"]) for r in rows] == [("0", "0"), ("1", "1")]
@@ -51,8 +80,16 @@ def test_ppo_model(tmp_path: Path) -> None:
     gym = pytest.importorskip("gymnasium")
     sb3 = pytest.importorskip("stable_baselines3")
     env = gym.make("HVFF-Fig3b-TouchingPair-v0")
-    model = sb3.PPO("MlpPolicy", env, n_steps=64, batch_size=32, n_epochs=1, seed=0,
-                    policy_kwargs={"net_arch": [8]}, device="cpu")
+    model = sb3.PPO(
+        "MlpPolicy",
+        env,
+        n_steps=64,
+        batch_size=32,
+        n_epochs=1,
+        seed=0,
+        policy_kwargs={"net_arch": [8]},
+        device="cpu",
+    )
     model.learn(64)
     path = tmp_path / "tiny.zip"
     model.save(path)
@@ -71,16 +108,27 @@ def test_ppo_model_with_vecnormalize_normalises_observations(tmp_path: Path) -> 
     from hvff_gym.bench.registry import SB3Policy
 
     venv = VecNormalize(DummyVecEnv([lambda: gym.make("HVFF-Fig3b-TouchingPair-v0")]))
-    model = sb3.PPO("MlpPolicy", venv, n_steps=64, batch_size=32, n_epochs=1, seed=0,
-                    policy_kwargs={"net_arch": [8]}, device="cpu")
+    model = sb3.PPO(
+        "MlpPolicy",
+        venv,
+        n_steps=64,
+        batch_size=32,
+        n_epochs=1,
+        seed=0,
+        policy_kwargs={"net_arch": [8]},
+        device="cpu",
+    )
     model.learn(64)
     model.save(tmp_path / "model.zip")
     venv.save(str(tmp_path / "vecnormalize.pkl"))
     policy = SB3Policy(str(tmp_path / "model.zip"))
     assert policy.normalizer is not None and policy.normalizer.training is False
     obs, info = gym.make("HVFF-Fig3b-TouchingPair-v0").reset(seed=0)
-    expected = np.clip((obs - venv.obs_rms.mean) / np.sqrt(venv.obs_rms.var + venv.epsilon),
-                       -venv.clip_obs, venv.clip_obs)
+    expected = np.clip(
+        (obs - venv.obs_rms.mean) / np.sqrt(venv.obs_rms.var + venv.epsilon),
+        -venv.clip_obs,
+        venv.clip_obs,
+    )
     np.testing.assert_allclose(policy.normalizer.normalize_obs(obs), expected, rtol=1e-6)
     want, _ = model.predict(expected.astype(np.float32), deterministic=True)
     np.testing.assert_allclose(policy.act(obs, info), want, rtol=1e-6)
@@ -97,17 +145,39 @@ def test_summary_identifies_the_models_and_their_libraries(tmp_path: Path) -> No
 
     if not registry.shipped_ppo_available():
         pytest.skip("the shipped PPO models are not here")
-    model = sb3.PPO("MlpPolicy", gym.make("HVFF-Fig3b-TouchingPair-v0"), n_steps=64,
-                    batch_size=32, n_epochs=1, seed=0, policy_kwargs={"net_arch": [8]},
-                    device="cpu")
+    model = sb3.PPO(
+        "MlpPolicy",
+        gym.make("HVFF-Fig3b-TouchingPair-v0"),
+        n_steps=64,
+        batch_size=32,
+        n_epochs=1,
+        seed=0,
+        policy_kwargs={"net_arch": [8]},
+        device="cpu",
+    )
     model.learn(64)
     mine = tmp_path / "mine" / "model.zip"
     mine.parent.mkdir()
     model.save(mine)
     out = tmp_path / "out"
     policies = f"ppo:{mine},ppo-general,ppo,oracle"
-    assert main(["--workspaces", "SPSet01,SPSet05", "--policies", policies, "--trials", "1",
-                 "--jobs", "2", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "--workspaces",
+                "SPSet01,SPSet05",
+                "--policies",
+                policies,
+                "--trials",
+                "1",
+                "--jobs",
+                "2",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     summary = json.loads((out / "summary.json").read_text())
     assert summary["versions"]["stable-baselines3"] == metadata.version("stable-baselines3")
     assert summary["versions"]["torch"] == metadata.version("torch")
@@ -119,12 +189,21 @@ def test_summary_identifies_the_models_and_their_libraries(tmp_path: Path) -> No
     assert sorted(models) == sorted([f"ppo:{mine}", "ppo-general", "ppo"])  # not oracle
     for workspace in ("SPSet01", "SPSet05"):
         assert models[f"ppo:{mine}"][workspace] == {
-            "path": str(mine), "sha256": sha256(mine), "vecnormalize": None}
+            "path": str(mine),
+            "sha256": sha256(mine),
+            "vecnormalize": None,
+        }
         specialist = f"baselines/models/ppo/HVFF-{workspace}-v0"
-        for policy, folder in (("ppo-general", "baselines/models/ppo/HVFF-Random-v0"),
-                               ("ppo", specialist)):
+        for policy, folder in (
+            ("ppo-general", "baselines/models/ppo/HVFF-Random-v0"),
+            ("ppo", specialist),
+        ):
             root = registry.models_dir().parents[1]
             assert models[policy][workspace] == {
-                "path": f"{folder}/model.zip", "sha256": sha256(root / folder / "model.zip"),
-                "vecnormalize": {"path": f"{folder}/vecnormalize.pkl",
-                                 "sha256": sha256(root / folder / "vecnormalize.pkl")}}
+                "path": f"{folder}/model.zip",
+                "sha256": sha256(root / folder / "model.zip"),
+                "vecnormalize": {
+                    "path": f"{folder}/vecnormalize.pkl",
+                    "sha256": sha256(root / folder / "vecnormalize.pkl"),
+                },
+            }

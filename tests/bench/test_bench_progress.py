@@ -11,19 +11,39 @@ import pytest
 from hvff_gym.bench import registry, runner
 from hvff_gym.bench.cli import main
 
-LINE = re.compile(r"hvff-bench: (\S+) (\S+) (\d+)/(\d+) trials, (\d+\.\d) % success "
-                  r"\[(\d+)/(\d+) cells, (\d+) s\]")
+LINE = re.compile(
+    r"hvff-bench: (\S+) (\S+) (\d+)/(\d+) trials, (\d+\.\d) % success "
+    r"\[(\d+)/(\d+) cells, (\d+) s\]"
+)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_one_line_per_finished_cell_when_stderr_is_not_a_terminal(
-        capsys: pytest.CaptureFixture[str], tmp_path: Path, jobs: int) -> None:
-    assert main(["--workspaces", "Fig3b-TouchingPair,SPSet01", "--policies",
-                 "oracle,bench_plugin:KnownMapPolicy", "--trials", "2", "--jobs", str(jobs),
-                 "--out", str(tmp_path)]) == 0
-    lines = [m.groups() for m in map(LINE.fullmatch, capsys.readouterr().err.splitlines())
-             if m is not None]
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, jobs: int
+) -> None:
+    assert (
+        main(
+            [
+                "--workspaces",
+                "Fig3b-TouchingPair,SPSet01",
+                "--policies",
+                "oracle,bench_plugin:KnownMapPolicy",
+                "--trials",
+                "2",
+                "--jobs",
+                str(jobs),
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
+    lines = [
+        m.groups()
+        for m in map(LINE.fullmatch, capsys.readouterr().err.splitlines())
+        if m is not None
+    ]
     assert len(lines) == 4
     assert [int(g[5]) for g in lines] == [1, 2, 3, 4]  # cells done, in finishing order
     assert {g[6] for g in lines} == {"4"}
@@ -32,7 +52,8 @@ def test_one_line_per_finished_cell_when_stderr_is_not_a_terminal(
         ("Fig3b-TouchingPair", "oracle"): ("2", "2", "100.0"),
         ("Fig3b-TouchingPair", "bench_plugin:KnownMapPolicy"): ("2", "2", "0.0"),
         ("SPSet01", "oracle"): ("2", "2", "100.0"),
-        ("SPSet01", "bench_plugin:KnownMapPolicy"): ("2", "2", "0.0")}
+        ("SPSet01", "bench_plugin:KnownMapPolicy"): ("2", "2", "0.0"),
+    }
     seconds = [int(g[7]) for g in lines]
     assert seconds == sorted(seconds)
 

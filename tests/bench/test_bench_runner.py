@@ -17,8 +17,13 @@ from hvff_gym.bench.metrics import EpisodeRun
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 
-THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS",
-                    "NUMEXPR_NUM_THREADS", "VECLIB_MAXIMUM_THREADS")
+THREAD_VARIABLES = (
+    "OMP_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+    "VECLIB_MAXIMUM_THREADS",
+)
 
 
 def _run_isolated(code: str, timeout_s: float) -> subprocess.CompletedProcess[str]:
@@ -26,16 +31,24 @@ def _run_isolated(code: str, timeout_s: float) -> subprocess.CompletedProcess[st
     kill its whole process group (a hung pool's workers too) and fail."""
     env = {k: v for k, v in os.environ.items() if k not in THREAD_VARIABLES}
     env.pop("PYTHONPATH", None)  # the plugin's folder reaches the workers only via sys.path
-    proc = subprocess.Popen([sys.executable, "-c", code], cwd=REPO, env=env, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code],
+        cwd=REPO,
+        env=env,
+        text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
     try:
         out, err = proc.communicate(timeout=timeout_s)
     except subprocess.TimeoutExpired:
         os.killpg(proc.pid, signal.SIGKILL)
         out, err = proc.communicate()
-        pytest.fail(f"run_tasks(jobs=2) hung for {timeout_s:g} s after a torch forward pass "
-                    f"in the parent (a forked worker deadlocks in OpenMP)\n{err[-2000:]}")
+        pytest.fail(
+            f"run_tasks(jobs=2) hung for {timeout_s:g} s after a torch forward pass "
+            f"in the parent (a forked worker deadlocks in OpenMP)\n{err[-2000:]}"
+        )
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
@@ -66,8 +79,9 @@ def test_pool_after_a_torch_forward_pass_does_not_hang() -> None:
 
 
 def _without_timing(runs: list[EpisodeRun]) -> list[dict]:
-    return [{k: v for k, v in r.episode.row().items() if not k.startswith("decision_ms")}
-            for r in runs]
+    return [
+        {k: v for k, v in r.episode.row().items() if not k.startswith("decision_ms")} for r in runs
+    ]
 
 
 @pytest.mark.slow
@@ -89,7 +103,9 @@ def test_workers_see_the_parent_environment(monkeypatch: pytest.MonkeyPatch) -> 
     import bench_plugin
 
     with runner.worker_pool(1) as pool:
-        assert pool.submit(bench_plugin.environment_variable,
-                           "HVFF_BENCH_TEST_VARIABLE").result() == "seen"
+        assert (
+            pool.submit(bench_plugin.environment_variable, "HVFF_BENCH_TEST_VARIABLE").result()
+            == "seen"
+        )
         assert pool.submit(bench_plugin.environment_variable, "OMP_NUM_THREADS").result() == "1"
     assert runner.pool_context().get_start_method() in ("forkserver", "spawn")

@@ -28,10 +28,19 @@ def test_every_family_is_solvable_known_and_deterministic(family: str) -> None:
         assert ws == family_workspace(family, seed)
         assert ws.name == f"{family}-{seed}" and family_of(ws.name) == (family, seed)
         assert all(o.known for o in ws.obstacles)
-        assert ws.robot_diameter_m == 0.5 and ws.size_m in ((16.0, 16.0), (12.0, 10.0),
-                                                              (10.0, 12.0))
-        assert path_exists(ws.scene(), (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y),
-                           cell_m=0.05, margin_m=DEFAULT_MARGIN_M, approx="under")
+        assert ws.robot_diameter_m == 0.5 and ws.size_m in (
+            (16.0, 16.0),
+            (12.0, 10.0),
+            (10.0, 12.0),
+        )
+        assert path_exists(
+            ws.scene(),
+            (ws.start.x, ws.start.y),
+            (ws.goal.x, ws.goal.y),
+            cell_m=0.05,
+            margin_m=DEFAULT_MARGIN_M,
+            approx="under",
+        )
         assert family in ws.description and str(seed) in ws.description
 
 
@@ -58,8 +67,22 @@ def test_cvar_is_the_mean_of_the_worst_tenth() -> None:
 
 def test_cli_procedural_writes_rates_cvar_and_failure_seeds(tmp_path) -> None:
     out = tmp_path / "run"
-    code = cli.main(["--procedural", "2", "--families", "convex,dead-end", "--policies",
-                     "hvff-literal,oracle", "--trials", "1", "--jobs", "1", "--out", str(out)])
+    code = cli.main(
+        [
+            "--procedural",
+            "2",
+            "--families",
+            "convex,dead-end",
+            "--policies",
+            "hvff-literal,oracle",
+            "--trials",
+            "1",
+            "--jobs",
+            "1",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0
     doc = json.loads((out / "summary.json").read_text())
     assert list(doc["workspaces"]) == ["convex-0", "dead-end-1"]

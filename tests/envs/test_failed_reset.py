@@ -10,8 +10,11 @@ import pytest
 
 from hvff_gym.envs import RANDOM_ENV_ID
 
-ACTIONS = [np.array([0.6, 0.5], dtype=np.float32), np.array([0.05, 0.1], dtype=np.float32),
-           np.array([1.0, 0.9], dtype=np.float32)]
+ACTIONS = [
+    np.array([0.6, 0.5], dtype=np.float32),
+    np.array([0.05, 0.1], dtype=np.float32),
+    np.array([1.0, 0.9], dtype=np.float32),
+]
 
 
 def _trace(env: gym.Env, steps: int) -> list[tuple[Any, ...]]:

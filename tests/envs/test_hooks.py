@@ -13,12 +13,18 @@ from hvff_gym.envs.navigation import NavigationEnv, StepOutcome
 from hvff_gym.envs.random_nav import RandomNavigationEnv
 from hvff_gym.envs.rewards import RewardConfig, total_reward, weighted_terms
 
-OPEN = hvff_gym.Workspace.from_dict({
-    "format": "hvff-workspace/1", "name": "Open", "size_m": [10.0, 10.0],
-    "start": {"x": 2.0, "y": 2.0, "heading_deg": 45.0}, "goal": {"x": 8.0, "y": 8.0},
-    "obstacles": [{"vertices": [[4.5, 4.5], [5.5, 4.5], [5.5, 5.5], [4.5, 5.5]],
-                   "known": True}],
-})
+OPEN = hvff_gym.Workspace.from_dict(
+    {
+        "format": "hvff-workspace/1",
+        "name": "Open",
+        "size_m": [10.0, 10.0],
+        "start": {"x": 2.0, "y": 2.0, "heading_deg": 45.0},
+        "goal": {"x": 8.0, "y": 8.0},
+        "obstacles": [
+            {"vertices": [[4.5, 4.5], [5.5, 4.5], [5.5, 5.5], [4.5, 5.5]], "known": True}
+        ],
+    }
+)
 FORWARD = np.array([1.0, 1.0], dtype=np.float32)
 BONUS = 0.375
 
@@ -99,6 +105,6 @@ def test_goal_xy_and_is_free_are_public() -> None:
     env.reset(seed=0, options={"goal": (7.0, 2.0)})
     assert env.goal_xy == (7.0, 2.0)
     assert env.is_free(2.0, 2.0) and env.is_free(8.0, 8.0)
-    assert not env.is_free(5.0, 5.0)      # inside the box
-    assert not env.is_free(0.1, 5.0)      # the robot overlaps the wall
-    assert not env.is_free(-1.0, 5.0)     # outside the field
+    assert not env.is_free(5.0, 5.0)  # inside the box
+    assert not env.is_free(0.1, 5.0)  # the robot overlaps the wall
+    assert not env.is_free(-1.0, 5.0)  # outside the field

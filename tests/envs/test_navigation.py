@@ -14,12 +14,18 @@ import hvff_gym
 from hvff_gym.envs.heuristic import potential_field_heuristic
 from hvff_gym.envs.navigation import NavigationEnv, RewardConfig
 
-OPEN = hvff_gym.Workspace.from_dict({
-    "format": "hvff-workspace/1", "name": "Open", "size_m": [10.0, 10.0],
-    "start": {"x": 2.0, "y": 2.0, "heading_deg": 45.0}, "goal": {"x": 8.0, "y": 8.0},
-    "obstacles": [{"vertices": [[4.5, 4.5], [5.5, 4.5], [5.5, 5.5], [4.5, 5.5]],
-                   "known": True}],
-})
+OPEN = hvff_gym.Workspace.from_dict(
+    {
+        "format": "hvff-workspace/1",
+        "name": "Open",
+        "size_m": [10.0, 10.0],
+        "start": {"x": 2.0, "y": 2.0, "heading_deg": 45.0},
+        "goal": {"x": 8.0, "y": 8.0},
+        "obstacles": [
+            {"vertices": [[4.5, 4.5], [5.5, 4.5], [5.5, 5.5], [4.5, 5.5]], "known": True}
+        ],
+    }
+)
 PENETRATION_TOL_M = 0.01
 
 
@@ -87,8 +93,13 @@ def test_geodesic_progress_telescopes_and_is_negative_into_a_trap() -> None:
     # Straight up at the goal of the U-trap workspace, into the U that opens downward: the
     # straight-line distance falls, the collision-free path length grows.
     def drive(metric: str) -> tuple[float, float, float, NavigationEnv]:
-        env = NavigationEnv("Fig2-UTrap", reward={"progress_metric": metric},
-                            collision="continue", start_jitter_m=0, heading_jitter_deg=0)
+        env = NavigationEnv(
+            "Fig2-UTrap",
+            reward={"progress_metric": metric},
+            collision="continue",
+            start_jitter_m=0,
+            heading_jitter_deg=0,
+        )
         env.reset(seed=0, options={"start": (8.0, 6.0, 90.0)})  # in the mouth
         start = env._progress_m
         total = 0.0
@@ -134,8 +145,11 @@ def test_geodesic_progress_from_an_unmeasurable_distance_is_zero_not_inf() -> No
 
 
 def test_progress_metric_is_validated() -> None:
-    with pytest.raises(ValueError, match=r"progress_metric must be 'euclidean' or 'geodesic', "
-                       r"got 'manhattan'"):
+    with pytest.raises(
+        ValueError,
+        match=r"progress_metric must be 'euclidean' or 'geodesic', "
+        r"got 'manhattan'",
+    ):
         NavigationEnv(OPEN, reward={"progress_metric": "manhattan"})
 
 
@@ -209,15 +223,18 @@ def test_reset_options_place_start_and_goal_exactly() -> None:
     assert env.reset(seed=0)[1]["goal"] == (8.0, 8.0)
 
 
-@pytest.mark.parametrize("options,match", [
-    ({"start": (5.0, 5.0, 0.0)}, "overlap"),          # inside the box
-    ({"start": (0.1, 5.0, 0.0)}, "outside the field"),
-    ({"goal": (5.0, 4.4)}, "overlap"),                 # too close to the box
-    ({"start": (1.0, 2.0)}, "3 finite numbers"),
-    ({"goal": ("a", 2.0)}, r"\(x, y\)"),
-    ({"start": (1.0, math.nan, 0.0)}, "finite"),
-    ({"begin": (1.0, 1.0, 0.0)}, "unknown key"),
-])
+@pytest.mark.parametrize(
+    "options,match",
+    [
+        ({"start": (5.0, 5.0, 0.0)}, "overlap"),  # inside the box
+        ({"start": (0.1, 5.0, 0.0)}, "outside the field"),
+        ({"goal": (5.0, 4.4)}, "overlap"),  # too close to the box
+        ({"start": (1.0, 2.0)}, "3 finite numbers"),
+        ({"goal": ("a", 2.0)}, r"\(x, y\)"),
+        ({"start": (1.0, math.nan, 0.0)}, "finite"),
+        ({"begin": (1.0, 1.0, 0.0)}, "unknown key"),
+    ],
+)
 def test_bad_reset_options_raise(options: dict, match: str) -> None:
     env = NavigationEnv(OPEN)
     with pytest.raises(ValueError, match=match):
@@ -238,8 +255,19 @@ def test_config_dicts_are_validated() -> None:
 def test_info_has_the_documented_keys() -> None:
     env = NavigationEnv(OPEN)
     _, info = env.reset(seed=0)
-    keys = {"pose", "goal", "distance_to_goal", "is_success", "collision", "collisions",
-            "path_length_m", "clearance_m", "min_clearance_m", "time_s", "rewards"}
+    keys = {
+        "pose",
+        "goal",
+        "distance_to_goal",
+        "is_success",
+        "collision",
+        "collisions",
+        "path_length_m",
+        "clearance_m",
+        "min_clearance_m",
+        "time_s",
+        "rewards",
+    }
     assert set(info) == keys
     for _ in range(10):
         _, _, _, _, info = env.step(np.array([1.0, 1.0], dtype=np.float32))
@@ -249,11 +277,13 @@ def test_info_has_the_documented_keys() -> None:
 
 
 def test_known_map_holds_only_known_obstacles() -> None:
-    ws = hvff_gym.Workspace.from_dict({
-        **OPEN.to_dict(),
-        "obstacles": OPEN.to_dict()["obstacles"] + [
-            {"vertices": [[7.0, 1.0], [8.0, 1.0], [8.0, 2.0]], "known": False}],
-    })
+    ws = hvff_gym.Workspace.from_dict(
+        {
+            **OPEN.to_dict(),
+            "obstacles": OPEN.to_dict()["obstacles"]
+            + [{"vertices": [[7.0, 1.0], [8.0, 1.0], [8.0, 2.0]], "known": False}],
+        }
+    )
     env = NavigationEnv(ws)
     assert len(env.known_map.obstacles) == 1 and env.known_map.obstacles[0].known
     assert env.known_map.robot_diameter_m == 0.5
@@ -271,22 +301,26 @@ def test_heuristic_reaches_the_goal_around_a_convex_box() -> None:
         terminated = truncated = False
         while not (terminated or truncated):
             obs, _, terminated, truncated, info = env.step(
-                potential_field_heuristic(obs, env.sensor))
+                potential_field_heuristic(obs, env.sensor)
+            )
         successes += info["is_success"]
     assert successes == 5
 
 
-_ENVS = {name: NavigationEnv(name, collision="continue")
-         for name in hvff_gym.shipped_workspace_names()}
+_ENVS = {
+    name: NavigationEnv(name, collision="continue") for name in hvff_gym.shipped_workspace_names()
+}
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.sampled_from(sorted(_ENVS)),
-       st.lists(st.tuples(st.floats(-1.5, 1.5), st.floats(-1.5, 1.5)), min_size=1,
-                max_size=60), st.integers(0, 2**16))
-def test_random_actions_never_penetrate_or_produce_nan(name: str,
-                                                       actions: list[tuple[float, float]],
-                                                       seed: int) -> None:
+@given(
+    st.sampled_from(sorted(_ENVS)),
+    st.lists(st.tuples(st.floats(-1.5, 1.5), st.floats(-1.5, 1.5)), min_size=1, max_size=60),
+    st.integers(0, 2**16),
+)
+def test_random_actions_never_penetrate_or_produce_nan(
+    name: str, actions: list[tuple[float, float]], seed: int
+) -> None:
     env = _ENVS[name]
     obs, _ = env.reset(seed=seed)
     for a in actions:

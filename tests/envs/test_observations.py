@@ -37,8 +37,9 @@ def test_shape_bounds_and_check_env(channels: tuple[str, ...]) -> None:
 def test_cost_window_points_downhill_toward_the_goal_in_free_space() -> None:
     # No obstacle on the map: the cost-to-go is the straight distance to the goal (15, 15).
     ws = hvff_gym.load_workspace("SPSet01").with_map_hidden()
-    env = KnownMapObservation(gym.make("HVFF-Custom-v0", workspace=ws), window_cells=5,
-                              window_cell_m=0.5)
+    env = KnownMapObservation(
+        gym.make("HVFF-Custom-v0", workspace=ws), window_cells=5, window_cell_m=0.5
+    )
     obs, _ = env.reset(options={"start": (4.0, 4.0, 45.0)})  # facing the goal
     win = obs[BASE:].reshape(5, 5)  # rows from 1 m behind to 1 m ahead, columns right to left
     # The robot's own sample: its cell's cost against the robot's exact one, which differ by
@@ -74,8 +75,7 @@ def test_unknown_obstacles_are_not_on_the_map() -> None:
     f = KnownMapFeatures(env.unwrapped.known_map, info["goal"])
     x, y, _ = info["pose"]
     # No known obstacle: the cost-to-go is the straight distance (within the octile error).
-    assert f.geodesic_distance_m(x, y) == pytest.approx(math.dist((x, y), info["goal"]),
-                                                        rel=0.09)
+    assert f.geodesic_distance_m(x, y) == pytest.approx(math.dist((x, y), info["goal"]), rel=0.09)
 
 
 def test_deterministic_and_rebuilt_for_each_random_workspace() -> None:

@@ -35,8 +35,10 @@ ALLOWED_WARNINGS: tuple[str, ...] = (
 
 
 def test_every_shipped_workspace_custom_and_random_are_registered() -> None:
-    expected = ({env_id(n) for n in hvff_gym.shipped_workspace_names()}
-                | {CUSTOM_ENV_ID, RANDOM_ENV_ID})
+    expected = {env_id(n) for n in hvff_gym.shipped_workspace_names()} | {
+        CUSTOM_ENV_ID,
+        RANDOM_ENV_ID,
+    }
     assert set(IDS) == expected
     assert len(hvff_gym.shipped_workspace_names()) == 10
 
@@ -50,8 +52,9 @@ def test_gymnasium_check_env(ident: str, monkeypatch: pytest.MonkeyPatch) -> Non
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         check_env(env.unwrapped, skip_render_check=False)
-    unexpected = [str(w.message) for w in caught
-                  if not any(a in str(w.message) for a in ALLOWED_WARNINGS)]
+    unexpected = [
+        str(w.message) for w in caught if not any(a in str(w.message) for a in ALLOWED_WARNINGS)
+    ]
     assert unexpected == []
     env.close()
 
@@ -97,6 +100,7 @@ def test_noisy_sensor_is_deterministic_per_seed(ident: str) -> None:
         for _ in range(20):
             chunks.append(env.step(np.array([0.3, 0.2], dtype=np.float32))[0].tobytes())
         return b"".join(chunks)
+
     assert run(5) == run(5)
     assert run(5) != run(6)
 
@@ -145,20 +149,29 @@ def test_overlay_hook_changes_the_frame() -> None:
 
 
 def _run_python(code: str) -> str:
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            check=True, env={"PATH": "/usr/bin:/bin"})
+    result = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
+        env={"PATH": "/usr/bin:/bin"},
+    )
     return result.stdout.strip()
 
 
 def test_import_pulls_in_neither_pygame_nor_torch() -> None:
-    out = _run_python("import sys, hvff_gym; print(sorted(m for m in ('pygame', 'torch', "
-                      "'stable_baselines3') if m in sys.modules))")
+    out = _run_python(
+        "import sys, hvff_gym; print(sorted(m for m in ('pygame', 'torch', "
+        "'stable_baselines3') if m in sys.modules))"
+    )
     assert out == "[]"
 
 
 def test_module_prefixed_id_works_without_importing_first() -> None:
-    out = _run_python("import gymnasium as gym; env = gym.make('hvff_gym:HVFF-SPSet08-v0'); "
-                      "print(env.unwrapped.workspace.name, env.spec.max_episode_steps)")
+    out = _run_python(
+        "import gymnasium as gym; env = gym.make('hvff_gym:HVFF-SPSet08-v0'); "
+        "print(env.unwrapped.workspace.name, env.spec.max_episode_steps)"
+    )
     assert out.split()[0] == "SPSet08"
 
 

@@ -55,13 +55,15 @@ def test_random_id_on_a_larger_field_gets_a_limit_that_fits_it() -> None:
     params = ProceduralParams(size_m=(40.0, 40.0), obstacle_count=(0, 2))
     expected = random_max_episode_steps(params)
     assert expected == 6800  # 3 x the 56.6 m diagonal at 0.25 m/s, rounded up
-    env = gym.make(RANDOM_ENV_ID, procedural={"size_m": [40.0, 40.0],
-                                              "obstacle_count": [0, 2]})
+    env = gym.make(RANDOM_ENV_ID, procedural={"size_m": [40.0, 40.0], "obstacle_count": [0, 2]})
     assert steps_to_truncation(env, expected) == expected
     assert env.spec is not None and env.spec.max_episode_steps == expected
     assert env.unwrapped.max_episode_steps == expected
-    short = gym.make(RANDOM_ENV_ID, max_episode_steps=300,
-                     procedural={"size_m": [40.0, 40.0], "obstacle_count": [0, 2]})
+    short = gym.make(
+        RANDOM_ENV_ID,
+        max_episode_steps=300,
+        procedural={"size_m": [40.0, 40.0], "obstacle_count": [0, 2]},
+    )
     assert short.spec is not None and short.spec.max_episode_steps == 300
     assert steps_to_truncation(short, 300) == 300
 
@@ -73,8 +75,7 @@ def test_random_id_default_field_keeps_2800() -> None:
 
 
 @pytest.mark.parametrize("limit", [None, 700, 2500])
-def test_custom_id_truncates_at_the_workspace_default_or_the_make_limit(
-        limit: int | None) -> None:
+def test_custom_id_truncates_at_the_workspace_default_or_the_make_limit(limit: int | None) -> None:
     ws = hvff_gym.load_workspace("SPSet08")
     env = gym.make(CUSTOM_ENV_ID, workspace=ws, max_episode_steps=limit)
     expected = 1600 if limit is None else limit
@@ -105,4 +106,4 @@ def test_custom_id_without_a_workspace_says_what_to_pass() -> None:
         gym.make(CUSTOM_ENV_ID)
     message = str(info.value)
     assert CUSTOM_ENV_ID in message and "workspace=" in message
-    assert "gym.make(\"HVFF-Custom-v0\", workspace=" in message
+    assert 'gym.make("HVFF-Custom-v0", workspace=' in message

@@ -23,8 +23,11 @@ def test_unwrap_reaches_through_wrappers() -> None:
 
 
 def test_unwrap_refuses_other_envs() -> None:
-    with pytest.raises(TypeError, match=r"unwrap\(\) needs an HVFF navigation env .*got "
-                                        r"\w*TimeLimit around CartPoleEnv"):  # rl-zoo3 may patch it
+    with pytest.raises(
+        TypeError,
+        match=r"unwrap\(\) needs an HVFF navigation env .*got "
+        r"\w*TimeLimit around CartPoleEnv",
+    ):  # rl-zoo3 may patch it
         unwrap(gym.make("CartPole-v1"))
     with pytest.raises(TypeError, match="got int around int"):
         unwrap(3)

@@ -14,8 +14,9 @@ from hvff_gym.planning.distance_field import GoalDistanceField
 
 
 def test_drawn_starts_are_free_reachable_and_about_the_requested_share() -> None:
-    env = ExploringStarts(gym.make("HVFF-SPSet08-v0"), probability=0.5, margin_m=0.15,
-                          min_goal_distance_m=1.0)
+    env = ExploringStarts(
+        gym.make("HVFF-SPSet08-v0"), probability=0.5, margin_m=0.15, min_goal_distance_m=1.0
+    )
     inner = env.unwrapped
     ws = inner.workspace
     field = GoalDistanceField(ws.scene(), (ws.goal.x, ws.goal.y))
@@ -58,15 +59,18 @@ def test_bad_arguments_and_envs_are_refused() -> None:
         ExploringStarts(gym.make("HVFF-Random-v0"))
     with pytest.raises(TypeError, match="got CartPoleEnv"):
         ExploringStarts(gym.make("CartPole-v1"))
-    env = ExploringStarts(gym.make("HVFF-SPSet01-v0"), probability=1.0,
-                          min_goal_distance_m=1000.0)
+    env = ExploringStarts(gym.make("HVFF-SPSet01-v0"), probability=1.0, min_goal_distance_m=1000.0)
     with pytest.raises(RuntimeError, match="no free start found"):
         env.reset(seed=0)
 
 
 def test_numbers_are_real_numbers_numpy_included_bools_never() -> None:
-    env = ExploringStarts(gym.make("HVFF-SPSet01-v0"), probability=np.float32(0.5),
-                          margin_m=np.float32(0.1), min_goal_distance_m=np.int64(2))
+    env = ExploringStarts(
+        gym.make("HVFF-SPSet01-v0"),
+        probability=np.float32(0.5),
+        margin_m=np.float32(0.1),
+        min_goal_distance_m=np.int64(2),
+    )
     assert (env.probability, env.min_goal_distance_m) == (0.5, 2.0)
     for name in ("probability", "margin_m", "min_goal_distance_m"):
         with pytest.raises(ValueError, match=name):

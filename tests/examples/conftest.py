@@ -22,8 +22,16 @@ if EXAMPLES not in sys.path:
 def room(tmp_path: Path) -> Path:
     """A small workspace file of the user's own (not shipped): 6 x 6 m, one box."""
     path = tmp_path / "my_room.json"
-    path.write_text(json.dumps({
-        "format": "hvff-workspace/1", "name": "MyRoom", "size_m": [6.0, 6.0],
-        "start": {"x": 1.0, "y": 1.0, "heading_deg": 45.0}, "goal": {"x": 5.0, "y": 5.0},
-        "obstacles": [{"vertices": [[2.5, 3.5], [3.5, 3.5], [3.5, 4.5], [2.5, 4.5]]}]}))
+    path.write_text(
+        json.dumps(
+            {
+                "format": "hvff-workspace/1",
+                "name": "MyRoom",
+                "size_m": [6.0, 6.0],
+                "start": {"x": 1.0, "y": 1.0, "heading_deg": 45.0},
+                "goal": {"x": 5.0, "y": 5.0},
+                "obstacles": [{"vertices": [[2.5, 3.5], [3.5, 3.5], [3.5, 4.5], [2.5, 4.5]]}],
+            }
+        )
+    )
     return path

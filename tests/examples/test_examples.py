@@ -32,8 +32,9 @@ def _exit_message(main: object, argv: list[str], capsys: pytest.CaptureFixture[s
 def test_run_episode_animates_a_workspace_file(room: Path, tmp_path: Path) -> None:
     pytest.importorskip("PIL", reason="the GIF needs the plot extra")
     out = tmp_path / "out"
-    _example("run_episode").main(["--workspace", str(room), "--out", str(out),
-                                  "--max-steps", "13", "--gif-every", "4"])
+    _example("run_episode").main(
+        ["--workspace", str(room), "--out", str(out), "--max-steps", "13", "--gif-every", "4"]
+    )
     assert (out / "my_room.png").read_bytes().startswith(PNG_MAGIC)
     from PIL import Image
 
@@ -42,8 +43,9 @@ def test_run_episode_animates_a_workspace_file(room: Path, tmp_path: Path) -> No
 
 
 @pytest.mark.parametrize("value", ["0", "-3", "two"])
-def test_run_episode_wants_a_positive_gif_every(value: str,
-                                                capsys: pytest.CaptureFixture[str]) -> None:
+def test_run_episode_wants_a_positive_gif_every(
+    value: str, capsys: pytest.CaptureFixture[str]
+) -> None:
     err = _exit_message(_example("run_episode").main, ["--gif-every", value], capsys)
     assert f"argument --gif-every: must be a positive integer (1, 2, ...), got {value!r}" in err
 
@@ -61,15 +63,17 @@ def test_an_unknown_workspace_is_a_clear_error(capsys: pytest.CaptureFixture[str
 def test_hvff_animation_animates_a_workspace_file(room: Path, tmp_path: Path) -> None:
     pytest.importorskip("PIL", reason="the GIF needs the plot extra")
     out = tmp_path / "out"
-    _example("hvff_animation").main(["--workspace", str(room), "--out", str(out),
-                                     "--max-steps", "10", "--every", "5"])
+    _example("hvff_animation").main(
+        ["--workspace", str(room), "--out", str(out), "--max-steps", "10", "--every", "5"]
+    )
     assert (out / "my_room-hvff.png").read_bytes().startswith(PNG_MAGIC)
     assert (out / "my_room-hvff.gif").stat().st_size > 0
 
 
 @pytest.mark.parametrize("flag", ["--every", "--max-steps"])
-def test_hvff_animation_wants_positive_counts(flag: str,
-                                              capsys: pytest.CaptureFixture[str]) -> None:
+def test_hvff_animation_wants_positive_counts(
+    flag: str, capsys: pytest.CaptureFixture[str]
+) -> None:
     err = _exit_message(_example("hvff_animation").main, [flag, "-1"], capsys)
     assert f"argument {flag}: must be a positive integer (1, 2, ...), got '-1'" in err
 
@@ -86,16 +90,19 @@ def test_render_workspaces_writes_png_whatever_the_name(tmp_path: Path) -> None:
     assert (tmp_path / "sheet.PNG").read_bytes().startswith(PNG_MAGIC)
 
 
-def test_render_workspaces_refuses_other_formats(tmp_path: Path,
-                                                 capsys: pytest.CaptureFixture[str]) -> None:
-    err = _exit_message(_example("render_workspaces").main,
-                        ["--out", str(tmp_path / "ws.tga")], capsys)
+def test_render_workspaces_refuses_other_formats(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    err = _exit_message(
+        _example("render_workspaces").main, ["--out", str(tmp_path / "ws.tga")], capsys
+    )
     assert "argument --out: writes PNG only" in err and "ws.tga" in err
     assert not list(tmp_path.iterdir())
 
 
-def test_render_workspaces_leaves_the_docs_image_alone(tmp_path: Path,
-                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+def test_render_workspaces_leaves_the_docs_image_alone(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     render = _example("render_workspaces")
     docs = ROOT / "docs" / "images" / "workspaces.png"
     before = docs.stat().st_mtime_ns

@@ -25,8 +25,9 @@ def test_the_video_extra_brings_moviepy_and_ffmpeg() -> None:
     assert any(r.startswith("imageio-ffmpeg") for r in video), requires
 
 
-def test_record_video_writes_an_mp4_of_an_hvff_episode(tmp_path: Path,
-                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+def test_record_video_writes_an_mp4_of_an_hvff_episode(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     pytest.importorskip("moviepy", reason="needs the video extra: pip install -e '.[video]'")
     import imageio_ffmpeg
     from gymnasium.wrappers import RecordVideo
@@ -35,9 +36,12 @@ def test_record_video_writes_an_mp4_of_an_hvff_episode(tmp_path: Path,
     exe = Path(imageio_ffmpeg.get_ffmpeg_exe())
     assert exe.is_file() and Path(imageio_ffmpeg.__file__).parent in exe.parents
     steps = 30
-    env = RecordVideo(gym.make("HVFF-SPSet01-v0", render_mode="rgb_array",
-                               max_episode_steps=steps), str(tmp_path / "videos"),
-                      episode_trigger=lambda episode: True, name_prefix="hvff")
+    env = RecordVideo(
+        gym.make("HVFF-SPSet01-v0", render_mode="rgb_array", max_episode_steps=steps),
+        str(tmp_path / "videos"),
+        episode_trigger=lambda episode: True,
+        name_prefix="hvff",
+    )
     run = rollout(env, HVFFPolicy.from_env(env), seed=0)
     env.close()
     assert run.steps == steps and run.truncated

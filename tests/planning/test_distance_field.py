@@ -18,10 +18,15 @@ def _field(ws: Workspace) -> GoalDistanceField:
     return GoalDistanceField(ws.scene(), (ws.goal.x, ws.goal.y))
 
 
-def _ws(obstacles: list[list[list[float]]], start: tuple[float, float] = (1.0, 5.0),
-        goal: tuple[float, float] = (9.0, 5.0)) -> Workspace:
+def _ws(
+    obstacles: list[list[list[float]]],
+    start: tuple[float, float] = (1.0, 5.0),
+    goal: tuple[float, float] = (9.0, 5.0),
+) -> Workspace:
     data: dict[str, Any] = {
-        "format": "hvff-workspace/1", "name": "T", "size_m": [10.0, 10.0],
+        "format": "hvff-workspace/1",
+        "name": "T",
+        "size_m": [10.0, 10.0],
         "robot_diameter_m": 0.5,
         "start": {"x": start[0], "y": start[1], "heading_deg": 0.0},
         "goal": {"x": goal[0], "y": goal[1]},
@@ -77,8 +82,12 @@ def test_trap_workspaces_start_far_beyond_the_straight_line(name: str) -> None:
     assert d > straight + 1.0
     # The oracle's path keeps an extra 0.25 m margin and is smoothed; the field's path may
     # hug the obstacles, so it is no longer than the oracle's (grid slack aside).
-    assert d <= shortest_feasible_length_m(ws.scene(), (ws.start.x, ws.start.y),
-                                    (ws.goal.x, ws.goal.y)) * 1.083 + 0.3
+    assert (
+        d
+        <= shortest_feasible_length_m(ws.scene(), (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y))
+        * 1.083
+        + 0.3
+    )
 
 
 def test_goal_too_close_to_an_obstacle_is_a_clear_error() -> None:

@@ -21,11 +21,14 @@ def _fresh(name: str) -> object:
 def test_geometry_shim_warns_and_wraps_the_planning_layer() -> None:
     geo = _fresh("hvff_gym.geometry")
     ws = load_workspace("Fig2-UTrap")
-    np.testing.assert_array_equal(geo.free_grid(ws, 0.1, known_only=True),  # type: ignore[attr-defined]
-                                  grid.free_grid(ws.scene(known_only=True), 0.1))
+    np.testing.assert_array_equal(
+        geo.free_grid(ws, 0.1, known_only=True),  # type: ignore[attr-defined]
+        grid.free_grid(ws.scene(known_only=True), 0.1),
+    )
     ends = ((ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y))
     assert geo.grid_path_exists(ws, "+y", cell_m=0.1) == search.path_exists(  # type: ignore[attr-defined]
-        ws.scene(), *ends, "+y", cell_m=0.1)
+        ws.scene(), *ends, "+y", cell_m=0.1
+    )
     trap = geo.line_of_sight_trap(ws, known_only=True)  # type: ignore[attr-defined]
     assert trap == traps.line_of_sight_trap(ws.scene(known_only=True), *ends)
     assert trap is not None and trap.travel_in_pocket_m >= 1.5
@@ -35,15 +38,25 @@ def test_obstacle_indices_still_refer_to_all_the_workspace_obstacles() -> None:
     geo = _fresh("hvff_gym.geometry")
     square = [[2.0, 2.0], [3.0, 2.0], [3.0, 3.0], [2.0, 3.0]]
     touching = [[3.0, 2.0], [4.0, 2.0], [4.0, 3.0], [3.0, 3.0]]
-    ws = Workspace.from_dict({
-        "format": "hvff-workspace/1", "name": "T", "size_m": [8.0, 8.0],
-        "start": {"x": 1.0, "y": 1.0, "heading_deg": 0.0}, "goal": {"x": 7.0, "y": 7.0},
-        "obstacles": [{"vertices": square, "known": False}, {"vertices": square},
-                      {"vertices": touching}]})
+    ws = Workspace.from_dict(
+        {
+            "format": "hvff-workspace/1",
+            "name": "T",
+            "size_m": [8.0, 8.0],
+            "start": {"x": 1.0, "y": 1.0, "heading_deg": 0.0},
+            "goal": {"x": 7.0, "y": 7.0},
+            "obstacles": [
+                {"vertices": square, "known": False},
+                {"vertices": square},
+                {"vertices": touching},
+            ],
+        }
+    )
     found = geo.obstacle_clusters(ws, known_only=True)  # type: ignore[attr-defined]
     assert [members for _, members in found] == [(1, 2)]
     assert [members for _, members in geo.obstacle_clusters(ws)] == [  # type: ignore[attr-defined]
-        (0, 1, 2)]
+        (0, 1, 2)
+    ]
 
 
 def test_distance_field_and_kernel_shims() -> None:

@@ -24,11 +24,16 @@ from hvff_gym.planning.paths import path_length
 
 
 def _workspace(obstacles: list[dict[str, Any]]) -> hvff_gym.Workspace:
-    return hvff_gym.Workspace.from_dict({
-        "format": "hvff-workspace/1", "name": "Room", "size_m": [10.0, 10.0],
-        "start": {"x": 2.0, "y": 2.0, "heading_deg": 0.0}, "goal": {"x": 8.0, "y": 8.0},
-        "obstacles": obstacles,
-    })
+    return hvff_gym.Workspace.from_dict(
+        {
+            "format": "hvff-workspace/1",
+            "name": "Room",
+            "size_m": [10.0, 10.0],
+            "start": {"x": 2.0, "y": 2.0, "heading_deg": 0.0},
+            "goal": {"x": 8.0, "y": 8.0},
+            "obstacles": obstacles,
+        }
+    )
 
 
 @pytest.mark.parametrize("name", hvff_gym.shipped_workspace_names())

@@ -20,22 +20,30 @@ PLANNING = Path(hvff_gym.__file__).parent / "planning"
 
 
 def test_scenes_of_equal_geometry_are_equal_and_hash_alike() -> None:
-    a = Scene((4.0, 4.0), (Polygon([(1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0)]),), 0.25,
-              "a.json")
+    a = Scene(
+        (4.0, 4.0), (Polygon([(1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0)]),), 0.25, "a.json"
+    )
     b = Scene((4, 4), (Polygon([(1, 1), (2, 1), (2, 2), (1, 2)]),), 0.25, "b.json")
     assert a == b and hash(a) == hash(b)  # the source is for messages only
     assert a != a.with_obstacles(()) and a != a.with_obstacles((box(1, 1, 2, 2.5),))
     assert {a: 1}[b] == 1
 
 
-@pytest.mark.parametrize(("kwargs", "match"), [
-    ({"size_m": (0.0, 4.0)}, "size_m"),
-    ({"robot_radius_m": float("nan")}, "robot_radius_m"),
-    ({"obstacles": ("square",)}, r"obstacles\[0\]"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"size_m": (0.0, 4.0)}, "size_m"),
+        ({"robot_radius_m": float("nan")}, "robot_radius_m"),
+        ({"obstacles": ("square",)}, r"obstacles\[0\]"),
+    ],
+)
 def test_bad_scenes_are_refused_with_the_field(kwargs: dict[str, object], match: str) -> None:
-    args: dict[str, object] = {"size_m": (4.0, 4.0), "obstacles": (), "robot_radius_m": 0.25,
-                               "source": "x.json"}
+    args: dict[str, object] = {
+        "size_m": (4.0, 4.0),
+        "obstacles": (),
+        "robot_radius_m": 0.25,
+        "source": "x.json",
+    }
     args.update(kwargs)
     with pytest.raises(ValueError, match=f"x.json: Scene.{match}"):
         Scene(**args)  # type: ignore[arg-type]
@@ -68,8 +76,9 @@ def test_planning_imports_nothing_above_it() -> None:
         "       'hvff_gym.envs', 'hvff_gym.policies', 'hvff_gym.sim', 'hvff_gym.bench')\n"
         "print(sorted(m for m in sys.modules if m.startswith(bad)))\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True, timeout=120)
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120
+    )
     assert out.stdout.strip() == "[]"
 
 
@@ -84,5 +93,6 @@ def test_planning_modules_import_only_planning_and_config() -> None:
                 continue
             for name in names:
                 if name.startswith("hvff_gym"):
-                    assert name.startswith(("hvff_gym.planning", "hvff_gym._config")), \
+                    assert name.startswith(("hvff_gym.planning", "hvff_gym._config")), (
                         f"{path.name} imports {name}"
+                    )

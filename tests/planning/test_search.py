@@ -25,19 +25,26 @@ class Case:
     goal: Point2
 
 
-def _ws(size: tuple[float, float], start: tuple[float, float], goal: tuple[float, float],
-        obstacles: list[list[list[float]]], diameter: float = 0.5) -> Case:
+def _ws(
+    size: tuple[float, float],
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    obstacles: list[list[list[float]]],
+    diameter: float = 0.5,
+) -> Case:
     polys = tuple(Polygon([tuple(v) for v in o]) for o in obstacles)
     return Case(Scene(size, polys, 0.5 * diameter, "<test>"), start, goal)
 
 
-def _exists(case: Case, monotone: search.Monotone = None, goal: Point2 | None = None,
-            **kwargs: Any) -> bool:
+def _exists(
+    case: Case, monotone: search.Monotone = None, goal: Point2 | None = None, **kwargs: Any
+) -> bool:
     return search.path_exists(case.scene, case.start, goal or case.goal, monotone, **kwargs)
 
 
-def _path(case: Case, monotone: search.Monotone = None, goal: Point2 | None = None,
-          **kwargs: Any) -> list[Point2] | None:
+def _path(
+    case: Case, monotone: search.Monotone = None, goal: Point2 | None = None, **kwargs: Any
+) -> list[Point2] | None:
     return search.shortest_path(case.scene, case.start, goal or case.goal, monotone, **kwargs)
 
 
@@ -52,16 +59,33 @@ EMPTY = _ws((8.0, 8.0), (1.05, 1.05), (5.05, 5.05), [])
 WALL = _ws((8.0, 8.0), (2.0, 1.0), (6.0, 1.0), [_rect(3.9, 0.0, 4.1, 6.0)])
 
 # A 1.0 m gap in a wall across the field: a 0.5 m robot passes, a 1.1 m one does not.
-GAP = _ws((6.0, 6.0), (3.0, 1.0), (3.0, 5.0),
-          [_rect(0.0, 2.9, 2.5, 3.1), _rect(3.5, 2.9, 6.0, 3.1)])
+GAP = _ws(
+    (6.0, 6.0), (3.0, 1.0), (3.0, 5.0), [_rect(0.0, 2.9, 2.5, 3.1), _rect(3.5, 2.9, 6.0, 3.1)]
+)
 
 # A cup opening downward over the start; its arms end 1.2 m above the floor, below the start.
-CUP = [[1.0, 1.2], [1.2, 1.2], [1.2, 4.8], [4.8, 4.8], [4.8, 1.2], [5.0, 1.2], [5.0, 5.0],
-       [1.0, 5.0]]
+CUP = [
+    [1.0, 1.2],
+    [1.2, 1.2],
+    [1.2, 4.8],
+    [4.8, 4.8],
+    [4.8, 1.2],
+    [5.0, 1.2],
+    [5.0, 5.0],
+    [1.0, 5.0],
+]
 CUPPED = _ws((8.0, 8.0), (3.0, 3.0), (3.0, 7.0), [CUP])
 # The same cup with its arms reaching down only to y = 3.5: the start is below the mouth.
-SHORT_CUP = [[1.0, 3.5], [1.2, 3.5], [1.2, 4.8], [4.8, 4.8], [4.8, 3.5], [5.0, 3.5],
-             [5.0, 5.0], [1.0, 5.0]]
+SHORT_CUP = [
+    [1.0, 3.5],
+    [1.2, 3.5],
+    [1.2, 4.8],
+    [4.8, 4.8],
+    [4.8, 3.5],
+    [5.0, 3.5],
+    [5.0, 5.0],
+    [1.0, 5.0],
+]
 UNDER_CUP = _ws((8.0, 8.0), (3.0, 1.5), (3.0, 7.0), [SHORT_CUP])
 
 
@@ -71,11 +95,11 @@ UNDER_CUP = _ws((8.0, 8.0), (3.0, 1.5), (3.0, 7.0), [SHORT_CUP])
 def test_inflated_obstacles_grow_obstacles_and_walls_by_the_radius() -> None:
     ws = _ws((4.0, 4.0), (1.0, 1.0), (3.5, 3.5), [_rect(2.0, 2.0, 3.0, 3.0)])
     region = cspace.inflated_obstacles(ws.scene)
-    assert region.contains(Point(3.2, 2.5))      # 0.20 m from the square
+    assert region.contains(Point(3.2, 2.5))  # 0.20 m from the square
     assert not region.contains(Point(3.3, 2.5))  # 0.30 m
-    assert region.contains(Point(0.2, 1.0))      # 0.20 m from the left wall
+    assert region.contains(Point(0.2, 1.0))  # 0.20 m from the left wall
     assert not region.contains(Point(0.3, 1.0))
-    assert region.contains(Point(-0.5, 1.0))     # outside the field
+    assert region.contains(Point(-0.5, 1.0))  # outside the field
     # Blocked area in the field: the wall band 16 - (4 - 2r)^2 = 3.75 plus the square grown by
     # r with rounded corners, (1 + 2r)^2 - (4 - pi) r^2 = 2.1963.
     r = 0.25
@@ -100,8 +124,12 @@ def test_clearance_and_segment_crossing() -> None:
 
 
 def test_obstacle_clusters_join_touching_obstacles_only() -> None:
-    ws = _ws((8.0, 8.0), (1.0, 1.0), (7.0, 7.0),
-             [_rect(2.0, 2.0, 3.0, 3.0), _rect(3.0, 2.0, 4.0, 3.0), _rect(5.0, 5.0, 6.0, 6.0)])
+    ws = _ws(
+        (8.0, 8.0),
+        (1.0, 1.0),
+        (7.0, 7.0),
+        [_rect(2.0, 2.0, 3.0, 3.0), _rect(3.0, 2.0, 4.0, 3.0), _rect(5.0, 5.0, 6.0, 6.0)],
+    )
     found = clusters.obstacle_clusters(ws.scene.obstacles)
     assert [idx for _, idx in found] == [(0, 1), (2,)]
     assert found[0][0].area == pytest.approx(2.0)
@@ -109,8 +137,16 @@ def test_obstacle_clusters_join_touching_obstacles_only() -> None:
 
 def test_line_of_sight_trap_in_a_u_and_none_at_a_convex_face() -> None:
     # U opening down: inner x in [3, 5], mouth at y = 4, inner base at y = 6.
-    u = [[2.8, 4.0], [3.0, 4.0], [3.0, 6.0], [5.0, 6.0], [5.0, 4.0], [5.2, 4.0], [5.2, 6.2],
-         [2.8, 6.2]]
+    u = [
+        [2.8, 4.0],
+        [3.0, 4.0],
+        [3.0, 6.0],
+        [5.0, 6.0],
+        [5.0, 4.0],
+        [5.2, 4.0],
+        [5.2, 6.2],
+        [2.8, 6.2],
+    ]
     ws = _ws((8.0, 10.0), (4.0, 1.0), (4.0, 9.0), [u])
     trap = traps.line_of_sight_trap(ws.scene, ws.start, ws.goal)
     assert trap is not None
@@ -141,12 +177,14 @@ def test_grid_indexing_is_row_y_col_x() -> None:
 
 def test_free_grid_area_and_approximation_order() -> None:
     cell = 0.05
-    counts = {a: int(grid.free_grid(EMPTY.scene, cell, approx=a).sum())
-              for a in ("under", "centre", "over")}
+    counts = {
+        a: int(grid.free_grid(EMPTY.scene, cell, approx=a).sum())
+        for a in ("under", "centre", "over")
+    }
     # An empty 8 x 8 field leaves the centre the square (r, 8 - r)^2, r = 0.25; cell centres are
     # at 0.025 + 0.05 k. "centre": 0.275 .. 7.725, 150 per axis. "under" shrinks the square by
     # h = 0.0354 per side: 0.325 .. 7.675, 148. "over" grows it: 0.225 .. 7.775, 152.
-    assert counts == {"under": 148 ** 2, "centre": 150 ** 2, "over": 152 ** 2}
+    assert counts == {"under": 148**2, "centre": 150**2, "over": 152**2}
     with pytest.raises(ValueError, match="approx"):
         grid.free_grid(EMPTY.scene, cell, approx="inner")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="cell_m"):
@@ -229,10 +267,15 @@ def test_connectivity_and_shortest_path_agree(ws: Case, monotone: search.Monoton
 
 
 def test_cells_connected_on_a_hand_grid() -> None:
-    cells = np.array([[1, 1, 1, 1],   # row 0 (bottom)
-                     [1, 0, 0, 0],
-                     [1, 0, 1, 1],   # the start (2, 2) sits on a shelf over blocked cells
-                     [1, 1, 1, 0]], dtype=bool)
+    cells = np.array(
+        [
+            [1, 1, 1, 1],  # row 0 (bottom)
+            [1, 0, 0, 0],
+            [1, 0, 1, 1],  # the start (2, 2) sits on a shelf over blocked cells
+            [1, 1, 1, 0],
+        ],
+        dtype=bool,
+    )
     # Down to (0, 3): only by climbing to row 3 first and going round by column 0.
     assert search.cells_connected(cells, (2, 2), (0, 3))
     assert not search.cells_connected(cells, (2, 2), (0, 3), "-y")

@@ -16,8 +16,9 @@ from hvff_gym.planning.grid import free_grid, point_to_cell
 from hvff_gym.planning.reference_length import DEFAULT_MARGIN_M
 
 
-def _python_cost_to_go(grid: np.ndarray, sources: list[tuple[tuple[int, int], float]]
-                       ) -> tuple[np.ndarray, np.ndarray]:
+def _python_cost_to_go(
+    grid: np.ndarray, sources: list[tuple[tuple[int, int], float]]
+) -> tuple[np.ndarray, np.ndarray]:
     """The oracle's former pure-Python heap Dijkstra (padded, flattened grid)."""
     rows, cols = grid.shape
     stride = cols + 2
@@ -33,8 +34,12 @@ def _python_cost_to_go(grid: np.ndarray, sources: list[tuple[tuple[int, int], fl
         parent[i] = -2
         heap.append((d, i))
     heapq.heapify(heap)
-    steps = [(dr * stride + dc, math.sqrt(2.0) if dr and dc else 1.0)
-             for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
+    steps = [
+        (dr * stride + dc, math.sqrt(2.0) if dr and dc else 1.0)
+        for dr in (-1, 0, 1)
+        for dc in (-1, 0, 1)
+        if (dr, dc) != (0, 0)
+    ]
     while heap:
         d, i = heapq.heappop(heap)
         if d > cost[i]:
@@ -51,8 +56,9 @@ def _python_cost_to_go(grid: np.ndarray, sources: list[tuple[tuple[int, int], fl
     return c, unpadded
 
 
-def _python_connected(grid: np.ndarray, a: tuple[int, int], b: tuple[int, int],
-                      monotone: search.Monotone) -> bool:
+def _python_connected(
+    grid: np.ndarray, a: tuple[int, int], b: tuple[int, int], monotone: search.Monotone
+) -> bool:
     """Breadth-first search over the moves ``monotone`` allows."""
     seen = {a}
     queue = deque([a])
@@ -62,8 +68,12 @@ def _python_connected(grid: np.ndarray, a: tuple[int, int], b: tuple[int, int],
             return True
         for dr, dc in search.moves(monotone):
             n = (r + dr, c + dc)
-            if (0 <= n[0] < grid.shape[0] and 0 <= n[1] < grid.shape[1] and grid[n]
-                    and n not in seen):
+            if (
+                0 <= n[0] < grid.shape[0]
+                and 0 <= n[1] < grid.shape[1]
+                and grid[n]
+                and n not in seen
+            ):
                 seen.add(n)
                 queue.append(n)
     return False

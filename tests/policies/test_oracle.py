@@ -28,20 +28,28 @@ Measured on every shipped workspace: the driven path is 1-3 % *shorter* (the epi
 
 
 def _workspace(obstacles: list[dict[str, Any]]) -> hvff_gym.Workspace:
-    return hvff_gym.Workspace.from_dict({
-        "format": "hvff-workspace/1", "name": "Room", "size_m": [10.0, 10.0],
-        "start": {"x": 2.0, "y": 2.0, "heading_deg": 0.0}, "goal": {"x": 8.0, "y": 8.0},
-        "obstacles": obstacles,
-    })
+    return hvff_gym.Workspace.from_dict(
+        {
+            "format": "hvff-workspace/1",
+            "name": "Room",
+            "size_m": [10.0, 10.0],
+            "start": {"x": 2.0, "y": 2.0, "heading_deg": 0.0},
+            "goal": {"x": 8.0, "y": 8.0},
+            "obstacles": obstacles,
+        }
+    )
 
 
-UNKNOWN_BLOCK = _workspace([{"vertices": [[3.5, 3.5], [6.5, 3.5], [6.5, 6.5], [3.5, 6.5]],
-                             "known": False}])
+UNKNOWN_BLOCK = _workspace(
+    [{"vertices": [[3.5, 3.5], [6.5, 3.5], [6.5, 6.5], [3.5, 6.5]], "known": False}]
+)
 """A block on the straight start-goal line that is on no map."""
-NARROW_GAP = _workspace([
-    {"vertices": [[0.0, 4.9], [4.6, 4.9], [4.6, 5.1], [0.0, 5.1]]},
-    {"vertices": [[5.4, 4.9], [10.0, 4.9], [10.0, 5.1], [5.4, 5.1]]},
-])
+NARROW_GAP = _workspace(
+    [
+        {"vertices": [[0.0, 4.9], [4.6, 4.9], [4.6, 5.1], [0.0, 5.1]]},
+        {"vertices": [[5.4, 4.9], [10.0, 4.9], [10.0, 5.1], [5.4, 5.1]]},
+    ]
+)
 """A wall with a 0.8 m gap: passable by the 0.5 m robot, not with 0.25 m margins."""
 
 
@@ -49,9 +57,12 @@ def unwrap(env: gym.Env) -> NavigationEnv:
     return cast(NavigationEnv, env.unwrapped)
 
 
-def run_episode(env: gym.Env, policy: PathFollowerPolicy, seed: int | None = None,
-                options: dict[str, Any] | None = None) -> tuple[dict[str, Any], bool,
-                                                               np.ndarray]:
+def run_episode(
+    env: gym.Env,
+    policy: PathFollowerPolicy,
+    seed: int | None = None,
+    options: dict[str, Any] | None = None,
+) -> tuple[dict[str, Any], bool, np.ndarray]:
     """One episode: its last info, whether any step had a contact, and the poses driven."""
     run = rollout(env, policy, seed=seed, options=options)
     return run.info, run.collided, run.poses
@@ -87,11 +98,14 @@ def test_oracle_sees_unknown_obstacles() -> None:
     assert oracle.planned_length_m > math.dist((2.0, 2.0), (8.0, 8.0)) + 0.5
 
 
-@pytest.mark.parametrize("options", [
-    {"start": (0.3, 5.0, 180.0), "goal": (9.7, 5.0)},   # start and goal against walls
-    {"start": (0.3, 0.3, 225.0), "goal": (9.7, 9.7)},   # start in a corner, facing it
-    {"start": (3.2, 5.0, 0.0), "goal": (6.8, 5.0)},     # both touching the hidden block
-])
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"start": (0.3, 5.0, 180.0), "goal": (9.7, 5.0)},  # start and goal against walls
+        {"start": (0.3, 0.3, 225.0), "goal": (9.7, 9.7)},  # start in a corner, facing it
+        {"start": (3.2, 5.0, 0.0), "goal": (6.8, 5.0)},  # both touching the hidden block
+    ],
+)
 def test_start_and_goal_inside_the_margin_are_connected(options: dict[str, Any]) -> None:
     env = NavigationEnv(UNKNOWN_BLOCK)
     oracle = PathFollowerPolicy.from_env(env)
@@ -112,8 +126,9 @@ def test_margin_is_shrunk_when_nothing_passes_at_the_requested_one() -> None:
     assert oracle.plan.requested_margin_m == DEFAULT_MARGIN_M
     with pytest.raises(ValueError, match=r"keeps margin_m=0\.25"):
         shortest_feasible_length_m(NARROW_GAP.scene(), (2.0, 2.0), (8.0, 8.0))
-    assert shortest_feasible_length_m(NARROW_GAP.scene(), (2.0, 2.0), (8.0, 8.0),
-                                      margin_m=0.1) > 8.0
+    assert (
+        shortest_feasible_length_m(NARROW_GAP.scene(), (2.0, 2.0), (8.0, 8.0), margin_m=0.1) > 8.0
+    )
 
 
 def test_two_runs_with_the_same_seed_are_bitwise_identical() -> None:
@@ -163,4 +178,4 @@ def test_overlay_draws_the_plan() -> None:
     # The band passes over the plan's midpoint.
     mid = oracle.tracker.point_at(0.5 * oracle.planned_length_m)
     col, row = unwrap(env)._renderer.to_px(mid)  # the env's renderer, created by render()
-    assert changed[row - 3:row + 4, col - 3:col + 4].any()
+    assert changed[row - 3 : row + 4, col - 3 : col + 4].any()

@@ -28,11 +28,14 @@ def _import_fresh(name: str) -> tuple[ModuleType, list[warnings.WarningMessage]]
     return module, caught
 
 
-@pytest.mark.parametrize(("old", "new"), [
-    ("hvff_gym.policies.certainty_grid", "hvff_gym.policies.vff"),
-    ("hvff_gym.policies._grid_kernel", "hvff_gym.policies.vff._grid_kernel"),
-    ("hvff_gym.policies.virtual", "hvff_gym.policies.hvff"),
-])
+@pytest.mark.parametrize(
+    ("old", "new"),
+    [
+        ("hvff_gym.policies.certainty_grid", "hvff_gym.policies.vff"),
+        ("hvff_gym.policies._grid_kernel", "hvff_gym.policies.vff._grid_kernel"),
+        ("hvff_gym.policies.virtual", "hvff_gym.policies.hvff"),
+    ],
+)
 def test_shim_warns_once_naming_the_new_module_at_the_importer(old: str, new: str) -> None:
     _, caught = _import_fresh(old)
     deprecations = [w for w in caught if issubclass(w.category, DeprecationWarning)]

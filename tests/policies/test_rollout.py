@@ -15,12 +15,18 @@ from hvff_gym.policies import HVFFPolicy, PathFollowerPolicy, VFFPolicy
 from hvff_gym.policies.base import Info, PlanReporter, PlanSummary
 from hvff_gym.policies.rollout import Rollout, Step, reset_policy, rollout
 
-OPEN = hvff_gym.Workspace.from_dict({
-    "format": "hvff-workspace/1", "name": "Open", "size_m": [10.0, 10.0],
-    "start": {"x": 2.0, "y": 2.0, "heading_deg": 45.0}, "goal": {"x": 8.0, "y": 8.0},
-    "obstacles": [{"vertices": [[4.5, 4.5], [5.5, 4.5], [5.5, 5.5], [4.5, 5.5]],
-                   "known": True}],
-})
+OPEN = hvff_gym.Workspace.from_dict(
+    {
+        "format": "hvff-workspace/1",
+        "name": "Open",
+        "size_m": [10.0, 10.0],
+        "start": {"x": 2.0, "y": 2.0, "heading_deg": 45.0},
+        "goal": {"x": 8.0, "y": 8.0},
+        "obstacles": [
+            {"vertices": [[4.5, 4.5], [5.5, 4.5], [5.5, 5.5], [4.5, 5.5]], "known": True}
+        ],
+    }
+)
 AHEAD = np.array([1.0, 1.0], dtype=np.float32)
 SPIN = np.array([-1.0, 1.0], dtype=np.float32)
 
@@ -173,8 +179,7 @@ def test_a_type_error_inside_a_new_style_reset_is_not_swallowed() -> None:
     class Broken:
         resets = 0
 
-        def reset(self, observation: np.ndarray, info: Info, *,
-                  seed: int | None = None) -> None:
+        def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
             self.resets += 1
             raise TypeError("a bug inside reset")
 

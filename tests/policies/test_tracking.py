@@ -16,11 +16,16 @@ from hvff_gym.policies.base import ScriptedPolicy
 from hvff_gym.policies.tracking import PurePursuitParams, PurePursuitTracker
 from hvff_gym.sim.config import DriveConfig
 
-EMPTY = hvff_gym.Workspace.from_dict({
-    "format": "hvff-workspace/1", "name": "Empty", "size_m": [10.0, 10.0],
-    "start": {"x": 2.0, "y": 2.0, "heading_deg": 0.0}, "goal": {"x": 8.0, "y": 8.0},
-    "obstacles": [],
-})
+EMPTY = hvff_gym.Workspace.from_dict(
+    {
+        "format": "hvff-workspace/1",
+        "name": "Empty",
+        "size_m": [10.0, 10.0],
+        "start": {"x": 2.0, "y": 2.0, "heading_deg": 0.0},
+        "goal": {"x": 8.0, "y": 8.0},
+        "obstacles": [],
+    }
+)
 FAR_GOAL = (9.5, 9.5)
 """An env goal off every test path, so that only the tracker ends a drive."""
 L_PATH = [(2.0, 2.0), (7.0, 2.0), (7.0, 7.0)]
@@ -42,8 +47,12 @@ class Drive:
     tracker: PurePursuitTracker
 
 
-def drive(path: list[tuple[float, float]], heading_deg: float, max_steps: int = 2000,
-          params: PurePursuitParams | None = None) -> Drive:
+def drive(
+    path: list[tuple[float, float]],
+    heading_deg: float,
+    max_steps: int = 2000,
+    params: PurePursuitParams | None = None,
+) -> Drive:
     """Drive the env's robot along ``path`` from its first point until the tracker is done."""
     env = NavigationEnv(EMPTY)
     _, info = env.reset(options={"start": (*path[0], heading_deg), "goal": FAR_GOAL})
@@ -164,14 +173,17 @@ def test_single_point_path_turns_and_drives_to_it() -> None:
     assert v > 0.0 and omega == 0.0
 
 
-@pytest.mark.parametrize(("field", "value", "match"), [
-    ("lookahead_m", 0.0, "lookahead_m must be a finite number > 0"),
-    ("cruise_speed_fraction", 1.5, "cruise_speed_fraction is a fraction"),
-    ("resume_driving_rad", 2.0, "resume_driving_rad"),
-    ("turn_in_place_rad", 3.5, "turn_in_place_rad must be < pi"),
-    ("search_window_m", 0.1, "search_window_m"),
-    ("max_accel_mps2", math.inf, "max_accel_mps2"),
-])
+@pytest.mark.parametrize(
+    ("field", "value", "match"),
+    [
+        ("lookahead_m", 0.0, "lookahead_m must be a finite number > 0"),
+        ("cruise_speed_fraction", 1.5, "cruise_speed_fraction is a fraction"),
+        ("resume_driving_rad", 2.0, "resume_driving_rad"),
+        ("turn_in_place_rad", 3.5, "turn_in_place_rad must be < pi"),
+        ("search_window_m", 0.1, "search_window_m"),
+        ("max_accel_mps2", math.inf, "max_accel_mps2"),
+    ],
+)
 def test_params_are_validated(field: str, value: float, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         PurePursuitParams(**{field: value})

@@ -13,8 +13,9 @@ from hvff_gym.sim.sensor import apply_noise
 from hvff_gym.sim.world import World
 
 
-def analytic_ranges(segments: np.ndarray, x: float, y: float, angles: np.ndarray,
-                    max_range_m: float) -> np.ndarray:
+def analytic_ranges(
+    segments: np.ndarray, x: float, y: float, angles: np.ndarray, max_range_m: float
+) -> np.ndarray:
     """Ray-segment intersection written out plainly, one ray and one segment at a time."""
     out = []
     for a in angles:
@@ -43,7 +44,8 @@ def _free_poses(world: World, count: int, seed: int) -> list[tuple[float, float,
     while len(poses) < count:
         x, y = rng.uniform(0.3, w - 0.3), rng.uniform(0.3, h - 0.3)
         if world.caster.min_distance(x, y) > world.radius_m and not any(
-                p.contains(Point(x, y)) for p in polygons):
+            p.contains(Point(x, y)) for p in polygons
+        ):
             poses.append((x, y, rng.uniform(-math.pi, math.pi)))
     return poses
 
@@ -65,12 +67,18 @@ def test_fast_caster_matches_pymunk_and_analytic_to_1e6(name: str) -> None:
 
 
 def test_known_geometry_reads_exact_distances() -> None:
-    ws = hvff_gym.Workspace.from_dict({
-        "format": "hvff-workspace/1", "name": "Box", "size_m": [10.0, 6.0],
-        "start": {"x": 2.0, "y": 3.0, "heading_deg": 0.0}, "goal": {"x": 9.0, "y": 5.0},
-        "obstacles": [{"vertices": [[5.0, 2.0], [6.0, 2.0], [6.0, 4.0], [5.0, 4.0]],
-                       "known": False}],
-    })
+    ws = hvff_gym.Workspace.from_dict(
+        {
+            "format": "hvff-workspace/1",
+            "name": "Box",
+            "size_m": [10.0, 6.0],
+            "start": {"x": 2.0, "y": 3.0, "heading_deg": 0.0},
+            "goal": {"x": 9.0, "y": 5.0},
+            "obstacles": [
+                {"vertices": [[5.0, 2.0], [6.0, 2.0], [6.0, 4.0], [5.0, 4.0]], "known": False}
+            ],
+        }
+    )
     world = World(ws, sensor=RangeSensorConfig(num_rays=4, max_range_m=10.0))
     world.reset(2.0, 3.0, 0.0)
     # Ahead: the unknown box at x = 5; left: wall y = 6; behind: wall x = 0; right: y = 0.
@@ -96,8 +104,7 @@ def test_field_of_view_spreads_rays_inclusive() -> None:
 
 
 def test_noise_and_dropout_are_seeded_and_clipped() -> None:
-    cfg = RangeSensorConfig(num_rays=2000, max_range_m=4.0, noise_std_m=0.05,
-                            dropout_prob=0.2)
+    cfg = RangeSensorConfig(num_rays=2000, max_range_m=4.0, noise_std_m=0.05, dropout_prob=0.2)
     base = np.full(2000, 2.0)
     a = apply_noise(base.copy(), cfg, np.random.default_rng(7))
     b = apply_noise(base.copy(), cfg, np.random.default_rng(7))
@@ -107,14 +114,22 @@ def test_noise_and_dropout_are_seeded_and_clipped() -> None:
     kept = a[~dropped]
     assert abs(kept.std() - 0.05) < 0.01
     assert abs(kept.mean() - 2.0) < 0.01
-    near = apply_noise(np.full(1000, 0.01), RangeSensorConfig(noise_std_m=0.5),
-                       np.random.default_rng(0))
+    near = apply_noise(
+        np.full(1000, 0.01), RangeSensorConfig(noise_std_m=0.5), np.random.default_rng(0)
+    )
     assert near.min() == 0.0 and near.max() <= 4.0
 
 
-@pytest.mark.parametrize("field,value", [("num_rays", 0), ("fov_deg", 400.0),
-                                         ("max_range_m", -1.0), ("noise_std_m", math.inf),
-                                         ("dropout_prob", 1.5)])
+@pytest.mark.parametrize(
+    "field,value",
+    [
+        ("num_rays", 0),
+        ("fov_deg", 400.0),
+        ("max_range_m", -1.0),
+        ("noise_std_m", math.inf),
+        ("dropout_prob", 1.5),
+    ],
+)
 def test_sensor_config_rejects_bad_values(field: str, value: float) -> None:
     with pytest.raises(ValueError, match=field):
         RangeSensorConfig(**{field: value})
@@ -122,16 +137,21 @@ def test_sensor_config_rejects_bad_values(field: str, value: float) -> None:
 
 def _large_field(size_m: float) -> hvff_gym.Workspace:
     """A square field with four small boxes and a long diagonal bar."""
-    boxes = [[[c, c], [c + 5.0, c], [c + 5.0, c + 5.0], [c, c + 5.0]]
-             for c in (0.2 * size_m, 0.4 * size_m, 0.6 * size_m, 0.8 * size_m)]
-    bar = [[10.0, 20.0], [size_m - 20.0, size_m - 10.0], [size_m - 21.0, size_m - 9.0],
-           [9.0, 21.0]]
-    return hvff_gym.Workspace.from_dict({
-        "format": "hvff-workspace/1", "name": "Large", "size_m": [size_m, size_m],
-        "start": {"x": 2.0, "y": 2.0, "heading_deg": 45.0},
-        "goal": {"x": size_m - 2.0, "y": size_m - 2.0},
-        "obstacles": [{"vertices": v} for v in (*boxes, bar)],
-    })
+    boxes = [
+        [[c, c], [c + 5.0, c], [c + 5.0, c + 5.0], [c, c + 5.0]]
+        for c in (0.2 * size_m, 0.4 * size_m, 0.6 * size_m, 0.8 * size_m)
+    ]
+    bar = [[10.0, 20.0], [size_m - 20.0, size_m - 10.0], [size_m - 21.0, size_m - 9.0], [9.0, 21.0]]
+    return hvff_gym.Workspace.from_dict(
+        {
+            "format": "hvff-workspace/1",
+            "name": "Large",
+            "size_m": [size_m, size_m],
+            "start": {"x": 2.0, "y": 2.0, "heading_deg": 45.0},
+            "goal": {"x": size_m - 2.0, "y": size_m - 2.0},
+            "obstacles": [{"vertices": v} for v in (*boxes, bar)],
+        }
+    )
 
 
 def test_ray_caster_memory_scales_with_the_segments_not_the_field() -> None:
@@ -157,8 +177,14 @@ def test_fast_caster_matches_pymunk_on_a_large_field() -> None:
     rng = np.random.default_rng(0)
     hits = 0
     # Near the walls, the boxes and the bar, where the rays hit something.
-    spots = [(3.0, 500.0), (500.0, 997.0), (200.0 - 1.0, 202.0), (600.0 + 6.0, 603.0),
-             (400.0, 412.5), (985.0, 993.5)]
+    spots = [
+        (3.0, 500.0),
+        (500.0, 997.0),
+        (200.0 - 1.0, 202.0),
+        (600.0 + 6.0, 603.0),
+        (400.0, 412.5),
+        (985.0, 993.5),
+    ]
     for sx, sy in spots:
         for _ in range(10):
             x, y = sx + rng.uniform(-1.5, 1.5), sy + rng.uniform(-1.5, 1.5)

@@ -13,11 +13,16 @@ import hvff_gym
 from hvff_gym.sim.config import DriveConfig
 from hvff_gym.sim.world import World
 
-OPEN_FIELD = hvff_gym.Workspace.from_dict({
-    "format": "hvff-workspace/1", "name": "Open", "size_m": [20.0, 20.0],
-    "start": {"x": 10.0, "y": 10.0, "heading_deg": 0.0}, "goal": {"x": 18.0, "y": 18.0},
-    "obstacles": [],
-})
+OPEN_FIELD = hvff_gym.Workspace.from_dict(
+    {
+        "format": "hvff-workspace/1",
+        "name": "Open",
+        "size_m": [20.0, 20.0],
+        "start": {"x": 10.0, "y": 10.0, "heading_deg": 0.0},
+        "goal": {"x": 18.0, "y": 18.0},
+        "obstacles": [],
+    }
+)
 
 # Overlap allowed while pressing against a wall at full speed: documented in the README and
 # the env's Notes. The world takes shorter substeps at high speed, so the bound does not grow
@@ -83,8 +88,9 @@ def test_free_motion_reports_no_contact_and_wall_contact_does() -> None:
     assert world.clearance_m() > -PENETRATION_TOL_M[0.5]
 
 
-def _approach_poses(workspace: hvff_gym.Workspace, standoff_m: float
-                    ) -> list[tuple[float, float, float]]:
+def _approach_poses(
+    workspace: hvff_gym.Workspace, standoff_m: float
+) -> list[tuple[float, float, float]]:
     """A free pose facing the midpoint of every wall and obstacle edge, from outside."""
     r = workspace.robot_radius_m
     w, h = workspace.size_m
@@ -99,8 +105,12 @@ def _approach_poses(workspace: hvff_gym.Workspace, standoff_m: float
         for sign in (1.0, -1.0):
             px, py = mx + sign * nx * (r + standoff_m), my + sign * ny * (r + standoff_m)
             inside = any(p.contains(Point(px, py)) for p in polygons)
-            if (r < px < w - r and r < py < h - r and not inside
-                    and world.caster.min_distance(px, py) > r + 0.01):
+            if (
+                r < px < w - r
+                and r < py < h - r
+                and not inside
+                and world.caster.min_distance(px, py) > r + 0.01
+            ):
                 poses.append((px, py, math.atan2(-sign * ny, -sign * nx)))
     return poses
 
@@ -153,9 +163,10 @@ def test_reset_rebuilds_the_space() -> None:
     assert world.velocity == (0.0, 0.0)
 
 
-@pytest.mark.parametrize("field,value", [("max_wheel_speed_mps", 0.0),
-                                         ("physics_dt_s", float("nan")),
-                                         ("control_dt_s", 0.05 + 1e-3)])
+@pytest.mark.parametrize(
+    "field,value",
+    [("max_wheel_speed_mps", 0.0), ("physics_dt_s", float("nan")), ("control_dt_s", 0.05 + 1e-3)],
+)
 def test_drive_config_rejects_bad_values(field: str, value: float) -> None:
     with pytest.raises(ValueError, match=field):
         DriveConfig(**{field: value})
@@ -173,8 +184,9 @@ def test_substeps_bound_the_travel_per_substep() -> None:
     assert 0.5 * World(tiny).substep_dt_s <= 0.00125 + 1e-12
 
 
-def _random_wall_runs(workspace: hvff_gym.Workspace, drive: DriveConfig, runs: int,
-                      seed: int) -> float:
+def _random_wall_runs(
+    workspace: hvff_gym.Workspace, drive: DriveConfig, runs: int, seed: int
+) -> float:
     """Worst clearance over ``runs`` drives at full speed from random free poses, steering a
     little and sometimes at random, so that the robot meets walls, corners and obstacles at
     every angle."""
@@ -187,7 +199,8 @@ def _random_wall_runs(workspace: hvff_gym.Workspace, drive: DriveConfig, runs: i
         while True:
             x, y = rng.uniform(0.3, w - 0.3), rng.uniform(0.3, h - 0.3)
             if world.caster.min_distance(x, y) > world.radius_m + 0.01 and not any(
-                    o.polygon.contains(Point(x, y)) for o in workspace.obstacles):
+                o.polygon.contains(Point(x, y)) for o in workspace.obstacles
+            ):
                 break
         world.reset(x, y, rng.uniform(-math.pi, math.pi))
         for k in range(120):
@@ -202,8 +215,7 @@ def _random_wall_runs(workspace: hvff_gym.Workspace, drive: DriveConfig, runs: i
 
 
 @pytest.mark.parametrize("name", ["Fig2-UTrap", "SPSet08"])
-def test_overlap_at_5_mps_driving_at_random_stays_within_the_documented_bound(
-        name: str) -> None:
+def test_overlap_at_5_mps_driving_at_random_stays_within_the_documented_bound(name: str) -> None:
     drive = DriveConfig(max_wheel_speed_mps=5.0, max_wheel_accel_mps2=20.0)
     worst = _random_wall_runs(hvff_gym.load_workspace(name), drive, runs=15, seed=14)
     assert worst > -PENETRATION_TOL_M[5.0]
@@ -218,7 +230,8 @@ def test_overlap_driving_at_random_into_every_workspace(name: str, v_max: float)
 
 
 def test_a_1_cm_robot_does_not_tunnel_through_walls() -> None:
-    tiny = hvff_gym.Workspace.from_dict({**hvff_gym.load_workspace("SPSet08").to_dict(),
-                                         "robot_diameter_m": 0.01})
+    tiny = hvff_gym.Workspace.from_dict(
+        {**hvff_gym.load_workspace("SPSet08").to_dict(), "robot_diameter_m": 0.01}
+    )
     worst = _random_wall_runs(tiny, DriveConfig(max_wheel_accel_mps2=20.0), runs=15, seed=3)
     assert worst > -0.0025

@@ -30,9 +30,11 @@ def _exists(ws: Workspace, monotone: search.Monotone = None, **kwargs: Any) -> b
     return search.path_exists(ws.scene(), *_ends(ws), monotone, **kwargs)
 
 
-def _path(ws: Workspace, monotone: search.Monotone = None,
-          **kwargs: Any) -> list[tuple[float, float]] | None:
+def _path(
+    ws: Workspace, monotone: search.Monotone = None, **kwargs: Any
+) -> list[tuple[float, float]] | None:
     return search.shortest_path(ws.scene(), *_ends(ws), monotone, **kwargs)
+
 
 # As tests/test_workspaces.py, on the generator's 0.1 m grid.
 CELL_M = 0.1
@@ -65,7 +67,7 @@ def test_generated_workspaces_are_valid_clear_and_solvable(seed: int, difficulty
     # Passages between separate obstacles, and to the walls, are at least 1 m (or closed).
     solids = [poly for poly, _ in clusters.obstacle_clusters(ws.scene().obstacles)]
     walls = [LineString(seg) for seg in ws.wall_segments()]
-    gaps = [a.distance(b) for i, a in enumerate(solids) for b in solids[i + 1:]]
+    gaps = [a.distance(b) for i, a in enumerate(solids) for b in solids[i + 1 :]]
     gaps += [c.distance(w) for c in solids for w in walls]
     assert all(gap >= 1.0 - 2e-3 or gap < 1e-9 for gap in gaps)
 
@@ -103,33 +105,44 @@ def test_difficulty_brings_traps_onto_the_line_of_sight() -> None:
     assert sum(blocked(w) for w in hard) >= 12
     assert concave_share(hard) > concave_share(easy) + 0.3
     # A deep line-of-sight trap, as the paper's workspaces have, in most hard ones.
-    deep = [t for w in hard if (t := traps.line_of_sight_trap(w.scene(), *_ends(w))) is not None
-            and t.travel_in_pocket_m >= 1.0]
+    deep = [
+        t
+        for w in hard
+        if (t := traps.line_of_sight_trap(w.scene(), *_ends(w))) is not None
+        and t.travel_in_pocket_m >= 1.0
+    ]
     assert len(deep) >= 8
 
 
 def test_obstacle_count_and_field_size_are_honoured() -> None:
     ws = generate_workspace(1, ProceduralParams(difficulty=0.0, obstacle_count=(0, 0)))
     assert ws.obstacles == ()
-    ws = generate_workspace(1, ProceduralParams(difficulty=0.0, obstacle_count=(3, 3),
-                                                size_m=(10.0, 12.0), min_start_goal_m=5.0))
+    ws = generate_workspace(
+        1,
+        ProceduralParams(
+            difficulty=0.0, obstacle_count=(3, 3), size_m=(10.0, 12.0), min_start_goal_m=5.0
+        ),
+    )
     assert ws.size_m == (10.0, 12.0) and 1 <= len(ws.obstacles) <= 3
 
 
-@pytest.mark.parametrize(("kwargs", "match"), [
-    ({"difficulty": 1.5}, "difficulty must be in"),
-    ({"obstacle_count": (5, 2)}, "obstacle_count"),
-    ({"min_start_goal_m": 30.0}, "cannot be met"),
-    ({"cell_m": 0.5}, "cell_m"),
-    ({"max_attempts": 0}, "max_attempts"),
-    ({"difficulty": True}, "difficulty must be in"),
-    ({"size_m": ("16", "16")}, "size_m"),
-    ({"size_m": 16.0}, "size_m"),
-    ({"obstacle_count": (True, True)}, "obstacle_count"),
-    ({"obstacle_count": 3}, "obstacle_count"),
-    ({"max_attempts": True}, "max_attempts"),
-    ({"robot_diameter_m": 1e-200}, r"robot_diameter_m must be in \[0.01, 10\] m"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"difficulty": 1.5}, "difficulty must be in"),
+        ({"obstacle_count": (5, 2)}, "obstacle_count"),
+        ({"min_start_goal_m": 30.0}, "cannot be met"),
+        ({"cell_m": 0.5}, "cell_m"),
+        ({"max_attempts": 0}, "max_attempts"),
+        ({"difficulty": True}, "difficulty must be in"),
+        ({"size_m": ("16", "16")}, "size_m"),
+        ({"size_m": 16.0}, "size_m"),
+        ({"obstacle_count": (True, True)}, "obstacle_count"),
+        ({"obstacle_count": 3}, "obstacle_count"),
+        ({"max_attempts": True}, "max_attempts"),
+        ({"robot_diameter_m": 1e-200}, r"robot_diameter_m must be in \[0.01, 10\] m"),
+    ],
+)
 def test_params_are_validated(kwargs: dict, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         ProceduralParams(**kwargs)
@@ -137,10 +150,15 @@ def test_params_are_validated(kwargs: dict, match: str) -> None:
 
 def test_params_take_numpy_numbers_as_plain_ones() -> None:
     np = pytest.importorskip("numpy")
-    p = ProceduralParams(difficulty=np.float32(0.25), obstacle_count=np.array([1, 3]),
-                         size_m=(np.int64(20), np.float32(18.0)), max_attempts=np.int64(9))
-    assert p == ProceduralParams(difficulty=0.25, obstacle_count=(1, 3), size_m=(20.0, 18.0),
-                                 max_attempts=9)
+    p = ProceduralParams(
+        difficulty=np.float32(0.25),
+        obstacle_count=np.array([1, 3]),
+        size_m=(np.int64(20), np.float32(18.0)),
+        max_attempts=np.int64(9),
+    )
+    assert p == ProceduralParams(
+        difficulty=0.25, obstacle_count=(1, 3), size_m=(20.0, 18.0), max_attempts=9
+    )
     assert type(p.difficulty) is float and type(p.max_attempts) is int
     assert all(type(v) is int for v in p.obstacle_count)
 

@@ -30,8 +30,16 @@ from hvff_gym.workspace import (
 # A 16 m x 12 m room (not square, so a W/H mix-up shows) with a square and a U-shaped
 # (concave) obstacle. Every optional key is present so that it can be broken.
 SQUARE = [[3.0, 3.0], [6.0, 3.0], [6.0, 6.0], [3.0, 6.0]]
-U_SHAPE = [[8.0, 2.0], [12.0, 2.0], [12.0, 8.0], [11.0, 8.0], [11.0, 3.0], [9.0, 3.0],
-           [9.0, 8.0], [8.0, 8.0]]
+U_SHAPE = [
+    [8.0, 2.0],
+    [12.0, 2.0],
+    [12.0, 8.0],
+    [11.0, 8.0],
+    [11.0, 3.0],
+    [9.0, 3.0],
+    [9.0, 8.0],
+    [8.0, 8.0],
+]
 BOW_TIE = [[3.0, 3.0], [6.0, 6.0], [6.0, 3.0], [3.0, 6.0]]
 
 
@@ -64,8 +72,9 @@ def load_error(path: Path | str) -> WorkspaceError:
     return info.value
 
 
-def assert_message(err: WorkspaceError, source: str, field_path: str, problem: str,
-                   shown: str) -> None:
+def assert_message(
+    err: WorkspaceError, source: str, field_path: str, problem: str, shown: str
+) -> None:
     """The message names the source, the field path, the problem, the value and a fix."""
     msg = str(err)
     assert source in err.source
@@ -96,116 +105,372 @@ def mutate(data: dict[str, Any], path: tuple[Any, ...], value: Any) -> dict[str,
 
 # (id, path to change, new value or DELETE, field path, problem wording, value as shown)
 CASES: list[tuple[str, tuple[Any, ...], Any, str, str, str]] = [
-    ("wrong-format", ("format",), "hvff-workspace/2", "format", "unsupported format tag",
-     "'hvff-workspace/2'"),
+    (
+        "wrong-format",
+        ("format",),
+        "hvff-workspace/2",
+        "format",
+        "unsupported format tag",
+        "'hvff-workspace/2'",
+    ),
     ("missing-format", ("format",), DELETE, "format", "missing required key", "['description'"),
     ("missing-top-key", ("size_m",), DELETE, "size_m", "missing required key", "['description'"),
-    ("missing-nested-key", ("start", "heading_deg"), DELETE, "start.heading_deg",
-     "missing required key", "['x', 'y']"),
-    ("missing-vertices", ("obstacles", 1, "vertices"), DELETE, "obstacles[1].vertices",
-     "missing required key", "['known']"),
+    (
+        "missing-nested-key",
+        ("start", "heading_deg"),
+        DELETE,
+        "start.heading_deg",
+        "missing required key",
+        "['x', 'y']",
+    ),
+    (
+        "missing-vertices",
+        ("obstacles", 1, "vertices"),
+        DELETE,
+        "obstacles[1].vertices",
+        "missing required key",
+        "['known']",
+    ),
     ("unknown-top-key", ("colour",), "red", "colour", "unknown key", "'colour'"),
     ("unknown-start-key", ("start", "theta"), 0.0, "start.theta", "unknown key", "'theta'"),
-    ("unknown-obstacle-key", ("obstacles", 1, "kown"), False, "obstacles[1].kown",
-     "unknown key", "'kown'"),
-    ("string-for-number", ("start", "x"), "1.0", "start.x", "expected a number, found str",
-     "'1.0'"),
+    (
+        "unknown-obstacle-key",
+        ("obstacles", 1, "kown"),
+        False,
+        "obstacles[1].kown",
+        "unknown key",
+        "'kown'",
+    ),
+    (
+        "string-for-number",
+        ("start", "x"),
+        "1.0",
+        "start.x",
+        "expected a number, found str",
+        "'1.0'",
+    ),
     ("bool-for-number", ("goal", "y"), True, "goal.y", "expected a number, found bool", "True"),
-    ("bool-for-diameter", ("robot_diameter_m",), False, "robot_diameter_m",
-     "expected a number, found bool", "False"),
-    ("obstacles-not-list", ("obstacles",), {"vertices": SQUARE}, "obstacles",
-     "expected a list, found dict", "{'vertices'"),
-    ("vertices-not-list", ("obstacles", 0, "vertices"), "3,3 6,3 6,6", "obstacles[0].vertices",
-     "expected a list of points, found str", "'3,3 6,3 6,6'"),
-    ("point-with-3-numbers", ("obstacles", 0, "vertices", 2), [6.0, 6.0, 0.0],
-     "obstacles[0].vertices[2]", "expected a point [x, y]", "[6.0, 6.0, 0.0]"),
-    ("coordinate-not-number", ("obstacles", 1, "vertices", 3, 1), None,
-     "obstacles[1].vertices[3][1]", "expected a number, found NoneType", "None"),
-    ("known-not-bool", ("obstacles", 0, "known"), "yes", "obstacles[0].known",
-     "expected true or false, found str", "'yes'"),
-    ("known-int-not-bool", ("obstacles", 0, "known"), 1, "obstacles[0].known",
-     "expected true or false, found int", "1"),
-    ("size-3-numbers", ("size_m",), [16.0, 12.0, 3.0], "size_m",
-     "expected the field size [W, H]", "[16.0, 12.0, 3.0]"),
-    ("size-not-positive", ("size_m",), [16.0, 0.0], "size_m[1]", "field size must be positive",
-     "0.0"),
-    ("size-huge", ("size_m",), [1e300, 12.0], "size_m[0]", f"at most {MAX_FIELD_SIZE_M:g} m",
-     "1e+300"),
+    (
+        "bool-for-diameter",
+        ("robot_diameter_m",),
+        False,
+        "robot_diameter_m",
+        "expected a number, found bool",
+        "False",
+    ),
+    (
+        "obstacles-not-list",
+        ("obstacles",),
+        {"vertices": SQUARE},
+        "obstacles",
+        "expected a list, found dict",
+        "{'vertices'",
+    ),
+    (
+        "vertices-not-list",
+        ("obstacles", 0, "vertices"),
+        "3,3 6,3 6,6",
+        "obstacles[0].vertices",
+        "expected a list of points, found str",
+        "'3,3 6,3 6,6'",
+    ),
+    (
+        "point-with-3-numbers",
+        ("obstacles", 0, "vertices", 2),
+        [6.0, 6.0, 0.0],
+        "obstacles[0].vertices[2]",
+        "expected a point [x, y]",
+        "[6.0, 6.0, 0.0]",
+    ),
+    (
+        "coordinate-not-number",
+        ("obstacles", 1, "vertices", 3, 1),
+        None,
+        "obstacles[1].vertices[3][1]",
+        "expected a number, found NoneType",
+        "None",
+    ),
+    (
+        "known-not-bool",
+        ("obstacles", 0, "known"),
+        "yes",
+        "obstacles[0].known",
+        "expected true or false, found str",
+        "'yes'",
+    ),
+    (
+        "known-int-not-bool",
+        ("obstacles", 0, "known"),
+        1,
+        "obstacles[0].known",
+        "expected true or false, found int",
+        "1",
+    ),
+    (
+        "size-3-numbers",
+        ("size_m",),
+        [16.0, 12.0, 3.0],
+        "size_m",
+        "expected the field size [W, H]",
+        "[16.0, 12.0, 3.0]",
+    ),
+    (
+        "size-not-positive",
+        ("size_m",),
+        [16.0, 0.0],
+        "size_m[1]",
+        "field size must be positive",
+        "0.0",
+    ),
+    (
+        "size-huge",
+        ("size_m",),
+        [1e300, 12.0],
+        "size_m[0]",
+        f"at most {MAX_FIELD_SIZE_M:g} m",
+        "1e+300",
+    ),
     ("huge-int", ("start", "x"), 10**400, "start.x", "number is out of range", "1000000"),
-    ("diameter-too-big", ("robot_diameter_m",), 12.0, "robot_diameter_m",
-     "smaller than the field", "12.0"),
-    ("diameter-negative", ("robot_diameter_m",), -0.5, "robot_diameter_m",
-     "at least 0.01 m", "-0.5"),
+    (
+        "diameter-too-big",
+        ("robot_diameter_m",),
+        12.0,
+        "robot_diameter_m",
+        "smaller than the field",
+        "12.0",
+    ),
+    (
+        "diameter-negative",
+        ("robot_diameter_m",),
+        -0.5,
+        "robot_diameter_m",
+        "at least 0.01 m",
+        "-0.5",
+    ),
     ("name-with-space", ("name",), "My Room", "name", "non-empty string", "'My Room'"),
     ("name-empty", ("name",), "", "name", "non-empty string", "''"),
     ("name-not-ascii", ("name",), "Café", "name", "ASCII letters", "'Café'"),
     ("name-not-string", ("name",), 12, "name", "non-empty string", "12"),
-    ("description-not-string", ("description",), ["a"], "description",
-     "expected a string, found list", "['a']"),
-    ("start-not-object", ("start",), [1.0, 1.0, 0.0], "start", "expected an object, found list",
-     "[1.0, 1.0, 0.0]"),
-    ("obstacle-not-object", ("obstacles", 1), U_SHAPE, "obstacles[1]",
-     "expected an object, found list", "[[8.0, 2.0]"),
-    ("two-vertices", ("obstacles", 0, "vertices"), [[3.0, 3.0], [6.0, 3.0]],
-     "obstacles[0].vertices", "at least 3 vertices, found 2", "[[3.0, 3.0], [6.0, 3.0]]"),
-    ("closed-two-vertices", ("obstacles", 0, "vertices"), [[3.0, 3.0], [6.0, 3.0], [3.0, 3.0]],
-     "obstacles[0].vertices", "at least 3 vertices, found 2", "[[3.0, 3.0], [6.0, 3.0], [3.0"),
-    ("bow-tie", ("obstacles", 0, "vertices"), BOW_TIE, "obstacles[0].vertices",
-     "polygon is not simple (Self-intersection", "[[3.0, 3.0], [6.0, 6.0]"),
-    ("collinear", ("obstacles", 0, "vertices"), [[3.0, 3.0], [4.0, 3.0], [5.0, 3.0]],
-     "obstacles[0].vertices", "all vertices lie on one line",
-     "[[3.0, 3.0], [4.0, 3.0], [5.0, 3.0]]"),
-    ("collinear-spike", ("obstacles", 0, "vertices"),
-     [[3.0, 3.0], [6.0, 3.0], [6.0, 6.0], [3.0, 6.0], [3.0, 4.0], [3.0, 5.0]],
-     "obstacles[0].vertices", "vertices 3, 4, 5 are collinear and the outline doubles back "
-     "at vertex 4", "[[3.0, 3.0], [6.0, 3.0]"),
-    ("collinear-spike-at-0", ("obstacles", 0, "vertices"),
-     [[7.0, 3.0], [6.0, 3.0], [6.0, 6.0], [3.0, 6.0], [3.0, 3.0]],
-     "obstacles[0].vertices", "vertices 4, 0, 1 are collinear", "[[7.0, 3.0]"),
-    ("repeated-vertex", ("obstacles", 0, "vertices"),
-     [[3.0, 3.0], [6.0, 3.0], [6.0, 3.0], [6.0, 6.0]], "obstacles[0].vertices[2]",
-     "repeats vertex 1", "[6.0, 3.0]"),
+    (
+        "description-not-string",
+        ("description",),
+        ["a"],
+        "description",
+        "expected a string, found list",
+        "['a']",
+    ),
+    (
+        "start-not-object",
+        ("start",),
+        [1.0, 1.0, 0.0],
+        "start",
+        "expected an object, found list",
+        "[1.0, 1.0, 0.0]",
+    ),
+    (
+        "obstacle-not-object",
+        ("obstacles", 1),
+        U_SHAPE,
+        "obstacles[1]",
+        "expected an object, found list",
+        "[[8.0, 2.0]",
+    ),
+    (
+        "two-vertices",
+        ("obstacles", 0, "vertices"),
+        [[3.0, 3.0], [6.0, 3.0]],
+        "obstacles[0].vertices",
+        "at least 3 vertices, found 2",
+        "[[3.0, 3.0], [6.0, 3.0]]",
+    ),
+    (
+        "closed-two-vertices",
+        ("obstacles", 0, "vertices"),
+        [[3.0, 3.0], [6.0, 3.0], [3.0, 3.0]],
+        "obstacles[0].vertices",
+        "at least 3 vertices, found 2",
+        "[[3.0, 3.0], [6.0, 3.0], [3.0",
+    ),
+    (
+        "bow-tie",
+        ("obstacles", 0, "vertices"),
+        BOW_TIE,
+        "obstacles[0].vertices",
+        "polygon is not simple (Self-intersection",
+        "[[3.0, 3.0], [6.0, 6.0]",
+    ),
+    (
+        "collinear",
+        ("obstacles", 0, "vertices"),
+        [[3.0, 3.0], [4.0, 3.0], [5.0, 3.0]],
+        "obstacles[0].vertices",
+        "all vertices lie on one line",
+        "[[3.0, 3.0], [4.0, 3.0], [5.0, 3.0]]",
+    ),
+    (
+        "collinear-spike",
+        ("obstacles", 0, "vertices"),
+        [[3.0, 3.0], [6.0, 3.0], [6.0, 6.0], [3.0, 6.0], [3.0, 4.0], [3.0, 5.0]],
+        "obstacles[0].vertices",
+        "vertices 3, 4, 5 are collinear and the outline doubles back at vertex 4",
+        "[[3.0, 3.0], [6.0, 3.0]",
+    ),
+    (
+        "collinear-spike-at-0",
+        ("obstacles", 0, "vertices"),
+        [[7.0, 3.0], [6.0, 3.0], [6.0, 6.0], [3.0, 6.0], [3.0, 3.0]],
+        "obstacles[0].vertices",
+        "vertices 4, 0, 1 are collinear",
+        "[[7.0, 3.0]",
+    ),
+    (
+        "repeated-vertex",
+        ("obstacles", 0, "vertices"),
+        [[3.0, 3.0], [6.0, 3.0], [6.0, 3.0], [6.0, 6.0]],
+        "obstacles[0].vertices[2]",
+        "repeats vertex 1",
+        "[6.0, 3.0]",
+    ),
     # y = 13 is inside W = 16 but outside H = 12.
-    ("vertex-out-of-bounds", ("obstacles", 0, "vertices", 2), [6.0, 13.0],
-     "obstacles[0].vertices[2]", "vertex outside the field [0, 16] x [0, 12]", "[6.0, 13.0]"),
-    ("vertex-negative", ("obstacles", 1, "vertices", 0), [-0.5, 2.0],
-     "obstacles[1].vertices[0]", "vertex outside the field", "[-0.5, 2.0]"),
-    ("start-inside-obstacle", ("start",), {"x": 4.5, "y": 4.5, "heading_deg": 0.0}, "start",
-     "start is inside obstacles[0]", "[4.5, 4.5]"),
-    ("start-near-obstacle", ("start",), {"x": 2.9, "y": 4.5, "heading_deg": 0.0}, "start",
-     "start is 0.100 m from obstacles[0], closer than the robot radius 0.25 m", "[2.9, 4.5]"),
-    ("start-on-obstacle-edge", ("start",), {"x": 3.0, "y": 4.5, "heading_deg": 0.0}, "start",
-     "start is 0.000 m from obstacles[0]", "[3.0, 4.5]"),
-    ("goal-inside-obstacle", ("goal",), {"x": 10.0, "y": 2.5}, "goal",
-     "goal is inside obstacles[1]", "[10.0, 2.5]"),
-    ("goal-near-obstacle", ("goal",), {"x": 10.0, "y": 3.1}, "goal",
-     "goal is 0.100 m from obstacles[1], closer than the robot radius 0.25 m", "[10.0, 3.1]"),
-    ("start-near-wall", ("start", "x"), 0.1, "start",
-     "start is closer than the robot radius (0.25 m) to a wall", "[0.1, 1.0]"),
-    ("goal-near-top-wall", ("goal", "y"), 11.9, "goal",
-     "goal is closer than the robot radius (0.25 m) to a wall", "[14.0, 11.9]"),
-    ("goal-outside", ("goal", "x"), 20.0, "goal", "goal is outside the field [0, 16] x [0, 12]",
-     "[20.0, 10.0]"),
-    ("start-outside", ("start", "y"), -1.0, "start",
-     "start is outside the field [0, 16] x [0, 12]", "[1.0, -1.0]"),
-    ("heading-huge", ("start", "heading_deg"), 1e17, "start.heading_deg",
-     "heading must be within [-360, 360] deg", "1e+17"),
-    ("heading-just-beyond", ("start", "heading_deg"), -360.5, "start.heading_deg",
-     "heading must be within [-360, 360] deg", "-360.5"),
-    ("diameter-tiny", ("robot_diameter_m",), 1e-200, "robot_diameter_m",
-     "robot diameter must be at least 0.01 m", "1e-200"),
-    ("diameter-below-minimum", ("robot_diameter_m",), 0.009, "robot_diameter_m",
-     "robot diameter must be at least 0.01 m", "0.009"),
-    ("start-equals-goal", ("goal",), {"x": 1.0, "y": 1.0}, "goal", "goal equals start",
-     "[1.0, 1.0]"),
+    (
+        "vertex-out-of-bounds",
+        ("obstacles", 0, "vertices", 2),
+        [6.0, 13.0],
+        "obstacles[0].vertices[2]",
+        "vertex outside the field [0, 16] x [0, 12]",
+        "[6.0, 13.0]",
+    ),
+    (
+        "vertex-negative",
+        ("obstacles", 1, "vertices", 0),
+        [-0.5, 2.0],
+        "obstacles[1].vertices[0]",
+        "vertex outside the field",
+        "[-0.5, 2.0]",
+    ),
+    (
+        "start-inside-obstacle",
+        ("start",),
+        {"x": 4.5, "y": 4.5, "heading_deg": 0.0},
+        "start",
+        "start is inside obstacles[0]",
+        "[4.5, 4.5]",
+    ),
+    (
+        "start-near-obstacle",
+        ("start",),
+        {"x": 2.9, "y": 4.5, "heading_deg": 0.0},
+        "start",
+        "start is 0.100 m from obstacles[0], closer than the robot radius 0.25 m",
+        "[2.9, 4.5]",
+    ),
+    (
+        "start-on-obstacle-edge",
+        ("start",),
+        {"x": 3.0, "y": 4.5, "heading_deg": 0.0},
+        "start",
+        "start is 0.000 m from obstacles[0]",
+        "[3.0, 4.5]",
+    ),
+    (
+        "goal-inside-obstacle",
+        ("goal",),
+        {"x": 10.0, "y": 2.5},
+        "goal",
+        "goal is inside obstacles[1]",
+        "[10.0, 2.5]",
+    ),
+    (
+        "goal-near-obstacle",
+        ("goal",),
+        {"x": 10.0, "y": 3.1},
+        "goal",
+        "goal is 0.100 m from obstacles[1], closer than the robot radius 0.25 m",
+        "[10.0, 3.1]",
+    ),
+    (
+        "start-near-wall",
+        ("start", "x"),
+        0.1,
+        "start",
+        "start is closer than the robot radius (0.25 m) to a wall",
+        "[0.1, 1.0]",
+    ),
+    (
+        "goal-near-top-wall",
+        ("goal", "y"),
+        11.9,
+        "goal",
+        "goal is closer than the robot radius (0.25 m) to a wall",
+        "[14.0, 11.9]",
+    ),
+    (
+        "goal-outside",
+        ("goal", "x"),
+        20.0,
+        "goal",
+        "goal is outside the field [0, 16] x [0, 12]",
+        "[20.0, 10.0]",
+    ),
+    (
+        "start-outside",
+        ("start", "y"),
+        -1.0,
+        "start",
+        "start is outside the field [0, 16] x [0, 12]",
+        "[1.0, -1.0]",
+    ),
+    (
+        "heading-huge",
+        ("start", "heading_deg"),
+        1e17,
+        "start.heading_deg",
+        "heading must be within [-360, 360] deg",
+        "1e+17",
+    ),
+    (
+        "heading-just-beyond",
+        ("start", "heading_deg"),
+        -360.5,
+        "start.heading_deg",
+        "heading must be within [-360, 360] deg",
+        "-360.5",
+    ),
+    (
+        "diameter-tiny",
+        ("robot_diameter_m",),
+        1e-200,
+        "robot_diameter_m",
+        "robot diameter must be at least 0.01 m",
+        "1e-200",
+    ),
+    (
+        "diameter-below-minimum",
+        ("robot_diameter_m",),
+        0.009,
+        "robot_diameter_m",
+        "robot diameter must be at least 0.01 m",
+        "0.009",
+    ),
+    (
+        "start-equals-goal",
+        ("goal",),
+        {"x": 1.0, "y": 1.0},
+        "goal",
+        "goal equals start",
+        "[1.0, 1.0]",
+    ),
 ]
 
 
-@pytest.mark.parametrize(("path", "value", "field_path", "problem", "shown"),
-                         [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+@pytest.mark.parametrize(
+    ("path", "value", "field_path", "problem", "shown"),
+    [c[1:] for c in CASES],
+    ids=[c[0] for c in CASES],
+)
 def test_invalid_file_raises_workspace_error_with_full_message(
-        tmp_path: Path, path: tuple[Any, ...], value: Any, field_path: str, problem: str,
-        shown: str) -> None:
+    tmp_path: Path, path: tuple[Any, ...], value: Any, field_path: str, problem: str, shown: str
+) -> None:
     file = write(tmp_path, mutate(valid_dict(), path, value))
     err = load_error(file)
     assert_message(err, "Room12.json", field_path, problem, shown)
@@ -228,8 +493,9 @@ def test_wrong_format_tag_is_reported_before_unknown_keys(tmp_path: Path) -> Non
     assert FORMAT_TAG in err.fix
 
 
-@pytest.mark.parametrize(("token", "shown"), [("NaN", "nan"), ("Infinity", "inf"),
-                                              ("-Infinity", "-inf")])
+@pytest.mark.parametrize(
+    ("token", "shown"), [("NaN", "nan"), ("Infinity", "inf"), ("-Infinity", "-inf")]
+)
 def test_non_finite_number_in_file(tmp_path: Path, token: str, shown: str) -> None:
     text = json.dumps(valid_dict()).replace('"heading_deg": 90.0', f'"heading_deg": {token}')
     assert token in text  # Python's json parser accepts these tokens; the loader must not
@@ -244,14 +510,12 @@ def test_non_finite_vertex_in_file(tmp_path: Path) -> None:
     path = tmp_path / "Room12.json"
     path.write_text(text, encoding="utf-8")
     err = load_error(path)
-    assert_message(err, "Room12.json", "obstacles[0].vertices[2][1]", "number is not finite",
-                   "nan")
+    assert_message(err, "Room12.json", "obstacles[0].vertices[2][1]", "number is not finite", "nan")
 
 
 def test_top_level_not_an_object(tmp_path: Path) -> None:
     err = load_error(write(tmp_path, [1, 2, 3]))
-    assert_message(err, "Room12.json", "<top level>", "expected an object, found list",
-                   "[1, 2, 3]")
+    assert_message(err, "Room12.json", "<top level>", "expected an object, found list", "[1, 2, 3]")
 
 
 # ------------------------------------------------------------------ file-level errors
@@ -259,10 +523,11 @@ def test_top_level_not_an_object(tmp_path: Path) -> None:
 
 def test_invalid_json_syntax(tmp_path: Path) -> None:
     path = tmp_path / "Broken.json"
-    path.write_text('{\n  "format": "hvff-workspace/1",\n  "name": "Broken",,\n}\n',
-                    encoding="utf-8")
+    path.write_text(
+        '{\n  "format": "hvff-workspace/1",\n  "name": "Broken",,\n}\n', encoding="utf-8"
+    )
     err = load_error(path)
-    assert_message(err, "Broken.json", "<file>", "not valid JSON", "'\"name\": \"Broken\",,'")
+    assert_message(err, "Broken.json", "<file>", "not valid JSON", '\'"name": "Broken",,\'')
     assert "line 3 column 20" in err.problem
 
 
@@ -271,7 +536,7 @@ def test_invalid_json_on_one_long_line_shows_the_spot(tmp_path: Path) -> None:
     path = tmp_path / "OneLine.json"
     path.write_text(text.replace('"goal":', '"goal"', 1), encoding="utf-8")
     err = load_error(path)
-    assert "\"goal\" {" in str(err.value)
+    assert '"goal" {' in str(err.value)
 
 
 def test_empty_file_is_invalid_json(tmp_path: Path) -> None:
@@ -282,8 +547,9 @@ def test_empty_file_is_invalid_json(tmp_path: Path) -> None:
 
 def test_missing_file_by_str_and_by_path(tmp_path: Path) -> None:
     missing = tmp_path / "Nowhere.json"
-    assert_message(load_error(str(missing)), "Nowhere.json", "<file>", "no such file",
-                   repr(str(missing)))
+    assert_message(
+        load_error(str(missing)), "Nowhere.json", "<file>", "no such file", repr(str(missing))
+    )
     # A Path is a path even without a .json suffix: "no such file", not "unknown name".
     bare = tmp_path / "Nowhere"
     assert_message(load_error(bare), "Nowhere", "<file>", "no such file", repr(str(bare)))
@@ -299,8 +565,9 @@ def test_unknown_shipped_name_lists_the_shipped_names() -> None:
         assert name in err.fix
 
 
-@pytest.mark.parametrize(("typo", "meant"), [("SPSet1", "SPSet01"), ("spset08", "SPSet08"),
-                                             ("Fig2-Utrap", "Fig2-UTrap")])
+@pytest.mark.parametrize(
+    ("typo", "meant"), [("SPSet1", "SPSet01"), ("spset08", "SPSet08"), ("Fig2-Utrap", "Fig2-UTrap")]
+)
 def test_near_miss_of_a_shipped_name_suggests_it(typo: str, meant: str) -> None:
     err = load_error(typo)
     assert_message(err, "<name>", "workspace", "unknown workspace name", repr(typo))
@@ -310,8 +577,11 @@ def test_near_miss_of_a_shipped_name_suggests_it(typo: str, meant: str) -> None:
 
 
 def test_a_vertex_on_a_straight_edge_is_accepted_and_kept() -> None:
-    data = mutate(valid_dict(), ("obstacles", 0, "vertices"),
-                  [[3.0, 3.0], [4.5, 3.0], [6.0, 3.0], [6.0, 6.0], [3.0, 6.0]])
+    data = mutate(
+        valid_dict(),
+        ("obstacles", 0, "vertices"),
+        [[3.0, 3.0], [4.5, 3.0], [6.0, 3.0], [6.0, 6.0], [3.0, 6.0]],
+    )
     ws = Workspace.from_dict(data)
     assert len(ws.obstacles[0].vertices) == 5
     assert ws.obstacles[0].polygon.area == pytest.approx(9.0)
@@ -357,16 +627,15 @@ def test_degenerate_names_are_unknown_names(name: str) -> None:
 def test_directory_as_path(tmp_path: Path) -> None:
     folder = tmp_path / "rooms.json"
     folder.mkdir()
-    assert_message(load_error(folder), "rooms.json", "<file>", "is a directory",
-                   repr(str(folder)))
-    assert_message(load_error(str(tmp_path)), str(tmp_path), "<file>", "is a directory",
-                   repr(str(tmp_path)))
+    assert_message(load_error(folder), "rooms.json", "<file>", "is a directory", repr(str(folder)))
+    assert_message(
+        load_error(str(tmp_path)), str(tmp_path), "<file>", "is a directory", repr(str(tmp_path))
+    )
 
 
 def test_non_utf8_file(tmp_path: Path) -> None:
     path = tmp_path / "Latin1.json"
-    text = json.dumps(valid_dict() | {"description": "Salle d'essai à Québec"},
-                      ensure_ascii=False)
+    text = json.dumps(valid_dict() | {"description": "Salle d'essai à Québec"}, ensure_ascii=False)
     path.write_bytes(text.encode("latin-1"))
     err = load_error(path)
     assert_message(err, "Latin1.json", "<file>", "not UTF-8 text (byte offset", "b'")
@@ -445,8 +714,12 @@ def test_valid_file_loads_with_values(tmp_path: Path) -> None:
     assert ws.unknown_obstacles == (ws.obstacles[1],)
     assert ws.obstacles[0].edges()[-1] == ((3.0, 6.0), (3.0, 3.0))
     assert ws.obstacles[0].polygon.area == pytest.approx(9.0)
-    assert ws.wall_segments() == [((0.0, 0.0), (16.0, 0.0)), ((16.0, 0.0), (16.0, 12.0)),
-                                  ((16.0, 12.0), (0.0, 12.0)), ((0.0, 12.0), (0.0, 0.0))]
+    assert ws.wall_segments() == [
+        ((0.0, 0.0), (16.0, 0.0)),
+        ((16.0, 0.0), (16.0, 12.0)),
+        ((16.0, 12.0), (0.0, 12.0)),
+        ((0.0, 12.0), (0.0, 0.0)),
+    ]
 
 
 def test_str_and_path_give_equal_workspaces(tmp_path: Path) -> None:
@@ -595,8 +868,10 @@ def rectangle_workspaces(draw: st.DrawFn) -> dict[str, Any]:
     margin = r + 1e-6  # so that rounding cannot put a point at less than r from a wall
 
     def free_point() -> tuple[float, float]:
-        return (margin + draw(coordinate) * (width - 2 * margin),
-                margin + draw(coordinate) * (height - 2 * margin))
+        return (
+            margin + draw(coordinate) * (width - 2 * margin),
+            margin + draw(coordinate) * (height - 2 * margin),
+        )
 
     start = free_point()
     goal = free_point()
@@ -608,8 +883,10 @@ def rectangle_workspaces(draw: st.DrawFn) -> dict[str, Any]:
         if x1 - x0 < 1e-3 or y1 - y0 < 1e-3:
             continue
         # Keep only rectangles clear of start and goal by more than the radius (+ margin).
-        if any(math.hypot(max(x0 - px, 0.0, px - x1), max(y0 - py, 0.0, py - y1)) < r + 1e-6
-               for px, py in (start, goal)):
+        if any(
+            math.hypot(max(x0 - px, 0.0, px - x1), max(y0 - py, 0.0, py - y1)) < r + 1e-6
+            for px, py in (start, goal)
+        ):
             continue
         corners = [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
         if draw(st.booleans()):
@@ -621,8 +898,11 @@ def rectangle_workspaces(draw: st.DrawFn) -> dict[str, Any]:
         "description": draw(st.text(max_size=20)),
         "size_m": [width, height],
         "robot_diameter_m": diameter,
-        "start": {"x": start[0], "y": start[1],
-                  "heading_deg": draw(st.floats(min_value=-360.0, max_value=360.0))},
+        "start": {
+            "x": start[0],
+            "y": start[1],
+            "heading_deg": draw(st.floats(min_value=-360.0, max_value=360.0)),
+        },
         "goal": {"x": goal[0], "y": goal[1]},
         "obstacles": obstacles,
     }
@@ -638,14 +918,18 @@ def test_property_rectangle_workspaces_round_trip(data: dict[str, Any]) -> None:
 
 
 json_scalars = st.one_of(
-    st.none(), st.booleans(), st.text(max_size=8),
-    st.integers(), st.integers(min_value=-(10**400), max_value=10**400),
+    st.none(),
+    st.booleans(),
+    st.text(max_size=8),
+    st.integers(),
+    st.integers(min_value=-(10**400), max_value=10**400),
     st.floats(),  # includes nan and +-inf
 )
 json_values = st.recursive(
     json_scalars,
-    lambda inner: st.one_of(st.lists(inner, max_size=4),
-                            st.dictionaries(st.text(max_size=6), inner, max_size=4)),
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=4), st.dictionaries(st.text(max_size=6), inner, max_size=4)
+    ),
     max_leaves=12,
 )
 
@@ -665,13 +949,19 @@ def field_paths(value: Any, prefix: tuple[Any, ...] = ()) -> list[tuple[Any, ...
 BASE_PATHS = field_paths(valid_dict())
 
 
-@settings(max_examples=1000, deadline=None, database=None,
-          suppress_health_check=[HealthCheck.too_slow])
-@given(path=st.sampled_from(BASE_PATHS), op=st.sampled_from(["set", "delete", "add"]),
-       garbage=json_values, key=st.text(max_size=6))
+@settings(
+    max_examples=1000, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow]
+)
+@given(
+    path=st.sampled_from(BASE_PATHS),
+    op=st.sampled_from(["set", "delete", "add"]),
+    garbage=json_values,
+    key=st.text(max_size=6),
+)
 @pytest.mark.slow
 def test_property_garbage_at_any_field_raises_only_workspace_error(
-        path: tuple[Any, ...], op: str, garbage: Any, key: str) -> None:
+    path: tuple[Any, ...], op: str, garbage: Any, key: str
+) -> None:
     data: Any = valid_dict()
     target: Any = data
     for step in path[:-1]:
@@ -688,8 +978,10 @@ def test_property_garbage_at_any_field_raises_only_workspace_error(
         target[path[-1]].append(garbage)
     else:
         target[path[-1]] = [target[path[-1]], garbage]
-    for load in (lambda: Workspace.from_dict(data, source="fuzz.json"),
-                 lambda: Workspace.from_json(json.dumps(data), source="fuzz.json")):
+    for load in (
+        lambda: Workspace.from_dict(data, source="fuzz.json"),
+        lambda: Workspace.from_json(json.dumps(data), source="fuzz.json"),
+    ):
         try:
             ws = load()
         except WorkspaceError as err:

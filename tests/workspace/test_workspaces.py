@@ -24,16 +24,43 @@ from hvff_gym import Workspace, load_workspace, shipped_workspace_names
 from hvff_gym.planning import clusters, cspace, paths, search, traps
 from hvff_gym.planning.grid import BoolGrid, free_grid, point_to_cell
 
-PAPER_WORKSPACES = ("SPSet01", "SPSet02", "SPSet04", "SPSet05", "SPSet06", "SPSet07",
-                    "SPSet08", "Fig2-UTrap", "Fig3a-Star", "Fig3b-TouchingPair")
-TRAPS = ("SPSet02", "SPSet05", "SPSet06", "SPSet07", "SPSet08", "Fig2-UTrap", "Fig3a-Star",
-         "Fig3b-TouchingPair")
+PAPER_WORKSPACES = (
+    "SPSet01",
+    "SPSet02",
+    "SPSet04",
+    "SPSet05",
+    "SPSet06",
+    "SPSet07",
+    "SPSet08",
+    "Fig2-UTrap",
+    "Fig3a-Star",
+    "Fig3b-TouchingPair",
+)
+TRAPS = (
+    "SPSet02",
+    "SPSet05",
+    "SPSet06",
+    "SPSet07",
+    "SPSet08",
+    "Fig2-UTrap",
+    "Fig3a-Star",
+    "Fig3b-TouchingPair",
+)
 Y_MONOTONE_EXISTS = ("SPSet01", "SPSet04")
 NO_Y_MONOTONE = ("SPSet02", "SPSet05", "SPSet06", "SPSet07", "SPSet08")
 NO_X_MONOTONE = ("SPSet07", "SPSet08")
-FIGURE = {"SPSet01": "Fig. 5a", "SPSet02": "Fig. 6a", "SPSet04": "Fig. 7a", "SPSet05": "Fig. 8a",
-          "SPSet06": "Fig. 9a", "SPSet07": "Fig. 10a", "SPSet08": "Fig. 11a",
-          "Fig2-UTrap": "Fig. 2", "Fig3a-Star": "Fig. 3a", "Fig3b-TouchingPair": "Fig. 3b"}
+FIGURE = {
+    "SPSet01": "Fig. 5a",
+    "SPSet02": "Fig. 6a",
+    "SPSet04": "Fig. 7a",
+    "SPSet05": "Fig. 8a",
+    "SPSet06": "Fig. 9a",
+    "SPSet07": "Fig. 10a",
+    "SPSet08": "Fig. 11a",
+    "Fig2-UTrap": "Fig. 2",
+    "Fig3a-Star": "Fig. 3a",
+    "Fig3b-TouchingPair": "Fig. 3b",
+}
 
 
 def _ends(ws: Workspace) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -44,9 +71,11 @@ def _exists(ws: Workspace, monotone: search.Monotone = None, **kwargs: Any) -> b
     return search.path_exists(ws.scene(), *_ends(ws), monotone, **kwargs)
 
 
-def _path(ws: Workspace, monotone: search.Monotone = None,
-          **kwargs: Any) -> list[tuple[float, float]] | None:
+def _path(
+    ws: Workspace, monotone: search.Monotone = None, **kwargs: Any
+) -> list[tuple[float, float]] | None:
     return search.shortest_path(ws.scene(), *_ends(ws), monotone, **kwargs)
+
 
 PASSAGE_MARGIN_M = 0.25
 """Extra clearance that turns the 0.5 m robot into a 1.0 m wide envelope [m]."""
@@ -62,8 +91,9 @@ def _jittered_starts(ws: Workspace) -> list[tuple[float, float]]:
     pts = [(ws.start.x, ws.start.y)]
     for k in range(8):
         a = k * math.pi / 4
-        pts.append((ws.start.x + START_JITTER_M * math.cos(a),
-                    ws.start.y + START_JITTER_M * math.sin(a)))
+        pts.append(
+            (ws.start.x + START_JITTER_M * math.cos(a), ws.start.y + START_JITTER_M * math.sin(a))
+        )
     return pts
 
 
@@ -73,13 +103,19 @@ def _toward_goal(ws: Workspace, axis: Literal["x", "y"]) -> Literal["+x", "-x", 
     return "+y" if ws.goal.y >= ws.start.y else "-y"
 
 
-def _monotone_exists(ws: Workspace, grid: BoolGrid,
-                     monotone: Literal["+x", "-x", "+y", "-y"],
-                     start: tuple[float, float]) -> bool:
+def _monotone_exists(
+    ws: Workspace,
+    grid: BoolGrid,
+    monotone: Literal["+x", "-x", "+y", "-y"],
+    start: tuple[float, float],
+) -> bool:
     shape = (int(grid.shape[0]), int(grid.shape[1]))
-    return search.cells_connected(grid, point_to_cell(start, CELL_M, shape),
-                                  point_to_cell((ws.goal.x, ws.goal.y), CELL_M, shape),
-                                  monotone)
+    return search.cells_connected(
+        grid,
+        point_to_cell(start, CELL_M, shape),
+        point_to_cell((ws.goal.x, ws.goal.y), CELL_M, shape),
+        monotone,
+    )
 
 
 def test_the_paper_workspaces_are_shipped() -> None:
@@ -116,8 +152,7 @@ def test_solvable_through_passages_at_least_one_metre_wide(name: str) -> None:
     ws = load_workspace(name)
     # Under-approximated free space for a 1.0 m envelope: the path found is certain.
     assert _exists(ws, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M, approx="under")
-    path = _path(ws, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M,
-                                   approx="under")
+    path = _path(ws, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M, approx="under")
     assert path is not None
     straight = math.dist((ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y))
     assert straight <= paths.path_length(path) < 3.0 * straight
@@ -134,8 +169,7 @@ def test_a_y_monotone_path_exists(name: str) -> None:
     grid = free_grid(ws.scene(), CELL_M, approx="under")
     for start in _jittered_starts(ws):
         assert _monotone_exists(ws, grid, mono, start), start
-    assert _exists(ws, mono, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M,
-                                approx="under")
+    assert _exists(ws, mono, cell_m=CELL_M, margin_m=PASSAGE_MARGIN_M, approx="under")
     path = _path(ws, mono, cell_m=0.1, approx="under")
     assert path is not None
     ys = [p[1] for p in path[1:-1]]
@@ -181,7 +215,7 @@ def test_spset01_is_cluttered_with_small_convex_obstacles_and_wide_passages() ->
         assert p.area <= 2.5
     found = clusters.obstacle_clusters(ws.scene().obstacles)
     assert [idx for _, idx in found] == [(i,) for i in range(len(polys))]
-    assert min(a.distance(b) for i, a in enumerate(polys) for b in polys[i + 1:]) >= 1.0
+    assert min(a.distance(b) for i, a in enumerate(polys) for b in polys[i + 1 :]) >= 1.0
 
 
 @pytest.mark.parametrize("name", PAPER_WORKSPACES)
@@ -189,7 +223,7 @@ def test_no_passage_between_separate_obstacles_is_narrower_than_one_metre(name: 
     ws = load_workspace(name)
     solids = [poly for poly, _ in clusters.obstacle_clusters(ws.scene().obstacles)]
     walls = [LineString(seg) for seg in ws.wall_segments()]
-    gaps = [a.distance(b) for i, a in enumerate(solids) for b in solids[i + 1:]]
+    gaps = [a.distance(b) for i, a in enumerate(solids) for b in solids[i + 1 :]]
     gaps += [c.distance(w) for c in solids for w in walls]
     assert min(g for g in gaps if g > 1e-9) >= 1.0
 
@@ -206,8 +240,9 @@ def test_line_of_sight_is_blocked_by_a_deep_concave_trap(name: str) -> None:
     assert trap is not None
     # Driving straight, the robot goes well into the concavity before it touches anything.
     assert trap.travel_in_pocket_m >= 1.5
-    assert cspace.clearance_m(ws.scene(), trap.contact_xy) == pytest.approx(ws.robot_radius_m,
-                                                                          abs=1e-6)
+    assert cspace.clearance_m(ws.scene(), trap.contact_xy) == pytest.approx(
+        ws.robot_radius_m, abs=1e-6
+    )
 
 
 @pytest.mark.parametrize("name", ("SPSet07", "SPSet08"))
@@ -215,8 +250,11 @@ def test_goal_sits_in_a_pocket_facing_away_from_the_start(name: str) -> None:
     ws = load_workspace(name)
     g = Point(ws.goal.x, ws.goal.y)
     s = (ws.start.x, ws.start.y)
-    pockets = [(poly, idx) for poly, idx in clusters.obstacle_clusters(ws.scene().obstacles)
-               if poly.convex_hull.contains(g)]
+    pockets = [
+        (poly, idx)
+        for poly, idx in clusters.obstacle_clusters(ws.scene().obstacles)
+        if poly.convex_hull.contains(g)
+    ]
     assert len(pockets) == 1
     poly, _ = pockets[0]
     # The pocket's back wall lies between start and goal: its opening faces away.

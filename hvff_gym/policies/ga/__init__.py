@@ -21,7 +21,23 @@ from hvff_gym.policies.ga.grid import PlanningGrid, planning_grid
 from hvff_gym.policies.ga.policy import GAPolicy, GeislerGAPolicy, SedighiGAPolicy
 from hvff_gym.policies.ga.sedighi import SedighiParams, plan_sedighi
 
-__all__ = ["Encoding", "Evolution", "GAPolicy", "GAResult", "GASizes", "GeislerGAPolicy",
-           "GeislerParams", "Pairing", "PlanningGrid", "SedighiGAPolicy", "SedighiParams",
-           "check_ga_sizes", "evolve", "monotone_path_exists", "plan_geisler", "plan_sedighi",
-           "planning_grid", "tournament"]
+__all__ = [
+    "Encoding",
+    "Evolution",
+    "GAPolicy",
+    "GAResult",
+    "GASizes",
+    "GeislerGAPolicy",
+    "GeislerParams",
+    "Pairing",
+    "PlanningGrid",
+    "SedighiGAPolicy",
+    "SedighiParams",
+    "check_ga_sizes",
+    "evolve",
+    "monotone_path_exists",
+    "plan_geisler",
+    "plan_sedighi",
+    "planning_grid",
+    "tournament",
+]

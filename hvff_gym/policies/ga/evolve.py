@@ -42,8 +42,14 @@ for every child's first parent, then one for every second parent (Geisler's orde
 _PAIRINGS: tuple[Pairing, ...] = ("halves", "interleaved")
 
 
-def check_ga_sizes(params: object, population_size: int, generations: int,
-                   stall_generations: int, tournament_size: int, elite: int) -> None:
+def check_ga_sizes(
+    params: object,
+    population_size: int,
+    generations: int,
+    stall_generations: int,
+    tournament_size: int,
+    elite: int,
+) -> None:
     """Validate the counts every GA's parameters share; the message names ``params``' class.
 
     Raises:
@@ -51,11 +57,14 @@ def check_ga_sizes(params: object, population_size: int, generations: int,
     """
     name = type(params).__name__
     if population_size < 4 or generations < 1 or stall_generations < 1:
-        raise ValueError(f"{name}: population_size >= 4, generations >= 1 and "
-                         f"stall_generations >= 1 needed, got {params}")
+        raise ValueError(
+            f"{name}: population_size >= 4, generations >= 1 and "
+            f"stall_generations >= 1 needed, got {params}"
+        )
     if not 1 <= tournament_size <= population_size:
-        raise ValueError(f"{name}: tournament_size must be in [1, population_size], got "
-                         f"{tournament_size}")
+        raise ValueError(
+            f"{name}: tournament_size must be in [1, population_size], got {tournament_size}"
+        )
     if not 0 <= elite < population_size:
         raise ValueError(f"{name}: elite must be in [0, population_size), got {elite}")
 
@@ -102,14 +111,20 @@ class Encoding(Protocol[Population]):
         number of blocked cells (0: feasible)."""
         ...
 
-    def breed(self, rng: np.random.Generator, population: Population, first: np.ndarray,
-              second: np.ndarray) -> Population:
+    def breed(
+        self,
+        rng: np.random.Generator,
+        population: Population,
+        first: np.ndarray,
+        second: np.ndarray,
+    ) -> Population:
         """The children of parents ``first[k]`` and ``second[k]`` (indices into
         ``population``), one per pair; ``population`` itself must not change."""
         ...
 
-    def survivors(self, population: Population, elite: np.ndarray,
-                  children: Population) -> Population:
+    def survivors(
+        self, population: Population, elite: np.ndarray, children: Population
+    ) -> Population:
         """The next population: ``population[elite]`` (best first), then ``children``."""
         ...
 
@@ -160,8 +175,9 @@ def tournament(rng: np.random.Generator, costs: np.ndarray, k: int, count: int) 
     return draws[np.arange(count), np.argmin(costs[draws], axis=1)]
 
 
-def _parents(rng: np.random.Generator, costs: np.ndarray, k: int, n_child: int,
-             pairing: Pairing) -> tuple[np.ndarray, np.ndarray]:
+def _parents(
+    rng: np.random.Generator, costs: np.ndarray, k: int, n_child: int, pairing: Pairing
+) -> tuple[np.ndarray, np.ndarray]:
     """The first and second parents of ``n_child`` children (see :data:`Pairing`)."""
     if pairing == "halves":
         first = tournament(rng, costs, k, n_child)
@@ -170,8 +186,12 @@ def _parents(rng: np.random.Generator, costs: np.ndarray, k: int, n_child: int,
     return winners[0::2], winners[1::2]
 
 
-def evolve(encoding: Encoding[Population], rng: np.random.Generator, sizes: GASizes,
-           pairing: Pairing = "halves") -> Evolution[Population]:
+def evolve(
+    encoding: Encoding[Population],
+    rng: np.random.Generator,
+    sizes: GASizes,
+    pairing: Pairing = "halves",
+) -> Evolution[Population]:
     """Run a GA (see the module docstring) and return its last population.
 
     Args:
@@ -193,7 +213,7 @@ def evolve(encoding: Encoding[Population], rng: np.random.Generator, sizes: GASi
         order = np.argsort(costs, kind="stable")
         first, second = _parents(rng, costs, sizes.tournament_size, n_child, pairing)
         children = encoding.breed(rng, population, first, second)
-        population = encoding.survivors(population, order[:sizes.elite], children)
+        population = encoding.survivors(population, order[: sizes.elite], children)
         costs, blocked = encoding.evaluate(population)
         current = float(costs.min())
         if current < best_cost - 1e-9:
@@ -202,5 +222,4 @@ def evolve(encoding: Encoding[Population], rng: np.random.Generator, sizes: GASi
             stall += 1
         if stall >= sizes.stall_generations and blocked[int(np.argmin(costs))] == 0:
             break
-    return Evolution(population=population, costs=costs, blocked=blocked,
-                     generations_run=gen)
+    return Evolution(population=population, costs=costs, blocked=blocked, generations_run=gen)

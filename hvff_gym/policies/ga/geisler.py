@@ -64,12 +64,19 @@ class GeislerParams:
     blocked_penalty: float = 100.0
 
     def __post_init__(self) -> None:
-        check_ga_sizes(self, self.population_size, self.generations, self.stall_generations,
-                       self.tournament_size, self.elite)
+        check_ga_sizes(
+            self,
+            self.population_size,
+            self.generations,
+            self.stall_generations,
+            self.tournament_size,
+            self.elite,
+        )
         for name in ("crossover_rate", "mutation_rate", "shift_fraction", "line_fraction"):
             if not 0.0 <= getattr(self, name) <= 1.0:
-                raise ValueError(f"GeislerParams: {name} must be in [0, 1], got "
-                                 f"{getattr(self, name)!r}")
+                raise ValueError(
+                    f"GeislerParams: {name} must be in [0, 1], got {getattr(self, name)!r}"
+                )
 
 
 def monotone_path_exists(grid: PlanningGrid, start: Cell, goal: Cell) -> bool:
@@ -108,8 +115,9 @@ def monotone_path_exists(grid: PlanningGrid, start: Cell, goal: Cell) -> bool:
     return bool(reach[goal[1]])
 
 
-def _costs(genes: np.ndarray, rows: np.ndarray, grid: PlanningGrid,
-           penalty: float) -> tuple[np.ndarray, np.ndarray]:
+def _costs(
+    genes: np.ndarray, rows: np.ndarray, grid: PlanningGrid, penalty: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Fitness and blocked-cell count of every chromosome ``(P, n)``."""
     cum = grid.blocked_cumsum
     lo = np.minimum(genes[:, :-1], genes[:, 1:])
@@ -121,8 +129,15 @@ def _costs(genes: np.ndarray, rows: np.ndarray, grid: PlanningGrid,
     return penalty * blocked + length, blocked
 
 
-def _initial(rng: np.random.Generator, n_pop: int, rows: np.ndarray, c0: int, c1: int,
-             grid: PlanningGrid, params: GeislerParams) -> np.ndarray:
+def _initial(
+    rng: np.random.Generator,
+    n_pop: int,
+    rows: np.ndarray,
+    c0: int,
+    c1: int,
+    grid: PlanningGrid,
+    params: GeislerParams,
+) -> np.ndarray:
     n, cols = rows.shape[0], grid.shape[1]
     genes = np.empty((n_pop, n), dtype=np.int64)
     n_line = round(params.line_fraction * n_pop)
@@ -143,22 +158,23 @@ class _GeislerEncoding:
     """Geisler and Manikas's encoding as an :class:`~hvff_gym.policies.ga.evolve.Encoding`:
     a population is a ``(P, n)`` array of columns, one gene per row of ``rows``."""
 
-    def __init__(self, grid: PlanningGrid, rows: np.ndarray, c0: int, c1: int,
-                 p: GeislerParams) -> None:
+    def __init__(
+        self, grid: PlanningGrid, rows: np.ndarray, c0: int, c1: int, p: GeislerParams
+    ) -> None:
         self.grid, self.rows, self.c0, self.c1, self.p = grid, rows, c0, c1, p
         self.free_options = [np.flatnonzero(grid.free[r]) for r in rows.tolist()]
 
     def initial(self, rng: np.random.Generator) -> np.ndarray:
         """Noisy straight lines and random free columns (:func:`_initial`)."""
-        return _initial(rng, self.p.population_size, self.rows, self.c0, self.c1, self.grid,
-                        self.p)
+        return _initial(rng, self.p.population_size, self.rows, self.c0, self.c1, self.grid, self.p)
 
     def evaluate(self, genes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Fitness and blocked cells of every chromosome (:func:`_costs`)."""
         return _costs(genes, self.rows, self.grid, self.p.blocked_penalty)
 
-    def breed(self, rng: np.random.Generator, genes: np.ndarray, first: np.ndarray,
-              second: np.ndarray) -> np.ndarray:
+    def breed(
+        self, rng: np.random.Generator, genes: np.ndarray, first: np.ndarray, second: np.ndarray
+    ) -> np.ndarray:
         """One-point crossover and per-gene mutation (shift or random free column)."""
         p, free_options = self.p, self.free_options
         n, cols = self.rows.shape[0], self.grid.shape[1]
@@ -187,8 +203,13 @@ class _GeislerEncoding:
         return np.concatenate([genes[elite].copy(), kids])
 
 
-def plan_geisler(grid: PlanningGrid, start: Cell, goal: Cell, rng: np.random.Generator,
-                 params: GeislerParams | None = None) -> GAResult:
+def plan_geisler(
+    grid: PlanningGrid,
+    start: Cell,
+    goal: Cell,
+    rng: np.random.Generator,
+    params: GeislerParams | None = None,
+) -> GAResult:
     """Run Geisler and Manikas's GA from cell ``start`` to cell ``goal``.
 
     Args:
@@ -203,8 +224,12 @@ def plan_geisler(grid: PlanningGrid, start: Cell, goal: Cell, rng: np.random.Gen
     rows = np.arange(start[0], goal[0] + step, step, dtype=np.int64)
     run = evolve(_GeislerEncoding(grid, rows, start[1], goal[1], p), rng, p, pairing="halves")
     b = run.best
-    return GAResult(cells=decode(run.population[b], rows), feasible=bool(run.blocked[b] == 0),
-                    cost=float(run.costs[b]), generations_run=run.generations_run)
+    return GAResult(
+        cells=decode(run.population[b], rows),
+        feasible=bool(run.blocked[b] == 0),
+        cost=float(run.costs[b]),
+        generations_run=run.generations_run,
+    )
 
 
 def decode(genes: np.ndarray, rows: np.ndarray) -> list[Cell]:

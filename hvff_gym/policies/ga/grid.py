@@ -101,15 +101,18 @@ class PlanningGrid:
 
 def _check(cell_m: float, margin_m: float) -> None:
     if not (isinstance(cell_m, (int, float)) and math.isfinite(cell_m) and 0.0 < cell_m <= 2.0):
-        raise ValueError(f"GA grid: cell_m must be in (0, 2] m, got {cell_m!r}; use e.g. "
-                         f"{DEFAULT_CELL_M} (or 1.0 for the original papers' 16 x 16 grid)")
+        raise ValueError(
+            f"GA grid: cell_m must be in (0, 2] m, got {cell_m!r}; use e.g. "
+            f"{DEFAULT_CELL_M} (or 1.0 for the original papers' 16 x 16 grid)"
+        )
     if not (isinstance(margin_m, (int, float)) and math.isfinite(margin_m) and margin_m >= 0.0):
         raise ValueError(f"GA grid: margin_m must be a finite number >= 0, got {margin_m!r}")
 
 
 @functools.lru_cache(maxsize=32)
-def planning_grid(known_map: KnownMap, cell_m: float = DEFAULT_CELL_M,
-                  margin_m: float = DEFAULT_MARGIN_M) -> PlanningGrid:
+def planning_grid(
+    known_map: KnownMap, cell_m: float = DEFAULT_CELL_M, margin_m: float = DEFAULT_MARGIN_M
+) -> PlanningGrid:
     """The occupancy grid of ``known_map`` (cached per map, cell and margin).
 
     Raises:
@@ -123,5 +126,10 @@ def planning_grid(known_map: KnownMap, cell_m: float = DEFAULT_CELL_M,
     free_cells = np.argwhere(free).astype(np.int64)
     for a in (free, cumsum, free_cells):
         a.flags.writeable = False
-    return PlanningGrid(free=free, cell_m=float(cell_m), margin_m=float(margin_m),
-                        blocked_cumsum=cumsum, free_cells=free_cells)
+    return PlanningGrid(
+        free=free,
+        cell_m=float(cell_m),
+        margin_m=float(margin_m),
+        blocked_cumsum=cumsum,
+        free_cells=free_cells,
+    )

@@ -49,13 +49,19 @@ class GAPolicy(ScriptedPolicy):
 
     name = "ga"
 
-    def __init__(self, known_map: KnownMap, *, cell_m: float = DEFAULT_CELL_M,
-                 margin_m: float = DEFAULT_MARGIN_M,
-                 tracker_params: PurePursuitParams | None = None) -> None:
+    def __init__(
+        self,
+        known_map: KnownMap,
+        *,
+        cell_m: float = DEFAULT_CELL_M,
+        margin_m: float = DEFAULT_MARGIN_M,
+        tracker_params: PurePursuitParams | None = None,
+    ) -> None:
         super().__init__(known_map)
         self.grid: PlanningGrid = planning_grid(known_map, float(cell_m), float(margin_m))
-        self.tracker = PurePursuitTracker(known_map.drive, known_map.robot_diameter_m,
-                                          tracker_params)
+        self.tracker = PurePursuitTracker(
+            known_map.drive, known_map.robot_diameter_m, tracker_params
+        )
         self._seed = 0
         self.plan_feasible = False
         """Whether the last GA run found a feasible path."""
@@ -73,9 +79,12 @@ class GAPolicy(ScriptedPolicy):
 
         Seeds the next GA run (None means 0); kept for one release.
         """
-        warnings.warn(f"{type(self).__name__}.seed(s) is deprecated: seed the GA run "
-                      f"through reset(observation, info, seed=s)", DeprecationWarning,
-                      stacklevel=2)
+        warnings.warn(
+            f"{type(self).__name__}.seed(s) is deprecated: seed the GA run "
+            f"through reset(observation, info, seed=s)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
         self._seed = 0 if seed is None else int(seed)
 
     def _run(self, start: Cell, goal: Cell, rng: np.random.Generator) -> GAResult:
@@ -124,8 +133,10 @@ class GAPolicy(ScriptedPolicy):
         """Overlay: the planned path (green), or a note that the GA found none."""
         if self.planned_path.shape[0] >= 2:
             canvas.polyline(self.planned_path, (0, 158, 115, 130), 5)
-        text = (f"{self.name}: {'path' if self.plan_feasible else 'NO feasible path'} after "
-                f"{self.generations_run} generations")
+        text = (
+            f"{self.name}: {'path' if self.plan_feasible else 'NO feasible path'} after "
+            f"{self.generations_run} generations"
+        )
         canvas.text((0.2, self.known_map.size_m[1] - 0.2), text, (0, 0, 0), 16)
 
 
@@ -140,8 +151,9 @@ class GeislerGAPolicy(GAPolicy):
 
     name = "ga-geisler"
 
-    def __init__(self, known_map: KnownMap, params: GeislerParams | None = None,
-                 **kwargs: Any) -> None:
+    def __init__(
+        self, known_map: KnownMap, params: GeislerParams | None = None, **kwargs: Any
+    ) -> None:
         super().__init__(known_map, **kwargs)
         self.params = params or GeislerParams()
 
@@ -160,8 +172,9 @@ class SedighiGAPolicy(GAPolicy):
 
     name = "ga-sedighi"
 
-    def __init__(self, known_map: KnownMap, params: SedighiParams | None = None,
-                 **kwargs: Any) -> None:
+    def __init__(
+        self, known_map: KnownMap, params: SedighiParams | None = None, **kwargs: Any
+    ) -> None:
         super().__init__(known_map, **kwargs)
         self.params = params or SedighiParams()
 

@@ -84,16 +84,31 @@ class SedighiParams:
     turn_threshold_rad: float = 0.1
 
     def __post_init__(self) -> None:
-        check_ga_sizes(self, self.population_size, self.generations, self.stall_generations,
-                       self.tournament_size, self.elite)
+        check_ga_sizes(
+            self,
+            self.population_size,
+            self.generations,
+            self.stall_generations,
+            self.tournament_size,
+            self.elite,
+        )
         if not 0 <= self.max_initial_vias <= self.max_vias:
-            raise ValueError(f"SedighiParams: need 0 <= max_initial_vias <= max_vias, got "
-                             f"{self.max_initial_vias} and {self.max_vias}")
-        for name in ("crossover_rate", "move_rate", "insert_rate", "delete_rate", "repair_rate",
-                     "walk_fraction"):
+            raise ValueError(
+                f"SedighiParams: need 0 <= max_initial_vias <= max_vias, got "
+                f"{self.max_initial_vias} and {self.max_vias}"
+            )
+        for name in (
+            "crossover_rate",
+            "move_rate",
+            "insert_rate",
+            "delete_rate",
+            "repair_rate",
+            "walk_fraction",
+        ):
             if not 0.0 <= getattr(self, name) <= 1.0:
-                raise ValueError(f"SedighiParams: {name} must be in [0, 1], got "
-                                 f"{getattr(self, name)!r}")
+                raise ValueError(
+                    f"SedighiParams: {name} must be in [0, 1], got {getattr(self, name)!r}"
+                )
 
 
 Chromosome = tuple[Cell, ...]
@@ -141,8 +156,9 @@ def _random_free(rng: np.random.Generator, grid: PlanningGrid) -> Cell:
     return (r, c)
 
 
-def _near_free(rng: np.random.Generator, grid: PlanningGrid, centre: tuple[float, float],
-               radius: float) -> Cell:
+def _near_free(
+    rng: np.random.Generator, grid: PlanningGrid, centre: tuple[float, float], radius: float
+) -> Cell:
     """A random free cell within ``radius`` cells (per axis) of ``centre``, else any."""
     rows, cols = grid.shape
     for _ in range(8):
@@ -171,8 +187,9 @@ def _walk(rng: np.random.Generator, ev: _Evaluator, p: SedighiParams) -> Chromos
     return tuple(vias)
 
 
-def _mutate(rng: np.random.Generator, vias: list[Cell], ev: _Evaluator,
-            p: SedighiParams) -> list[Cell]:
+def _mutate(
+    rng: np.random.Generator, vias: list[Cell], ev: _Evaluator, p: SedighiParams
+) -> list[Cell]:
     grid = ev.grid
     if vias and rng.random() < p.move_rate:
         i = int(rng.integers(len(vias)))
@@ -205,8 +222,10 @@ class _SedighiEncoding:
         p, ev, grid = self.p, self.ev, self.grid
         n_walk = round(p.walk_fraction * p.population_size)
         pop: list[Chromosome] = [_walk(rng, ev, p) for _ in range(n_walk)]
-        pop += [tuple(_random_free(rng, grid) for _ in range(int(rng.integers(
-            p.max_initial_vias + 1)))) for _ in range(p.population_size - n_walk)]
+        pop += [
+            tuple(_random_free(rng, grid) for _ in range(int(rng.integers(p.max_initial_vias + 1))))
+            for _ in range(p.population_size - n_walk)
+        ]
         return pop
 
     def evaluate(self, pop: list[Chromosome]) -> tuple[np.ndarray, np.ndarray]:
@@ -214,30 +233,38 @@ class _SedighiEncoding:
         scored = [self.ev.cost(c) for c in pop]
         return np.array([s[0] for s in scored]), np.array([s[1] for s in scored])
 
-    def breed(self, rng: np.random.Generator, pop: list[Chromosome], first: np.ndarray,
-              second: np.ndarray) -> list[Chromosome]:
+    def breed(
+        self, rng: np.random.Generator, pop: list[Chromosome], first: np.ndarray, second: np.ndarray
+    ) -> list[Chromosome]:
         """Cut-and-splice crossover of the via lists, then :func:`_mutate`."""
         p, ev = self.p, self.ev
         kids: list[Chromosome] = []
         for k in range(first.shape[0]):
             a, b = pop[int(first[k])], pop[int(second[k])]
             if rng.random() < p.crossover_rate:
-                child = list(a[:int(rng.integers(len(a) + 1))]) + list(
-                    b[int(rng.integers(len(b) + 1)):])
+                child = list(a[: int(rng.integers(len(a) + 1))]) + list(
+                    b[int(rng.integers(len(b) + 1)) :]
+                )
             else:
                 child = list(a)
-            child = _mutate(rng, child, ev, p)[:p.max_vias]
+            child = _mutate(rng, child, ev, p)[: p.max_vias]
             kids.append(tuple(child))
         return kids
 
-    def survivors(self, pop: list[Chromosome], elite: np.ndarray,
-                  kids: list[Chromosome]) -> list[Chromosome]:
+    def survivors(
+        self, pop: list[Chromosome], elite: np.ndarray, kids: list[Chromosome]
+    ) -> list[Chromosome]:
         """The elite's chromosomes, then the children."""
         return [pop[int(i)] for i in elite] + kids
 
 
-def plan_sedighi(grid: PlanningGrid, start: Cell, goal: Cell, rng: np.random.Generator,
-                 params: SedighiParams | None = None) -> GAResult:
+def plan_sedighi(
+    grid: PlanningGrid,
+    start: Cell,
+    goal: Cell,
+    rng: np.random.Generator,
+    params: SedighiParams | None = None,
+) -> GAResult:
     """Run the via-point GA from cell ``start`` to cell ``goal``.
 
     Args:
@@ -248,12 +275,15 @@ def plan_sedighi(grid: PlanningGrid, start: Cell, goal: Cell, rng: np.random.Gen
         params: GA parameters (:class:`SedighiParams` defaults if None).
     """
     p = params or SedighiParams()
-    run = evolve(_SedighiEncoding(_Evaluator(grid, start, goal, p)), rng, p,
-                 pairing="interleaved")
+    run = evolve(_SedighiEncoding(_Evaluator(grid, start, goal, p)), rng, p, pairing="interleaved")
     b = run.best
     cells = [start]
     for c in (*run.population[b], goal):
         if c != cells[-1]:
             cells.append(c)
-    return GAResult(cells=cells, feasible=bool(run.blocked[b] == 0), cost=float(run.costs[b]),
-                    generations_run=run.generations_run)
+    return GAResult(
+        cells=cells,
+        feasible=bool(run.blocked[b] == 0),
+        cost=float(run.costs[b]),
+        generations_run=run.generations_run,
+    )

@@ -79,14 +79,17 @@ class HVFFExtensions:
         for name in ("stall_s", "stall_progress_m"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"HVFFExtensions.{name} must be a finite number > 0, got "
-                                 f"{value!r}")
+                raise ValueError(
+                    f"HVFFExtensions.{name} must be a finite number > 0, got {value!r}"
+                )
         if self.opening_lead_m is not None and not self.opening_lead_m > 0:
-            raise ValueError(f"HVFFExtensions.opening_lead_m must be > 0 or None, got "
-                             f"{self.opening_lead_m!r}")
+            raise ValueError(
+                f"HVFFExtensions.opening_lead_m must be > 0 or None, got {self.opening_lead_m!r}"
+            )
         if not (isinstance(self.max_replans, int) and self.max_replans >= 0):
-            raise ValueError(f"HVFFExtensions.max_replans must be an int >= 0, got "
-                             f"{self.max_replans!r}")
+            raise ValueError(
+                f"HVFFExtensions.max_replans must be an int >= 0, got {self.max_replans!r}"
+            )
 
 
 class HVFFPolicy(HVFFLiteralPolicy):
@@ -104,12 +107,18 @@ class HVFFPolicy(HVFFLiteralPolicy):
 
     name = "hvff"
 
-    def __init__(self, known_map: KnownMap, params: HVFFParams | None = None,
-                 extensions: HVFFExtensions | None = None) -> None:
+    def __init__(
+        self,
+        known_map: KnownMap,
+        params: HVFFParams | None = None,
+        extensions: HVFFExtensions | None = None,
+    ) -> None:
         self.ext = extensions if extensions is not None else HVFFExtensions()
         if not isinstance(self.ext, HVFFExtensions):
-            raise TypeError(f"HVFFPolicy(extensions=...) must be an HVFFExtensions, got "
-                            f"{type(self.ext).__name__}")
+            raise TypeError(
+                f"HVFFPolicy(extensions=...) must be an HVFFExtensions, got "
+                f"{type(self.ext).__name__}"
+            )
         super().__init__(known_map, params)
         self.survey = GridSurvey(known_map)
         r = known_map.robot_radius_m
@@ -118,11 +127,14 @@ class HVFFPolicy(HVFFLiteralPolicy):
         # that no leg threads a gap VFF's repulsion will not let it through (a corner gap of
         # a U of separate bars); the literal graphs (legs at the radius) are the fallback.
         d = self.graph.clearance_m
-        self.chain_graphs = [VisibilityGraph(polys, known_map.size_m, r + m,
-                                             clearance_m=max(d, r + m))
-                             for m in (SURVEY_MARGIN_M, 0.5 * SURVEY_MARGIN_M)]
-        self.chain_graphs += [self.graph, VisibilityGraph.from_scene(known_map.scene(),
-                                                                     clearance_m=r)]
+        self.chain_graphs = [
+            VisibilityGraph(polys, known_map.size_m, r + m, clearance_m=max(d, r + m))
+            for m in (SURVEY_MARGIN_M, 0.5 * SURVEY_MARGIN_M)
+        ]
+        self.chain_graphs += [
+            self.graph,
+            VisibilityGraph.from_scene(known_map.scene(), clearance_m=r),
+        ]
         passable = 2.0 * (r + SURVEY_MARGIN_M)
         self.passable_openings = tuple(o for o in self.openings if o.width_m >= passable)
         dt = known_map.drive.control_dt_s
@@ -155,8 +167,9 @@ class HVFFPolicy(HVFFLiteralPolicy):
             return None
         return [(float(x), float(y)) for x, y in path.points[1:-1]]
 
-    def make_plan(self, robot: Vector, goal: Vector, force_goals: bool = False,
-                  replanned: bool = False) -> HVFFPlan:
+    def make_plan(
+        self, robot: Vector, goal: Vector, force_goals: bool = False, replanned: bool = False
+    ) -> HVFFPlan:
         """Steps II-III from ``robot``: the trap tests, the virtual obstacle and goals."""
         t0 = time.perf_counter()
         ext = self.ext
@@ -171,8 +184,7 @@ class HVFFPolicy(HVFFLiteralPolicy):
         escalate = force_goals and self._stalls >= 2
         if i_ls or force_goals:
             margin = min(DEFAULT_MARGIN_M + 0.1 * (self._stalls - 2), 0.65)
-            chain = self._grid_goals(robot, goal, margin) if escalate else \
-                self._chain(robot, goal)
+            chain = self._grid_goals(robot, goal, margin) if escalate else self._chain(robot, goal)
             goals = chain or []
         t_nso = 0
         if ext.tnso:
@@ -192,26 +204,31 @@ class HVFFPolicy(HVFFLiteralPolicy):
         if i_ls and goals:
             seg = None
             if ext.safe_vo:
-                seg = safe_virtual_obstacle(self.survey, self.planning_map, robot, goal,
-                                            goals[0])
+                seg = safe_virtual_obstacle(self.survey, self.planning_map, robot, goal, goals[0])
             else:
                 seg = _literal_segment(self.planning_map.robot_diameter_m, robot, goal)
             if seg is not None:
                 # A survey trap need not be a Step II pocket, so the VO records none.
-                vo = VirtualObstacle(centre=_mid(seg), segment=seg, placement="robot",
-                                     pocket=None)  # type: ignore[arg-type]
+                vo = VirtualObstacle(centre=_mid(seg), segment=seg, placement="robot", pocket=None)  # type: ignore[arg-type]
         self._barrier = barrier
         self.plan_ms.append(1e3 * (time.perf_counter() - t0))
-        return HVFFPlan(robot=robot, goal=goal, i_ls=i_ls, t_nso=t_nso,
-                        f_voc=int(vo is not None), virtual_obstacle=vo,
-                        virtual_goals=tuple(goals), pockets=self.pockets,
-                        openings=self.openings, replanned=replanned)
+        return HVFFPlan(
+            robot=robot,
+            goal=goal,
+            i_ls=i_ls,
+            t_nso=t_nso,
+            f_voc=int(vo is not None),
+            virtual_obstacle=vo,
+            virtual_goals=tuple(goals),
+            pockets=self.pockets,
+            openings=self.openings,
+            replanned=replanned,
+        )
 
     def _replan(self, robot: Vector, goal: Vector, reason: str) -> None:
         self.replans += 1
         self._stalls += reason == "stall"
-        self._adopt(self.make_plan(robot, goal, force_goals=reason == "stall",
-                                   replanned=True))
+        self._adopt(self.make_plan(robot, goal, force_goals=reason == "stall", replanned=True))
         self._best_m = math.inf
         self._best_step = self._steps
 
@@ -242,27 +259,33 @@ class HVFFPolicy(HVFFLiteralPolicy):
         goals = plan.virtual_goals
         before = self.target_index
         reach = self.hvff_params.virtual_goal_reached_m
-        while self.target_index < len(goals) and math.dist(robot, goals[self.target_index]) \
-                < reach:
+        while self.target_index < len(goals) and math.dist(robot, goals[self.target_index]) < reach:
             self.target_index += 1
         barrier = self._barrier
-        if (self.target_index < len(goals) and self.target_index != barrier
-                and self._steps % self.hvff_params.sight_check_every == 0):
+        if (
+            self.target_index < len(goals)
+            and self.target_index != barrier
+            and self._steps % self.hvff_params.sight_check_every == 0
+        ):
             last = len(goals) if barrier < self.target_index else barrier
-            later = self._sight_targets[self.target_index + 1:last + 1]
+            later = self._sight_targets[self.target_index + 1 : last + 1]
             seen = self.sight.visible_from(robot, later, targets_clear=True)
             if seen.any():
                 self.target_index += 1 + int(np.flatnonzero(seen)[-1])
         can_replan = self.ext.recheck and self.replans < self.ext.max_replans
         # A target reached or skipped, the real goal next: is the way to it clear?
-        if (can_replan and self.ext.survey and self.target_index != before
-                and self.target_index >= len(goals) and self.survey.trapped(robot, goal)):
+        if (
+            can_replan
+            and self.ext.survey
+            and self.target_index != before
+            and self.target_index >= len(goals)
+            and self.survey.trapped(robot, goal)
+        ):
             self._replan(robot, goal, "target")
             return self._target(goal)
         target = self._target(goal)
         if self._tracked != self.target_index:
-            self._tracked, self._best_m, self._best_step = self.target_index, math.inf, \
-                self._steps
+            self._tracked, self._best_m, self._best_step = self.target_index, math.inf, self._steps
         d = math.dist(robot, target)
         if d < self._best_m - self.ext.stall_progress_m or self._best_m == math.inf:
             self._best_m, self._best_step = d, self._steps

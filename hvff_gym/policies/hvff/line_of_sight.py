@@ -50,8 +50,9 @@ class MouthCrossing:
     blocked: bool
 
 
-def mouth_crossings(pockets: Sequence[Pocket], robot: Sequence[float],
-                    goal: Sequence[float]) -> tuple[MouthCrossing, ...]:
+def mouth_crossings(
+    pockets: Sequence[Pocket], robot: Sequence[float], goal: Sequence[float]
+) -> tuple[MouthCrossing, ...]:
     """Every pocket whose mouth the robot-goal segment ``o-o'`` meets, nearest first.
 
     This is the verification of Section 4.1.2.2, Steps 3-4: "If ``o-o'`` intersects ``p-p'``
@@ -71,9 +72,17 @@ def mouth_crossings(pockets: Sequence[Pocket], robot: Sequence[float],
         # Past the crossing (by 1 um, so that grazing the mouth's own corner does not count),
         # does the line of sight meet the obstacles framing the pocket?
         blocked = sight.length - s > EPS_M and pocket.frame.intersects(
-            substring(sight, s + EPS_M, sight.length))
-        out.append(MouthCrossing(pocket=pocket, point=point, distance_m=float(s),
-                                 entering=_enters(pocket, o, g), blocked=bool(blocked)))
+            substring(sight, s + EPS_M, sight.length)
+        )
+        out.append(
+            MouthCrossing(
+                pocket=pocket,
+                point=point,
+                distance_m=float(s),
+                entering=_enters(pocket, o, g),
+                blocked=bool(blocked),
+            )
+        )
     return tuple(sorted(out, key=lambda c: c.distance_m))
 
 
@@ -95,12 +104,15 @@ def _robot_trapped_inside(pocket: Pocket, robot: Point2, goal: Point2) -> bool:
     if hit.is_empty:
         return False
     # Leaving exactly through a corner of the mouth grazes the frame in a point: not blocked.
-    return hit.length > 0.0 or any(min(math.dist(as_point(c), m) for m in pocket.mouth) >= EPS_M
-                                   for c in shapely.get_coordinates(hit))
+    return hit.length > 0.0 or any(
+        min(math.dist(as_point(c), m) for m in pocket.mouth) >= EPS_M
+        for c in shapely.get_coordinates(hit)
+    )
 
 
-def line_of_sight_index(pockets: Sequence[Pocket], robot: Sequence[float],
-                        goal: Sequence[float]) -> int:
+def line_of_sight_index(
+    pockets: Sequence[Pocket], robot: Sequence[float], goal: Sequence[float]
+) -> int:
     """``I_LS`` (Section 4.1.2.1): 1 if the line of sight runs into a pocket, else 0.
 
     ``I_LS = 1`` when the line of sight "is intercepted by obstacle likely to cause a local
@@ -124,8 +136,9 @@ def pocket_containing(pockets: Sequence[Pocket], point: Sequence[float]) -> Pock
     return next((k for k in pockets if k.polygon.intersects(p)), None)
 
 
-def narrow_opening_crossings(openings: Sequence[NarrowOpening], robot: Sequence[float],
-                             goal: Sequence[float]) -> tuple[NarrowOpening, ...]:
+def narrow_opening_crossings(
+    openings: Sequence[NarrowOpening], robot: Sequence[float], goal: Sequence[float]
+) -> tuple[NarrowOpening, ...]:
     """The openings the robot-goal segment passes through (robot and goal on opposite sides)."""
     o = check_point("robot", robot)
     g = check_point("goal", goal)
@@ -139,8 +152,9 @@ def narrow_opening_crossings(openings: Sequence[NarrowOpening], robot: Sequence[
     return tuple(out)
 
 
-def narrow_opening_index(openings: Sequence[NarrowOpening], robot: Sequence[float],
-                         goal: Sequence[float]) -> int:
+def narrow_opening_index(
+    openings: Sequence[NarrowOpening], robot: Sequence[float], goal: Sequence[float]
+) -> int:
     """``T_nso`` (Section 4.1.4.1): 1 if robot and goal are on opposite sides of a narrow
     opening, i.e. the robot-goal segment passes through one, else 0."""
     return int(bool(narrow_opening_crossings(openings, robot, goal)))

@@ -64,8 +64,12 @@ class HVFFPlusPolicy(HVFFLiteralPolicy):
 
     name = "hvff+"
 
-    def __init__(self, known_map: KnownMap, params: HVFFParams | None = None,
-                 stall: StallParams | None = None) -> None:
+    def __init__(
+        self,
+        known_map: KnownMap,
+        params: HVFFParams | None = None,
+        stall: StallParams | None = None,
+    ) -> None:
         super().__init__(known_map, params)
         self.stall = stall if stall is not None else StallParams()
         self.base_map = known_map
@@ -104,12 +108,10 @@ class HVFFPlusPolicy(HVFFLiteralPolicy):
 
     def _replan(self, robot: Vector, info: Info) -> None:
         sensed = self.sensed_obstacles()
-        km = dataclasses.replace(self.base_map,
-                                 obstacles=self.base_map.obstacles + tuple(sensed))
+        km = dataclasses.replace(self.base_map, obstacles=self.base_map.obstacles + tuple(sensed))
         self._map_for(km)
         gx, gy = info["goal"]
-        self._adopt(self.make_plan(robot, (float(gx), float(gy)), force_goals=True,
-                                   replanned=True))
+        self._adopt(self.make_plan(robot, (float(gx), float(gy)), force_goals=True, replanned=True))
         self.replans += 1
         self._last_plan_step = self._steps
         self._history.clear()

@@ -101,20 +101,21 @@ class HVFFParams:
         if not isinstance(self.vff, VFFParams):
             raise TypeError(f"HVFFParams.vff must be a VFFParams, got {type(self.vff).__name__}")
         if self.virtual_obstacle_placement not in ("robot", "mouth"):
-            raise ValueError(f"HVFFParams.virtual_obstacle_placement must be 'robot' or "
-                             f"'mouth', got {self.virtual_obstacle_placement!r}")
+            raise ValueError(
+                f"HVFFParams.virtual_obstacle_placement must be 'robot' or "
+                f"'mouth', got {self.virtual_obstacle_placement!r}"
+            )
         d = self.virtual_goal_clearance_m
         if d is not None and not (math.isfinite(d) and d > 0):
-            raise ValueError(f"HVFFParams.virtual_goal_clearance_m must be > 0 or None, got "
-                             f"{d!r}")
+            raise ValueError(f"HVFFParams.virtual_goal_clearance_m must be > 0 or None, got {d!r}")
         for name in ("virtual_goal_reached_m", "virtual_obstacle_certainty"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"HVFFParams.{name} must be a finite number > 0, got "
-                                 f"{value!r}")
+                raise ValueError(f"HVFFParams.{name} must be a finite number > 0, got {value!r}")
         if not isinstance(self.sight_check_every, int) or self.sight_check_every < 1:
-            raise ValueError(f"HVFFParams.sight_check_every must be an int >= 1, got "
-                             f"{self.sight_check_every!r}")
+            raise ValueError(
+                f"HVFFParams.sight_check_every must be an int >= 1, got {self.sight_check_every!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -170,8 +171,9 @@ class HVFFLiteralPolicy(VFFPolicy):
     def __init__(self, known_map: KnownMap, params: HVFFParams | None = None) -> None:
         params = params if params is not None else HVFFParams()
         if not isinstance(params, HVFFParams):
-            raise TypeError(f"HVFFPolicy(params=...) must be an HVFFParams, got "
-                            f"{type(params).__name__}")
+            raise TypeError(
+                f"HVFFPolicy(params=...) must be an HVFFParams, got {type(params).__name__}"
+            )
         super().__init__(known_map, params.vff)
         self.hvff_params = params
         self._map_for(known_map)
@@ -192,13 +194,15 @@ class HVFFLiteralPolicy(VFFPolicy):
         # segment that just keeps the robot radius may run diagonally through a narrow gap,
         # which VFF's repulsion from both sides will not let the robot follow. So a later
         # target counts as in sight when the segment keeps the clearance d.
-        self.sight = FreeSpace([o.polygon for o in known_map.obstacles], known_map.size_m,
-                               self.graph.clearance_m)
+        self.sight = FreeSpace(
+            [o.polygon for o in known_map.obstacles], known_map.size_m, self.graph.clearance_m
+        )
 
     # ------------------------------------------------------------------ planning
 
-    def make_plan(self, robot: Vector, goal: Vector, force_goals: bool = False,
-                  replanned: bool = False) -> HVFFPlan:
+    def make_plan(
+        self, robot: Vector, goal: Vector, force_goals: bool = False, replanned: bool = False
+    ) -> HVFFPlan:
         """Steps III and V's set-up: I_LS, T_nso, the virtual obstacle and virtual goals.
 
         Args:
@@ -226,14 +230,22 @@ class HVFFLiteralPolicy(VFFPolicy):
             if chain is None:
                 # At clearance d the goal may be walled off; the paper's minimum (the radius)
                 # is the last resort before plain VFF.
-                fallback = VisibilityGraph.from_scene(km.scene(),
-                                                     clearance_m=km.robot_radius_m)
+                fallback = VisibilityGraph.from_scene(km.scene(), clearance_m=km.robot_radius_m)
                 chain = virtual_goal_chain(fallback, robot, goal)
             if chain is not None:
                 goals = tuple(chain.virtual_goals)
-        return HVFFPlan(robot=robot, goal=goal, i_ls=i_ls, t_nso=t_nso, f_voc=f_voc,
-                        virtual_obstacle=vo, virtual_goals=goals, pockets=self.pockets,
-                        openings=self.openings, replanned=replanned)
+        return HVFFPlan(
+            robot=robot,
+            goal=goal,
+            i_ls=i_ls,
+            t_nso=t_nso,
+            f_voc=f_voc,
+            virtual_obstacle=vo,
+            virtual_goals=goals,
+            pockets=self.pockets,
+            openings=self.openings,
+            replanned=replanned,
+        )
 
     def _trap_pocket(self, robot: Vector, goal: Vector) -> Pocket | None:
         for crossing in mouth_crossings(self.pockets, robot, goal):
@@ -246,8 +258,9 @@ class HVFFLiteralPolicy(VFFPolicy):
         self.target_index = 0
         # Sight-line end points, checked every step: the virtual goals (graph nodes, already
         # at clearance d) and the goal, pushed out of the clearance band once here.
-        self._sight_targets = np.array([*plan.virtual_goals, self.sight.pushed_out(plan.goal)],
-                                       dtype=np.float64).reshape(-1, 2)
+        self._sight_targets = np.array(
+            [*plan.virtual_goals, self.sight.pushed_out(plan.goal)], dtype=np.float64
+        ).reshape(-1, 2)
         vo = plan.virtual_obstacle
         if vo is None:
             self._vo_points = np.zeros((0, 2))
@@ -286,9 +299,10 @@ class HVFFLiteralPolicy(VFFPolicy):
         if plan.virtual_obstacle is not None:
             (ax, ay), (bx, by) = plan.virtual_obstacle.segment
             segment = ((float(ax), float(ay)), (float(bx), float(by)))
-        return PlanSummary(virtual_goals=tuple((float(x), float(y))
-                                               for x, y in plan.virtual_goals),
-                           virtual_obstacle_segment=segment)
+        return PlanSummary(
+            virtual_goals=tuple((float(x), float(y)) for x, y in plan.virtual_goals),
+            virtual_obstacle_segment=segment,
+        )
 
     # ------------------------------------------------------------------ VFF hooks
 
@@ -308,13 +322,11 @@ class HVFFLiteralPolicy(VFFPolicy):
         x, y, _ = info["pose"]
         robot = (float(x), float(y))
         reach = self.hvff_params.virtual_goal_reached_m
-        while self.target_index < len(goals) and math.dist(robot, goals[self.target_index]) \
-                < reach:
+        while self.target_index < len(goals) and math.dist(robot, goals[self.target_index]) < reach:
             self.target_index += 1
-        if (self.target_index < len(goals)
-                and self._steps % self.hvff_params.sight_check_every == 0):
+        if self.target_index < len(goals) and self._steps % self.hvff_params.sight_check_every == 0:
             # The farthest of the later virtual goals (the real goal last) in sight wins.
-            later = self._sight_targets[self.target_index + 1:]
+            later = self._sight_targets[self.target_index + 1 :]
             seen = self.sight.visible_from(robot, later, targets_clear=True)
             if seen.any():
                 self.target_index += 1 + int(np.flatnonzero(seen)[-1])
@@ -322,8 +334,9 @@ class HVFFLiteralPolicy(VFFPolicy):
             return goal
         return goals[self.target_index]
 
-    def extra_sources(self, x: float, y: float, heading_rad: float
-                      ) -> tuple[np.ndarray, np.ndarray]:
+    def extra_sources(
+        self, x: float, y: float, heading_rad: float
+    ) -> tuple[np.ndarray, np.ndarray]:
         """The virtual obstacle's points, until the robot moves on from the first virtual
         goal: its job is to keep the robot off its initial course into the trap."""
         if self.target_index == 0 and self._vo_points.shape[0]:

@@ -55,8 +55,9 @@ class GridSurvey:
         margin_m: Clearance beyond the robot radius [m].
     """
 
-    def __init__(self, known_map: KnownMap, cell_m: float = SURVEY_CELL_M,
-                 margin_m: float = SURVEY_MARGIN_M) -> None:
+    def __init__(
+        self, known_map: KnownMap, cell_m: float = SURVEY_CELL_M, margin_m: float = SURVEY_MARGIN_M
+    ) -> None:
         self.cell_m = cell_m
         self.free = free_grid(known_map.scene(), cell_m, margin_m)
         self.free.flags.writeable = False
@@ -105,9 +106,9 @@ class GridSurvey:
         return np.stack((rr[near], cc[near]), axis=1)
 
 
-def safe_virtual_obstacle(survey: GridSurvey, known_map: KnownMap, robot: Point2,
-                          goal: Point2, first_target: Point2
-                          ) -> tuple[Point2, Point2] | None:
+def safe_virtual_obstacle(
+    survey: GridSurvey, known_map: KnownMap, robot: Point2, goal: Point2, first_target: Point2
+) -> tuple[Point2, Point2] | None:
     """The virtual obstacle (Section 4.1.2.2, Step 5) that cannot seal the way on.
 
     Size and place: as the paper's Figs. 3a-3b and ``hvff-literal``, a segment across the
@@ -137,8 +138,9 @@ def safe_virtual_obstacle(survey: GridSurvey, known_map: KnownMap, robot: Point2
     return None
 
 
-def opening_crossed(openings: Sequence[NarrowOpening], path: Sequence[Point2]
-                    ) -> tuple[NarrowOpening, int] | None:
+def opening_crossed(
+    openings: Sequence[NarrowOpening], path: Sequence[Point2]
+) -> tuple[NarrowOpening, int] | None:
     """``T_nso``: the first narrow opening the way ``path`` (robot, virtual goals, goal)
     passes through, and the index of the leg that does; None if it passes none.
 
@@ -159,8 +161,9 @@ def opening_crossed(openings: Sequence[NarrowOpening], path: Sequence[Point2]
     return None
 
 
-def opening_goals(opening: NarrowOpening, before: Point2, sight: FreeSpace,
-                  lead_m: float) -> tuple[Point2, Point2] | None:
+def opening_goals(
+    opening: NarrowOpening, before: Point2, sight: FreeSpace, lead_m: float
+) -> tuple[Point2, Point2] | None:
     """Two virtual goals on the opening's centre line, ``lead_m`` before and after it, the
     first on ``before``'s side: VFF then meets the opening square and centred, where the
     pulls of its two jaws cancel. None if either lacks the robot radius of clearance."""

@@ -103,8 +103,13 @@ def _group_solid(polys: Sequence[Polygon], radius_m: float) -> BaseGeometry:
     return unary_union(parts)
 
 
-def _pockets_of(hull: Polygon, solid: BaseGeometry, indices: tuple[int, ...],
-                min_depth_m: float, min_mouth_m: float) -> list[Pocket]:
+def _pockets_of(
+    hull: Polygon,
+    solid: BaseGeometry,
+    indices: tuple[int, ...],
+    min_depth_m: float,
+    min_mouth_m: float,
+) -> list[Pocket]:
     hull_ring = hull.exterior
     out: list[Pocket] = []
     for comp in polygons_in(hull.difference(solid)):
@@ -119,21 +124,31 @@ def _pockets_of(hull: Polygon, solid: BaseGeometry, indices: tuple[int, ...],
         mouth_run = max(merged, key=lambda g: g.length)
         # The tolerance band clips the stretch a hair short: its ends are pocket vertices.
         corners = np.asarray(comp.exterior.coords)
-        p, q = (as_point(corners[np.argmin(np.hypot(*(corners - np.asarray(end)).T))])
-                for end in (mouth_run.coords[0], mouth_run.coords[-1]))
+        p, q = (
+            as_point(corners[np.argmin(np.hypot(*(corners - np.asarray(end)).T))])
+            for end in (mouth_run.coords[0], mouth_run.coords[-1])
+        )
         if math.dist(p, q) < min_mouth_m:
             continue
         mouth = LineString([p, q])
         depth = max(mouth.distance(Point(c)) for c in comp.exterior.coords)
         if depth < min_depth_m:
             continue
-        out.append(Pocket(polygon=comp, mouth=(min(p, q), max(p, q)), obstacle_indices=indices,
-                          depth_m=float(depth), frame=solid))
+        out.append(
+            Pocket(
+                polygon=comp,
+                mouth=(min(p, q), max(p, q)),
+                obstacle_indices=indices,
+                depth_m=float(depth),
+                frame=solid,
+            )
+        )
     return out
 
 
-def find_pockets(known_map: KnownMap, min_depth_m: float | None = None,
-                 min_mouth_m: float | None = None) -> tuple[Pocket, ...]:
+def find_pockets(
+    known_map: KnownMap, min_depth_m: float | None = None, min_mouth_m: float | None = None
+) -> tuple[Pocket, ...]:
     """Step II (Section 5): the concave pockets of the known obstacles, automatically.
 
     For every group of known obstacles closer than a robot diameter to each other
@@ -166,8 +181,10 @@ def find_pockets(known_map: KnownMap, min_depth_m: float | None = None,
             continue
         for i in group:
             for pocket in _pockets_of(polys[i].convex_hull, solid, (i,), min_depth, min_mouth):
-                if not any(pocket.polygon.symmetric_difference(g.polygon).area
-                           < 1e-6 * pocket.polygon.area for g in group_pockets):
+                if not any(
+                    pocket.polygon.symmetric_difference(g.polygon).area < 1e-6 * pocket.polygon.area
+                    for g in group_pockets
+                ):
                     found.append(pocket)
     return tuple(sorted(found, key=lambda k: (min(k.obstacle_indices), k.mouth)))
 
@@ -196,8 +213,9 @@ class NarrowOpening:
         return LineString(self.segment)
 
 
-def find_narrow_openings(known_map: KnownMap,
-                         max_width_m: float | None = None) -> tuple[NarrowOpening, ...]:
+def find_narrow_openings(
+    known_map: KnownMap, max_width_m: float | None = None
+) -> tuple[NarrowOpening, ...]:
     """The narrow openings of the known map, for ``T_nso`` (Section 4.1.4.1).
 
     An opening is the shortest segment between two known obstacles, or between a known
@@ -211,12 +229,18 @@ def find_narrow_openings(known_map: KnownMap,
     top = NARROW_OPENING_MAX_DIAMETERS * dia if max_width_m is None else max_width_m
     polys = [o.polygon for o in known_map.obstacles]
     w, h = known_map.size_m
-    walls = {"left": LineString([(0, 0), (0, h)]), "right": LineString([(w, 0), (w, h)]),
-             "bottom": LineString([(0, 0), (w, 0)]), "top": LineString([(0, h), (w, h)])}
+    walls = {
+        "left": LineString([(0, 0), (0, h)]),
+        "right": LineString([(w, 0), (w, h)]),
+        "bottom": LineString([(0, 0), (w, 0)]),
+        "top": LineString([(0, h), (w, h)]),
+    }
     candidates: list[tuple[BaseGeometry, BaseGeometry, tuple[int, ...], str | None]] = [
-        (polys[i], polys[j], (i, j), None) for i, j in itertools.combinations(range(len(polys)), 2)]
-    candidates += [(polys[i], line, (i,), name) for i in range(len(polys))
-                   for name, line in walls.items()]
+        (polys[i], polys[j], (i, j), None) for i, j in itertools.combinations(range(len(polys)), 2)
+    ]
+    candidates += [
+        (polys[i], line, (i,), name) for i in range(len(polys)) for name, line in walls.items()
+    ]
     out: list[NarrowOpening] = []
     for a, b, indices, wall in candidates:
         gap = a.distance(b)
@@ -227,6 +251,7 @@ def find_narrow_openings(known_map: KnownMap,
         if any(o.distance(seg) < EPS_M for o in others):  # a third obstacle closes it
             continue
         p, q = (as_point(c) for c in seg.coords)
-        out.append(NarrowOpening(segment=(p, q), width_m=float(gap), obstacle_indices=indices,
-                                 wall=wall))
+        out.append(
+            NarrowOpening(segment=(p, q), width_m=float(gap), obstacle_indices=indices, wall=wall)
+        )
     return tuple(out)

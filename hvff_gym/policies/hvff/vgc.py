@@ -49,8 +49,9 @@ class VirtualGoalChain:
         return float(sum(math.dist(a, b) for a, b in itertools.pairwise(self.path)))
 
 
-def virtual_goal_chain(graph: VisibilityGraph, robot: Sequence[float],
-                       goal: Sequence[float]) -> VirtualGoalChain | None:
+def virtual_goal_chain(
+    graph: VisibilityGraph, robot: Sequence[float], goal: Sequence[float]
+) -> VirtualGoalChain | None:
     """The virtual goals of Section 4.1.4.2 from ``robot`` to ``goal``, or ``None``.
 
     Backtracking from the goal (Step 3), each virtual goal is placed next to a vertex of the
@@ -63,5 +64,6 @@ def virtual_goal_chain(graph: VisibilityGraph, robot: Sequence[float],
     path = graph.shortest_path(robot, goal)
     if path is None:
         return None
-    return VirtualGoalChain(robot=path[0], goal=path[-1], virtual_goals=tuple(path[1:-1]),
-                            clearance_m=graph.clearance_m)
+    return VirtualGoalChain(
+        robot=path[0], goal=path[-1], virtual_goals=tuple(path[1:-1]), clearance_m=graph.clearance_m
+    )

@@ -54,10 +54,15 @@ class VirtualObstacle:
         return LineString(self.segment)
 
 
-def place_virtual_obstacle(known_map: KnownMap, robot: Sequence[float], goal: Sequence[float],
-                           pocket: Pocket, placement: Placement = "robot",
-                           offset_m: float | None = None,
-                           half_width_m: float | None = None) -> VirtualObstacle:
+def place_virtual_obstacle(
+    known_map: KnownMap,
+    robot: Sequence[float],
+    goal: Sequence[float],
+    pocket: Pocket,
+    placement: Placement = "robot",
+    offset_m: float | None = None,
+    half_width_m: float | None = None,
+) -> VirtualObstacle:
     """Step 5 of Section 4.1.2.2: the virtual obstacle that keeps the robot out of ``pocket``.
 
     With ``placement="robot"`` (the paper's choice) it is a segment across the line of sight,
@@ -81,21 +86,25 @@ def place_virtual_obstacle(known_map: KnownMap, robot: Sequence[float], goal: Se
     crossing = [c for c in mouth_crossings([pocket], o, g) if c.entering]
     inside = _robot_trapped_inside(pocket, o, g)
     if not crossing and not (inside and placement == "robot"):
-        hint = " (the robot is already inside it: only placement='robot' applies)" if inside \
-            else ""
-        raise ValueError(f"the robot-goal segment {o} -> {g} does not cross the mouth "
-                         f"{pocket.mouth} of the pocket of obstacles {pocket.obstacle_indices} "
-                         f"going in{hint}; check I_LS (line_of_sight_index) before placing a "
-                         f"virtual obstacle")
+        hint = " (the robot is already inside it: only placement='robot' applies)" if inside else ""
+        raise ValueError(
+            f"the robot-goal segment {o} -> {g} does not cross the mouth "
+            f"{pocket.mouth} of the pocket of obstacles {pocket.obstacle_indices} "
+            f"going in{hint}; check I_LS (line_of_sight_index) before placing a "
+            f"virtual obstacle"
+        )
     if placement == "mouth":
-        return VirtualObstacle(centre=crossing[0].point, segment=pocket.mouth,
-                               placement=placement, pocket=pocket)
+        return VirtualObstacle(
+            centre=crossing[0].point, segment=pocket.mouth, placement=placement, pocket=pocket
+        )
     dia = known_map.robot_diameter_m
     offset = dia if offset_m is None else offset_m
     half = dia if half_width_m is None else half_width_m
     if not (offset >= 0.0 and half > 0.0):
-        raise ValueError(f"offset_m must be >= 0 and half_width_m > 0, got {offset_m!r}, "
-                         f"{half_width_m!r}; leave them None for one robot diameter")
+        raise ValueError(
+            f"offset_m must be >= 0 and half_width_m > 0, got {offset_m!r}, "
+            f"{half_width_m!r}; leave them None for one robot diameter"
+        )
     length = math.dist(o, g)
     ux, uy = (g[0] - o[0]) / length, (g[1] - o[1]) / length
     s = min(offset, crossing[0].distance_m) if crossing else offset

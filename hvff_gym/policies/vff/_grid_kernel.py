@@ -15,11 +15,21 @@ from numba import njit
 
 
 @njit(cache=True)
-def update_grid(values: np.ndarray, hit_stamp: np.ndarray, cross_stamp: np.ndarray,
-                step: int, ox: float, oy: float, ends: np.ndarray, hit: np.ndarray,
-                max_beam_m: float,
-                cell_m: float, increment: int, decrement: int,
-                max_value: int) -> None:  # pragma: no cover - compiled
+def update_grid(
+    values: np.ndarray,
+    hit_stamp: np.ndarray,
+    cross_stamp: np.ndarray,
+    step: int,
+    ox: float,
+    oy: float,
+    ends: np.ndarray,
+    hit: np.ndarray,
+    max_beam_m: float,
+    cell_m: float,
+    increment: int,
+    decrement: int,
+    max_value: int,
+) -> None:  # pragma: no cover - compiled
     """One scan: hit cells gain ``increment`` (capped), crossed cells lose ``decrement``.
 
     A beam longer than ``max_beam_m`` is traversed only that far (its hit cell still counts).
@@ -77,8 +87,12 @@ def update_grid(values: np.ndarray, hit_stamp: np.ndarray, cross_stamp: np.ndarr
             is_end = remaining == 0
             if is_end and hit[k] and not clipped:
                 break  # the hit cell gains below, it is not crossed
-            if 0 <= r < rows and 0 <= c < cols and hit_stamp[r, c] != step \
-                    and cross_stamp[r, c] != step:
+            if (
+                0 <= r < rows
+                and 0 <= c < cols
+                and hit_stamp[r, c] != step
+                and cross_stamp[r, c] != step
+            ):
                 cross_stamp[r, c] = step
                 values[r, c] = max(values[r, c] - decrement, 0)
             if is_end:

@@ -51,13 +51,30 @@ class CertaintyGrid:
             non-negative ints with ``max_value >= 1``.
     """
 
-    def __init__(self, size_m: tuple[float, float], cell_m: float = 0.1, increment: int = 3,
-                 decrement: int = 1, max_value: int = 15, max_beam_m: float = 4.0) -> None:
+    def __init__(
+        self,
+        size_m: tuple[float, float],
+        cell_m: float = 0.1,
+        increment: int = 3,
+        decrement: int = 1,
+        max_value: int = 15,
+        max_beam_m: float = 4.0,
+    ) -> None:
         width, height = (float(v) for v in size_m)
-        check_finite("CertaintyGrid: ", (("size_m[0]", width), ("size_m[1]", height),
-                                         ("cell_m", cell_m), ("max_beam_m", max_beam_m)))
-        for name, count in (("increment", increment), ("decrement", decrement),
-                            ("max_value", max_value)):
+        check_finite(
+            "CertaintyGrid: ",
+            (
+                ("size_m[0]", width),
+                ("size_m[1]", height),
+                ("cell_m", cell_m),
+                ("max_beam_m", max_beam_m),
+            ),
+        )
+        for name, count in (
+            ("increment", increment),
+            ("decrement", decrement),
+            ("max_value", max_value),
+        ):
             if not isinstance(count, (int, np.integer)) or count < 0:
                 raise ValueError(f"CertaintyGrid: {name} must be an int >= 0, got {count!r}")
         if max_value < 1:
@@ -113,11 +130,16 @@ class CertaintyGrid:
         """
         row, col = self.cell_index(x, y)
         half = size_cells // 2
-        return (max(row - half, 0), min(row + half + 1, self.rows),
-                max(col - half, 0), min(col + half + 1, self.cols))
+        return (
+            max(row - half, 0),
+            min(row + half + 1, self.rows),
+            max(col - half, 0),
+            min(col + half + 1, self.cols),
+        )
 
-    def update(self, origin_xy: tuple[float, float] | np.ndarray, ends_xy: np.ndarray,
-               hit: np.ndarray) -> None:
+    def update(
+        self, origin_xy: tuple[float, float] | np.ndarray, ends_xy: np.ndarray, hit: np.ndarray
+    ) -> None:
         """Apply one scan: hit cells gain, crossed cells lose (section 3.1.1).
 
         Args:
@@ -136,16 +158,32 @@ class CertaintyGrid:
         ox, oy = float(origin_xy[0]), float(origin_xy[1])
         width, height = self.size_m
         if not (0.0 <= ox <= width and 0.0 <= oy <= height):
-            raise ValueError(f"CertaintyGrid.update: origin ({ox:g}, {oy:g}) is outside the "
-                             f"field [0, {width:g}] x [0, {height:g}]; pass the robot's position")
+            raise ValueError(
+                f"CertaintyGrid.update: origin ({ox:g}, {oy:g}) is outside the "
+                f"field [0, {width:g}] x [0, {height:g}]; pass the robot's position"
+            )
         ends = np.asarray(ends_xy, dtype=np.float64).reshape(-1, 2)
         hit = np.asarray(hit, dtype=bool).reshape(-1)
         if ends.shape[0] != hit.shape[0]:
-            raise ValueError(f"CertaintyGrid.update: {ends.shape[0]} beam ends but "
-                             f"{hit.shape[0]} hit flags; pass one flag per beam")
+            raise ValueError(
+                f"CertaintyGrid.update: {ends.shape[0]} beam ends but "
+                f"{hit.shape[0]} hit flags; pass one flag per beam"
+            )
         if ends.shape[0] == 0:
             return
         self._scan += 1
-        _grid_kernel.update_grid(self.values, self._hit_stamp, self._cross_stamp, self._scan,
-                                 ox, oy, np.ascontiguousarray(ends), hit, self.max_beam_m,
-                                 self.cell_m, self.increment, self.decrement, self.max_value)
+        _grid_kernel.update_grid(
+            self.values,
+            self._hit_stamp,
+            self._cross_stamp,
+            self._scan,
+            ox,
+            oy,
+            np.ascontiguousarray(ends),
+            hit,
+            self.max_beam_m,
+            self.cell_m,
+            self.increment,
+            self.decrement,
+            self.max_value,
+        )

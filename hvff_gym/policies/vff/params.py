@@ -87,25 +87,35 @@ class VFFParams:
             value = getattr(self, f.name)
             if f.name == "repulsion":
                 if value not in ("constant", "paper"):
-                    raise ValueError(f"VFFParams.repulsion must be 'constant' or 'paper', "
-                                     f"got {value!r}")
+                    raise ValueError(
+                        f"VFFParams.repulsion must be 'constant' or 'paper', got {value!r}"
+                    )
                 continue
-            if f.name in ("window_cells", "certainty_increment", "certainty_decrement",
-                          "certainty_max"):
+            if f.name in (
+                "window_cells",
+                "certainty_increment",
+                "certainty_decrement",
+                "certainty_max",
+            ):
                 least = 0 if f.name == "certainty_decrement" else 1
                 if not isinstance(value, int) or isinstance(value, bool) or value < least:
-                    raise ValueError(f"VFFParams.{f.name} must be an int >= {least}, got "
-                                     f"{value!r}")
+                    raise ValueError(f"VFFParams.{f.name} must be an int >= {least}, got {value!r}")
                 continue
             if value is None and f.name in ("max_turn_rate_rad_s", "max_speed_mps"):
                 continue
             check_finite("VFFParams.", ((f.name, value),), strict=False)
         if self.window_cells % 2 == 0:
-            raise ValueError(f"VFFParams.window_cells must be odd (the robot's cell is the "
-                             f"centre), got {self.window_cells}; use {self.window_cells + 1}")
+            raise ValueError(
+                f"VFFParams.window_cells must be odd (the robot's cell is the "
+                f"centre), got {self.window_cells}; use {self.window_cells + 1}"
+            )
         if not self.cell_m > 0 or not self.min_cell_distance_m > 0:
-            raise ValueError(f"VFFParams.cell_m and min_cell_distance_m must be > 0, got "
-                             f"{self.cell_m!r} and {self.min_cell_distance_m!r}")
+            raise ValueError(
+                f"VFFParams.cell_m and min_cell_distance_m must be > 0, got "
+                f"{self.cell_m!r} and {self.min_cell_distance_m!r}"
+            )
         if not self.slow_distance_m > self.stop_distance_m:
-            raise ValueError(f"VFFParams.slow_distance_m ({self.slow_distance_m}) must "
-                             f"exceed stop_distance_m ({self.stop_distance_m})")
+            raise ValueError(
+                f"VFFParams.slow_distance_m ({self.slow_distance_m}) must "
+                f"exceed stop_distance_m ({self.stop_distance_m})"
+            )

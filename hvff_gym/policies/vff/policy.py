@@ -104,17 +104,30 @@ class VFFPolicy(ScriptedPolicy):
         if params is None:
             params = VFFParams()
         if not isinstance(params, VFFParams):
-            raise TypeError(f"VFFPolicy(params=...) must be a VFFParams, got "
-                            f"{type(params).__name__}; build one with VFFParams(...)")
+            raise TypeError(
+                f"VFFPolicy(params=...) must be a VFFParams, got "
+                f"{type(params).__name__}; build one with VFFParams(...)"
+            )
         self.params = params
-        self.grid = CertaintyGrid(known_map.size_m, params.cell_m, params.certainty_increment,
-                                  params.certainty_decrement, params.certainty_max,
-                                  max_beam_m=self.max_range_m)
+        self.grid = CertaintyGrid(
+            known_map.size_m,
+            params.cell_m,
+            params.certainty_increment,
+            params.certainty_decrement,
+            params.certainty_max,
+            max_beam_m=self.max_range_m,
+        )
         drive = known_map.drive
-        self._v_max = (drive.max_wheel_speed_mps if params.max_speed_mps is None
-                       else min(params.max_speed_mps, drive.max_wheel_speed_mps))
-        self._omega_max = (known_map.max_turn_rate_rad_s if params.max_turn_rate_rad_s is None
-                           else min(params.max_turn_rate_rad_s, known_map.max_turn_rate_rad_s))
+        self._v_max = (
+            drive.max_wheel_speed_mps
+            if params.max_speed_mps is None
+            else min(params.max_speed_mps, drive.max_wheel_speed_mps)
+        )
+        self._omega_max = (
+            known_map.max_turn_rate_rad_s
+            if params.max_turn_rate_rad_s is None
+            else min(params.max_turn_rate_rad_s, known_map.max_turn_rate_rad_s)
+        )
         self._corridor_m = known_map.robot_radius_m + params.corridor_margin_m
         self.state: VFFState | None = None
 
@@ -135,8 +148,9 @@ class VFFPolicy(ScriptedPolicy):
         gx, gy = info["goal"]
         return float(gx), float(gy)
 
-    def extra_sources(self, x: float, y: float, heading_rad: float
-                      ) -> tuple[np.ndarray, np.ndarray]:
+    def extra_sources(
+        self, x: float, y: float, heading_rad: float
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Repulsive point sources on top of the active window's cells: none in VFF.
 
         Each source acts exactly like an occupied cell (Models 22-25: the same law, the
@@ -202,14 +216,26 @@ class VFFPolicy(ScriptedPolicy):
 
         error = wrap_angle(math.atan2(f_res[1], f_res[0]) - heading)
         hits = ends[hit]
-        free = self._free_distance(heading, np.concatenate((off_x, hits[:, 0] - x)),
-                                   np.concatenate((off_y, hits[:, 1] - y)))
+        free = self._free_distance(
+            heading,
+            np.concatenate((off_x, hits[:, 0] - x)),
+            np.concatenate((off_y, hits[:, 1] - y)),
+        )
         forward, turn = self._steer(error, free)
         self.state = VFFState(
-            position=(x, y), heading_rad=heading, target=target, window=window,
+            position=(x, y),
+            heading_rad=heading,
+            target=target,
+            window=window,
             window_m=(col0 * p.cell_m, row0 * p.cell_m, col1 * p.cell_m, row1 * p.cell_m),
-            attraction=f_att, repulsion=f_rep, resultant=f_res, heading_error_rad=error,
-            free_distance_m=free, forward_mps=forward, turn_rad_s=turn)
+            attraction=f_att,
+            repulsion=f_rep,
+            resultant=f_res,
+            heading_error_rad=error,
+            free_distance_m=free,
+            forward_mps=forward,
+            turn_rad_s=turn,
+        )
         return self.wheel_command(forward, turn)
 
     # ------------------------------------------------------------------ the forces
@@ -232,8 +258,9 @@ class VFFPolicy(ScriptedPolicy):
         k = self.params.attraction_gain / d_target
         return k * dx, k * dy
 
-    def repulsion(self, x: float, y: float, heading_rad: float, sources_xy: np.ndarray,
-                  certainty: np.ndarray) -> Vector:
+    def repulsion(
+        self, x: float, y: float, heading_rad: float, sources_xy: np.ndarray, certainty: np.ndarray
+    ) -> Vector:
         """Models 22-25: the sum of the pushes of point sources (cells) on a robot at (x, y).
 
         Each source pushes along the unit vector from it to the robot. ``"constant"``
@@ -262,11 +289,16 @@ class VFFPolicy(ScriptedPolicy):
             The repulsive force ``(fx, fy)``; zero without sources.
         """
         xy = np.asarray(sources_xy, dtype=np.float64).reshape(-1, 2)
-        return self._repulsion(heading_rad, xy[:, 0] - x, xy[:, 1] - y,
-                               np.asarray(certainty, dtype=np.float64).reshape(-1))
+        return self._repulsion(
+            heading_rad,
+            xy[:, 0] - x,
+            xy[:, 1] - y,
+            np.asarray(certainty, dtype=np.float64).reshape(-1),
+        )
 
-    def _repulsion(self, heading_rad: float, off_x: np.ndarray, off_y: np.ndarray,
-                   certainty: np.ndarray) -> Vector:
+    def _repulsion(
+        self, heading_rad: float, off_x: np.ndarray, off_y: np.ndarray, certainty: np.ndarray
+    ) -> Vector:
         """:meth:`repulsion` from offsets robot -> source [m] (what :meth:`act` has)."""
         if certainty.shape[0] == 0:
             return 0.0, 0.0
@@ -286,8 +318,7 @@ class VFFPolicy(ScriptedPolicy):
 
     # ------------------------------------------------------------------ steering
 
-    def _free_distance(self, heading_rad: float, off_x: np.ndarray,
-                       off_y: np.ndarray) -> float:
+    def _free_distance(self, heading_rad: float, off_x: np.ndarray, off_y: np.ndarray) -> float:
         """How far the robot can drive straight ahead before touching a point [m].
 
         A point at ``(along, lateral)`` in the robot frame is in the way if ``|lateral|`` is
@@ -345,12 +376,20 @@ class VFFPolicy(ScriptedPolicy):
             return
         row0, row1, col0, col1 = st.window
         x0, y0, x1, y1 = st.window_m
-        canvas.grid(self.grid.values[row0:row1, col0:col1], (x0, y0), self.params.cell_m,
-                    (213, 94, 0), alpha_max=200)
+        canvas.grid(
+            self.grid.values[row0:row1, col0:col1],
+            (x0, y0),
+            self.params.cell_m,
+            (213, 94, 0),
+            alpha_max=200,
+        )
         canvas.polygon([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], (90, 90, 90), width_px=1)
         canvas.marker(st.target, (0, 158, 115), size_px=7, shape="+")
-        for vector, color in ((st.attraction, (0, 158, 115)), (st.repulsion, (213, 94, 0)),
-                              (st.resultant, (0, 114, 178))):
+        for vector, color in (
+            (st.attraction, (0, 158, 115)),
+            (st.repulsion, (213, 94, 0)),
+            (st.resultant, (0, 114, 178)),
+        ):
             canvas.arrow(st.position, _clip_length(vector, 3.0), color, width_px=3)
 
 

@@ -42,8 +42,9 @@ class Toy:
         self.costs_seen.append(costs)
         return costs, np.full(pop.shape[0], self.blocked)
 
-    def breed(self, rng: np.random.Generator, pop: np.ndarray, first: np.ndarray,
-              second: np.ndarray) -> np.ndarray:
+    def breed(
+        self, rng: np.random.Generator, pop: np.ndarray, first: np.ndarray, second: np.ndarray
+    ) -> np.ndarray:
         self.parents.append((first, second))
         return 0.5 * (pop[first] + pop[second]) + rng.normal(0.0, 0.5, first.shape[0])
 
@@ -73,7 +74,7 @@ def test_stall_stop_needs_a_feasible_best() -> None:
 def test_parents_are_drawn_in_the_pairings_order(pairing: str) -> None:
     toy = Toy()
     evolve(toy, np.random.default_rng(5), Sizes(generations=1), pairing=pairing)  # type: ignore[arg-type]
-    (first, second), = toy.parents
+    ((first, second),) = toy.parents
     replay = np.random.default_rng(5)  # Toy.initial draws nothing
     costs = toy.costs_seen[0]
     if pairing == "halves":
@@ -89,15 +90,23 @@ def test_unknown_pairing_is_refused() -> None:
         evolve(Toy(), np.random.default_rng(0), Sizes(), pairing="random")  # type: ignore[arg-type]
 
 
-@pytest.mark.parametrize(("planner", "name", "seed", "cost", "generations", "n_cells"), [
-    (plan_geisler, "SPSet01", 0, 144.0, 124, 94),
-    (plan_geisler, "Fig2-UTrap", 1, 106.0, 87, 78),
-    (plan_sedighi, "SPSet02", 2, 87.48486481561207, 92, 4),
-    (plan_sedighi, "Fig3a-Star", 1, 83.8844389345739, 51, 3),
-])
-def test_ga_runs_are_bitwise_those_before_the_shared_loop(planner: Callable[..., GAResult],
-                                                          name: str, seed: int, cost: float,
-                                                          generations: int, n_cells: int) -> None:
+@pytest.mark.parametrize(
+    ("planner", "name", "seed", "cost", "generations", "n_cells"),
+    [
+        (plan_geisler, "SPSet01", 0, 144.0, 124, 94),
+        (plan_geisler, "Fig2-UTrap", 1, 106.0, 87, 78),
+        (plan_sedighi, "SPSet02", 2, 87.48486481561207, 92, 4),
+        (plan_sedighi, "Fig3a-Star", 1, 83.8844389345739, 51, 3),
+    ],
+)
+def test_ga_runs_are_bitwise_those_before_the_shared_loop(
+    planner: Callable[..., GAResult],
+    name: str,
+    seed: int,
+    cost: float,
+    generations: int,
+    n_cells: int,
+) -> None:
     # Pinned from the GAs' own loops (before evolve.py): the shared loop draws in their order.
     env = gym.make(env_id(name))
     ws = env.unwrapped.workspace  # type: ignore[attr-defined]
@@ -105,5 +114,4 @@ def test_ga_runs_are_bitwise_those_before_the_shared_loop(planner: Callable[...,
     start, goal = grid.cell_of((ws.start.x, ws.start.y)), grid.cell_of((ws.goal.x, ws.goal.y))
     result = planner(grid, start, goal, np.random.default_rng(seed))
     assert result.feasible
-    assert (result.cost, result.generations_run, len(result.cells)) == (cost, generations,
-                                                                        n_cells)
+    assert (result.cost, result.generations_run, len(result.cells)) == (cost, generations, n_cells)

@@ -31,11 +31,17 @@ def shipped(name: str) -> tuple[Workspace, KnownMap]:
     return ws, known_map_of(ws)
 
 
-def make_workspace(size: tuple[float, float], start: tuple[float, float],
-                   goal: tuple[float, float], obstacles: list[list[list[float]]]) -> Workspace:
+def make_workspace(
+    size: tuple[float, float],
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    obstacles: list[list[list[float]]],
+) -> Workspace:
     """A workspace from its size, start, goal and obstacle vertex lists."""
     data: dict[str, Any] = {
-        "format": "hvff-workspace/1", "name": "T", "size_m": list(size),
+        "format": "hvff-workspace/1",
+        "name": "T",
+        "size_m": list(size),
         "start": {"x": start[0], "y": start[1], "heading_deg": 0.0},
         "goal": {"x": goal[0], "y": goal[1]},
         "obstacles": [{"vertices": v} for v in obstacles],

@@ -16,8 +16,9 @@ def _env(family: str, seed: int) -> gym.Env:
     return gym.make("HVFF-Custom-v0", workspace=family_workspace(family, seed))
 
 
-@pytest.mark.parametrize("family", ["convex", "wall-corner", "split-u", "deflect", "dead-end",
-                                    "frame-clip", "narrow"])
+@pytest.mark.parametrize(
+    "family", ["convex", "wall-corner", "split-u", "deflect", "dead-end", "frame-clip", "narrow"]
+)
 def test_hvff_escapes_where_the_literal_reading_times_out(family: str) -> None:
     env = _env(family, 0)
     assert rollout(env, HVFFPolicy.from_env(env), seed=0).outcome == "success"
@@ -47,8 +48,9 @@ def test_virtual_obstacle_never_seals_the_dead_end_corridor() -> None:
     plan = policy.plan
     assert plan is not None and plan.virtual_goals
     if plan.virtual_obstacle is not None:
-        cells = policy.survey.cells_near(plan.virtual_obstacle.segment,
-                                         policy.planning_map.robot_radius_m)
+        cells = policy.survey.cells_near(
+            plan.virtual_obstacle.segment, policy.planning_map.robot_radius_m
+        )
         assert policy.survey.connected(plan.robot, plan.virtual_goals[0], cells)
 
 

@@ -26,8 +26,9 @@ from hvff_gym.policies.vff import VFFPolicy
 TRIALS = 15  # the paper's Table 2 rates are out of 15 runs (93.3 % = 14/15)
 
 
-def run_episode(env: gym.Env, policy: HVFFLiteralPolicy | VFFPolicy, seed: int
-                ) -> tuple[dict, bool, list[tuple[float, float, float]]]:
+def run_episode(
+    env: gym.Env, policy: HVFFLiteralPolicy | VFFPolicy, seed: int
+) -> tuple[dict, bool, list[tuple[float, float, float]]]:
     """One episode; returns the last info, whether any step had a contact, the poses."""
     run = rollout(env, policy, seed=seed)
     return run.info, run.collided, [tuple(p) for p in run.poses]
@@ -102,11 +103,16 @@ def test_virtual_goals_keep_clearance_and_see_each_other(name: str) -> None:
 
 
 def test_plain_vff_where_no_trap_and_no_narrow_opening() -> None:
-    ws = hvff_gym.Workspace.from_dict({
-        "format": "hvff-workspace/1", "name": "Box", "size_m": [10.0, 10.0],
-        "start": {"x": 2.0, "y": 2.0, "heading_deg": 45.0}, "goal": {"x": 8.0, "y": 8.0},
-        "obstacles": [{"vertices": [[4.5, 6.5], [5.5, 6.5], [5.5, 7.5], [4.5, 7.5]]}],
-    })
+    ws = hvff_gym.Workspace.from_dict(
+        {
+            "format": "hvff-workspace/1",
+            "name": "Box",
+            "size_m": [10.0, 10.0],
+            "start": {"x": 2.0, "y": 2.0, "heading_deg": 45.0},
+            "goal": {"x": 8.0, "y": 8.0},
+            "obstacles": [{"vertices": [[4.5, 6.5], [5.5, 6.5], [5.5, 7.5], [4.5, 7.5]]}],
+        }
+    )
     env = gym.make("HVFF-Custom-v0", workspace=ws)
     hvff, vff = HVFFLiteralPolicy.from_env(env), VFFPolicy.from_env(env)
     _, _, poses_h = run_episode(env, hvff, 3)
@@ -125,8 +131,9 @@ def test_same_seed_same_trajectory() -> None:
 
 def _with_unknown_bar(known: bool) -> hvff_gym.Workspace:
     base = hvff_gym.load_workspace("Fig2-UTrap").to_dict()
-    base["obstacles"].append({"vertices": [[2.0, 6.0], [4.0, 6.0], [4.0, 6.3], [2.0, 6.3]],
-                              "known": known})
+    base["obstacles"].append(
+        {"vertices": [[2.0, 6.0], [4.0, 6.0], [4.0, 6.3], [2.0, 6.3]], "known": known}
+    )
     return hvff_gym.Workspace.from_dict(base)
 
 
@@ -170,8 +177,15 @@ def test_hvff_plus_escapes_a_trap_that_is_not_on_the_map() -> None:
 
 
 def test_policy_registry_names() -> None:
-    assert sorted(SCRIPTED_POLICIES) == ["ga-geisler", "ga-sedighi", "hvff", "hvff+",
-                                         "hvff-literal", "oracle", "vff"]
+    assert sorted(SCRIPTED_POLICIES) == [
+        "ga-geisler",
+        "ga-sedighi",
+        "hvff",
+        "hvff+",
+        "hvff-literal",
+        "oracle",
+        "vff",
+    ]
     env = gym.make("HVFF-SPSet01-v0")
     obs, info = env.reset(seed=0)
     for cls in SCRIPTED_POLICIES.values():

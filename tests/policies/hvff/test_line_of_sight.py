@@ -20,10 +20,13 @@ from hvff_gym.policies.hvff.survey import find_narrow_openings, find_pockets
 # ------------------------------------------------------------------ I_LS
 
 
-@pytest.mark.parametrize(("name", "crossing"), [
-    ("Fig2-UTrap", (8.0, 6.5)),            # o-o' is x = 8; the mouth is y = 6.5
-    ("Fig3b-TouchingPair", (8.0, 5.522)),  # o-o' is x = 8; the mouth is y = 5.522
-])
+@pytest.mark.parametrize(
+    ("name", "crossing"),
+    [
+        ("Fig2-UTrap", (8.0, 6.5)),  # o-o' is x = 8; the mouth is y = 6.5
+        ("Fig3b-TouchingPair", (8.0, 5.522)),  # o-o' is x = 8; the mouth is y = 5.522
+    ],
+)
 def test_line_of_sight_index_and_crossing(name: str, crossing: tuple[float, float]) -> None:
     ws, km = shipped(name)
     pockets = find_pockets(km)
@@ -68,8 +71,12 @@ def test_narrow_opening_between_two_obstacles(gap: float, detected: bool) -> Non
     # above, the line of sight x = 5 through the gap. Each block keeps 0.5 m (one diameter,
     # not more: no opening) from the side walls.
     left, right = 5.0 - gap / 2, 5.0 + gap / 2
-    ws = make_workspace((10.0, 10.0), (5.0, 1.0), (5.0, 9.0),
-             [rect(0.5, 4.0, left, 6.0), rect(right, 4.0, 9.5, 6.0)])
+    ws = make_workspace(
+        (10.0, 10.0),
+        (5.0, 1.0),
+        (5.0, 9.0),
+        [rect(0.5, 4.0, left, 6.0), rect(right, 4.0, 9.5, 6.0)],
+    )
     km = known_map_of(ws)
     openings = find_narrow_openings(km)
     crossed = narrow_opening_crossings(openings, (5.0, 1.0), (5.0, 9.0))

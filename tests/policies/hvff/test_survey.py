@@ -56,8 +56,9 @@ def test_a_gap_narrower_than_the_robot_joins_a_group_a_wider_one_does_not() -> N
 
     def pulled_apart(dx: float) -> KnownMap:
         moved = affinity.translate(bar1, xoff=dx)
-        return dataclasses.replace(km, obstacles=(
-            km.obstacles[0], Obstacle(tuple(moved.exterior.coords)[:-1])))
+        return dataclasses.replace(
+            km, obstacles=(km.obstacles[0], Obstacle(tuple(moved.exterior.coords)[:-1]))
+        )
 
     # Moved right by dx, bar 1's top-left corner (7.722 + dx, 9.052) is the point nearest bar
     # 0's top-right corner (8.278, 9.052), at the same height: gap = dx - 0.556. At 0.2 m (below
@@ -80,8 +81,9 @@ def test_a_gap_narrower_than_the_robot_joins_a_group_a_wider_one_does_not() -> N
 
 
 def test_convex_obstacle_has_no_pocket_and_a_star_has_five() -> None:
-    square = known_map_of(make_workspace((8.0, 8.0), (1.0, 1.0), (7.0, 7.0),
-                                         [rect(3.0, 3.0, 5.0, 5.0)]))
+    square = known_map_of(
+        make_workspace((8.0, 8.0), (1.0, 1.0), (7.0, 7.0), [rect(3.0, 3.0, 5.0, 5.0)])
+    )
     assert find_pockets(square) == ()
     _, star = shipped("Fig3a-Star")
     pockets = find_pockets(star)
@@ -118,10 +120,18 @@ def test_narrow_opening_width_bounds() -> None:
     # 0.5 m (one diameter) is too narrow to pass: not an opening; 1.5 m (three) still is, 1.6 m
     # is not (the default bound is 3 diameters).
     for gap, found in ((0.5, 0), (1.5, 1), (1.6, 0)):
-        ws = make_workspace((10.0, 10.0), (5.0, 1.0), (5.0, 9.0),
-                 [rect(2.0, 4.0, 5.0 - gap / 2, 6.0), rect(5.0 + gap / 2, 4.0, 8.0, 6.0)])
+        ws = make_workspace(
+            (10.0, 10.0),
+            (5.0, 1.0),
+            (5.0, 9.0),
+            [rect(2.0, 4.0, 5.0 - gap / 2, 6.0), rect(5.0 + gap / 2, 4.0, 8.0, 6.0)],
+        )
         assert len(find_narrow_openings(known_map_of(ws))) == found
     # A third obstacle inside the gap closes it.
-    ws = make_workspace((10.0, 10.0), (5.0, 1.0), (5.0, 9.0),
-             [rect(2.0, 4.0, 4.5, 6.0), rect(5.5, 4.0, 8.0, 6.0), rect(4.9, 4.0, 5.1, 6.0)])
+    ws = make_workspace(
+        (10.0, 10.0),
+        (5.0, 1.0),
+        (5.0, 9.0),
+        [rect(2.0, 4.0, 4.5, 6.0), rect(5.5, 4.0, 8.0, 6.0), rect(4.9, 4.0, 5.1, 6.0)],
+    )
     assert find_narrow_openings(known_map_of(ws)) == ()

@@ -37,8 +37,7 @@ def test_virtual_goal_chain_on_every_shipped_workspace(name: str) -> None:
         assert clearance(km, vg) >= 0.5 * km.robot_diameter_m
         assert clearance(km, vg, include_walls=True) >= graph.clearance_m - 1e-6
         # Next to an obstacle vertex: on the circle of radius d around one.
-        assert min(math.dist(vg, v) for v in vertices) == pytest.approx(graph.clearance_m,
-                                                                        abs=1e-3)
+        assert min(math.dist(vg, v) for v in vertices) == pytest.approx(graph.clearance_m, abs=1e-3)
     # Backtracking order: the first placed (the last visited) is visible from the real goal
     # (V_rg), each from the one placed before it, and the robot sees the last placed (V_mr = 0).
     assert is_visible(km, goal, vgs[-1])
@@ -49,14 +48,16 @@ def test_virtual_goal_chain_on_every_shipped_workspace(name: str) -> None:
     path = chain.path
     for k in range(1, len(path) - 1):
         if is_visible(km, path[k - 1], path[k + 1]):
-            assert math.dist(path[k - 1], path[k]) + math.dist(path[k], path[k + 1]) \
-                == pytest.approx(math.dist(path[k - 1], path[k + 1]), abs=1e-9)
+            assert math.dist(path[k - 1], path[k]) + math.dist(
+                path[k], path[k + 1]
+            ) == pytest.approx(math.dist(path[k - 1], path[k + 1]), abs=1e-9)
     # ... and the chain is no longer than a grid path keeping the same clearance everywhere,
     # shortened by straight cuts that keep the radius (as the chain's own legs do).
     margin = graph.clearance_m - km.robot_radius_m
     scene = ws.scene(known_only=True)
-    grid = search.shortest_path(scene, (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y),
-                                cell_m=0.1, margin_m=margin)
+    grid = search.shortest_path(
+        scene, (ws.start.x, ws.start.y), (ws.goal.x, ws.goal.y), cell_m=0.1, margin_m=margin
+    )
     assert grid is not None
     smooth = paths.smooth_path(scene, grid, margin_m=margin)
     assert chain.length_m <= paths.path_length(smooth) + 0.05
@@ -64,17 +65,23 @@ def test_virtual_goal_chain_on_every_shipped_workspace(name: str) -> None:
 
 
 def test_chain_is_empty_when_the_goal_is_in_sight_and_none_when_walled_off() -> None:
-    km = known_map_of(make_workspace((8.0, 8.0), (1.0, 1.0), (7.0, 7.0),
-                                     [rect(3.0, 5.0, 5.0, 7.0)]))
+    km = known_map_of(
+        make_workspace((8.0, 8.0), (1.0, 1.0), (7.0, 7.0), [rect(3.0, 5.0, 5.0, 7.0)])
+    )
     graph = VisibilityGraph.from_scene(km.scene())
     chain = virtual_goal_chain(graph, (1.0, 1.0), (7.0, 2.0))
     assert chain is not None and chain.virtual_goals == ()
     assert chain.length_m == pytest.approx(math.dist((1.0, 1.0), (7.0, 2.0)))
     # A wall across the field with a 0.4 m gap (narrower than the 0.5 m robot): no path.
-    walled = known_map_of(make_workspace((8.0, 8.0), (1.0, 1.0), (7.0, 7.0),
-                            [rect(0.0, 3.9, 3.8, 4.1), rect(4.2, 3.9, 8.0, 4.1)]))
-    assert virtual_goal_chain(VisibilityGraph.from_scene(walled.scene()), (1.0, 1.0),
-                                 (7.0, 7.0)) is None
+    walled = known_map_of(
+        make_workspace(
+            (8.0, 8.0), (1.0, 1.0), (7.0, 7.0), [rect(0.0, 3.9, 3.8, 4.1), rect(4.2, 3.9, 8.0, 4.1)]
+        )
+    )
+    assert (
+        virtual_goal_chain(VisibilityGraph.from_scene(walled.scene()), (1.0, 1.0), (7.0, 7.0))
+        is None
+    )
 
 
 def test_chain_passes_a_gap_too_narrow_for_a_node() -> None:
@@ -82,16 +89,21 @@ def test_chain_passes_a_gap_too_narrow_for_a_node() -> None:
     # 0.15 m to spare each side. At d = 1 dia no node fits in the gap (0.4 m from either side);
     # the chain still goes through it on one straight leg, which keeps the radius: it crosses
     # y = 4 within 3.6 + 0.25 <= x <= 4.4 - 0.25. At the paper's minimum d = 0.5 dia too.
-    km = known_map_of(make_workspace((8.0, 8.0), (1.0, 1.0), (7.0, 7.0),
-                        [rect(0.0, 3.9, 3.6, 4.1), rect(4.4, 3.9, 8.0, 4.1)]))
+    km = known_map_of(
+        make_workspace(
+            (8.0, 8.0), (1.0, 1.0), (7.0, 7.0), [rect(0.0, 3.9, 3.6, 4.1), rect(4.4, 3.9, 8.0, 4.1)]
+        )
+    )
     for d in (None, km.robot_radius_m):
-        chain = virtual_goal_chain(VisibilityGraph.from_scene(km.scene(), d), (1.0, 1.0),
-                                      (7.0, 7.0))
+        chain = virtual_goal_chain(
+            VisibilityGraph.from_scene(km.scene(), d), (1.0, 1.0), (7.0, 7.0)
+        )
         assert chain is not None
-        legs = [(a, b) for a, b in itertools.pairwise(chain.path)
-                if (a[1] - 4.0) * (b[1] - 4.0) < 0.0]
+        legs = [
+            (a, b) for a, b in itertools.pairwise(chain.path) if (a[1] - 4.0) * (b[1] - 4.0) < 0.0
+        ]
         assert len(legs) == 1
-        (a, b), = legs
+        ((a, b),) = legs
         x = a[0] + (b[0] - a[0]) * (4.0 - a[1]) / (b[1] - a[1])
         assert 3.85 - 1e-3 <= x <= 4.15 + 1e-3
 
@@ -112,8 +124,9 @@ def test_query_from_a_robot_pressed_against_an_obstacle() -> None:
 
 
 def test_visibility_and_clearance_checks() -> None:
-    km = known_map_of(make_workspace((8.0, 8.0), (1.0, 1.0), (7.0, 7.0),
-                                     [rect(3.0, 3.0, 5.0, 5.0)]))
+    km = known_map_of(
+        make_workspace((8.0, 8.0), (1.0, 1.0), (7.0, 7.0), [rect(3.0, 3.0, 5.0, 5.0)])
+    )
     # (1, 2) is 2 m from the square's left face x = 3 and hypot(2, 1) from its corner (3, 3).
     assert clearance(km, (1.0, 4.0)) == pytest.approx(2.0)
     assert clearance(km, (1.0, 2.0)) == pytest.approx(math.hypot(2.0, 1.0))

@@ -39,8 +39,7 @@ def test_robot_starting_inside_a_pocket_sets_i_ls() -> None:
         place_virtual_obstacle(km, start, goal, cup, placement="mouth")
 
 
-@pytest.mark.parametrize(("name", "mouth_y"), [("Fig2-UTrap", 6.5),
-                                               ("Fig3b-TouchingPair", 5.522)])
+@pytest.mark.parametrize(("name", "mouth_y"), [("Fig2-UTrap", 6.5), ("Fig3b-TouchingPair", 5.522)])
 def test_virtual_obstacle_positions(name: str, mouth_y: float) -> None:
     _, km = shipped(name)
     pockets = find_pockets(km)

@@ -10,8 +10,9 @@ from hvff_gym.policies.vff.certainty_grid import CertaintyGrid
 
 def tiny() -> CertaintyGrid:
     """1.0 x 0.5 m in 0.1 m cells: 5 rows (y) x 10 columns (x)."""
-    return CertaintyGrid((1.0, 0.5), cell_m=0.1, increment=3, decrement=1, max_value=15,
-                         max_beam_m=1.0)
+    return CertaintyGrid(
+        (1.0, 0.5), cell_m=0.1, increment=3, decrement=1, max_value=15, max_beam_m=1.0
+    )
 
 
 ROBOT = (0.05, 0.25)  # centre of cell (row 2, col 0)
@@ -79,8 +80,7 @@ def test_diagonal_beam_crosses_the_cells_on_its_line() -> None:
     # From the centre of (0, 0) to the centre of (6, 3): slope 2, no corner on the line.
     grid.update((0.05, 0.05), np.array([[0.35, 0.65]]), np.array([True]))
     lowered = {(int(r), int(c)) for r, c in np.argwhere(grid.values == 1)}
-    assert lowered == {(0, 0), (1, 0), (1, 1), (2, 1), (3, 1), (3, 2), (4, 2), (5, 2),
-                       (5, 3)}
+    assert lowered == {(0, 0), (1, 0), (1, 1), (2, 1), (3, 1), (3, 2), (4, 2), (5, 2), (5, 3)}
     assert grid.values[6, 3] == 5
     assert (grid.values == 2).sum() == 100 - 10
 

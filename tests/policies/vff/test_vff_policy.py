@@ -16,8 +16,15 @@ from hvff_gym.policies.base import Info
 from hvff_gym.policies.rollout import rollout
 from hvff_gym.policies.vff import VFFParams, VFFPolicy
 
-TRAPS = ["SPSet05", "SPSet06", "SPSet07", "SPSet08", "Fig2-UTrap", "Fig3a-Star",
-         "Fig3b-TouchingPair"]
+TRAPS = [
+    "SPSet05",
+    "SPSet06",
+    "SPSet07",
+    "SPSet08",
+    "Fig2-UTrap",
+    "Fig3a-Star",
+    "Fig3b-TouchingPair",
+]
 
 
 def make(name: str, **kwargs: Any) -> gym.Env:
@@ -34,8 +41,9 @@ def policy(params: VFFParams | None = None) -> VFFPolicy:
     return VFFPolicy.from_env(make("SPSet01"), params=params)
 
 
-def run_episode(env: gym.Env, pol: VFFPolicy, seed: int = 0
-                ) -> tuple[np.ndarray, list[np.ndarray], Info, bool]:
+def run_episode(
+    env: gym.Env, pol: VFFPolicy, seed: int = 0
+) -> tuple[np.ndarray, list[np.ndarray], Info, bool]:
     """Positions (T+1, 2), actions, last info and whether the episode terminated."""
     run = rollout(env, pol, seed=seed)
     return run.poses[:, :2], list(run.actions), run.info, run.terminated
@@ -58,11 +66,11 @@ def test_repulsion_falls_with_the_inverse_square_and_sums_over_cells() -> None:
     far = pol.repulsion(0.0, 0.0, 0.0, np.array([[0.0, 1.0]]), np.array([10.0]))
     assert near[0] == pytest.approx(0.0, abs=1e-15) and near[1] < 0.0
     assert near[1] / far[1] == pytest.approx(4.0, rel=1e-12)
-    both = pol.repulsion(0.0, 0.0, 0.0, np.array([[0.0, 0.5], [0.0, 1.0]]),
-                         np.array([10.0, 10.0]))
+    both = pol.repulsion(0.0, 0.0, 0.0, np.array([[0.0, 0.5], [0.0, 1.0]]), np.array([10.0, 10.0]))
     assert both[1] == pytest.approx(near[1] + far[1], rel=1e-12)
-    opposite = pol.repulsion(0.0, 0.0, 0.0, np.array([[0.0, 0.5], [0.0, -0.5]]),
-                             np.array([10.0, 10.0]))
+    opposite = pol.repulsion(
+        0.0, 0.0, 0.0, np.array([[0.0, 0.5], [0.0, -0.5]]), np.array([10.0, 10.0])
+    )
     assert opposite == pytest.approx((0.0, 0.0), abs=1e-15)
     assert pol.repulsion(0.0, 0.0, 0.0, np.zeros((0, 2)), np.zeros(0)) == (0.0, 0.0)
 
@@ -173,8 +181,9 @@ def test_hooks_set_the_target_and_add_repulsive_sources() -> None:
         def current_target(self, observation: np.ndarray, info: Info) -> tuple[float, float]:
             return (1.0, 15.0)
 
-        def extra_sources(self, x: float, y: float, heading_rad: float
-                          ) -> tuple[np.ndarray, np.ndarray]:
+        def extra_sources(
+            self, x: float, y: float, heading_rad: float
+        ) -> tuple[np.ndarray, np.ndarray]:
             return np.array([[x + 0.5, y]]), np.array([20.0])
 
     env = make("SPSet01")
@@ -190,7 +199,8 @@ def test_hooks_set_the_target_and_add_repulsive_sources() -> None:
     assert hooked.state.attraction == pytest.approx(hooked.attraction(x, y, (1.0, 15.0)))
     push = 0.002 * 20.0 / 0.25  # the extra source 0.5 m to the robot's +x side
     assert hooked.state.repulsion == pytest.approx(
-        (plain.state.repulsion[0] - push, plain.state.repulsion[1]))
+        (plain.state.repulsion[0] - push, plain.state.repulsion[1])
+    )
 
 
 def test_same_seed_gives_the_same_actions_bitwise() -> None:
