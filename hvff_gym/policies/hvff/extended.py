@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning import DEFAULT_MARGIN_M, plan_path
 from hvff_gym.planning.visibility import VisibilityGraph
 from hvff_gym.policies.base import Info

@@ -26,7 +26,7 @@ from collections.abc import Sequence
 import numpy as np
 from shapely.geometry import LineString
 
-from hvff_gym.known_map import KnownMap
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning.grid import free_grid, point_to_cell
 from hvff_gym.planning.minima import DescentField, descent_field
 from hvff_gym.planning.search import cells_connected
