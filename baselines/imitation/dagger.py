@@ -428,6 +428,22 @@ def student_factory(model: Any, observe: StudentObservation) -> Callable[[gym.En
     return make
 
 
+def validate_student(
+    model: Any,
+    observe: StudentObservation,
+    sets: Sequence[tuple[str, float]],
+    episodes: int,
+) -> list[Evaluation]:
+    """The student ``model`` on each validation set ``(family, difficulty)``: set i is
+    ``reset(seed=VALIDATION_FIRST_SEED + 1000 * i + k)``, k < ``episodes``."""
+    return [
+        evaluate(
+            student_factory(model, observe), episodes, VALIDATION_FIRST_SEED + 1000 * i, d, family
+        )
+        for i, (family, d) in enumerate(sets)
+    ]
+
+
 # ------------------------------------------------------------------------------ the loop
 
 
@@ -636,16 +652,9 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
         )
         ckpt = out / "checkpoints" / f"round_{r}.zip"
         model.save(ckpt)
-        vals = [
-            evaluate(
-                student_factory(model, observe),
-                config.validation_episodes,
-                VALIDATION_FIRST_SEED + 1000 * i,
-                d,
-                family,
-            )
-            for i, (family, d) in enumerate(config.validation_sets())
-        ]
+        vals = validate_student(
+            model, observe, config.validation_sets(), config.validation_episodes
+        )
         n_val = sum(v.episodes for v in vals)
         effs = [v.path_efficiency * v.successes for v in vals if v.successes]
         row: dict[str, Any] = {

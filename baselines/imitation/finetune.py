@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from baselines.imitation.dagger import VALIDATION_FIRST_SEED, evaluate, make_env, student_factory
+from baselines.imitation.dagger import VALIDATION_FIRST_SEED, make_env, validate_student
 from baselines.imitation.student import StudentObservation
 
 
@@ -156,16 +156,7 @@ def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
         nonlocal best
         ckpt = out / "checkpoints" / f"step_{steps}.zip"
         model.save(ckpt)
-        vals = [
-            evaluate(
-                student_factory(model, observe),
-                config.validation_episodes,
-                VALIDATION_FIRST_SEED + 1000 * i,
-                d,
-                family,
-            )
-            for i, (family, d) in enumerate(config.validation_sets)
-        ]
+        vals = validate_student(model, observe, config.validation_sets, config.validation_episodes)
         n = sum(v.episodes for v in vals)
         row: dict[str, Any] = {
             "timesteps": steps,
