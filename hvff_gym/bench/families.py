@@ -44,6 +44,7 @@ import numpy as np
 from shapely.geometry import Point, Polygon, box
 
 from hvff_gym import ProceduralParams, Workspace, generate_workspace
+from hvff_gym.bench.registry import HIDDEN_SUFFIX
 from hvff_gym.planning import DEFAULT_MARGIN_M
 from hvff_gym.planning.scene import Scene
 from hvff_gym.planning.search import path_exists
@@ -385,8 +386,9 @@ def family_workspace(family: str, seed: int, difficulty: float = 1.0) -> Workspa
 
 
 def family_of(workspace_name: str) -> tuple[str, int]:
-    """``("split-u", 7)`` from ``"split-u-7"``: the family and seed a map was drawn for."""
-    family, _, seed = workspace_name.rpartition("-")
+    """``("split-u", 7)`` from ``"split-u-7"`` (or its ``--hide-map`` name
+    ``"split-u-7-Hidden"``): the family and seed a map was drawn for."""
+    family, _, seed = workspace_name.removesuffix(HIDDEN_SUFFIX).rpartition("-")
     if family not in FAMILIES or not seed.isdigit():
         raise ValueError(f"{workspace_name!r} is not a family map name '<family>-<seed>'")
     return family, int(seed)

@@ -92,3 +92,30 @@ def test_cli_procedural_writes_rates_cvar_and_failure_seeds(tmp_path) -> None:
     assert doc["procedural"]["policies"]["oracle"]["success_rate"] == 1.0
     assert doc["config"]["procedural"] is True and doc["config"]["difficulty"] == 1.0
     assert "## Procedural workspaces" in (out / "metrics.md").read_text()
+
+
+def test_cli_procedural_with_the_map_hidden_names_each_family(tmp_path) -> None:
+    # --hide-map renames every map <family>-<seed>-Hidden; the summary still finds its family.
+    assert family_of("split-u-7-Hidden") == ("split-u", 7)
+    out = tmp_path / "run"
+    code = cli.main(
+        [
+            "--procedural",
+            "2",
+            "--families",
+            "convex,dead-end",
+            "--hide-map",
+            "--policies",
+            "oracle",
+            "--trials",
+            "1",
+            "--jobs",
+            "1",
+            "--out",
+            str(out),
+        ]
+    )
+    assert code == 0
+    doc = json.loads((out / "summary.json").read_text())
+    assert list(doc["workspaces"]) == ["convex-0-Hidden", "dead-end-1-Hidden"]
+    assert doc["procedural"]["policies"]["oracle"]["success_rate"] == 1.0
