@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -11,26 +12,33 @@ import pytest
 from hvff_gym.bench.cli import main
 
 
-def _run(tmp_path: Path, policy: str) -> dict:
+def _bench(tmp_path: Path, policy: str, trials: int = 1) -> Path:
+    """``hvff-bench`` on Fig3b-TouchingPair with one policy; the output folder."""
     out = tmp_path / "out"
-    assert (
-        main(
-            [
-                "--workspaces",
-                "Fig3b-TouchingPair",
-                "--policies",
-                policy,
-                "--trials",
-                "1",
-                "--jobs",
-                "1",
-                "--out",
-                str(out),
-            ]
-        )
-        == 0
-    )
+    args = ["--workspaces", "Fig3b-TouchingPair", "--policies", policy]
+    assert main([*args, "--trials", str(trials), "--jobs", "1", "--out", str(out)]) == 0
+    return out
+
+
+def _run(tmp_path: Path, policy: str) -> dict:
+    out = _bench(tmp_path, policy)
     return json.loads((out / "summary.json").read_text())["workspaces"]["Fig3b-TouchingPair"]
+
+
+def _tiny_ppo(sb3: Any, env: Any) -> Any:
+    """A PPO model trained for 64 steps on ``env`` (enough to save, load and act)."""
+    model = sb3.PPO(
+        "MlpPolicy",
+        env,
+        n_steps=64,
+        batch_size=32,
+        n_epochs=1,
+        seed=0,
+        policy_kwargs={"net_arch": [8]},
+        device="cpu",
+    )
+    model.learn(64)
+    return model
 
 
 def test_plugin_with_from_env(tmp_path: Path) -> None:
@@ -50,24 +58,7 @@ def test_plugin_with_the_old_reset_signature_still_runs(tmp_path: Path) -> None:
     # in the trial seeded 0 and spins in place otherwise, so the seed must have reached it.
     import csv
 
-    out = tmp_path / "out"
-    assert (
-        main(
-            [
-                "--workspaces",
-                "Fig3b-TouchingPair",
-                "--policies",
-                "bench_plugin:LegacyResetPolicy",
-                "--trials",
-                "2",
-                "--jobs",
-                "1",
-                "--out",
-                str(out),
-            ]
-        )
-        == 0
-    )
+    out = _bench(tmp_path, "bench_plugin:LegacyResetPolicy", trials=2)
     with (out / "episodes.csv").open() as f:
         rows = list(csv.DictReader(f))
     assert [(r["trial"], r["seed"]) for r in rows] == [("0", "0"), ("1", "1")]
@@ -80,17 +71,7 @@ def test_ppo_model(tmp_path: Path) -> None:
     gym = pytest.importorskip("gymnasium")
     sb3 = pytest.importorskip("stable_baselines3")
     env = gym.make("HVFF-Fig3b-TouchingPair-v0")
-    model = sb3.PPO(
-        "MlpPolicy",
-        env,
-        n_steps=64,
-        batch_size=32,
-        n_epochs=1,
-        seed=0,
-        policy_kwargs={"net_arch": [8]},
-        device="cpu",
-    )
-    model.learn(64)
+    model = _tiny_ppo(sb3, env)
     path = tmp_path / "tiny.zip"
     model.save(path)
     spec = f"ppo:{path}"
@@ -108,17 +89,7 @@ def test_ppo_model_with_vecnormalize_normalises_observations(tmp_path: Path) -> 
     from hvff_gym.bench.registry import SB3Policy
 
     venv = VecNormalize(DummyVecEnv([lambda: gym.make("HVFF-Fig3b-TouchingPair-v0")]))
-    model = sb3.PPO(
-        "MlpPolicy",
-        venv,
-        n_steps=64,
-        batch_size=32,
-        n_epochs=1,
-        seed=0,
-        policy_kwargs={"net_arch": [8]},
-        device="cpu",
-    )
-    model.learn(64)
+    model = _tiny_ppo(sb3, venv)
     model.save(tmp_path / "model.zip")
     venv.save(str(tmp_path / "vecnormalize.pkl"))
     policy = SB3Policy(str(tmp_path / "model.zip"))
