@@ -18,11 +18,12 @@ import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
-from _cli import OUTCOME_TEXT, label, make_env, positive_int, workspace
+import gymnasium as gym
+from _cli import OUTCOME_TEXT, label, positive_int, record_episode, save_gif, save_png, workspace
 
+from hvff_gym.envs import unwrap
 from hvff_gym.policies import SCRIPTED_POLICIES
-from hvff_gym.policies.rollout import Step, rollout
+from hvff_gym.policies.base import Policy
 
 
 def run(
@@ -38,50 +39,22 @@ def run(
     ``workspace`` is a shipped name or a file; ``max_steps`` truncates the episode earlier
     than the env's own limit.
     """
-    if every < 1:
-        raise ValueError(f"every must be >= 1, got {every!r}")
-    env = make_env(
-        workspace,
-        render_mode="rgb_array",
-        **({} if max_steps is None else {"max_episode_steps": max_steps}),
-    )
-    policy = SCRIPTED_POLICIES[policy_name].from_env(env)
-    env.unwrapped.add_overlay(policy.draw)  # type: ignore[attr-defined]
-    frames: list[np.ndarray] = []
 
-    def keep_frame(step: Step) -> None:
-        if step.index % every == 0 or step.done:  # the last frame always
-            frame = env.render()
-            assert isinstance(frame, np.ndarray)
-            frames.append(frame)
+    def make_policy(env: gym.Env) -> Policy:
+        policy = SCRIPTED_POLICIES[policy_name].from_env(env)
+        unwrap(env).add_overlay(policy.draw)
+        return policy
 
-    run = rollout(env, policy, seed=seed, on_step=keep_frame, record=False)
+    run, frames = record_episode(workspace, make_policy, seed, every, max_steps)
     info = run.info
-    env.close()
     out_dir.mkdir(parents=True, exist_ok=True)
     stem = out_dir / f"{label(workspace)}-{policy_name}"
-    _save(frames, stem)
+    save_png(frames[-1], Path(f"{stem}.png"))
+    save_gif(frames, Path(f"{stem}.gif"), duration_ms=80, colors=128, optimize=True)
     print(
         f"{policy_name} on {label(workspace)}: {OUTCOME_TEXT[run.outcome]} after "
         f"{run.steps} steps, path "
         f"{info['path_length_m']:.2f} m; wrote {stem}.gif and {stem}.png"
-    )
-
-
-def _save(frames: list[np.ndarray], stem: Path) -> None:
-    import os
-
-    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
-    import pygame
-
-    pygame.image.save(pygame.surfarray.make_surface(frames[-1].swapaxes(0, 1)), f"{stem}.png")
-    try:
-        from PIL import Image
-    except ImportError:  # the GIF needs the "plot" extra (pillow); the PNG does not
-        return
-    images = [Image.fromarray(f).quantize(colors=128) for f in frames]
-    images[0].save(
-        f"{stem}.gif", save_all=True, append_images=images[1:], duration=80, loop=0, optimize=True
     )
 
 

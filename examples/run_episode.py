@@ -18,11 +18,11 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from _cli import OUTCOME_TEXT, label, make_env, positive_int, workspace
+from _cli import OUTCOME_TEXT, label, positive_int, record_episode, save_gif, save_png, workspace
 
+from hvff_gym.envs import unwrap
 from hvff_gym.envs.heuristic import potential_field_heuristic
 from hvff_gym.policies.base import Info
-from hvff_gym.policies.rollout import Step, rollout
 from hvff_gym.sim.config import RangeSensorConfig
 
 
@@ -48,57 +48,23 @@ def run(
     ``workspace`` is a shipped name or a file; ``max_steps`` truncates the episode earlier
     than the env's own limit.
     """
-    if gif_every < 1:
-        raise ValueError(f"gif_every must be >= 1, got {gif_every!r}")
-    env = make_env(
-        workspace,
-        render_mode="rgb_array",
-        **({} if max_steps is None else {"max_episode_steps": max_steps}),
+    run, frames = record_episode(
+        workspace, lambda env: HeuristicPolicy(unwrap(env).sensor), seed, gif_every, max_steps
     )
-    policy = HeuristicPolicy(env.unwrapped.sensor)  # type: ignore[attr-defined]
-    frames: list[np.ndarray] = []
-
-    def keep_frame(step: Step) -> None:
-        if step.index % gif_every == 0 or step.done:  # the last frame always
-            frame = env.render()
-            assert isinstance(frame, np.ndarray)
-            frames.append(frame)
-
-    run = rollout(env, policy, seed=seed, on_step=keep_frame, record=False)
     info = run.info
     last = frames[-1]
-    env.close()
 
     out_dir.mkdir(parents=True, exist_ok=True)
     name = label(workspace)
     png = out_dir / f"{name}.png"
-    _save_png(last, png)
-    gif = _save_gif(frames, out_dir / f"{name}.gif")
+    save_png(last, png)
+    gif = save_gif(frames, out_dir / f"{name}.gif", duration_ms=100)
     print(
         f"{name}: {OUTCOME_TEXT[run.outcome]} after {run.steps} steps ({info['time_s']:.1f} s), "
         f"path {info['path_length_m']:.2f} m, {info['distance_to_goal']:.2f} m from the goal"
     )
     print(f"wrote {png}" + (f" and {gif}" if gif else ""))
     return png
-
-
-def _save_png(frame: np.ndarray, path: Path) -> None:
-    import os
-
-    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
-    import pygame
-
-    pygame.image.save(pygame.surfarray.make_surface(frame.swapaxes(0, 1)), str(path))
-
-
-def _save_gif(frames: list[np.ndarray], path: Path) -> Path | None:
-    try:
-        from PIL import Image
-    except ImportError:  # the GIF needs the "plot" extra; the PNG does not
-        return None
-    images = [Image.fromarray(f) for f in frames]
-    images[0].save(path, save_all=True, append_images=images[1:], duration=100, loop=0)
-    return path
 
 
 def main(argv: Sequence[str] | None = None) -> None:
