@@ -22,6 +22,7 @@ Info = dict[str, Any]
 """The env's ``info`` dict."""
 
 _P = TypeVar("_P", bound="ScriptedPolicy")
+_C = TypeVar("_C")
 
 
 @runtime_checkable
@@ -109,6 +110,50 @@ class ScriptedPolicy:
         """
 
     # ------------------------------------------------------------------ helpers
+
+    def checked_params(self, value: _C | None, kind: type[_C], argument: str = "params") -> _C:
+        """A constructor argument that holds a parameter dataclass: ``kind()`` if None.
+
+        Args:
+            value: What the caller passed.
+            kind: The dataclass it must be an instance of.
+            argument: The argument's name, for the message.
+
+        Returns:
+            ``value``, or ``kind()`` (its defaults) if ``value`` is None.
+
+        Raises:
+            TypeError: if ``value`` is neither None nor a ``kind``, naming the policy class,
+                the argument, what was passed and how to build the right one.
+        """
+        if value is None:
+            return kind()
+        if not isinstance(value, kind):
+            raise TypeError(
+                f"{type(self).__name__}({argument}=...) must be a {kind.__name__}, got "
+                f"{type(value).__name__}; build one with {kind.__name__}(...)"
+            )
+        return value
+
+    def capped_speeds(
+        self, max_speed_mps: float | None, max_turn_rate_rad_s: float | None
+    ) -> tuple[float, float]:
+        """The drive's forward speed and turn rate limits, each lowered to a policy's cap.
+
+        Args:
+            max_speed_mps: The policy's forward speed cap [m/s]; None: the drive's v_max.
+            max_turn_rate_rad_s: Its turn rate cap [rad/s]; None: the drive's ``2 v_max / b``.
+
+        Returns:
+            ``(v_max_mps, omega_max_rad_s)``, never above the drive's limits.
+        """
+        v_drive = self.known_map.drive.max_wheel_speed_mps
+        omega_drive = self.known_map.max_turn_rate_rad_s
+        v_max = v_drive if max_speed_mps is None else min(max_speed_mps, v_drive)
+        omega_max = (
+            omega_drive if max_turn_rate_rad_s is None else min(max_turn_rate_rad_s, omega_drive)
+        )
+        return v_max, omega_max
 
     def ranges_m(self, observation: np.ndarray) -> np.ndarray:
         """The range readings [m] from an observation (the first N entries, de-normalised)."""

@@ -117,13 +117,7 @@ class DWAPolicy(ScriptedPolicy):
 
     def __init__(self, known_map: KnownMap, params: DWAParams | None = None) -> None:
         super().__init__(known_map)
-        if params is None:
-            params = DWAParams()
-        if not isinstance(params, DWAParams):
-            raise TypeError(
-                f"{type(self).__name__}(params=...) must be a DWAParams, got "
-                f"{type(params).__name__}; build one with DWAParams(...)"
-            )
+        params = self.checked_params(params, DWAParams)
         self.params = params
         drive = known_map.drive
         self.v_max_mps = drive.max_wheel_speed_mps
@@ -353,13 +347,7 @@ class DWAGlobalPolicy(DWAPolicy):
         carrot: CarrotParams | None = None,
     ) -> None:
         super().__init__(known_map, params)
-        if carrot is None:
-            carrot = CarrotParams()
-        if not isinstance(carrot, CarrotParams):
-            raise TypeError(
-                f"DWAGlobalPolicy(carrot=...) must be a CarrotParams, got "
-                f"{type(carrot).__name__}; build one with CarrotParams(...)"
-            )
+        carrot = self.checked_params(carrot, CarrotParams, "carrot")
         self.carrot = carrot
         self._tracker = PurePursuitTracker(
             known_map.drive,

@@ -18,11 +18,37 @@ of crossed cells).
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import numpy as np
 
 from hvff_gym._config import check_finite
 from hvff_gym.policies.vff import _grid_kernel
+
+
+class GridSettings(Protocol):
+    """The certainty grid's fields of a policy's parameters (``VFFParams``,
+    ``VFHPlusParams``), as :meth:`CertaintyGrid.for_params` reads them."""
+
+    @property
+    def cell_m(self) -> float:
+        """Cell side [m]."""
+        ...
+
+    @property
+    def certainty_increment(self) -> int:
+        """Gain of a hit cell per reading."""
+        ...
+
+    @property
+    def certainty_decrement(self) -> int:
+        """Loss of a crossed cell per reading."""
+        ...
+
+    @property
+    def certainty_max(self) -> int:
+        """Cap of a cell's certainty."""
+        ...
 
 
 class CertaintyGrid:
@@ -96,6 +122,30 @@ class CertaintyGrid:
         self._hit_stamp = np.zeros((self.rows, self.cols), dtype=np.int64)
         self._cross_stamp = np.zeros((self.rows, self.cols), dtype=np.int64)
         self._scan = 0
+
+    @classmethod
+    def for_params(
+        cls, size_m: tuple[float, float], params: GridSettings, max_beam_m: float
+    ) -> CertaintyGrid:
+        """The grid a policy's parameters describe, over a field of ``size_m``.
+
+        Args:
+            size_m: Field size ``(W, H)`` [m] (the known map's).
+            params: ``cell_m``, ``certainty_increment``, ``certainty_decrement`` and
+                ``certainty_max`` are read.
+            max_beam_m: Longest beam [m] (the sensor's max range).
+
+        Returns:
+            An empty grid.
+        """
+        return cls(
+            size_m,
+            params.cell_m,
+            params.certainty_increment,
+            params.certainty_decrement,
+            params.certainty_max,
+            max_beam_m=max_beam_m,
+        )
 
     @property
     def shape(self) -> tuple[int, int]:

@@ -104,32 +104,11 @@ class VFHPlusPolicy(ScriptedPolicy):
 
     def __init__(self, known_map: KnownMap, params: VFHPlusParams | None = None) -> None:
         super().__init__(known_map)
-        if params is None:
-            params = VFHPlusParams()
-        if not isinstance(params, VFHPlusParams):
-            raise TypeError(
-                f"VFHPlusPolicy(params=...) must be a VFHPlusParams, got "
-                f"{type(params).__name__}; build one with VFHPlusParams(...)"
-            )
+        params = self.checked_params(params, VFHPlusParams)
         self.params = params
-        self.grid = CertaintyGrid(
-            known_map.size_m,
-            params.cell_m,
-            params.certainty_increment,
-            params.certainty_decrement,
-            params.certainty_max,
-            max_beam_m=self.max_range_m,
-        )
-        drive = known_map.drive
-        self._v_max = (
-            drive.max_wheel_speed_mps
-            if params.max_speed_mps is None
-            else min(params.max_speed_mps, drive.max_wheel_speed_mps)
-        )
-        self._omega_max = (
-            known_map.max_turn_rate_rad_s
-            if params.max_turn_rate_rad_s is None
-            else min(params.max_turn_rate_rad_s, known_map.max_turn_rate_rad_s)
+        self.grid = CertaintyGrid.for_params(known_map.size_m, params, self.max_range_m)
+        self._v_max, self._omega_max = self.capped_speeds(
+            params.max_speed_mps, params.max_turn_rate_rad_s
         )
         self._enlarged_m = known_map.robot_radius_m + params.safety_distance_m
         n = params.sectors

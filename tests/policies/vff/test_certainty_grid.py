@@ -128,3 +128,23 @@ def test_bad_arguments_raise_with_the_value() -> None:
         grid.update((2.0, 0.25), *beam(0.55, hit=True))
     with pytest.raises(ValueError, match="2 beam ends but 1 hit flags"):
         grid.update(ROBOT, np.zeros((2, 2)) + 0.3, np.array([True]))
+
+
+def test_for_params_builds_the_grid_the_policy_parameters_describe() -> None:
+    from hvff_gym.policies.vff import VFFParams
+    from hvff_gym.policies.vfh import VFHPlusParams
+
+    for params in (
+        VFFParams(cell_m=0.2, certainty_increment=4, certainty_decrement=2, certainty_max=9),
+        VFHPlusParams(cell_m=0.25, certainty_increment=2, certainty_decrement=0),
+    ):
+        grid = CertaintyGrid.for_params((2.0, 1.0), params, 1.5)
+        assert (grid.cell_m, grid.increment, grid.decrement, grid.max_value) == (
+            params.cell_m,
+            params.certainty_increment,
+            params.certainty_decrement,
+            params.certainty_max,
+        )
+        assert grid.max_beam_m == 1.5 and grid.size_m == (2.0, 1.0)
+        assert grid.shape == (round(1.0 / params.cell_m), round(2.0 / params.cell_m))
+        assert not grid.values.any()
