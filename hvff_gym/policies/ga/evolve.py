@@ -23,6 +23,7 @@ bitwise the same as before the loop was shared.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Generic, Literal, Protocol, TypeVar
 
@@ -67,6 +68,31 @@ def check_ga_sizes(
         )
     if not 0 <= elite < population_size:
         raise ValueError(f"{name}: elite must be in [0, population_size), got {elite}")
+
+
+def check_ga_params(params: GASizes, rates: Iterable[str]) -> None:
+    """Validate a GA's parameters: the counts (:func:`check_ga_sizes`), then each field named
+    in ``rates``, a probability or a share, in ``[0, 1]``.
+
+    Args:
+        params: The parameters (a dataclass with the :class:`GASizes` fields).
+        rates: Names of its fields that must lie in ``[0, 1]``.
+
+    Raises:
+        ValueError: naming the class, the field, the value and the allowed range.
+    """
+    check_ga_sizes(
+        params,
+        params.population_size,
+        params.generations,
+        params.stall_generations,
+        params.tournament_size,
+        params.elite,
+    )
+    for name in rates:
+        value = getattr(params, name)
+        if not 0.0 <= value <= 1.0:
+            raise ValueError(f"{type(params).__name__}: {name} must be in [0, 1], got {value!r}")
 
 
 class GASizes(Protocol):
@@ -166,6 +192,17 @@ class Evolution(Generic[Population]):
     def best(self) -> int:
         """Index of the best chromosome (the first of equals)."""
         return int(np.argmin(self.costs))
+
+    def result(self, cells: list[Cell]) -> GAResult:
+        """The run's :class:`GAResult`: the best chromosome, decoded into ``cells`` by the
+        caller, with its feasibility and cost and the generations run."""
+        b = self.best
+        return GAResult(
+            cells=cells,
+            feasible=bool(self.blocked[b] == 0),
+            cost=float(self.costs[b]),
+            generations_run=self.generations_run,
+        )
 
 
 def tournament(rng: np.random.Generator, costs: np.ndarray, k: int, count: int) -> np.ndarray:

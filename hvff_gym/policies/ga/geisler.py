@@ -26,8 +26,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hvff_gym.policies.ga.evolve import GAResult, check_ga_sizes, evolve
+from hvff_gym.policies.ga.evolve import GAResult, check_ga_params, evolve
 from hvff_gym.policies.ga.grid import Cell, PlanningGrid
+from hvff_gym.policies.ga.values import Section, breed_section, check_value_operators, decode
+
+__all__ = ["GeislerParams", "decode", "monotone_path_exists", "plan_geisler"]
 
 
 @dataclass(frozen=True)
@@ -64,19 +67,12 @@ class GeislerParams:
     blocked_penalty: float = 100.0
 
     def __post_init__(self) -> None:
-        check_ga_sizes(
-            self,
-            self.population_size,
-            self.generations,
-            self.stall_generations,
-            self.tournament_size,
-            self.elite,
-        )
-        for name in ("crossover_rate", "mutation_rate", "shift_fraction", "line_fraction"):
-            if not 0.0 <= getattr(self, name) <= 1.0:
-                raise ValueError(
-                    f"GeislerParams: {name} must be in [0, 1], got {getattr(self, name)!r}"
-                )
+        check_ga_params(self, _RATES)
+        check_value_operators(self)
+
+
+_RATES = ("crossover_rate", "mutation_rate", "shift_fraction", "line_fraction")
+"""The fields of :class:`GeislerParams` that must lie in ``[0, 1]``."""
 
 
 def monotone_path_exists(grid: PlanningGrid, start: Cell, goal: Cell) -> bool:
@@ -115,88 +111,52 @@ def monotone_path_exists(grid: PlanningGrid, start: Cell, goal: Cell) -> bool:
     return bool(reach[goal[1]])
 
 
-def _costs(
-    genes: np.ndarray, rows: np.ndarray, grid: PlanningGrid, penalty: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Fitness and blocked-cell count of every chromosome ``(P, n)``."""
-    cum = grid.blocked_cumsum
-    lo = np.minimum(genes[:, :-1], genes[:, 1:])
-    hi = np.maximum(genes[:, :-1], genes[:, 1:])
-    r = rows[:-1][None, :]
-    blocked = (cum[r, hi + 1] - cum[r, lo]).sum(axis=1)
-    blocked = blocked + (~grid.free[rows[-1], genes[:, -1]]).astype(np.int64)
-    length = np.abs(np.diff(genes, axis=1)).sum(axis=1) + (genes.shape[1] - 1)
-    return penalty * blocked + length, blocked
-
-
 def _initial(
-    rng: np.random.Generator,
-    n_pop: int,
-    rows: np.ndarray,
-    c0: int,
-    c1: int,
-    grid: PlanningGrid,
-    params: GeislerParams,
+    rng: np.random.Generator, n_pop: int, section: Section, line_fraction: float
 ) -> np.ndarray:
-    n, cols = rows.shape[0], grid.shape[1]
+    """Geisler's initial population, chromosome by chromosome (its own draw order, unlike
+    :meth:`~hvff_gym.policies.ga.values.Section.initial`'s): ``round(line_fraction *
+    n_pop)`` noisy straight lines from the start's column to the goal's, then a random free
+    column per row."""
+    n, cols = section.size, section.grid.shape[1]
     genes = np.empty((n_pop, n), dtype=np.int64)
-    n_line = round(params.line_fraction * n_pop)
+    n_line = round(line_fraction * n_pop)
     for k in range(n_pop):
         if k < n_line:
-            base = np.linspace(c0, c1, n)
+            base = np.linspace(section.first, section.last, n)
             walk = np.cumsum(rng.integers(-2, 3, size=n))
             genes[k] = np.clip(np.rint(base + walk), 0, cols - 1)
         else:
-            for i, r in enumerate(rows.tolist()):
-                options = np.flatnonzero(grid.free[r])
+            for i, options in enumerate(section.free_options):
                 genes[k, i] = rng.choice(options) if options.size else rng.integers(cols)
-    genes[:, 0], genes[:, -1] = c0, c1
+    genes[:, 0], genes[:, -1] = section.first, section.last
     return genes
 
 
 class _GeislerEncoding:
     """Geisler and Manikas's encoding as an :class:`~hvff_gym.policies.ga.evolve.Encoding`:
-    a population is a ``(P, n)`` array of columns, one gene per row of ``rows``."""
+    a population is a ``(P, n)`` array of columns, one gene per row of ``section.lines``."""
 
-    def __init__(
-        self, grid: PlanningGrid, rows: np.ndarray, c0: int, c1: int, p: GeislerParams
-    ) -> None:
-        self.grid, self.rows, self.c0, self.c1, self.p = grid, rows, c0, c1, p
-        self.free_options = [np.flatnonzero(grid.free[r]) for r in rows.tolist()]
+    def __init__(self, section: Section, p: GeislerParams) -> None:
+        self.section, self.p = section, p
 
     def initial(self, rng: np.random.Generator) -> np.ndarray:
         """Noisy straight lines and random free columns (:func:`_initial`)."""
-        return _initial(rng, self.p.population_size, self.rows, self.c0, self.c1, self.grid, self.p)
+        return _initial(rng, self.p.population_size, self.section, self.p.line_fraction)
 
     def evaluate(self, genes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Fitness and blocked cells of every chromosome (:func:`_costs`)."""
-        return _costs(genes, self.rows, self.grid, self.p.blocked_penalty)
+        """Fitness and blocked cells of every chromosome (:meth:`Section.costs`)."""
+        return self.section.costs(genes, self.p.blocked_penalty)
 
     def breed(
         self, rng: np.random.Generator, genes: np.ndarray, first: np.ndarray, second: np.ndarray
     ) -> np.ndarray:
-        """One-point crossover and per-gene mutation (shift or random free column)."""
-        p, free_options = self.p, self.free_options
-        n, cols = self.rows.shape[0], self.grid.shape[1]
-        n_child = len(first)
-        pa = genes[first]
-        pb = genes[second]
-        if n > 2:
-            cut = rng.integers(1, n - 1, size=n_child)
-            cross = rng.random(n_child) < p.crossover_rate
-            take_b = (np.arange(n)[None, :] >= cut[:, None]) & cross[:, None]
-            kids = np.where(take_b, pb, pa)
-            mutate = rng.random((n_child, n)) < p.mutation_rate
-            mutate[:, 0] = mutate[:, -1] = False
-            shift = rng.random((n_child, n)) < p.shift_fraction
-            delta = rng.integers(-p.max_shift_cells, p.max_shift_cells + 1, size=(n_child, n))
-            kids = np.where(mutate & shift, np.clip(kids + delta, 0, cols - 1), kids)
-            for k, i in zip(*np.nonzero(mutate & ~shift), strict=True):
-                options = free_options[i]
-                kids[k, i] = rng.choice(options) if options.size else rng.integers(cols)
-        else:
-            kids = pa
-        return kids
+        """One-point crossover and per-gene mutation (shift or random free column,
+        :func:`~hvff_gym.policies.ga.values.breed_section`); none with two genes or
+        fewer (both fixed)."""
+        if self.section.size <= 2:
+            return genes[first]
+        return breed_section(rng, genes[first], genes[second], self.section, self.p)
 
     def survivors(self, genes: np.ndarray, elite: np.ndarray, kids: np.ndarray) -> np.ndarray:
         """The elite's rows, then the children's."""
@@ -222,23 +182,6 @@ def plan_geisler(
     p = params or GeislerParams()
     step = 1 if goal[0] >= start[0] else -1
     rows = np.arange(start[0], goal[0] + step, step, dtype=np.int64)
-    run = evolve(_GeislerEncoding(grid, rows, start[1], goal[1], p), rng, p, pairing="halves")
-    b = run.best
-    return GAResult(
-        cells=decode(run.population[b], rows),
-        feasible=bool(run.blocked[b] == 0),
-        cost=float(run.costs[b]),
-        generations_run=run.generations_run,
-    )
-
-
-def decode(genes: np.ndarray, rows: np.ndarray) -> list[Cell]:
-    """The cells of the path a chromosome encodes (row runs, then a step to the next row);
-    only the corners are listed (the path between them is straight)."""
-    g, r = genes.tolist(), rows.tolist()
-    cells: list[Cell] = [(r[0], g[0])]
-    for i in range(len(g) - 1):
-        for cell in ((r[i], g[i + 1]), (r[i + 1], g[i + 1])):
-            if cell != cells[-1]:
-                cells.append(cell)
-    return cells
+    section = Section(grid, rows, start[1], goal[1])
+    run = evolve(_GeislerEncoding(section, p), rng, p, pairing="halves")
+    return run.result(section.decode(run.population[run.best], transpose=False))

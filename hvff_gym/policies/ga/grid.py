@@ -58,6 +58,31 @@ class PlanningGrid:
     blocked_cumsum: np.ndarray
     free_cells: np.ndarray
 
+    @classmethod
+    def from_free(cls, free: np.ndarray, cell_m: float, margin_m: float) -> PlanningGrid:
+        """The grid of a ``(rows, cols)`` free mask: its per-row prefix sums of blocked
+        cells and its free cells derived, every array copied and read-only.
+
+        Args:
+            free: ``free[row, col]`` True where the robot may be centred.
+            cell_m: Cell size [m].
+            margin_m: Clearance beyond the robot radius that free cells keep [m].
+        """
+        free = np.array(free, dtype=bool, order="C")
+        rows, cols = free.shape
+        cumsum = np.zeros((rows, cols + 1), dtype=np.int64)
+        cumsum[:, 1:] = np.cumsum(~free, axis=1)
+        free_cells = np.argwhere(free).astype(np.int64)
+        for a in (free, cumsum, free_cells):
+            a.flags.writeable = False
+        return cls(
+            free=free,
+            cell_m=float(cell_m),
+            margin_m=float(margin_m),
+            blocked_cumsum=cumsum,
+            free_cells=free_cells,
+        )
+
     @property
     def shape(self) -> tuple[int, int]:
         """``(rows, cols)``."""
@@ -119,17 +144,4 @@ def planning_grid(
         ValueError: for a cell size outside ``(0, 2]`` m or a negative margin.
     """
     _check(cell_m, margin_m)
-    free = free_grid(known_map.scene(), cell_m, margin_m)
-    rows, cols = free.shape
-    cumsum = np.zeros((rows, cols + 1), dtype=np.int64)
-    cumsum[:, 1:] = np.cumsum(~free, axis=1)
-    free_cells = np.argwhere(free).astype(np.int64)
-    for a in (free, cumsum, free_cells):
-        a.flags.writeable = False
-    return PlanningGrid(
-        free=free,
-        cell_m=float(cell_m),
-        margin_m=float(margin_m),
-        blocked_cumsum=cumsum,
-        free_cells=free_cells,
-    )
+    return PlanningGrid.from_free(free_grid(known_map.scene(), cell_m, margin_m), cell_m, margin_m)

@@ -40,17 +40,22 @@ orientation gene flips with ``flip_rate`` (the child then expresses its carried 
 from __future__ import annotations
 
 import functools
-import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
 from hvff_gym.envs.known_map import KnownMap
-from hvff_gym.policies.ga.evolve import GAResult, check_ga_sizes, evolve
-from hvff_gym.policies.ga.geisler import decode, monotone_path_exists
+from hvff_gym.policies.ga.evolve import GAResult, check_ga_params, evolve
+from hvff_gym.policies.ga.geisler import GeislerParams, monotone_path_exists
 from hvff_gym.policies.ga.grid import Cell, PlanningGrid
 from hvff_gym.policies.ga.policy import GAPolicy
+from hvff_gym.policies.ga.values import (
+    Section,
+    breed_section,
+    check_value_operators,
+    lines_between,
+)
 
 ROW_WISE = 0
 """Orientation gene of a row-wise chromosome (one gene per row, as Geisler and Manikas)."""
@@ -92,49 +97,26 @@ class HermanuParams:
         blocked_penalty: Fitness cost of one blocked cell on the path [cells of length].
     """
 
-    population_size: int = 60
-    generations: int = 150
-    stall_generations: int = 30
-    tournament_size: int = 3
-    crossover_rate: float = 0.9
-    mutation_rate: float = 0.04
-    shift_fraction: float = 0.7
-    max_shift_cells: int = 4
-    line_fraction: float = 0.5
+    population_size: int = GeislerParams.population_size
+    generations: int = GeislerParams.generations
+    stall_generations: int = GeislerParams.stall_generations
+    tournament_size: int = GeislerParams.tournament_size
+    crossover_rate: float = GeislerParams.crossover_rate
+    mutation_rate: float = GeislerParams.mutation_rate
+    shift_fraction: float = GeislerParams.shift_fraction
+    max_shift_cells: int = GeislerParams.max_shift_cells
+    line_fraction: float = GeislerParams.line_fraction
     flip_rate: float = 0.05
-    elite: int = 2
-    blocked_penalty: float = 100.0
+    elite: int = GeislerParams.elite
+    blocked_penalty: float = GeislerParams.blocked_penalty
 
     def __post_init__(self) -> None:
-        check_ga_sizes(
-            self,
-            self.population_size,
-            self.generations,
-            self.stall_generations,
-            self.tournament_size,
-            self.elite,
-        )
-        for name in (
-            "crossover_rate",
-            "mutation_rate",
-            "shift_fraction",
-            "line_fraction",
-            "flip_rate",
-        ):
-            if not 0.0 <= getattr(self, name) <= 1.0:
-                raise ValueError(
-                    f"HermanuParams: {name} must be in [0, 1], got {getattr(self, name)!r}"
-                )
-        if not (isinstance(self.max_shift_cells, int) and self.max_shift_cells >= 1):
-            raise ValueError(
-                f"HermanuParams: max_shift_cells must be an integer >= 1, "
-                f"got {self.max_shift_cells!r}"
-            )
-        if not (math.isfinite(self.blocked_penalty) and self.blocked_penalty > 0.0):
-            raise ValueError(
-                f"HermanuParams: blocked_penalty must be a finite number > 0, "
-                f"got {self.blocked_penalty!r}"
-            )
+        check_ga_params(self, _RATES)
+        check_value_operators(self)
+
+
+_RATES = ("crossover_rate", "mutation_rate", "shift_fraction", "line_fraction", "flip_rate")
+"""The fields of :class:`HermanuParams` that must lie in ``[0, 1]``."""
 
 
 @dataclass(frozen=True)
@@ -153,20 +135,7 @@ class HermanuResult(GAResult):
 def transposed(grid: PlanningGrid) -> PlanningGrid:
     """``grid`` with rows and columns exchanged (cell ``(r, c)`` becomes ``(c, r)``), so
     that a column-wise section is scored and mutated exactly as a row-wise one."""
-    free = np.ascontiguousarray(grid.free.T)
-    rows, cols = free.shape
-    cumsum = np.zeros((rows, cols + 1), dtype=np.int64)
-    cumsum[:, 1:] = np.cumsum(~free, axis=1)
-    free_cells = np.argwhere(free).astype(np.int64)
-    for a in (free, cumsum, free_cells):
-        a.flags.writeable = False
-    return PlanningGrid(
-        free=free,
-        cell_m=grid.cell_m,
-        margin_m=grid.margin_m,
-        blocked_cumsum=cumsum,
-        free_cells=free_cells,
-    )
+    return PlanningGrid.from_free(grid.free.T, grid.cell_m, grid.margin_m)
 
 
 def orientations_feasible(grid: PlanningGrid, start: Cell, goal: Cell) -> tuple[bool, bool]:
@@ -178,88 +147,6 @@ def orientations_feasible(grid: PlanningGrid, start: Cell, goal: Cell) -> tuple[
         monotone_path_exists(grid, start, goal),
         monotone_path_exists(flipped, (start[1], start[0]), (goal[1], goal[0])),
     )
-
-
-def lines_between(a: int, b: int) -> np.ndarray:
-    """The lines (rows or columns) a section visits from ``a`` to ``b``, both included.
-
-    For ``a == b`` the line is listed twice, ``[a, a]``: the section is then one run along
-    that line, from the start's value (first gene) to the goal's (last gene).
-    """
-    if a == b:
-        return np.array([a, a], dtype=np.int64)
-    step = 1 if b > a else -1
-    return np.arange(a, b + step, step, dtype=np.int64)
-
-
-@dataclass(frozen=True, eq=False)
-class Section:
-    """One orientation's part of the chromosome, seen as rows of ``grid``.
-
-    Attributes:
-        grid: The planning grid with this section's lines as its rows (the transposed
-            grid for the column section).
-        lines: The lines visited, start to goal (:func:`lines_between`).
-        first: The start's value (fixed first gene).
-        last: The goal's value (fixed last gene).
-    """
-
-    grid: PlanningGrid
-    lines: np.ndarray
-    first: int
-    last: int
-
-    @property
-    def size(self) -> int:
-        """Genes in the section."""
-        return int(self.lines.shape[0])
-
-    @functools.cached_property
-    def free_options(self) -> list[np.ndarray]:
-        """The free values of each line (what a random-value mutation draws from)."""
-        return [np.flatnonzero(self.grid.free[r]) for r in self.lines.tolist()]
-
-    def costs(self, genes: np.ndarray, penalty: float) -> tuple[np.ndarray, np.ndarray]:
-        """Fitness and blocked-cell count of every row of ``genes`` ``(P, size)``.
-
-        The run along line ``i`` covers values ``g_i .. g_{i+1}`` (both included, through
-        per-line prefix sums of blocked cells); the step to line ``i + 1`` lands on that
-        run's first cell, so only the goal's cell is added at the end.
-        """
-        cum, lines = self.grid.blocked_cumsum, self.lines
-        lo = np.minimum(genes[:, :-1], genes[:, 1:])
-        hi = np.maximum(genes[:, :-1], genes[:, 1:])
-        r = lines[:-1][None, :]
-        blocked = (cum[r, hi + 1] - cum[r, lo]).sum(axis=1)
-        if lines[-1] != lines[-2]:
-            blocked = blocked + (~self.grid.free[lines[-1], genes[:, -1]]).astype(np.int64)
-        steps = abs(int(lines[-1]) - int(lines[0]))
-        length = np.abs(np.diff(genes, axis=1)).sum(axis=1) + steps
-        return penalty * blocked + length, blocked
-
-    def initial(self, rng: np.random.Generator, count: int, line_fraction: float) -> np.ndarray:
-        """``count`` initial sections: the first ``round(line_fraction * count)`` noisy
-        straight lines from ``first`` to ``last`` (a random walk of steps in [-2, 2] added),
-        the rest a random free value per line."""
-        n, width = self.size, self.grid.shape[1]
-        genes = np.empty((count, n), dtype=np.int64)
-        n_line = round(line_fraction * count)
-        base = np.linspace(self.first, self.last, n)
-        walk = np.cumsum(rng.integers(-2, 3, size=(n_line, n)), axis=1)
-        genes[:n_line] = np.clip(np.rint(base[None, :] + walk), 0, width - 1)
-        for i, options in enumerate(self.free_options):
-            if options.size:
-                genes[n_line:, i] = options[rng.integers(options.size, size=count - n_line)]
-            else:
-                genes[n_line:, i] = rng.integers(width, size=count - n_line)
-        genes[:, 0], genes[:, -1] = self.first, self.last
-        return genes
-
-    def decode(self, genes: np.ndarray, transpose: bool) -> list[Cell]:
-        """The corner cells of the path one section encodes, as ``(row, col)`` of the
-        planning grid (``transpose`` for the column section)."""
-        cells = decode(genes, self.lines)
-        return [(c, r) for r, c in cells] if transpose else cells
 
 
 class _HermanuEncoding:
@@ -303,25 +190,8 @@ class _HermanuEncoding:
             (ROW_WISE, self.rows, self.row_slice),
             (COLUMN_WISE, self.cols, self.col_slice),
         ):
-            n, width = sec.size, sec.grid.shape[1]
-            if n <= 2:  # no interior gene: the section is fixed
-                continue
-            mine = pa[:, 0] == code
-            cut = rng.integers(1, n - 1, size=n_child)
-            cross = (rng.random(n_child) < p.crossover_rate) & mine
-            take_b = (np.arange(n)[None, :] >= cut[:, None]) & cross[:, None]
-            block = np.where(take_b, pb[:, sl], pa[:, sl])
-            mutate = (rng.random((n_child, n)) < p.mutation_rate) & mine[:, None]
-            mutate[:, 0] = mutate[:, -1] = False
-            shift = rng.random((n_child, n)) < p.shift_fraction
-            delta = rng.integers(-p.max_shift_cells, p.max_shift_cells + 1, size=(n_child, n))
-            block = np.where(mutate & shift, np.clip(block + delta, 0, width - 1), block)
-            for k, i in zip(*np.nonzero(mutate & ~shift), strict=True):
-                options = sec.free_options[i]
-                block[k, i] = (
-                    options[rng.integers(options.size)] if options.size else rng.integers(width)
-                )
-            kids[:, sl] = block
+            if sec.size > 2:  # else no interior gene: the section is fixed
+                kids[:, sl] = breed_section(rng, pa[:, sl], pb[:, sl], sec, p, pa[:, 0] == code)
         flip = rng.random(n_child) < p.flip_rate
         kids[flip, 0] = 1 - kids[flip, 0]
         return kids
@@ -367,15 +237,9 @@ def plan_hermanu(
     p = params or HermanuParams()
     encoding = hermanu_encoding(grid, start, goal, p)
     run = evolve(encoding, rng, p, pairing="halves")
-    b = run.best
-    best = run.population[b]
-    return HermanuResult(
-        cells=encoding.decode(best),
-        feasible=bool(run.blocked[b] == 0),
-        cost=float(run.costs[b]),
-        generations_run=run.generations_run,
-        orientation=_ORIENTATION_NAMES[int(best[0])],
-    )
+    best = run.population[run.best]
+    result = run.result(encoding.decode(best))
+    return HermanuResult(**vars(result), orientation=_ORIENTATION_NAMES[int(best[0])])
 
 
 class HermanuGAPolicy(GAPolicy):
@@ -427,7 +291,7 @@ class HermanuGAPolicy(GAPolicy):
         self, known_map: KnownMap, params: HermanuParams | None = None, **kwargs: Any
     ) -> None:
         super().__init__(known_map, **kwargs)
-        self.params = params or HermanuParams()
+        self.params = self.checked_params(params, HermanuParams)
 
     def _run(self, start: Cell, goal: Cell, rng: np.random.Generator) -> GAResult:
         return plan_hermanu(self.grid, start, goal, rng, self.params)

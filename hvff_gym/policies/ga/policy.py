@@ -155,7 +155,7 @@ class GeislerGAPolicy(GAPolicy):
         self, known_map: KnownMap, params: GeislerParams | None = None, **kwargs: Any
     ) -> None:
         super().__init__(known_map, **kwargs)
-        self.params = params or GeislerParams()
+        self.params = self.checked_params(params, GeislerParams)
 
     def _run(self, start: Cell, goal: Cell, rng: np.random.Generator) -> GAResult:
         return plan_geisler(self.grid, start, goal, rng, self.params)
@@ -176,7 +176,7 @@ class SedighiGAPolicy(GAPolicy):
         self, known_map: KnownMap, params: SedighiParams | None = None, **kwargs: Any
     ) -> None:
         super().__init__(known_map, **kwargs)
-        self.params = params or SedighiParams()
+        self.params = self.checked_params(params, SedighiParams)
 
     def _run(self, start: Cell, goal: Cell, rng: np.random.Generator) -> GAResult:
         return plan_sedighi(self.grid, start, goal, rng, self.params)

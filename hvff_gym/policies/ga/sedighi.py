@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hvff_gym.policies.ga.evolve import GAResult, check_ga_sizes, evolve
+from hvff_gym.policies.ga.evolve import GAResult, check_ga_params, evolve
 from hvff_gym.policies.ga.grid import Cell, PlanningGrid
 
 
@@ -84,31 +84,22 @@ class SedighiParams:
     turn_threshold_rad: float = 0.1
 
     def __post_init__(self) -> None:
-        check_ga_sizes(
+        check_ga_params(
             self,
-            self.population_size,
-            self.generations,
-            self.stall_generations,
-            self.tournament_size,
-            self.elite,
+            (
+                "crossover_rate",
+                "move_rate",
+                "insert_rate",
+                "delete_rate",
+                "repair_rate",
+                "walk_fraction",
+            ),
         )
         if not 0 <= self.max_initial_vias <= self.max_vias:
             raise ValueError(
                 f"SedighiParams: need 0 <= max_initial_vias <= max_vias, got "
                 f"{self.max_initial_vias} and {self.max_vias}"
             )
-        for name in (
-            "crossover_rate",
-            "move_rate",
-            "insert_rate",
-            "delete_rate",
-            "repair_rate",
-            "walk_fraction",
-        ):
-            if not 0.0 <= getattr(self, name) <= 1.0:
-                raise ValueError(
-                    f"SedighiParams: {name} must be in [0, 1], got {getattr(self, name)!r}"
-                )
 
 
 Chromosome = tuple[Cell, ...]
@@ -276,14 +267,8 @@ def plan_sedighi(
     """
     p = params or SedighiParams()
     run = evolve(_SedighiEncoding(_Evaluator(grid, start, goal, p)), rng, p, pairing="interleaved")
-    b = run.best
     cells = [start]
-    for c in (*run.population[b], goal):
+    for c in (*run.population[run.best], goal):
         if c != cells[-1]:
             cells.append(c)
-    return GAResult(
-        cells=cells,
-        feasible=bool(run.blocked[b] == 0),
-        cost=float(run.costs[b]),
-        generations_run=run.generations_run,
-    )
+    return run.result(cells)

@@ -35,15 +35,7 @@ Cell = tuple[int, int]
 def _grid(art: str) -> PlanningGrid:
     """A planning grid from rows of '.' (free) and '#' (blocked), row 0 first."""
     free = np.array([[ch == "." for ch in line] for line in art.split()], dtype=bool)
-    cumsum = np.zeros((free.shape[0], free.shape[1] + 1), dtype=np.int64)
-    cumsum[:, 1:] = np.cumsum(~free, axis=1)
-    return PlanningGrid(
-        free=free,
-        cell_m=1.0,
-        margin_m=0.1,
-        blocked_cumsum=cumsum,
-        free_cells=np.argwhere(free).astype(np.int64),
-    )
+    return PlanningGrid.from_free(free, cell_m=1.0, margin_m=0.1)
 
 
 OPEN5 = _grid("\n".join(["....."] * 5))
