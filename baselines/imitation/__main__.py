@@ -68,6 +68,30 @@ def _sets(text: str) -> tuple[tuple[str, float], ...]:
     return tuple(out)
 
 
+def _add_window_arguments(parser: argparse.ArgumentParser) -> None:
+    """The known-map window options of ``train`` and ``rl`` (read by :func:`_known_map`)."""
+    parser.add_argument(
+        "--known-map",
+        default="",
+        help="comma-separated channels of the known-map window (cost, obstacles); "
+        "empty: the env's observation only",
+    )
+    parser.add_argument("--window-cells", type=int, default=9)
+    parser.add_argument("--window-cell-m", type=float, default=0.5)
+
+
+def _known_map(args: argparse.Namespace) -> KnownMapObservationConfig | None:
+    """The known-map window the options of :func:`_add_window_arguments` ask for (None:
+    the env's observation only)."""
+    if not args.known_map:
+        return None
+    return KnownMapObservationConfig(
+        window_cells=args.window_cells,
+        window_cell_m=args.window_cell_m,
+        channels=tuple(args.known_map.split(",")),
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser."""
     p = argparse.ArgumentParser(
@@ -78,14 +102,7 @@ def build_parser() -> argparse.ArgumentParser:
     d = DaggerConfig(out_dir="")
     t.add_argument("--out", required=True, help="the run folder")
     t.add_argument("--seed", type=int, default=d.seed)
-    t.add_argument(
-        "--known-map",
-        default="",
-        help="comma-separated channels of the "
-        "known-map window (cost, obstacles); empty: the env's observation only",
-    )
-    t.add_argument("--window-cells", type=int, default=9)
-    t.add_argument("--window-cell-m", type=float, default=0.5)
+    _add_window_arguments(t)
     t.add_argument("--frame-stack", type=int, default=1)
     t.add_argument("--rounds", type=int, default=d.rounds)
     t.add_argument("--bc-episodes", type=int, default=d.bc_episodes)
@@ -184,14 +201,7 @@ def _add_rl_arguments(r: argparse.ArgumentParser) -> None:
     sb3-contrib)."""
     r.add_argument("--out", required=True, help="the run folder")
     r.add_argument("--algo", choices=("recurrent-ppo", "ppo"), default="recurrent-ppo")
-    r.add_argument(
-        "--known-map",
-        default="",
-        help="comma-separated channels of the known-map window (cost, obstacles); "
-        "empty: the env's observation only",
-    )
-    r.add_argument("--window-cells", type=int, default=9)
-    r.add_argument("--window-cell-m", type=float, default=0.5)
+    _add_window_arguments(r)
     r.add_argument("--seed", type=int, default=0)
     r.add_argument("--timesteps", type=int, default=1_000_000)
     r.add_argument("--n-envs", type=int, default=6)
@@ -210,13 +220,7 @@ def _add_rl_arguments(r: argparse.ArgumentParser) -> None:
 def _rl(args: argparse.Namespace, command: str) -> dict[str, Any]:
     from baselines.imitation.recurrent import RLConfig, run_rl
 
-    known = None
-    if args.known_map:
-        known = KnownMapObservationConfig(
-            window_cells=args.window_cells,
-            window_cell_m=args.window_cell_m,
-            channels=tuple(args.known_map.split(",")),
-        )
+    known = _known_map(args)
     extra = {} if args.sets is None else {"sets": args.sets}
     config = RLConfig(
         out_dir=args.out,
@@ -240,13 +244,7 @@ def _rl(args: argparse.Namespace, command: str) -> dict[str, Any]:
 
 
 def _train(args: argparse.Namespace, command: str) -> dict[str, Any]:
-    known = None
-    if args.known_map:
-        known = KnownMapObservationConfig(
-            window_cells=args.window_cells,
-            window_cell_m=args.window_cell_m,
-            channels=tuple(args.known_map.split(",")),
-        )
+    known = _known_map(args)
     observe = StudentObservation(known, args.frame_stack)
     config = DaggerConfig(
         out_dir=args.out,

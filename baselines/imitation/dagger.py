@@ -416,13 +416,20 @@ def evaluate(
     return Evaluation(episodes, ok, hit, late, eff, steps, first_seed, difficulty, family)
 
 
-def student_factory(model: Any, observe: StudentObservation) -> Callable[[gym.Env], Policy]:
-    """A factory of :class:`StudentPolicy` for :func:`evaluate` (one per env)."""
-    cache: dict[int, StudentPolicy] = {}
+StudentMaker = Callable[[Any, StudentObservation, gym.Env], Policy]
+"""How a model becomes a policy in an env: ``StudentPolicy``, ``recurrent.RLStudent``."""
+
+
+def student_factory(
+    model: Any, observe: StudentObservation, policy: StudentMaker = StudentPolicy
+) -> Callable[[gym.Env], Policy]:
+    """A factory of ``policy(model, observe, env)`` for :func:`evaluate`, built once per env
+    (:class:`StudentPolicy` by default)."""
+    cache: dict[int, Policy] = {}
 
     def make(env: gym.Env) -> Policy:
         if id(env) not in cache:
-            cache[id(env)] = StudentPolicy(model, observe, env)
+            cache[id(env)] = policy(model, observe, env)
         return cache[id(env)]
 
     return make
@@ -433,12 +440,18 @@ def validate_student(
     observe: StudentObservation,
     sets: Sequence[tuple[str, float]],
     episodes: int,
+    policy: StudentMaker = StudentPolicy,
 ) -> list[Evaluation]:
-    """The student ``model`` on each validation set ``(family, difficulty)``: set i is
-    ``reset(seed=VALIDATION_FIRST_SEED + 1000 * i + k)``, k < ``episodes``."""
+    """The student ``model`` (as ``policy``, :class:`StudentPolicy` by default) on each
+    validation set ``(family, difficulty)``: set i is ``reset(seed=VALIDATION_FIRST_SEED +
+    1000 * i + k)``, k < ``episodes``."""
     return [
         evaluate(
-            student_factory(model, observe), episodes, VALIDATION_FIRST_SEED + 1000 * i, d, family
+            student_factory(model, observe, policy),
+            episodes,
+            VALIDATION_FIRST_SEED + 1000 * i,
+            d,
+            family,
         )
         for i, (family, d) in enumerate(sets)
     ]

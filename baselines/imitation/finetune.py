@@ -15,19 +15,16 @@ is the run's ``model.zip``.
 
 from __future__ import annotations
 
-import csv
-import json
-import math
-import platform
-import shutil
-import sys
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from baselines.imitation.dagger import VALIDATION_FIRST_SEED, make_env, validate_student
+from baselines.imitation.dagger import VALIDATION_FIRST_SEED, validate_student
+from baselines.imitation.progress import FIELDS, ProgressLog, training_venv
 from baselines.imitation.student import StudentObservation
+
+__all__ = ["FIELDS", "FinetuneConfig", "run_finetune"]
 
 
 @dataclass
@@ -76,17 +73,6 @@ class FinetuneConfig:
     validation_episodes: int = 15
 
 
-FIELDS = (
-    "timesteps",
-    "val_success_rate",
-    "val_collision_rate",
-    "train_success_rate",
-    "train_episodes",
-    "wall_time_s",
-)
-"""Columns of the run's ``progress.csv``."""
-
-
 def _actor_parameters(model: Any) -> list[Any]:
     policy = model.policy
     return (
@@ -102,7 +88,6 @@ def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
     ``checkpoints/step_<n>.zip`` and ``model.zip`` (+ ``observation.json``)."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecFrameStack, VecMonitor
 
     t0 = time.perf_counter()
     out = Path(config.out_dir)
@@ -110,17 +95,7 @@ def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
     observe = StudentObservation.beside(config.model)
     observe.save(out)
     observe.save(out / "checkpoints")
-
-    def factory(k: int) -> Any:
-        family, d = config.sets[k % len(config.sets)]
-        return lambda: observe.wrap(make_env(d, family))
-
-    venv: Any = VecMonitor(
-        DummyVecEnv([factory(k) for k in range(config.n_envs)]), info_keywords=("is_success",)
-    )
-    if observe.frame_stack > 1:
-        venv = VecFrameStack(venv, observe.frame_stack)
-    venv.seed(config.seed)
+    venv = training_venv(observe, config.sets, config.n_envs, config.seed)
     # Floats here: PPO._setup_model turns them into the constant schedules.
     model = PPO.load(
         config.model,
@@ -134,56 +109,23 @@ def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
             "ent_coef": config.ent_coef,
         },
     )
-    rows: list[dict[str, Any]] = []
-    best: tuple[float, float, int] | None = None
-    record: dict[str, Any] = {
-        "format": "hvff-imitation-finetune/1",
-        "command": command,
-        "config": asdict(config),
-        "seeds": {
+    log = ProgressLog(
+        out,
+        "hvff-imitation-finetune/1",
+        command,
+        asdict(config),
+        {
             "validation_first": VALIDATION_FIRST_SEED,
             "validation": "VALIDATION_FIRST_SEED + 1000 * set + episode",
         },
-        "machine": {"python": sys.version.split()[0], "platform": platform.platform()},
-        "rows": rows,
-    }
-    csv_path = out / "progress.csv"
-    with csv_path.open("w", newline="") as f:
-        csv.writer(f).writerow(FIELDS)
-    episodes: list[bool] = []
+        t0,
+    )
 
     def validate(steps: int) -> None:
-        nonlocal best
         ckpt = out / "checkpoints" / f"step_{steps}.zip"
         model.save(ckpt)
         vals = validate_student(model, observe, config.validation_sets, config.validation_episodes)
-        n = sum(v.episodes for v in vals)
-        row: dict[str, Any] = {
-            "timesteps": steps,
-            "val_success_rate": sum(v.successes for v in vals) / n,
-            "val_collision_rate": sum(v.collisions for v in vals) / n,
-            "train_success_rate": (sum(episodes) / len(episodes) if episodes else math.nan),
-            "train_episodes": len(episodes),
-            "wall_time_s": round(time.perf_counter() - t0, 1),
-            "val_by_set": {f"{v.family}:{v.difficulty}": asdict(v) for v in vals},
-        }
-        episodes.clear()
-        rows.append(row)
-        with csv_path.open("a", newline="") as f:
-            csv.writer(f).writerow([row[k] for k in FIELDS])
-        key = (float(row["val_success_rate"]), -float(row["val_collision_rate"]), steps)
-        if best is None or key > best:
-            best = key
-            shutil.copyfile(ckpt, out / "model.zip")
-        record.update(best_timesteps=best[2], wall_time_s=row["wall_time_s"])
-        (out / "run.json").write_text(json.dumps(record, indent=2, default=float) + "\n")
-        print(
-            f"{steps} steps: val success {row['val_success_rate']:.3f} (collisions "
-            f"{row['val_collision_rate']:.3f}), train success "
-            f"{row['train_success_rate']:.2f} of {row['train_episodes']}, "
-            f"{row['wall_time_s']:.0f} s",
-            flush=True,
-        )
+        log.add(steps, ckpt, vals)
 
     class _Every(BaseCallback):
         def __init__(self, offset: int) -> None:
@@ -192,9 +134,7 @@ def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
             self.next = (offset // config.eval_every_steps + 1) * config.eval_every_steps
 
         def _on_step(self) -> bool:
-            for info in self.locals.get("infos", []):
-                if "episode" in info:
-                    episodes.append(bool(info.get("is_success", False)))
+            log.count_episodes(self.locals.get("infos", []))
             steps = self.offset + self.num_timesteps
             if steps >= self.next:
                 self.next += config.eval_every_steps
@@ -212,9 +152,9 @@ def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
             p.requires_grad_(True)
     if config.timesteps > warm:
         model.learn(config.timesteps - warm, callback=_Every(warm), reset_num_timesteps=True)
-    if not rows or rows[-1]["timesteps"] < config.timesteps:
+    if not log.rows or log.rows[-1]["timesteps"] < config.timesteps:
         validate(config.timesteps)
     venv.close()
-    record["wall_time_s"] = round(time.perf_counter() - t0, 1)
-    (out / "run.json").write_text(json.dumps(record, indent=2, default=float) + "\n")
-    return record
+    log.record["wall_time_s"] = log.wall_time_s()
+    log.save()
+    return log.record

@@ -38,14 +38,9 @@ class loads the zip).
 
 from __future__ import annotations
 
-import csv
 import functools
 import json
-import math
 import os
-import platform
-import shutil
-import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -63,9 +58,10 @@ from baselines.imitation.dagger import (
     FAMILIES,
     VALIDATION_FIRST_SEED,
     Evaluation,
-    evaluate,
-    make_env,
+    student_factory,
+    validate_student,
 )
+from baselines.imitation.progress import ProgressLog, training_venv
 from baselines.imitation.student import OBSERVATION_FILE, StudentObservation
 from hvff_gym.policies.base import Info, Policy
 
@@ -84,16 +80,6 @@ DEFAULT_SETS: tuple[tuple[str, float], ...] = (
     ("staggered", 0.5),
 )
 """Training and validation sets: those the shipped student was fine-tuned and selected on."""
-
-FIELDS = (
-    "timesteps",
-    "val_success_rate",
-    "val_collision_rate",
-    "train_success_rate",
-    "train_episodes",
-    "wall_time_s",
-)
-"""Columns of the run's ``progress.csv`` (as :mod:`baselines.imitation.finetune` writes)."""
 
 
 def cost_window() -> dict[str, Any]:
@@ -379,14 +365,7 @@ class RLStudent:
 
 def rl_factory(model: Any, observe: StudentObservation) -> Callable[[gym.Env], Policy]:
     """A factory of :class:`RLStudent` for :func:`baselines.imitation.dagger.evaluate`."""
-    cache: dict[int, RLStudent] = {}
-
-    def make(env: gym.Env) -> Policy:
-        if id(env) not in cache:
-            cache[id(env)] = RLStudent(model, observe, env)
-        return cache[id(env)]
-
-    return make
+    return student_factory(model, observe, RLStudent)
 
 
 def validate_rl(
@@ -396,11 +375,9 @@ def validate_rl(
     episodes: int,
 ) -> list[Evaluation]:
     """``model`` on each validation set: set i is ``reset(seed=VALIDATION_FIRST_SEED + 1000 *
-    i + k)``, k < ``episodes`` (the seeds of ``dagger.validate_student``)."""
-    return [
-        evaluate(rl_factory(model, observe), episodes, VALIDATION_FIRST_SEED + 1000 * i, d, fam)
-        for i, (fam, d) in enumerate(sets)
-    ]
+    i + k)``, k < ``episodes`` (:func:`~baselines.imitation.dagger.validate_student` with
+    :class:`RLStudent`)."""
+    return validate_student(model, observe, sets, episodes, RLStudent)
 
 
 # ------------------------------------------------------------------------------ training
@@ -410,7 +387,6 @@ def run_rl(config: RLConfig, command: str = "") -> dict[str, Any]:
     """Train ``config.algo`` from scratch; writes ``progress.csv``, ``run.json``,
     ``checkpoints/step_<n>.zip`` and ``model.zip`` (+ ``observation.json``, ``rl.json``)."""
     from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
 
     t0 = time.perf_counter()
     out = Path(config.out_dir)
@@ -418,66 +394,25 @@ def run_rl(config: RLConfig, command: str = "") -> dict[str, Any]:
     observe = StudentObservation.from_dict(config.observation)
     observe.save(out)
     (out / RL_FILE).write_text(json.dumps({"algo": config.algo}) + "\n")
-
-    def factory(k: int) -> Callable[[], gym.Env]:
-        family, d = config.sets[k % len(config.sets)]
-        return lambda: observe.wrap(make_env(d, family))
-
-    venv: Any = VecMonitor(
-        DummyVecEnv([factory(k) for k in range(config.n_envs)]), info_keywords=("is_success",)
-    )
-    venv.seed(config.seed)
+    venv = training_venv(observe, config.sets, config.n_envs, config.seed)
     model = new_model(config, venv)
-    rows: list[dict[str, Any]] = []
-    best: tuple[float, float, int] | None = None
-    record: dict[str, Any] = {
-        "format": "hvff-imitation-rl/1",
-        "command": command,
-        "config": asdict(config),
-        "seeds": {
+    log = ProgressLog(
+        out,
+        "hvff-imitation-rl/1",
+        command,
+        asdict(config),
+        {
             "validation_first": VALIDATION_FIRST_SEED,
             "validation": "VALIDATION_FIRST_SEED + 1000 * set + episode",
             "training": "venv.seed(seed): env k is reset(seed=seed + k) once, then unseeded",
         },
-        "machine": {"python": sys.version.split()[0], "platform": platform.platform()},
-        "rows": rows,
-    }
-    csv_path = out / "progress.csv"
-    with csv_path.open("w", newline="") as f:
-        csv.writer(f).writerow(FIELDS)
-    episodes: list[bool] = []
+        t0,
+    )
 
     def validate(steps: int) -> None:
-        nonlocal best
         ckpt = save_model(model, out / "checkpoints" / f"step_{steps}.zip", config.algo, observe)
         vals = validate_rl(model, observe, config.validation_sets, config.validation_episodes)
-        n = sum(v.episodes for v in vals)
-        row: dict[str, Any] = {
-            "timesteps": steps,
-            "val_success_rate": sum(v.successes for v in vals) / n,
-            "val_collision_rate": sum(v.collisions for v in vals) / n,
-            "train_success_rate": (sum(episodes) / len(episodes) if episodes else math.nan),
-            "train_episodes": len(episodes),
-            "wall_time_s": round(time.perf_counter() - t0, 1),
-            "val_by_set": {f"{v.family}:{v.difficulty}": asdict(v) for v in vals},
-        }
-        episodes.clear()
-        rows.append(row)
-        with csv_path.open("a", newline="") as f:
-            csv.writer(f).writerow([row[k] for k in FIELDS])
-        key = (float(row["val_success_rate"]), -float(row["val_collision_rate"]), steps)
-        if best is None or key > best:
-            best = key
-            shutil.copyfile(ckpt, out / "model.zip")
-        record.update(best_timesteps=best[2], timesteps_run=steps, wall_time_s=row["wall_time_s"])
-        (out / "run.json").write_text(json.dumps(record, indent=2, default=float) + "\n")
-        print(
-            f"{steps} steps: val success {row['val_success_rate']:.3f} (collisions "
-            f"{row['val_collision_rate']:.3f}), train success "
-            f"{row['train_success_rate']:.2f} of {row['train_episodes']}, "
-            f"{row['wall_time_s']:.0f} s",
-            flush=True,
-        )
+        log.add(steps, ckpt, vals, timesteps_run=steps)
 
     class _Every(BaseCallback):
         def __init__(self) -> None:
@@ -486,9 +421,7 @@ def run_rl(config: RLConfig, command: str = "") -> dict[str, Any]:
             self.stopped = False
 
         def _on_step(self) -> bool:
-            for info in self.locals.get("infos", []):
-                if "episode" in info:
-                    episodes.append(bool(info.get("is_success", False)))
+            log.count_episodes(self.locals.get("infos", []))
             if self.num_timesteps >= self.next:
                 self.next += config.eval_every_steps
                 validate(self.num_timesteps)
@@ -500,11 +433,12 @@ def run_rl(config: RLConfig, command: str = "") -> dict[str, Any]:
     callback = _Every()  # no validation at step 0: an untrained policy's timeouts cost minutes
     model.learn(config.timesteps, callback=callback, reset_num_timesteps=True)
     steps = int(model.num_timesteps)
-    if rows[-1]["timesteps"] < steps:
+    if log.rows[-1]["timesteps"] < steps:
         validate(steps)
     venv.close()
+    record = log.record
     record["stopped_by_wall_time"] = callback.stopped
-    record["training_wall_time_s"] = round(time.perf_counter() - t0, 1)
+    record["training_wall_time_s"] = log.wall_time_s()
     if config.final_validation_episodes > 0:
         selected = load_rl_model.__wrapped__(str(out / "model.zip"))
         vals = validate_rl(
@@ -512,13 +446,13 @@ def run_rl(config: RLConfig, command: str = "") -> dict[str, Any]:
         )
         n = sum(v.episodes for v in vals)
         record["final_validation"] = {
-            "timesteps": best[2] if best is not None else 0,
+            "timesteps": log.best[2] if log.best is not None else 0,
             "episodes": n,
             "successes": sum(v.successes for v in vals),
             "collisions": sum(v.collisions for v in vals),
             "timeouts": sum(v.timeouts for v in vals),
             "by_set": {f"{v.family}:{v.difficulty}": asdict(v) for v in vals},
         }
-    record["wall_time_s"] = round(time.perf_counter() - t0, 1)
-    (out / "run.json").write_text(json.dumps(record, indent=2, default=float) + "\n")
+    record["wall_time_s"] = log.wall_time_s()
+    log.save()
     return record

@@ -225,15 +225,9 @@ def plan_hermanu(
     rng: np.random.Generator,
     params: HermanuParams | None = None,
 ) -> HermanuResult:
-    """Run Hermanu et al.'s GA from cell ``start`` to cell ``goal``.
-
-    Args:
-        grid: The known map's occupancy grid.
-        start: Start cell ``(row, col)``.
-        goal: Goal cell.
-        rng: The run's random generator (the run is deterministic given its state).
-        params: GA parameters (:class:`HermanuParams` defaults if None).
-    """
+    """Run Hermanu et al.'s GA from cell ``start`` to cell ``goal`` on ``grid``, drawing
+    from ``rng`` (the arguments of :func:`~hvff_gym.policies.ga.geisler.plan_geisler`; ``params``:
+    :class:`HermanuParams` defaults if None)."""
     p = params or HermanuParams()
     encoding = hermanu_encoding(grid, start, goal, p)
     run = evolve(encoding, rng, p, pairing="halves")

@@ -256,15 +256,9 @@ def plan_sedighi(
     rng: np.random.Generator,
     params: SedighiParams | None = None,
 ) -> GAResult:
-    """Run the via-point GA from cell ``start`` to cell ``goal``.
-
-    Args:
-        grid: The known map's occupancy grid.
-        start: Start cell ``(row, col)``.
-        goal: Goal cell.
-        rng: The run's random generator (the run is deterministic given its state).
-        params: GA parameters (:class:`SedighiParams` defaults if None).
-    """
+    """Run the via-point GA from cell ``start`` to cell ``goal`` on ``grid``, drawing from ``rng``
+    (the arguments of :func:`~hvff_gym.policies.ga.geisler.plan_geisler`; ``params``:
+    :class:`SedighiParams` defaults if None)."""
     p = params or SedighiParams()
     run = evolve(_SedighiEncoding(_Evaluator(grid, start, goal, p)), rng, p, pairing="interleaved")
     cells = [start]

@@ -1,0 +1,183 @@
+"""What the PPO runs of :mod:`baselines.imitation` share: their training envs and their log.
+
+:func:`baselines.imitation.finetune.run_finetune` (PPO fine-tuning of a student) and
+:func:`baselines.imitation.recurrent.run_rl` (PPO or recurrent PPO from scratch) train on
+the same kind of vectorised envs (:func:`training_venv`) and validate every so many steps
+in the same way (:class:`ProgressLog`): a row per validation in ``progress.csv`` and
+``run.json``, the best checkpoint (validation success, then fewer collisions, then the
+later one) copied to ``model.zip``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import platform
+import shutil
+import sys
+import time
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+
+from baselines.imitation.dagger import Evaluation, make_env
+from baselines.imitation.student import StudentObservation
+
+FIELDS = (
+    "timesteps",
+    "val_success_rate",
+    "val_collision_rate",
+    "train_success_rate",
+    "train_episodes",
+    "wall_time_s",
+)
+"""Columns of a PPO run's ``progress.csv``."""
+
+
+def training_venv(
+    observe: StudentObservation, sets: Sequence[tuple[str, float]], n_envs: int, seed: int
+) -> Any:
+    """The training envs of a PPO run: ``n_envs`` envs cycling over ``sets``.
+
+    A ``DummyVecEnv`` of ``observe.wrap(make_env(difficulty, family))``, in a
+    ``VecMonitor`` that reports ``is_success``, in a ``VecFrameStack`` if ``observe``
+    stacks frames, seeded with ``venv.seed(seed)`` (env k is ``reset(seed=seed + k)`` once,
+    then unseeded).
+
+    Args:
+        observe: What the policy sees.
+        sets: ``(family, difficulty)`` of the envs; env k gets ``sets[k % len(sets)]``.
+        n_envs: Number of envs.
+        seed: The vector env's seed.
+    """
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecFrameStack, VecMonitor
+
+    def factory(k: int) -> Callable[[], gym.Env]:
+        family, d = sets[k % len(sets)]
+        return lambda: observe.wrap(make_env(d, family))
+
+    venv: Any = VecMonitor(
+        DummyVecEnv([factory(k) for k in range(n_envs)]), info_keywords=("is_success",)
+    )
+    if observe.frame_stack > 1:
+        venv = VecFrameStack(venv, observe.frame_stack)
+    venv.seed(seed)
+    return venv
+
+
+class ProgressLog:
+    """``progress.csv``, ``run.json`` and ``model.zip`` of a PPO run that validates as it
+    trains.
+
+    Creating it writes the header of ``out / "progress.csv"``; ``record`` is what
+    ``run.json`` holds: ``format``, ``command``, ``config``, ``seeds``, ``machine`` and
+    ``rows`` (one per :meth:`add`), then what :meth:`add` and the run add.
+
+    Args:
+        out: The run folder.
+        format_name: ``record["format"]``, e.g. ``"hvff-imitation-rl/1"``.
+        command: The command line that started the run.
+        config: The run's settings (a dataclass's ``asdict``).
+        seeds: How the run's seeds are derived (for ``run.json``).
+        t0: ``time.perf_counter()`` at the run's start (wall times count from it).
+
+    Attributes:
+        record: The content of ``run.json``.
+        rows: The validation rows so far (``record["rows"]``).
+        episodes: Training episodes' successes since the last row (:meth:`count_episodes`).
+        best: ``(success rate, -collision rate, steps)`` of the best row, None before one.
+    """
+
+    def __init__(
+        self,
+        out: Path,
+        format_name: str,
+        command: str,
+        config: Mapping[str, Any],
+        seeds: Mapping[str, Any],
+        t0: float,
+    ) -> None:
+        self.out = out
+        self.t0 = t0
+        self.rows: list[dict[str, Any]] = []
+        self.episodes: list[bool] = []
+        self.best: tuple[float, float, int] | None = None
+        self.record: dict[str, Any] = {
+            "format": format_name,
+            "command": command,
+            "config": dict(config),
+            "seeds": dict(seeds),
+            "machine": {"python": sys.version.split()[0], "platform": platform.platform()},
+            "rows": self.rows,
+        }
+        self.csv_path = out / "progress.csv"
+        with self.csv_path.open("w", newline="") as f:
+            csv.writer(f).writerow(FIELDS)
+
+    def wall_time_s(self) -> float:
+        """Seconds since the run started, to 0.1 s."""
+        return round(time.perf_counter() - self.t0, 1)
+
+    def count_episodes(self, infos: Iterable[Mapping[str, Any]]) -> None:
+        """Note the training episodes that ended in a step's ``infos`` (those with a
+        ``VecMonitor`` ``"episode"`` entry), each as its ``is_success``."""
+        for info in infos:
+            if "episode" in info:
+                self.episodes.append(bool(info.get("is_success", False)))
+
+    def add(
+        self, steps: int, checkpoint: Path, vals: Sequence[Evaluation], **extra: Any
+    ) -> dict[str, Any]:
+        """Log the validation of ``checkpoint`` after ``steps`` steps.
+
+        Appends a row to ``progress.csv`` and ``record["rows"]``, copies the checkpoint to
+        ``model.zip`` if it is the best so far, sets ``record``'s ``best_timesteps``, then
+        ``extra``, then ``wall_time_s``, writes ``run.json`` and prints a line.
+
+        Args:
+            steps: Training steps so far.
+            checkpoint: The saved model that was validated.
+            vals: Its outcome on each validation set.
+            **extra: More entries for ``record`` (e.g. ``timesteps_run``).
+
+        Returns:
+            The row.
+        """
+        n = sum(v.episodes for v in vals)
+        episodes = self.episodes
+        row: dict[str, Any] = {
+            "timesteps": steps,
+            "val_success_rate": sum(v.successes for v in vals) / n,
+            "val_collision_rate": sum(v.collisions for v in vals) / n,
+            "train_success_rate": (sum(episodes) / len(episodes) if episodes else math.nan),
+            "train_episodes": len(episodes),
+            "wall_time_s": self.wall_time_s(),
+            "val_by_set": {f"{v.family}:{v.difficulty}": asdict(v) for v in vals},
+        }
+        episodes.clear()
+        self.rows.append(row)
+        with self.csv_path.open("a", newline="") as f:
+            csv.writer(f).writerow([row[k] for k in FIELDS])
+        key = (float(row["val_success_rate"]), -float(row["val_collision_rate"]), steps)
+        if self.best is None or key > self.best:
+            self.best = key
+            shutil.copyfile(checkpoint, self.out / "model.zip")
+        self.record.update(best_timesteps=self.best[2], **extra, wall_time_s=row["wall_time_s"])
+        self.save()
+        print(
+            f"{steps} steps: val success {row['val_success_rate']:.3f} (collisions "
+            f"{row['val_collision_rate']:.3f}), train success "
+            f"{row['train_success_rate']:.2f} of {row['train_episodes']}, "
+            f"{row['wall_time_s']:.0f} s",
+            flush=True,
+        )
+        return row
+
+    def save(self) -> None:
+        """Write ``record`` to ``run.json``."""
+        text = json.dumps(self.record, indent=2, default=float) + "\n"
+        (self.out / "run.json").write_text(text)
