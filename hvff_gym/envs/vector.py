@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any, Literal, cast
+from typing import Any, Literal
 
 import numpy as np
 from gymnasium import spaces
@@ -20,8 +20,9 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from hvff_gym.envs.navigation import NavigationEnv
-from hvff_gym.envs.tally import EpisodeTally
-from hvff_gym.envs.vector_info import batch_info, mask_info, navigation_info
+from hvff_gym.envs.tally import BatchTally
+from hvff_gym.envs.vector_args import VectorSettings, reset_rows, reset_seeds
+from hvff_gym.envs.vector_info import batch_info, final_entries, navigation_info
 from hvff_gym.envs.vector_kernels import (
     checked_wheel_commands,
     finish_step,
@@ -131,34 +132,15 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         max_episode_steps: int | None,
         threads: int,
     ) -> None:
-        if (
-            isinstance(num_envs, bool)
-            or not isinstance(num_envs, (int, np.integer))
-            or num_envs < 1
-        ):
-            raise ValueError(f"num_envs must be an int >= 1, got {num_envs!r}")
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(
-                f"{type(self).__name__}: render_mode must be 'rgb_array' or None, got "
-                f"{render_mode!r} (a vector env renders one frame per env)"
-            )
-        try:
-            mode = AutoresetMode(autoreset_mode)
-        except ValueError:
-            raise ValueError(
-                f"autoreset_mode must be one of {[m.value for m in AutoresetMode]}, got "
-                f"{autoreset_mode!r}"
-            ) from None
-        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
-            raise ValueError(f"threads must be an int >= 1, got {threads!r}")
-        self._threads = int(threads)
-        self.num_envs = int(num_envs)
-        self.render_mode = render_mode
-        self.autoreset_mode = mode
-        # make_vec passes max_episode_steps=-1 through as gym.make's "no TimeLimit".
-        limit = None if max_episode_steps == -1 else max_episode_steps
-        self._time_limit = limit is not None
-        self._limit: dict[str, Any] = {} if limit is None else {"max_episode_steps": limit}
+        settings = VectorSettings.check(
+            type(self).__name__, num_envs, render_mode, autoreset_mode, threads, max_episode_steps
+        )
+        self._threads = settings.threads
+        self.num_envs = settings.num_envs
+        self.render_mode = settings.render_mode
+        self.autoreset_mode = settings.autoreset_mode
+        self._time_limit = settings.max_episode_steps is not None
+        self._limit = settings.limit_kwargs
 
     def _build(self) -> None:
         first = self._envs[0]
@@ -192,19 +174,7 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._batch = WorldBatch([env.world for env in self._envs], threads=self._threads)
         rays = first.sensor.num_rays
         self._obs_shape = (n, rays + 5)
-        self._ranges = np.zeros((n, rays))
-        self._nearest = np.zeros(n)
-        self._goal = np.zeros((n, 2))
-        self._distance = np.zeros(n)
-        self._progress = np.zeros(n)
-        self._min_clearance = np.zeros(n)
-        self._path_length = np.zeros(n)
-        self._steps = np.zeros(n, dtype=np.int64)
-        self._collisions = np.zeros(n, dtype=np.int64)
-        self._inv_diag = np.zeros(n)
-        self._omega_max = np.zeros(n)
-        self._fields: list[Any] = [None] * n
-        self._trails: list[list[tuple[float, float]]] = [[] for _ in range(n)]
+        self._tally = BatchTally(n, rays)
         self._autoreset = np.zeros(n, dtype=np.bool_)
         self._needs_reset = True
 
@@ -217,20 +187,7 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         """Take sub-env i's state right after its reset."""
         env = self._envs[i]
         self._batch.attach(i, env.world)
-        self._goal[i] = env._goal
-        tally = env.tally
-        self._distance[i] = tally.distance_m
-        self._progress[i] = tally.progress_m
-        self._min_clearance[i] = tally.min_clearance_m
-        self._path_length[i] = 0.0
-        self._steps[i] = 0
-        self._collisions[i] = 0
-        self._inv_diag[i] = env._inv_diag
-        self._omega_max[i] = env._omega_max
-        self._fields[i] = env._field
-        self._ranges[i] = env._ranges
-        if self.render_mode is not None:
-            self._trails[i] = [env._start_xy]
+        self._tally.install(i, env, keep_trail=self.render_mode is not None)
 
     def _reset_one(
         self, i: int, seed: int | None, options: dict[str, Any] | None
@@ -256,30 +213,10 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             ValueError: for a bad seed list, reset mask or option (the sub-env's error).
         """
         n = self.num_envs
-        if seed is None:
-            seeds: list[int | None] = [None] * n
-        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        seeds = reset_seeds(seed, n)
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
             super().reset(seed=int(seed))
-            seeds = [int(seed) + i for i in range(n)]
-        else:
-            seeds = list(cast("Sequence[int | None]", seed))
-            if len(seeds) != n:
-                raise ValueError(f"reset(seed=[...]) needs num_envs={n} seeds, got {len(seeds)}")
-        options = dict(options) if options else None
-        if options is not None and "reset_mask" in options:
-            mask = options.pop("reset_mask")
-            if not (isinstance(mask, np.ndarray) and mask.shape == (n,) and mask.dtype == np.bool_):
-                raise ValueError(
-                    f"options['reset_mask'] must be a bool numpy array of shape ({n},), "
-                    f"got {mask!r}"
-                )
-            if not mask.any():
-                raise ValueError("options['reset_mask'] must select at least one env")
-            rows = [int(i) for i in np.flatnonzero(mask)]
-            if self._needs_reset and len(rows) < n:
-                raise RuntimeError("reset() every sub-env once before resetting some of them")
-        else:
-            rows = list(range(n))
+        rows, options = reset_rows(options, n, self._needs_reset)
         obs = (
             self._last_obs.copy()
             if not self._needs_reset
@@ -328,42 +265,46 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if some_reset:
             rows = np.flatnonzero(active).tolist()
             moved = before[rows] - pose[rows, :2]
-            self._path_length[rows] += [hypot(dx, dy) for dx, dy in moved.tolist()]
+            self._tally.path_length[rows] += [hypot(dx, dy) for dx, dy in moved.tolist()]
         else:
             rows = self._all_rows
             moved = before - pose[:, :2]
-            self._path_length += [hypot(dx, dy) for dx, dy in moved.tolist()]
+            self._tally.path_length += [hypot(dx, dy) for dx, dy in moved.tolist()]
         if self.render_mode is not None:
             for i in rows:
-                self._trails[i].append((float(pose[i, 0]), float(pose[i, 1])))
+                self._tally.trails[i].append((float(pose[i, 0]), float(pose[i, 1])))
 
         # Sense (World.ranges, NavigationEnv._sense).
-        batch.sense(active, self._ranges, self._nearest)
+        batch.sense(active, self._tally.ranges, self._tally.nearest)
         if self._sensor.is_noisy:
             for i in rows:
-                apply_noise(self._ranges[i], self._sensor, self._envs[i].np_random)
-        progress_before = self._progress.copy()
-        to_goal = (self._goal[rows] - pose[rows, :2]) if some_reset else (self._goal - pose[:, :2])
+                apply_noise(self._tally.ranges[i], self._sensor, self._envs[i].np_random)
+        progress_before = self._tally.progress.copy()
+        to_goal = (
+            (self._tally.goal[rows] - pose[rows, :2])
+            if some_reset
+            else (self._tally.goal - pose[:, :2])
+        )
         distances = [hypot(dx, dy) for dx, dy in to_goal.tolist()]
         if some_reset:
-            self._distance[rows] = distances
+            self._tally.distance[rows] = distances
         else:
-            self._distance[:] = distances
+            self._tally.distance[:] = distances
         if self._geodesic:
-            self._progress[rows] = self._progress_distances(rows, progress_before)
+            self._tally.progress[rows] = self._progress_distances(rows, progress_before)
         else:
-            self._progress[:] = self._distance
+            self._tally.progress[:] = self._tally.distance
         obs = np.empty(self._obs_shape, dtype=np.float32)
         observe(
-            self._ranges,
+            self._tally.ranges,
             pose,
             batch.velocity,
-            self._goal,
-            self._distance,
-            self._inv_diag,
+            self._tally.goal,
+            self._tally.distance,
+            self._tally.inv_diag,
             self._inv_range,
             self._v_max,
-            self._omega_max,
+            self._tally.omega_max,
             obs,
         )
         clearance = np.zeros(n)
@@ -376,13 +317,13 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             active,
             touched,
             progress_before,
-            self._progress,
-            self._distance,
-            self._nearest,
+            self._tally.progress,
+            self._tally.distance,
+            self._tally.nearest,
             batch.radius_m,
-            self._steps,
-            self._collisions,
-            self._min_clearance,
+            self._tally.steps,
+            self._tally.collisions,
+            self._tally.min_clearance,
             self._codes,
             self._code_weights,
             self._goal_radius_m,
@@ -411,19 +352,7 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             done = terminated | truncated
         elif mode == AutoresetMode.SAME_STEP and done.any():
             done_rows = np.flatnonzero(done).tolist()
-            final_obs = np.full(n, None, dtype=object)
-            for i in done_rows:
-                final_obs[i] = obs[i].copy()
-            final_info = self._info(outcome)
-            keep = np.zeros(n, dtype=np.bool_)
-            keep[done_rows] = True
-            mask_info(final_info, keep)
-            extra = {
-                "final_obs": final_obs,
-                "_final_obs": keep.copy(),
-                "final_info": final_info,
-                "_final_info": keep.copy(),
-            }
+            extra = final_entries(obs, self._info(outcome), done_rows)
             self._reset_rows(done_rows, obs, outcome)
         self._autoreset = done
         info = {**extra, **self._info(outcome)}
@@ -446,17 +375,8 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         """Sub-env ``i``'s frame: its state written back into it, then its own ``render``."""
         env = self._envs[i]
         self._batch.write_back(i)
-        env._ranges = self._ranges[i].copy()
-        env.tally = EpisodeTally(
-            start_xy=env._start_xy,
-            steps=int(self._steps[i]),
-            collisions=int(self._collisions[i]),
-            path_length_m=float(self._path_length[i]),
-            distance_m=float(self._distance[i]),
-            progress_m=float(self._progress[i]),
-            min_clearance_m=float(self._min_clearance[i]),
-            trail=list(self._trails[i]),
-        )
+        env._ranges = self._tally.ranges[i].copy()
+        env.tally = self._tally.episode_tally(i, env._start_xy)
         frame = env.render()
         assert frame is not None
         return frame
@@ -476,11 +396,11 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     def _progress_distances(self, rows: list[int], previous: np.ndarray) -> Any:
         """``NavigationEnv._progress_distance`` of the given rows."""
         if not self._geodesic:
-            return self._distance[rows]
+            return self._tally.distance[rows]
         out = []
         pose = self._batch.pose
         for i in rows:
-            d = self._fields[i].distance_m(float(pose[i, 0]), float(pose[i, 1]))
+            d = self._tally.fields[i].distance_m(float(pose[i, 0]), float(pose[i, 1]))
             out.append(d if math.isfinite(d) else float(previous[i]))
         return out
 
@@ -498,15 +418,15 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         """The batched ``info`` (``NavigationEnv._info``, every row present)."""
         info = navigation_info(
             self._batch.pose,
-            self._goal,
-            self._steps,
+            self._tally.goal,
+            self._tally.steps,
             self._time_table,
             self._control_dt_s,
             {
-                "distance_to_goal": self._distance,
-                "collisions": self._collisions,
-                "path_length_m": self._path_length,
-                "min_clearance_m": self._min_clearance,
+                "distance_to_goal": self._tally.distance,
+                "collisions": self._tally.collisions,
+                "path_length_m": self._tally.path_length,
+                "min_clearance_m": self._tally.min_clearance,
             },
             outcome,
         )

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["batch_info", "mask_info", "navigation_info"]
+__all__ = ["batch_info", "final_entries", "mask_info", "navigation_info"]
 
 
 def batch_info(
@@ -55,6 +55,27 @@ def mask_info(info: dict[str, Any], keep: np.ndarray) -> None:
             mask_info(value, keep)
         else:
             value[~keep] = 0
+
+
+def final_entries(
+    obs: np.ndarray, info: dict[str, Any], done_rows: Sequence[int]
+) -> dict[str, Any]:
+    """``SAME_STEP`` autoreset's ``final_obs`` / ``final_info`` entries (with masks) for the
+    sub-envs of ``done_rows``: their last observations (an object array, None elsewhere)
+    and ``info`` (the step's batched info, modified: restricted to those rows)."""
+    n = obs.shape[0]
+    keep = np.zeros(n, dtype=np.bool_)
+    keep[list(done_rows)] = True
+    final_obs = np.full(n, None, dtype=object)
+    for i in done_rows:
+        final_obs[i] = obs[i].copy()
+    mask_info(info, keep)
+    return {
+        "final_obs": final_obs,
+        "_final_obs": keep.copy(),
+        "final_info": info,
+        "_final_info": keep.copy(),
+    }
 
 
 def navigation_info(
