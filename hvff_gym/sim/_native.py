@@ -24,7 +24,7 @@ from typing import Any, cast
 import numpy as np
 import pymunk
 from llvmlite import ir  # type: ignore[import-untyped]
-from numba import njit, types
+from numba import carray, cfunc, njit, types
 from numba.extending import intrinsic
 from pymunk._chipmunk import ffi, lib
 
@@ -44,6 +44,37 @@ FUNCTION_NAMES = (
 """The chipmunk functions the compiled loops call, in the order of :func:`function_table`."""
 SPACE_STEP, GET_ANGLE, SET_VELOCITY, SET_ANGULAR_VELOCITY, GET_POSITION, GET_VELOCITY = range(6)
 GET_ANGULAR_VELOCITY = 6
+
+
+@cfunc(types.void(types.voidptr, types.voidptr, types.voidptr), cache=True)
+def _raise_flag(arbiter: Any, space: Any, data: Any) -> None:  # pragma: no cover - compiled
+    """A chipmunk pre-solve callback: ``*(uint8 *) data = 1``; the collision goes on."""
+    carray(data, 1, np.uint8)[0] = 1
+
+
+def install_contact_flag(space: pymunk.Space, type_a: int, type_b: int, flag: np.ndarray) -> None:
+    """Make every contact between shapes of ``type_a`` and ``type_b`` set ``flag[0] = 1``.
+
+    The pre-solve callback is compiled C (a numba ``cfunc``), not a Python function, so a
+    contact costs no Python call; it takes no part in the collision, as pymunk's Python
+    pre-solve callback that only records the contact. Only pointers cross the call, so this
+    works on every ABI. ``flag`` must be a C-contiguous ``uint8`` array that outlives the
+    space (the callback writes through its address).
+
+    Raises:
+        ValueError: for a ``flag`` that is not a writable, contiguous uint8 array.
+    """
+    if not (
+        isinstance(flag, np.ndarray)
+        and flag.dtype == np.uint8
+        and flag.size >= 1
+        and flag.flags.c_contiguous
+        and flag.flags.writeable
+    ):
+        raise ValueError("install_contact_flag: flag must be a writable contiguous uint8 array")
+    handler = lib.cpSpaceAddCollisionHandler(space._space, type_a, type_b)
+    handler.preSolveFunc = ffi.cast("cpCollisionPreSolveFunc", _raise_flag.address)
+    handler.userData = ffi.cast("void *", flag.ctypes.data)
 
 
 def address(cdata: Any) -> int:

@@ -70,11 +70,14 @@ def _step_world(
     params: np.ndarray,
     pose: np.ndarray,
     velocity: np.ndarray,
+    contact: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
     """``World.step`` then ``World._update_state`` of world i, in C calls.
 
     ``params[i]`` is ``(substep_dt_s, dv_max, wheel_base_m)``; ``wheels``, ``omega_set``,
     ``pose`` and ``velocity`` are updated in place. The expressions are World.step's.
+    ``contact[i]`` is world i's contact flag: cleared here, set by its compiled pre-solve
+    callback during ``cpSpaceStep``.
     """
     dt = params[i, 0]
     dv_max = params[i, 1]
@@ -86,6 +89,7 @@ def _step_world(
     om = omega_set[i]
     body = bodies[i]
     control = controls[i]
+    contact[i] = 0
     for _ in range(substeps[i]):
         d = cmd_l - left
         left += dv_max if d > dv_max else (-dv_max if d < -dv_max else d)
@@ -130,12 +134,13 @@ def _step_worlds(
     params: np.ndarray,
     pose: np.ndarray,
     velocity: np.ndarray,
+    contact: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
     """:func:`_step_world` of every active world ``lo <= i < hi``, one after the other.
 
-    Without the GIL, so that threads step disjoint ranges at once; the worlds' pymunk contact
-    callbacks take it back for their few Python lines. (numba's own ``prange`` threads were
-    4-15x slower on the shared machine: OpenMP workers spin against the other loads.)
+    Without the GIL, so that threads step disjoint ranges at once (the contact callbacks are
+    compiled too: no Python runs inside). (numba's own ``prange`` threads were 4-15x slower
+    on the shared machine: OpenMP workers spin against the other loads.)
     """
     for i in range(lo, hi):
         if active[i]:
@@ -152,6 +157,7 @@ def _step_worlds(
                 params,
                 pose,
                 velocity,
+                contact,
             )
 
 
@@ -283,6 +289,7 @@ class WorldBatch:
         self.pose = np.zeros((n, 3))
         self.velocity = np.zeros((n, 2))
         self.radius_m = np.zeros(n)
+        self._contact = np.zeros(n, dtype=np.uint8)
         self._casters: list[RayCaster | None] = [None] * n
         self._offsets: Any = List()
         self._cell_p: Any = List()
@@ -330,7 +337,10 @@ class WorldBatch:
         self.pose[i] = world.pose
         self.velocity[i] = world.velocity
         self.radius_m[i] = world.radius_m
-        world.in_contact = False
+        self._contact[i] = 0
+        flag = self._contact[i : i + 1]
+        if world.contact_flag.ctypes.data != flag.ctypes.data:
+            world.share_contact_flag(flag)
 
     def step(self, cmd_mps: np.ndarray, active: np.ndarray) -> np.ndarray:
         """One control step of every active world with wheel commands ``cmd_mps`` (N, 2).
@@ -356,12 +366,9 @@ class WorldBatch:
                 self._params,
                 self.pose,
                 self.velocity,
+                self._contact,
             )
-            # The worlds' pre-solve handlers set in_contact during the compiled loop.
-            touched = np.fromiter((w.in_contact for w in worlds), bool, self.num_worlds)
-            for i in np.flatnonzero(touched):
-                worlds[i].in_contact = False
-            return touched & active
+            return self._contact.astype(bool) & active
         touched = np.zeros(self.num_worlds, dtype=bool)
         for i in np.flatnonzero(active):
             world = worlds[i]

@@ -29,6 +29,7 @@ import numpy as np
 import pymunk
 import shapely
 
+from hvff_gym.sim._native import install_contact_flag
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.sim.sensor import (
     RayCaster,
@@ -135,7 +136,10 @@ class World:
         self.caster = RayCaster(self.segments, workspace.size_m, self.sensor.max_range_m)
         self._solid = _solid_of(workspace)
         self._ray_angles = self.sensor.ray_angles_rad
-        self.in_contact = False
+        self.contact_flag = np.zeros(1, dtype=np.uint8)
+        """``contact_flag[0]`` is set to 1 by every robot-wall contact (a compiled pymunk
+        pre-solve callback, :func:`~hvff_gym.sim._native.install_contact_flag`) and cleared
+        at the start of every :meth:`step` and by :meth:`reset`."""
         self.pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
         """Robot pose ``(x [m], y [m], heading [rad])``, heading wrapped to (-pi, pi]."""
         self.velocity: tuple[float, float] = (0.0, 0.0)
@@ -176,14 +180,22 @@ class World:
         gear.max_bias = 0.0
         gear.max_force = self.drive.max_drive_torque_nm
         space.add(body, shape, control, pivot, gear)
-        space.on_collision(ROBOT_COLLISION_TYPE, STATIC_COLLISION_TYPE, pre_solve=self._on_contact)
+        install_contact_flag(space, ROBOT_COLLISION_TYPE, STATIC_COLLISION_TYPE, self.contact_flag)
         self.space = space
         self.body = body
         self.shape = shape
         self.control = control
 
-    def _on_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        self.in_contact = True
+    @property
+    def in_contact(self) -> bool:
+        """Whether the robot touched a wall or obstacle during the last :meth:`step`."""
+        return bool(self.contact_flag[0])
+
+    def share_contact_flag(self, flag: np.ndarray) -> None:
+        """Record contacts in ``flag[0]`` (a one-element ``uint8`` view, e.g. into a batch's
+        array) from now on, in this space and every space :meth:`reset` builds."""
+        self.contact_flag = flag
+        install_contact_flag(self.space, ROBOT_COLLISION_TYPE, STATIC_COLLISION_TYPE, flag)
 
     def reset(self, x_m: float, y_m: float, heading_rad: float) -> None:
         """Rebuild the space and place the robot at rest at the given pose."""
@@ -195,7 +207,7 @@ class World:
         self.space.reindex_shapes_for_body(self.body)
         self._wheel_l = self._wheel_r = 0.0
         self._control_omega = 0.0
-        self.in_contact = False
+        self.contact_flag[0] = 0
         self._update_state()
 
     # ------------------------------------------------------------------ stepping
@@ -222,7 +234,8 @@ class World:
         set_angular_velocity = _SET_ANGULAR_VELOCITY
         raw_step = _raw_space_step(space)
         omega_set = self._control_omega
-        touched = False
+        flag = self.contact_flag
+        flag[0] = 0
         for _ in range(self.substeps):
             d = cmd_l - left
             left += dv_max if d > dv_max else (-dv_max if d < -dv_max else d)
@@ -235,13 +248,11 @@ class World:
             if omega != omega_set:
                 set_angular_velocity(control, omega)
                 omega_set = omega
-            self.in_contact = False
             raw_step(dt)
-            touched = touched or self.in_contact
         self._control_omega = omega_set
         self._wheel_l, self._wheel_r = left, right
         self._update_state()
-        return touched
+        return bool(flag[0])
 
     def _update_state(self) -> None:
         body = self.body
