@@ -258,7 +258,8 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
 
         batch = self._batch
         before = batch.pose[:, :2].copy()
-        touched = batch.step(cmd, active)
+        # Physics and the noise-free ranges (World.ranges, NavigationEnv._sense) in one pass.
+        touched = batch.advance(cmd, active, self._tally.ranges, self._tally.nearest)
         pose = batch.pose
         # Python's math.hypot (numpy's and numba's differ from it in the last bit).
         hypot = math.hypot
@@ -274,8 +275,6 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             for i in rows:
                 self._tally.trails[i].append((float(pose[i, 0]), float(pose[i, 1])))
 
-        # Sense (World.ranges, NavigationEnv._sense).
-        batch.sense(active, self._tally.ranges, self._tally.nearest)
         if self._sensor.is_noisy:
             for i in rows:
                 apply_noise(self._tally.ranges[i], self._sensor, self._envs[i].np_random)

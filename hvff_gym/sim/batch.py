@@ -236,6 +236,69 @@ def _sense_worlds(
             )
 
 
+@njit(cache=True, nogil=True)
+def _advance_worlds(
+    lo: int,
+    hi: int,
+    table: np.ndarray,
+    spaces: np.ndarray,
+    bodies: np.ndarray,
+    controls: np.ndarray,
+    active: np.ndarray,
+    cmd: np.ndarray,
+    wheels: np.ndarray,
+    omega_set: np.ndarray,
+    substeps: np.ndarray,
+    params: np.ndarray,
+    pose: np.ndarray,
+    velocity: np.ndarray,
+    contact: np.ndarray,
+    ray_angles: np.ndarray,
+    max_range_m: float,
+    grid: np.ndarray,
+    offsets: Any,
+    cell_p: Any,
+    cell_e: Any,
+    all_p: Any,
+    all_e: Any,
+    ranges: np.ndarray,
+    nearest: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """:func:`_step_world` then :func:`_sense_world` of every active world ``lo <= i < hi``:
+    one pass (one hand-over to each thread a control step), without the GIL."""
+    for i in range(lo, hi):
+        if active[i]:
+            _step_world(
+                i,
+                table,
+                spaces,
+                bodies,
+                controls,
+                cmd,
+                wheels,
+                omega_set,
+                substeps,
+                params,
+                pose,
+                velocity,
+                contact,
+            )
+            _sense_world(
+                i,
+                pose,
+                ray_angles,
+                max_range_m,
+                grid,
+                offsets,
+                cell_p,
+                cell_e,
+                all_p,
+                all_e,
+                ranges,
+                nearest,
+            )
+
+
 THREADED_MIN_WORLDS = 16
 """Below this many worlds, :class:`WorldBatch` ignores ``threads``: handing work to a thread
 costs more than a few worlds' step."""
@@ -376,6 +439,47 @@ class WorldBatch:
             self.pose[i] = world.pose
             self.velocity[i] = world.velocity
         return touched
+
+    def advance(
+        self, cmd_mps: np.ndarray, active: np.ndarray, ranges: np.ndarray, nearest: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`step` then :meth:`sense`, in one compiled pass over the worlds (the same
+        results; each thread is handed its worlds once).
+
+        Returns:
+            ``(N,)`` bool: a contact during the step (False for inactive worlds).
+        """
+        if not self.native:
+            touched = self.step(cmd_mps, active)
+            self.sense(active, ranges, nearest)
+            return touched
+        self._run(
+            _advance_worlds,
+            self._table,
+            self._spaces,
+            self._bodies,
+            self._controls,
+            active,
+            cmd_mps,
+            self._wheels,
+            self._omega_set,
+            self._substeps,
+            self._params,
+            self.pose,
+            self.velocity,
+            self._contact,
+            self.ray_angles_rad,
+            self.max_range_m,
+            self._grid,
+            self._offsets,
+            self._cell_p,
+            self._cell_e,
+            self._all_p,
+            self._all_e,
+            ranges,
+            nearest,
+        )
+        return self._contact.astype(bool) & active
 
     def sense(self, active: np.ndarray, ranges: np.ndarray, nearest: np.ndarray) -> None:
         """Noise-free ranges ``(N, rays)`` [m] and distance to the nearest segment ``(N,)``
