@@ -52,8 +52,9 @@ class EpisodeConfig:
         max_episode_steps: Truncation after this many steps, an int >= 1; None: the
             workspace's default (:mod:`hvff_gym.envs.limits`). An env's own
             ``env.unwrapped.episode`` always holds the limit in force. Through ``gym.make``
-            of a shipped id, give the limit as ``gym.make``'s own ``max_episode_steps=``: the
-            id's registered ``TimeLimit`` overrides this field.
+            of a shipped id this field holds over the id's registered limit (its
+            ``TimeLimit`` is set to it); giving ``gym.make``'s own ``max_episode_steps=``
+            as well, with another value, raises ``ValueError``.
     """
 
     goal_radius_m: float = 0.3
@@ -378,6 +379,9 @@ class EpisodeSettings:
 
     episode: EpisodeConfig
     _goal: tuple[float, float]
+    step_limit_given: bool = False
+    """Whether the step limit was given to the constructor (``max_episode_steps=`` or
+    ``episode=``) rather than the workspace's default; ``SyncStepLimit`` keeps a given one."""
 
     @property
     def max_episode_steps(self) -> int:

@@ -9,7 +9,9 @@ one limit per env, and it is decided once, when the env is built:
 - through ``gym.make(id)``: the registered spec's limit where it has one (the shipped
   workspaces), else the env's default (``HVFF-Custom-v0``, ``HVFF-Random-v0``, whose defaults
   depend on the workspace and field passed to ``gym.make``);
-- through ``gym.make(id, max_episode_steps=N)``: exactly N, above or below the default.
+- through ``gym.make(id, max_episode_steps=N)``: exactly N, above or below the default;
+- through ``gym.make(id, episode={"max_episode_steps": N})``: exactly N as well (the
+  registered ``TimeLimit`` is set to N); giving both, with different values, raises.
 
 Gymnasium's ``make`` hands ``max_episode_steps`` to its ``TimeLimit`` wrapper and never to the
 env. Every HVFF id therefore registers :class:`SyncStepLimit` as an additional wrapper, which
@@ -111,8 +113,28 @@ class SyncStepLimit(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructor
                 # Gymnasium keeps it private but has named it so since gym 0.x.
                 limits.append(layer._max_episode_steps)
             layer = layer.env
-        if limits:
-            unwrap(env).max_episode_steps = check_max_episode_steps(min(limits))
+        if not limits:
+            return
+        limit = check_max_episode_steps(min(limits))
+        inner = unwrap(env)
+        if not inner.step_limit_given or inner.max_episode_steps == limit:
+            inner.max_episode_steps = limit
+            return
+        # The env was given its own limit (episode={"max_episode_steps": K}): it holds over
+        # the registered one, unless gym.make's max_episode_steps= asked for another as well.
+        spec = inner.spec
+        registered = gym.spec(spec.id).max_episode_steps if spec is not None else None
+        if limit != registered:
+            raise ValueError(
+                f"{spec.id if spec else 'env'}: gym.make(..., max_episode_steps={limit}) and "
+                f"a step limit of {inner.max_episode_steps} in episode= are both given; "
+                f"give it once"
+            )
+        layer = env
+        while isinstance(layer, gym.Wrapper):
+            if isinstance(layer, TimeLimit):
+                layer._max_episode_steps = inner.max_episode_steps
+            layer = layer.env
 
     # Read-only, as gym.Wrapper.spec itself (whose override mypy does not see).
     @property

@@ -262,6 +262,7 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
         self.episode = config
         first = load_workspace_argument(workspace)
         check_start_away_from_goal(first, config.goal_radius_m)
+        self.step_limit_given = config.max_episode_steps is not None
         if config.max_episode_steps is None:
             self.episode = config.with_max_episode_steps(
                 default_max_episode_steps(first, self.drive)

@@ -107,6 +107,7 @@ class RandomNavigationEnv(NavigationEnv):
                 f"({self.procedural.min_start_goal_m:g} m), or every start would "
                 f"already be at the goal; lower goal_radius_m"
             )
+        limit_given = config.max_episode_steps is not None
         if config.max_episode_steps is None:
             # Fixed per field, not per workspace, so that every episode has the same limit.
             config = config.with_max_episode_steps(
@@ -120,6 +121,7 @@ class RandomNavigationEnv(NavigationEnv):
             episode=config,
             **kwargs,
         )
+        self.step_limit_given = limit_given
 
     def _next_workspace(self) -> Workspace:
         """A new procedural workspace, from a seed drawn from the (seeded) ``np_random``."""

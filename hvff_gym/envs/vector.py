@@ -19,9 +19,16 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from hvff_gym.envs.limits import default_max_episode_steps
 from hvff_gym.envs.navigation import NavigationEnv
 from hvff_gym.envs.tally import BatchTally
-from hvff_gym.envs.vector_args import VectorSettings, reset_rows, reset_seeds
+from hvff_gym.envs.vector_args import (
+    VectorSettings,
+    check_given_limit,
+    fold_step_limit,
+    reset_rows,
+    reset_seeds,
+)
 from hvff_gym.envs.vector_info import batch_info, final_entries, navigation_info
 from hvff_gym.envs.vector_kernels import (
     checked_wheel_commands,
@@ -116,10 +123,15 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         **kwargs: Any,
     ) -> None:
         self._setup(num_envs, render_mode, autoreset_mode, max_episode_steps, threads)
+        limit, given = fold_step_limit(self._limit, kwargs)
         self._envs = [
-            NavigationEnv(workspace, "rgb_array" if render_mode else None, **self._limit, **kwargs)
+            NavigationEnv(workspace, "rgb_array" if render_mode else None, **limit, **kwargs)
             for _ in range(self.num_envs)
         ]
+        if given is not None and self._limit:
+            first = self._envs[0]
+            default = default_max_episode_steps(first.workspace, first.drive)
+            check_given_limit(type(self).__name__, self._limit, given, default)
         self._build()
 
     # ------------------------------------------------------------------ construction

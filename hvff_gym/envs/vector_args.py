@@ -13,7 +13,15 @@ from typing import Any, cast
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
-__all__ = ["VectorSettings", "reset_rows", "reset_seeds"]
+from hvff_gym.envs.episode import EpisodeConfig
+
+__all__ = [
+    "VectorSettings",
+    "check_given_limit",
+    "fold_step_limit",
+    "reset_rows",
+    "reset_seeds",
+]
 
 
 def _is_int(value: Any) -> bool:
@@ -120,3 +128,34 @@ def reset_rows(
     if first_reset and len(rows) < num_envs:
         raise RuntimeError("reset() every sub-env once before resetting some of them")
     return rows, options
+
+
+def fold_step_limit(
+    limit: dict[str, Any], kwargs: dict[str, Any]
+) -> tuple[dict[str, Any], int | None]:
+    """The step-limit keywords for the sub-envs, and the limit ``episode=`` carries (or None).
+
+    ``make_vec`` passes the registered limit (the workspace's default) beside any
+    ``episode=``, a pair ``NavigationEnv`` refuses: the limit goes into the episode config
+    (``kwargs["episode"]`` becomes an ``EpisodeConfig``), unless that carries its own, which
+    then holds, as with ``gym.make``. Raises what ``EpisodeConfig`` raises for a bad one.
+    """
+    if kwargs.get("episode") is None:
+        return limit, None
+    config = EpisodeConfig.from_arguments(kwargs["episode"])
+    given = config.max_episode_steps
+    if given is None and limit:
+        config = config.with_max_episode_steps(limit["max_episode_steps"])
+    kwargs["episode"] = config
+    return {}, given
+
+
+def check_given_limit(owner: str, limit: dict[str, Any], given: int, default: int) -> None:
+    """Refuse a limit passed as ``max_episode_steps`` (other than the workspace's
+    ``default``, which ``make_vec`` passes) beside another one in ``episode=``."""
+    passed = limit["max_episode_steps"]
+    if passed not in (given, default):
+        raise ValueError(
+            f"{owner}: max_episode_steps={passed} and a step limit of {given} in episode= "
+            f"are both given; give it once"
+        )

@@ -101,10 +101,10 @@ def test_gym_make_takes_episode_too() -> None:
     assert isinstance(inner, NavigationEnv)
     assert inner.episode.on_collision == "continue" and inner.max_episode_steps == 42
     assert env.spec is not None and env.spec.max_episode_steps == 42
-    # A shipped id's registered limit is a TimeLimit, which wins (as documented): the step
-    # limit of gym.make is its own max_episode_steps=.
+    # On a shipped id the episode's limit holds over the registered one (2400 for SPSet01).
     shipped = gym.make("HVFF-SPSet01-v0", episode={"max_episode_steps": 42})
-    assert shipped.unwrapped.max_episode_steps == 2400  # type: ignore[attr-defined]
+    assert shipped.unwrapped.max_episode_steps == 42  # type: ignore[attr-defined]
+    assert shipped.spec is not None and shipped.spec.max_episode_steps == 42
     env.close()
     shipped.close()
 

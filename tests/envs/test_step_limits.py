@@ -12,6 +12,7 @@ import hvff_gym
 from hvff_gym.envs import CUSTOM_ENV_ID, RANDOM_ENV_ID, random_max_episode_steps
 from hvff_gym.envs.limits import default_max_episode_steps
 from hvff_gym.envs.navigation import NavigationEnv
+from hvff_gym.envs.vector import NavigationVectorEnv
 from hvff_gym.workspace.procedural import ProceduralParams
 
 STILL = np.zeros(2, dtype=np.float32)
@@ -107,3 +108,39 @@ def test_custom_id_without_a_workspace_says_what_to_pass() -> None:
     message = str(info.value)
     assert CUSTOM_ENV_ID in message and "workspace=" in message
     assert 'gym.make("HVFF-Custom-v0", workspace=' in message
+
+
+@pytest.mark.parametrize("limit", [42, 4000])
+def test_episode_config_limit_holds_over_the_registered_one(limit: int) -> None:
+    # The registered TimeLimit (1600) used to overrule episode={"max_episode_steps": ...}.
+    env = gym.make("HVFF-SPSet08-v0", episode={"max_episode_steps": limit})
+    assert env.unwrapped.max_episode_steps == limit
+    assert env.spec is not None and env.spec.max_episode_steps == limit
+    assert steps_to_truncation(env, limit) == limit
+
+
+def test_a_limit_given_twice_with_different_values_is_refused() -> None:
+    with pytest.raises(ValueError, match=r"max_episode_steps=50.*42 in episode= .*give it once"):
+        gym.make("HVFF-SPSet08-v0", max_episode_steps=50, episode={"max_episode_steps": 42})
+    with pytest.raises(ValueError, match=r"max_episode_steps=50.*42 in episode= .*give it once"):
+        NavigationVectorEnv(2, "SPSet08", max_episode_steps=50, episode={"max_episode_steps": 42})
+
+
+@pytest.mark.parametrize(
+    ("env_id", "episode", "expected"),
+    [
+        ("HVFF-SPSet08-v0", {"max_episode_steps": 42}, 42),
+        ("HVFF-SPSet08-v0", {"goal_radius_m": 0.4}, 1600),
+        (RANDOM_ENV_ID, {"max_episode_steps": 77}, 77),
+        (RANDOM_ENV_ID, {"goal_radius_m": 0.4}, 2800),
+    ],
+)
+def test_batched_vector_env_takes_episode_configs_as_gym_make_does(
+    env_id: str, episode: dict[str, float], expected: int
+) -> None:
+    # make_vec passes the registered limit beside episode=, which used to raise.
+    single = gym.make(env_id, episode=episode)
+    assert single.unwrapped.max_episode_steps == expected
+    envs = gym.make_vec(env_id, 2, vectorization_mode="vector_entry_point", episode=episode)
+    assert envs.unwrapped.max_episode_steps == expected
+    assert envs.unwrapped.envs[0].episode == single.unwrapped.episode
