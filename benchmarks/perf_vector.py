@@ -1,17 +1,19 @@
 """Throughput of the batched vector env beside make_vec "sync" and CartPole's batched env.
 
     python benchmarks/perf_vector.py [--env HVFF-SPSet08-v0] [--n 1 8 64 256] [--steps 20000] \\
-        [--threads 1]
+        [--threads 1 2]
     python benchmarks/perf_vector.py --spaces [--n 64]
     python benchmarks/perf_vector.py --train [--n 8] [--steps 8192]
 
 Prints env-steps/s (all sub-envs together, random actions, autoresets included) of
-``gym.make_vec(id, N, vectorization_mode="vector_entry_point")``, of
+``gym.make_vec(id, N, vectorization_mode="vector_entry_point", threads=t)`` for each ``t`` of
+``--threads`` (default 1 and 2: one core, both cores of a 2-core machine), of
 ``gym.make_vec(id, N, vectorization_mode="sync")`` and of CartPole-v1's vector_entry_point,
 at each N, in one run, with the ratios. The machines are shared and noisy: quote the ratios,
 and the load (printed from ``os.getloadavg``) beside any absolute figure. Rounds alternate
-between the envs and the best of each is kept. The last column, the batched env's env-steps
-per second of this process's CPU time, is what a single-threaded run gets on an idle core
+between the envs and the best of each is kept; the ratios take the fastest batched column.
+The last column, the single-threaded batched env's env-steps per second of this process's
+CPU time, is what a single-threaded run gets on an idle core
 (on a loaded machine wall-clock rates fall with the share of a core the process gets).
 
 ``--spaces`` measures the design choice of :mod:`hvff_gym.sim.batch`: N robots in N pymunk
@@ -75,25 +77,30 @@ def env_steps_per_s(envs: gym.vector.VectorEnv, steps: int, seed: int = 0) -> tu
     return calls * envs.num_envs / wall, calls * envs.num_envs / max(cpu, 1e-9)
 
 
-def measure(env_id: str, sizes: list[int], steps: int, rounds: int, threads: int = 1) -> None:
-    """Print the table of env-steps/s and ratios (the batched env with ``threads``)."""
+def measure(
+    env_id: str, sizes: list[int], steps: int, rounds: int, threads: tuple[int, ...] = (1, 2)
+) -> None:
+    """Print the table of env-steps/s and ratios: the batched env with each of ``threads``,
+    make_vec "sync" and CartPole-v1's batched env; the ratios take the best batched one."""
     kwargs = REQUIRED_KWARGS.get(env_id, {})
+    batched_cols = " | ".join(f"batched, {t} thread{'s' if t > 1 else ''}" for t in threads)
     print(
-        f"| N | batched [env-steps/s] | sync [env-steps/s] | CartPole-v1 batched | "
-        f"batched / sync | batched / CartPole | batched [env-steps per CPU-s] |  ({env_id}, "
-        f"{steps} env-steps, best of {rounds}, threads={threads})"
+        f"| N | {batched_cols} [env-steps/s] | sync [env-steps/s] | CartPole-v1 batched | "
+        f"batched / sync | batched / CartPole | batched, 1 thread [env-steps per CPU-s] |  "
+        f"({env_id}, {steps} env-steps, best of {rounds})"
     )
-    print("|---|---|---|---|---|---|---|")
+    print("|---" * (6 + len(threads)) + "|")
     for n in sizes:
-        makers = {
-            "batched": lambda n=n: gym.make_vec(
-                env_id, n, vectorization_mode="vector_entry_point", threads=threads, **kwargs
-            ),
-            "sync": lambda n=n: gym.make_vec(env_id, n, vectorization_mode="sync", **kwargs),
-            "cartpole": lambda n=n: gym.make_vec(
-                "CartPole-v1", n, vectorization_mode="vector_entry_point"
-            ),
+        makers: dict[str, Any] = {
+            f"batched{t}": lambda n=n, t=t: gym.make_vec(
+                env_id, n, vectorization_mode="vector_entry_point", threads=t, **kwargs
+            )
+            for t in threads
         }
+        makers["sync"] = lambda n=n: gym.make_vec(env_id, n, vectorization_mode="sync", **kwargs)
+        makers["cartpole"] = lambda n=n: gym.make_vec(
+            "CartPole-v1", n, vectorization_mode="vector_entry_point"
+        )
         built = {name: make() for name, make in makers.items()}
         best = dict.fromkeys(built, 0.0)
         best_cpu = 0.0
@@ -103,14 +110,15 @@ def measure(env_id: str, sizes: list[int], steps: int, rounds: int, threads: int
                 budget = steps // 4 if name == "sync" else steps
                 wall, cpu = env_steps_per_s(envs, budget)
                 best[name] = max(best[name], wall)
-                if name == "batched":
+                if name == "batched1":
                     best_cpu = max(best_cpu, cpu)
         for envs in built.values():
             envs.close()
-        b, s, c = best["batched"], best["sync"], best["cartpole"]
+        b = max(best[f"batched{t}"] for t in threads)
+        s, c = best["sync"], best["cartpole"]
+        cols = " | ".join(f"{best[f'batched{t}']:,.0f}" for t in threads)
         print(
-            f"| {n} | {b:,.0f} | {s:,.0f} | {c:,.0f} | {b / s:.1f} | {b / c:.2f} | "
-            f"{best_cpu:,.0f} |",
+            f"| {n} | {cols} | {s:,.0f} | {c:,.0f} | {b / s:.1f} | {b / c:.2f} | {best_cpu:,.0f} |",
             flush=True,
         )
 
@@ -302,7 +310,9 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3, help="alternating rounds; best kept")
     parser.add_argument("--spaces", action="store_true", help="separate vs one shared Space")
     parser.add_argument("--train", action="store_true", help="PPO on BatchedVecEnv vs Dummy")
-    parser.add_argument("--threads", type=int, default=1, help="the batched env's threads")
+    parser.add_argument(
+        "--threads", type=int, nargs="+", default=[1, 2], help="the batched env's threads"
+    )
     args = parser.parse_args()
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
     print(
@@ -316,7 +326,7 @@ def main() -> None:
         for n in args.n:
             compare_training(args.env, n, args.steps, args.rounds)
     else:
-        measure(args.env, args.n, args.steps, args.rounds, args.threads)
+        measure(args.env, args.n, args.steps, args.rounds, tuple(args.threads))
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
     print(f"# load average after the run {load}")
 
