@@ -70,11 +70,14 @@ def _step_world(
     params: np.ndarray,
     pose: np.ndarray,
     velocity: np.ndarray,
+    contact: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
     """``World.step`` then ``World._update_state`` of world i, in C calls.
 
     ``params[i]`` is ``(substep_dt_s, dv_max, wheel_base_m)``; ``wheels``, ``omega_set``,
     ``pose`` and ``velocity`` are updated in place. The expressions are World.step's.
+    ``contact[i]`` is world i's contact flag: cleared here, set by its compiled pre-solve
+    callback during ``cpSpaceStep``.
     """
     dt = params[i, 0]
     dv_max = params[i, 1]
@@ -86,6 +89,7 @@ def _step_world(
     om = omega_set[i]
     body = bodies[i]
     control = controls[i]
+    contact[i] = 0
     for _ in range(substeps[i]):
         d = cmd_l - left
         left += dv_max if d > dv_max else (-dv_max if d < -dv_max else d)
@@ -130,12 +134,13 @@ def _step_worlds(
     params: np.ndarray,
     pose: np.ndarray,
     velocity: np.ndarray,
+    contact: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
     """:func:`_step_world` of every active world ``lo <= i < hi``, one after the other.
 
-    Without the GIL, so that threads step disjoint ranges at once; the worlds' pymunk contact
-    callbacks take it back for their few Python lines. (numba's own ``prange`` threads were
-    4-15x slower on the shared machine: OpenMP workers spin against the other loads.)
+    Without the GIL, so that threads step disjoint ranges at once (the contact callbacks are
+    compiled too: no Python runs inside). (numba's own ``prange`` threads were 4-15x slower
+    on the shared machine: OpenMP workers spin against the other loads.)
     """
     for i in range(lo, hi):
         if active[i]:
@@ -152,6 +157,7 @@ def _step_worlds(
                 params,
                 pose,
                 velocity,
+                contact,
             )
 
 
@@ -230,6 +236,69 @@ def _sense_worlds(
             )
 
 
+@njit(cache=True, nogil=True)
+def _advance_worlds(
+    lo: int,
+    hi: int,
+    table: np.ndarray,
+    spaces: np.ndarray,
+    bodies: np.ndarray,
+    controls: np.ndarray,
+    active: np.ndarray,
+    cmd: np.ndarray,
+    wheels: np.ndarray,
+    omega_set: np.ndarray,
+    substeps: np.ndarray,
+    params: np.ndarray,
+    pose: np.ndarray,
+    velocity: np.ndarray,
+    contact: np.ndarray,
+    ray_angles: np.ndarray,
+    max_range_m: float,
+    grid: np.ndarray,
+    offsets: Any,
+    cell_p: Any,
+    cell_e: Any,
+    all_p: Any,
+    all_e: Any,
+    ranges: np.ndarray,
+    nearest: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """:func:`_step_world` then :func:`_sense_world` of every active world ``lo <= i < hi``:
+    one pass (one hand-over to each thread a control step), without the GIL."""
+    for i in range(lo, hi):
+        if active[i]:
+            _step_world(
+                i,
+                table,
+                spaces,
+                bodies,
+                controls,
+                cmd,
+                wheels,
+                omega_set,
+                substeps,
+                params,
+                pose,
+                velocity,
+                contact,
+            )
+            _sense_world(
+                i,
+                pose,
+                ray_angles,
+                max_range_m,
+                grid,
+                offsets,
+                cell_p,
+                cell_e,
+                all_p,
+                all_e,
+                ranges,
+                nearest,
+            )
+
+
 THREADED_MIN_WORLDS = 16
 """Below this many worlds, :class:`WorldBatch` ignores ``threads``: handing work to a thread
 costs more than a few worlds' step."""
@@ -283,6 +352,7 @@ class WorldBatch:
         self.pose = np.zeros((n, 3))
         self.velocity = np.zeros((n, 2))
         self.radius_m = np.zeros(n)
+        self._contact = np.zeros(n, dtype=np.uint8)
         self._casters: list[RayCaster | None] = [None] * n
         self._offsets: Any = List()
         self._cell_p: Any = List()
@@ -330,7 +400,10 @@ class WorldBatch:
         self.pose[i] = world.pose
         self.velocity[i] = world.velocity
         self.radius_m[i] = world.radius_m
-        world.in_contact = False
+        self._contact[i] = 0
+        flag = self._contact[i : i + 1]
+        if world.contact_flag.ctypes.data != flag.ctypes.data:
+            world.share_contact_flag(flag)
 
     def step(self, cmd_mps: np.ndarray, active: np.ndarray) -> np.ndarray:
         """One control step of every active world with wheel commands ``cmd_mps`` (N, 2).
@@ -356,12 +429,9 @@ class WorldBatch:
                 self._params,
                 self.pose,
                 self.velocity,
+                self._contact,
             )
-            # The worlds' pre-solve handlers set in_contact during the compiled loop.
-            touched = np.fromiter((w.in_contact for w in worlds), bool, self.num_worlds)
-            for i in np.flatnonzero(touched):
-                worlds[i].in_contact = False
-            return touched & active
+            return self._contact.astype(bool) & active
         touched = np.zeros(self.num_worlds, dtype=bool)
         for i in np.flatnonzero(active):
             world = worlds[i]
@@ -369,6 +439,47 @@ class WorldBatch:
             self.pose[i] = world.pose
             self.velocity[i] = world.velocity
         return touched
+
+    def advance(
+        self, cmd_mps: np.ndarray, active: np.ndarray, ranges: np.ndarray, nearest: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`step` then :meth:`sense`, in one compiled pass over the worlds (the same
+        results; each thread is handed its worlds once).
+
+        Returns:
+            ``(N,)`` bool: a contact during the step (False for inactive worlds).
+        """
+        if not self.native:
+            touched = self.step(cmd_mps, active)
+            self.sense(active, ranges, nearest)
+            return touched
+        self._run(
+            _advance_worlds,
+            self._table,
+            self._spaces,
+            self._bodies,
+            self._controls,
+            active,
+            cmd_mps,
+            self._wheels,
+            self._omega_set,
+            self._substeps,
+            self._params,
+            self.pose,
+            self.velocity,
+            self._contact,
+            self.ray_angles_rad,
+            self.max_range_m,
+            self._grid,
+            self._offsets,
+            self._cell_p,
+            self._cell_e,
+            self._all_p,
+            self._all_e,
+            ranges,
+            nearest,
+        )
+        return self._contact.astype(bool) & active
 
     def sense(self, active: np.ndarray, ranges: np.ndarray, nearest: np.ndarray) -> None:
         """Noise-free ranges ``(N, rays)`` [m] and distance to the nearest segment ``(N,)``
