@@ -34,12 +34,17 @@ def _scores(cells: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
         "success_rate": float(sum(rates) / len(rates)) if rates else None,
         "workspaces_all_success": sum(m["successes"] == m["trials"] for _, m in cells),
         "cvar10_success_rate": cvar(rates),
+        "errors": sum(m.get("errors", 0) for _, m in cells),
     }
 
 
 def summarise(summary: dict[str, dict[str, dict[str, Any]]], policies: list[str]) -> dict[str, Any]:
     """``summary.json``'s ``procedural`` entry: per policy overall, per split, per family and
-    split, and the failures (``{workspace, family, seed, split, successes, trials}``)."""
+    split, and the failures (``{workspace, family, seed, split, successes, trials, errors}``).
+
+    An episode that raised (an ``error`` row) counts as a failed trial, as in the success
+    rate, and is counted in ``errors`` (per policy, split and family, and per failure), so a
+    crash is never read as a navigation failure."""
     out: dict[str, Any] = {"cvar_fraction": CVAR_FRACTION, "policies": {}}
     for policy in policies:
         cells = [(w, cells[policy]) for w, cells in summary.items()]
@@ -60,6 +65,7 @@ def summarise(summary: dict[str, dict[str, dict[str, Any]]], policies: list[str]
                         "split": split,
                         "successes": m["successes"],
                         "trials": m["trials"],
+                        "errors": m.get("errors", 0),
                     }
                 )
         out["policies"][policy] = {
@@ -98,11 +104,18 @@ def markdown(robust: dict[str, Any]) -> str:
                     f"| {_pct(s['success_rate'])} | {_pct(s['cvar10_success_rate'])} "
                     f"| {s['workspaces_all_success']} |"
                 )
-    lines += ["", "Failures (workspace: successes/trials):", ""]
+    lines += ["", "Failures (workspace: successes/trials, and the episodes that raised):", ""]
     for policy, p in robust["policies"].items():
         shown = (
-            ", ".join(f"{f['workspace']} {f['successes']}/{f['trials']}" for f in p["failures"])
+            ", ".join(
+                f"{f['workspace']} {f['successes']}/{f['trials']}"
+                + (f" ({f['errors']} raised)" if f.get("errors") else "")
+                for f in p["failures"]
+            )
             or "none"
         )
-        lines.append(f"- {policy}: {shown}")
+        raised = (
+            f" ({p['errors']} episodes raised: see episodes.csv's error)" if p["errors"] else ""
+        )
+        lines.append(f"- {policy}: {shown}{raised}")
     return "\n".join(lines) + "\n"

@@ -65,6 +65,18 @@ def test_cvar_is_the_mean_of_the_worst_tenth() -> None:
     assert robustness.cvar([]) is None
 
 
+def test_episodes_that_raised_are_counted_apart_from_navigation_failures() -> None:
+    cell = {"success_rate": 0.5, "successes": 1, "trials": 2, "errors": 1}
+    ok = {"success_rate": 1.0, "successes": 2, "trials": 2, "errors": 0}
+    doc = robustness.summarise({"convex-0": {"p": cell}, "convex-1": {"p": ok}}, ["p"])
+    p = doc["policies"]["p"]
+    assert p["errors"] == 1 and p["success_rate"] == 0.75
+    assert p["families"]["convex"]["tuning"]["errors"] == 1
+    assert [(f["workspace"], f["errors"]) for f in p["failures"]] == [("convex-0", 1)]
+    text = robustness.markdown(doc)
+    assert "convex-0 1/2 (1 raised)" in text and "1 episodes raised" in text
+
+
 def test_cli_procedural_writes_rates_cvar_and_failure_seeds(tmp_path) -> None:
     out = tmp_path / "run"
     code = cli.main(
