@@ -5,11 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from tiny_bench import TINY  # tests/bench is on sys.path
 
 from hvff_gym.bench.cli import main
-
-TINY = ["--workspaces", "SPSet01,Fig3b-TouchingPair", "--policies", "hvff,oracle", "--trials", "2"]
-"""2 workspaces x 2 policies x 2 trials: the fast ones."""
 
 
 @pytest.fixture(scope="session")

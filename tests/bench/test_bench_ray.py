@@ -19,7 +19,7 @@ from hvff_gym.bench.metrics import EpisodeRun
 ray = pytest.importorskip("ray")
 
 import bench_plugin  # noqa: E402  (tests/bench is on sys.path; the workers get it via PYTHONPATH)
-from conftest import TINY  # noqa: E402
+from tiny_bench import TINY  # noqa: E402
 
 pytestmark = pytest.mark.slow  # a Ray instance takes seconds to start
 
