@@ -29,8 +29,14 @@ bench: $(VENV)/.installed
 	$(VENV)/bin/hvff-bench
 	cat results/table.md
 
+# pytest-xdist: one worker per core of the 2-core machine the suite is sized for (tests/conftest.py
+# gives each worker one torch/BLAS/numba thread). loadgroup keeps each xdist_group in one
+# worker: the Ray tests and the fixtures they share. The 25 slowest tests are listed, to keep
+# the slow marker honest (2 s or more).
+TEST_WORKERS ?= 2
+
 test: $(VENV)/.installed-dev lint
-	$(PY) -m pytest
+	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup --durations=25
 
 lint: $(VENV)/.installed-dev
 	$(PY) -m ruff check .

@@ -1,7 +1,8 @@
-"""Fixtures for the whole suite."""
+"""Fixtures for the whole suite, and one thread per pytest-xdist worker."""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 
 import gymnasium
@@ -11,6 +12,23 @@ import gymnasium.wrappers.common
 import pytest
 
 _MISSING = object()
+
+XDIST_THREAD_VARIABLES = (
+    "OMP_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+    "VECLIB_MAXIMUM_THREADS",
+    "NUMBA_NUM_THREADS",
+)
+"""Set to 1 in each worker of ``pytest -n N`` (``make test``): N workers share N cores, so a
+worker's torch, BLAS or numba thread pool of its own would oversubscribe them. Set here, in the
+first conftest a worker imports, before any test module imports torch or numba; the children
+a test starts (subprocesses, the benchmark's pool, Ray) inherit it."""
+
+if int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")) > 1:
+    for _name in XDIST_THREAD_VARIABLES:
+        os.environ[_name] = "1"
 
 
 @pytest.fixture(autouse=True)

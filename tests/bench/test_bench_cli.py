@@ -14,6 +14,10 @@ from hvff_gym.bench.cli import main
 from hvff_gym.bench.metrics import Episode
 from hvff_gym.bench.report import PAPER_COLUMNS, SUMMARY_FORMAT
 
+TINY_RUNS_GROUP = pytest.mark.xdist_group("bench-tiny-runs")
+"""The tests that read the session's tiny_runs (conftest.py) and test_bench_ray.py: one
+pytest-xdist worker, so the two tiny runs are made once, not once per worker."""
+
 AGGREGATE_KEYS = {
     "trials",
     "successes",
@@ -55,6 +59,7 @@ def _csv_without_timing(out: Path) -> list[dict[str, str]]:
 
 
 @pytest.mark.slow
+@TINY_RUNS_GROUP
 def test_every_output_exists(tiny_runs: dict[int, Path]) -> None:
     out = tiny_runs[2]
     for name in (
@@ -71,6 +76,7 @@ def test_every_output_exists(tiny_runs: dict[int, Path]) -> None:
     assert (out / "figures" / "success.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@TINY_RUNS_GROUP
 def test_summary_follows_the_schema(tiny_runs: dict[int, Path]) -> None:
     s = _summary(tiny_runs[2])
     assert s["format"] == SUMMARY_FORMAT
@@ -103,6 +109,7 @@ def test_summary_follows_the_schema(tiny_runs: dict[int, Path]) -> None:
     assert {"stable-baselines3", "torch"} <= set(s["versions"])  # a version or "not installed"
 
 
+@TINY_RUNS_GROUP
 def test_jobs_do_not_change_results(tiny_runs: dict[int, Path]) -> None:
     assert _without_timing(_summary(tiny_runs[1])) == _without_timing(_summary(tiny_runs[2]))
     rows = _csv_without_timing(tiny_runs[1])
@@ -112,6 +119,7 @@ def test_jobs_do_not_change_results(tiny_runs: dict[int, Path]) -> None:
     assert [r["seed"] for r in rows[:2]] == ["0", "1"]
 
 
+@TINY_RUNS_GROUP
 def test_table_has_the_paper_columns(tiny_runs: dict[int, Path]) -> None:
     table = (tiny_runs[1] / "table.md").read_text()
     for method in PAPER_COLUMNS:

@@ -21,7 +21,9 @@ ray = pytest.importorskip("ray")
 import bench_plugin  # noqa: E402  (tests/bench is on sys.path; the workers get it via PYTHONPATH)
 from tiny_bench import TINY  # noqa: E402
 
-pytestmark = pytest.mark.slow  # a Ray instance takes seconds to start
+# A Ray instance takes seconds to start. Under pytest-xdist (``make test``) every test here
+# runs in one worker: one Ray instance, and the tiny_runs fixture shared with test_bench_cli.
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("bench-tiny-runs")]
 
 
 @pytest.fixture(scope="module")
