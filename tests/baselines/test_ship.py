@@ -17,6 +17,10 @@ from hvff_gym.bench.cli import default_policies, main
 
 pytest.importorskip("stable_baselines3")
 
+# Under pytest-xdist (``make test``) the module's tests run in one worker: the models fixture
+# (two smoke trainings, module scope) is made once, not once per worker.
+pytestmark = pytest.mark.xdist_group("ship-models")
+
 TINY = [
     "n_envs:2",
     "n_steps:64",
@@ -28,6 +32,9 @@ SHIPPED = Path(sh.DEFAULT_DEST) / "ppo"
 
 
 def _smoke(env_id: str, log: Path) -> Path:
+    # One evaluation, at the end (128 steps): the run has an evaluations.npz for the card to
+    # read. An evaluation episode of a 128-step model lasts to the step limit (2,400 steps on
+    # SPSet01): a second one at 64 steps doubled the cost of the run.
     result = tr.main(
         [
             "--env",
@@ -37,7 +44,7 @@ def _smoke(env_id: str, log: Path) -> Path:
             "--log-dir",
             str(log),
             "--eval-freq",
-            "64",
+            "128",
             "--eval-episodes",
             "1",
             "--save-freq",
@@ -53,12 +60,19 @@ def _smoke(env_id: str, log: Path) -> Path:
 
 
 @pytest.fixture(scope="module")
-def models(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A models folder with a smoke specialist for SPSet01 and a smoke generalist."""
+def smoke_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """Smoke runs (:func:`_smoke`) of a specialist for SPSet01 and of a generalist: {env id:
+    run folder}. Made once for the module; ``ship`` only reads a run folder."""
     log = tmp_path_factory.mktemp("runs")
+    return {env_id: _smoke(env_id, log) for env_id in ("HVFF-SPSet01-v0", "HVFF-Random-v0")}
+
+
+@pytest.fixture(scope="module")
+def models(tmp_path_factory: pytest.TempPathFactory, smoke_runs: dict[str, Path]) -> Path:
+    """A models folder with the smoke specialist for SPSet01 and the smoke generalist."""
     dest = tmp_path_factory.mktemp("models")
-    for env_id in ("HVFF-SPSet01-v0", "HVFF-Random-v0"):
-        sh.ship(_smoke(env_id, log), dest, command=f"smoke {env_id}")
+    for env_id, run_dir in smoke_runs.items():
+        sh.ship(run_dir, dest, command=f"smoke {env_id}")
     return dest
 
 
@@ -115,8 +129,10 @@ def test_shipped_policies_run_through_hvff_bench(
 
 
 @pytest.mark.slow
-def test_card_reads_the_benchmark_of_this_model(tmp_path: Path) -> None:
-    run_dir = _smoke("HVFF-SPSet01-v0", tmp_path / "runs")
+def test_card_reads_the_benchmark_of_this_model(
+    smoke_runs: dict[str, Path], tmp_path: Path
+) -> None:
+    run_dir = smoke_runs["HVFF-SPSet01-v0"]  # the module's smoke run: the same as a new one
     out = tmp_path / "out"
     policy = f"ppo:{run_dir / 'model.zip'}"
     assert (
