@@ -67,6 +67,7 @@ def test_plugin_with_the_old_reset_signature_still_runs(tmp_path: Path) -> None:
     assert rows[1]["outcome"] == "timeout"
 
 
+@pytest.mark.slow
 def test_ppo_model(tmp_path: Path) -> None:
     gym = pytest.importorskip("gymnasium")
     sb3 = pytest.importorskip("stable_baselines3")

@@ -49,7 +49,6 @@ def check_leaves(policy: Bug2Policy) -> list[ModeSwitch]:
     return leaves
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("name", ["Fig2-UTrap", "SPSet01", "SPSet06", "SPSet08"])
 def test_leaves_only_on_the_m_line_closer_to_the_goal_than_the_hit(
     name: str, env_of: Callable[..., gym.Env]
@@ -97,7 +96,6 @@ def test_square_on_the_m_line_hit_follow_leave(
     assert xs.min() < 4.0 - 0.6 - policy.radius_m and xs.max() < 4.0 + 0.2
 
 
-@pytest.mark.slow
 def test_enclosed_goal_is_reported_unreachable(
     env_of: Callable[..., gym.Env], field_of: Callable[..., Workspace]
 ) -> None:

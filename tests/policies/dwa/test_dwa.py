@@ -99,7 +99,6 @@ def test_stopping_distance_keeps_the_curvature() -> None:
 # ---------------------------------------------------------------------- whole episodes
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize(("cls", "name"), [(DWAPolicy, "SPSet01"), (DWAGlobalPolicy, "Fig2-UTrap")])
 def test_every_command_of_an_episode_lies_in_the_dynamic_window(
     cls: type[DWAPolicy], name: str
@@ -133,7 +132,6 @@ def test_every_command_of_an_episode_lies_in_the_dynamic_window(
         assert mine == pytest.approx(real, abs=1e-6)
 
 
-@pytest.mark.slow
 def test_the_chosen_arc_is_admissible_at_every_step() -> None:
     env = make("SPSet08")
     pol = DWAGlobalPolicy.from_env(env)  # it keeps moving; dwa stands still in SPSet08
@@ -185,7 +183,6 @@ def test_the_chosen_arc_is_admissible_at_every_step() -> None:
     assert checked > 150 and brakes <= 10, (checked, brakes)
 
 
-@pytest.mark.slow
 def test_dwa_global_follows_the_known_path_out_of_the_u_where_dwa_is_trapped() -> None:
     env = make("Fig2-UTrap")
     trapped = rollout(env, DWAPolicy.from_env(env), seed=0, max_steps=500)

@@ -49,6 +49,7 @@ def test_geisler_never_feasible_without_monotone_path(name: str) -> None:
         assert all(b >= a for a, b in itertools.pairwise(rows))  # y-monotone
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["SPSet02", "SPSet05"])
 def test_sedighi_feasible_most_seeds(name: str) -> None:
     grid, s, g = _problem(name)
@@ -80,6 +81,7 @@ def test_policy_registered_and_reaches_goal() -> None:
     assert run.info["is_success"] and run.outcome == "success"
 
 
+@pytest.mark.slow
 def test_reset_seed_seeds_the_ga_run() -> None:
     env = gym.make(env_id("SPSet02"))
     obs, info = env.reset(seed=0)  # one start: only the GA's seed differs below

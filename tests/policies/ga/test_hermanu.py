@@ -328,7 +328,6 @@ def _open_workspace() -> hvff_gym.Workspace:
     )
 
 
-@pytest.mark.slow
 def test_policy_registered_plans_drives_and_draws_on_an_open_map() -> None:
     assert SCRIPTED_POLICIES["ga-hermanu"] is HermanuGAPolicy
     env = gym.make("HVFF-Custom-v0", workspace=_open_workspace())

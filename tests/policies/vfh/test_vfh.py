@@ -122,7 +122,6 @@ def test_policy_heads_for_the_goal_when_nothing_blocks_it() -> None:
     assert st.chosen_sector == pytest.approx(st.target_sector)
 
 
-@pytest.mark.slow
 def test_reaches_the_goal_on_spset01_and_is_deterministic() -> None:
     env = gym.make("HVFF-SPSet01-v0")
     a = rollout(env, VFHPlusPolicy.from_env(env), seed=0)
