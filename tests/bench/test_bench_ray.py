@@ -19,9 +19,11 @@ from hvff_gym.bench.metrics import EpisodeRun
 ray = pytest.importorskip("ray")
 
 import bench_plugin  # noqa: E402  (tests/bench is on sys.path; the workers get it via PYTHONPATH)
-from conftest import TINY  # noqa: E402
+from tiny_bench import TINY  # noqa: E402
 
-pytestmark = pytest.mark.slow  # a Ray instance takes seconds to start
+# A Ray instance takes seconds to start. Under pytest-xdist (``make test``) every test here
+# runs in one worker: one Ray instance, and the tiny_runs fixture shared with test_bench_cli.
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("bench-tiny-runs")]
 
 
 @pytest.fixture(scope="module")
