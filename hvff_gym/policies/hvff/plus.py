@@ -11,6 +11,7 @@ read from a map. Its effect is reported separately from the paper's HVFF.
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from dataclasses import dataclass
 
@@ -22,6 +23,7 @@ from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies.base import Info
 from hvff_gym.policies.hvff.extended import HVFFExtensions, HVFFPolicy
 from hvff_gym.policies.hvff.policy import HVFFParams
+from hvff_gym.policies.hvff.sensed import SensedSurvey
 from hvff_gym.policies.vff import Vector
 from hvff_gym.workspace import Obstacle
 
@@ -33,14 +35,26 @@ class StallParams:
     Attributes:
         sensed_certainty: Grid cells at or above this certainty become obstacles on the
             re-planning map. Ours, 6: hit at least twice, so one noisy reading is not a wall.
+        sensed_check_every: Every this many steps, if cells have reached
+            ``sensed_certainty`` since the last check, the survey is asked on the sensed
+            map whether VFF's descent toward the current target now rests away from it
+            (:class:`~hvff_gym.policies.hvff.sensed.SensedSurvey`); if it does, re-plan at
+            once instead of waiting for a stall. Ours, 5 (0.5 s at the default 0.1 s
+            step): under a robot diameter of travel at full speed; 0 switches it off.
     """
 
     sensed_certainty: int = 6
+    sensed_check_every: int = 5
 
     def __post_init__(self) -> None:
         c = self.sensed_certainty
         if not (isinstance(c, int) and not isinstance(c, bool) and c >= 1):
             raise ValueError(f"StallParams.sensed_certainty must be an int >= 1, got {c!r}")
+        e = self.sensed_check_every
+        if not (isinstance(e, int) and not isinstance(e, bool) and e >= 0):
+            raise ValueError(
+                f"StallParams.sensed_check_every must be an int >= 0 (0: off), got {e!r}"
+            )
 
 
 class HVFFPlusPolicy(HVFFPolicy):
@@ -76,15 +90,47 @@ class HVFFPlusPolicy(HVFFPolicy):
             )
         self.base_map = known_map
         super().__init__(known_map, params, extensions)
+        self.sensed_survey = SensedSurvey(self.survey, known_map.robot_radius_m)
+        self.sensed_replans = 0
 
     def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
         """New episode: back to the a-priori map."""
         if self.planning_map is not self.base_map:
             self._map_for(self.base_map)
+        self.sensed_survey.reset()
+        self.sensed_replans = 0
         super().reset(observation, info, seed=seed)
+
+    def current_target(self, observation: np.ndarray, info: Info) -> Vector:
+        """``hvff``'s target (Step III along the way), and the sensed map's check: once the
+        obstacles sensed so far trap VFF's descent toward the target, re-plan at once."""
+        target = super().current_target(observation, info)
+        every = self.stall.sensed_check_every
+        if not every or self._steps % every or not self.ext.recheck:
+            return target
+        if self.replans >= self.ext.max_replans:
+            return target
+        g = self.grid
+        rows, cols = np.nonzero(g.values >= self.stall.sensed_certainty)
+        centres = np.stack(((cols + 0.5) * g.cell_m, (rows + 0.5) * g.cell_m), axis=1)
+        if not self.sensed_survey.add(centres):
+            return target  # nothing new: the last check (or re-plan) saw the same map
+        x, y, _ = info["pose"]
+        robot = (float(x), float(y))
+        if not self.sensed_survey.trapped(robot, target):
+            return target
+        gx, gy = info["goal"]
+        goal = (float(gx), float(gy))
+        self._replan(robot, goal, "sensed")
+        self._tracked = self.target_index
+        return self._target(goal)
 
     def _replan(self, robot: Vector, goal: Vector, reason: str) -> None:
         """Step II again, on the a-priori map plus what has been sensed; then ``hvff``'s.
+
+        ``reason="sensed"`` (the sensed map traps the descent toward the target) re-plans as
+        a stall does, virtual goals forced, but is not counted as a stall: the grid-path
+        escalation is for a chain VFF has failed to follow, which this is not.
 
         The re-plan's entry in ``plan_ms`` includes the new map's Step II.
         """
@@ -94,7 +140,14 @@ class HVFFPlusPolicy(HVFFPolicy):
             dataclasses.replace(self.base_map, obstacles=self.base_map.obstacles + sensed)
         )
         map_ms = 1e3 * (time.perf_counter() - t0)
-        super()._replan(robot, goal, reason)
+        if reason == "sensed":
+            self.sensed_replans += 1
+            self.replans += 1
+            self._adopt(self.make_plan(robot, goal, force_goals=True, replanned=True))
+            self._best_m = math.inf
+            self._best_step = self._steps
+        else:
+            super()._replan(robot, goal, reason)
         self.plan_ms[-1] += map_ms
 
     def sensed_obstacles(self) -> list[Obstacle]:
