@@ -22,8 +22,8 @@ from shapely.geometry import Polygon, box
 from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies.base import Info
 from hvff_gym.policies.hvff.extended import HVFFExtensions, HVFFPolicy
-from hvff_gym.policies.hvff.policy import HVFFParams
-from hvff_gym.policies.hvff.sensed import SensedSurvey
+from hvff_gym.policies.hvff.policy import HVFFParams, HVFFPlan
+from hvff_gym.policies.hvff.sensed import SENSED_MARGIN_M, SensedSurvey
 from hvff_gym.policies.vff import Vector
 from hvff_gym.workspace import Obstacle
 
@@ -41,10 +41,14 @@ class StallParams:
             (:class:`~hvff_gym.policies.hvff.sensed.SensedSurvey`); if it does, re-plan at
             once instead of waiting for a stall. Ours, 5 (0.5 s at the default 0.1 s
             step): under a robot diameter of travel at full speed; 0 switches it off.
+        sensed_margin_m: Clearance beyond the robot radius kept from each sensed cell's
+            centre in that check [m]; see
+            :data:`~hvff_gym.policies.hvff.sensed.SENSED_MARGIN_M`.
     """
 
     sensed_certainty: int = 6
     sensed_check_every: int = 5
+    sensed_margin_m: float = SENSED_MARGIN_M
 
     def __post_init__(self) -> None:
         c = self.sensed_certainty
@@ -55,6 +59,9 @@ class StallParams:
             raise ValueError(
                 f"StallParams.sensed_check_every must be an int >= 0 (0: off), got {e!r}"
             )
+        m = self.sensed_margin_m
+        if not (isinstance(m, (int, float)) and math.isfinite(m) and m >= 0.0):
+            raise ValueError(f"StallParams.sensed_margin_m must be a finite number >= 0, got {m!r}")
 
 
 class HVFFPlusPolicy(HVFFPolicy):
@@ -89,9 +96,14 @@ class HVFFPlusPolicy(HVFFPolicy):
                 f"HVFFPlusPolicy(stall=...) must be a StallParams, got {type(self.stall).__name__}"
             )
         self.base_map = known_map
+        self._plan_serial = 0  # counts the plans adopted (HVFFLiteralPolicy._adopt)
         super().__init__(known_map, params, extensions)
-        self.sensed_survey = SensedSurvey(self.survey, known_map.robot_radius_m)
+        self.sensed_survey = SensedSurvey(
+            self.survey, known_map.robot_radius_m, self.stall.sensed_margin_m
+        )
         self.sensed_replans = 0
+        self._sensed_key = (-1, -1)
+        self._sensed_clear = True
 
     def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
         """New episode: back to the a-priori map."""
@@ -99,31 +111,56 @@ class HVFFPlusPolicy(HVFFPolicy):
             self._map_for(self.base_map)
         self.sensed_survey.reset()
         self.sensed_replans = 0
+        self._sensed_key = (-1, -1)
+        self._sensed_clear = True
         super().reset(observation, info, seed=seed)
 
     def current_target(self, observation: np.ndarray, info: Info) -> Vector:
-        """``hvff``'s target (Step III along the way), and the sensed map's check: once the
-        obstacles sensed so far trap VFF's descent toward the target, re-plan at once."""
+        """``hvff``'s target (Step III along the way), and the sensed map's check.
+
+        Every ``stall.sensed_check_every`` steps with new sensed cells, the descent toward
+        the current target is walked on the sensed map
+        (:meth:`~hvff_gym.policies.hvff.sensed.SensedSurvey.trapped`). It re-plans when the
+        verdict turns from clear to trapped: new sensor data closed the way. A target starts
+        clear, but after a re-plan the verdict for the new plan's first target is taken at
+        once, so a plan that the sensed map already calls trapped (its polygons and the
+        cells disagree) is not re-planned again until the map changes its mind twice.
+        """
         target = super().current_target(observation, info)
         every = self.stall.sensed_check_every
         if not every or self._steps % every or not self.ext.recheck:
             return target
         if self.replans >= self.ext.max_replans:
             return target
-        g = self.grid
-        rows, cols = np.nonzero(g.values >= self.stall.sensed_certainty)
-        centres = np.stack(((cols + 0.5) * g.cell_m, (rows + 0.5) * g.cell_m), axis=1)
-        if not self.sensed_survey.add(centres):
-            return target  # nothing new: the last check (or re-plan) saw the same map
+        key = (self._plan_serial, self.target_index)
+        if key != self._sensed_key:  # a new target of the same plan: it starts clear
+            self._sensed_key, self._sensed_clear = key, True
+        if not self._sense():
+            return target  # nothing new: the verdict cannot have changed
         x, y, _ = info["pose"]
         robot = (float(x), float(y))
         if not self.sensed_survey.trapped(robot, target):
+            self._sensed_clear = True
+            return target
+        if not self._sensed_clear:
             return target
         gx, gy = info["goal"]
         goal = (float(gx), float(gy))
         self._replan(robot, goal, "sensed")
         self._tracked = self.target_index
         return self._target(goal)
+
+    def _sense(self) -> int:
+        """Add the certainty-grid cells at or above the threshold to :attr:`sensed_survey`;
+        how many survey cells are new."""
+        g = self.grid
+        rows, cols = np.nonzero(g.values >= self.stall.sensed_certainty)
+        centres = np.stack(((cols + 0.5) * g.cell_m, (rows + 0.5) * g.cell_m), axis=1)
+        return self.sensed_survey.add(centres)
+
+    def _adopt(self, plan: HVFFPlan) -> None:
+        super()._adopt(plan)
+        self._plan_serial += 1
 
     def _replan(self, robot: Vector, goal: Vector, reason: str) -> None:
         """Step II again, on the a-priori map plus what has been sensed; then ``hvff``'s.
@@ -149,6 +186,11 @@ class HVFFPlusPolicy(HVFFPolicy):
         else:
             super()._replan(robot, goal, reason)
         self.plan_ms[-1] += map_ms
+        if self.stall.sensed_check_every:
+            # The new plan's first target: its verdict on the sensed map now is the baseline.
+            self._sense()
+            self._sensed_key = (self._plan_serial, self.target_index)
+            self._sensed_clear = not self.sensed_survey.trapped(robot, self._target(goal))
 
     def sensed_obstacles(self) -> list[Obstacle]:
         """Certainty-grid cells at or above the threshold, merged into simple polygons.

@@ -2,13 +2,12 @@
 
 :class:`SensedSurvey` is :class:`~hvff_gym.policies.hvff.step3.GridSurvey`'s free grid of
 the a-priori map with the certainty-grid cells sensed so far (Section 3.1.1, certainty at or
-above a threshold) taken out, grown by the same clearance (robot radius plus
-:data:`~hvff_gym.policies.hvff.step3.SURVEY_MARGIN_M`). Its :meth:`SensedSurvey.trapped` is
-the survey's ``I_LS`` for one start: the steepest descent of the goal distance from the
-robot's cell, walked cell by cell (the same rule as
+above a threshold) taken out, grown by the robot radius plus :data:`SENSED_MARGIN_M`. Its
+:meth:`SensedSurvey.trapped` is the survey's ``I_LS`` for one start: the steepest descent of
+the goal distance from the robot's cell, walked cell by cell (the same rule as
 :func:`~hvff_gym.planning.minima.descent_field`, without computing the whole field), rests
 away from the target. Unknown space counts as free, so the test is optimistic: when it fires,
-the obstacles already sensed trap VFF, whatever is still unseen. It costs well under a
+the obstacles already sensed trap VFF, whatever is still unseen. It costs about a
 millisecond, so ``hvff+`` can ask it whenever the sensed map changes, not only after a stall.
 
 Beyond the paper (whose Step II reads only the a-priori map).
@@ -25,11 +24,18 @@ from hvff_gym.planning.grid import point_to_cell
 from hvff_gym.planning.visibility import Point2
 from hvff_gym.policies.hvff.step3 import SURVEY_MARGIN_M, TRAP_TOLERANCE_M, GridSurvey
 
+SENSED_MARGIN_M = 0.5 * SURVEY_MARGIN_M
+"""Clearance beyond the robot radius around a sensed cell's centre [m]: half the a-priori
+survey's. A hit cell holds the obstacle's surface somewhere inside it, so its centre lies up
+to half a cell (0.05 m) off the surface, either way; at the full 0.2 m a sensed opening a
+tenth of a metre under the survey's 0.9 m would close, and the test must be sure before it
+fires (an opening VFF takes must not read as a trap)."""
+
 _NEIGHBOURS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
 
 
 class SensedSurvey:
-    """The a-priori survey grid minus the sensed cells, grown by the survey's clearance.
+    """The a-priori survey grid minus the sensed cells, each grown by a clearance.
 
     Cells once sensed stay out for the episode (the workspaces are static; a cell that a
     later beam crosses and lowers below the threshold was still an obstacle).
@@ -37,18 +43,23 @@ class SensedSurvey:
     Args:
         survey: The a-priori map's :class:`GridSurvey` (its free grid and cell).
         robot_radius_m: Robot radius [m].
-        margin_m: Clearance beyond the radius [m], as the survey's.
+        margin_m: Clearance beyond the radius around each sensed cell's centre [m]
+            (:data:`SENSED_MARGIN_M`).
     """
 
     def __init__(
-        self, survey: GridSurvey, robot_radius_m: float, margin_m: float = SURVEY_MARGIN_M
+        self, survey: GridSurvey, robot_radius_m: float, margin_m: float = SENSED_MARGIN_M
     ) -> None:
+        if not (math.isfinite(margin_m) and margin_m >= 0.0):
+            raise ValueError(
+                f"SensedSurvey(margin_m=...) must be a finite number >= 0, got {margin_m!r}"
+            )
         self.cell_m = survey.cell_m
         self.base_free = survey.free
         self.shape = (int(self.base_free.shape[0]), int(self.base_free.shape[1]))
         # A survey cell is blocked when its centre lies within radius + margin of a sensed
-        # cell (half a cell added: the sensed cell is a square, not its centre).
-        reach = (robot_radius_m + margin_m) / self.cell_m + 0.5
+        # cell's centre.
+        reach = (robot_radius_m + margin_m) / self.cell_m
         k = math.ceil(reach)
         dr, dc = np.mgrid[-k : k + 1, -k : k + 1]
         inside = dr * dr + dc * dc <= reach * reach

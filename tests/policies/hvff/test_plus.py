@@ -1,0 +1,98 @@
+"""``hvff+`` on hidden maps: the survey on the sensed map (SensedSurvey) and the re-plan it
+triggers as soon as the sensed obstacles trap VFF, before any stall."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import hvff_gym  # noqa: F401  (registers the envs)
+from hvff_gym.bench.families import family_workspace
+from hvff_gym.envs.known_map import KnownMap
+from hvff_gym.planning.minima import descent_field
+from hvff_gym.policies import HVFFPlusPolicy, StallParams
+from hvff_gym.policies.hvff.sensed import SensedSurvey
+from hvff_gym.policies.hvff.step3 import GridSurvey
+from hvff_gym.policies.rollout import rollout
+
+
+def _hidden_env(family: str, seed: int) -> gym.Env:
+    return gym.make("HVFF-Custom-v0", workspace=family_workspace(family, seed).with_map_hidden())
+
+
+def _empty_survey() -> tuple[GridSurvey, KnownMap]:
+    env = _hidden_env("convex", 0)
+    known = HVFFPlusPolicy.from_env(env).base_map
+    return GridSurvey(known), known
+
+
+def _wall(x0: float, x1: float, y: float) -> np.ndarray:
+    xs = np.arange(x0, x1, 0.1) + 0.05
+    return np.stack((xs, np.full_like(xs, y)), axis=1)
+
+
+def test_sensed_wall_traps_the_descent_and_nothing_else_does() -> None:
+    survey, known = _empty_survey()
+    sensed = SensedSurvey(survey, known.robot_radius_m)
+    start, goal = (8.0, 4.0), (8.0, 12.0)
+    assert not sensed.trapped(start, goal)  # empty field: the descent reaches the goal
+    assert sensed.add(_wall(5.0, 11.0, 8.0)) > 0
+    assert sensed.trapped(start, goal)  # a bar met face-on: VFF rests in front of it
+    assert not sensed.trapped((2.0, 4.0), (2.0, 12.0))  # beside the bar: still clear
+    assert sensed.add(_wall(5.0, 11.0, 8.0)) == 0  # nothing new
+    sensed.reset()
+    assert not sensed.trapped(start, goal)
+
+
+def test_sensed_descent_ends_where_the_whole_descent_field_does() -> None:
+    survey, known = _empty_survey()
+    sensed = SensedSurvey(survey, known.robot_radius_m)
+    sensed.add(np.concatenate((_wall(4.0, 12.0, 9.0), _wall(2.0, 6.0, 5.0))))
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        start = tuple(rng.uniform(1.0, 15.0, 2))
+        target = tuple(rng.uniform(1.0, 15.0, 2))
+        field = descent_field(sensed.free, sensed.cell_m, target)
+        assert sensed.descent_end(start, target) == field.end_of(start, sensed.free)
+
+
+def _first_replans(
+    plus: HVFFPlusPolicy, env: gym.Env, max_steps: int | None = None
+) -> tuple[str, list[tuple[int, str]]]:
+    """Run an episode (at most ``max_steps``); its outcome and every re-plan's (step,
+    reason)."""
+    steps: list[tuple[int, str]] = []
+    replan = plus._replan
+
+    def spy(robot: tuple[float, float], goal: tuple[float, float], reason: str) -> None:
+        steps.append((plus._steps, reason))
+        replan(robot, goal, reason)
+
+    plus._replan = spy  # type: ignore[method-assign]
+    return rollout(env, plus, seed=0, max_steps=max_steps).outcome, steps
+
+
+def test_hvff_plus_leaves_a_hidden_dead_end_before_it_stalls() -> None:
+    # Tuning seed 52 of the dead-end family timed out when only a stall (8 s) re-planned.
+    env = _hidden_env("dead-end", 52)
+    plus = HVFFPlusPolicy.from_env(env)
+    outcome, steps = _first_replans(plus, env)
+    assert outcome == "success"
+    assert steps and steps[0][1] == "sensed"
+    assert steps[0][0] < plus._stall_steps  # before a stall could have been noticed
+    assert plus.sensed_replans >= 1
+
+
+def test_sensed_check_off_waits_for_the_stall() -> None:
+    env = _hidden_env("dead-end", 52)
+    plus = HVFFPlusPolicy.from_env(env, stall=StallParams(sensed_check_every=0))
+    _, steps = _first_replans(plus, env, max_steps=200)
+    assert plus.sensed_replans == 0
+    assert steps and steps[0][1] == "stall" and steps[0][0] > plus._stall_steps
+
+
+def test_sensed_check_every_is_validated() -> None:
+    for bad in (-1, 1.5, True):
+        with pytest.raises(ValueError, match="sensed_check_every must be an int >= 0"):
+            StallParams(sensed_check_every=bad)  # type: ignore[arg-type]
