@@ -44,11 +44,19 @@ class StallParams:
         sensed_margin_m: Clearance beyond the robot radius kept from each sensed cell's
             centre in that check [m]; see
             :data:`~hvff_gym.policies.hvff.sensed.SENSED_MARGIN_M`.
+        blocked_turn_rad_s: When something sensed stands in the corridor ahead within
+            VFF's stop distance while the resultant points less than 90 deg off the heading,
+            VFF's speed law stops the robot and its turn law holds the heading: a deadlock
+            (a robot wedged by a corner in a gap it nearly fits). The robot then turns on
+            the spot at this rate [rad/s] away from the side of the nearest such point,
+            until the corridor is free; the circular robot can always turn. Ours, 1.0: half
+            the drive's 2 rad/s, 6 deg a step; 0 switches it off.
     """
 
     sensed_certainty: int = 6
     sensed_check_every: int = 5
     sensed_margin_m: float = SENSED_MARGIN_M
+    blocked_turn_rad_s: float = 1.0
 
     def __post_init__(self) -> None:
         c = self.sensed_certainty
@@ -59,9 +67,10 @@ class StallParams:
             raise ValueError(
                 f"StallParams.sensed_check_every must be an int >= 0 (0: off), got {e!r}"
             )
-        m = self.sensed_margin_m
-        if not (isinstance(m, (int, float)) and math.isfinite(m) and m >= 0.0):
-            raise ValueError(f"StallParams.sensed_margin_m must be a finite number >= 0, got {m!r}")
+        for name in ("sensed_margin_m", "blocked_turn_rad_s"):
+            m = getattr(self, name)
+            if not (isinstance(m, (int, float)) and math.isfinite(m) and m >= 0.0):
+                raise ValueError(f"StallParams.{name} must be a finite number >= 0, got {m!r}")
 
 
 class HVFFPlusPolicy(HVFFPolicy):
@@ -97,6 +106,7 @@ class HVFFPlusPolicy(HVFFPolicy):
             )
         self.base_map = known_map
         self._plan_serial = 0  # counts the plans adopted (HVFFLiteralPolicy._adopt)
+        self._blocked_side = 0  # side of the point blocking the way ahead, 0: none
         super().__init__(known_map, params, extensions)
         self.sensed_survey = SensedSurvey(
             self.survey, known_map.robot_radius_m, self.stall.sensed_margin_m
@@ -113,6 +123,7 @@ class HVFFPlusPolicy(HVFFPolicy):
         self.sensed_replans = 0
         self._sensed_key = (-1, -1)
         self._sensed_clear = True
+        self._blocked_side = 0
         super().reset(observation, info, seed=seed)
 
     def current_target(self, observation: np.ndarray, info: Info) -> Vector:
@@ -192,12 +203,39 @@ class HVFFPlusPolicy(HVFFPolicy):
             self._sensed_key = (self._plan_serial, self.target_index)
             self._sensed_clear = not self.sensed_survey.trapped(robot, self._target(goal))
 
+    # ------------------------------------------------------------------ VFF hooks
+
+    def _free_distance(self, heading_rad: float, off_x: np.ndarray, off_y: np.ndarray) -> float:
+        """VFF's free travel ahead; when it is within the stop distance, also which side of
+        the heading the nearest point in the corridor lies on (+1 left, -1 right)."""
+        free = super()._free_distance(heading_rad, off_x, off_y)
+        self._blocked_side = 0
+        if self.stall.blocked_turn_rad_s and free <= self.params.stop_distance_m:
+            c, s = math.cos(heading_rad), math.sin(heading_rad)
+            along = c * off_x + s * off_y
+            lateral = c * off_y - s * off_x
+            room = self._corridor_m * self._corridor_m - lateral * lateral
+            in_way = (along > 0.0) & (room > 0.0)
+            reach = along[in_way] - np.sqrt(room[in_way])
+            self._blocked_side = 1 if lateral[in_way][int(np.argmin(reach))] >= 0.0 else -1
+        return free
+
+    def _steer(self, error_rad: float, free_m: float) -> tuple[float, float]:
+        """VFF's steering law; blocked ahead with the resultant in front, turn on the spot
+        away from the blocking point (see ``StallParams.blocked_turn_rad_s``)."""
+        forward, turn = super()._steer(error_rad, free_m)
+        if self._blocked_side and abs(error_rad) < 0.5 * math.pi:
+            rate = min(self.stall.blocked_turn_rad_s, self._omega_max)
+            return 0.0, -self._blocked_side * rate
+        return forward, turn
+
     def sensed_obstacles(self) -> list[Obstacle]:
         """Certainty-grid cells at or above the threshold, merged into simple polygons.
 
         Cells within the robot's radius of each other are merged (the robot cannot pass
-        between them), then simplified to a tenth of the radius so the visibility graph
-        stays small.
+        between them), then simplified to half a grid cell (a hit cell places the surface no
+        better than that), which halves the vertices of a staircase edge and with them the
+        visibility graph's cost.
         """
         g = self.grid
         rows, cols = np.nonzero(g.values >= self.stall.sensed_certainty)
@@ -221,7 +259,7 @@ class HVFFPlusPolicy(HVFFPolicy):
         for poly in getattr(merged, "geoms", [merged]):
             if not isinstance(poly, Polygon) or poly.area < c * c:
                 continue
-            simple = Polygon(poly.exterior).simplify(0.1 * self.base_map.robot_radius_m)
+            simple = Polygon(poly.exterior).simplify(0.5 * c)
             if isinstance(simple, Polygon) and simple.is_valid and not simple.is_empty:
                 coords = tuple((float(px), float(py)) for px, py in simple.exterior.coords[:-1])
                 if len(coords) >= 3:
