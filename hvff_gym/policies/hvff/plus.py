@@ -47,16 +47,22 @@ class StallParams:
         blocked_turn_rad_s: When something sensed stands in the corridor ahead within
             VFF's stop distance while the resultant points less than 90 deg off the heading,
             VFF's speed law stops the robot and its turn law holds the heading: a deadlock
-            (a robot wedged by a corner in a gap it nearly fits). The robot then turns on
-            the spot at this rate [rad/s] away from the side of the nearest such point,
-            until the corridor is free; the circular robot can always turn. Ours, 1.0: half
-            the drive's 2 rad/s, 6 deg a step; 0 switches it off.
+            (a robot wedged by a corner in a gap it nearly fits). Once that has lasted
+            ``blocked_after_s``, the robot turns on the spot at this rate [rad/s] away from
+            the side of the nearest such point, until the corridor is free; the circular
+            robot can always turn. Ours, 1.0: half the drive's 2 rad/s, 6 deg a step; 0
+            switches it off.
+        blocked_after_s: See ``blocked_turn_rad_s`` [s]. Ours, 1.0: the drive needs 0.5 s
+            to stop from full speed, so the robot is at rest, and VFF's own law has had the
+            chance to turn it free (measured: turning at once, while the robot still rolls
+            on, brushed the corner it was passing).
     """
 
     sensed_certainty: int = 6
     sensed_check_every: int = 5
     sensed_margin_m: float = SENSED_MARGIN_M
     blocked_turn_rad_s: float = 1.0
+    blocked_after_s: float = 1.0
 
     def __post_init__(self) -> None:
         c = self.sensed_certainty
@@ -67,7 +73,7 @@ class StallParams:
             raise ValueError(
                 f"StallParams.sensed_check_every must be an int >= 0 (0: off), got {e!r}"
             )
-        for name in ("sensed_margin_m", "blocked_turn_rad_s"):
+        for name in ("sensed_margin_m", "blocked_turn_rad_s", "blocked_after_s"):
             m = getattr(self, name)
             if not (isinstance(m, (int, float)) and math.isfinite(m) and m >= 0.0):
                 raise ValueError(f"StallParams.{name} must be a finite number >= 0, got {m!r}")
@@ -107,7 +113,9 @@ class HVFFPlusPolicy(HVFFPolicy):
         self.base_map = known_map
         self._plan_serial = 0  # counts the plans adopted (HVFFLiteralPolicy._adopt)
         self._blocked_side = 0  # side of the point blocking the way ahead, 0: none
+        self._blocked_steps = 0  # consecutive steps blocked ahead with the resultant in front
         super().__init__(known_map, params, extensions)
+        self._blocked_after_steps = round(self.stall.blocked_after_s / known_map.drive.control_dt_s)
         self.sensed_survey = SensedSurvey(
             self.survey, known_map.robot_radius_m, self.stall.sensed_margin_m
         )
@@ -124,6 +132,7 @@ class HVFFPlusPolicy(HVFFPolicy):
         self._sensed_key = (-1, -1)
         self._sensed_clear = True
         self._blocked_side = 0
+        self._blocked_steps = 0
         super().reset(observation, info, seed=seed)
 
     def current_target(self, observation: np.ndarray, info: Info) -> Vector:
@@ -221,13 +230,17 @@ class HVFFPlusPolicy(HVFFPolicy):
         return free
 
     def _steer(self, error_rad: float, free_m: float) -> tuple[float, float]:
-        """VFF's steering law; blocked ahead with the resultant in front, turn on the spot
-        away from the blocking point (see ``StallParams.blocked_turn_rad_s``)."""
+        """VFF's steering law; blocked ahead with the resultant in front for
+        ``StallParams.blocked_after_s``, turn on the spot away from the blocking point."""
         forward, turn = super()._steer(error_rad, free_m)
-        if self._blocked_side and abs(error_rad) < 0.5 * math.pi:
-            rate = min(self.stall.blocked_turn_rad_s, self._omega_max)
-            return 0.0, -self._blocked_side * rate
-        return forward, turn
+        if not (self._blocked_side and abs(error_rad) < 0.5 * math.pi):
+            self._blocked_steps = 0
+            return forward, turn
+        self._blocked_steps += 1
+        if self._blocked_steps <= self._blocked_after_steps:
+            return forward, turn
+        rate = min(self.stall.blocked_turn_rad_s, self._omega_max)
+        return 0.0, -self._blocked_side * rate
 
     def sensed_obstacles(self) -> list[Obstacle]:
         """Certainty-grid cells at or above the threshold, merged into simple polygons.

@@ -96,3 +96,32 @@ def test_sensed_check_every_is_validated() -> None:
     for bad in (-1, 1.5, True):
         with pytest.raises(ValueError, match="sensed_check_every must be an int >= 0"):
             StallParams(sensed_check_every=bad)  # type: ignore[arg-type]
+
+
+def test_blocked_ahead_with_the_resultant_in_front_turns_on_the_spot() -> None:
+    env = _hidden_env("convex", 0)
+    plus = HVFFPlusPolicy.from_env(env)
+    # A corner 0.22 m ahead and 0.2 m to the right: inside the corridor, within the stop
+    # distance. VFF alone stops and holds its heading (the resultant is straight ahead).
+    free = plus._free_distance(0.0, np.array([0.22]), np.array([-0.2]))
+    assert free <= plus.params.stop_distance_m
+    wait = plus._blocked_after_steps
+    assert wait == 10  # 1 s at the 0.1 s step
+    for _ in range(wait):  # first VFF's own law, while the robot comes to rest
+        assert plus._steer(0.0, free) == (0.0, 0.0)
+    forward, turn = plus._steer(0.0, free)
+    assert forward == 0.0 and turn == pytest.approx(1.0)  # left, away from the corner
+    free = plus._free_distance(0.0, np.array([0.22]), np.array([0.2]))
+    assert plus._steer(0.0, free) == (0.0, pytest.approx(-1.0))
+    # Resultant behind: VFF's own turn on the spot; clear ahead: VFF's law.
+    assert plus._steer(2.5, free)[1] > 0.0
+    free = plus._free_distance(0.0, np.array([2.0]), np.array([-0.2]))
+    assert plus._steer(0.0, free)[0] > 0.0
+    off = HVFFPlusPolicy.from_env(env, stall=StallParams(blocked_turn_rad_s=0.0))
+    free = off._free_distance(0.0, np.array([0.22]), np.array([-0.2]))
+    assert all(off._steer(0.0, free) == (0.0, 0.0) for _ in range(30))
+
+
+def test_blocked_turn_rate_is_validated() -> None:
+    with pytest.raises(ValueError, match="blocked_turn_rad_s must be a finite number >= 0"):
+        StallParams(blocked_turn_rad_s=-1.0)
