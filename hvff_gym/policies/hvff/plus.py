@@ -138,13 +138,14 @@ class HVFFPlusPolicy(HVFFPolicy):
     def current_target(self, observation: np.ndarray, info: Info) -> Vector:
         """``hvff``'s target (Step III along the way), and the sensed map's check.
 
-        Every ``stall.sensed_check_every`` steps with new sensed cells, the descent toward
-        the current target is walked on the sensed map
+        Every ``stall.sensed_check_every`` steps with new sensed cells or a new target, the
+        descent toward the current target is walked on the sensed map
         (:meth:`~hvff_gym.policies.hvff.sensed.SensedSurvey.trapped`). It re-plans when the
-        verdict turns from clear to trapped: new sensor data closed the way. A target starts
-        clear, but after a re-plan the verdict for the new plan's first target is taken at
-        once, so a plan that the sensed map already calls trapped (its polygons and the
-        cells disagree) is not re-planned again until the map changes its mind twice.
+        verdict turns from clear to trapped: new sensor data closed the way, or the next
+        target lies behind what was sensed. A target starts clear, but after a re-plan the
+        verdict for the new plan's first target is taken at once, so a plan that the sensed
+        map already calls trapped (its polygons and the cells disagree) is not re-planned
+        again until the map changes its mind twice.
         """
         target = super().current_target(observation, info)
         every = self.stall.sensed_check_every
@@ -153,10 +154,11 @@ class HVFFPlusPolicy(HVFFPolicy):
         if self.replans >= self.ext.max_replans:
             return target
         key = (self._plan_serial, self.target_index)
-        if key != self._sensed_key:  # a new target of the same plan: it starts clear
+        new_target = key != self._sensed_key
+        if new_target:  # a new target of the same plan: it starts clear
             self._sensed_key, self._sensed_clear = key, True
-        if not self._sense():
-            return target  # nothing new: the verdict cannot have changed
+        if not self._sense() and not new_target:
+            return target  # nothing new, same target: judged already
         x, y, _ = info["pose"]
         robot = (float(x), float(y))
         if not self.sensed_survey.trapped(robot, target):

@@ -161,6 +161,7 @@ def test_overlay_draws_pockets_virtual_goals_and_forces() -> None:
     assert (plain != drawn).any(axis=2).mean() > 0.01
 
 
+@pytest.mark.slow
 def test_hvff_plus_escapes_a_trap_that_is_not_on_the_map() -> None:
     # Fig2's U, but unknown: the paper's HVFF has no map of it and is trapped like VFF;
     # hvff+ notices the stall and re-plans with what it sensed.

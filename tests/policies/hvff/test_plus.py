@@ -125,3 +125,14 @@ def test_blocked_ahead_with_the_resultant_in_front_turns_on_the_spot() -> None:
 def test_blocked_turn_rate_is_validated() -> None:
     with pytest.raises(ValueError, match="blocked_turn_rad_s must be a finite number >= 0"):
         StallParams(blocked_turn_rad_s=-1.0)
+
+
+def test_a_new_target_behind_sensed_obstacles_replans_without_waiting_for_new_cells() -> None:
+    # Tuning seed 89 of wall-corner: the chain's next virtual goal lies beyond a bar whose
+    # end, already sensed, meets the field wall; nothing new is sensed while VFF presses
+    # toward it, so only judging the new target at once avoids the 8 s stall.
+    env = _hidden_env("wall-corner", 89)
+    plus = HVFFPlusPolicy.from_env(env)
+    outcome, steps = _first_replans(plus, env)
+    assert outcome == "success"
+    assert steps and all(reason == "sensed" for _, reason in steps)
