@@ -119,6 +119,11 @@ class HVFFPlusPolicy(HVFFPolicy):
         self.sensed_survey = SensedSurvey(
             self.survey, known_map.robot_radius_m, self.stall.sensed_margin_m
         )
+        self._sensed_mask = np.zeros(self.grid.values.shape, dtype=bool)  # cells passed on
+        # How far the robot can travel between two _sense calls, with a metre to spare [m].
+        every = max(self.stall.sensed_check_every, 1)
+        self._travel_m = every * known_map.drive.control_dt_s * self._v_max + 1.0
+        self._pose_xy = (0.0, 0.0)
         self.sensed_replans = 0
         self._sensed_key = (-1, -1)
         self._sensed_clear = True
@@ -128,6 +133,7 @@ class HVFFPlusPolicy(HVFFPolicy):
         if self.planning_map is not self.base_map:
             self._map_for(self.base_map)
         self.sensed_survey.reset()
+        self._sensed_mask.fill(False)
         self.sensed_replans = 0
         self._sensed_key = (-1, -1)
         self._sensed_clear = True
@@ -147,6 +153,8 @@ class HVFFPlusPolicy(HVFFPolicy):
         map already calls trapped (its polygons and the cells disagree) is not re-planned
         again until the map changes its mind twice.
         """
+        x, y, _ = info["pose"]
+        self._pose_xy = (float(x), float(y))
         target = super().current_target(observation, info)
         every = self.stall.sensed_check_every
         if not every or self._steps % every or not self.ext.recheck:
@@ -159,8 +167,7 @@ class HVFFPlusPolicy(HVFFPolicy):
             self._sensed_key, self._sensed_clear = key, True
         if not self._sense() and not new_target:
             return target  # nothing new, same target: judged already
-        x, y, _ = info["pose"]
-        robot = (float(x), float(y))
+        robot = self._pose_xy
         if not self.sensed_survey.trapped(robot, target):
             self._sensed_clear = True
             return target
@@ -173,10 +180,28 @@ class HVFFPlusPolicy(HVFFPolicy):
         return self._target(goal)
 
     def _sense(self) -> int:
-        """Add the certainty-grid cells at or above the threshold to :attr:`sensed_survey`;
-        how many survey cells are new."""
+        """Add the certainty-grid cells that have reached the threshold since the last call
+        to :attr:`sensed_survey`; how many survey cells are new.
+
+        Only a hit raises a cell, and every hit lies within the sensor's range of where the
+        robot was; calls come at most ``sensed_check_every`` steps apart (or at a re-plan),
+        so the cells within range plus that travel (and a margin) of the robot are all
+        that can be new, and only they are scanned.
+        """
         g = self.grid
-        rows, cols = np.nonzero(g.values >= self.stall.sensed_certainty)
+        x, y = self._pose_xy
+        reach = self.max_range_m + self._travel_m
+        r0, c0 = g.cell_index(x - reach, y - reach)
+        r1, c1 = g.cell_index(x + reach, y + reach)
+        window = g.values[r0 : r1 + 1, c0 : c1 + 1]
+        seen = self._sensed_mask[r0 : r1 + 1, c0 : c1 + 1]
+        fresh = window >= self.stall.sensed_certainty
+        fresh &= ~seen
+        rows, cols = np.nonzero(fresh)
+        if rows.size == 0:
+            return 0
+        seen[rows, cols] = True
+        rows, cols = rows + r0, cols + c0
         centres = np.stack(((cols + 0.5) * g.cell_m, (rows + 0.5) * g.cell_m), axis=1)
         return self.sensed_survey.add(centres)
 
