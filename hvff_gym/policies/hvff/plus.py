@@ -4,8 +4,12 @@
 of Step II and Step III along the way) whose every re-plan first redoes Step II on the
 a-priori map *plus the obstacles sensed so far* (certainty-grid cells above a threshold,
 Section 3.1.1, as polygons): the survey, the visibility graphs and the grid path then see a
-trap that the map did not show. Only sensor data is added: the unknown obstacles are never
-read from a map. Its effect is reported separately from the paper's HVFF.
+trap that the map did not show. Between re-plans it keeps Step II's survey on the sensed map
+up to date (:class:`~hvff_gym.policies.hvff.sensed.SensedSurvey`) and re-plans as soon as
+the sensed obstacles trap VFF's descent toward its target, not only after a stall; and it
+turns a robot that VFF's laws hold still in front of a corner (blocked ahead, resultant in
+front) on the spot. Only sensor data is added: the unknown obstacles are never read from a
+map. Its effect is reported separately from the paper's HVFF.
 """
 
 from __future__ import annotations
@@ -30,7 +34,8 @@ from hvff_gym.workspace import Obstacle
 
 @dataclass(frozen=True)
 class StallParams:
-    """What :class:`HVFFPlusPolicy` adds to the map at a re-plan (beyond the paper).
+    """What :class:`HVFFPlusPolicy` adds to ``hvff`` (beyond the paper): the sensed map at a
+    re-plan, the sensed map's check between re-plans, the blocked-ahead turn.
 
     Attributes:
         sensed_certainty: Grid cells at or above this certainty become obstacles on the
@@ -80,20 +85,32 @@ class StallParams:
 
 
 class HVFFPlusPolicy(HVFFPolicy):
-    """``hvff`` whose re-plans (a stall, or a target reached with the goal behind a trap)
-    use the a-priori map plus the obstacles sensed so far (beyond the paper).
+    """``hvff`` whose re-plans use the a-priori map plus the obstacles sensed so far, and
+    which re-plans as soon as those trap VFF (beyond the paper).
 
-    At every re-plan of :class:`~hvff_gym.policies.hvff.extended.HVFFPolicy`, Step II is
-    redone on the a-priori map with the certainty-grid cells at or above
-    ``stall.sensed_certainty`` added as polygons (:meth:`sensed_obstacles`); then the
-    re-plan runs as in ``hvff`` (virtual goals from the robot's position, the grid path
-    from the second stall on), on that map. A new episode starts from the a-priori map.
+    Built on the paper's HVFF (Sections 4-5: Step II's survey and Step III, here along the
+    way) and VFF's certainty grid (Section 3.1.1; Borenstein and Koren 1989, 1991). At every
+    re-plan of :class:`~hvff_gym.policies.hvff.extended.HVFFPolicy`, Step II is redone on
+    the a-priori map with the certainty-grid cells at or above ``stall.sensed_certainty``
+    added as polygons (:meth:`sensed_obstacles`); then the re-plan runs as in ``hvff``
+    (virtual goals from the robot's position, the grid path from the second stall on), on
+    that map. Between re-plans, :meth:`current_target` asks the survey on the sensed map
+    whether the way to the target is still open and re-plans (reason ``"sensed"``, not
+    counted as a stall) when it closes; unknown space counts as free, the free-space
+    assumption of planning in partially known worlds (Stentz 1994, "Optimal and efficient
+    path planning for partially-known environments"). :meth:`_steer` adds the
+    blocked-ahead turn (``StallParams.blocked_turn_rad_s``). A new episode starts from the
+    a-priori map.
 
     Args:
         known_map: The a-priori map (known obstacles only).
         params: HVFF tuning.
         extensions: ``hvff``'s additions (:class:`HVFFExtensions`).
-        stall: What is added to the map; see :class:`StallParams`.
+        stall: What is added; see :class:`StallParams`.
+
+    Attributes:
+        sensed_survey: The survey grid minus the cells sensed in this episode.
+        sensed_replans: Re-plans of this episode called by :attr:`sensed_survey`.
     """
 
     name = "hvff+"

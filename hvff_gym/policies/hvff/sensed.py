@@ -37,6 +37,11 @@ _NEIGHBOURS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) !=
 class SensedSurvey:
     """The a-priori survey grid minus the sensed cells, each grown by a clearance.
 
+    Step II of the paper (Section 5, the areas prone to VFF's local minima, as
+    :class:`~hvff_gym.policies.hvff.step3.GridSurvey` finds them) on the known map plus
+    VFF's certainty grid (Section 3.1.1; Borenstein and Koren 1991's histogramic in-motion
+    mapping), beyond the paper.
+
     Cells once sensed stay out for the episode (the workspaces are static; a cell that a
     later beam crosses and lowers below the threshold was still an obstacle).
 
