@@ -185,7 +185,7 @@ class HVFFPlusPolicy(HVFFPolicy):
         if not self._sense() and not new_target:
             return target  # nothing new, same target: judged already
         robot = self._pose_xy
-        if not self._sensed_trapped(robot, target):
+        if not self.sensed_survey.trapped(robot, target):
             self._sensed_clear = True
             return target
         if not self._sensed_clear:
@@ -195,18 +195,6 @@ class HVFFPlusPolicy(HVFFPolicy):
         self._replan(robot, goal, "sensed")
         self._tracked = self.target_index
         return self._target(goal)
-
-    def _sensed_trapped(self, robot: Vector, target: Vector) -> bool:
-        """The sensed map's verdict on the way to ``target``: VFF's descent rests away from
-        it, or ``target`` is a virtual goal that the cells sensed since it was placed have
-        left too little room for the robot to stand on (the chain kept its clearance only
-        from what had been sensed then; the descent's 0.35 m tolerance would still call it
-        reached)."""
-        plan = self.plan
-        on_chain = plan is not None and self.target_index < len(plan.virtual_goals)
-        if on_chain and self.sensed_survey.blocked(target):
-            return True
-        return self.sensed_survey.trapped(robot, target)
 
     def _sense(self) -> int:
         """Add the certainty-grid cells that have reached the threshold since the last call
@@ -266,7 +254,7 @@ class HVFFPlusPolicy(HVFFPolicy):
             # The new plan's first target: its verdict on the sensed map now is the baseline.
             self._sense()
             self._sensed_key = (self._plan_serial, self.target_index)
-            self._sensed_clear = not self._sensed_trapped(robot, self._target(goal))
+            self._sensed_clear = not self.sensed_survey.trapped(robot, self._target(goal))
 
     # ------------------------------------------------------------------ VFF hooks
 

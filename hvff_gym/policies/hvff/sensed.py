@@ -135,11 +135,6 @@ class SensedSurvey:
             here, r, q = step
         return ((q + 0.5) * c, (r + 0.5) * c), here
 
-    def blocked(self, point: Point2) -> bool:
-        """Whether ``point``'s cell is taken out of the free grid (by a sensed cell or the
-        a-priori map): the robot cannot stand there with the clearance."""
-        return not bool(self.free[point_to_cell(point, self.cell_m, self.shape)])
-
     def trapped(self, start: Point2, target: Point2) -> bool:
         """The survey's ``I_LS`` on the sensed map: the descent from ``start`` toward
         ``target`` rests farther than :data:`TRAP_TOLERANCE_M` from it."""

@@ -41,7 +41,6 @@ def test_sensed_wall_traps_the_descent_and_nothing_else_does() -> None:
     assert sensed.trapped(start, goal)  # a bar met face-on: VFF rests in front of it
     assert not sensed.trapped((2.0, 4.0), (2.0, 12.0))  # beside the bar: still clear
     assert sensed.add(_wall(5.0, 11.0, 8.0)) == 0  # nothing new
-    assert sensed.blocked((8.0, 8.3)) and not sensed.blocked((8.0, 8.6))  # r + 0.1 m
     sensed.reset()
     assert not sensed.trapped(start, goal)
 
@@ -137,15 +136,3 @@ def test_a_new_target_behind_sensed_obstacles_replans_without_waiting_for_new_ce
     outcome, steps = _first_replans(plus, env)
     assert outcome == "success"
     assert steps and all(reason == "sensed" for _, reason in steps)
-
-
-def test_a_virtual_goal_that_new_cells_leave_no_room_at_replans_before_contact() -> None:
-    # Tuning seed 576 of convex: the chain's virtual goal by the bar's far end was placed
-    # when that end had not been sensed; it lies 0.12 m from the real corner. Heading for it
-    # at full speed, the robot met the corner (a collision) until a virtual goal without
-    # room on the sensed map counted as trapped.
-    env = _hidden_env("convex", 576)
-    plus = HVFFPlusPolicy.from_env(env)
-    outcome, steps = _first_replans(plus, env)
-    assert outcome == "success"
-    assert len(steps) >= 3 and all(reason == "sensed" for _, reason in steps)
