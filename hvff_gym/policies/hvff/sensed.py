@@ -106,14 +106,14 @@ class SensedSurvey:
         """Where the steepest descent of the distance to ``target`` from ``start`` rests on
         the free grid, and its distance to ``target`` [m]; None if no free cell lies within
         5 cells of ``start`` (as :meth:`~hvff_gym.planning.minima.DescentField.end_of`)."""
-        free = self.free
+        free = self.free.tobytes()  # flat, row-major: indexing bytes beats numpy scalars
         rows, cols = self.shape
         c = self.cell_m
         r0, c0 = point_to_cell(start, c, self.shape)
         best: tuple[float, int, int] | None = None
         for r in range(max(r0 - 5, 0), min(r0 + 6, rows)):
             for q in range(max(c0 - 5, 0), min(c0 + 6, cols)):
-                if free[r, q]:
+                if free[r * cols + q]:
                     d = math.hypot(r - r0, q - c0)
                     if best is None or d < best[0]:
                         best = (d, r, q)
@@ -126,7 +126,7 @@ class SensedSurvey:
             step: tuple[float, int, int] | None = None
             for dr, dc in _NEIGHBOURS:
                 nr, nq = r + dr, q + dc
-                if 0 <= nr < rows and 0 <= nq < cols and free[nr, nq]:
+                if 0 <= nr < rows and 0 <= nq < cols and free[nr * cols + nq]:
                     d = math.hypot((nq + 0.5) * c - tx, (nr + 0.5) * c - ty)
                     if d < (here if step is None else step[0]) - 1e-9:
                         step = (d, nr, nq)
