@@ -175,7 +175,7 @@ def test_hvff_plus_escapes_a_trap_that_is_not_on_the_map() -> None:
         info_q, touched, _ = run_episode(env, plus, seed)
         assert not info_p["is_success"] and info_p["distance_to_goal"] > 2.0
         assert info_q["is_success"] and not touched
-        assert plus.replans >= 1
+        assert plus.replans + plus.sensed_replans >= 1
 
 
 def test_hvff_plus_replans_on_the_sensed_map_and_forgets_it_at_reset() -> None:
@@ -187,9 +187,9 @@ def test_hvff_plus_replans_on_the_sensed_map_and_forgets_it_at_reset() -> None:
     plus.reset(obs, info, seed=0)
     maps = []
     for _ in range(600):
-        before = plus.replans
+        before = plus.replans + plus.sensed_replans
         obs, _, terminated, truncated, info = env.step(plus.act(obs, info))
-        if plus.replans > before:
+        if plus.replans + plus.sensed_replans > before:
             maps.append(plus.planning_map)
         if terminated or truncated:
             break

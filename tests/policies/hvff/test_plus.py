@@ -96,6 +96,19 @@ def test_sensed_check_every_is_validated() -> None:
     for bad in (-1, 1.5, True):
         with pytest.raises(ValueError, match="sensed_check_every must be an int >= 0"):
             StallParams(sensed_check_every=bad)  # type: ignore[arg-type]
+        with pytest.raises(ValueError, match="max_sensed_replans must be an int >= 0"):
+            StallParams(max_sensed_replans=bad)  # type: ignore[arg-type]
+
+
+def test_sensed_replans_have_their_own_budget() -> None:
+    # They are not hvff's re-plans: a stall still finds hvff's budget of 12 untouched.
+    env = _hidden_env("dead-end", 52)
+    plus = HVFFPlusPolicy.from_env(env)
+    outcome, steps = _first_replans(plus, env)
+    assert outcome == "success" and plus.sensed_replans >= 3 and plus.replans == 0
+    capped = HVFFPlusPolicy.from_env(env, stall=StallParams(max_sensed_replans=1))
+    _, steps = _first_replans(capped, env, max_steps=200)
+    assert capped.sensed_replans == 1 and [r for _, r in steps][:2] == ["sensed", "stall"]
 
 
 def test_blocked_ahead_with_the_resultant_in_front_turns_on_the_spot() -> None:
