@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, Polygon, box
+from shapely.geometry import Polygon, box
 
 from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies.base import Info
@@ -200,30 +200,6 @@ class HVFFPlusPolicy(HVFFPolicy):
         self._replan(robot, goal, "sensed")
         self._tracked = self.target_index
         return self._target(goal)
-
-    def make_plan(
-        self, robot: Vector, goal: Vector, force_goals: bool = False, replanned: bool = False
-    ) -> HVFFPlan:
-        """``hvff``'s Steps II-III; at a re-plan, without a virtual obstacle that stands
-        between the robot and the first virtual goal.
-
-        The virtual obstacle goes across the line of sight toward the goal (Section 4.1.2.2,
-        Step 5); re-planning while moving, the first virtual goal often lies that way too,
-        and the obstacle's push then holds the robot off the target it is to lead to
-        (measured: on the hidden SPSet05 every re-plan put one in front of the robot, which
-        stalled below it until the time limit), although the grid still joins them.
-        """
-        plan = super().make_plan(robot, goal, force_goals, replanned)
-        vo = plan.virtual_obstacle
-        in_the_way = (
-            replanned
-            and vo is not None
-            and bool(plan.virtual_goals)
-            and LineString([robot, plan.virtual_goals[0]]).intersects(vo.line)
-        )
-        if in_the_way:
-            plan = dataclasses.replace(plan, virtual_obstacle=None, f_voc=0)
-        return plan
 
     def _sense(self) -> int:
         """Add the certainty-grid cells that have reached the threshold since the last call
