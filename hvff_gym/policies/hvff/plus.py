@@ -4,13 +4,18 @@
 of Step II and Step III along the way) whose every re-plan first redoes Step II on the
 a-priori map *plus the obstacles sensed so far* (certainty-grid cells above a threshold,
 Section 3.1.1, as polygons): the survey, the visibility graphs and the grid path then see a
-trap that the map did not show. Only sensor data is added: the unknown obstacles are never
-read from a map. Its effect is reported separately from the paper's HVFF.
+trap that the map did not show. Between re-plans it keeps Step II's survey on the sensed map
+up to date (:class:`~hvff_gym.policies.hvff.sensed.SensedSurvey`) and re-plans as soon as
+the sensed obstacles trap VFF's descent toward its target, not only after a stall; and it
+turns a robot that VFF's laws hold still in front of a corner (blocked ahead, resultant in
+front) on the spot. Only sensor data is added: the unknown obstacles are never read from a
+map. Its effect is reported separately from the paper's HVFF.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from dataclasses import dataclass
 
@@ -21,43 +26,96 @@ from shapely.geometry import Polygon, box
 from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies.base import Info
 from hvff_gym.policies.hvff.extended import HVFFExtensions, HVFFPolicy
-from hvff_gym.policies.hvff.policy import HVFFParams
+from hvff_gym.policies.hvff.policy import HVFFParams, HVFFPlan
+from hvff_gym.policies.hvff.sensed import SENSED_MARGIN_M, SensedSurvey
 from hvff_gym.policies.vff import Vector
 from hvff_gym.workspace import Obstacle
 
 
 @dataclass(frozen=True)
 class StallParams:
-    """What :class:`HVFFPlusPolicy` adds to the map at a re-plan (beyond the paper).
+    """What :class:`HVFFPlusPolicy` adds to ``hvff`` (beyond the paper): the sensed map at a
+    re-plan, the sensed map's check between re-plans, the blocked-ahead turn.
 
     Attributes:
         sensed_certainty: Grid cells at or above this certainty become obstacles on the
             re-planning map. Ours, 6: hit at least twice, so one noisy reading is not a wall.
+        sensed_check_every: Every this many steps, if cells have reached
+            ``sensed_certainty`` since the last check, the survey is asked on the sensed
+            map whether VFF's descent toward the current target now rests away from it
+            (:class:`~hvff_gym.policies.hvff.sensed.SensedSurvey`); if it does, re-plan at
+            once instead of waiting for a stall. Ours, 5 (0.5 s at the default 0.1 s
+            step): under a robot diameter of travel at full speed; 0 switches it off.
+        sensed_margin_m: Clearance beyond the robot radius kept from each sensed cell's
+            centre in that check [m]; see
+            :data:`~hvff_gym.policies.hvff.sensed.SENSED_MARGIN_M`.
+        max_sensed_replans: Re-plans of the sensed check per episode at most, a budget of
+            its own: they do not use up ``HVFFExtensions.max_replans`` (stalls and targets),
+            since each answers new sensor data (measured: on the hidden SPSet04 they took 8
+            of the 12 and the stalls after them found none left). Ours, 30.
+        blocked_turn_rad_s: When something sensed stands in the corridor ahead within
+            VFF's stop distance while the resultant points less than 90 deg off the heading,
+            VFF's speed law stops the robot and its turn law holds the heading: a deadlock
+            (a robot wedged by a corner in a gap it nearly fits). Once that has lasted
+            ``blocked_after_s``, the robot turns on the spot at this rate [rad/s] away from
+            the side of the nearest such point, until the corridor is free; the circular
+            robot can always turn. Ours, 1.0: half the drive's 2 rad/s, 6 deg a step; 0
+            switches it off.
+        blocked_after_s: See ``blocked_turn_rad_s`` [s]. Ours, 1.0: the drive needs 0.5 s
+            to stop from full speed, so the robot is at rest, and VFF's own law has had the
+            chance to turn it free (measured: turning at once, while the robot still rolls
+            on, brushed the corner it was passing).
     """
 
     sensed_certainty: int = 6
+    sensed_check_every: int = 5
+    sensed_margin_m: float = SENSED_MARGIN_M
+    max_sensed_replans: int = 30
+    blocked_turn_rad_s: float = 1.0
+    blocked_after_s: float = 1.0
 
     def __post_init__(self) -> None:
         c = self.sensed_certainty
         if not (isinstance(c, int) and not isinstance(c, bool) and c >= 1):
             raise ValueError(f"StallParams.sensed_certainty must be an int >= 1, got {c!r}")
+        for name in ("sensed_check_every", "max_sensed_replans"):
+            e = getattr(self, name)
+            if not (isinstance(e, int) and not isinstance(e, bool) and e >= 0):
+                raise ValueError(f"StallParams.{name} must be an int >= 0 (0: off), got {e!r}")
+        for name in ("sensed_margin_m", "blocked_turn_rad_s", "blocked_after_s"):
+            m = getattr(self, name)
+            if not (isinstance(m, (int, float)) and math.isfinite(m) and m >= 0.0):
+                raise ValueError(f"StallParams.{name} must be a finite number >= 0, got {m!r}")
 
 
 class HVFFPlusPolicy(HVFFPolicy):
-    """``hvff`` whose re-plans (a stall, or a target reached with the goal behind a trap)
-    use the a-priori map plus the obstacles sensed so far (beyond the paper).
+    """``hvff`` whose re-plans use the a-priori map plus the obstacles sensed so far, and
+    which re-plans as soon as those trap VFF (beyond the paper).
 
-    At every re-plan of :class:`~hvff_gym.policies.hvff.extended.HVFFPolicy`, Step II is
-    redone on the a-priori map with the certainty-grid cells at or above
-    ``stall.sensed_certainty`` added as polygons (:meth:`sensed_obstacles`); then the
-    re-plan runs as in ``hvff`` (virtual goals from the robot's position, the grid path
-    from the second stall on), on that map. A new episode starts from the a-priori map.
+    Built on the paper's HVFF (Sections 4-5: Step II's survey and Step III, here along the
+    way) and VFF's certainty grid (Section 3.1.1; Borenstein and Koren 1989, 1991). At every
+    re-plan of :class:`~hvff_gym.policies.hvff.extended.HVFFPolicy`, Step II is redone on
+    the a-priori map with the certainty-grid cells at or above ``stall.sensed_certainty``
+    added as polygons (:meth:`sensed_obstacles`); then the re-plan runs as in ``hvff``
+    (virtual goals from the robot's position, the grid path from the second stall on), on
+    that map. Between re-plans, :meth:`current_target` asks the survey on the sensed map
+    whether the way to the target is still open and re-plans (reason ``"sensed"``, not
+    counted as a stall) when it closes; unknown space counts as free, the free-space
+    assumption of planning in partially known worlds (Stentz 1994, "Optimal and efficient
+    path planning for partially-known environments"). :meth:`_steer` adds the
+    blocked-ahead turn (``StallParams.blocked_turn_rad_s``). A new episode starts from the
+    a-priori map.
 
     Args:
         known_map: The a-priori map (known obstacles only).
         params: HVFF tuning.
         extensions: ``hvff``'s additions (:class:`HVFFExtensions`).
-        stall: What is added to the map; see :class:`StallParams`.
+        stall: What is added; see :class:`StallParams`.
+
+    Attributes:
+        sensed_survey: The survey grid minus the cells sensed in this episode.
+        sensed_replans: Re-plans of this episode called by :attr:`sensed_survey` (not
+            counted in ``replans``, which are ``hvff``'s: stalls and targets).
     """
 
     name = "hvff+"
@@ -75,16 +133,111 @@ class HVFFPlusPolicy(HVFFPolicy):
                 f"HVFFPlusPolicy(stall=...) must be a StallParams, got {type(self.stall).__name__}"
             )
         self.base_map = known_map
+        self._plan_serial = 0  # counts the plans adopted (HVFFLiteralPolicy._adopt)
+        self._blocked_side = 0  # side of the point blocking the way ahead, 0: none
+        self._blocked_steps = 0  # consecutive steps blocked ahead with the resultant in front
         super().__init__(known_map, params, extensions)
+        self._blocked_after_steps = round(self.stall.blocked_after_s / known_map.drive.control_dt_s)
+        self.sensed_survey = SensedSurvey(
+            self.survey, known_map.robot_radius_m, self.stall.sensed_margin_m
+        )
+        self._sensed_mask = np.zeros(self.grid.values.shape, dtype=bool)  # cells passed on
+        # How far the robot can travel between two _sense calls, with a metre to spare [m].
+        every = max(self.stall.sensed_check_every, 1)
+        self._travel_m = every * known_map.drive.control_dt_s * self._v_max + 1.0
+        self._pose_xy = (0.0, 0.0)
+        self.sensed_replans = 0
+        self._sensed_key = (-1, -1)
+        self._sensed_clear = True
 
     def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
         """New episode: back to the a-priori map."""
         if self.planning_map is not self.base_map:
             self._map_for(self.base_map)
+        self.sensed_survey.reset()
+        self._sensed_mask.fill(False)
+        self.sensed_replans = 0
+        self._sensed_key = (-1, -1)
+        self._sensed_clear = True
+        self._blocked_side = 0
+        self._blocked_steps = 0
         super().reset(observation, info, seed=seed)
+
+    def current_target(self, observation: np.ndarray, info: Info) -> Vector:
+        """``hvff``'s target (Step III along the way), and the sensed map's check.
+
+        Every ``stall.sensed_check_every`` steps with new sensed cells or a new target, the
+        descent toward the current target is walked on the sensed map
+        (:meth:`~hvff_gym.policies.hvff.sensed.SensedSurvey.trapped`). It re-plans when the
+        verdict turns from clear to trapped: new sensor data closed the way, or the next
+        target lies behind what was sensed. A target starts clear, but after a re-plan the
+        verdict for the new plan's first target is taken at once, so a plan that the sensed
+        map already calls trapped (its polygons and the cells disagree) is not re-planned
+        again until the map changes its mind twice.
+        """
+        x, y, _ = info["pose"]
+        self._pose_xy = (float(x), float(y))
+        target = super().current_target(observation, info)
+        every = self.stall.sensed_check_every
+        if not every or self._steps % every or not self.ext.recheck:
+            return target
+        if self.sensed_replans >= self.stall.max_sensed_replans:
+            return target
+        key = (self._plan_serial, self.target_index)
+        new_target = key != self._sensed_key
+        if new_target:  # a new target of the same plan: it starts clear
+            self._sensed_key, self._sensed_clear = key, True
+        if not self._sense() and not new_target:
+            return target  # nothing new, same target: judged already
+        robot = self._pose_xy
+        if not self.sensed_survey.trapped(robot, target):
+            self._sensed_clear = True
+            return target
+        if not self._sensed_clear:
+            return target
+        gx, gy = info["goal"]
+        goal = (float(gx), float(gy))
+        self._replan(robot, goal, "sensed")
+        self._tracked = self.target_index
+        return self._target(goal)
+
+    def _sense(self) -> int:
+        """Add the certainty-grid cells that have reached the threshold since the last call
+        to :attr:`sensed_survey`; how many survey cells are new.
+
+        Only a hit raises a cell, and every hit lies within the sensor's range of where the
+        robot was; calls come at most ``sensed_check_every`` steps apart (or at a re-plan),
+        so the cells within range plus that travel (and a margin) of the robot are all
+        that can be new, and only they are scanned.
+        """
+        g = self.grid
+        x, y = self._pose_xy
+        reach = self.max_range_m + self._travel_m
+        r0, c0 = g.cell_index(x - reach, y - reach)
+        r1, c1 = g.cell_index(x + reach, y + reach)
+        window = g.values[r0 : r1 + 1, c0 : c1 + 1]
+        seen = self._sensed_mask[r0 : r1 + 1, c0 : c1 + 1]
+        fresh = window >= self.stall.sensed_certainty
+        fresh &= ~seen
+        rows, cols = np.nonzero(fresh)
+        if rows.size == 0:
+            return 0
+        seen[rows, cols] = True
+        rows, cols = rows + r0, cols + c0
+        centres = np.stack(((cols + 0.5) * g.cell_m, (rows + 0.5) * g.cell_m), axis=1)
+        return self.sensed_survey.add(centres)
+
+    def _adopt(self, plan: HVFFPlan) -> None:
+        super()._adopt(plan)
+        self._plan_serial += 1
 
     def _replan(self, robot: Vector, goal: Vector, reason: str) -> None:
         """Step II again, on the a-priori map plus what has been sensed; then ``hvff``'s.
+
+        ``reason="sensed"`` (the sensed map traps the descent toward the target) re-plans as
+        a stall does, virtual goals forced, but is not counted as a stall (the grid-path
+        escalation is for a chain VFF has failed to follow, which this is not) nor in
+        ``replans``: it has its own budget, ``StallParams.max_sensed_replans``.
 
         The re-plan's entry in ``plan_ms`` includes the new map's Step II.
         """
@@ -94,15 +247,57 @@ class HVFFPlusPolicy(HVFFPolicy):
             dataclasses.replace(self.base_map, obstacles=self.base_map.obstacles + sensed)
         )
         map_ms = 1e3 * (time.perf_counter() - t0)
-        super()._replan(robot, goal, reason)
+        if reason == "sensed":
+            self.sensed_replans += 1
+            self._adopt(self.make_plan(robot, goal, force_goals=True, replanned=True))
+            self._best_m = math.inf
+            self._best_step = self._steps
+        else:
+            super()._replan(robot, goal, reason)
         self.plan_ms[-1] += map_ms
+        if self.stall.sensed_check_every:
+            # The new plan's first target: its verdict on the sensed map now is the baseline.
+            self._sense()
+            self._sensed_key = (self._plan_serial, self.target_index)
+            self._sensed_clear = not self.sensed_survey.trapped(robot, self._target(goal))
+
+    # ------------------------------------------------------------------ VFF hooks
+
+    def _free_distance(self, heading_rad: float, off_x: np.ndarray, off_y: np.ndarray) -> float:
+        """VFF's free travel ahead; when it is within the stop distance, also which side of
+        the heading the nearest point in the corridor lies on (+1 left, -1 right)."""
+        free = super()._free_distance(heading_rad, off_x, off_y)
+        self._blocked_side = 0
+        if self.stall.blocked_turn_rad_s and free <= self.params.stop_distance_m:
+            c, s = math.cos(heading_rad), math.sin(heading_rad)
+            along = c * off_x + s * off_y
+            lateral = c * off_y - s * off_x
+            room = self._corridor_m * self._corridor_m - lateral * lateral
+            in_way = (along > 0.0) & (room > 0.0)
+            reach = along[in_way] - np.sqrt(room[in_way])
+            self._blocked_side = 1 if lateral[in_way][int(np.argmin(reach))] >= 0.0 else -1
+        return free
+
+    def _steer(self, error_rad: float, free_m: float) -> tuple[float, float]:
+        """VFF's steering law; blocked ahead with the resultant in front for
+        ``StallParams.blocked_after_s``, turn on the spot away from the blocking point."""
+        forward, turn = super()._steer(error_rad, free_m)
+        if not (self._blocked_side and abs(error_rad) < 0.5 * math.pi):
+            self._blocked_steps = 0
+            return forward, turn
+        self._blocked_steps += 1
+        if self._blocked_steps <= self._blocked_after_steps:
+            return forward, turn
+        rate = min(self.stall.blocked_turn_rad_s, self._omega_max)
+        return 0.0, -self._blocked_side * rate
 
     def sensed_obstacles(self) -> list[Obstacle]:
         """Certainty-grid cells at or above the threshold, merged into simple polygons.
 
         Cells within the robot's radius of each other are merged (the robot cannot pass
-        between them), then simplified to a tenth of the radius so the visibility graph
-        stays small.
+        between them), then simplified to half a grid cell (a hit cell places the surface no
+        better than that), which halves the vertices of a staircase edge and with them the
+        visibility graph's cost.
         """
         g = self.grid
         rows, cols = np.nonzero(g.values >= self.stall.sensed_certainty)
@@ -126,7 +321,7 @@ class HVFFPlusPolicy(HVFFPolicy):
         for poly in getattr(merged, "geoms", [merged]):
             if not isinstance(poly, Polygon) or poly.area < c * c:
                 continue
-            simple = Polygon(poly.exterior).simplify(0.1 * self.base_map.robot_radius_m)
+            simple = Polygon(poly.exterior).simplify(0.5 * c)
             if isinstance(simple, Polygon) and simple.is_valid and not simple.is_empty:
                 coords = tuple((float(px), float(py)) for px, py in simple.exterior.coords[:-1])
                 if len(coords) >= 3:

@@ -1,0 +1,151 @@
+"""``hvff+`` on hidden maps: the survey on the sensed map (SensedSurvey) and the re-plan it
+triggers as soon as the sensed obstacles trap VFF, before any stall."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import hvff_gym  # noqa: F401  (registers the envs)
+from hvff_gym.bench.families import family_workspace
+from hvff_gym.envs.known_map import KnownMap
+from hvff_gym.planning.minima import descent_field
+from hvff_gym.policies import HVFFPlusPolicy, StallParams
+from hvff_gym.policies.hvff.sensed import SensedSurvey
+from hvff_gym.policies.hvff.step3 import GridSurvey
+from hvff_gym.policies.rollout import rollout
+
+
+def _hidden_env(family: str, seed: int) -> gym.Env:
+    return gym.make("HVFF-Custom-v0", workspace=family_workspace(family, seed).with_map_hidden())
+
+
+def _empty_survey() -> tuple[GridSurvey, KnownMap]:
+    env = _hidden_env("convex", 0)
+    known = HVFFPlusPolicy.from_env(env).base_map
+    return GridSurvey(known), known
+
+
+def _wall(x0: float, x1: float, y: float) -> np.ndarray:
+    xs = np.arange(x0, x1, 0.1) + 0.05
+    return np.stack((xs, np.full_like(xs, y)), axis=1)
+
+
+def test_sensed_wall_traps_the_descent_and_nothing_else_does() -> None:
+    survey, known = _empty_survey()
+    sensed = SensedSurvey(survey, known.robot_radius_m)
+    start, goal = (8.0, 4.0), (8.0, 12.0)
+    assert not sensed.trapped(start, goal)  # empty field: the descent reaches the goal
+    assert sensed.add(_wall(5.0, 11.0, 8.0)) > 0
+    assert sensed.trapped(start, goal)  # a bar met face-on: VFF rests in front of it
+    assert not sensed.trapped((2.0, 4.0), (2.0, 12.0))  # beside the bar: still clear
+    assert sensed.add(_wall(5.0, 11.0, 8.0)) == 0  # nothing new
+    sensed.reset()
+    assert not sensed.trapped(start, goal)
+
+
+def test_sensed_descent_ends_where_the_whole_descent_field_does() -> None:
+    survey, known = _empty_survey()
+    sensed = SensedSurvey(survey, known.robot_radius_m)
+    sensed.add(np.concatenate((_wall(4.0, 12.0, 9.0), _wall(2.0, 6.0, 5.0))))
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        start = tuple(rng.uniform(1.0, 15.0, 2))
+        target = tuple(rng.uniform(1.0, 15.0, 2))
+        field = descent_field(sensed.free, sensed.cell_m, target)
+        assert sensed.descent_end(start, target) == field.end_of(start, sensed.free)
+
+
+def _first_replans(
+    plus: HVFFPlusPolicy, env: gym.Env, max_steps: int | None = None
+) -> tuple[str, list[tuple[int, str]]]:
+    """Run an episode (at most ``max_steps``); its outcome and every re-plan's (step,
+    reason)."""
+    steps: list[tuple[int, str]] = []
+    replan = plus._replan
+
+    def spy(robot: tuple[float, float], goal: tuple[float, float], reason: str) -> None:
+        steps.append((plus._steps, reason))
+        replan(robot, goal, reason)
+
+    plus._replan = spy  # type: ignore[method-assign]
+    return rollout(env, plus, seed=0, max_steps=max_steps).outcome, steps
+
+
+def test_hvff_plus_leaves_a_hidden_dead_end_before_it_stalls() -> None:
+    # Tuning seed 52 of the dead-end family timed out when only a stall (8 s) re-planned.
+    env = _hidden_env("dead-end", 52)
+    plus = HVFFPlusPolicy.from_env(env)
+    outcome, steps = _first_replans(plus, env)
+    assert outcome == "success"
+    assert steps and steps[0][1] == "sensed"
+    assert steps[0][0] < plus._stall_steps  # before a stall could have been noticed
+    assert plus.sensed_replans >= 1
+
+
+def test_sensed_check_off_waits_for_the_stall() -> None:
+    env = _hidden_env("dead-end", 52)
+    plus = HVFFPlusPolicy.from_env(env, stall=StallParams(sensed_check_every=0))
+    _, steps = _first_replans(plus, env, max_steps=200)
+    assert plus.sensed_replans == 0
+    assert steps and steps[0][1] == "stall" and steps[0][0] > plus._stall_steps
+
+
+def test_sensed_check_every_is_validated() -> None:
+    for bad in (-1, 1.5, True):
+        with pytest.raises(ValueError, match="sensed_check_every must be an int >= 0"):
+            StallParams(sensed_check_every=bad)  # type: ignore[arg-type]
+        with pytest.raises(ValueError, match="max_sensed_replans must be an int >= 0"):
+            StallParams(max_sensed_replans=bad)  # type: ignore[arg-type]
+
+
+def test_sensed_replans_have_their_own_budget() -> None:
+    # They are not hvff's re-plans: a stall still finds hvff's budget of 12 untouched.
+    env = _hidden_env("dead-end", 52)
+    plus = HVFFPlusPolicy.from_env(env)
+    outcome, steps = _first_replans(plus, env)
+    assert outcome == "success" and plus.sensed_replans >= 3 and plus.replans == 0
+    capped = HVFFPlusPolicy.from_env(env, stall=StallParams(max_sensed_replans=1))
+    _, steps = _first_replans(capped, env, max_steps=200)
+    assert capped.sensed_replans == 1 and [r for _, r in steps][:2] == ["sensed", "stall"]
+
+
+def test_blocked_ahead_with_the_resultant_in_front_turns_on_the_spot() -> None:
+    env = _hidden_env("convex", 0)
+    plus = HVFFPlusPolicy.from_env(env)
+    # A corner 0.22 m ahead and 0.2 m to the right: inside the corridor, within the stop
+    # distance. VFF alone stops and holds its heading (the resultant is straight ahead).
+    free = plus._free_distance(0.0, np.array([0.22]), np.array([-0.2]))
+    assert free <= plus.params.stop_distance_m
+    wait = plus._blocked_after_steps
+    assert wait == 10  # 1 s at the 0.1 s step
+    for _ in range(wait):  # first VFF's own law, while the robot comes to rest
+        assert plus._steer(0.0, free) == (0.0, 0.0)
+    forward, turn = plus._steer(0.0, free)
+    assert forward == 0.0 and turn == pytest.approx(1.0)  # left, away from the corner
+    free = plus._free_distance(0.0, np.array([0.22]), np.array([0.2]))
+    assert plus._steer(0.0, free) == (0.0, pytest.approx(-1.0))
+    # Resultant behind: VFF's own turn on the spot; clear ahead: VFF's law.
+    assert plus._steer(2.5, free)[1] > 0.0
+    free = plus._free_distance(0.0, np.array([2.0]), np.array([-0.2]))
+    assert plus._steer(0.0, free)[0] > 0.0
+    off = HVFFPlusPolicy.from_env(env, stall=StallParams(blocked_turn_rad_s=0.0))
+    free = off._free_distance(0.0, np.array([0.22]), np.array([-0.2]))
+    assert all(off._steer(0.0, free) == (0.0, 0.0) for _ in range(30))
+
+
+def test_blocked_turn_rate_is_validated() -> None:
+    with pytest.raises(ValueError, match="blocked_turn_rad_s must be a finite number >= 0"):
+        StallParams(blocked_turn_rad_s=-1.0)
+
+
+def test_a_new_target_behind_sensed_obstacles_replans_without_waiting_for_new_cells() -> None:
+    # Tuning seed 89 of wall-corner: the chain's next virtual goal lies beyond a bar whose
+    # end, already sensed, meets the field wall; nothing new is sensed while VFF presses
+    # toward it, so only judging the new target at once avoids the 8 s stall.
+    env = _hidden_env("wall-corner", 89)
+    plus = HVFFPlusPolicy.from_env(env)
+    outcome, steps = _first_replans(plus, env)
+    assert outcome == "success"
+    assert steps and all(reason == "sensed" for _, reason in steps)
