@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 
 class PointMemory:
@@ -187,7 +188,9 @@ def connected(points: np.ndarray, seed: int, link_m: float) -> np.ndarray:
     """The points linked to ``points[seed]`` by chains of steps shorter than ``link_m``.
 
     With ``link_m`` twice the grown radius these are one obstacle of the C-space: the
-    robot cannot pass between two points closer than that.
+    robot cannot pass between two points closer than that. A compiled breadth-first search
+    (the squared distances ``dx * dx + dy * dy < link_m ** 2`` as numpy computes them, so
+    the set is the one of the pairwise-distance matrix, without building it).
 
     Args:
         points: Points ``(M, 2)`` [m].
@@ -197,13 +200,29 @@ def connected(points: np.ndarray, seed: int, link_m: float) -> np.ndarray:
     Returns:
         A boolean mask ``(M,)``.
     """
-    diff = points[:, None, :] - points[None, :, :]
-    linked = np.einsum("ijk,ijk->ij", diff, diff) < link_m * link_m
-    mask = np.zeros(points.shape[0], dtype=bool)
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    return _connected(pts, int(seed), float(link_m) * float(link_m))
+
+
+@njit(cache=True)
+def _connected(points: np.ndarray, seed: int, link2: float) -> np.ndarray:  # pragma: no cover
+    m = points.shape[0]
+    mask = np.zeros(m, dtype=np.bool_)
+    queue = np.empty(m, dtype=np.int64)
     mask[seed] = True
-    frontier = mask.copy()
-    while frontier.any():
-        grown = linked[frontier].any(axis=0) & ~mask
-        mask |= grown
-        frontier = grown
+    queue[0] = seed
+    head, tail = 0, 1
+    while head < tail:
+        i = queue[head]
+        head += 1
+        x = points[i, 0]
+        y = points[i, 1]
+        for j in range(m):
+            if not mask[j]:
+                dx = x - points[j, 0]
+                dy = y - points[j, 1]
+                if dx * dx + dy * dy < link2:
+                    mask[j] = True
+                    queue[tail] = j
+                    tail += 1
     return mask

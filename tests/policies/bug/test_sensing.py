@@ -56,3 +56,33 @@ def test_blocking_point_and_connected_obstacles() -> None:
     assert blocking_point(points, (0.0, -1.0), 0.4, 4.0) == -1
     mask = connected(points, 0, 0.8)
     assert mask[:21].all() and not mask[21]
+
+
+def _connected_by_matrix(points: np.ndarray, seed: int, link_m: float) -> np.ndarray:
+    """The reference: grow the component over the full pairwise-distance matrix."""
+    diff = points[:, None, :] - points[None, :, :]
+    linked = np.einsum("ijk,ijk->ij", diff, diff) < link_m * link_m
+    mask = np.zeros(points.shape[0], dtype=bool)
+    mask[seed] = True
+    frontier = mask.copy()
+    while frontier.any():
+        grown = linked[frontier].any(axis=0) & ~mask
+        mask |= grown
+        frontier = grown
+    return mask
+
+
+def test_connected_equals_the_pairwise_matrix_component() -> None:
+    rng = np.random.default_rng(3)
+    largest = 0
+    for trial in range(60):
+        m = int(rng.integers(1, 300))
+        points = rng.uniform(0.0, 5.0, size=(m, 2))
+        if trial % 3 == 0:  # points on a lattice of the link length: ties at the threshold
+            points = np.round(points / 0.5) * 0.5
+        seed = int(rng.integers(m))
+        got = connected(points, seed, 0.5)
+        assert np.array_equal(got, _connected_by_matrix(points, seed, 0.5))
+        largest = max(largest, int(got.sum()))
+    assert largest > 100  # components of many points, not only the seed
+    assert connected(np.zeros((3, 2)), 1, 0.0).tolist() == [False, True, False]
