@@ -118,49 +118,6 @@ def _step_world(
     velocity[i, 1] = call_get_double(table[GET_ANGULAR_VELOCITY], body)
 
 
-@njit(cache=True, nogil=True)
-def _step_worlds(
-    lo: int,
-    hi: int,
-    table: np.ndarray,
-    spaces: np.ndarray,
-    bodies: np.ndarray,
-    controls: np.ndarray,
-    active: np.ndarray,
-    cmd: np.ndarray,
-    wheels: np.ndarray,
-    omega_set: np.ndarray,
-    substeps: np.ndarray,
-    params: np.ndarray,
-    pose: np.ndarray,
-    velocity: np.ndarray,
-    contact: np.ndarray,
-) -> None:  # pragma: no cover - compiled
-    """:func:`_step_world` of every active world ``lo <= i < hi``, one after the other.
-
-    Without the GIL, so that threads step disjoint ranges at once (the contact callbacks are
-    compiled too: no Python runs inside). (numba's own ``prange`` threads were 4-15x slower
-    on the shared machine: OpenMP workers spin against the other loads.)
-    """
-    for i in range(lo, hi):
-        if active[i]:
-            _step_world(
-                i,
-                table,
-                spaces,
-                bodies,
-                controls,
-                cmd,
-                wheels,
-                omega_set,
-                substeps,
-                params,
-                pose,
-                velocity,
-                contact,
-            )
-
-
 @njit(cache=True)
 def _sense_world(
     i: int,
@@ -200,103 +157,43 @@ def _sense_world(
     nearest[i] = d
 
 
-@njit(cache=True, nogil=True)
-def _sense_worlds(
-    lo: int,
-    hi: int,
-    active: np.ndarray,
-    pose: np.ndarray,
-    ray_angles: np.ndarray,
-    max_range_m: float,
-    grid: np.ndarray,
-    offsets: Any,
-    cell_p: Any,
-    cell_e: Any,
-    all_p: Any,
-    all_e: Any,
-    ranges: np.ndarray,
-    nearest: np.ndarray,
-) -> None:  # pragma: no cover - compiled
-    """:func:`_sense_world` of every active world ``lo <= i < hi`` (without the GIL)."""
-    for i in range(lo, hi):
-        if active[i]:
-            _sense_world(
-                i,
-                pose,
-                ray_angles,
-                max_range_m,
-                grid,
-                offsets,
-                cell_p,
-                cell_e,
-                all_p,
-                all_e,
-                ranges,
-                nearest,
-            )
+STEP, SENSE = 1, 2
+"""The phases of :func:`_run_worlds` (bit flags): physics, ray casting."""
 
 
+# fmt: off
 @njit(cache=True, nogil=True)
-def _advance_worlds(
-    lo: int,
-    hi: int,
-    table: np.ndarray,
-    spaces: np.ndarray,
-    bodies: np.ndarray,
-    controls: np.ndarray,
-    active: np.ndarray,
-    cmd: np.ndarray,
-    wheels: np.ndarray,
-    omega_set: np.ndarray,
-    substeps: np.ndarray,
-    params: np.ndarray,
-    pose: np.ndarray,
-    velocity: np.ndarray,
-    contact: np.ndarray,
-    ray_angles: np.ndarray,
-    max_range_m: float,
-    grid: np.ndarray,
-    offsets: Any,
-    cell_p: Any,
-    cell_e: Any,
-    all_p: Any,
-    all_e: Any,
-    ranges: np.ndarray,
-    nearest: np.ndarray,
+def _run_worlds(
+    lo: int, hi: int, phases: int, active: np.ndarray, cmd: np.ndarray,
+    table: np.ndarray, spaces: np.ndarray, bodies: np.ndarray, controls: np.ndarray,
+    wheels: np.ndarray, omega_set: np.ndarray, substeps: np.ndarray, params: np.ndarray,
+    pose: np.ndarray, velocity: np.ndarray, contact: np.ndarray,
+    ray_angles: np.ndarray, max_range_m: float, grid: np.ndarray, offsets: Any, cell_p: Any,
+    cell_e: Any, all_p: Any, all_e: Any, ranges: np.ndarray, nearest: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
-    """:func:`_step_world` then :func:`_sense_world` of every active world ``lo <= i < hi``:
-    one pass (one hand-over to each thread a control step), without the GIL."""
+    """:func:`_step_world` then :func:`_sense_world` (as ``phases`` says) of every active
+    world ``lo <= i < hi``, one world after the other, in one pass.
+
+    Without the GIL, so that threads run disjoint ranges at once (the contact callbacks
+    are compiled too: no Python runs inside). (numba's own ``prange`` threads were 4-15x
+    slower on the shared machine: OpenMP workers spin against the other loads.) Flat
+    arguments, not tuples: numba's dispatcher types arrays and typed lists in C, tuples in
+    Python (tuples measured 30 % slower a call at N = 64).
+    """
     for i in range(lo, hi):
-        if active[i]:
+        if not active[i]:
+            continue
+        if phases & STEP:
             _step_world(
-                i,
-                table,
-                spaces,
-                bodies,
-                controls,
-                cmd,
-                wheels,
-                omega_set,
-                substeps,
-                params,
-                pose,
-                velocity,
-                contact,
+                i, table, spaces, bodies, controls, cmd, wheels, omega_set, substeps, params,
+                pose, velocity, contact,
             )
+        if phases & SENSE:
             _sense_world(
-                i,
-                pose,
-                ray_angles,
-                max_range_m,
-                grid,
-                offsets,
-                cell_p,
-                cell_e,
-                all_p,
-                all_e,
-                ranges,
-                nearest,
+                i, pose, ray_angles, max_range_m, grid, offsets, cell_p, cell_e, all_p, all_e,
+                ranges, nearest,
             )
+# fmt: on
 
 
 THREADED_MIN_WORLDS = 16
@@ -405,6 +302,21 @@ class WorldBatch:
         if world.contact_flag.ctypes.data != flag.ctypes.data:
             world.share_contact_flag(flag)
 
+    def _physics(self) -> tuple[Any, ...]:
+        """The arrays :func:`_run_worlds` steps with (its ``physics``)."""
+        return (
+            self._table, self._spaces, self._bodies, self._controls, self._wheels,
+            self._omega_set, self._substeps, self._params, self.pose, self.velocity,
+            self._contact,
+        )  # fmt: skip
+
+    def _sensing(self) -> tuple[Any, ...]:
+        """The arrays and lists :func:`_run_worlds` casts rays with (its ``sensing``)."""
+        return (
+            self.ray_angles_rad, self.max_range_m, self._grid, self._offsets, self._cell_p,
+            self._cell_e, self._all_p, self._all_e,
+        )  # fmt: skip
+
     def step(self, cmd_mps: np.ndarray, active: np.ndarray) -> np.ndarray:
         """One control step of every active world with wheel commands ``cmd_mps`` (N, 2).
 
@@ -413,28 +325,13 @@ class WorldBatch:
         Returns:
             ``(N,)`` bool: a contact during the step (False for inactive worlds).
         """
-        worlds = self.worlds
         if self.native:
-            self._run(
-                _step_worlds,
-                self._table,
-                self._spaces,
-                self._bodies,
-                self._controls,
-                active,
-                cmd_mps,
-                self._wheels,
-                self._omega_set,
-                self._substeps,
-                self._params,
-                self.pose,
-                self.velocity,
-                self._contact,
-            )
+            no_ranges, no_nearest = np.zeros((0, 0)), np.zeros(0)
+            self._run(STEP, active, cmd_mps, no_ranges, no_nearest)
             return self._contact.astype(bool) & active
         touched = np.zeros(self.num_worlds, dtype=bool)
         for i in np.flatnonzero(active):
-            world = worlds[i]
+            world = self.worlds[i]
             touched[i] = world.step((float(cmd_mps[i, 0]), float(cmd_mps[i, 1])))
             self.pose[i] = world.pose
             self.velocity[i] = world.velocity
@@ -453,61 +350,25 @@ class WorldBatch:
             touched = self.step(cmd_mps, active)
             self.sense(active, ranges, nearest)
             return touched
-        self._run(
-            _advance_worlds,
-            self._table,
-            self._spaces,
-            self._bodies,
-            self._controls,
-            active,
-            cmd_mps,
-            self._wheels,
-            self._omega_set,
-            self._substeps,
-            self._params,
-            self.pose,
-            self.velocity,
-            self._contact,
-            self.ray_angles_rad,
-            self.max_range_m,
-            self._grid,
-            self._offsets,
-            self._cell_p,
-            self._cell_e,
-            self._all_p,
-            self._all_e,
-            ranges,
-            nearest,
-        )
+        self._run(STEP | SENSE, active, cmd_mps, ranges, nearest)
         return self._contact.astype(bool) & active
 
     def sense(self, active: np.ndarray, ranges: np.ndarray, nearest: np.ndarray) -> None:
         """Noise-free ranges ``(N, rays)`` [m] and distance to the nearest segment ``(N,)``
         [m] of every active world, written into ``ranges`` and ``nearest``."""
-        self._run(
-            _sense_worlds,
-            active,
-            self.pose,
-            self.ray_angles_rad,
-            self.max_range_m,
-            self._grid,
-            self._offsets,
-            self._cell_p,
-            self._cell_e,
-            self._all_p,
-            self._all_e,
-            ranges,
-            nearest,
-        )
+        self._run(SENSE, active, np.zeros((0, 2)), ranges, nearest)
 
-    def _run(self, kernel: Any, *args: Any) -> None:
-        """``kernel(lo, hi, *args)`` over the worlds: one range a thread, this one included."""
+    def _run(
+        self, phases: int, active: np.ndarray, cmd: np.ndarray, ranges: Any, nearest: Any
+    ) -> None:
+        """:func:`_run_worlds` over the worlds: one range a thread, this one included."""
+        args = (phases, active, cmd, *self._physics(), *self._sensing(), ranges, nearest)
         if self._pool is None:
-            kernel(0, self.num_worlds, *args)
+            _run_worlds(0, self.num_worlds, *args)
             return
-        pending = [self._pool.submit(kernel, lo, hi, *args) for lo, hi in self._chunks[1:]]
+        pending = [self._pool.submit(_run_worlds, lo, hi, *args) for lo, hi in self._chunks[1:]]
         lo, hi = self._chunks[0]
-        kernel(lo, hi, *args)
+        _run_worlds(lo, hi, *args)
         for future in pending:
             future.result()
 
