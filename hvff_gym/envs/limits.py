@@ -106,16 +106,16 @@ class SyncStepLimit(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructor
     def __init__(self, env: gym.Env[Any, Any]) -> None:
         gym.utils.RecordConstructorArgs.__init__(self)
         gym.Wrapper.__init__(self, env)
-        limits = []
+        time_limits: list[TimeLimit[Any, Any]] = []
         layer: Any = env
         while isinstance(layer, gym.Wrapper):
             if isinstance(layer, TimeLimit):
-                # Gymnasium keeps it private but has named it so since gym 0.x.
-                limits.append(layer._max_episode_steps)
+                time_limits.append(layer)
             layer = layer.env
-        if not limits:
+        if not time_limits:
             return
-        limit = check_max_episode_steps(min(limits))
+        # Gymnasium keeps the limit private but has named it so since gym 0.x.
+        limit = check_max_episode_steps(min(t._max_episode_steps for t in time_limits))
         inner = unwrap(env)
         if not inner.step_limit_given or inner.max_episode_steps == limit:
             inner.max_episode_steps = limit
@@ -130,11 +130,8 @@ class SyncStepLimit(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructor
                 f"a step limit of {inner.max_episode_steps} in episode= are both given; "
                 f"give it once"
             )
-        layer = env
-        while isinstance(layer, gym.Wrapper):
-            if isinstance(layer, TimeLimit):
-                layer._max_episode_steps = inner.max_episode_steps
-            layer = layer.env
+        for time_limit in time_limits:
+            time_limit._max_episode_steps = inner.max_episode_steps
 
     # Read-only, as gym.Wrapper.spec itself (whose override mypy does not see).
     @property
