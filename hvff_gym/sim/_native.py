@@ -10,6 +10,10 @@ or returned by value is ``{double, double}``, as clang lowers it on the System V
 AArch64 ABIs (two floating-point registers). Other ABIs (Windows) pass it differently, so
 :func:`native_calls_work` checks every call against pymunk's own accessors once per process
 and the batched world falls back to pymunk's Python API where it fails.
+
+The other way round, chipmunk calls compiled code too: :func:`install_contact_flag` makes a
+numba ``cfunc`` the pre-solve callback that records robot-wall contacts (pointers only, so
+it works on every ABI), where pymunk would call a Python function for every contact.
 """
 
 from __future__ import annotations
