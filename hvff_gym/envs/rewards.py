@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
+from functools import cached_property
 from typing import Literal
 
 from hvff_gym._config import check_finite, plain_numbers
@@ -61,10 +62,18 @@ class RewardConfig:
 
     @property
     def weights(self) -> dict[str, float]:
-        """Each term's weight, keyed by term name, in the order of the fields."""
-        return {
-            f.metadata["term"]: getattr(self, f.name) for f in fields(self) if "term" in f.metadata
-        }
+        """Each term's weight, keyed by term name, in the order of the fields (a new dict)."""
+        return dict(self._weights)
+
+    @cached_property
+    def _weights(self) -> tuple[tuple[str, float], ...]:
+        # Read once per config (it is frozen): dataclasses.fields on every step cost about a
+        # tenth of an env step.
+        return tuple(
+            (f.metadata["term"], getattr(self, f.name))
+            for f in fields(self)
+            if "term" in f.metadata
+        )
 
 
 def reward_signals(
