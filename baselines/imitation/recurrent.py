@@ -62,7 +62,7 @@ from baselines.imitation.dagger import (
     validate_student,
 )
 from baselines.imitation.progress import ProgressLog, training_venv
-from baselines.imitation.student import OBSERVATION_FILE, StudentObservation
+from baselines.imitation.student import StudentObservation
 from hvff_gym.policies.base import Info, Policy
 
 ALGORITHMS = ("recurrent-ppo", "ppo")
@@ -314,13 +314,7 @@ class RLStudent:
         self.model = model
         self.observe = StudentObservation.from_dict(observe.to_dict())
         self.env = env
-        expected = self.observe.space(env.observation_space).shape
-        if model.observation_space.shape != expected:
-            raise ValueError(
-                f"RLStudent: the model expects observations of shape "
-                f"{model.observation_space.shape}, the layout {observe.to_dict()} gives "
-                f"{expected}; keep the model's {OBSERVATION_FILE} beside it"
-            )
+        self.observe.check_model(model, env.observation_space, "RLStudent")
         self.state: tuple[np.ndarray, ...] | None = None
         self._episode_start = np.ones((1,), dtype=bool)
         self._obs: np.ndarray | None = None

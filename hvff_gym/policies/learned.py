@@ -145,6 +145,21 @@ class StudentObservation:
         k = self.frame_stack
         return spaces.Box(np.tile(frame.low, k), np.tile(frame.high, k), dtype=np.float32)
 
+    def check_model(self, model: Any, base: gym.Space[Any], owner: str) -> None:
+        """Refuse a model whose observation shape is not :meth:`space`'s for ``base``.
+
+        Raises:
+            ValueError: naming ``owner``, both shapes, the layout and the fix.
+        """
+        expected = self.space(base).shape
+        if model.observation_space.shape != expected:
+            raise ValueError(
+                f"{owner}: the model expects observations of shape "
+                f"{model.observation_space.shape}, the layout "
+                f"{self.to_dict()} gives {expected}; keep the model's "
+                f"{OBSERVATION_FILE} beside it"
+            )
+
     # ------------------------------------------------------------------ episode
 
     def reset(self, env: gym.Env, observation: np.ndarray, info: Info) -> np.ndarray:
@@ -196,14 +211,7 @@ class StudentPolicy:
         self.model = model
         self.observe = StudentObservation.from_dict(observe.to_dict())
         self.env = env
-        expected = self.observe.space(env.observation_space).shape
-        if model.observation_space.shape != expected:
-            raise ValueError(
-                f"StudentPolicy: the model expects observations of shape "
-                f"{model.observation_space.shape}, the layout "
-                f"{observe.to_dict()} gives {expected}; keep the model's "
-                f"{OBSERVATION_FILE} beside it"
-            )
+        self.observe.check_model(model, env.observation_space, "StudentPolicy")
         self.actor = actor_for(model)
         self._obs: np.ndarray | None = None
 

@@ -9,6 +9,7 @@ import hashlib
 import shutil
 import subprocess
 import sys
+import types
 from pathlib import Path
 from typing import Any
 
@@ -254,3 +255,10 @@ def test_il_general_gives_the_plugins_episodes(sb3: Any, tmp_path: Path) -> None
         by_policy.setdefault(row.pop("policy"), []).append(row)
     assert by_policy["il-general"] == by_policy[plugin] and len(by_policy[plugin]) == 2
     assert [r["outcome"] for r in by_policy[plugin]] == ["success", "success"]
+
+
+def test_a_model_of_another_observation_shape_is_refused_by_name() -> None:
+    env = gym.make("HVFF-SPSet08-v0")
+    model = types.SimpleNamespace(observation_space=gym.spaces.Box(0.0, 1.0, (3,)))
+    with pytest.raises(ValueError, match=r"StudentPolicy: .*shape \(3,\).*gives \(29,\)"):
+        StudentPolicy(model, StudentObservation(), env)
