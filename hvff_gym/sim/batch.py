@@ -362,7 +362,10 @@ class WorldBatch:
         self, phases: int, active: np.ndarray, cmd: np.ndarray, ranges: Any, nearest: Any
     ) -> None:
         """:func:`_run_worlds` over the worlds: one range a thread, this one included."""
-        args = (phases, active, cmd, *self._physics(), *self._sensing(), ranges, nearest)
+        # The kernel's arguments, flat (a typed tuple: mypy infers tuple[object, ...] for a
+        # display that mixes ints, arrays and lists, which no parameter of the kernel takes).
+        physics, sensing = self._physics(), self._sensing()
+        args: tuple[Any, ...] = (phases, active, cmd, *physics, *sensing, ranges, nearest)
         if self._pool is None:
             _run_worlds(0, self.num_worlds, *args)
             return
