@@ -1,4 +1,6 @@
-# pre-commit install  (then every commit runs what `make lint` runs)
+# pre-commit install  (then every commit runs what `make lint` runs). The hooks are
+# `language: system`: they run the ruff and mypy of the activated .venv, the versions pinned in
+# pyproject.toml's dev extra (and constraints.txt), so pre-commit and `make lint` agree.
 repos:
   - repo: local
     hooks:
