@@ -27,8 +27,10 @@ Ray gives up on (the worker died on every attempt) becomes one too, with Ray's e
 from __future__ import annotations
 
 import os
+import signal
 import sys
 import sysconfig
+import threading
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -136,10 +138,16 @@ def completed(
         # Workers' own output goes to Ray's session logs (/tmp/ray/session_latest/logs), not
         # to the driver's stderr: Ray's shutdown of idle workers prints noise there, and an
         # episode's error is in its row anyway.
+        sigterm = signal.getsignal(signal.SIGTERM)
         if address is None:
             ray.init(num_cpus=jobs, include_dashboard=False, log_to_driver=False)
         else:
             ray.init(address=address, log_to_driver=False)
+        # ray.init replaces the driver's SIGTERM handler (a stack dump, then exit 1 or an
+        # abort); a caller's own (hvff-bench's: one line, exit 143) is put back, and the
+        # finally below still shuts Ray down.
+        if callable(sigterm) and threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGTERM, sigterm)
     try:
         episode = ray.remote(num_cpus=1, max_retries=MAX_RETRIES, retry_exceptions=False)(
             run_remote

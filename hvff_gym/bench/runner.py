@@ -22,12 +22,15 @@ traceback in the ``error`` column), wherever it ran. A worker that dies breaks t
 pool and the episodes in flight with it: they run again in a fresh pool, and if a worker
 dies there too, one at a time, so that only the episode under which a worker keeps dying
 becomes an ``error`` row (:func:`_completed`); every other episode finishes exactly once.
+Only an interrupt does: the workers ignore Ctrl-C (a terminal sends it to them too), and the
+parent, where it raises, terminates them (:func:`_in_pool`) and lets it propagate.
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import sys
 import traceback
 from collections.abc import Callable, Iterator
@@ -188,7 +191,8 @@ def pool_context() -> BaseContext:
 
 
 def _init_worker(environ: dict[str, str]) -> None:
-    """Give a fresh worker the parent's environment, with one thread for torch.
+    """Give a fresh worker the parent's environment, with one thread for torch, and have it
+    ignore Ctrl-C.
 
     multiprocessing hands every new worker the parent's ``sys.path`` and working directory
     (so a ``package.module:Class`` plugin found through them imports), but not its
@@ -196,7 +200,12 @@ def _init_worker(environ: dict[str, str]) -> None:
     before this pool. So the parent's (e.g. ``HVFF_GYM_MODELS``) is applied here, before any
     task imports a policy, with :data:`WORKER_THREAD_VARIABLES` set to 1 before torch is
     imported; if something imported torch already, ``torch.set_num_threads(1)`` does it.
+
+    A terminal sends Ctrl-C's SIGINT to the whole process group: the parent decides what it
+    means and stops the workers (:func:`_in_pool`); a worker of its own would print a
+    traceback, or take the interrupt for the episode's error.
     """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     for name in list(os.environ):
         if name not in environ:
             del os.environ[name]
@@ -232,7 +241,10 @@ def _in_pool(
     """Run ``tasks[i]`` for ``i`` in ``indices`` on a fresh pool of ``jobs`` workers, yielding
     ``(i, run)`` as they finish. If a worker dies, the pool is broken: every episode that had
     finished is still yielded, and the others are appended to ``unfinished`` in the order of
-    ``indices`` (with one worker, the first of them is the one that was running)."""
+    ``indices`` (with one worker, the first of them is the one that was running).
+
+    If this is interrupted (Ctrl-C, SIGTERM, or the caller stops iterating), the workers are
+    terminated at once rather than left to finish their episodes: they ignore Ctrl-C."""
     with worker_pool(jobs) as pool:
         futures = {pool.submit(_run_task, tasks[i]): i for i in indices}
         yielded: set[int] = set()
@@ -252,9 +264,25 @@ def _in_pool(
                     yielded.add(i)
                     yield i, future.result()
             unfinished.extend(i for i in indices if i not in yielded)
+        except BaseException:
+            _terminate_workers(pool)
+            raise
         finally:
             for future in futures:
                 future.cancel()
+
+
+def _terminate_workers(pool: ProcessPoolExecutor) -> None:
+    """SIGTERM to every worker of ``pool`` (``ProcessPoolExecutor.terminate_workers`` from
+    Python 3.14 on; its private table of processes before)."""
+    terminate = getattr(pool, "terminate_workers", None)
+    if callable(terminate):
+        terminate()
+        return
+    processes = getattr(pool, "_processes", None) or {}
+    for process in list(processes.values()):
+        if process.is_alive():
+            process.terminate()
 
 
 def _completed(tasks: list[Task], jobs: int) -> Iterator[tuple[int, EpisodeRun]]:
