@@ -8,7 +8,9 @@
 - :mod:`~hvff_gym.bench.metrics`: per-episode metrics and their aggregates;
 - :mod:`~hvff_gym.bench.report`: ``table.md``, ``metrics.md``, ``summary.json``,
   ``episodes.csv``; :mod:`~hvff_gym.bench.figures`: the PNGs (matplotlib, imported lazily);
-- :mod:`~hvff_gym.bench.outputs`: what a run writes into ``--out``, in which order;
+- :mod:`~hvff_gym.bench.outputs`: what a run writes into ``--out``, in which order, staged
+  in ``--out/incomplete/`` until complete; :mod:`~hvff_gym.bench.interrupt`: Ctrl-C and
+  SIGTERM (one line, exit 130 or 143);
 - :mod:`~hvff_gym.bench.cli`: the ``hvff-bench`` console script.
 """
 

@@ -14,8 +14,11 @@ An episode that raises does not end the run: it is a row with outcome ``error`` 
 traceback in ``episodes.csv``'s ``error`` column, one line on stderr names it, every output
 is written, and the exit status is 1. Writes ``episodes.csv``, ``metrics.md``, ``summary.json``,
 ``table.md`` and then ``figures/`` into ``--out`` (see the README, "Benchmark: hvff-bench");
-a figure that fails is a warning. An earlier run's outputs in ``--out`` are first moved to
-``--out/previous/`` (see :mod:`hvff_gym.bench.outputs`).
+a figure that fails is a warning. The run writes into ``--out/incomplete/`` (``episodes.csv``
+a row per finished episode) and, once every output is there, moves them into ``--out``, an
+earlier complete run's to ``--out/previous/`` (see :mod:`hvff_gym.bench.outputs`). Ctrl-C or
+SIGTERM leaves ``incomplete/`` as it is, ``--out`` and ``previous/`` untouched, prints one
+line and exits 130 (143 for SIGTERM).
 
 ``--procedural N`` replaces ``--workspaces`` by N seeded maps of the trap families
 (:mod:`hvff_gym.bench.families`; map ``i`` is family ``i mod len(families)`` with seed
@@ -33,9 +36,9 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from hvff_gym.bench import TABLE2_WORKSPACES
+from hvff_gym.bench import TABLE2_WORKSPACES, interrupt
 from hvff_gym.bench.families import FAMILIES, HELD_OUT_SEED_MIN
 from hvff_gym.bench.metrics import ERROR_OUTCOME
 from hvff_gym.bench.registry import (
@@ -56,6 +59,10 @@ from hvff_gym.bench.registry import (
 )
 from hvff_gym.envs import unwrap
 from hvff_gym.policies import SCRIPTED_POLICIES
+
+if TYPE_CHECKING:
+    from hvff_gym.bench.metrics import EpisodeRun
+    from hvff_gym.bench.outputs import StagedRun
 
 BACKENDS: tuple[str, ...] = ("process", "ray")
 """``--backend`` choices; the same as :data:`hvff_gym.bench.runner.BACKENDS` (not imported
@@ -291,7 +298,19 @@ def _check_backend(parser: argparse.ArgumentParser, args: argparse.Namespace) ->
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``hvff-bench``; returns 0, or 1 if an episode raised (every output is
     still written; one line per such episode names it and its error), and exits with 2 on
-    bad input, before anything runs."""
+    bad input, before anything runs. Interrupted by Ctrl-C or SIGTERM, it prints one line
+    (what was kept where) and returns 130 or 143 (:class:`interrupt.Received`)."""
+    staged: list[StagedRun] = []  # the run's outputs once it has begun, for that line
+    with interrupt.sigterm_raises() as received:
+        try:
+            return _main(argv, staged)
+        except KeyboardInterrupt:  # and interrupt.Terminated
+            left = staged[0].interrupted() if staged else "nothing was written"
+            print(f"hvff-bench: {received.verb}; {left}", file=sys.stderr)
+            return received.exit_status
+
+
+def _main(argv: list[str] | None, staged: list[StagedRun]) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     _check_backend(parser, args)
@@ -328,16 +347,33 @@ def main(argv: list[str] | None = None) -> int:
     models = report.models_config(args.policies, [w.key for w in workspaces])
     env_config = {spec.key: _env_config(spec) for spec in workspaces}
     tasks = runner.make_tasks(workspaces, args.policies, args.trials, args.seed)
+    out: Path = args.out
+    stage = outputs.StagedRun(out, len(tasks))
+    staged.append(stage)
+    try:
+        replaced = stage.begin()
+    except OSError as exc:
+        parser.error(f"--out {out}: {exc}")
+    if replaced:
+        print(
+            f"hvff-bench: deleted an interrupted run's outputs in {stage.staging}/ "
+            f"({len(replaced)} files)",
+            file=sys.stderr,
+        )
     start = time.perf_counter()
-    with Progress(tasks) as progress:
+    with Progress(tasks) as progress, stage:
+
+        def finished(run: EpisodeRun) -> None:
+            progress.update(run)
+            stage.add(run)
+
         runs = runner.run_tasks(
             tasks,
             args.jobs,
-            progress=progress.update,
+            progress=finished,
             backend=args.backend,
             address=args.address,
         )
-    out: Path = args.out
     config = {
         "workspaces": [w.key for w in workspaces],
         "policies": args.policies,
@@ -366,19 +402,26 @@ def main(argv: list[str] | None = None) -> int:
         "cpu_count": os.cpu_count(),
         "wall_time_s": time.perf_counter() - start,
     }
-    retired, moved_to = outputs.retire_previous_run(out)
-    if retired:
+    warnings = outputs.write_outputs(stage.staging, workspaces, args.policies, runs, config)
+    installed = stage.install()
+    if installed.retired:
         where = (
-            f"moved the previous run's outputs to {moved_to}"
-            if moved_to
+            f"moved the previous run's outputs to {installed.moved_to}"
+            if installed.moved_to
             else f"deleted the previous run's outputs in {out}"
         )
         print(
-            f"hvff-bench: {where} ({len(retired)} files: "
-            f"{', '.join(str(p.relative_to(out)) for p in retired)})",
+            f"hvff-bench: {where} ({len(installed.retired)} files: "
+            f"{', '.join(str(p.relative_to(out)) for p in installed.retired)})",
             file=sys.stderr,
         )
-    warnings = outputs.write_outputs(out, workspaces, args.policies, runs, config)
+    if installed.dropped:
+        print(
+            f"hvff-bench: deleted an incomplete earlier set in {out} (no "
+            f"{outputs.COMPLETE_MARKER}; {out / outputs.PREVIOUS_DIR} kept as it was): "
+            f"{', '.join(str(p.relative_to(out)) for p in installed.dropped)}",
+            file=sys.stderr,
+        )
     for warning in warnings:
         print(f"hvff-bench: warning: {warning}", file=sys.stderr)
     errors = [r.episode for r in runs if r.episode.outcome == ERROR_OUTCOME]

@@ -1,15 +1,34 @@
 """What a run writes into ``--out``, in which order, and what happens to an earlier run's.
 
-:func:`write_outputs` writes the data first, ``episodes.csv``, ``metrics.md``,
-``summary.json`` and ``table.md`` (last of them, so a ``table.md`` present means the data is
-complete), then the figures, ``figures/<workspace>.png`` and ``figures/success.png``. A
-figure that fails is a warning: the results are never lost to a plotting problem.
+A run's outputs are a *set*: ``episodes.csv``, ``metrics.md``, ``summary.json``, ``table.md``
+and ``figures/``. ``--out`` holds the current set, ``--out/previous/`` the one before it.
+Only a complete set ever replaces the current one or retires ``previous/``: a run is staged
+in ``--out/incomplete/`` (:class:`StagedRun`) and moved into ``--out`` once
+:func:`write_outputs` has written all of it, so an interrupted run (Ctrl-C, SIGTERM, a
+crash, a full disk) leaves its partial set there and the complete sets where they were. A
+set found in ``--out`` is taken as complete if its ``table.md`` is there
+(:data:`COMPLETE_MARKER`, the last data file written), as every set an older hvff-bench
+finished has it.
 
-Before a run writes, :func:`retire_previous_run` moves an earlier run's outputs out of the
-way into ``<out>/previous/`` (replacing an older ``previous/``), so that no file of another
-run looks current. It touches only what hvff-bench writes: the four data files, and of
+1. :meth:`StagedRun.begin` empties ``incomplete/`` (an earlier interrupted run's set) and
+   starts its ``episodes.csv``: the header, then a row per episode as it finishes (in the
+   order they finish), so that a long run can be watched and an interrupted one keeps its
+   episodes.
+2. :func:`write_outputs` writes the set into ``incomplete/``: the data first,
+   ``episodes.csv`` (now sorted), ``metrics.md``, ``summary.json`` and ``table.md``, then the
+   figures, ``figures/<workspace>.png`` and ``figures/success.png``. A figure that fails is a
+   warning: the results are never lost to a plotting problem.
+3. :meth:`StagedRun.install`, with Ctrl-C and SIGTERM held back until it is done
+   (:func:`hvff_gym.bench.interrupt.deferred`): :func:`retire_previous_run` moves the
+   current set into ``previous/`` (deleting the older one there) if it is complete; an
+   incomplete one in ``--out`` (left by an older hvff-bench) is deleted and ``previous/`` is
+   kept. Then the new set is moved into ``--out``, ``table.md`` last. These are renames
+   inside one folder: a moment, not a copy (a SIGKILL or power cut in that moment can leave a
+   set split between two folders).
+
+Moving and deleting touch only what hvff-bench writes: the four data files, and of
 ``figures/`` the PNGs that carry hvff-bench's mark (:data:`figures.SOFTWARE_TAG`), that the
-earlier ``summary.json`` lists, or that are named ``success.png``; anything else in ``--out``
+set's ``summary.json`` lists, or that are named ``success.png``; anything else in ``--out``
 stays where it is.
 """
 
@@ -19,10 +38,12 @@ import contextlib
 import json
 import os
 import struct
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from types import TracebackType
+from typing import Any, TextIO
 
-from hvff_gym.bench import figures, report, robustness
+from hvff_gym.bench import figures, interrupt, report, robustness
 from hvff_gym.bench.metrics import EpisodeRun
 from hvff_gym.bench.registry import WorkspaceSpec
 
@@ -33,6 +54,12 @@ FIGURES_DIR = "figures"
 SUCCESS_FIGURE = "success.png"
 PREVIOUS_DIR = "previous"
 """Where :func:`retire_previous_run` moves an earlier run's outputs, inside ``--out``."""
+INCOMPLETE_DIR = "incomplete"
+"""Where a run writes its outputs until they are complete, inside ``--out`` (:class:`StagedRun`);
+an interrupted run's stay there."""
+COMPLETE_MARKER = "table.md"
+"""The file whose presence makes a set complete: the last data file written. The figures are
+drawn after it, but a figure that cannot be drawn is a warning, not missing data."""
 
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -155,7 +182,8 @@ def _remove_empty(folder: Path) -> None:
 def retire_previous_run(out: Path) -> tuple[list[Path], Path | None]:
     """Move the outputs of an earlier run in ``out`` into ``out/previous/``.
 
-    An older run already in ``previous/`` is deleted first (its files as found by
+    :meth:`StagedRun.install` calls it only when that run's set is complete. An older run
+    already in ``previous/`` is deleted first (its files as found by
     :func:`run_files`, nothing else). If ``previous`` exists but is not a folder, or a
     user's file stands where an output would go, the earlier output is deleted instead.
 
@@ -181,3 +209,141 @@ def retire_previous_run(out: Path) -> tuple[list[Path], Path | None]:
         else:
             path.unlink()
     return current, previous if previous.is_dir() else None
+
+
+def is_complete(folder: Path) -> bool:
+    """Whether ``folder`` holds a complete set (its :data:`COMPLETE_MARKER`)."""
+    return (folder / COMPLETE_MARKER).is_file()
+
+
+# ------------------------------------------------------------------------------ staging
+
+
+@dataclass
+class Installed:
+    """What :meth:`StagedRun.install` did to the sets already in ``--out``.
+
+    Attributes:
+        retired: The complete earlier set's files, moved to ``moved_to`` (or deleted when
+            ``moved_to`` is None; see :func:`retire_previous_run`).
+        moved_to: ``--out/previous/``, or None.
+        dropped: An incomplete earlier set's files, deleted (``previous/`` was kept).
+    """
+
+    retired: list[Path] = field(default_factory=list)
+    moved_to: Path | None = None
+    dropped: list[Path] = field(default_factory=list)
+
+
+class StagedRun:
+    """One run's outputs, written into ``out/incomplete/`` and moved into ``out`` once
+    complete (see the module docstring); a context manager that closes ``episodes.csv``.
+
+    Args:
+        out: The output folder (``--out``), which must exist.
+        episodes: How many episodes the run has (for :meth:`interrupted`).
+    """
+
+    def __init__(self, out: Path, episodes: int) -> None:
+        self.out = out
+        self.staging = out / INCOMPLETE_DIR
+        self.episodes = episodes
+        self.finished = 0
+        self.installed = False
+        self._log: TextIO | None = None
+        self._header = ""
+
+    def begin(self) -> list[Path]:
+        """Empty ``incomplete/`` and start its ``episodes.csv`` (the header).
+
+        Returns:
+            The files of an earlier interrupted run that were deleted from ``incomplete/``.
+
+        Raises:
+            OSError: if ``incomplete/`` cannot be made (e.g. a user's file has its name).
+        """
+        if self.staging.exists() and not self.staging.is_dir():
+            raise NotADirectoryError(
+                f"{self.staging} is not a folder; hvff-bench writes a run there until it is "
+                "complete: move it away"
+            )
+        dropped = run_files(self.staging)
+        for path in dropped:
+            path.unlink()
+        _remove_empty(self.staging / FIGURES_DIR)
+        self.staging.mkdir(exist_ok=True)
+        self._header = report.episodes_csv([])
+        self._log = (self.staging / "episodes.csv").open("w", encoding="utf-8")
+        self._log.write(self._header)
+        self._log.flush()
+        return dropped
+
+    def add(self, run: EpisodeRun) -> None:
+        """Append a finished episode's row to ``incomplete/episodes.csv`` and flush it."""
+        self.finished += 1
+        if self._log is not None:
+            # episodes_csv's row, after its header: one formatter for both files.
+            self._log.write(report.episodes_csv([run.episode])[len(self._header) :])
+            self._log.flush()
+
+    def close(self) -> None:
+        """Close ``incomplete/episodes.csv`` (:func:`write_outputs` replaces it)."""
+        if self._log is not None:
+            self._log.close()
+            self._log = None
+
+    def __enter__(self) -> StagedRun:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def install(self) -> Installed:
+        """Move the staged set into ``out``; a complete current set goes to ``previous/``.
+
+        Ctrl-C and SIGTERM wait until it is done (:func:`hvff_gym.bench.interrupt.deferred`).
+        Call it once :func:`write_outputs` has written into :attr:`staging`.
+
+        Raises:
+            RuntimeError: if the staged set is not complete.
+        """
+        if not is_complete(self.staging):
+            raise RuntimeError(f"StagedRun.install: {self.staging} has no {COMPLETE_MARKER}")
+        self.close()
+        done = Installed()
+        with interrupt.deferred():
+            if is_complete(self.out):
+                done.retired, done.moved_to = retire_previous_run(self.out)
+            else:
+                done.dropped = run_files(self.out)
+                for path in done.dropped:
+                    path.unlink()
+            staged = run_files(self.staging)
+            marker = self.staging / COMPLETE_MARKER
+            for path in [p for p in staged if p != marker] + [marker]:
+                target = self.out / path.relative_to(self.staging)
+                target.parent.mkdir(exist_ok=True)
+                os.replace(path, target)
+            _remove_empty(self.staging / FIGURES_DIR)
+            _remove_empty(self.staging)
+            self.installed = True
+        return done
+
+    def interrupted(self) -> str:
+        """What an interruption leaves, for the one line hvff-bench prints then."""
+        if self.installed:
+            return f"this run's outputs were complete and are in {self.out}/"
+        kept = (
+            f"the complete set in {self.out}/ is unchanged"
+            if is_complete(self.out)
+            else f"{self.out}/ holds no complete set"
+        )
+        return (
+            f"partial results kept in {self.staging}/ ({self.finished} of {self.episodes} "
+            f"episodes in its episodes.csv); {kept}"
+        )

@@ -180,3 +180,16 @@ class SlowSpinningPolicy(KnownMapPolicy):
 
             time.sleep(0.001)
         return super().act(observation, info)
+
+
+class InterruptedPolicy(FromEnvPolicy):
+    """The oracle, until the episode of seed 1 starts: there Ctrl-C arrives (a
+    ``KeyboardInterrupt`` raised in the process that runs it; use ``--jobs 1``)."""
+
+    def reset(
+        self, observation: np.ndarray, info: dict[str, Any], *, seed: int | None = None
+    ) -> None:
+        """Raise ``KeyboardInterrupt`` for seed 1."""
+        if seed == 1:
+            raise KeyboardInterrupt
+        super().reset(observation, info, seed=seed)

@@ -23,12 +23,12 @@ DATA_FILES = ("episodes.csv", "metrics.md", "summary.json", "table.md")
 WORKSPACE = "Fig3b-TouchingPair"
 
 
-def _episode_run(policy: str, trial: int, outcome: str) -> EpisodeRun:
+def _episode_run(policy: str, trial: int, outcome: str, workspace: str = WORKSPACE) -> EpisodeRun:
     """A synthetic episode of WORKSPACE: a straight drive to the goal, or a stop half-way."""
     ok = outcome == "success"
     end_y = 14.2 if ok else 7.0
     episode = Episode(
-        workspace=WORKSPACE,
+        workspace=workspace,
         policy=policy,
         trial=trial,
         seed=trial,
@@ -253,3 +253,168 @@ def test_every_output_with_an_error_row_in_trial_0(tmp_path: Path) -> None:
     cells = _assert_every_output(tmp_path, WORKSPACE)["workspaces"][WORKSPACE]
     assert cells["raises"]["errors"] == 1 and cells["raises"]["success_rate"] == 0.5
     assert cells["always"]["errors"] == 0 and cells["always"]["error_rate"] == 0.0
+
+
+# ------------------------------------------------------------------------------ interrupted runs
+
+
+def _main_interrupted(argv: list[str]) -> int | None:
+    """main(argv), None if a KeyboardInterrupt escapes it (hvff-bench before it caught
+    Ctrl-C): escaping, it would end the whole pytest session instead of failing the test."""
+    try:
+        return main(argv)
+    except KeyboardInterrupt:
+        return None
+
+
+def _set_of(folder: Path) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in outputs.run_files(folder))
+
+
+COMPLETE_SET = sorted([*DATA_FILES, f"figures/{WORKSPACE}.png", "figures/success.png"])
+"""A complete set of a WORKSPACE run."""
+
+
+def test_an_interrupted_run_between_two_complete_ones_loses_no_complete_set(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # The issue's sequence: a complete run, a rerun interrupted while it writes (after
+    # episodes.csv and metrics.md), and a third run. Before, previous/ was left with the
+    # interrupted run's two files and the first, complete, set was gone.
+    from hvff_gym.bench import report
+
+    out = tmp_path / "results"
+    assert main(["--workspaces", WORKSPACE, *ONE_TRIAL, "--out", str(out)]) == 0
+    first = {name: (out / name).read_bytes() for name in _set_of(out)}
+
+    def interrupt(*args: object, **kwargs: object) -> str:
+        raise KeyboardInterrupt
+
+    with monkeypatch.context() as patch:
+        patch.setattr(report, "summary_json", interrupt)
+        capsys.readouterr()
+        assert _main_interrupted(["--workspaces", WORKSPACE, *ONE_TRIAL, "--out", str(out)]) == 130
+    err = capsys.readouterr().err
+    assert err.splitlines()[-1] == (
+        f"hvff-bench: interrupted; partial results kept in {out}/incomplete/ (1 of 1 "
+        f"episodes in its episodes.csv); the complete set in {out}/ is unchanged"
+    )
+    assert "Traceback" not in err
+    assert {name: (out / name).read_bytes() for name in _set_of(out)} == first
+    assert not (out / "previous").exists()
+    assert _set_of(out / "incomplete") == ["episodes.csv", "metrics.md"]
+
+    assert main(["--workspaces", "SPSet01", *ONE_TRIAL, "--out", str(out)]) == 0
+    assert _set_of(out / "previous") == COMPLETE_SET
+    assert {name: (out / "previous" / name).read_bytes() for name in COMPLETE_SET} == first
+    assert "SPSet01" in (out / "table.md").read_text()
+    assert not (out / "incomplete").exists()
+    assert "deleted an interrupted run's outputs in " in capsys.readouterr().err
+
+
+def test_an_interrupted_run_never_retires_a_complete_one(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Interrupted while drawing its figures: its data is all there (table.md too), yet the
+    # set is not done, and the two complete sets stay where they are.
+    out = tmp_path / "results"
+    assert main(["--workspaces", WORKSPACE, *ONE_TRIAL, "--out", str(out)]) == 0
+    assert main(["--workspaces", "SPSet01", *ONE_TRIAL, "--out", str(out)]) == 0
+    sets = outputs.run_files(out) + outputs.run_files(out / "previous")
+    before = {p: p.read_bytes() for p in sets}
+    assert len(before) == 12
+    from hvff_gym.bench import figures
+
+    def interrupt(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(figures, "success_figure", interrupt)
+    capsys.readouterr()
+    argv = ["--workspaces", "SPSet02", *ONE_TRIAL, "--out", str(out)]
+    assert _main_interrupted(argv) == 130
+    assert {p: p.read_bytes() for p in before} == before
+    assert sorted(p.name for p in (out / "figures").iterdir()) == ["SPSet01.png", "success.png"]
+    assert _set_of(out / "incomplete") == sorted([*DATA_FILES, "figures/SPSet02.png"])
+    assert "SPSet02" in (out / "incomplete" / "table.md").read_text()
+    err = capsys.readouterr().err
+    assert "moved the previous run's outputs" not in err and "Traceback" not in err
+
+
+def test_an_incomplete_set_in_out_is_replaced_and_previous_kept(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # What an older hvff-bench left when interrupted: a set without table.md in --out.
+    out = tmp_path / "results"
+    assert main(["--workspaces", WORKSPACE, *ONE_TRIAL, "--out", str(out)]) == 0
+    assert main(["--workspaces", WORKSPACE, *ONE_TRIAL, "--out", str(out)]) == 0
+    previous = {p: p.read_bytes() for p in outputs.run_files(out / "previous")}
+    assert len(previous) == 6
+    for name in ("summary.json", "table.md", f"figures/{WORKSPACE}.png", "figures/success.png"):
+        (out / name).unlink()
+    capsys.readouterr()
+    assert main(["--workspaces", "SPSet01", *ONE_TRIAL, "--out", str(out)]) == 0
+    assert {p: p.read_bytes() for p in previous} == previous
+    assert _set_of(out / "previous") == COMPLETE_SET
+    assert "SPSet01" in (out / "table.md").read_text()
+    err = capsys.readouterr().err
+    assert (
+        f"hvff-bench: deleted an incomplete earlier set in {out} (no table.md; "
+        f"{out / 'previous'} kept as it was): episodes.csv, metrics.md" in err
+    )
+    assert "moved the previous run's outputs" not in err
+
+
+def test_an_interrupted_run_keeps_the_rows_of_its_finished_episodes(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Ctrl-C in trial 1: trial 0's row is in incomplete/episodes.csv, as the finished
+    # run's episodes.csv would have it.
+    import csv
+
+    out = tmp_path / "results"
+    policy = "bench_plugin:InterruptedPolicy"
+    argv = ["--workspaces", WORKSPACE, "--policies", policy, "--trials", "2", "--jobs", "1"]
+    assert _main_interrupted([*argv, "--out", str(out)]) == 130
+    assert capsys.readouterr().err.splitlines()[-1] == (
+        f"hvff-bench: interrupted; partial results kept in {out}/incomplete/ (1 of 2 "
+        f"episodes in its episodes.csv); {out}/ holds no complete set"
+    )
+    with (out / "incomplete" / "episodes.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert [(r["policy"], r["trial"], r["seed"], r["outcome"]) for r in rows] == [
+        (policy, "0", "0", "success")
+    ]
+    assert float(rows[0]["path_length_m"]) > 10.0
+    assert outputs.run_files(out) == []
+
+
+def test_ctrl_c_during_the_install_waits_until_the_set_is_in_place(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import signal
+
+    out = tmp_path / "results"
+    assert main(["--workspaces", WORKSPACE, *ONE_TRIAL, "--out", str(out)]) == 0
+    stage = outputs.StagedRun(out, 1)
+    stage.begin()
+    stage.close()
+    specs = resolve_workspaces(["SPSet01"])
+    runs = [_episode_run("always", 0, "success", "SPSet01")]
+    outputs.write_outputs(stage.staging, specs, ["always"], runs, _config(specs, ["always"], 1))
+    real_replace = os.replace
+    calls: list[str] = []
+
+    def replace_after_ctrl_c(src: Any, dst: Any) -> None:
+        if not calls:
+            signal.raise_signal(signal.SIGINT)  # its handler would raise here, mid-swap
+        calls.append(str(dst))
+        real_replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", replace_after_ctrl_c)
+    with pytest.raises(KeyboardInterrupt):
+        stage.install()
+    assert stage.installed
+    assert len(calls) == 12  # the earlier set into previous/, then the new one into --out
+    assert _set_of(out / "previous") == COMPLETE_SET
+    assert _set_of(out) == sorted([*DATA_FILES, "figures/SPSet01.png", "figures/success.png"])
+    assert not (out / "incomplete").exists()
