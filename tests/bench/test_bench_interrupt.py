@@ -19,20 +19,22 @@ REPO = HERE.parents[1]
 
 
 def test_sigterm_raises_terminated_and_records_it() -> None:
+    before = signal.getsignal(signal.SIGTERM)
     with pytest.raises(interrupt.Terminated), interrupt.sigterm_raises() as received:
         signal.raise_signal(signal.SIGTERM)
     assert (received.exit_status, received.verb) == (143, "terminated (SIGTERM)")
-    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+    assert signal.getsignal(signal.SIGTERM) is before
     assert interrupt.Received().exit_status == 130  # a KeyboardInterrupt is Ctrl-C
 
 
 def test_deferred_signals_act_after_the_block() -> None:
     done = []
+    before = signal.getsignal(signal.SIGINT)
     with pytest.raises(KeyboardInterrupt), interrupt.deferred():
         signal.raise_signal(signal.SIGINT)
         done.append("after the signal")
     assert done == ["after the signal"]
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is before
     with pytest.raises(interrupt.Terminated), interrupt.sigterm_raises(), interrupt.deferred():
         signal.raise_signal(signal.SIGTERM)
         done.append("after SIGTERM")
