@@ -74,3 +74,88 @@ def min_distance(
         if d2 < best2:
             best2 = d2
     return math.sqrt(best2)
+
+
+@njit(cache=True)
+def _bucket_pass(
+    segments: np.ndarray,
+    cell: float,
+    nx: int,
+    ny: int,
+    reach: float,
+    counts: np.ndarray,
+    out: np.ndarray,
+    fill: bool,
+) -> None:  # pragma: no cover - compiled
+    """Visit every (cell, segment) pair with the segment within ``reach`` of the cell centre:
+    count it in ``counts[cell]`` or, with ``fill``, write the segment at ``out[counts[cell]]``
+    and advance ``counts[cell]``.
+
+    The test is ``sensor.segment_point_distances(...) <= reach`` operation for operation,
+    over the same bounding box of cells; only cells of a column that cannot be within reach
+    (farther than ``reach`` plus one cell from the segment's stretch across the column) are
+    skipped, so that a long segment costs its length, not its bounding box.
+    """
+    margin = reach + cell
+    for k in range(segments.shape[0]):
+        x0 = segments[k, 0]
+        y0 = segments[k, 1]
+        x1 = segments[k, 2]
+        y1 = segments[k, 3]
+        i0 = max(0, math.floor((min(x0, x1) - reach) / cell - 0.5))
+        i1 = min(nx - 1, math.ceil((max(x0, x1) + reach) / cell - 0.5))
+        j0 = max(0, math.floor((min(y0, y1) - reach) / cell - 0.5))
+        j1 = min(ny - 1, math.ceil((max(y0, y1) + reach) / cell - 0.5))
+        ex = x1 - x0
+        ey = y1 - y0
+        ee = ex * ex + ey * ey
+        safe = ee if ee > 0.0 else 1.0
+        for i in range(i0, i1 + 1):
+            cx = (i + 0.5) * cell
+            # The stretch t in [lo, hi] of the segment within `margin` of the column in x.
+            lo, hi = 0.0, 1.0
+            if ex != 0.0:
+                ta = (cx - margin - x0) / ex
+                tb = (cx + margin - x0) / ex
+                lo = max(lo, min(ta, tb))
+                hi = min(hi, max(ta, tb))
+                if lo > hi:
+                    continue
+            elif abs(x0 - cx) > margin:
+                continue
+            ya = y0 + lo * ey
+            yb = y0 + hi * ey
+            ja = max(j0, math.floor((min(ya, yb) - margin) / cell - 0.5))
+            jb = min(j1, math.ceil((max(ya, yb) + margin) / cell - 0.5))
+            wx = cx - x0
+            for j in range(ja, jb + 1):
+                wy = (j + 0.5) * cell - y0
+                u = (wx * ex + wy * ey) / safe
+                u = min(max(u, 0.0), 1.0)
+                dx = wx - u * ex
+                dy = wy - u * ey
+                if math.sqrt(dx * dx + dy * dy) <= reach:
+                    c = i * ny + j
+                    if fill:
+                        out[counts[c]] = k
+                    counts[c] += 1
+
+
+@njit(cache=True)
+def bucket_segments(
+    segments: np.ndarray, cell: float, nx: int, ny: int, reach: float
+) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - compiled
+    """The bucket grid of ``segments`` ``(M, 4)``: ``(offsets, order)``.
+
+    Cell ``c = i * ny + j`` (centre ``((i + 0.5) cell, (j + 0.5) cell)``) holds the segments
+    ``order[offsets[c]:offsets[c + 1]]``, ascending: those within ``reach`` of its centre.
+    """
+    counts = np.zeros(nx * ny, dtype=np.int64)
+    none = np.zeros(0, dtype=np.int64)
+    _bucket_pass(segments, cell, nx, ny, reach, counts, none, False)
+    offsets = np.zeros(nx * ny + 1, dtype=np.int64)
+    offsets[1:] = np.cumsum(counts)
+    out = np.empty(offsets[-1], dtype=np.int64)
+    counts[:] = offsets[:-1]  # now each cell's next free slot
+    _bucket_pass(segments, cell, nx, ny, reach, counts, out, True)
+    return offsets, out

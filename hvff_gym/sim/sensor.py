@@ -24,9 +24,6 @@ from hvff_gym.workspace import Workspace
 
 FloatArray = np.ndarray
 
-_BUCKET_CHUNK_CELLS = 1 << 16
-"""Cells examined at once while bucketing one segment (bounds the scratch memory)."""
-
 
 def workspace_segments(workspace: Workspace) -> FloatArray:
     """All static segments (walls first, then every obstacle edge) as ``(M, 4)`` rows.
@@ -84,35 +81,12 @@ class RayCaster:
     def _build_buckets(self) -> tuple[np.ndarray, FloatArray, FloatArray]:
         # A segment is a candidate for a cell if its distance to the cell centre is at most
         # range + half the cell diagonal: a conservative superset of what any origin in the
-        # cell can see.
-        cell, nx, ny = self.cell_m, self._nx, self._ny
-        reach = self.max_range_m + 0.5 * math.sqrt(2.0) * cell + 1e-9
-        cell_ids: list[np.ndarray] = []
-        segment_ids: list[np.ndarray] = []
-        for k, (x0, y0, x1, y1) in enumerate(self.segments):
-            # Cells whose centre (i + 0.5) * cell lies within reach of the segment's box.
-            i0 = max(0, math.floor((min(x0, x1) - reach) / cell - 0.5))
-            i1 = min(nx - 1, math.ceil((max(x0, x1) + reach) / cell - 0.5))
-            j0 = max(0, math.floor((min(y0, y1) - reach) / cell - 0.5))
-            j1 = min(ny - 1, math.ceil((max(y0, y1) + reach) / cell - 0.5))
-            # A long diagonal segment's box holds most of a large field: take it a slab of
-            # x-columns at a time, so that the scratch arrays stay small.
-            js = np.arange(j0, j1 + 1)
-            slab = max(1, _BUCKET_CHUNK_CELLS // js.size)
-            for a in range(i0, i1 + 1, slab):
-                grid_i, grid_j = np.meshgrid(np.arange(a, min(a + slab, i1 + 1)), js, indexing="ij")
-                ii, jj = grid_i.ravel(), grid_j.ravel()
-                centres = np.stack(((ii + 0.5) * cell, (jj + 0.5) * cell), axis=1)
-                near = segment_point_distances(self.segments[k], centres) <= reach
-                cell_ids.append(ii[near] * ny + jj[near])
-                segment_ids.append(np.full(int(near.sum()), k))
-        cells = np.concatenate(cell_ids) if cell_ids else np.zeros(0, dtype=np.int64)
-        segs = np.concatenate(segment_ids) if segment_ids else np.zeros(0, dtype=np.int64)
-        # By cell, then by segment index: each cell's candidates in the order of the rows.
-        order = np.lexsort((segs, cells))
-        cells, segs = cells[order], segs[order]
-        offsets = np.zeros(nx * ny + 1, dtype=np.int64)
-        np.cumsum(np.bincount(cells, minlength=nx * ny), out=offsets[1:])
+        # cell can see. Each cell's candidates are in the order of the rows. Compiled: in
+        # numpy, one segment at a time, 10,000 edges took 1.5 s.
+        reach = self.max_range_m + 0.5 * math.sqrt(2.0) * self.cell_m + 1e-9
+        offsets, segs = _kernels.bucket_segments(
+            self.segments, self.cell_m, self._nx, self._ny, reach
+        )
         return offsets, np.ascontiguousarray(self._p[segs]), np.ascontiguousarray(self._e[segs])
 
     def _candidates(self, x: float, y: float) -> tuple[FloatArray, FloatArray]:
@@ -168,7 +142,11 @@ class RayCaster:
 
 
 def segment_point_distances(segment: FloatArray, points: FloatArray) -> FloatArray:
-    """Euclidean distance from each of ``points`` ``(K, 2)`` to ``segment`` ``(4,)`` [m]."""
+    """Euclidean distance from each of ``points`` ``(K, 2)`` to ``segment`` ``(4,)`` [m].
+
+    The plain numpy form of the test that builds the bucket grid (the compiled
+    ``_kernels.bucket_segments``); the tests hold the kernel to it.
+    """
     p = segment[0:2]
     e = segment[2:4] - p
     w = points - p

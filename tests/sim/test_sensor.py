@@ -9,7 +9,12 @@ import pytest
 
 import hvff_gym
 from hvff_gym.sim.config import RangeSensorConfig
-from hvff_gym.sim.sensor import apply_noise
+from hvff_gym.sim.sensor import (
+    RayCaster,
+    apply_noise,
+    segment_point_distances,
+    workspace_segments,
+)
 from hvff_gym.sim.world import World
 
 
@@ -157,8 +162,6 @@ def _large_field(size_m: float) -> hvff_gym.Workspace:
 def test_ray_caster_memory_scales_with_the_segments_not_the_field() -> None:
     import tracemalloc
 
-    from hvff_gym.sim.sensor import RayCaster, workspace_segments
-
     ws = _large_field(1000.0)  # the loader's largest field, a million 1 m cells
     tracemalloc.start()
     try:
@@ -195,3 +198,58 @@ def test_fast_caster_matches_pymunk_on_a_large_field() -> None:
             np.testing.assert_allclose(fast, world.reference_ranges(), rtol=0, atol=1e-6)
             hits += int((fast < world.sensor.max_range_m).sum())
     assert hits > 50
+
+
+def _reference_buckets(caster: RayCaster) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The bucket grid written plainly in numpy, one segment and its bounding box of cells at
+    a time (the implementation before the compiled one)."""
+    cell, nx, ny = caster.cell_m, caster._nx, caster._ny
+    reach = caster.max_range_m + 0.5 * math.sqrt(2.0) * cell + 1e-9
+    cells, segs = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]
+    for k, (x0, y0, x1, y1) in enumerate(caster.segments):
+        i0 = max(0, math.floor((min(x0, x1) - reach) / cell - 0.5))
+        i1 = min(nx - 1, math.ceil((max(x0, x1) + reach) / cell - 0.5))
+        j0 = max(0, math.floor((min(y0, y1) - reach) / cell - 0.5))
+        j1 = min(ny - 1, math.ceil((max(y0, y1) + reach) / cell - 0.5))
+        ii, jj = (g.ravel() for g in np.meshgrid(np.arange(i0, i1 + 1), np.arange(j0, j1 + 1)))
+        centres = np.stack(((ii + 0.5) * cell, (jj + 0.5) * cell), axis=1)
+        near = segment_point_distances(caster.segments[k], centres) <= reach
+        cells.append(ii[near] * ny + jj[near])
+        segs.append(np.full(int(near.sum()), k, dtype=np.int64))
+    cell_ids, seg_ids = np.concatenate(cells), np.concatenate(segs)
+    order = np.lexsort((seg_ids, cell_ids))
+    offsets = np.zeros(nx * ny + 1, dtype=np.int64)
+    np.cumsum(np.bincount(cell_ids[order], minlength=nx * ny), out=offsets[1:])
+    return offsets, caster._p[seg_ids[order]], caster._e[seg_ids[order]]
+
+
+def _random_segments(rng: np.random.Generator, size_m: tuple[float, float]) -> np.ndarray:
+    w, h = size_m
+    segs = rng.uniform(0.0, 1.0, (150, 4)) * np.array([w, h, w, h])
+    lattice = rng.integers(0, 2 * int(min(w, h)), (50, 4)) / 2.0  # ties on the cell grid
+    segs = np.concatenate([segs, lattice])
+    segs[::7, 2] = segs[::7, 0]  # vertical
+    segs[::11, 3] = segs[::11, 1]  # horizontal
+    segs[::13, 2:] = segs[::13, :2] + 1e-9  # nearly a point
+    return segs
+
+
+@pytest.mark.parametrize("max_range_m", [0.3, 4.0, 7.77])
+def test_compiled_buckets_equal_the_plain_numpy_grid_bitwise(max_range_m: float) -> None:
+
+    cases = [
+        (workspace_segments(hvff_gym.load_workspace(n)), hvff_gym.load_workspace(n).size_m)
+        for n in hvff_gym.shipped_workspace_names()
+    ]
+    rng = np.random.default_rng(int(max_range_m * 100))
+    cases += [(_random_segments(rng, size), size) for size in ((16.0, 16.0), (37.5, 9.0))]
+    cases.append((workspace_segments(_large_field(200.0)), (200.0, 200.0)))
+    for segments, size in cases:
+        caster = RayCaster(segments, size, max_range_m)
+        for got, want in zip(
+            (caster._offsets, caster._cell_p, caster._cell_e),
+            _reference_buckets(caster),
+            strict=True,
+        ):
+            assert got.dtype == want.dtype and got.shape == want.shape
+            np.testing.assert_array_equal(got, want)
