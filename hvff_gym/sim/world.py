@@ -31,12 +31,8 @@ import shapely
 
 from hvff_gym.sim._native import install_contact_flag
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
-from hvff_gym.sim.sensor import (
-    RayCaster,
-    apply_noise,
-    pymunk_ranges,
-    workspace_segments,
-)
+from hvff_gym.sim.sensor import apply_noise, pymunk_ranges
+from hvff_gym.sim.static import prepared_solid, static_geometry
 from hvff_gym.workspace import Workspace
 
 ROBOT_COLLISION_TYPE = 1
@@ -99,14 +95,6 @@ def physics_substeps(drive: DriveConfig, radius_m: float) -> tuple[int, float]:
     return needed, drive.control_dt_s / needed
 
 
-def _solid_of(workspace: Workspace) -> Any:
-    """Every obstacle's polygon in one prepared shapely geometry, for point-in-obstacle tests
-    (prepared geometries do not pickle: rebuilt on unpickling)."""
-    solid = shapely.union_all([o.polygon for o in workspace.obstacles])
-    shapely.prepare(solid)
-    return solid
-
-
 class World:
     """A workspace simulated in pymunk, with one robot and its range sensor.
 
@@ -116,7 +104,11 @@ class World:
         sensor: Range sensor geometry and noise.
 
     The ``Space`` is rebuilt by every :meth:`reset`, so an episode never depends on the one
-    before it. Pickling stores the robot's state and rebuilds the space.
+    before it; what is pure geometry is not: the segments, the sensor's buckets and the
+    obstacles' union come from :func:`~hvff_gym.sim.static.static_geometry` (built once per
+    workspace, shared by every world on it), and the static pymunk shapes are made once per
+    world and moved into each new space. Pickling stores the robot's state and rebuilds the
+    space.
     """
 
     def __init__(
@@ -132,9 +124,11 @@ class World:
         self.wheel_base_m = workspace.robot_diameter_m
         self.substeps, self.substep_dt_s = physics_substeps(self.drive, self.radius_m)
         """Physics substeps per control step, and their length [s] (see the module notes)."""
-        self.segments = workspace_segments(workspace)
-        self.caster = RayCaster(self.segments, workspace.size_m, self.sensor.max_range_m)
-        self._solid = _solid_of(workspace)
+        self._geometry = static_geometry(workspace, self.sensor.max_range_m)
+        self.segments = self._geometry.segments
+        self.caster = self._geometry.caster
+        self._solid = prepared_solid(self._geometry)
+        self._static: list[Any] | None = None
         self._ray_angles = self.sensor.ray_angles_rad
         self.contact_flag = np.zeros(1, dtype=np.uint8)
         """``contact_flag[0]`` is set to 1 by every robot-wall contact (a compiled pymunk
@@ -148,23 +142,36 @@ class World:
 
     # ------------------------------------------------------------------ construction
 
-    def _build_space(self) -> None:
-        space = pymunk.Space()
-        space.iterations = 20
-        # Defaults are tuned for pixels; in metres they would allow 0.1 m of overlap.
-        space.collision_slop = 0.001
-        static = space.static_body
-        # Rebuilt at every reset, so built lean: the property setters called directly skip
-        # pymunk's per-attribute hook (a third of the reset time), and one add() call.
+    def _static_shapes(self) -> list[Any]:
+        """The static body and its segment shapes, made once per world: ``[body, *shapes]``.
+
+        Built lean: the property setters called directly skip pymunk's per-attribute hook.
+        """
+        static = pymunk.Body(body_type=pymunk.Body.STATIC)
         static_filter = pymunk.ShapeFilter(categories=STATIC_CATEGORY)
-        segments = []
-        for x0, y0, x1, y1 in self.segments:
+        shapes: list[Any] = [static]
+        for x0, y0, x1, y1 in self.segments.tolist():
             seg = pymunk.Segment(static, (x0, y0), (x1, y1), 0.0)
             _SET_COLLISION_TYPE(seg, STATIC_COLLISION_TYPE)
             _SET_FILTER(seg, static_filter)
             _SET_FRICTION(seg, 0.3)
-            segments.append(seg)
-        space.add(*segments)
+            shapes.append(seg)
+        return shapes
+
+    def _build_space(self) -> None:
+        # A new space at every reset, but the same static shapes: they leave the old space
+        # (a shape lives in one space at a time) and enter the new one in the same order, so
+        # chipmunk numbers and indexes them as it did fresh ones.
+        old = self.__dict__.get("space")
+        if self._static is None:
+            self._static = self._static_shapes()
+        elif old is not None:
+            old.remove(*self._static[1:], self._static[0])
+        space = pymunk.Space()
+        space.iterations = 20
+        # Defaults are tuned for pixels; in metres they would allow 0.1 m of overlap.
+        space.collision_slop = 0.001
+        space.add(*self._static)
         mass = self.drive.robot_mass_kg
         body = pymunk.Body(mass, pymunk.moment_for_circle(mass, 0.0, self.radius_m))
         shape = pymunk.Circle(body, self.radius_m)
@@ -317,7 +324,7 @@ class World:
         state = {
             k: v
             for k, v in self.__dict__.items()
-            if k not in ("space", "body", "shape", "control", "_solid")
+            if k not in ("space", "body", "shape", "control", "_solid", "_static")
         }
         state["_bodies"] = (
             (tuple(body.position), body.angle, tuple(body.velocity), body.angular_velocity),
@@ -333,7 +340,8 @@ class World:
     def __setstate__(self, state: dict[str, Any]) -> None:
         bodies = state.pop("_bodies")
         self.__dict__.update(state)
-        self._solid = _solid_of(self.workspace)
+        self._solid = prepared_solid(self._geometry)
+        self._static = None
         self._build_space()
         for b, (pos, angle, vel, omega) in zip((self.body, self.control), bodies, strict=True):
             b.position = pos
