@@ -46,6 +46,19 @@ a 1,000 x 1,000 m field builds in about 0.1-0.3 s (the sensor's bucket grid grow
 obstacles, one integer per empty 1 m cell); only grid searches over the whole field (the
 geodesic progress reward, the grid policies) grow with its area."""
 
+MAX_TOTAL_VERTICES = 10_000
+"""Most vertices all obstacles may have together. Build and reset costs grow with them, and
+the reset's faster than their number: pymunk indexes every edge anew in the ``Space`` each
+reset rebuilds. At the limit an env is made in about 0.5 s and reset in about 0.25 s of CPU
+time (``python benchmarks/perf_build.py``; 100,000 vertices took over 30 s). The largest
+shipped or generated workspace has 72."""
+
+MAX_TOTAL_EDGE_LENGTH_M = 100_000.0
+"""Longest the obstacles' edges may be together [m] (100 km). The range sensor's bucket grid
+holds each edge once for every 1 m cell within range of it, so its size grows with this
+length whatever the vertices: a 2,000-vertex star across a 1,000 m field (970 km of edges)
+needs 0.3 GB; at the limit it needs about 60 MB. The largest shipped workspace has 139 m."""
+
 
 class WorkspaceError(ValueError):
     """A workspace file or object is invalid.

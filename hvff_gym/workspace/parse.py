@@ -21,6 +21,8 @@ from hvff_gym.workspace.model import (
     MAX_FIELD_SIZE_M,
     MAX_HEADING_DEG,
     MAX_ROBOT_DIAMETER_M,
+    MAX_TOTAL_EDGE_LENGTH_M,
+    MAX_TOTAL_VERTICES,
     MIN_ROBOT_DIAMETER_M,
     GoalPoint,
     Obstacle,
@@ -214,9 +216,11 @@ def parse_workspace(data: Any, src: str) -> Workspace:
             raw_obstacles,
             'write a list of {"vertices": [...]} objects (it may be empty)',
         )
+    _check_vertex_total(raw_obstacles, src)
     obstacles = tuple(
         _obstacle(o, src, f"obstacles[{i}]", width, height) for i, o in enumerate(raw_obstacles)
     )
+    _check_edge_length(obstacles, src)
 
     for label, x, y in (("start", start.x, start.y), ("goal", goal.x, goal.y)):
         _check_free_point(src, label, x, y, radius, width, height, obstacles)
@@ -234,6 +238,54 @@ def parse_workspace(data: Any, src: str) -> Workspace:
         obstacles=obstacles,
         source=src,
     )
+
+
+def _check_vertex_total(raw_obstacles: Any, src: str) -> None:
+    """Refuse more than ``MAX_TOTAL_VERTICES`` vertices in all, before any is validated (a
+    file of a million vertices takes seconds to validate)."""
+    counts = [
+        len(o["vertices"])
+        if isinstance(o, Mapping) and isinstance(o.get("vertices"), (list, tuple))
+        else 0
+        for o in raw_obstacles
+    ]
+    total = sum(counts)
+    if total <= MAX_TOTAL_VERTICES:
+        return
+    running = 0
+    for i, count in enumerate(counts):  # name the obstacle that passes the limit
+        running += count
+        if running > MAX_TOTAL_VERTICES:
+            raise WorkspaceError(
+                src,
+                f"obstacles[{i}].vertices",
+                f"the obstacles have {total:,} vertices in all, more than the "
+                f"{MAX_TOTAL_VERTICES:,} allowed; the count passes the limit at this obstacle",
+                total,
+                "simplify the polygons (e.g. shapely's simplify() with a tolerance of a few "
+                "cm) or split the scene into several workspaces",
+            )
+
+
+def _check_edge_length(obstacles: tuple[Obstacle, ...], src: str) -> None:
+    """Refuse obstacle edges longer than ``MAX_TOTAL_EDGE_LENGTH_M`` together."""
+    running = 0.0
+    for i, o in enumerate(obstacles):
+        v = o.vertices
+        running += sum(math.dist(v[k - 1], v[k]) for k in range(len(v)))
+        if running > MAX_TOTAL_EDGE_LENGTH_M:
+            total = running + sum(
+                math.dist(a, b) for later in obstacles[i + 1 :] for a, b in later.edges()
+            )
+            raise WorkspaceError(
+                src,
+                f"obstacles[{i}]",
+                f"the obstacles' edges are {total:,.0f} m long together, more than the "
+                f"{MAX_TOTAL_EDGE_LENGTH_M:,.0f} m allowed; the sum passes the limit at this "
+                "obstacle",
+                round(total),
+                "use fewer or shorter obstacles (the range sensor indexes every metre of edge)",
+            )
 
 
 def _obstacle(value: Any, src: str, path: str, width: float, height: float) -> Obstacle:

@@ -1,0 +1,113 @@
+"""The format's hostile-input limits: total vertices and edges."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pytest
+
+import hvff_gym.workspace.parse as parse
+from hvff_gym.workspace import (
+    FORMAT_TAG,
+    MAX_TOTAL_EDGE_LENGTH_M,
+    MAX_TOTAL_VERTICES,
+    Workspace,
+    WorkspaceError,
+)
+
+
+def room(**changes: Any) -> dict[str, Any]:
+    """A valid 16 m room with one square obstacle, with ``changes`` to its top-level keys."""
+    return {
+        "format": FORMAT_TAG,
+        "name": "Room",
+        "size_m": [16.0, 16.0],
+        "start": {"x": 1.0, "y": 1.0, "heading_deg": 0.0},
+        "goal": {"x": 15.0, "y": 15.0},
+        "obstacles": [{"vertices": [[5.0, 5.0], [7.0, 5.0], [7.0, 7.0], [5.0, 7.0]]}],
+        **changes,
+    }
+
+
+def error_of(data: Any) -> WorkspaceError:
+    with pytest.raises(WorkspaceError) as info:
+        Workspace.from_dict(data, source="room.json")
+    return info.value
+
+
+# ------------------------------------------------------------------ total vertices
+
+
+def ring(n: int, cx: float = 8.0, cy: float = 8.0, r: float = 3.0) -> list[list[float]]:
+    return [
+        [cx + r * math.cos(2 * math.pi * k / n), cy + r * math.sin(2 * math.pi * k / n)]
+        for k in range(n)
+    ]
+
+
+def test_the_vertex_limit_admits_exactly_its_count() -> None:
+    ws = Workspace.from_dict(room(obstacles=[{"vertices": ring(MAX_TOTAL_VERTICES)}]))
+    assert sum(len(o.vertices) for o in ws.obstacles) == MAX_TOTAL_VERTICES
+
+
+def test_one_vertex_over_the_limit_is_refused_before_any_is_checked() -> None:
+    # Before: 100,000 vertices loaded, and gym.make + reset then ran for over 30 s.
+    half = MAX_TOTAL_VERTICES // 2
+    garbage = [["not", "a point"]] * 5  # never validated: the count comes first
+    obstacles = [
+        {"vertices": ring(half, 4.0, 4.0, 1.5)},
+        {"vertices": ring(MAX_TOTAL_VERTICES - half, 12.0, 12.0, 1.5)},
+        {"vertices": [[1.0, 15.0], *garbage]},
+        {"vertices": ring(3, 12.0, 4.0, 1.0)},
+    ]
+    err = error_of(room(obstacles=obstacles))
+    total = MAX_TOTAL_VERTICES + 6 + 3
+    assert err.field_path == "obstacles[2].vertices"
+    assert err.value == total
+    assert err.problem == (
+        f"the obstacles have {total:,} vertices in all, more than the "
+        f"{MAX_TOTAL_VERTICES:,} allowed; the count passes the limit at this obstacle"
+    )
+    assert "simplify" in err.fix
+
+
+def test_malformed_obstacles_are_not_counted_but_reported_by_their_own_check(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(parse, "MAX_TOTAL_VERTICES", 5)
+    err = error_of(room(obstacles=[{"vertices": "square"}, {"vertices": ring(4)}]))
+    assert err.field_path == "obstacles[0].vertices"
+    assert err.problem.startswith("expected a list of points")
+
+
+# ------------------------------------------------------------------ total edge length
+
+
+def bars(count: int) -> dict[str, Any]:
+    """``count`` thin 980 m bars across a 1,000 m field: 1,961 m of edges each."""
+    obstacles = [
+        {"vertices": [[10.0, y], [990.0, y], [990.0, y + 0.5], [10.0, y + 0.5]]}
+        for y in (100.0 + 2.0 * i for i in range(count))
+    ]
+    return room(
+        size_m=[1000.0, 1000.0],
+        goal={"x": 900.0, "y": 900.0},
+        obstacles=obstacles,
+    )
+
+
+def test_edges_longer_than_the_limit_together_are_refused() -> None:
+    # Before: 2,000 vertices across a 1,000 m field built the sensor's grid for 14 s in 0.8 GB.
+    per_bar = 2 * 980.0 + 2 * 0.5
+    over = math.floor(MAX_TOTAL_EDGE_LENGTH_M / per_bar) + 1
+    err = error_of(bars(over + 2))
+    assert err.field_path == f"obstacles[{over - 1}]"
+    total = (over + 2) * per_bar
+    assert err.value == round(total)
+    assert err.problem == (
+        f"the obstacles' edges are {total:,.0f} m long together, more than the "
+        f"{MAX_TOTAL_EDGE_LENGTH_M:,.0f} m allowed; the sum passes the limit at this obstacle"
+    )
+    ws = Workspace.from_dict(bars(over - 1))  # just under: accepted
+    assert len(ws.obstacles) == over - 1
