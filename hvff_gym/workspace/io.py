@@ -11,13 +11,36 @@ from __future__ import annotations
 
 import difflib
 import os
+import stat
 from importlib import resources
 from pathlib import Path
 
-from hvff_gym.workspace.model import Workspace, WorkspaceError
+from hvff_gym.workspace.model import MAX_TOTAL_VERTICES, Workspace, WorkspaceError
 from hvff_gym.workspace.parse import parse_workspace
 
-__all__ = ["load_workspace", "parse_workspace", "shipped_workspace_names"]
+__all__ = ["MAX_FILE_BYTES", "load_workspace", "parse_workspace", "shipped_workspace_names"]
+
+MAX_FILE_BYTES = 4 * 1024 * 1024
+"""Largest workspace file :func:`load_workspace` reads [bytes] (4 MiB). A workspace at the
+format's limits is far smaller (``MAX_TOTAL_VERTICES`` vertices as ``Workspace.to_json()``
+writes them, indented, take under 1 MB); the cap stops a wrong path (a disk image, a log)
+from filling the memory before the parser can say what is wrong."""
+
+_OPEN_FLAGS = (
+    os.O_RDONLY
+    # Opening a FIFO for reading blocks until a writer comes; non-blocking, the open returns
+    # at once and fstat refuses it. A regular file reads as ever.
+    | getattr(os, "O_NONBLOCK", 0)
+    | getattr(os, "O_BINARY", 0)
+    | getattr(os, "O_CLOEXEC", 0)
+)
+
+_KINDS = (
+    (stat.S_ISFIFO, "a FIFO (named pipe)"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+)
 
 _DATA_PACKAGE = "hvff_gym.workspace"
 _DATA_DIR = "data"
@@ -82,24 +105,7 @@ def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
             + ", ".join(shipped)
             + ") or a path to a .json file",
         )
-    if path.is_dir():
-        raise WorkspaceError(
-            str(path),
-            "<file>",
-            "is a directory, not a workspace file",
-            text_name,
-            "give the path of a .json file inside it",
-        )
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise WorkspaceError(
-            str(path),
-            "<file>",
-            f"cannot read file: {exc.strerror or exc}",
-            text_name,
-            "check that the file exists and is readable",
-        ) from None
+    raw = _read_file(path, text_name)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -111,6 +117,81 @@ def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
             "save the file as UTF-8",
         ) from None
     return Workspace.from_json(text, source=str(path))
+
+
+def _read_file(path: Path, text_name: str) -> bytes:
+    """The bytes of the regular file ``path``, at most :data:`MAX_FILE_BYTES` of them.
+
+    The file is opened once and judged by ``fstat`` on the open descriptor, so what is read
+    is what was checked (no check-then-open race); a FIFO or a device is refused unread.
+
+    Raises:
+        WorkspaceError: for a directory, a file that is not regular, one too large, or one
+            that cannot be opened or read.
+    """
+    source = str(path)
+    try:
+        fd = os.open(path, _OPEN_FLAGS)
+    except OSError as exc:
+        if path.is_dir():  # Windows cannot open a directory
+            raise _directory_error(source, text_name) from None
+        raise _unreadable(source, text_name, exc) from None
+    try:
+        mode = os.fstat(fd)
+        if stat.S_ISDIR(mode.st_mode):
+            raise _directory_error(source, text_name)
+        if not stat.S_ISREG(mode.st_mode):
+            kind = next((k for test, k in _KINDS if test(mode.st_mode)), "a special file")
+            raise WorkspaceError(
+                source,
+                "<file>",
+                f"is {kind}, not a regular file",
+                text_name,
+                "write the workspace to a .json file and give that file's path",
+            )
+        if mode.st_size > MAX_FILE_BYTES:
+            raise _too_large(source, text_name, f"file has {mode.st_size:,} bytes")
+        try:
+            with open(fd, "rb", closefd=False) as f:
+                raw = f.read(MAX_FILE_BYTES + 1)
+        except OSError as exc:
+            raise _unreadable(source, text_name, exc) from None
+        if len(raw) > MAX_FILE_BYTES:  # it grew after fstat
+            raise _too_large(source, text_name, "file grew while read")
+    finally:
+        os.close(fd)
+    return raw
+
+
+def _directory_error(source: str, text_name: str) -> WorkspaceError:
+    return WorkspaceError(
+        source,
+        "<file>",
+        "is a directory, not a workspace file",
+        text_name,
+        "give the path of a .json file inside it",
+    )
+
+
+def _unreadable(source: str, text_name: str, exc: OSError) -> WorkspaceError:
+    return WorkspaceError(
+        source,
+        "<file>",
+        f"cannot read file: {exc.strerror or exc}",
+        text_name,
+        "check that the file exists and is readable",
+    )
+
+
+def _too_large(source: str, text_name: str, what: str) -> WorkspaceError:
+    return WorkspaceError(
+        source,
+        "<file>",
+        f"{what}, more than the {MAX_FILE_BYTES:,} bytes a workspace file may have",
+        text_name,
+        f"check the path: a workspace at the format's limits ({MAX_TOTAL_VERTICES:,} "
+        "vertices) takes under 1 MB",
+    )
 
 
 def _did_you_mean(name: str, choices: list[str]) -> str:
