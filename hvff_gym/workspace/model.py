@@ -258,10 +258,14 @@ class Workspace:
         """Parse and validate JSON text.
 
         Raises:
-            WorkspaceError: if the text is not JSON or not a valid workspace.
+            WorkspaceError: if the text is not JSON (an object repeating a key included) or
+                not a valid workspace.
         """
+        from hvff_gym.workspace.parse import UniqueKeys
+
+        unique_keys = UniqueKeys()
         try:
-            data = json.loads(text)
+            data = json.loads(text, object_pairs_hook=unique_keys)
         except json.JSONDecodeError as exc:
             lines = exc.doc.splitlines() or [""]
             line = lines[min(exc.lineno, len(lines)) - 1]
@@ -289,6 +293,7 @@ class Workspace:
                 text[:60],
                 "write plain numbers of a sensible size",
             ) from None
+        unique_keys.check(data, source)
         return cls.from_dict(data, source)
 
     def scene(self, known_only: bool = False) -> Scene:

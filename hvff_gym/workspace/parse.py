@@ -35,6 +35,67 @@ _TOP_KEYS_REQUIRED = ("format", "name", "size_m", "start", "goal", "obstacles")
 _TOP_KEYS_OPTIONAL = ("description", "robot_diameter_m")
 
 
+class UniqueKeys:
+    """A ``json.loads`` ``object_pairs_hook`` that notes every object repeating a key.
+
+    JSON leaves a repeated key undefined (RFC 8259); Python keeps the last value, other
+    readers the first, so a file with one means different things to different tools.
+    ``json.loads(text, object_pairs_hook=hook)`` then ``hook.check(data, src)``.
+    """
+
+    def __init__(self) -> None:
+        self._repeats: list[tuple[dict[str, Any], str]] = []
+
+    def __call__(self, pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        obj = dict(pairs)
+        if len(obj) != len(pairs):
+            seen: set[str] = set()
+            for key, _ in pairs:
+                if key in seen:
+                    self._repeats.append((obj, key))
+                    break
+                seen.add(key)
+        return obj
+
+    def check(self, data: Any, src: str) -> None:
+        """Raise for the first object of ``data`` (the parsed document) with a repeated key.
+
+        Raises:
+            WorkspaceError: naming ``src``, the key's path and the key.
+        """
+        if not self._repeats:
+            return
+        paths = _object_paths(data)
+        # An object can be lost to a repeat of its own key one level up: report one that
+        # is in the document (the outermost always is).
+        for obj, key in self._repeats:
+            where = paths.get(id(obj))
+            if where is None:
+                continue
+            raise WorkspaceError(
+                src,
+                f"{where}.{key}" if where else key,
+                f"key {key!r} appears more than once in {where or 'the top level'}",
+                key,
+                f"keep one {key!r} (JSON leaves a repeated key undefined: Python takes the "
+                "last, other readers the first)",
+            )
+
+
+def _object_paths(data: Any) -> dict[int, str]:
+    """The field path of every object (dict) in ``data``, by ``id``."""
+    paths: dict[int, str] = {}
+    stack: list[tuple[Any, str]] = [(data, "")]
+    while stack:
+        value, path = stack.pop()
+        if isinstance(value, dict):
+            paths[id(value)] = path
+            stack.extend((v, f"{path}.{k}" if path else str(k)) for k, v in value.items())
+        elif isinstance(value, list):
+            stack.extend((v, f"{path}[{i}]") for i, v in enumerate(value))
+    return paths
+
+
 def _type_name(value: Any) -> str:
     return type(value).__name__
 

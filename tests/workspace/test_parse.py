@@ -1,7 +1,8 @@
-"""The format's hostile-input limits: total vertices and edges."""
+"""The format's hostile-input limits: repeated JSON keys, total vertices and edges."""
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any
 
@@ -30,10 +31,52 @@ def room(**changes: Any) -> dict[str, Any]:
     }
 
 
-def error_of(data: Any) -> WorkspaceError:
+def error_of(data: Any, text: str | None = None) -> WorkspaceError:
     with pytest.raises(WorkspaceError) as info:
-        Workspace.from_dict(data, source="room.json")
+        if text is not None:
+            Workspace.from_json(text, source="room.json")
+        else:
+            Workspace.from_dict(data, source="room.json")
     return info.value
+
+
+# ------------------------------------------------------------------ repeated keys
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "field", "where"),
+    [
+        ('"format": ', '"format": "hvff-workspace/0", "format": ', "format", "the top level"),
+        ('"x": 15.0', '"x": 3.0, "x": 15.0', "goal.x", "goal"),
+        ('"vertices"', '"known": false, "known": true, "vertices"', "obstacles[0].known", None),
+    ],
+    ids=["top-level", "nested", "in-an-obstacle"],
+)
+def test_a_repeated_key_is_refused_with_its_path(
+    old: str, new: str, field: str, where: str | None
+) -> None:
+    # Before: json.loads kept the last value and the file loaded.
+    text = json.dumps(room()).replace(old, new, 1)
+    assert text != json.dumps(room())
+    err = error_of(None, text)
+    key = field.rsplit(".", 1)[-1]
+    assert err.source == "room.json" and err.field_path == field and err.value == key
+    assert err.problem == f"key {key!r} appears more than once in {where or 'obstacles[0]'}"
+    assert err.fix.startswith(f"keep one {key!r}")
+
+
+def test_a_repeat_inside_an_object_its_parent_drops_names_the_parent() -> None:
+    # The first "start" (with its own repeat) is replaced by the second: the repeat that
+    # is still in the document is the top level's.
+    text = json.dumps(room()).replace(
+        '"start": ', '"start": {"x": 1, "x": 2, "y": 1, "heading_deg": 0}, "start": ', 1
+    )
+    assert error_of(None, text).field_path == "start"
+
+
+def test_equal_keys_in_different_objects_are_not_repeats() -> None:
+    text = json.dumps(room())  # "x" in start and in goal, "vertices" once per obstacle
+    assert Workspace.from_json(text).name == "Room"
 
 
 # ------------------------------------------------------------------ total vertices
