@@ -59,6 +59,11 @@ holds each edge once for every 1 m cell within range of it, so its size grows wi
 length whatever the vertices: a 2,000-vertex star across a 1,000 m field (970 km of edges)
 needs 0.3 GB; at the limit it needs about 60 MB. The largest shipped workspace has 139 m."""
 
+MAX_NAME_LENGTH = 64
+"""Longest accepted workspace ``name`` [characters]. The name becomes a file name
+(``figures/<name>.png``) and a part of the env id; generated names (``Procedural-<seed>``,
+``wall-corner-<seed>``) stay far below it for any 64-bit seed."""
+
 
 class WorkspaceError(ValueError):
     """A workspace file or object is invalid.

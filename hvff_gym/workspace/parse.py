@@ -20,6 +20,7 @@ from hvff_gym.workspace.model import (
     FORMAT_TAG,
     MAX_FIELD_SIZE_M,
     MAX_HEADING_DEG,
+    MAX_NAME_LENGTH,
     MAX_ROBOT_DIAMETER_M,
     MAX_TOTAL_EDGE_LENGTH_M,
     MAX_TOTAL_VERTICES,
@@ -33,6 +34,10 @@ from hvff_gym.workspace.model import (
 
 _TOP_KEYS_REQUIRED = ("format", "name", "size_m", "start", "goal", "obstacles")
 _TOP_KEYS_OPTIONAL = ("description", "robot_diameter_m")
+_WINDOWS_DEVICE_NAMES = frozenset(
+    ["CON", "PRN", "AUX", "NUL"] + [f"{d}{i}" for d in ("COM", "LPT") for i in range(1, 10)]
+)
+"""Names Windows reserves for devices, whatever the extension: ``NUL.png`` is no file."""
 
 
 class UniqueKeys:
@@ -163,6 +168,40 @@ def _mapping(
     return value
 
 
+def _name(name: Any, src: str) -> str:
+    # The name becomes an env id and a file name (the benchmark's figures/<name>.png).
+    if isinstance(name, str) and len(name) > MAX_NAME_LENGTH:
+        raise WorkspaceError(
+            src,
+            "name",
+            f"name is {len(name):,} characters long, more than the {MAX_NAME_LENGTH} allowed",
+            f"{name[:MAX_NAME_LENGTH]}...",
+            f"shorten it to at most {MAX_NAME_LENGTH} characters (the name becomes a file name "
+            "and an env id)",
+        )
+    if (
+        not isinstance(name, str)
+        or not name
+        or not all((c.isascii() and c.isalnum()) or c in "_-" for c in name)
+    ):
+        raise WorkspaceError(
+            src,
+            "name",
+            "name must be a non-empty string of ASCII letters, digits, '-' or '_'",
+            name,
+            'pick a name usable in an env id, e.g. "MyRoom"',
+        )
+    if name.upper() in _WINDOWS_DEVICE_NAMES:
+        raise WorkspaceError(
+            src,
+            "name",
+            "name is a device name on Windows, where no file can bear it",
+            name,
+            f'pick another name, e.g. "{name}Room"',
+        )
+    return name
+
+
 def _point(
     value: Any, src: str, path: str, what: str = "a point [x, y]", example: str = "[1.0, 2.5]"
 ) -> tuple[float, float]:
@@ -186,19 +225,7 @@ def parse_workspace(data: Any, src: str) -> Workspace:
             src, "format", "unsupported format tag", data["format"], f'set "format": "{FORMAT_TAG}"'
         )
     top = _mapping(data, src, "", _TOP_KEYS_REQUIRED, _TOP_KEYS_OPTIONAL)
-    name = top["name"]
-    if (
-        not isinstance(name, str)
-        or not name
-        or not all((c.isascii() and c.isalnum()) or c in "_-" for c in name)
-    ):
-        raise WorkspaceError(
-            src,
-            "name",
-            "name must be a non-empty string of ASCII letters, digits, '-' or '_'",
-            name,
-            'pick a name usable in an env id, e.g. "MyRoom"',
-        )
+    name = _name(top["name"], src)
     description = top.get("description", "")
     if not isinstance(description, str):
         raise WorkspaceError(

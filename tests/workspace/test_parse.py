@@ -1,4 +1,4 @@
-"""The format's hostile-input limits: repeated JSON keys, total vertices and edges."""
+"""The format's hostile-input limits: repeated JSON keys, names, total vertices and edges."""
 
 from __future__ import annotations
 
@@ -9,12 +9,17 @@ from typing import Any
 import pytest
 
 import hvff_gym.workspace.parse as parse
+from hvff_gym.bench.families import FAMILIES
+from hvff_gym.bench.registry import HIDDEN_SUFFIX
 from hvff_gym.workspace import (
     FORMAT_TAG,
+    MAX_NAME_LENGTH,
     MAX_TOTAL_EDGE_LENGTH_M,
     MAX_TOTAL_VERTICES,
     Workspace,
     WorkspaceError,
+    load_workspace,
+    shipped_workspace_names,
 )
 
 
@@ -77,6 +82,49 @@ def test_a_repeat_inside_an_object_its_parent_drops_names_the_parent() -> None:
 def test_equal_keys_in_different_objects_are_not_repeats() -> None:
     text = json.dumps(room())  # "x" in start and in goal, "vertices" once per obstacle
     assert Workspace.from_json(text).name == "Room"
+
+
+# ------------------------------------------------------------------ names
+
+
+def test_a_name_of_a_million_characters_is_refused_and_shown_short() -> None:
+    # Before: accepted (and a 256-character one broke the benchmark's figure file name).
+    err = error_of(room(name="x" * 1_000_000))
+    assert err.field_path == "name"
+    assert err.problem == (
+        f"name is 1,000,000 characters long, more than the {MAX_NAME_LENGTH} allowed"
+    )
+    assert err.value == "x" * MAX_NAME_LENGTH + "..."
+    assert len(str(err)) < 400
+    assert f"at most {MAX_NAME_LENGTH} characters" in err.fix
+
+
+def test_the_name_length_limit_is_inclusive() -> None:
+    assert Workspace.from_dict(room(name="n" * MAX_NAME_LENGTH)).name == "n" * MAX_NAME_LENGTH
+    err = error_of(room(name="n" * (MAX_NAME_LENGTH + 1)))
+    assert err.problem.startswith(f"name is {MAX_NAME_LENGTH + 1} characters long")
+
+
+@pytest.mark.parametrize("name", ["NUL", "con", "Aux", "COM1", "lpt9"])
+def test_windows_device_names_are_refused(name: str) -> None:
+    err = error_of(room(name=name))
+    assert err.field_path == "name" and err.value == name
+    assert "device name on Windows" in err.problem
+
+
+@pytest.mark.parametrize("name", ["CONSOLE", "NULL", "COM10", "LPT0", "con-1"])
+def test_names_that_only_start_like_a_device_are_accepted(name: str) -> None:
+    assert Workspace.from_dict(room(name=name)).name == name
+
+
+def test_every_shipped_and_generated_name_is_within_the_limit() -> None:
+    names = [load_workspace(n).name for n in shipped_workspace_names()]
+    # Family and procedural maps are named <family>-<seed>: the largest 64-bit seed, and the
+    # benchmark's hidden-map suffix on top (with_map_hidden renames, it does not parse).
+    names += [f"{f}-{2**64 - 1}" for f in FAMILIES] + [f"Procedural-{2**64 - 1}"]
+    for name in names:
+        assert Workspace.from_dict(room(name=name)).name == name
+    assert max(len(n) + len(HIDDEN_SUFFIX) for n in names) <= MAX_NAME_LENGTH
 
 
 # ------------------------------------------------------------------ total vertices
