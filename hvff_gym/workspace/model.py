@@ -46,6 +46,24 @@ a 1,000 x 1,000 m field builds in about 0.1-0.3 s (the sensor's bucket grid grow
 obstacles, one integer per empty 1 m cell); only grid searches over the whole field (the
 geodesic progress reward, the grid policies) grow with its area."""
 
+MAX_TOTAL_VERTICES = 10_000
+"""Most vertices all obstacles may have together. Build and reset costs grow with them, and
+the reset's faster than their number: pymunk indexes every edge anew in the ``Space`` each
+reset rebuilds. At the limit an env is made in about 0.5 s and reset in about 0.25 s of CPU
+time (``python benchmarks/perf_build.py``; 100,000 vertices took over 30 s). The largest
+shipped or generated workspace has 72."""
+
+MAX_TOTAL_EDGE_LENGTH_M = 100_000.0
+"""Longest the obstacles' edges may be together [m] (100 km). The range sensor's bucket grid
+holds each edge once for every 1 m cell within range of it, so its size grows with this
+length whatever the vertices: a 2,000-vertex star across a 1,000 m field (970 km of edges)
+needs 0.3 GB; at the limit it needs about 60 MB. The largest shipped workspace has 139 m."""
+
+MAX_NAME_LENGTH = 64
+"""Longest accepted workspace ``name`` [characters]. The name becomes a file name
+(``figures/<name>.png``) and a part of the env id; generated names (``Procedural-<seed>``,
+``wall-corner-<seed>``) stay far below it for any 64-bit seed."""
+
 
 class WorkspaceError(ValueError):
     """A workspace file or object is invalid.
@@ -245,10 +263,14 @@ class Workspace:
         """Parse and validate JSON text.
 
         Raises:
-            WorkspaceError: if the text is not JSON or not a valid workspace.
+            WorkspaceError: if the text is not JSON (an object repeating a key included) or
+                not a valid workspace.
         """
+        from hvff_gym.workspace.parse import UniqueKeys
+
+        unique_keys = UniqueKeys()
         try:
-            data = json.loads(text)
+            data = json.loads(text, object_pairs_hook=unique_keys)
         except json.JSONDecodeError as exc:
             lines = exc.doc.splitlines() or [""]
             line = lines[min(exc.lineno, len(lines)) - 1]
@@ -276,6 +298,7 @@ class Workspace:
                 text[:60],
                 "write plain numbers of a sensible size",
             ) from None
+        unique_keys.check(data, source)
         return cls.from_dict(data, source)
 
     def scene(self, known_only: bool = False) -> Scene:

@@ -20,7 +20,10 @@ from hvff_gym.workspace.model import (
     FORMAT_TAG,
     MAX_FIELD_SIZE_M,
     MAX_HEADING_DEG,
+    MAX_NAME_LENGTH,
     MAX_ROBOT_DIAMETER_M,
+    MAX_TOTAL_EDGE_LENGTH_M,
+    MAX_TOTAL_VERTICES,
     MIN_ROBOT_DIAMETER_M,
     GoalPoint,
     Obstacle,
@@ -31,6 +34,71 @@ from hvff_gym.workspace.model import (
 
 _TOP_KEYS_REQUIRED = ("format", "name", "size_m", "start", "goal", "obstacles")
 _TOP_KEYS_OPTIONAL = ("description", "robot_diameter_m")
+_WINDOWS_DEVICE_NAMES = frozenset(
+    ["CON", "PRN", "AUX", "NUL"] + [f"{d}{i}" for d in ("COM", "LPT") for i in range(1, 10)]
+)
+"""Names Windows reserves for devices, whatever the extension: ``NUL.png`` is no file."""
+
+
+class UniqueKeys:
+    """A ``json.loads`` ``object_pairs_hook`` that notes every object repeating a key.
+
+    JSON leaves a repeated key undefined (RFC 8259); Python keeps the last value, other
+    readers the first, so a file with one means different things to different tools.
+    ``json.loads(text, object_pairs_hook=hook)`` then ``hook.check(data, src)``.
+    """
+
+    def __init__(self) -> None:
+        self._repeats: list[tuple[dict[str, Any], str]] = []
+
+    def __call__(self, pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        obj = dict(pairs)
+        if len(obj) != len(pairs):
+            seen: set[str] = set()
+            for key, _ in pairs:
+                if key in seen:
+                    self._repeats.append((obj, key))
+                    break
+                seen.add(key)
+        return obj
+
+    def check(self, data: Any, src: str) -> None:
+        """Raise for the first object of ``data`` (the parsed document) with a repeated key.
+
+        Raises:
+            WorkspaceError: naming ``src``, the key's path and the key.
+        """
+        if not self._repeats:
+            return
+        paths = _object_paths(data)
+        # An object can be lost to a repeat of its own key one level up: report one that
+        # is in the document (the outermost always is).
+        for obj, key in self._repeats:
+            where = paths.get(id(obj))
+            if where is None:
+                continue
+            raise WorkspaceError(
+                src,
+                f"{where}.{key}" if where else key,
+                f"key {key!r} appears more than once in {where or 'the top level'}",
+                key,
+                f"keep one {key!r} (JSON leaves a repeated key undefined: Python takes the "
+                "last, other readers the first)",
+            )
+
+
+def _object_paths(data: Any) -> dict[int, str]:
+    """The field path of every object (dict) in ``data``, by ``id``."""
+    paths: dict[int, str] = {}
+    stack: list[tuple[Any, str]] = [(data, "")]
+    while stack:
+        value, path = stack.pop()
+        if isinstance(value, dict):
+            paths[id(value)] = path
+            stack.extend((v, f"{path}.{k}" if path else str(k)) for k, v in value.items())
+        elif isinstance(value, list):
+            stack.extend((v, f"{path}[{i}]") for i, v in enumerate(value))
+    return paths
 
 
 def _type_name(value: Any) -> str:
@@ -100,6 +168,40 @@ def _mapping(
     return value
 
 
+def _name(name: Any, src: str) -> str:
+    # The name becomes an env id and a file name (the benchmark's figures/<name>.png).
+    if isinstance(name, str) and len(name) > MAX_NAME_LENGTH:
+        raise WorkspaceError(
+            src,
+            "name",
+            f"name is {len(name):,} characters long, more than the {MAX_NAME_LENGTH} allowed",
+            f"{name[:MAX_NAME_LENGTH]}...",
+            f"shorten it to at most {MAX_NAME_LENGTH} characters (the name becomes a file name "
+            "and an env id)",
+        )
+    if (
+        not isinstance(name, str)
+        or not name
+        or not all((c.isascii() and c.isalnum()) or c in "_-" for c in name)
+    ):
+        raise WorkspaceError(
+            src,
+            "name",
+            "name must be a non-empty string of ASCII letters, digits, '-' or '_'",
+            name,
+            'pick a name usable in an env id, e.g. "MyRoom"',
+        )
+    if name.upper() in _WINDOWS_DEVICE_NAMES:
+        raise WorkspaceError(
+            src,
+            "name",
+            "name is a device name on Windows, where no file can bear it",
+            name,
+            f'pick another name, e.g. "{name}Room"',
+        )
+    return name
+
+
 def _point(
     value: Any, src: str, path: str, what: str = "a point [x, y]", example: str = "[1.0, 2.5]"
 ) -> tuple[float, float]:
@@ -123,19 +225,7 @@ def parse_workspace(data: Any, src: str) -> Workspace:
             src, "format", "unsupported format tag", data["format"], f'set "format": "{FORMAT_TAG}"'
         )
     top = _mapping(data, src, "", _TOP_KEYS_REQUIRED, _TOP_KEYS_OPTIONAL)
-    name = top["name"]
-    if (
-        not isinstance(name, str)
-        or not name
-        or not all((c.isascii() and c.isalnum()) or c in "_-" for c in name)
-    ):
-        raise WorkspaceError(
-            src,
-            "name",
-            "name must be a non-empty string of ASCII letters, digits, '-' or '_'",
-            name,
-            'pick a name usable in an env id, e.g. "MyRoom"',
-        )
+    name = _name(top["name"], src)
     description = top.get("description", "")
     if not isinstance(description, str):
         raise WorkspaceError(
@@ -214,9 +304,11 @@ def parse_workspace(data: Any, src: str) -> Workspace:
             raw_obstacles,
             'write a list of {"vertices": [...]} objects (it may be empty)',
         )
+    _check_vertex_total(raw_obstacles, src)
     obstacles = tuple(
         _obstacle(o, src, f"obstacles[{i}]", width, height) for i, o in enumerate(raw_obstacles)
     )
+    _check_edge_length(obstacles, src)
 
     for label, x, y in (("start", start.x, start.y), ("goal", goal.x, goal.y)):
         _check_free_point(src, label, x, y, radius, width, height, obstacles)
@@ -234,6 +326,54 @@ def parse_workspace(data: Any, src: str) -> Workspace:
         obstacles=obstacles,
         source=src,
     )
+
+
+def _check_vertex_total(raw_obstacles: Any, src: str) -> None:
+    """Refuse more than ``MAX_TOTAL_VERTICES`` vertices in all, before any is validated (a
+    file of a million vertices takes seconds to validate)."""
+    counts = [
+        len(o["vertices"])
+        if isinstance(o, Mapping) and isinstance(o.get("vertices"), (list, tuple))
+        else 0
+        for o in raw_obstacles
+    ]
+    total = sum(counts)
+    if total <= MAX_TOTAL_VERTICES:
+        return
+    running = 0
+    for i, count in enumerate(counts):  # name the obstacle that passes the limit
+        running += count
+        if running > MAX_TOTAL_VERTICES:
+            raise WorkspaceError(
+                src,
+                f"obstacles[{i}].vertices",
+                f"the obstacles have {total:,} vertices in all, more than the "
+                f"{MAX_TOTAL_VERTICES:,} allowed; the count passes the limit at this obstacle",
+                total,
+                "simplify the polygons (e.g. shapely's simplify() with a tolerance of a few "
+                "cm) or split the scene into several workspaces",
+            )
+
+
+def _check_edge_length(obstacles: tuple[Obstacle, ...], src: str) -> None:
+    """Refuse obstacle edges longer than ``MAX_TOTAL_EDGE_LENGTH_M`` together."""
+    running = 0.0
+    for i, o in enumerate(obstacles):
+        v = o.vertices
+        running += sum(math.dist(v[k - 1], v[k]) for k in range(len(v)))
+        if running > MAX_TOTAL_EDGE_LENGTH_M:
+            total = running + sum(
+                math.dist(a, b) for later in obstacles[i + 1 :] for a, b in later.edges()
+            )
+            raise WorkspaceError(
+                src,
+                f"obstacles[{i}]",
+                f"the obstacles' edges are {total:,.0f} m long together, more than the "
+                f"{MAX_TOTAL_EDGE_LENGTH_M:,.0f} m allowed; the sum passes the limit at this "
+                "obstacle",
+                round(total),
+                "use fewer or shorter obstacles (the range sensor indexes every metre of edge)",
+            )
 
 
 def _obstacle(value: Any, src: str, path: str, width: float, height: float) -> Obstacle:
