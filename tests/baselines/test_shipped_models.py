@@ -31,6 +31,7 @@ def test_shipped_models_are_the_table2_specialists_and_the_generalist() -> None:
             "README.md",
             "hyperparams.json",
             "model.zip",
+            "vecnormalize.json",
             "vecnormalize.pkl",
         ], folder
         card = (folder / "README.md").read_text()
