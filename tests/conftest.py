@@ -49,3 +49,21 @@ def _gymnasium_time_limit_unpatched() -> Iterator[None]:
                 delattr(module, "TimeLimit")
         else:
             setattr(module, "TimeLimit", value)  # noqa: B010 - the name is the point
+
+
+TRUST_MODELS_ENV = "HVFF_GYM_TRUST_MODELS"  # hvff_gym.policies.model_files.TRUST_MODELS_ENV
+
+
+@pytest.fixture(autouse=True)
+def _models_not_trusted(monkeypatch: pytest.MonkeyPatch) -> None:
+    """No test inherits ``HVFF_GYM_TRUST_MODELS`` from the shell, nor from an earlier test
+    (``hvff-bench --trust-models`` sets it in ``os.environ``; the undo removes it): a test
+    that loads a model it trained asks for :func:`trusted_models`."""
+    monkeypatch.setenv(TRUST_MODELS_ENV, "0")
+
+
+@pytest.fixture
+def trusted_models(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Accept model files that are not shipped (``HVFF_GYM_TRUST_MODELS=1``): for the tests
+    that load the models they trained."""
+    monkeypatch.setenv(TRUST_MODELS_ENV, "1")

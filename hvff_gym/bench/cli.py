@@ -2,7 +2,7 @@
 
     hvff-bench [--workspaces SPSet01,SPSet02,my_room.json] [--policies hvff,vff]
                [--trials 15] [--out results/] [--jobs N] [--seed S]
-               [--backend process|ray] [--address ADDR]
+               [--backend process|ray] [--address ADDR] [--trust-models]
     hvff-bench --procedural N [--difficulty D] [--families a,b,...] [--procedural-seed S]
 
 Defaults: the paper's Table 2 workspaces, every scripted policy, 15 trials, ``results/``,
@@ -56,6 +56,7 @@ from hvff_gym.bench.registry import (
 )
 from hvff_gym.envs import unwrap
 from hvff_gym.policies import SCRIPTED_POLICIES
+from hvff_gym.policies.model_files import TRUST_FLAG, TRUST_MODELS_ENV
 
 BACKENDS: tuple[str, ...] = ("process", "ray")
 """``--backend`` choices; the same as :data:`hvff_gym.bench.runner.BACKENDS` (not imported
@@ -244,6 +245,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="mark every obstacle unknown, so no policy has an a-priori map "
         "(the workspaces are renamed <name>-Hidden)",
     )
+    parser.add_argument(
+        TRUST_FLAG,
+        action="store_true",
+        help="load model files that are not shipped (ppo:PATH, a $HVFF_GYM_MODELS of other "
+        "models), which runs any code they hold; without it they are refused. Sets "
+        f"{TRUST_MODELS_ENV}=1 for this process and its workers",
+    )
     return parser
 
 
@@ -295,6 +303,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     _check_backend(parser, args)
+    if args.trust_models:  # the environment reaches the pool's and Ray's workers
+        os.environ[TRUST_MODELS_ENV] = "1"
     try:
         if args.procedural is not None:
             families = args.families or [f for f in FAMILIES if f != "mixed"]

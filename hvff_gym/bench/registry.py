@@ -12,6 +12,9 @@ take a shipped name (or ``<shipped>-Hidden``) for a different map. A policy is
   as HVFF does, through the ``observation.json`` beside its model); all read from
   :func:`models_dir` and need the ``rl`` extra (stable-baselines3);
 - ``ppo:path/to/model.zip``: a Stable-Baselines3 PPO model, acting deterministically;
+  loading a model that is not shipped runs code from it, so it needs ``--trust-models``
+  (:mod:`hvff_gym.policies.model_files`), as does a shipped policy read from a
+  ``$HVFF_GYM_MODELS`` whose files are not the shipped ones;
 - ``package.module:ClassName``: a third-party class with ``from_env(env)`` (or a constructor
   taking the env's ``known_map``) and ``reset(obs, info, *, seed=None)`` /
   ``act(obs, info)`` (:class:`hvff_gym.policies.base.Policy`); ``seed`` is the trial's.
@@ -45,6 +48,7 @@ from hvff_gym.policies.learned import (
     StudentPolicy,
     vecnormalize_beside,
 )
+from hvff_gym.policies.model_files import SHIPPED_MODELS_DIR, ModelFileError, check_file
 from hvff_gym.workspace import Workspace, WorkspaceError, load_workspace, shipped_workspace_names
 
 PPO_PREFIX = "ppo:"
@@ -245,7 +249,7 @@ def models_dir() -> Path:
     override = os.environ.get(MODELS_DIR_ENV)
     if override:
         return Path(override)
-    return REPO_ROOT / "baselines" / "models"
+    return SHIPPED_MODELS_DIR
 
 
 def shipped_model_path(policy: str, workspace_name: str | None = None) -> Path:
@@ -309,13 +313,45 @@ def missing_specialists(workspaces: list[WorkspaceSpec]) -> list[str]:
 
 
 def check_policy_workspaces(policies: list[str], workspaces: list[WorkspaceSpec]) -> None:
-    """Check that each ``ppo`` specialist exists for every workspace it will run on.
+    """Check that each ``ppo`` specialist exists for every workspace it will run on, and
+    that every model file a learned policy will load may be loaded (:func:`check_models`).
 
     Raises:
-        BenchInputError: naming the workspaces without a specialist and those with one.
+        BenchInputError: naming the workspaces without a specialist and those with one, or
+            the model file that may not be loaded and why.
     """
-    if PPO_SPECIALIST not in policies:
-        return
+    if PPO_SPECIALIST in policies:
+        _check_specialists(workspaces)
+    check_models(policies, workspaces)
+
+
+def check_models(policies: list[str], workspaces: list[WorkspaceSpec]) -> None:
+    """Check, before anything runs, each model file the policies load on the workspaces:
+    shipped (the manifest's bytes), or accepted (``--trust-models``), as
+    :func:`hvff_gym.policies.model_files.check_file` decides; an accepted one warns here.
+
+    Raises:
+        BenchInputError: with :class:`~hvff_gym.policies.model_files.ModelFileError`'s
+            message (the file, its sha256, and the flag or the fix).
+    """
+    seen: set[Path] = set()
+    for policy in policies:
+        for spec in workspaces:
+            files = model_files(policy, spec.key)
+            if files is None:
+                break
+            layout = observation_file(policy)
+            for path in (*files, layout):
+                if path is None or path in seen or not path.is_file():
+                    continue
+                seen.add(path)
+                try:
+                    check_file(path, runs_code=path.suffix != ".json")
+                except ModelFileError as exc:
+                    raise BenchInputError(f"policy '{policy}': {exc}") from None
+
+
+def _check_specialists(workspaces: list[WorkspaceSpec]) -> None:
     missing = missing_specialists(workspaces)
     if missing:
         have = specialist_workspaces()

@@ -35,6 +35,7 @@ from hvff_gym.envs.observations import (
     known_map_space,
 )
 from hvff_gym.policies.base import Info
+from hvff_gym.policies.model_files import check_file
 from hvff_gym.policies.sb3 import (
     VECNORMALIZE_FILE,
     DeterministicActor,
@@ -122,11 +123,16 @@ class StudentObservation:
 
     @classmethod
     def beside(cls, model_path: str | Path) -> StudentObservation:
-        """The layout saved beside ``model_path`` (the env's observation if none is)."""
+        """The layout saved beside ``model_path`` (the env's observation if none is).
+
+        Raises:
+            hvff_gym.policies.model_files.ModelHashError: if it is a shipped model's and
+                changed since it was shipped.
+        """
         path = Path(model_path).with_name(OBSERVATION_FILE)
         if not path.is_file():
             return cls()
-        return cls.from_dict(json.loads(path.read_text()))
+        return cls.from_dict(json.loads(check_file(path, runs_code=False).data))
 
     def wrap(self, env: gym.Env) -> gym.Env:
         """``env`` observing one frame of this layout (``KnownMapObservation`` if it reads

@@ -6,7 +6,10 @@
 - :class:`DeterministicActor`: the deterministic action of an SB3 actor-critic policy
   (its Gaussian's mean, clipped to the action space, as ``predict(deterministic=True)``
   returns it) without ``predict``'s per-call overhead, bitwise equal to ``predict``.
-- :func:`load_model`: each model loaded once per process (again if its file changes).
+- :func:`load_model`: each model loaded once per process (again if its file changes),
+  through :mod:`hvff_gym.policies.model_files`: a shipped model is hash-checked and loaded
+  without running the pickles in it; any other model only if accepted
+  (``hvff-bench --trust-models``, ``HVFF_GYM_TRUST_MODELS=1``).
 
 Importing this module imports neither torch nor stable-baselines3 (the ``rl`` extra):
 they are imported when a model is loaded. The students that read the known map are in
@@ -15,8 +18,6 @@ they are imported when a model is loaded. The students that read the known map a
 
 from __future__ import annotations
 
-import functools
-import pickle
 import weakref
 from collections.abc import Callable
 from pathlib import Path
@@ -26,29 +27,38 @@ import numpy as np
 from gymnasium import spaces
 
 from hvff_gym.policies.base import Info
+from hvff_gym.policies.model_files import check_file, load_checked, load_normalization
+from hvff_gym.policies.normalization import NORMALIZATION_FILE
 
 VECNORMALIZE_FILE = "vecnormalize.pkl"
-"""Written beside a model by ``baselines.train`` when it trained with ``VecNormalize``."""
+"""Written beside a model by ``baselines.train`` when it trained with ``VecNormalize``; a
+shipped model has its statistics as data too, :data:`NORMALIZATION_FILE`, read instead."""
+
+_MODELS: dict[tuple[str, str], Any] = {}
+_MAX_MODELS = 16
 
 
 def load_model(path: str | Path) -> Any:
-    """``PPO.load(path)`` on the CPU, cached per file (one load per process, a new one if
-    the file is rewritten).
+    """The PPO model at ``path`` on the CPU (:func:`~hvff_gym.policies.model_files.load_sb3`),
+    cached per file and content (one load per process, a new one if the file is rewritten).
 
-    The cached model is shared: its users must not train it.
+    The file is checked on every call (the cache holds only what was accepted before); the
+    cached model is shared: its users must not train it.
 
     Raises:
         FileNotFoundError: if there is no file at ``path``.
+        hvff_gym.policies.model_files.ModelFileError: if it may not be loaded (a shipped
+            file that changed, or one that is not shipped and was not accepted).
     """
-    stat = Path(path).stat()
-    return _load_model(str(Path(path).resolve()), stat.st_mtime_ns, stat.st_size)
-
-
-@functools.lru_cache(maxsize=16)
-def _load_model(path: str, mtime_ns: int, size: int) -> Any:
-    from stable_baselines3 import PPO  # lazily: torch is heavy and optional
-
-    return PPO.load(path, device="cpu")
+    checked = check_file(path, runs_code=True)
+    key = (str(checked.path.resolve()), checked.sha256)
+    model = _MODELS.get(key)
+    if model is None:
+        model = load_checked(checked)
+        if len(_MODELS) >= _MAX_MODELS:
+            del _MODELS[next(iter(_MODELS))]  # the oldest
+        _MODELS[key] = model
+    return model
 
 
 # ------------------------------------------------------------------------------ the actor
@@ -204,7 +214,9 @@ class ObservationNormalizer:
     output is bitwise the same.
 
     Args:
-        vecnormalize: The unpickled ``VecNormalize`` (``training`` is set to False).
+        vecnormalize: The unpickled ``VecNormalize`` (``training`` is set to False), or the
+            :class:`~hvff_gym.policies.normalization.NormalizationStats` of a
+            ``vecnormalize.json``.
     """
 
     def __init__(self, vecnormalize: Any) -> None:
@@ -230,9 +242,13 @@ class ObservationNormalizer:
 
 
 def vecnormalize_beside(model_path: Path) -> Path | None:
-    """The ``vecnormalize.pkl`` beside a model (as ``baselines.train`` writes it), if any."""
-    stats = model_path.with_name(VECNORMALIZE_FILE)
-    return stats if stats.exists() else None
+    """The statistics beside a model, if any: its ``vecnormalize.json`` (a shipped model's,
+    data), else its ``vecnormalize.pkl`` (as ``baselines.train`` writes it, a pickle)."""
+    for name in (NORMALIZATION_FILE, VECNORMALIZE_FILE):
+        stats = model_path.with_name(name)
+        if stats.exists():
+            return stats
+    return None
 
 
 class SB3Policy:
@@ -243,25 +259,29 @@ class SB3Policy:
     (Raffin et al. 2021, JMLR 22(268)). It acts on the env's observation alone.
 
     A model trained with ``normalize`` (``VecNormalize``) acts on normalised observations:
-    when a ``vecnormalize.pkl`` lies beside the ``.zip`` (as ``baselines.train`` writes it),
-    its statistics normalise every observation first, frozen, as at evaluation. Actions are
+    when a ``vecnormalize.json`` (a shipped model's) or ``vecnormalize.pkl`` (as
+    ``baselines.train`` writes it) lies beside the ``.zip``, its statistics normalise every
+    observation first, frozen, as at evaluation. Both files are checked as the model is
+    (:mod:`hvff_gym.policies.model_files`). Actions are
     ``model.predict(obs, deterministic=True)``'s, bitwise, computed by
     :class:`DeterministicActor` and :class:`ObservationNormalizer`.
 
     Args:
         path: The ``.zip`` written by ``model.save``.
-        vecnormalize_path: The statistics to use instead of the ``vecnormalize.pkl`` beside
-            the model (e.g. a checkpoint's ``model_vecnormalize_<steps>_steps.pkl``).
+        vecnormalize_path: The statistics to use instead of those beside the model (e.g. a
+            checkpoint's ``model_vecnormalize_<steps>_steps.pkl``).
 
     Raises:
         FileNotFoundError: if ``vecnormalize_path`` is given but is not a file.
+        hvff_gym.policies.model_files.ModelFileError: if a file may not be loaded.
     """
 
     def __init__(self, path: str, vecnormalize_path: str | None = None) -> None:
         self.model = load_model(str(path))
         self.actor = actor_for(self.model)
         self.normalizer: Any = None
-        """The ``VecNormalize`` whose statistics normalise observations, or None."""
+        """The ``VecNormalize`` (or ``NormalizationStats``) that normalises observations, or
+        None."""
         self._normalize: ObservationNormalizer | None = None
         stats = (
             Path(vecnormalize_path)
@@ -271,8 +291,7 @@ class SB3Policy:
         if stats is not None and vecnormalize_path is not None and not stats.is_file():
             raise FileNotFoundError(f"SB3Policy: no VecNormalize statistics at {stats}")
         if stats is not None:
-            with stats.open("rb") as f:
-                self.normalizer = pickle.load(f)  # a VecNormalize; no env is needed to apply it
+            self.normalizer = load_normalization(stats)
             self._normalize = ObservationNormalizer(self.normalizer)
 
     def model_input(self, observation: np.ndarray, info: Info) -> np.ndarray:

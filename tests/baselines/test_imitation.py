@@ -70,7 +70,9 @@ def test_turned_starts_keep_the_position_and_draw_the_heading() -> None:
     assert abs(turned.observations[0, 26] - plain.observations[0, 26]) > 0.01
 
 
-def test_bc_reduces_the_imitation_loss_and_the_model_loads_with_ppo(tmp_path: Path) -> None:
+def test_bc_reduces_the_imitation_loss_and_the_model_loads_with_ppo(
+    tmp_path: Path, trusted_models: None
+) -> None:
     from stable_baselines3 import PPO
 
     env = dagger.make_env(0.5)
@@ -145,7 +147,9 @@ def test_seeds_of_the_splits_are_disjoint() -> None:
 
 
 @pytest.mark.slow
-def test_run_dagger_writes_a_run_folder_and_the_cli_evaluates_it(tmp_path: Path) -> None:
+def test_run_dagger_writes_a_run_folder_and_the_cli_evaluates_it(
+    tmp_path: Path, trusted_models: None
+) -> None:
     from baselines.imitation.__main__ import main
 
     out = tmp_path / "run"
@@ -246,7 +250,9 @@ def test_staggered_env_is_deterministic_per_seed_and_dagger_validates_on_it() ->
 
 
 @pytest.mark.slow
-def test_finetune_keeps_the_actor_during_the_value_warmup_and_writes_a_run(tmp_path: Path) -> None:
+def test_finetune_keeps_the_actor_during_the_value_warmup_and_writes_a_run(
+    tmp_path: Path, trusted_models: None
+) -> None:
     import torch
     from stable_baselines3 import PPO
 
@@ -299,3 +305,4 @@ def test_ship_copies_the_run_and_writes_the_card_from_its_files(tmp_path: Path) 
     broken.write_text(json.dumps({"workspaces": {"SPSet01": {"hvff": {}}}}))
     with pytest.raises(ValueError, match=r"no baselines\.imitation\.student:ILStudent"):
         ship(shipped, broken, shipped / "test-split.json", tmp_path / "x")
+

@@ -68,7 +68,7 @@ def test_plugin_with_the_old_reset_signature_still_runs(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-def test_ppo_model(tmp_path: Path) -> None:
+def test_ppo_model(tmp_path: Path, trusted_models: None) -> None:
     gym = pytest.importorskip("gymnasium")
     sb3 = pytest.importorskip("stable_baselines3")
     env = gym.make("HVFF-Fig3b-TouchingPair-v0")
@@ -82,7 +82,9 @@ def test_ppo_model(tmp_path: Path) -> None:
     assert cell["decision_ms_median"] > 0
 
 
-def test_ppo_model_with_vecnormalize_normalises_observations(tmp_path: Path) -> None:
+def test_ppo_model_with_vecnormalize_normalises_observations(
+    tmp_path: Path, trusted_models: None
+) -> None:
     gym = pytest.importorskip("gymnasium")
     sb3 = pytest.importorskip("stable_baselines3")
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
@@ -107,7 +109,9 @@ def test_ppo_model_with_vecnormalize_normalises_observations(tmp_path: Path) -> 
 
 
 @pytest.mark.slow
-def test_summary_identifies_the_models_and_their_libraries(tmp_path: Path) -> None:
+def test_summary_identifies_the_models_and_their_libraries(
+    tmp_path: Path, trusted_models: None
+) -> None:
     import hashlib
     from importlib import metadata
 
@@ -174,8 +178,8 @@ def test_summary_identifies_the_models_and_their_libraries(tmp_path: Path) -> No
             assert models[policy][workspace] == {
                 "path": f"{folder}/model.zip",
                 "sha256": sha256(root / folder / "model.zip"),
-                "vecnormalize": {
-                    "path": f"{folder}/vecnormalize.pkl",
-                    "sha256": sha256(root / folder / "vecnormalize.pkl"),
+                "vecnormalize": {  # the statistics as data, not the pickle beside them
+                    "path": f"{folder}/vecnormalize.json",
+                    "sha256": sha256(root / folder / "vecnormalize.json"),
                 },
             }

@@ -121,6 +121,50 @@ def test_shipped_models_act_as_predict_bitwise_over_whole_table2_episodes(
     assert min(steps) > 100  # whole episodes: none ends at once
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("policy", "workspace"),
+    [*(("ppo", w) for w in ("SPSet01", "SPSet02", "SPSet04", "SPSet05", "SPSet06", "SPSet07",
+                            "SPSet08")), ("ppo-general", "SPSet05"), ("il-general", "SPSet05")],
+)  # fmt: skip
+def test_shipped_policies_act_as_before_the_checked_loader_bitwise(
+    sb3: Any, policy: str, workspace: str
+) -> None:
+    """Before ``model_files``, a shipped policy was SB3's ``PPO.load`` (which unpickles the
+    zip's entries) and the unpickled ``vecnormalize.pkl``; now it is the safe load and
+    ``vecnormalize.json``. These files are the manifest's, so unpickling them here is safe."""
+    import pickle
+
+    if not (registry.shipped_ppo_available() and registry.shipped_il_available()):
+        pytest.skip("the shipped models are not here")
+    env = gym.make(env_id(workspace))
+    new: Any = registry.make_policy(policy, env)
+    files = registry.model_files(policy, workspace)
+    assert files is not None
+    path, stats = files
+    old_model = sb3.PPO.load(path, device="cpu")
+    old_normalizer = None
+    if stats is not None:
+        assert stats.name == "vecnormalize.json"
+        with stats.with_name("vecnormalize.pkl").open("rb") as f:
+            old_normalizer = pickle.load(f)
+    observe = StudentObservation.beside(path) if policy == "il-general" else None
+    obs, info = env.reset(seed=0)
+    new.reset(obs, info)
+    x = observe.reset(env, obs, info) if observe is not None else obs
+    for step in range(80):
+        if old_normalizer is not None:
+            x = old_normalizer.normalize_obs(x)
+        want = old_model.predict(x, deterministic=True)[0]
+        action = new.act(obs, info)
+        assert np.array_equal(action, want), (policy, workspace, step)
+        obs, _, terminated, truncated, info = env.step(action)
+        if terminated or truncated:
+            break
+        x = observe(obs, info) if observe is not None else obs
+    assert step > 20
+
+
 def _tiny(env: gym.Env, **kwargs: Any) -> Any:
     """An untrained PPO model (its initial network is all the actor tests need)."""
     from stable_baselines3 import PPO
@@ -187,7 +231,9 @@ def test_normalizer_equals_vecnormalize_bitwise(sb3: Any) -> None:
     assert np.any(np.abs(normalize(np.full(dim, 1e3, dtype=np.float32))) == venv.clip_obs)
 
 
-def test_sb3_policy_caches_the_model_per_file(sb3: Any, tmp_path: Path) -> None:
+def test_sb3_policy_caches_the_model_per_file(
+    sb3: Any, tmp_path: Path, trusted_models: None
+) -> None:
     env = gym.make("HVFF-Fig3b-TouchingPair-v0")
     path = tmp_path / "model.zip"
     _tiny(env, policy_kwargs={"net_arch": [8]}).save(path)
