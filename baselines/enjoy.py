@@ -25,6 +25,10 @@ zoo finds nothing:
 ``-f`` defaults to the shipped models (the zoo's default, ``rl-trained-agents``, downloads
 from a hub) and ``hvff_gym`` is imported, so ``--gym-packages hvff_gym`` is not needed. A
 folder written by ``python -m rl_zoo3.train`` loads exactly as with the zoo's script.
+
+The zoo unpickles the model and its ``vecnormalize.pkl``, so both are checked first
+(:func:`check_zoo_files`): a shipped one must match ``baselines/models/SHA256SUMS``, any
+other needs ``HVFF_GYM_TRUST_MODELS=1``.
 """
 
 from __future__ import annotations
@@ -36,6 +40,7 @@ from pathlib import Path
 from typing import Any
 
 from baselines.hyperparams import parse_kwargs_string
+from hvff_gym.policies.model_files import check_file
 
 DEFAULT_FOLDER = Path(__file__).resolve().parent / "models"
 """The shipped models, ``baselines/models`` (``-f`` when not given)."""
@@ -72,7 +77,8 @@ def zoo_hyperparams(settings_path: Path, norm_reward: bool = False) -> dict[str,
 def _shipped_model_path(
     original: Callable[..., tuple[str, str, str]],
 ) -> Callable[..., tuple[str, str, str]]:
-    """rl-zoo3's ``get_model_path``, falling back to ``<folder>/<algo>/<env-id>/model.zip``."""
+    """rl-zoo3's ``get_model_path``, falling back to ``<folder>/<algo>/<env-id>/model.zip``;
+    the files found are checked (:func:`check_zoo_files`)."""
 
     def get_model_path(
         exp_id: int,
@@ -84,7 +90,7 @@ def _shipped_model_path(
         load_last_checkpoint: bool = False,
     ) -> tuple[str, str, str]:
         try:
-            return original(
+            found = original(
                 exp_id, folder, algo, env_name, load_best, load_checkpoint, load_last_checkpoint
             )
         except (AssertionError, ValueError) as exc:
@@ -94,9 +100,25 @@ def _shipped_model_path(
             if not model.is_file():
                 raise ValueError(f"{exc}; nor a shipped model at {model}") from None
             # log_path/<env-id> is where enjoy then looks for the settings: the same folder.
-            return f"final-model-{algo}-{env_name}", str(model), str(Path(folder) / algo)
+            found = f"final-model-{algo}-{env_name}", str(model), str(Path(folder) / algo)
+        check_zoo_files(found[1], Path(found[2]) / str(env_name))
+        return found
 
     return get_model_path
+
+
+def check_zoo_files(model_path: str | Path, stats_path: str | Path) -> None:
+    """Check what the zoo is about to unpickle, the model and the ``vecnormalize.pkl`` in
+    its settings folder (:func:`hvff_gym.policies.model_files.check_file`): the zoo loads
+    both with pickle, so each must be shipped or accepted (``HVFF_GYM_TRUST_MODELS=1``).
+
+    Raises:
+        hvff_gym.policies.model_files.ModelFileError: naming the file and the fix.
+    """
+    check_file(model_path, runs_code=True)
+    stats = Path(stats_path) / "vecnormalize.pkl"
+    if stats.is_file():
+        check_file(stats, runs_code=True)
 
 
 def _shipped_settings(

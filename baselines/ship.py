@@ -3,10 +3,16 @@
 ```sh
 python -m baselines.ship runs/ppo/HVFF-SPSet05-v0_0 [--dest baselines/models] \\
     [--bench results/summary.json] [--throughput 9259,5390] [--command "..."]
+python -m baselines.ship --hash [--dest baselines/models]      # SHA256SUMS only
 ```
 
 The shipped folder ``<dest>/<algo>/<env-id>/`` holds ``model.zip``, ``vecnormalize.pkl``
-(when trained with ``normalize``), ``hyperparams.json`` and ``README.md``, the model card.
+(when trained with ``normalize``) and the same statistics as data, ``vecnormalize.json``
+(what ``hvff-bench`` reads; the pickle stays for rl-zoo3's enjoy), ``hyperparams.json`` and
+``README.md``, the model card. Shipping rewrites ``<dest>/SHA256SUMS``, the sha256 of every
+file that loaders read (:func:`hvff_gym.policies.model_files.write_manifest`), which the
+loaders check before they read a shipped file; ``python -m baselines.ship --hash [--dest
+DIR]`` rewrites it alone (after replacing a shipped file on purpose).
 Every figure in the card is read from the run's own files: timesteps and wall time from
 ``train_result.json`` (SB3's ``progress.csv`` for runs without it, or ``--wall-time-s``),
 the machine, torch threads, load average and evaluation settings from ``train_result.json``
@@ -37,6 +43,8 @@ import numpy as np
 
 from baselines.throughput import DEFAULT_N_ENVS as THROUGHPUT_N_ENVS
 from baselines.train import EVAL_SEED_OFFSET
+from hvff_gym.policies.model_files import load_normalization, write_manifest
+from hvff_gym.policies.normalization import NORMALIZATION_FILE, NormalizationStats
 
 DEFAULT_DEST = Path(__file__).resolve().parent / "models"
 """Where shipped models live (``hvff-bench`` reads ``ppo`` and ``ppo-general`` from here)."""
@@ -384,6 +392,9 @@ def ship(
     know (e.g. that other runs shared the machine). ``bench`` is checked before anything is
     copied (see :func:`this_models_rows`).
 
+    Unless ``card_only``, also writes ``vecnormalize.json`` from the run's statistics and
+    rewrites ``dest/SHA256SUMS`` (see the module docstring).
+
     Raises:
         ValueError: if ``bench`` has no column that ran this model.
     """
@@ -403,6 +414,23 @@ def ship(
     if not card_only:
         for name, source in sources.items():
             shutil.copy2(source, out / name)
+        stale = out / NORMALIZATION_FILE
+        stale.unlink(missing_ok=True)
+        if "vecnormalize.pkl" in sources:
+            # The run being shipped is the shipper's to vouch for: its pickle is read once,
+            # here, so that hvff-bench never needs to.
+            source = sources["vecnormalize.pkl"]
+            try:
+                stats = NormalizationStats.from_vecnormalize(
+                    load_normalization(source, trusted=True)
+                )
+            except Exception as exc:  # any unpickling failure: named below
+                raise ValueError(
+                    f"ship: {source}: cannot read the VecNormalize statistics ({exc!r}); "
+                    f"ship the vecnormalize.pkl that baselines.train wrote beside the model"
+                ) from None
+            stats.save(stale)
+        write_manifest(dest)
     (out / "README.md").write_text(
         card(
             env_id,
@@ -426,9 +454,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     p = argparse.ArgumentParser(
         prog="python -m baselines.ship", description=__doc__.split("\n\n")[0]
     )
-    p.add_argument("run_dir", type=Path)
+    p.add_argument("run_dir", type=Path, nargs="?", help="the run to ship (not with --hash)")
     p.add_argument("--dest", type=Path, default=DEFAULT_DEST)
-    p.add_argument("--command", required=True, help="the training command, for the card")
+    p.add_argument(
+        "--hash",
+        action="store_true",
+        help="only rewrite <dest>/SHA256SUMS from the files there (nothing is loaded)",
+    )
+    p.add_argument("--command", help="the training command, for the card (required)")
     p.add_argument(
         "--bench",
         type=Path,
@@ -472,6 +505,13 @@ def main(argv: Sequence[str] | None = None) -> None:
         "it (one torch thread each), so the wall time is an upper bound'",
     )
     args = p.parse_args(argv)
+    if args.hash:
+        if args.run_dir is not None:
+            p.error("--hash rewrites the manifest only: give no run folder")
+        print(f"wrote {write_manifest(args.dest)}")
+        return
+    if args.run_dir is None or args.command is None:
+        p.error("the run folder and --command are required (or --hash)")
     tp = None
     n_envs = THROUGHPUT_N_ENVS
     if args.throughput:

@@ -11,9 +11,10 @@ that seed, different from every training episode's (training envs are seeded 0..
 and evaluation ``seed + 10000``, and each reset draws a fresh workspace seed from them).
 This is how the generalist is chosen among training runs, so that the Table 2 workspaces,
 which it never saw, are not used to pick it. Observations are normalised with the
-``vecnormalize.pkl`` beside the model, as ``hvff-bench`` does. A scripted policy
-(``hvff``, ``vff``, ``oracle``, ...) is rebuilt for every episode's workspace, with all of
-its obstacles on the a-priori map.
+statistics beside the model, as ``hvff-bench`` does; a model that is not shipped (a
+run's) loads only with ``HVFF_GYM_TRUST_MODELS=1`` (:mod:`hvff_gym.policies.model_files`).
+A scripted policy (``hvff``, ``vff``, ``oracle``, ...) is rebuilt for every episode's
+workspace, with all of its obstacles on the a-priori map.
 """
 
 from __future__ import annotations

@@ -15,6 +15,8 @@ import shutil
 from pathlib import Path
 from typing import Any
 
+from hvff_gym.policies.model_files import write_manifest
+
 STUDENT_COLUMN = "baselines.imitation.student:ILStudent"
 """The ``hvff-bench`` column of a student run as a plugin."""
 
@@ -221,6 +223,9 @@ def ship(
 ) -> Path:
     """Copy the run's files into ``dest`` and write ``dest/README.md``; returns its path.
 
+    Rewrites the manifest ``SHA256SUMS`` of the models folder holding ``dest``
+    (``<models>/il/<env-id>/``; else of ``dest``), as ``baselines.ship`` does.
+
     Raises:
         ValueError: if the summary has no ILStudent column.
     """
@@ -254,4 +259,7 @@ def ship(
     shutil.copyfile(test_json, dest / "test-split.json")
     path = dest / "README.md"
     path.write_text(text)
+    # The models folder of the layout <models>/il/<env-id>/ (else dest itself) records the
+    # new files' sha256, which the loaders check.
+    write_manifest(dest.parents[1] if dest.parent.name == "il" else dest)
     return path

@@ -1,11 +1,12 @@
 """PPO fine-tuning of a DAgger student on its own training distribution.
 
-The student is an SB3 ``PPO`` model, so ``PPO.load(model.zip, env=...)`` continues it with
-PPO unchanged, on the geodesic progress reward (``reward={"progress_metric":
-"geodesic"}``, as the PPO generalist trains). Its value head was never trained (DAgger
-fits the actor only), so the first ``value_warmup_steps`` freeze the actor (features,
-policy MLP, action head, ``log_std``): PPO's update then only fits the critic, and the
-clone is not pushed around by the advantages of a random value function.
+The student is an SB3 ``PPO`` model, so ``PPO.load(model.zip, env=...)`` (checked:
+:func:`hvff_gym.policies.model_files.load_sb3`) continues it with PPO unchanged, on the
+geodesic progress reward (``reward={"progress_metric": "geodesic"}``, as the PPO
+generalist trains). Its value head was never trained (DAgger fits the actor only), so the
+first ``value_warmup_steps`` freeze the actor (features, policy MLP, action head,
+``log_std``): PPO's update then only fits the critic, and the clone is not pushed around by
+the advantages of a random value function.
 
 Every ``eval_every_steps`` the deterministic student runs on the validation sets of
 :mod:`baselines.imitation.dagger` (never the test split or a Table 2 workspace); the
@@ -23,6 +24,7 @@ from typing import Any
 from baselines.imitation.dagger import VALIDATION_FIRST_SEED, validate_student
 from baselines.imitation.progress import FIELDS, ProgressLog, training_venv
 from baselines.imitation.student import StudentObservation
+from hvff_gym.policies.model_files import load_sb3
 
 __all__ = ["FIELDS", "FinetuneConfig", "run_finetune"]
 
@@ -97,10 +99,12 @@ def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
     observe.save(out / "checkpoints")
     venv = training_venv(observe, config.sets, config.n_envs, config.seed)
     # Floats here: PPO._setup_model turns them into the constant schedules.
-    model = PPO.load(
+    # Checked (hvff_gym.policies.model_files): a shipped student loads without running its
+    # pickles; any other needs HVFF_GYM_TRUST_MODELS=1.
+    model = load_sb3(
         config.model,
+        PPO,
         env=venv,
-        device="cpu",
         seed=config.seed,
         custom_objects={
             "learning_rate": config.learning_rate,

@@ -64,6 +64,7 @@ from baselines.imitation.dagger import (
 from baselines.imitation.progress import ProgressLog, training_venv
 from baselines.imitation.student import StudentObservation
 from hvff_gym.policies.base import Info, Policy
+from hvff_gym.policies.model_files import load_sb3
 
 ALGORITHMS = ("recurrent-ppo", "ppo")
 """Learners :func:`run_rl` trains: sb3-contrib ``RecurrentPPO`` (LSTM) or SB3 ``PPO`` (MLP)."""
@@ -284,9 +285,11 @@ def algo_beside(model_path: str | Path) -> str:
 
 
 @functools.lru_cache(maxsize=4)
-def load_rl_model(path: str) -> Any:
-    """The model at ``path`` on the CPU, loaded by the class its ``rl.json`` names (cached)."""
-    return _algorithm(algo_beside(path)).load(path, device="cpu")
+def load_rl_model(path: str, trusted: bool = False) -> Any:
+    """The model at ``path`` on the CPU, loaded by the class its ``rl.json`` names (cached),
+    through :func:`hvff_gym.policies.model_files.load_sb3`: a model that is not shipped
+    needs ``HVFF_GYM_TRUST_MODELS=1``, unless ``trusted`` (the caller's own run wrote it)."""
+    return load_sb3(path, _algorithm(algo_beside(path)), trusted=trusted)
 
 
 # ------------------------------------------------------------------------------ the policy
@@ -434,7 +437,8 @@ def run_rl(config: RLConfig, command: str = "") -> dict[str, Any]:
     record["stopped_by_wall_time"] = callback.stopped
     record["training_wall_time_s"] = log.wall_time_s()
     if config.final_validation_episodes > 0:
-        selected = load_rl_model.__wrapped__(str(out / "model.zip"))
+        # This run's own model.zip (the selected checkpoint), written above: trusted.
+        selected = load_rl_model.__wrapped__(str(out / "model.zip"), trusted=True)
         vals = validate_rl(
             selected, observe, config.validation_sets, config.final_validation_episodes
         )

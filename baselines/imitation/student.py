@@ -51,7 +51,8 @@ SHIPPED_MODEL = (
 class ILStudent(StudentPolicy):
     """``hvff-bench`` plugin: ``--policies baselines.imitation.student:ILStudent``.
 
-    Loads ``$HVFF_IL_MODEL`` if set, else :data:`SHIPPED_MODEL`.
+    Loads ``$HVFF_IL_MODEL`` if set, else :data:`SHIPPED_MODEL`; a model that is not
+    shipped needs ``--trust-models`` (:mod:`hvff_gym.policies.model_files`).
     """
 
     name = "il"

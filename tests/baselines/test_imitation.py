@@ -306,3 +306,21 @@ def test_ship_copies_the_run_and_writes_the_card_from_its_files(tmp_path: Path) 
     with pytest.raises(ValueError, match=r"no baselines\.imitation\.student:ILStudent"):
         ship(shipped, broken, shipped / "test-split.json", tmp_path / "x")
 
+
+def test_the_plugins_refuse_a_model_from_elsewhere(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    pytest.importorskip("sb3_contrib")
+    from baselines.imitation import recurrent, student
+    from hvff_gym.policies.model_files import UntrustedModelError
+
+    model = tmp_path / "model.zip"
+    model.write_bytes(b"whatever it holds, it is not the shipped bytes")
+    env = dagger.make_env(0.5)
+    for variable, plugin in (
+        (student.MODEL_ENV, student.ILStudent),
+        (recurrent.MODEL_ENV, recurrent.RLStudent),
+    ):
+        monkeypatch.setenv(variable, str(model))
+        with pytest.raises(UntrustedModelError, match=r"model\.zip: not a shipped model file"):
+            plugin.from_env(env)

@@ -128,7 +128,9 @@ def test_the_policy_forgets_at_every_episode_start() -> None:
 
 
 @pytest.mark.parametrize("algo", ["recurrent-ppo", "ppo"])
-def test_save_and_load_round_trip_gives_the_same_actions(tmp_path: Path, algo: str) -> None:
+def test_save_and_load_round_trip_gives_the_same_actions(
+    tmp_path: Path, algo: str, trusted_models: None
+) -> None:
     config = _tiny(tmp_path, algo, observation=SENSORS)
     model = _model(config)
     path = save_model(model, tmp_path / "m" / "model.zip", algo, StudentObservation())
@@ -154,7 +156,9 @@ def test_save_and_load_round_trip_gives_the_same_actions(tmp_path: Path, algo: s
 
 
 @pytest.mark.slow
-def test_a_tiny_run_writes_its_curve_and_a_loadable_model(tmp_path: Path) -> None:
+def test_a_tiny_run_writes_its_curve_and_a_loadable_model(
+    tmp_path: Path, trusted_models: None
+) -> None:
     out = tmp_path / "run"
     record = run_rl(_tiny(out, final_validation_episodes=1), "tiny")
     rows = list(csv.DictReader((out / "progress.csv").open()))

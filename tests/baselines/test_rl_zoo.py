@@ -151,3 +151,26 @@ def test_enjoy_names_both_places_it_looked(tmp_path: Path) -> None:
         r".*HVFF-SPSet01-v0/model\.zip",
     ):
         enjoy.main(["--env", "HVFF-SPSet01-v0", "-f", str(tmp_path), "--no-render"])
+
+
+def test_enjoy_checks_what_the_zoo_unpickles(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    pytest.importorskip("rl_zoo3")
+    from baselines import enjoy
+    from hvff_gym.policies.model_files import TRUST_MODELS_ENV, UntrustedModelError
+
+    shipped = Path(enjoy.DEFAULT_FOLDER) / "ppo" / "HVFF-SPSet01-v0"
+    enjoy.check_zoo_files(shipped / "model.zip", shipped)  # shipped bytes: nothing to accept
+    folder = tmp_path / "ppo" / "HVFF-SPSet01-v0"
+    folder.mkdir(parents=True)
+    (folder / "model.zip").write_bytes(b"a model from elsewhere")
+    (folder / "hyperparams.json").write_bytes((shipped / "hyperparams.json").read_bytes())
+    with pytest.raises(UntrustedModelError, match=r"HVFF-SPSet01-v0/model\.zip: not a shipped"):
+        enjoy.main(["--env", "HVFF-SPSet01-v0", "-f", str(tmp_path), "--no-render"])
+    (folder / "vecnormalize.pkl").write_bytes(b"a pickle from elsewhere")
+    with pytest.raises(UntrustedModelError, match=r"vecnormalize\.pkl: not a shipped"):
+        enjoy.check_zoo_files(shipped / "model.zip", folder)
+    monkeypatch.setenv(TRUST_MODELS_ENV, "1")
+    with pytest.warns(UserWarning, match=r"vecnormalize\.pkl: loading a model file"):
+        enjoy.check_zoo_files(shipped / "model.zip", folder)

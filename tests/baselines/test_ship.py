@@ -5,8 +5,10 @@ act in every Table 2 workspace."""
 from __future__ import annotations
 
 import json
+import pickle
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import hvff_gym  # noqa: F401 - registers the ids
@@ -14,6 +16,7 @@ from baselines import ship as sh
 from baselines import train as tr
 from hvff_gym.bench import registry
 from hvff_gym.bench.cli import default_policies, main
+from hvff_gym.policies.model_files import load_normalization, read_manifest, sha256_hex
 
 pytest.importorskip("stable_baselines3")
 
@@ -83,8 +86,20 @@ def test_ship_copies_the_model_and_writes_a_card_from_the_run(models: Path) -> N
         "README.md",
         "hyperparams.json",
         "model.zip",
+        "vecnormalize.json",
         "vecnormalize.pkl",
     ]
+    # The statistics as data are the run's pickle's, and the manifest lists every file.
+    with (out / "vecnormalize.pkl").open("rb") as f:
+        pickled = pickle.load(f)  # the test's own smoke run
+    stats = load_normalization(out / "vecnormalize.json")
+    assert np.array_equal(stats.obs_rms.mean, pickled.obs_rms.mean)
+    assert np.array_equal(stats.obs_rms.var, pickled.obs_rms.var)
+    assert read_manifest(models / "SHA256SUMS") == {
+        f"ppo/{env}/{name}": sha256_hex((models / "ppo" / env / name).read_bytes())
+        for env in ("HVFF-Random-v0", "HVFF-SPSet01-v0")
+        for name in ("model.zip", "vecnormalize.json", "vecnormalize.pkl")
+    }
     text = (out / "README.md").read_text()
     assert "- Command: `smoke HVFF-SPSet01-v0`" in text
     assert "- Timesteps: 128 (budget 128)" in text
@@ -94,8 +109,10 @@ def test_ship_copies_the_model_and_writes_a_card_from_the_run(models: Path) -> N
 
 @pytest.mark.slow
 def test_shipped_policies_run_through_hvff_bench(
-    models: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    models: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, trusted_models: None
 ) -> None:
+    # Shipped to a folder of its own, not the repository's: its files are not in the
+    # committed manifest, so they load as accepted models.
     monkeypatch.setenv(registry.MODELS_DIR_ENV, str(models))
     assert registry.specialist_workspaces() == ["SPSet01"]
     out = tmp_path / "out"
@@ -130,7 +147,7 @@ def test_shipped_policies_run_through_hvff_bench(
 
 @pytest.mark.slow
 def test_card_reads_the_benchmark_of_this_model(
-    smoke_runs: dict[str, Path], tmp_path: Path
+    smoke_runs: dict[str, Path], tmp_path: Path, trusted_models: None
 ) -> None:
     run_dir = smoke_runs["HVFF-SPSet01-v0"]  # the module's smoke run: the same as a new one
     out = tmp_path / "out"
@@ -191,7 +208,7 @@ def test_missing_specialist_is_a_clear_error(
 
 
 @pytest.mark.slow
-def test_validate_counts_every_episode_once(models: Path) -> None:
+def test_validate_counts_every_episode_once(models: Path, trusted_models: None) -> None:
     from baselines.validate import main as validate_main
 
     v = validate_main([str(models / "ppo" / "HVFF-Random-v0" / "model.zip"), "--episodes", "2"])
@@ -238,3 +255,24 @@ def test_ship_a_checkpoint_instead_of_the_final_model(tmp_path: Path) -> None:
     )
     with pytest.raises(FileNotFoundError, match="checkpoint 999 is incomplete"):
         sh.ship(result.run_dir, tmp_path / "dest2", command="c", checkpoint=999)
+
+
+def test_hash_rewrites_the_manifest_alone(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = tmp_path / "ppo" / "HVFF-SPSet08-v0"
+    folder.mkdir(parents=True)
+    shipped = SHIPPED / "HVFF-SPSet08-v0"
+    for name in ("model.zip", "vecnormalize.json", "README.md"):
+        (folder / name).write_bytes((shipped / name).read_bytes())
+    sh.main(["--hash", "--dest", str(tmp_path)])
+    assert capsys.readouterr().out == f"wrote {tmp_path / 'SHA256SUMS'}\n"
+    committed = read_manifest()
+    assert read_manifest(tmp_path / "SHA256SUMS") == {
+        f"ppo/HVFF-SPSet08-v0/{name}": committed[f"ppo/HVFF-SPSet08-v0/{name}"]
+        for name in ("model.zip", "vecnormalize.json")  # not the card: loaders never read it
+    }
+    with pytest.raises(SystemExit):
+        sh.main(["--hash", "some/run"])
+    with pytest.raises(SystemExit):
+        sh.main(["some/run"])  # shipping needs --command

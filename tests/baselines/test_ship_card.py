@@ -1,14 +1,17 @@
 """Model cards from fake run folders: every figure comes from this model's own files.
 
 No training and no torch: a run folder is a handful of small files written here, and the
-"models" are a few distinct bytes, which is all ``baselines.ship`` compares or copies.
+"models" are a few distinct bytes, which is all ``baselines.ship`` compares or copies (the
+statistics are a pickled stand-in, which it converts to ``vecnormalize.json``).
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import pickle
 import shutil
+import types
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +20,21 @@ import pytest
 from baselines import ship as sh
 
 SHIPPED = Path(sh.DEFAULT_DEST) / "ppo"
+
+
+def _fake_vecnormalize() -> types.SimpleNamespace:
+    """What ship reads of a ``VecNormalize``: its settings and running statistics."""
+    rms = types.SimpleNamespace(mean=np.zeros(2), var=np.ones(2), count=1.0)
+    return types.SimpleNamespace(
+        norm_obs=True,
+        norm_reward=True,
+        clip_obs=10.0,
+        clip_reward=10.0,
+        gamma=0.99,
+        epsilon=1e-8,
+        obs_rms=rms,
+        ret_rms=types.SimpleNamespace(mean=0.0, var=1.0, count=1.0),
+    )
 
 
 def _fake_run(
@@ -49,7 +67,7 @@ def _fake_run(
     }
     (run / "hyperparams.json").write_text(json.dumps(params))
     (run / "model.zip").write_bytes(model)
-    (run / "vecnormalize.pkl").write_bytes(b"stats")
+    (run / "vecnormalize.pkl").write_bytes(pickle.dumps(_fake_vecnormalize()))
     (run / "train_result.json").write_text(
         json.dumps({"timesteps": timesteps, "wall_time_s": wall_time_s, **(result_extra or {})})
     )
