@@ -23,7 +23,7 @@ the results from the column of an ``hvff-bench`` ``summary.json`` that ran *this
 (``ppo`` for a specialist, on its own workspace only; ``ppo-general`` for the generalist)
 when the model already shipped at ``--dest`` is this one (a re-run with ``--card-only``).
 A summary without such a column is an error; benchmark a new run with
-``hvff-bench --policies ppo:<run>/model.zip`` first.
+``hvff-bench --trust-models --policies ppo:<run>/model.zip`` first.
 Re-running with ``--card-only`` rewrites just the card (e.g. after a new benchmark run).
 """
 
@@ -174,7 +174,7 @@ def this_models_rows(
     raise ValueError(
         f"ship: {summary_path} has no column that ran this model ({model}): "
         f"{'; '.join(why_not) or 'no ppo column at all'}; benchmark it first with "
-        f"hvff-bench --policies {PPO_PREFIX}{model} (and pass that summary.json)"
+        f"hvff-bench --trust-models --policies {PPO_PREFIX}{model} (and pass that summary.json)"
     )
 
 

@@ -329,5 +329,5 @@ def test_the_command_line_refuses_a_summary_without_this_model(
     assert info.value.code == 2
     err = capsys.readouterr().err
     assert "has no column that ran this model" in err and "ppo (ran " in err
-    assert f"hvff-bench --policies ppo:{run / 'model.zip'}" in err
+    assert f"hvff-bench --trust-models --policies ppo:{run / 'model.zip'}" in err
     assert not (tmp_path / "models").exists()  # nothing copied
