@@ -17,6 +17,8 @@ from hvff_gym.bench import interrupt
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 
+pytestmark = pytest.mark.usefixtures("ctrl_c_raises")
+
 
 def test_sigterm_raises_terminated_and_records_it() -> None:
     before = signal.getsignal(signal.SIGTERM)

@@ -389,7 +389,7 @@ def test_an_interrupted_run_keeps_the_rows_of_its_finished_episodes(
 
 
 def test_ctrl_c_during_the_install_waits_until_the_set_is_in_place(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, ctrl_c_raises: None
 ) -> None:
     import signal
 
