@@ -16,18 +16,22 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 from _cli import OUTCOME_TEXT, label, positive_int, record_episode, save_gif, save_png, workspace
 
 from hvff_gym.envs import unwrap
 from hvff_gym.envs.heuristic import potential_field_heuristic
-from hvff_gym.policies.base import Info
+from hvff_gym.policies.base import Info, Information, Planner
 from hvff_gym.sim.config import RangeSensorConfig
 
 
 class HeuristicPolicy:
     """``potential_field_heuristic`` as a policy (memoryless: nothing to reset)."""
+
+    information: ClassVar[Information] = "sensors"
+    planner: ClassVar[Planner] = "none"
 
     def __init__(self, sensor: RangeSensorConfig) -> None:
         self.sensor = sensor

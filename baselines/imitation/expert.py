@@ -11,12 +11,12 @@ on a plan through the state actually visited.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 
-from hvff_gym.policies.base import Info
+from hvff_gym.policies.base import Info, Information, Planner
 from hvff_gym.policies.oracle import PathFollowerPolicy
 
 DEFAULT_REPLAN_DISTANCE_M = 0.35
@@ -35,6 +35,9 @@ class OracleLabeller:
         env: The navigation env (any wrapper; ``env.unwrapped`` is read).
         replan_distance_m: Re-plan when the robot is farther than this from the plan [m].
     """
+
+    information: ClassVar[Information] = "full-map"
+    planner: ClassVar[Planner] = "global"
 
     def __init__(self, env: gym.Env, replan_distance_m: float = DEFAULT_REPLAN_DISTANCE_M) -> None:
         if not (math.isfinite(replan_distance_m) and replan_distance_m > 0):

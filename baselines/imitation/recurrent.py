@@ -45,7 +45,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -63,7 +63,7 @@ from baselines.imitation.dagger import (
 )
 from baselines.imitation.progress import ProgressLog, training_venv
 from baselines.imitation.student import StudentObservation
-from hvff_gym.policies.base import Info, Policy
+from hvff_gym.policies.base import Info, Information, Planner, Policy
 
 ALGORITHMS = ("recurrent-ppo", "ppo")
 """Learners :func:`run_rl` trains: sb3-contrib ``RecurrentPPO`` (LSTM) or SB3 ``PPO`` (MLP)."""
@@ -309,6 +309,9 @@ class RLStudent:
     """
 
     name = "rl"
+    information: ClassVar[Information] = "known-map"
+    """As :class:`~hvff_gym.policies.learned.StudentPolicy`: the most its layout may read."""
+    planner: ClassVar[Planner] = "global"
 
     def __init__(self, model: Any, observe: StudentObservation, env: gym.Env) -> None:
         self.model = model

@@ -55,6 +55,8 @@ class ILStudent(StudentPolicy):
     """
 
     name = "il"
+    information = "known-map"
+    planner = "global"
 
     @classmethod
     def from_env(cls, env: gym.Env) -> ILStudent:

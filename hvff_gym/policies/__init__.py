@@ -23,6 +23,8 @@
 
 Each follows :class:`~hvff_gym.policies.base.Policy` (``reset(obs, info, *, seed=None)``,
 ``act(obs, info)``); :func:`hvff_gym.policies.rollout.rollout` runs one for an episode.
+Each class declares what it reads and how it plans (``information``, ``planner``:
+:data:`~hvff_gym.policies.base.Information`, :data:`~hvff_gym.policies.base.Planner`).
 """
 
 from __future__ import annotations

@@ -5,13 +5,21 @@ bounds, known obstacles, robot diameter, sensor geometry), e.g. ``VFFPolicy.from
 At each step it reads the ranges from the observation and the pose and goal from ``info``
 (the robot's localisation, which the paper assumes solved), and nothing else: never the
 simulator, never the unknown obstacles.
+
+Every policy class declares what it reads, its *track* (:data:`Information`), and whether it
+searches the map (:data:`Planner`), as the class attributes ``information`` and
+``planner``; the benchmark groups and ranks policies by them (:func:`declared_track`). It
+may also report per-episode counters (:meth:`ScriptedPolicy.episode_counters`, keys from
+:data:`COUNTER_KEYS`) and every plan it made (:meth:`ScriptedPolicy.plan_history`), which
+:func:`~hvff_gym.policies.rollout.rollout` collects at the end of the episode
+(:func:`episode_counters`, :func:`plan_history` give the defaults for any policy).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Protocol, TypeVar, runtime_checkable
+from typing import Any, ClassVar, Literal, Protocol, TypeVar, get_args, runtime_checkable
 
 import gymnasium as gym
 import numpy as np
@@ -39,6 +47,103 @@ class Policy(Protocol):
 
     def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
         """The next action, a ``float32`` array in the env's action space ``[-1, 1]^2``."""
+
+
+Information = Literal["sensors", "known-map", "full-map"]
+"""What a policy reads, its information track:
+
+- ``"sensors"``: the range readings, the pose and the goal (the observation and ``info``);
+- ``"known-map"``: also the a-priori known obstacles (``env.unwrapped.known_map``, or
+  features computed from it), never the unknown ones;
+- ``"full-map"``: every obstacle, known or not (the oracle): a reference, never a
+  competitor.
+
+A policy whose class declares nothing (a plugin) is shown as :data:`UNKNOWN`. A policy
+that may read the known map declares ``"known-map"`` even where the map is empty
+(``--hide-map``): the track is what it is allowed to read, not what a workspace offers.
+"""
+
+Planner = Literal["none", "local", "global"]
+"""Whether a policy searches, and over what:
+
+- ``"none"``: no search; the action follows from the readings and the policy's state by a
+  rule or a network (VFF's forces, Bug2's m-line, PPO);
+- ``"local"``: a search over options around the robot (DWA's admissible arcs, VFH+'s
+  candidate valleys, TangentBug's local tangent graph);
+- ``"global"``: a search over the map from the robot to the goal (a visibility-graph or
+  grid path, a GA's evolved path, or a cost-to-go field the policy reads).
+"""
+
+INFORMATION_TRACKS: tuple[Information, ...] = get_args(Information)
+"""The information tracks, in the order the benchmark's reports list them."""
+
+PLANNERS: tuple[Planner, ...] = get_args(Planner)
+"""The planner kinds."""
+
+UNKNOWN = "unknown"
+"""The track and planner of a policy whose class declares none (listed after every track)."""
+
+TRACK_ORDER: tuple[str, ...] = (*INFORMATION_TRACKS, UNKNOWN)
+"""The order in which the reports group policies: sensors, known-map, full-map, unknown."""
+
+
+@dataclass(frozen=True)
+class Track:
+    """What a policy declares it reads and how it plans (:func:`declared_track`).
+
+    Attributes:
+        information: One of :data:`INFORMATION_TRACKS`, or :data:`UNKNOWN`.
+        planner: One of :data:`PLANNERS`, or :data:`UNKNOWN`.
+    """
+
+    information: str
+    planner: str
+
+
+def declared_track(policy: Any) -> Track:
+    """The ``information`` and ``planner`` a policy class (or instance) declares.
+
+    An attribute that is missing is :data:`UNKNOWN` (a plugin that declares nothing).
+
+    Raises:
+        ValueError: for a declared value outside the vocabulary, naming the class, the
+            attribute, the value and the valid ones.
+    """
+    cls = policy if isinstance(policy, type) else type(policy)
+    values = []
+    for attribute, valid in (("information", INFORMATION_TRACKS), ("planner", PLANNERS)):
+        value = getattr(cls, attribute, UNKNOWN)
+        if value != UNKNOWN and value not in valid:
+            raise ValueError(
+                f"{cls.__module__}.{cls.__qualname__}.{attribute} = {value!r} is not one of "
+                f"{', '.join(map(repr, valid))}; declare one of them "
+                f"(hvff_gym.policies.base.{attribute.capitalize()}) or leave it out"
+            )
+        values.append(str(value))
+    return Track(information=values[0], planner=values[1])
+
+
+COUNTER_KEYS: tuple[str, ...] = (
+    "replans",
+    "stalls",
+    "sensed_replans",
+    "fallback_steps",
+    "planner_steps",
+)
+"""The per-episode counters a policy may report (:meth:`ScriptedPolicy.episode_counters`):
+
+- ``replans``: re-plans made after the start (stalls, a target reached into a trap);
+- ``stalls``: re-plans called by a stall (no progress toward the target);
+- ``sensed_replans``: re-plans called by obstacles sensed on the way (``hvff+``);
+- ``fallback_steps``: steps steered along a grid-fallback path;
+- ``planner_steps``: steps steered toward a planner's point (a virtual goal, a graph
+  vertex) rather than the goal itself.
+
+A policy reports the ones it has; a key it does not report stays empty in the outputs.
+"""
+
+STEP_COUNTERS: tuple[str, ...] = ("fallback_steps", "planner_steps")
+"""The counters that count steps, reported also as a share of the episode's steps."""
 
 
 Point = tuple[float, float]
@@ -70,8 +175,76 @@ class PlanReporter(Protocol):
         """The current plan (None before the first ``reset``)."""
 
 
+@runtime_checkable
+class EpisodeReporter(Protocol):
+    """Optional: a policy that reports what it did in an episode (read at its end).
+
+    :class:`ScriptedPolicy` has both methods with their defaults; :func:`episode_counters`
+    and :func:`plan_history` give the same defaults for a policy that has neither.
+    """
+
+    def episode_counters(self) -> dict[str, int]:
+        """This episode's counters, keys from :data:`COUNTER_KEYS` (``{}``: none)."""
+
+    def plan_history(self) -> list[PlanSummary]:
+        """Every plan of this episode, in the order they were made (the first first)."""
+
+
+def _default_plan_history(policy: Any) -> list[PlanSummary]:
+    summary = getattr(policy, "plan_summary", None)
+    plan = summary() if callable(summary) else None
+    return [plan] if isinstance(plan, PlanSummary) else []
+
+
+def episode_counters(policy: Any) -> dict[str, int]:
+    """``policy.episode_counters()`` checked, or ``{}`` for a policy without the method.
+
+    Raises:
+        ValueError: naming the policy's class, for a key outside :data:`COUNTER_KEYS` (with
+            the valid ones) or a value that is not an int >= 0.
+    """
+    method = getattr(policy, "episode_counters", None)
+    counters = method() if callable(method) else {}
+    name = type(policy).__name__
+    if not isinstance(counters, dict):
+        raise ValueError(
+            f"{name}.episode_counters() must return a dict[str, int], got {type(counters).__name__}"
+        )
+    for key, value in counters.items():
+        if key not in COUNTER_KEYS:
+            raise ValueError(
+                f"{name}.episode_counters(): unknown counter {key!r}; valid: "
+                f"{', '.join(COUNTER_KEYS)}"
+            )
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+            raise ValueError(f"{name}.episode_counters(): {key} must be an int >= 0, got {value!r}")
+    return {k: int(counters[k]) for k in COUNTER_KEYS if k in counters}
+
+
+def plan_history(policy: Any) -> list[PlanSummary]:
+    """``policy.plan_history()``, or for a policy without it ``[policy.plan_summary()]``
+    (if it is a :class:`PlanReporter` with a plan), else ``[]``.
+
+    Raises:
+        ValueError: naming the policy's class, if an entry is not a :class:`PlanSummary`.
+    """
+    method = getattr(policy, "plan_history", None)
+    plans = list(method()) if callable(method) else _default_plan_history(policy)
+    for plan in plans:
+        if not isinstance(plan, PlanSummary):
+            raise ValueError(
+                f"{type(policy).__name__}.plan_history() must return PlanSummary entries, "
+                f"got {type(plan).__name__}"
+            )
+    return plans
+
+
 class ScriptedPolicy:
     """Base class of the scripted policies: holds the a-priori map and the sensor layout.
+
+    A subclass that the benchmark registers declares its own ``information`` and
+    ``planner`` (:data:`Information`, :data:`Planner`); this base declares neither, so that
+    none is inherited by mistake.
 
     Args:
         known_map: The a-priori map the policy may use (never the unknown obstacles).
@@ -79,6 +252,12 @@ class ScriptedPolicy:
 
     name = "scripted"
     """Short name used by the benchmark's policy registry."""
+
+    information: ClassVar[Information]
+    """What the policy reads (:data:`Information`)."""
+
+    planner: ClassVar[Planner]
+    """Whether it searches, and over what (:data:`Planner`)."""
 
     def __init__(self, known_map: KnownMap) -> None:
         self.known_map = known_map
@@ -102,6 +281,15 @@ class ScriptedPolicy:
     def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
         """The next action; subclasses implement it."""
         raise NotImplementedError
+
+    def episode_counters(self) -> dict[str, int]:
+        """This episode's counters (keys from :data:`COUNTER_KEYS`); none by default."""
+        return {}
+
+    def plan_history(self) -> list[PlanSummary]:
+        """Every plan of this episode, first first; by default the current plan alone
+        (``[plan_summary()]``) if the policy reports one, else ``[]``."""
+        return _default_plan_history(self)
 
     def draw(self, canvas: Any) -> None:
         """Overlay hook: draw the policy's state on a :class:`hvff_gym.render.Canvas`.

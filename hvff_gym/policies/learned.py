@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -34,7 +34,7 @@ from hvff_gym.envs.observations import (
     features_for,
     known_map_space,
 )
-from hvff_gym.policies.base import Info
+from hvff_gym.policies.base import Info, Information, Planner
 from hvff_gym.policies.sb3 import (
     VECNORMALIZE_FILE,
     DeterministicActor,
@@ -206,6 +206,13 @@ class StudentPolicy:
     Raises:
         ValueError: if the model's observation shape is not ``observe``'s for ``env``.
     """
+
+    information: ClassVar[Information] = "known-map"
+    """The most a layout may give it: the known map's cost-to-go window (searched over the
+    known obstacles) and obstacle raster. A track is a class's, so a student whose layout
+    reads no map is still listed here, never below what it may read."""
+    planner: ClassVar[Planner] = "global"
+    """The cost-to-go window is a global search's result on the known map."""
 
     def __init__(self, model: Any, observe: StudentObservation, env: gym.Env) -> None:
         self.model = model

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 import gymnasium as gym
 import numpy as np
@@ -25,7 +25,7 @@ import numpy as np
 from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning import DEFAULT_MARGIN_M, PlannedPath, plan_path
 from hvff_gym.planning.grid import DEFAULT_CELL_M
-from hvff_gym.policies.base import Info, ScriptedPolicy
+from hvff_gym.policies.base import Info, Information, Planner, ScriptedPolicy
 from hvff_gym.policies.tracking import PurePursuitParams, PurePursuitTracker
 from hvff_gym.workspace import Workspace
 
@@ -63,6 +63,8 @@ class PathFollowerPolicy(ScriptedPolicy):
     """
 
     name = "oracle"
+    information: ClassVar[Information] = "full-map"
+    planner: ClassVar[Planner] = "global"
 
     def __init__(
         self,

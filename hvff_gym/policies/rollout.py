@@ -8,6 +8,14 @@ are computed from it afterwards (:func:`hvff_gym.bench.metrics.measure`), never 
 loop. Anything that must happen at every step (a rendered frame, a label) goes through
 ``on_step``.
 
+At the episode's last step the loop asks the policy what it did
+(:func:`~hvff_gym.policies.base.episode_counters`,
+:func:`~hvff_gym.policies.base.plan_history`; a policy without those methods reports no
+counters and at most its current plan): the counters go into that step's ``info`` as
+``info["policy"] = {"counters": {...}}`` (a copy of the env's ``info``, so what ``on_step``
+sees last and ``Rollout.info`` hold them) and into ``Rollout.counters``; the plans into
+``Rollout.plans``.
+
 Policies with the pre-``seed=`` reset, ``reset(observation, info)``, still run for one
 release: :func:`reset_policy` inspects the class's ``reset`` signature once (not a caught
 ``TypeError``, which would also swallow a ``TypeError`` raised inside a new-style reset and
@@ -21,13 +29,20 @@ import functools
 import inspect
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
 import gymnasium as gym
 import numpy as np
 
-from hvff_gym.policies.base import Info, PlanReporter, PlanSummary, Policy
+from hvff_gym.policies.base import (
+    Info,
+    PlanReporter,
+    PlanSummary,
+    Policy,
+    episode_counters,
+    plan_history,
+)
 
 Outcome = Literal["success", "collision", "timeout"]
 """How an episode ended; exclusive, in this order of precedence: ``collision`` (any contact,
@@ -85,7 +100,8 @@ class Rollout:
 
     Attributes:
         observation: The last observation (to act on or inspect after a ``max_steps`` run).
-        info: The last ``info`` (the reset's if no step was taken).
+        info: The last ``info`` (the reset's if no step was taken), with
+            ``info["policy"] = {"counters": counters}`` added after the last step.
         poses: Every pose ``(x_m, y_m, heading_rad)``, the reset pose first, ``(T + 1, 3)``;
             with ``record=False`` only the reset pose and the last, ``(min(T + 1, 2), 3)``.
         actions: Every action taken, ``(T, 2)``; empty with ``record=False``.
@@ -95,6 +111,10 @@ class Rollout:
         truncated: Whether it ended by a step limit (the env's or ``max_steps``).
         initial_plan: The policy's plan right after ``reset``, if it is a
             :class:`~hvff_gym.policies.base.PlanReporter` (else None).
+        counters: The policy's counters at the end of the episode
+            (:func:`~hvff_gym.policies.base.episode_counters`; ``{}`` if it reports none).
+        plans: Every plan the policy made in the episode, first first
+            (:func:`~hvff_gym.policies.base.plan_history`, read at the end).
     """
 
     observation: np.ndarray
@@ -106,6 +126,8 @@ class Rollout:
     terminated: bool
     truncated: bool
     initial_plan: PlanSummary | None = None
+    counters: dict[str, int] = field(default_factory=dict)
+    plans: tuple[PlanSummary, ...] = ()
 
     @property
     def steps(self) -> int:
@@ -189,7 +211,8 @@ def rollout(
         The :class:`Rollout`.
 
     Raises:
-        ValueError: if ``max_steps`` is given and not >= 1.
+        ValueError: if ``max_steps`` is given and not >= 1, or the policy reports a counter
+            or plan outside the contract (:func:`~hvff_gym.policies.base.episode_counters`).
     """
     if max_steps is not None and not (isinstance(max_steps, int) and max_steps >= 1):
         raise ValueError(f"rollout: max_steps must be an int >= 1 or None, got {max_steps!r}")
@@ -200,6 +223,7 @@ def rollout(
     actions: list[np.ndarray] = []
     decision_ms: list[float] = []
     touched = terminated = truncated = False
+    counters: dict[str, int] = {}
     while not (terminated or truncated):
         t0 = time.perf_counter()
         action = policy.act(obs, info)
@@ -208,6 +232,9 @@ def rollout(
         if max_steps is not None and len(decision_ms) >= max_steps and not terminated:
             truncated = True
         touched = touched or bool(info["collision"])
+        if terminated or truncated:
+            counters = episode_counters(policy)
+            info = {**info, "policy": {"counters": dict(counters)}}
         if record:
             poses.append(_pose(info))
             actions.append(action)
@@ -237,4 +264,6 @@ def rollout(
         terminated=bool(terminated),
         truncated=bool(truncated),
         initial_plan=initial_plan,
+        counters=counters,
+        plans=tuple(plan_history(policy)),
     )

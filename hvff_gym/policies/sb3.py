@@ -20,12 +20,12 @@ import pickle
 import weakref
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
 
-from hvff_gym.policies.base import Info
+from hvff_gym.policies.base import Info, Information, Planner
 
 VECNORMALIZE_FILE = "vecnormalize.pkl"
 """Written beside a model by ``baselines.train`` when it trained with ``VecNormalize``."""
@@ -256,6 +256,10 @@ class SB3Policy:
     Raises:
         FileNotFoundError: if ``vecnormalize_path`` is given but is not a file.
     """
+
+    information: ClassVar[Information] = "sensors"
+    """It acts on the env's observation alone: the ranges, the goal, its own speeds."""
+    planner: ClassVar[Planner] = "none"
 
     def __init__(self, path: str, vecnormalize_path: str | None = None) -> None:
         self.model = load_model(str(path))

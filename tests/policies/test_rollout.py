@@ -148,6 +148,87 @@ def test_a_plan_reporter_s_plan_is_kept_as_planned_at_reset() -> None:
     assert rollout(env, vff, seed=0).initial_plan is None
 
 
+# ------------------------------------------------------------------------------ counters
+
+
+class Counting(Constant):
+    """Reports counters that depend on the episode (as the HVFF policies will), and two
+    plans: the one at reset and a re-plan made at the third step."""
+
+    FIRST = PlanSummary(virtual_goals=((3.0, 3.0),))
+    SECOND = PlanSummary(virtual_goals=((4.0, 6.0), (6.0, 7.0)), virtual_obstacle_segment=None)
+
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
+        super().reset(observation, info, seed=seed)
+        self.steps = 0
+        self.plans = [self.FIRST]
+
+    def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
+        self.steps += 1
+        if self.steps == 3:
+            self.plans.append(self.SECOND)
+        return super().act(observation, info)
+
+    def plan_summary(self) -> PlanSummary:
+        return self.plans[-1]
+
+    def plan_history(self) -> list[PlanSummary]:
+        return list(self.plans)
+
+    def episode_counters(self) -> dict[str, int]:
+        return {"replans": len(self.plans) - 1, "planner_steps": self.steps - 1}
+
+
+def test_counters_and_plans_are_read_at_the_end_of_the_episode() -> None:
+    env = gym.make("HVFF-Custom-v0", workspace=OPEN, max_episode_steps=7)
+    steps: list[Step] = []
+    run = rollout(env, Counting(SPIN), seed=0, on_step=steps.append)
+    assert run.steps == 7
+    assert run.counters == {"replans": 1, "planner_steps": 6}
+    assert run.info["policy"] == {"counters": {"replans": 1, "planner_steps": 6}}
+    assert steps[-1].info is run.info and all("policy" not in s.info for s in steps[:-1])
+    assert run.initial_plan == Counting.FIRST
+    assert run.plans == (Counting.FIRST, Counting.SECOND)
+    # The next episode starts from zero: the counters are the policy's, per episode.
+    short = rollout(env, Counting(SPIN), seed=0, max_steps=2)
+    assert short.counters == {"replans": 0, "planner_steps": 1}
+    assert short.plans == (Counting.FIRST,)
+
+
+def test_a_policy_without_the_methods_reports_nothing_and_its_plan() -> None:
+    env = gym.make("HVFF-Custom-v0", workspace=OPEN, max_episode_steps=4)
+    run = rollout(env, Constant(SPIN), seed=0)
+    assert run.counters == {} and run.plans == () and run.info["policy"] == {"counters": {}}
+
+    class Reporter(Constant):
+        def plan_summary(self) -> PlanSummary:
+            return Counting.SECOND
+
+    assert rollout(env, Reporter(SPIN), seed=0).plans == (Counting.SECOND,)
+    # A scripted policy has both methods, with these defaults.
+    vff = VFFPolicy.from_env(env)
+    assert vff.episode_counters() == {} and vff.plan_history() == []
+
+
+@pytest.mark.parametrize(
+    ("counters", "message"),
+    [
+        ({"replan": 1}, "unknown counter 'replan'; valid: replans, stalls"),
+        ({"stalls": -1}, "stalls must be an int >= 0, got -1"),
+        ({"stalls": 1.5}, "stalls must be an int >= 0, got 1.5"),
+        ({"stalls": True}, "stalls must be an int >= 0, got True"),
+    ],
+)
+def test_a_counter_outside_the_contract_is_refused(counters: dict[str, Any], message: str) -> None:
+    class Bad(Constant):
+        def episode_counters(self) -> dict[str, Any]:
+            return counters
+
+    env = gym.make("HVFF-Custom-v0", workspace=OPEN, max_episode_steps=2)
+    with pytest.raises(ValueError, match=rf"Bad\.episode_counters\(\): {message}"):
+        rollout(env, Bad(SPIN), seed=0)
+
+
 # ------------------------------------------------------------------------------ old reset
 
 

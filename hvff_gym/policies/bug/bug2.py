@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from hvff_gym.envs.known_map import KnownMap
-from hvff_gym.policies.base import Info
+from hvff_gym.policies.base import Info, Information, Planner
 from hvff_gym.policies.bug.boundary import follow_heading
 from hvff_gym.policies.bug.core import BugPolicy, Point
 from hvff_gym.policies.bug.params import Bug2Params
@@ -54,6 +54,8 @@ class Bug2Policy(BugPolicy):
     """
 
     name = "bug2"
+    information: ClassVar[Information] = "sensors"
+    planner: ClassVar[Planner] = "none"
 
     def __init__(self, known_map: KnownMap, params: Bug2Params | None = None) -> None:
         if params is None:

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from hvff_gym.envs.known_map import KnownMap
-from hvff_gym.policies.base import Info
+from hvff_gym.policies.base import Info, Information, Planner
 from hvff_gym.policies.bug.boundary import follow_heading
 from hvff_gym.policies.bug.core import BugPolicy, Point
 from hvff_gym.policies.bug.params import Side, TangentBugParams
@@ -104,6 +104,8 @@ class TangentBugPolicy(BugPolicy):
     """
 
     name = "tangent-bug"
+    information: ClassVar[Information] = "sensors"
+    planner: ClassVar[Planner] = "local"
 
     def __init__(self, known_map: KnownMap, params: TangentBugParams | None = None) -> None:
         if params is None:

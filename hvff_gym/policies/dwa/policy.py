@@ -18,13 +18,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning import PlannedPath, plan_path
-from hvff_gym.policies.base import Info, ScriptedPolicy
+from hvff_gym.policies.base import Info, Information, Planner, ScriptedPolicy
 from hvff_gym.policies.dwa.params import CarrotParams, DWAParams
 from hvff_gym.policies.dwa.window import (
     arc_pose,
@@ -114,6 +114,8 @@ class DWAPolicy(ScriptedPolicy):
     """
 
     name = "dwa"
+    information: ClassVar[Information] = "sensors"
+    planner: ClassVar[Planner] = "local"
 
     def __init__(self, known_map: KnownMap, params: DWAParams | None = None) -> None:
         super().__init__(known_map)
@@ -339,6 +341,8 @@ class DWAGlobalPolicy(DWAPolicy):
     """
 
     name = "dwa-global"
+    information: ClassVar[Information] = "known-map"
+    planner: ClassVar[Planner] = "global"
 
     def __init__(
         self,

@@ -41,11 +41,12 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
 from hvff_gym.envs.known_map import KnownMap
+from hvff_gym.policies.base import Information, Planner
 from hvff_gym.policies.ga.evolve import GAResult, check_ga_params, evolve
 from hvff_gym.policies.ga.geisler import GeislerParams, monotone_path_exists
 from hvff_gym.policies.ga.grid import Cell, PlanningGrid
@@ -280,6 +281,8 @@ class HermanuGAPolicy(GAPolicy):
     """
 
     name = "ga-hermanu"
+    information: ClassVar[Information] = "known-map"
+    planner: ClassVar[Planner] = "global"
 
     def __init__(
         self, known_map: KnownMap, params: HermanuParams | None = None, **kwargs: Any

@@ -17,13 +17,13 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning.paths import smooth_path
-from hvff_gym.policies.base import Info, ScriptedPolicy
+from hvff_gym.policies.base import Info, Information, Planner, ScriptedPolicy
 from hvff_gym.policies.ga.evolve import GAResult
 from hvff_gym.policies.ga.geisler import GeislerParams, plan_geisler
 from hvff_gym.policies.ga.grid import (
@@ -150,6 +150,8 @@ class GeislerGAPolicy(GAPolicy):
     """
 
     name = "ga-geisler"
+    information: ClassVar[Information] = "known-map"
+    planner: ClassVar[Planner] = "global"
 
     def __init__(
         self, known_map: KnownMap, params: GeislerParams | None = None, **kwargs: Any
@@ -171,6 +173,8 @@ class SedighiGAPolicy(GAPolicy):
     """
 
     name = "ga-sedighi"
+    information: ClassVar[Information] = "known-map"
+    planner: ClassVar[Planner] = "global"
 
     def __init__(
         self, known_map: KnownMap, params: SedighiParams | None = None, **kwargs: Any

@@ -108,6 +108,8 @@ class HVFFPolicy(HVFFLiteralPolicy):
     """
 
     name = "hvff"
+    information = "known-map"
+    planner = "global"
 
     def __init__(
         self,

@@ -119,6 +119,8 @@ class HVFFPlusPolicy(HVFFPolicy):
     """
 
     name = "hvff+"
+    information = "known-map"
+    planner = "global"
 
     def __init__(
         self,

@@ -167,6 +167,8 @@ class HVFFLiteralPolicy(VFFPolicy):
     """
 
     name = "hvff-literal"
+    information = "known-map"
+    planner = "global"
 
     def __init__(self, known_map: KnownMap, params: HVFFParams | None = None) -> None:
         params = params if params is not None else HVFFParams()

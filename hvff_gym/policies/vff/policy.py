@@ -22,12 +22,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from hvff_gym.envs.known_map import KnownMap
-from hvff_gym.policies.base import Info, ScriptedPolicy, wrap_angle
+from hvff_gym.policies.base import Info, Information, Planner, ScriptedPolicy, wrap_angle
 from hvff_gym.policies.vff.certainty_grid import CertaintyGrid
 from hvff_gym.policies.vff.params import VFFParams
 
@@ -98,6 +98,8 @@ class VFFPolicy(ScriptedPolicy):
     """
 
     name = "vff"
+    information: ClassVar[Information] = "sensors"
+    planner: ClassVar[Planner] = "none"
 
     def __init__(self, known_map: KnownMap, params: VFFParams | None = None) -> None:
         super().__init__(known_map)

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from hvff_gym.envs.known_map import KnownMap
-from hvff_gym.policies.base import Info, ScriptedPolicy, wrap_angle
+from hvff_gym.policies.base import Info, Information, Planner, ScriptedPolicy, wrap_angle
 from hvff_gym.policies.vff.certainty_grid import CertaintyGrid
 from hvff_gym.policies.vfh.histogram import (
     binary_histogram,
@@ -101,6 +101,8 @@ class VFHPlusPolicy(ScriptedPolicy):
     """
 
     name = "vfh+"
+    information: ClassVar[Information] = "sensors"
+    planner: ClassVar[Planner] = "local"
 
     def __init__(self, known_map: KnownMap, params: VFHPlusParams | None = None) -> None:
         super().__init__(known_map)
