@@ -120,6 +120,7 @@ def procedural_specs(
 
 DEFAULT_SCRIPTED: tuple[str, ...] = (
     "vff",
+    "vgraph-vff",
     "hvff",
     "hvff-literal",
     "hvff+",
@@ -129,8 +130,9 @@ DEFAULT_SCRIPTED: tuple[str, ...] = (
     "ga-sedighi",
 )
 """The scripted policies of the default run (Table 2's reproduction: the paper's method, its
-reading, VFF, the three GAs and the oracle); ``--policies all`` adds the local-minimum
-escapes (``dwa``, ``dwa-global``, ``vfh+``, ``bug2``, ``tangent-bug``, ...)."""
+reading, VFF, VFF along the known map's visibility-graph path (the baseline of what HVFF's
+trap handling adds), the three GAs and the oracle); ``--policies all`` adds the
+local-minimum escapes (``dwa``, ``dwa-global``, ``vfh+``, ``bug2``, ``tangent-bug``, ...)."""
 
 ALL_POLICIES = "all"
 """``--policies all``: every scripted policy, then the shipped learned ones that can run."""

@@ -7,6 +7,8 @@
   the start, from the pockets of obstacle groups), kept bit for bit;
 - ``hvff+``: :class:`HVFFPlusPolicy`, as ``hvff-literal``, re-planning with sensed obstacles
   on a stall (beyond the paper);
+- ``vgraph-vff``: :class:`VGraphVFFPolicy`, the known map's shortest visibility-graph
+  path followed by VFF, with none of HVFF's trap handling: the baseline that isolates it;
 - ``oracle``: :class:`PathFollowerPolicy`, every obstacle, known or not: an upper bound that
   cheats on knowledge;
 - ``ga-geisler``, ``ga-hermanu``, ``ga-sedighi``: :class:`GeislerGAPolicy`,
@@ -44,6 +46,7 @@ from hvff_gym.policies.hvff import (
 from hvff_gym.policies.oracle import PathFollowerPolicy
 from hvff_gym.policies.vff import VFFParams, VFFPolicy
 from hvff_gym.policies.vfh import VFHPlusPolicy
+from hvff_gym.policies.vgraph_vff import VGraphVFFParams, VGraphVFFPolicy
 
 SCRIPTED_POLICIES: dict[str, type[ScriptedPolicy]] = {
     cls.name: cls
@@ -52,6 +55,7 @@ SCRIPTED_POLICIES: dict[str, type[ScriptedPolicy]] = {
         HVFFPolicy,
         HVFFLiteralPolicy,
         HVFFPlusPolicy,
+        VGraphVFFPolicy,
         PathFollowerPolicy,
         GeislerGAPolicy,
         HermanuGAPolicy,
@@ -86,4 +90,6 @@ __all__ = [
     "VFFParams",
     "VFFPolicy",
     "VFHPlusPolicy",
+    "VGraphVFFParams",
+    "VGraphVFFPolicy",
 ]

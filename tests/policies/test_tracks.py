@@ -27,6 +27,7 @@ EXPECTED: dict[str, tuple[str, str]] = {
     "hvff": ("known-map", "global"),
     "hvff-literal": ("known-map", "global"),
     "hvff+": ("known-map", "global"),
+    "vgraph-vff": ("known-map", "global"),
     "oracle": ("full-map", "global"),
     "ga-geisler": ("known-map", "global"),
     "ga-hermanu": ("known-map", "global"),

@@ -225,6 +225,7 @@ def test_policy_registry_names() -> None:
         "tangent-bug",
         "vff",
         "vfh+",
+        "vgraph-vff",
     ]
     env = gym.make("HVFF-SPSet01-v0")
     obs, info = env.reset(seed=0)
