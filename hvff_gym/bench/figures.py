@@ -1,9 +1,13 @@
 """The benchmark's figures (matplotlib, Agg backend, imported only here).
 
-- ``figures/<workspace>.png``: the workspace with every policy's trajectory of trial 0, and
-  HVFF's virtual goals and virtual obstacle, in the spirit of the paper's Figs 5c-11c;
+- ``figures/<workspace>.png``: the workspace with every policy's trajectory of trial 0, each
+  labelled with its track, and every plan the policy made in it (virtual goals and virtual
+  obstacles: the first plan bold, each re-plan lighter), in the spirit of the paper's Figs
+  5c-11c;
 - ``figures/success.png``: a heat map of the success rates, workspaces by policies as in
-  ``table.md``, each cell's percentage written in it (the intervals are in ``metrics.md``).
+  ``table.md`` (grouped by track, each group named above its columns, the best of each ranked
+  track outlined), each cell's percentage written in it (the intervals are in
+  ``metrics.md``).
 
 Every PNG carries ``Software: hvff-bench ...`` in its header (:data:`SOFTWARE_TAG`), by which
 a later run recognises it as its own (:mod:`hvff_gym.bench.outputs`).
@@ -18,8 +22,9 @@ from typing import Any
 import numpy as np
 
 from hvff_gym.bench.metrics import EpisodeRun
-from hvff_gym.bench.registry import PPO_PREFIX
+from hvff_gym.bench.registry import PPO_PREFIX, order_by_track
 from hvff_gym.bench.report import atomic_write
+from hvff_gym.bench.tracks import best_of_tracks, is_best, tracks_of
 from hvff_gym.workspace import Workspace
 
 SOFTWARE_TAG = "hvff-bench"
@@ -90,7 +95,11 @@ def workspace_figure(path: Path, workspace: Workspace, runs: list[EpisodeRun]) -
                     linestyle="--",
                 )
             ax.add_patch(patch)
-        labels = short_labels([run.episode.policy for run in runs])
+        order = order_by_track([run.episode.policy for run in runs])
+        runs = sorted(runs, key=lambda r: order.index(r.episode.policy))
+        policies = [run.episode.policy for run in runs]
+        tracks = tracks_of(policies)
+        labels = short_labels(policies)
         for i, (run, label) in enumerate(zip(runs, labels, strict=True)):
             colour = _COLOURS[i % len(_COLOURS)]
             e = run.episode
@@ -101,31 +110,9 @@ def workspace_figure(path: Path, workspace: Workspace, runs: list[EpisodeRun]) -
                     color=colour,
                     linewidth=1.6,
                     linestyle=_STYLES[i % len(_STYLES)],
-                    label=f"{label} ({e.outcome})",
+                    label=f"{label} [{tracks[e.policy].information}] ({e.outcome})",
                 )
-            if run.virtual_goals:
-                xs, ys = zip(*run.virtual_goals, strict=True)
-                ax.plot(
-                    xs,
-                    ys,
-                    linestyle="none",
-                    marker="X",
-                    markersize=8,
-                    color=colour,
-                    markeredgecolor="black",
-                    label=f"{label} virtual goals",
-                )
-            if run.virtual_obstacle is not None:
-                (ax_, ay), (bx, by) = run.virtual_obstacle
-                ax.plot(
-                    [ax_, bx],
-                    [ay, by],
-                    color=colour,
-                    linewidth=4,
-                    alpha=0.7,
-                    solid_capstyle="butt",
-                    label=f"{label} virtual obstacle",
-                )
+            _draw_plans(ax, run, label, colour)
         # An errored episode has no start pose: mark the start of the first that has one.
         started = [r.episode for r in runs if r.episode.start_x_m is not None]
         if started:
@@ -171,6 +158,41 @@ def workspace_figure(path: Path, workspace: Workspace, runs: list[EpisodeRun]) -
         plt.close(fig)
 
 
+def _draw_plans(ax: Any, run: EpisodeRun, label: str, colour: str) -> None:
+    """Every plan of ``run``: the first as HVFF's figures show it (virtual goals X, the
+    virtual obstacle a thick bar), each re-plan after it lighter and thinner, with one
+    legend entry for all the re-plans."""
+    replans: str | None = f"{label} re-plans ({len(run.plans) - 1})"
+    for k, plan in enumerate(run.plans):
+        first = k == 0
+        if plan.virtual_goals:
+            xs, ys = zip(*plan.virtual_goals, strict=True)
+            ax.plot(
+                xs,
+                ys,
+                linestyle="none",
+                marker="X" if first else "x",
+                markersize=8 if first else 6,
+                color=colour,
+                alpha=1.0 if first else 0.55,
+                markeredgecolor="black" if first else colour,
+                label=f"{label} virtual goals" if first else replans,
+            )
+            replans = replans if first else None
+        if plan.virtual_obstacle_segment is not None:
+            (ax_, ay), (bx, by) = plan.virtual_obstacle_segment
+            ax.plot(
+                [ax_, bx],
+                [ay, by],
+                color=colour,
+                linewidth=4 if first else 2.5,
+                alpha=0.7 if first else 0.4,
+                solid_capstyle="butt",
+                label=f"{label} virtual obstacle" if first else replans,
+            )
+            replans = replans if first else None
+
+
 def short_labels(policies: list[str]) -> list[str]:
     """Policy specs short enough for an axis: ``ppo:<dir>/model.zip`` as ``ppo:<dir>``,
     ``ppo:<path>/<file>.zip`` as ``ppo:<file>.zip``, ``a.b.module:Class`` as
@@ -208,10 +230,15 @@ def _percent(value: float) -> str:
 def success_heatmap(summary: dict[str, dict[str, dict[str, Any]]], policies: list[str]) -> Any:
     """The success heat map as a matplotlib figure (close it after use).
 
-    Rows are the workspaces and columns the policies, in the report's order; each cell is
-    coloured by its success rate on viridis (0-100 %) and shows the percentage.
+    Rows are the workspaces and columns the policies, in the report's order: grouped by
+    track (:func:`~hvff_gym.bench.registry.order_by_track`), each group named above its
+    columns and parted from the next by a line. Each cell is coloured by its success rate on
+    viridis (0-100 %) and shows the percentage, bold and outlined for the best of its ranked
+    track on that workspace (:func:`~hvff_gym.bench.tracks.best_of_tracks`).
     """
     plt = _pyplot()
+    policies = order_by_track(policies)
+    tracks = tracks_of(policies)
     workspaces = list(summary)
     rates = np.array(
         [[100.0 * summary[w][p]["success_rate"] for p in policies] for w in workspaces], dtype=float
@@ -223,9 +250,13 @@ def success_heatmap(summary: dict[str, dict[str, dict[str, Any]]], policies: lis
     fig, ax = plt.subplots(figsize=(max(4.5, width), max(2.6, height)))
     cmap = plt.get_cmap("viridis")
     image = ax.imshow(rates, cmap=cmap, vmin=0.0, vmax=100.0, aspect="auto")
-    for row in range(len(workspaces)):
-        for col in range(len(policies)):
+    from matplotlib.patches import Rectangle
+
+    for row, w in enumerate(workspaces):
+        best = best_of_tracks(summary[w], tracks)
+        for col, p in enumerate(policies):
             value = rates[row, col]
+            top = is_best(best, p)
             ax.text(
                 col,
                 row,
@@ -233,8 +264,34 @@ def success_heatmap(summary: dict[str, dict[str, dict[str, Any]]], policies: lis
                 ha="center",
                 va="center",
                 fontsize=9,
+                fontweight="bold" if top else "normal",
                 color=text_colour(cmap(value / 100.0)),
             )
+            if top:
+                ax.add_patch(
+                    Rectangle(
+                        (col - 0.44, row - 0.44),
+                        0.88,
+                        0.88,
+                        fill=False,
+                        edgecolor=text_colour(cmap(value / 100.0)),
+                        linewidth=1.2,
+                    )
+                )
+    groups: list[tuple[str, int, int]] = []  # (track, first column, last column)
+    for col, p in enumerate(policies):
+        track = tracks[p].information
+        if groups and groups[-1][0] == track:
+            groups[-1] = (track, groups[-1][1], col)
+        else:
+            groups.append((track, col, col))
+    for _, first, _ in groups[1:]:
+        ax.axvline(first - 0.5, color="black", linewidth=2.0)
+    top = ax.secondary_xaxis("top")
+    top.set_xticks([0.5 * (first + last) for _, first, last in groups], [g[0] for g in groups])
+    top.tick_params(length=0, labelsize=8)
+    for spine in top.spines.values():
+        spine.set_visible(False)
     ax.set_xticks(range(len(policies)), labels, rotation=30, ha="right")
     ax.set_yticks(range(len(workspaces)), workspaces)
     ax.tick_params(length=0)
@@ -246,7 +303,11 @@ def success_heatmap(summary: dict[str, dict[str, dict[str, Any]]], policies: lis
         spine.set_visible(False)
     trials = {summary[w][p].get("trials") for w in workspaces for p in policies} - {None}
     over = f" over {trials.pop()} trials" if len(trials) == 1 else ""
-    ax.set_title(f"Success rate [%]{over} (95 % intervals in metrics.md)", fontsize=10)
+    ax.set_title(
+        f"Success rate [%]{over} by track (95 % intervals in metrics.md; "
+        "outlined: best of its track)",
+        fontsize=10,
+    )
     fig.colorbar(image, ax=ax, fraction=0.05, pad=0.03, label="success [%]")
     return fig
 

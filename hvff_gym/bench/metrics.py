@@ -10,6 +10,11 @@ timeout. Path length, path efficiency, time to goal and smoothness are averaged 
 ``None`` when no episode succeeded. Decision times are wall-clock, so they (and only they)
 vary between runs.
 
+A policy's own counters (:data:`hvff_gym.policies.base.COUNTER_KEYS`: re-plans, stalls, grid
+fallback and planner steps, as its ``episode_counters()`` reports them at the end of the
+episode) are columns of the episode, empty for a counter the policy does not report, and the
+step counters are also given as a share of the episode's steps.
+
 The BARN score is the navigation metric of the BARN challenge (Perille, Truong, Xiao and
 Stone, "Benchmarking Metric Ground Navigation", SSRR 2020; the-barn-challenge's ``run.py``,
 commit bf5a226, lines 184-187): per episode
@@ -27,6 +32,8 @@ from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from hvff_gym.policies.base import COUNTER_KEYS, STEP_COUNTERS, PlanSummary
 
 if TYPE_CHECKING:
     from hvff_gym.policies.rollout import Rollout
@@ -95,6 +102,11 @@ class Episode:
         decision_ms_median, decision_ms_p99: Wall-clock time of ``policy.act`` [ms].
         barn_score: BARN's navigation score (:func:`barn_score`; None for an error row, or a
             success without a reference length).
+        replans, stalls, sensed_replans, fallback_steps, planner_steps: The policy's
+            counters at the end of the episode
+            (:data:`~hvff_gym.policies.base.COUNTER_KEYS`); None where it reports none.
+        fallback_share, planner_share: ``fallback_steps`` and ``planner_steps`` over the
+            episode's steps (None where the counter is, or the episode took no step).
         error: The traceback of an ``error`` row, else ``""``.
     """
 
@@ -117,6 +129,13 @@ class Episode:
     decision_ms_median: float
     decision_ms_p99: float
     barn_score: float | None = None
+    replans: int | None = None
+    stalls: int | None = None
+    sensed_replans: int | None = None
+    fallback_steps: int | None = None
+    planner_steps: int | None = None
+    fallback_share: float | None = None
+    planner_share: float | None = None
     error: str = ""
 
     def row(self) -> dict[str, Any]:
@@ -168,15 +187,25 @@ class EpisodeRun:
         episode: The metrics.
         decision_ms: Every step's decision time [ms].
         trajectory: The robot's positions ``(T, 2)`` [m] (trial 0 only, else empty).
-        virtual_goals: HVFF's initial virtual goals (trial 0 of an HVFF policy).
-        virtual_obstacle: HVFF's initial virtual obstacle segment, if any.
+        plans: Every plan the policy made in the episode, the one at the start first
+            (trial 0 only; :func:`plans_of`): virtual goals and virtual obstacles.
     """
 
     episode: Episode
     decision_ms: np.ndarray
     trajectory: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
-    virtual_goals: list[tuple[float, float]] = field(default_factory=list)
-    virtual_obstacle: tuple[tuple[float, float], tuple[float, float]] | None = None
+    plans: list[PlanSummary] = field(default_factory=list)
+
+
+def plans_of(run: Rollout) -> list[PlanSummary]:
+    """Every plan of an episode that has something to draw, in order: ``run.plans`` (the
+    policy's ``plan_history``), with the plan at the start (``run.initial_plan``) put first
+    if the history does not begin with it (a policy without ``plan_history`` reports its
+    last plan only)."""
+    plans = list(run.plans)
+    if run.initial_plan is not None and (not plans or plans[0] != run.initial_plan):
+        plans.insert(0, run.initial_plan)
+    return [p for p in plans if p.virtual_goals or p.virtual_obstacle_segment is not None]
 
 
 def wilson_interval(successes: int, trials: int, z: float = WILSON_Z) -> tuple[float, float]:
@@ -243,6 +272,11 @@ def measure(
         efficiency = reference / path_m if path_m > 0 else None
     times = run.decision_ms
     time_to_goal = float(info["time_s"]) if success else None
+    counters: dict[str, Any] = {k: run.counters.get(k) for k in COUNTER_KEYS}
+    for key in STEP_COUNTERS:
+        steps = counters[key]
+        share = steps / run.steps if steps is not None and run.steps else None
+        counters[key.removesuffix("_steps") + "_share"] = share
     return Episode(
         workspace=workspace,
         policy=policy,
@@ -263,11 +297,41 @@ def measure(
         decision_ms_median=float(np.median(times)) if times.size else math.nan,
         decision_ms_p99=float(np.percentile(times, 99)) if times.size else math.nan,
         barn_score=barn_score(success, reference, time_to_goal, max_speed_mps),
+        **counters,
     )
 
 
 def _mean(values: list[float]) -> float | None:
     return float(np.mean(values)) if values else None
+
+
+def aggregate_counters(episodes: list[Episode]) -> dict[str, Any]:
+    """The policy's counters over the episodes that report them.
+
+    Returns:
+        ``{counter: {"episodes", "total", "mean", "max"}}`` for each counter of
+        :data:`~hvff_gym.policies.base.COUNTER_KEYS` that at least one episode reports
+        (``episodes``: how many; the others over those), plus for the step counters
+        ``mean_share``, the mean of the per-episode shares of the steps; ``{}`` for a policy
+        that reports none.
+    """
+    out: dict[str, Any] = {}
+    for key in COUNTER_KEYS:
+        values = [v for e in episodes if (v := getattr(e, key)) is not None]
+        if not values:
+            continue
+        entry: dict[str, Any] = {
+            "episodes": len(values),
+            "total": int(sum(values)),
+            "mean": float(np.mean(values)),
+            "max": int(max(values)),
+        }
+        if key in STEP_COUNTERS:
+            share_key = key.removesuffix("_steps") + "_share"
+            shares = [v for e in episodes if (v := getattr(e, share_key)) is not None]
+            entry["mean_share"] = float(np.mean(shares)) if shares else None
+        out[key] = entry
+    return out
 
 
 def aggregate(runs: list[EpisodeRun]) -> dict[str, Any]:
@@ -276,6 +340,9 @@ def aggregate(runs: list[EpisodeRun]) -> dict[str, Any]:
     ``success_rate``, ``collision_rate``, ``timeout_rate`` and ``error_rate`` sum to 1 over
     every trial; ``errors`` counts the episodes that raised; ``barn_score`` is the mean BARN
     score over every trial (an error scoring 0), None if a success has no reference length.
+    ``counters`` is :func:`aggregate_counters`; ``successes_with_fallback`` counts the
+    successes whose ``fallback_steps`` is above 0 (None if the policy reports no
+    ``fallback_steps``).
     """
     eps = [r.episode for r in runs]
     n = len(eps)
@@ -308,4 +375,10 @@ def aggregate(runs: list[EpisodeRun]) -> dict[str, Any]:
         "barn_score": float(np.mean(scores)) if scores and len(scores) == n else None,
         "decision_ms_median": float(np.median(times)) if times.size else None,
         "decision_ms_p99": float(np.percentile(times, 99)) if times.size else None,
+        "counters": aggregate_counters(eps),
+        "successes_with_fallback": (
+            sum((e.fallback_steps or 0) > 0 for e in ok)
+            if any(e.fallback_steps is not None for e in eps)
+            else None
+        ),
     }

@@ -21,6 +21,13 @@ take a shipped name (or ``<shipped>-Hidden``) for a different map. A policy is
   the signature). A class may also report its plan for the figures
   (:class:`hvff_gym.policies.base.PlanReporter`).
 
+Every policy has a track (:func:`policy_track`): what it reads and how it plans, as its
+class declares them (:data:`hvff_gym.policies.base.Information`,
+:data:`~hvff_gym.policies.base.Planner`); ``ppo``, ``ppo-general`` and ``ppo:<model.zip>``
+are :class:`~hvff_gym.policies.learned.SB3Policy`'s, ``il-general``
+:class:`~hvff_gym.policies.learned.StudentPolicy`'s, and a plugin class that declares
+nothing is ``unknown``. The reports group policies by it (:func:`order_by_track`).
+
 Every problem raises :class:`BenchInputError` with a one-line message naming the valid
 choices, and a "did you mean" for a near miss.
 """
@@ -38,7 +45,7 @@ from typing import Any
 import gymnasium as gym
 
 from hvff_gym.policies import SCRIPTED_POLICIES
-from hvff_gym.policies.base import Policy
+from hvff_gym.policies.base import TRACK_ORDER, UNKNOWN, Policy, Track, declared_track
 from hvff_gym.policies.learned import (
     OBSERVATION_FILE,
     SB3Policy,
@@ -411,7 +418,12 @@ def validate_policy(spec: str) -> None:
             )
         return
     if ":" in spec:
-        _import_class(spec)
+        try:
+            declared_track(_import_class(spec))
+        except ValueError as exc:
+            if isinstance(exc, BenchInputError):
+                raise
+            raise BenchInputError(f"policy '{spec}': {exc}") from None
         return
     names = sorted(SCRIPTED_POLICIES) + list(SHIPPED_LEARNED)
     raise BenchInputError(
@@ -436,3 +448,48 @@ def make_policy(spec: str, env: gym.Env) -> Policy:
     if callable(getattr(cls, "from_env", None)):
         return cls.from_env(env)
     return cls(unwrapped.known_map)
+
+
+# ------------------------------------------------------------------------------ tracks
+
+
+def policy_class(spec: str) -> type | None:
+    """The class that ``spec`` builds (a plugin's is imported), None for an unknown name.
+
+    Raises:
+        BenchInputError: for a plugin that cannot be imported (:func:`validate_policy`).
+    """
+    if spec in SCRIPTED_POLICIES:
+        return SCRIPTED_POLICIES[spec]
+    if spec == IL_GENERALIST:
+        return StudentPolicy
+    if spec in SHIPPED_PPO or spec.startswith(PPO_PREFIX):
+        return SB3Policy
+    if ":" in spec:
+        return _import_class(spec)
+    return None
+
+
+def policy_track(spec: str) -> Track:
+    """What the policy ``spec`` reads and how it plans, as its class declares them
+    (:func:`~hvff_gym.policies.base.declared_track`); ``unknown`` for a class that
+    declares nothing, and for a spec that names no class this process can import.
+
+    Raises:
+        ValueError: for a class that declares a value outside the vocabulary.
+    """
+    try:
+        cls = policy_class(spec)
+    except BenchInputError:
+        cls = None
+    if cls is None:
+        return Track(information=UNKNOWN, planner=UNKNOWN)
+    return declared_track(cls)
+
+
+def order_by_track(policies: list[str]) -> list[str]:
+    """``policies`` grouped by information track, in the order of
+    :data:`~hvff_gym.policies.base.TRACK_ORDER` (sensors, known-map, full-map, unknown),
+    each group in the given order."""
+    rank = {track: k for k, track in enumerate(TRACK_ORDER)}
+    return sorted(policies, key=lambda p: rank[policy_track(p).information])

@@ -1,5 +1,10 @@
 """The benchmark's text outputs: ``table.md``, ``metrics.md``, ``summary.json``, ``episodes.csv``.
 
+Every table groups the policies by information track, what each one reads
+(:func:`~hvff_gym.bench.registry.order_by_track`: sensors, known-map, full-map, unknown),
+says each one's track and planner, and marks the best of each ranked track
+(:func:`best_of_tracks`): rates compare fairly within a track only.
+
 Every file is written to a temporary name in the output folder and moved into place with
 ``os.replace``, so an interrupted run never leaves a half-written file under a final name;
 it gets the mode of any new file (0o666 less the umask).
@@ -21,7 +26,17 @@ from pathlib import Path
 from typing import Any
 
 from hvff_gym.bench.metrics import Episode, EpisodeRun, aggregate
-from hvff_gym.bench.registry import REPO_ROOT, model_files, observation_file
+from hvff_gym.bench.registry import REPO_ROOT, model_files, observation_file, order_by_track
+from hvff_gym.bench.tracks import (
+    BEST_RULE,
+    TRACKS_EXPLAINED,
+    best_of_tracks,
+    is_best,
+    policies_of,
+    tracks_json,
+    tracks_of,
+)
+from hvff_gym.policies.base import COUNTER_KEYS, Track
 
 SUMMARY_FORMAT = "hvff-bench-summary/1"
 """Value of ``summary.json``'s ``format`` key; bumped on an incompatible change."""
@@ -39,6 +54,10 @@ PAPER_TABLE2: dict[str, tuple[float, float, float, float]] = {
     "SPSet08": (0, 0, 73.3, 100),
 }
 """Success rates [%] reported in the paper's Table 2, per workspace, in PAPER_COLUMNS order."""
+
+PAPER_TRACK = Track(information="known-map", planner="global")
+"""The track of every method of the paper's Table 2: HVFF reads the known map and plans on
+its visibility graph; the three GAs evolve a path on it."""
 
 _VERSIONED = (
     "hvff-gym",
@@ -176,16 +195,18 @@ def summary_json(
     "Benchmark: hvff-bench").
 
     Keys: ``format``; ``workspaces`` (``{workspace: {policy: aggregate}}``, see
-    :func:`hvff_gym.bench.metrics.aggregate`); ``config`` as given (the CLI's holds
-    ``workspaces``, ``policies``, ``trials``, ``seed``, ``trial_seed``, ``hide_map``, ``env``,
-    ``models`` (:func:`models_config`), ``jobs``, ``cpu_count``, ``wall_time_s``); and
-    ``versions`` (:func:`versions`); then the keys of ``extra`` (``procedural`` of a
-    ``--procedural`` run, :func:`hvff_gym.bench.robustness.summarise`). Keys are only ever
-    added within one format.
+    :func:`hvff_gym.bench.metrics.aggregate`); ``tracks`` (:func:`tracks_json`); ``config``
+    as given (the CLI's holds ``workspaces``, ``policies``, ``trials``, ``seed``,
+    ``trial_seed``, ``hide_map``, ``env``, ``models`` (:func:`models_config`), ``jobs``,
+    ``cpu_count``, ``wall_time_s``); and ``versions`` (:func:`versions`); then the keys of
+    ``extra`` (``procedural`` of a ``--procedural`` run,
+    :func:`hvff_gym.bench.robustness.summarise`). Keys are only ever added within one
+    format.
     """
     doc = {
         "format": SUMMARY_FORMAT,
         "workspaces": summary,
+        "tracks": tracks_json(summary),
         "config": config,
         "versions": versions(),
         **(extra or {}),
@@ -195,6 +216,10 @@ def summary_json(
 
 def _pct(rate: float) -> str:
     return f"{100 * rate:.1f}"
+
+
+def _bold(text: str, bold: bool) -> str:
+    return f"**{text}**" if bold else text
 
 
 def _paper(value: float) -> str:
@@ -210,25 +235,34 @@ def table_md(summary: dict[str, Any], policies: list[str], config: dict[str, Any
     """
     with_paper = any(w in PAPER_TABLE2 for w in summary)
     paper = [f"{m} (reported in the paper)" for m in PAPER_COLUMNS] if with_paper else []
+    policies = order_by_track(policies)
+    tracks = tracks_of(policies)
     intro = (
         f"Success rate [%] over {config['trials']} trials (trial k = reset(seed="
         f"{config['seed']}+k), default start jitter); success = goal reached without "
-        f"contact."
+        f"contact. Columns are grouped by what each policy reads (its track, first row; "
+        f"{TRACKS_EXPLAINED}): rates compare fairly within a track, and a comparison "
+        f"across tracks must name them. Bold: {BEST_RULE}."
     )
     if paper:
         intro += (
             f" The last {len(paper)} columns are the paper's Table 2 as reported there, "
-            f"not measured here."
+            f"not measured here (each reads the known map)."
         )
+    paper_tracks = [PAPER_TRACK] * len(paper)
+    column_tracks = [tracks[p] for p in policies] + paper_tracks
     lines = [
         intro,
         "",
         "| " + " | ".join(["workspace", *policies, *paper]) + " |",
         "|---|" + "---:|" * (len(policies) + len(paper)),
+        "| *track* | " + " | ".join(t.information for t in column_tracks) + " |",
+        "| *planner* | " + " | ".join(t.planner for t in column_tracks) + " |",
     ]
     errored = 0
     for w, cells in summary.items():
-        measured = [_rate_cell(cells[p]) for p in policies]
+        best = best_of_tracks(cells, tracks)
+        measured = [_bold(_rate_cell(cells[p]), is_best(best, p)) for p in policies]
         errored += sum(cells[p].get("errors", 0) for p in policies)
         reported = [_paper(v) for v in PAPER_TABLE2[w]] if w in PAPER_TABLE2 else [""] * len(paper)
         lines.append("| " + " | ".join([w, *measured, *reported]) + " |")
@@ -264,11 +298,15 @@ def _fmt(value: Any, digits: int = 3) -> str:
 
 
 def metrics_md(summary: dict[str, Any]) -> str:
-    """One table of every aggregate metric per (workspace, policy)."""
+    """One table of every aggregate metric per (workspace, policy), the policies of each
+    workspace grouped by track, the best of each ranked track in bold; then the policies'
+    counters (:func:`counters_md`)."""
+    policies = order_by_track(policies_of(summary))
+    tracks = tracks_of(policies)
     head = (
-        "| workspace | policy | success [%] (95% Wilson) | collision [%] | timeout [%] "
-        "| error [%] | path [m] (std) | efficiency | time to goal [s] | BARN score "
-        "| smoothness [rad/m] | min clearance [m] | decision median / p99 [ms] |"
+        "| workspace | policy | track | planner | success [%] (95% Wilson) | collision [%] "
+        "| timeout [%] | error [%] | path [m] (std) | efficiency | time to goal [s] "
+        "| BARN score | smoothness [rad/m] | min clearance [m] | decision median / p99 [ms] |"
     )
     lines = [
         "Path length, efficiency, time to goal and smoothness are over successful episodes. "
@@ -278,16 +316,21 @@ def metrics_md(summary: dict[str, Any]) -> str:
         "(the BARN challenge's navigation metric, Perille et al. 2020; at most 0.5). "
         "Error = the episode raised (a failure in every rate and a 0 in the score; its "
         "traceback is in episodes.csv). "
-        "Decision times are wall-clock and vary between runs.",
+        "Decision times are wall-clock and vary between runs. "
+        f"Track = what the policy reads ({TRACKS_EXPLAINED}); rows are grouped by it, and "
+        f"metrics compare fairly within a track. Bold policy: {BEST_RULE}.",
         "",
         head,
-        "|---|---|" + "---:|" * 11,
+        "|---|---|---|---|" + "---:|" * 11,
     ]
     for w, cells in summary.items():
-        for p, m in cells.items():
+        best = best_of_tracks(cells, tracks)
+        for p in policies:
+            m = cells[p]
             lo, hi = m["success_ci95"]
             lines.append(
-                f"| {w} | {p} | {_pct(m['success_rate'])} ({_pct(lo)}-{_pct(hi)}) "
+                f"| {w} | {_bold(p, is_best(best, p))} | {tracks[p].information} "
+                f"| {tracks[p].planner} | {_pct(m['success_rate'])} ({_pct(lo)}-{_pct(hi)}) "
                 f"| {_pct(m['collision_rate'])} | {_pct(m['timeout_rate'])} "
                 f"| {_pct(m['error_rate'])} "
                 f"| {_fmt(m['path_length_m'], 2)} ({_fmt(m['path_length_std_m'], 2)}) "
@@ -296,6 +339,74 @@ def metrics_md(summary: dict[str, Any]) -> str:
                 f"| {_fmt(m['smoothness_rad_per_m'])} | {_fmt(m['min_clearance_m'])} "
                 f"| {_fmt(m['decision_ms_median'])} / {_fmt(m['decision_ms_p99'])} |"
             )
+    return "\n".join(lines) + "\n" + counters_md(summary)
+
+
+_COUNTER_HEADS = {
+    "replans": "replans",
+    "stalls": "stalls",
+    "sensed_replans": "sensed replans",
+    "fallback_steps": "fallback steps",
+    "planner_steps": "planner steps",
+}
+
+
+def _counter_cell(entry: dict[str, Any] | None) -> str:
+    """``mean (max N)``, with the mean share of the steps for a step counter; ``-``."""
+    if entry is None:
+        return "-"
+    text = f"{entry['mean']:.1f} (max {entry['max']})"
+    if entry.get("mean_share") is not None:
+        text += f", {_pct(entry['mean_share'])} % of steps"
+    return text
+
+
+def counters_md(summary: dict[str, Any]) -> str:
+    """``metrics.md``'s section on the policies' own counters
+    (:data:`~hvff_gym.policies.base.COUNTER_KEYS`), per workspace and policy that reports
+    any: each counter's mean and maximum over the episodes (a step counter also as its mean
+    share of the steps), and how many successes needed the grid fallback
+    (``fallback_steps > 0``); ``-`` for a counter the policy does not report."""
+    policies = order_by_track(policies_of(summary))
+    tracks = tracks_of(policies)
+    rows = []
+    for w, cells in summary.items():
+        for p in policies:
+            m = cells[p]
+            counters = m.get("counters") or {}
+            if not counters:
+                continue
+            with_fallback = m.get("successes_with_fallback")
+            fallback = "-" if with_fallback is None else f"{with_fallback} of {m['successes']}"
+            rows.append(
+                f"| {w} | {p} | {tracks[p].information} | "
+                + " | ".join(_counter_cell(counters.get(k)) for k in COUNTER_KEYS)
+                + f" | {fallback} |"
+            )
+    lines = [
+        "",
+        "## Policy counters",
+        "",
+    ]
+    if not rows:
+        lines.append(
+            "No policy of this run reports counters (re-plans, stalls, fallback or planner steps)."
+        )
+        return "\n".join(lines) + "\n"
+    lines += [
+        "What each policy reports of itself at the end of an episode, mean (max) over the "
+        "episodes that report it; a step counter also as its mean share of the episode's "
+        "steps. Fallback steps = steps steered along a grid-fallback path; planner steps = "
+        "steps steered toward a planner's point (a virtual goal, a graph vertex). "
+        "Successes with fallback = successes with fallback steps > 0, of all successes. "
+        "- = not reported by the policy.",
+        "",
+        "| workspace | policy | track | "
+        + " | ".join(_COUNTER_HEADS[k] for k in COUNTER_KEYS)
+        + " | successes with fallback |",
+        "|---|---|---|" + "---:|" * (len(COUNTER_KEYS) + 1),
+        *rows,
+    ]
     return "\n".join(lines) + "\n"
 
 

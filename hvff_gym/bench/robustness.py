@@ -14,6 +14,7 @@ import math
 from typing import Any
 
 from hvff_gym.bench.families import family_of, is_held_out
+from hvff_gym.bench.registry import order_by_track, policy_track
 
 CVAR_FRACTION = 0.1
 """Share of the worst workspaces that CVaR averages over (JaxNav's 10 %)."""
@@ -88,24 +89,29 @@ def markdown(robust: dict[str, Any]) -> str:
         "## Procedural workspaces",
         "",
         "Success rate over workspaces (mean of per-workspace rates), CVaR-10 % (mean of "
-        "the worst 10 % of workspaces), workspaces where every trial succeeded.",
+        "the worst 10 % of workspaces), workspaces where every trial succeeded; policies "
+        "grouped by track (what each reads, as above).",
         "",
-        "| policy | family | split | workspaces | success [%] | CVaR-10 % [%] | all trials ok |",
-        "|---|---|---|---:|---:|---:|---:|",
+        "| policy | track | family | split | workspaces | success [%] | CVaR-10 % [%] "
+        "| all trials ok |",
+        "|---|---|---|---|---:|---:|---:|---:|",
     ]
-    for policy, p in robust["policies"].items():
+    for policy in order_by_track(list(robust["policies"])):
+        p = robust["policies"][policy]
+        track = policy_track(policy).information
         rows = [("all", "all", p)] + [("all", k, v) for k, v in p["splits"].items()]
         for family, d in p["families"].items():
             rows += [(family, k, v) for k, v in d.items()]
         for family, split, s in rows:
             if s["workspaces"]:
                 lines.append(
-                    f"| {policy} | {family} | {split} | {s['workspaces']} "
+                    f"| {policy} | {track} | {family} | {split} | {s['workspaces']} "
                     f"| {_pct(s['success_rate'])} | {_pct(s['cvar10_success_rate'])} "
                     f"| {s['workspaces_all_success']} |"
                 )
     lines += ["", "Failures (workspace: successes/trials, and the episodes that raised):", ""]
-    for policy, p in robust["policies"].items():
+    for policy in order_by_track(list(robust["policies"])):
+        p = robust["policies"][policy]
         shown = (
             ", ".join(
                 f"{f['workspace']} {f['successes']}/{f['trials']}"

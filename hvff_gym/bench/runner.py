@@ -39,11 +39,11 @@ from multiprocessing.context import BaseContext
 import gymnasium as gym
 import numpy as np
 
-from hvff_gym.bench.metrics import Episode, EpisodeRun, measure
+from hvff_gym.bench.metrics import Episode, EpisodeRun, measure, plans_of
 from hvff_gym.bench.registry import WorkspaceSpec, make_env, make_policy
 from hvff_gym.envs import unwrap
 from hvff_gym.planning import shortest_feasible_length_m
-from hvff_gym.policies.base import PlanSummary, Policy
+from hvff_gym.policies.base import Policy
 from hvff_gym.policies.rollout import rollout
 
 
@@ -120,13 +120,11 @@ def run_episode(task: Task) -> EpisodeRun:
     decision_ms = run.decision_ms.astype(np.float32)
     if task.trial != 0:  # the figures draw trial 0 only
         return EpisodeRun(episode=episode, decision_ms=decision_ms)
-    plan = run.initial_plan or PlanSummary()
     return EpisodeRun(
         episode=episode,
         decision_ms=decision_ms,
         trajectory=run.poses[:, :2],
-        virtual_goals=list(plan.virtual_goals),
-        virtual_obstacle=plan.virtual_obstacle_segment,
+        plans=plans_of(run),
     )
 
 

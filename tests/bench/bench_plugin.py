@@ -180,3 +180,49 @@ class SlowSpinningPolicy(KnownMapPolicy):
 
             time.sleep(0.001)
         return super().act(observation, info)
+
+
+class CountingOracle(FromEnvPolicy):
+    """The oracle, declaring the known-map track, reporting counters and two plans as the
+    HVFF policies will (the contract's keys): in the trial seeded 1 every step counts as a
+    fallback step, in the others none; half the steps (rounded down) as planner steps."""
+
+    information = "known-map"
+    planner = "global"
+    PLANS = ((1.0, 1.0), (2.0, 2.0))
+
+    def reset(
+        self, observation: np.ndarray, info: dict[str, Any], *, seed: int | None = None
+    ) -> None:
+        """Count this episode's steps from zero."""
+        super().reset(observation, info, seed=seed)
+        self.steps = 0
+        self.seed_value = seed
+
+    def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """Count, then the oracle's action."""
+        self.steps += 1
+        return super().act(observation, info)
+
+    def episode_counters(self) -> dict[str, int]:
+        """Every key of the contract."""
+        fallback = self.steps if self.seed_value == 1 else 0
+        return {
+            "replans": 2,
+            "stalls": 1,
+            "sensed_replans": 0,
+            "fallback_steps": fallback,
+            "planner_steps": self.steps // 2,
+        }
+
+    def plan_history(self) -> list[Any]:
+        """Two plans of one virtual goal each."""
+        from hvff_gym.policies.base import PlanSummary
+
+        return [PlanSummary(virtual_goals=(p,)) for p in self.PLANS]
+
+
+class MisdeclaredPolicy(KnownMapPolicy):
+    """Declares a track outside the vocabulary: refused before anything runs."""
+
+    information = "lidar"

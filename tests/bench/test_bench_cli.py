@@ -36,6 +36,8 @@ AGGREGATE_KEYS = {
     "barn_score",
     "decision_ms_median",
     "decision_ms_p99",
+    "counters",
+    "successes_with_fallback",
 }
 """The documented keys of one (workspace, policy) entry of summary.json (README)."""
 
@@ -80,7 +82,7 @@ def test_every_output_exists(tiny_runs: dict[int, Path]) -> None:
 def test_summary_follows_the_schema(tiny_runs: dict[int, Path]) -> None:
     s = _summary(tiny_runs[2])
     assert s["format"] == SUMMARY_FORMAT
-    assert set(s) == {"format", "workspaces", "config", "versions"}
+    assert set(s) == {"format", "workspaces", "tracks", "config", "versions"}
     assert list(s["workspaces"]) == ["SPSet01", "Fig3b-TouchingPair"]
     for by_policy in s["workspaces"].values():
         assert list(by_policy) == ["hvff", "oracle"]

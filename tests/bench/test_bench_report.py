@@ -13,6 +13,7 @@ import pytest
 from hvff_gym.bench import figures, report
 from hvff_gym.bench.cli import main
 from hvff_gym.bench.metrics import Episode, EpisodeRun
+from hvff_gym.policies.base import COUNTER_KEYS
 
 
 def _table(tmp_path: Path, *argv: str) -> str:
@@ -33,10 +34,11 @@ def test_no_paper_columns_when_the_paper_reports_no_workspace_of_the_run(
 ) -> None:
     table = _table(tmp_path, *argv)
     assert "reported in the paper" not in table and "Table 2 as reported" not in table
-    header, rule, row = table.splitlines()[2:5]
+    header, rule, track, planner, row = table.splitlines()[2:7]
     assert header == "| workspace | oracle |"
     assert rule == "|---|---:|"
-    assert row.endswith("| 100.0 |")
+    assert (track, planner) == ("| *track* | full-map |", "| *planner* | global |")
+    assert row.endswith("| 100.0 |")  # the oracle competes with no one: never bold
 
 
 def _cell(rate: float) -> dict[str, float]:
@@ -59,21 +61,32 @@ def test_success_heatmap_writes_each_percentage_in_its_cell() -> None:
         texts = {
             (round(t.get_position()[0]), round(t.get_position()[1])): t.get_text() for t in ax.texts
         }
-        # Rows are workspaces (as in table.md), columns policies.
-        assert [texts[c, 0] for c in range(5)] == ["100", "0", "93.3", "50", "6.7"]
-        assert [texts[c, 1] for c in range(5)] == ["100", "0", "0", "100", "0"]
+        # Rows are workspaces (as in table.md), columns policies grouped by track: vff and
+        # the two PPO models read the sensors, hvff the known map, the plugin declares none.
+        assert [texts[c, 0] for c in range(5)] == ["0", "93.3", "50", "100", "6.7"]
+        assert [texts[c, 1] for c in range(5)] == ["0", "0", "100", "100", "0"]
         assert [t.get_text() for t in ax.get_xticklabels()] == [
-            "hvff",
             "vff",
             "ppo:HVFF-SPSet08-v0",
             "ppo:tiny.zip",
+            "hvff",
             "policies:Smart",
         ]
+        top = ax.child_axes[0]  # the tracks, each above its group of columns
+        assert [t.get_text() for t in top.get_xticklabels()] == ["sensors", "known-map", "unknown"]
+        np.testing.assert_allclose(top.get_xticks(), [1.0, 3.0, 4.0])
         assert [t.get_text() for t in ax.get_yticklabels()] == ["SPSet01", "SPSet08"]
         image = ax.images[0]
         np.testing.assert_allclose(
-            image.get_array(), [[100, 0, 100 * 14 / 15, 50, 100 / 15], [100, 0, 0, 100, 0]]
+            image.get_array(), [[0, 100 * 14 / 15, 50, 100, 100 / 15], [0, 0, 100, 100, 0]]
         )
+        # The best of the sensors track is bold (hvff is alone in its track: not ranked).
+        bold = sorted(
+            (round(t.get_position()[0]), round(t.get_position()[1]))
+            for t in ax.texts
+            if t.get_fontweight() == "bold"
+        )
+        assert bold == [(1, 0), (2, 1)]
         colours = {t.get_text(): t.get_color() for t in ax.texts}
         assert colours["0"] != colours["100"]  # readable on the dark and on the light end
     finally:
@@ -148,7 +161,14 @@ def test_error_rows_are_counted_in_the_table_and_the_metrics() -> None:
 def test_episodes_csv_keeps_a_traceback_intact() -> None:
     runs = _error_and_success_runs()
     rows = list(csv.DictReader(io.StringIO(report.episodes_csv([r.episode for r in runs]))))
-    assert list(rows[0])[-2:] == ["barn_score", "error"]
+    assert list(rows[0])[-9:] == [
+        "barn_score",
+        *COUNTER_KEYS,
+        "fallback_share",
+        "planner_share",
+        "error",
+    ]
+    assert all(rows[0][k] == "" for k in COUNTER_KEYS)  # the policy reports no counters
     assert rows[1]["error"] == runs[1].episode.error  # several lines, quotes and commas
     assert rows[1]["outcome"] == "error" and rows[1]["steps"] == "" and rows[1]["start_x_m"] == ""
     assert rows[0]["error"] == "" and rows[0]["barn_score"] == "0.5"
