@@ -48,6 +48,22 @@ def test_it_reaches_the_goal_on_the_hardest_table_2_workspace() -> None:
     assert all(len(r.plans[0].virtual_goals) >= 3 for r in runs)
 
 
+def test_it_is_hvff_literal_without_the_virtual_obstacle() -> None:
+    # SPSet04: hvff-literal's T_nso fires and its plan has virtual goals but no virtual
+    # obstacle: then the two drive the same episode, bit for bit. SPSet08: its plan has a
+    # virtual obstacle, and the episodes part.
+    from hvff_gym.policies import HVFFLiteralPolicy
+
+    for name, same in (("SPSet04", True), ("SPSet08", False)):
+        env = gym.make(f"HVFF-{name}-v0")
+        literal = HVFFLiteralPolicy.from_env(env)
+        a = rollout(env, VGraphVFFPolicy.from_env(env), seed=0, max_steps=300)
+        b = rollout(env, literal, seed=0, max_steps=300)
+        assert literal.plan is not None and literal.plan.virtual_goals
+        assert (literal.plan.virtual_obstacle is None) == same
+        assert np.array_equal(a.poses, b.poses) == same, name
+
+
 def _partial() -> Workspace:
     """Fig2-UTrap with an unknown box across the path's last leg, left of the U."""
     d = load_workspace("Fig2-UTrap").to_dict()
