@@ -21,12 +21,12 @@ from __future__ import annotations
 import weakref
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
 
-from hvff_gym.policies.base import Info
+from hvff_gym.policies.base import Info, Information, Planner
 from hvff_gym.policies.model_files import check_file, load_checked, load_normalization
 from hvff_gym.policies.normalization import NORMALIZATION_FILE
 
@@ -275,6 +275,10 @@ class SB3Policy:
         FileNotFoundError: if ``vecnormalize_path`` is given but is not a file.
         hvff_gym.policies.model_files.ModelFileError: if a file may not be loaded.
     """
+
+    information: ClassVar[Information] = "sensors"
+    """It acts on the env's observation alone: the ranges, the goal, its own speeds."""
+    planner: ClassVar[Planner] = "none"
 
     def __init__(self, path: str, vecnormalize_path: str | None = None) -> None:
         self.model = load_model(str(path))
