@@ -7,6 +7,8 @@
   ``Workspace``), validation, :func:`shipped_workspace_names`.
 - :mod:`~hvff_gym.workspace.procedural`: random solvable workspaces (``HVFF-Random-v0``);
   not imported here, import it by its module path.
+- :mod:`~hvff_gym.workspace.partial`: partially known maps, the choice rule of
+  :meth:`Workspace.with_unknown` (a seeded share of the known obstacles marked unknown).
 - ``data/*.json``: the shipped workspaces, one registered env id each.
 """
 

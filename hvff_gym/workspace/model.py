@@ -39,6 +39,10 @@ MAX_HEADING_DEG = 360.0
 (0..360, -180..180). Far larger headings lose the float precision a turn needs (at 1e17 deg
 a control step's turn rounds to nothing)."""
 
+HIDDEN_SUFFIX = "-Hidden"
+"""Name suffix of :meth:`Workspace.with_map_hidden` (``--hide-map``), also that of
+``with_unknown(1, seed)``."""
+
 MAX_FIELD_SIZE_M = 1000.0
 """Largest accepted field width or height [m]. Far beyond any indoor scene; it keeps
 coordinates well away from float overflow in shapely (which then answers nonsense). An env on
@@ -203,10 +207,34 @@ class Workspace:
         """
         return dataclasses.replace(
             self,
-            name=f"{self.name}-Hidden",
+            name=f"{self.name}{HIDDEN_SUFFIX}",
             description=f"{self.name} with every obstacle unknown. {self.description}",
             obstacles=tuple(dataclasses.replace(o, known=False) for o in self.obstacles),
         )
+
+    def with_unknown(self, fraction: float, seed: int) -> Workspace:
+        """This workspace with a seeded share of its known obstacles marked unknown.
+
+        The choice (:mod:`hvff_gym.workspace.partial`): of the ``n`` obstacles known now,
+        ``floor(fraction * n + 0.5)``, the first of
+        ``np.random.default_rng([seed, UNKNOWN_CHOICE_TAG]).permutation(n)``; for one seed
+        a larger fraction hides a superset. The obstacles are physically unchanged; only the
+        a-priori map (``known_obstacles``, the env's ``known_map``) loses them.
+
+        Args:
+            fraction: In ``[0, 1]``. 0 returns this workspace itself; 1 is
+                :meth:`with_map_hidden` (``<name>-Hidden``, for any seed); in between the
+                name is ``<name>-u<percent>s<seed>`` (``SPSet08-u50s0``) and the
+                description lists the chosen obstacles.
+            seed: An int ``>= 0``.
+
+        Raises:
+            ValueError: for a fraction outside ``[0, 1]`` or a seed that is not an int >= 0.
+        """
+        # partial imports this module for its types; hence the late import (as from_dict).
+        from hvff_gym.workspace.partial import with_unknown
+
+        return with_unknown(self, fraction, seed)
 
     def to_dict(self) -> dict[str, Any]:
         """The workspace as a JSON-ready dict in format ``hvff-workspace/1``."""
