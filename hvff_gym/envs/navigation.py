@@ -53,6 +53,7 @@ from hvff_gym.planning.distance_field import GoalDistanceField
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.sim.world import World
 from hvff_gym.workspace import Workspace
+from hvff_gym.workspace.partial import check_unknown_fraction, check_unknown_seed
 
 __all__ = [
     "MAX_HEADING_JITTER_DEG",
@@ -161,6 +162,7 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
     env = gym.make("HVFF-Custom-v0", workspace="path/to/room.json",
                    sensor={"num_rays": 32, "noise_std_m": 0.02}, collision="continue")
     env = gym.make("HVFF-SPSet08-v0", max_episode_steps=3000)  # env.spec says 3000
+    env = gym.make("HVFF-SPSet08-v0", unknown_fraction=0.5)  # half the map unknown
     ```
 
     - ``workspace`` (required): a shipped name, a path to a workspace file, or a
@@ -175,6 +177,16 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
       instead of the five keywords (giving a keyword other than its default as well raises
       ``ValueError``). ``env.unwrapped.episode`` holds them, with the step limit in force.
     - ``render_long_side_px`` (an int, 64 to 8192; default 512).
+    - ``unknown_fraction`` (0 to 1; default 0): the paper's *partially known* environment.
+      That share of the workspace's known obstacles is marked unknown
+      (:meth:`~hvff_gym.workspace.Workspace.with_unknown`: rounded half up, a seeded choice,
+      nested across fractions): physically present and sensed, but gone from
+      ``known_map``, so only the oracle still reads them. 1 is ``--hide-map``'s map; the
+      env's ``workspace`` is the partial map (named ``<name>-u<percent>s<seed>``, or
+      ``<name>-Hidden`` for 1).
+    - ``unknown_seed`` (an int >= 0; default None, that is 0): the seed of that choice. The
+      choice is made once, at construction, so the map is the same on every ``reset``
+      (``HVFF-Random-v0`` makes it per map, see its docstring).
 
     Numbers may be Python or numpy scalars (``np.float32`` as well as ``np.float64``); bools
     and strings are refused. Every argument is checked here, not at the first ``step`` or
@@ -246,8 +258,20 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
         heading_jitter_deg: float = EpisodeConfig.heading_jitter_deg,
         max_episode_steps: int | None = None,
         render_long_side_px: int = 512,
+        unknown_fraction: float = 0.0,
+        unknown_seed: int | None = None,
     ) -> None:
         check_render_arguments(self.metadata["render_modes"], render_mode, render_long_side_px)
+        self.unknown_fraction = check_unknown_fraction(
+            unknown_fraction, f"{type(self).__name__}(unknown_fraction=...)"
+        )
+        """Share of the workspace's known obstacles marked unknown (:meth:`_partial_map`)."""
+        self.unknown_seed = (
+            None
+            if unknown_seed is None
+            else check_unknown_seed(unknown_seed, f"{type(self).__name__}(unknown_seed=...)")
+        )
+        """Seed of that choice, or None for the default (see Arguments)."""
         config = EpisodeConfig.from_arguments(
             episode,
             goal_radius_m=goal_radius_m,
@@ -260,7 +284,7 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
         self.sensor = coerce_config(sensor, RangeSensorConfig, "NavigationEnv(sensor=...)")
         self.reward_config = coerce_config(reward, RewardConfig, "NavigationEnv(reward=...)")
         self.episode = config
-        first = load_workspace_argument(workspace)
+        first = self._partial_map(load_workspace_argument(workspace), 0)
         check_start_away_from_goal(first, config.goal_radius_m)
         self.step_limit_given = config.max_episode_steps is not None
         if config.max_episode_steps is None:
@@ -438,8 +462,15 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
 
     def _next_workspace(self) -> Workspace:
         """The workspace of the next episode: this one (a subclass may draw another from
-        ``np_random``, already seeded)."""
+        ``np_random``, already seeded, and pass it through :meth:`_partial_map`)."""
         return self.workspace
+
+    def _partial_map(self, workspace: Workspace, default_seed: int) -> Workspace:
+        """``workspace`` with ``unknown_fraction`` of its known obstacles marked unknown
+        (:meth:`Workspace.with_unknown`), chosen with ``unknown_seed`` or, if that is None,
+        ``default_seed``; ``workspace`` itself for a fraction of 0."""
+        seed = default_seed if self.unknown_seed is None else self.unknown_seed
+        return workspace.with_unknown(self.unknown_fraction, seed)
 
     def _install_workspace(self, workspace: Workspace) -> None:
         """Build everything derived from ``workspace`` (the names in ``_WORKSPACE_STATE``).

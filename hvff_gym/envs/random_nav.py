@@ -63,6 +63,11 @@ class RandomNavigationEnv(NavigationEnv):
       its fields.
     - every other ``NavigationEnv`` argument except ``workspace``; ``goal_radius_m`` must be
       below ``procedural.min_start_goal_m``.
+    - ``unknown_fraction`` marks that share of each new map's obstacles unknown, chosen with
+      ``unknown_seed`` if given, else with the map's own seed (``info["workspace_seed"]``),
+      so that ``generate_workspace(s, procedural).with_unknown(p, s)`` rebuilds the
+      episode's map. The choice draws nothing from ``np_random``: the maps and starts are
+      those of ``unknown_fraction=0``, only what the map says differs.
 
     ## Version History
 
@@ -126,7 +131,9 @@ class RandomNavigationEnv(NavigationEnv):
     def _next_workspace(self) -> Workspace:
         """A new procedural workspace, from a seed drawn from the (seeded) ``np_random``."""
         self.workspace_seed = int(self.np_random.integers(_SEED_BOUND))
-        return generate_workspace(self.workspace_seed, self.procedural)
+        return self._partial_map(
+            generate_workspace(self.workspace_seed, self.procedural), self.workspace_seed
+        )
 
     def _info(self, outcome: StepOutcome, rewards: dict[str, float]) -> dict[str, Any]:
         """``NavigationEnv``'s info and ``workspace_seed``."""
