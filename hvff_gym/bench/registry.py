@@ -1,7 +1,8 @@
 """Workspaces and policies by name, as the benchmark's command line spells them.
 
 A workspace is a shipped name (``SPSet08``) or a path to a workspace file; a file may not
-take a shipped name (or ``<shipped>-Hidden``) for a different map. A policy is
+take a shipped name (or ``<shipped>-Hidden``, ``<shipped>-u<percent>s<seed>``: the names of
+its ``--hide-map`` and ``--unknown-fraction`` maps) for a different map. A policy is
 
 - a scripted policy's short name (:data:`hvff_gym.policies.SCRIPTED_POLICIES`: ``vff``,
   ``hvff``, ``hvff+``, ``oracle``);
@@ -46,6 +47,8 @@ from hvff_gym.policies.learned import (
     vecnormalize_beside,
 )
 from hvff_gym.workspace import Workspace, WorkspaceError, load_workspace, shipped_workspace_names
+from hvff_gym.workspace.model import HIDDEN_SUFFIX
+from hvff_gym.workspace.partial import base_name, fraction_text, split_partial_name
 
 PPO_PREFIX = "ppo:"
 """Prefix of a policy spec that names a saved Stable-Baselines3 PPO model."""
@@ -72,7 +75,6 @@ REPO_ROOT = Path(__file__).resolve().parents[2]
 """The folder holding the ``hvff_gym`` package: the repository in a clone or editable install."""
 
 _GENERALIST_ENV_ID = "HVFF-Random-v0"
-HIDDEN_SUFFIX = "-Hidden"
 
 
 class BenchInputError(ValueError):
@@ -98,11 +100,14 @@ class WorkspaceSpec:
         key: The name used in every output (the workspace's ``name``).
         workspace: The loaded, validated workspace.
         shipped: Whether it is a shipped one (then its registered env id is used).
+        unknown_fraction: The share of its known obstacles that ``--unknown-fraction``
+            marked unknown (:func:`partial_maps`); None without that flag.
     """
 
     key: str
     workspace: Workspace
     shipped: bool
+    unknown_fraction: float | None = None
 
 
 def _differences(ws: Workspace, ref: Workspace) -> list[str]:
@@ -119,9 +124,32 @@ def _differences(ws: Workspace, ref: Workspace) -> list[str]:
     return diff
 
 
+def _derived_from_shipped(name: str, shipped: list[str]) -> tuple[Workspace, str] | None:
+    """The map a shipped workspace's derived name stands for, and how it was derived:
+    ``SPSet05`` itself, ``SPSet05-Hidden`` (``--hide-map``), ``SPSet05-u50s0``
+    (``--unknown-fraction``), or a chain of these; None for any other name."""
+    if name in shipped:
+        return load_workspace(name), name
+    if name.endswith(HIDDEN_SUFFIX):
+        found = _derived_from_shipped(name.removesuffix(HIDDEN_SUFFIX), shipped)
+        return (
+            None if found is None else (found[0].with_map_hidden(), f"{found[1]} with --hide-map")
+        )
+    split = split_partial_name(name)
+    if split is None:
+        return None
+    base, fraction, seed = split
+    found = _derived_from_shipped(base, shipped)
+    if found is None:
+        return None
+    how = f"{found[1]} with --unknown-fraction {fraction_text(fraction)} --unknown-seed {seed}"
+    return found[0].with_unknown(fraction, seed), how
+
+
 def check_not_impostor(ws: Workspace) -> None:
     """Refuse a file that takes a shipped workspace's name (or ``<shipped>-Hidden``, the name
-    ``--hide-map`` gives it) for another map.
+    ``--hide-map`` gives it, or ``<shipped>-u<percent>s<seed>``, that of
+    ``--unknown-fraction``) for another map.
 
     The name decides which of the paper's Table 2 values stand beside a workspace and which
     PPO specialist ``ppo`` runs on it, so a different map under that name would silently be
@@ -131,13 +159,11 @@ def check_not_impostor(ws: Workspace) -> None:
         BenchInputError: naming the file, what differs, and a free name to use instead.
     """
     shipped = shipped_workspace_names()
-    hidden = ws.name.endswith(HIDDEN_SUFFIX)
-    base = ws.name.removesuffix(HIDDEN_SUFFIX) if hidden else ws.name
-    if base not in shipped:
+    found = _derived_from_shipped(ws.name, shipped)
+    if found is None:
         return
-    ref = load_workspace(base)
-    if hidden:
-        ref = ref.with_map_hidden()
+    ref, shown = found
+    base = base_name(ws.name)
     diff = _differences(ws, ref)
     if not diff:
         return
@@ -146,7 +172,6 @@ def check_not_impostor(ws: Workspace) -> None:
     )
     taken = {*shipped, *(n + HIDDEN_SUFFIX for n in shipped)}
     free = stem if stem and stem not in taken else f"{ws.name}-custom"
-    shown = f"{base} with --hide-map" if hidden else base
     raise BenchInputError(
         f"{ws.source}: name '{ws.name}' is a shipped workspace's, but this map differs from "
         f"the shipped {shown} ({', '.join(diff)}); the paper's values and the {base} PPO "
@@ -225,6 +250,42 @@ def hide_maps(specs: list[WorkspaceSpec]) -> list[WorkspaceSpec]:
     return out
 
 
+def partial_maps(
+    specs: list[WorkspaceSpec], fractions: list[float], seed: int
+) -> list[WorkspaceSpec]:
+    """Every workspace at every fraction (``--unknown-fraction``), fraction by fraction.
+
+    Each is ``workspace.with_unknown(fraction, seed)`` (:mod:`hvff_gym.workspace.partial`):
+    at 0 the workspace itself (a shipped one keeps its registered id), at 1 its
+    ``--hide-map`` map (``<name>-Hidden``), in between ``<name>-u<percent>s<seed>``; the
+    spec's ``unknown_fraction`` records the fraction.
+
+    Raises:
+        BenchInputError: if two of the maps get one name (a file already named as another's
+            partial map).
+    """
+    out = []
+    for fraction in fractions:
+        for spec in specs:
+            ws = spec.workspace.with_unknown(fraction, seed)
+            out.append(
+                WorkspaceSpec(
+                    key=ws.name,
+                    workspace=ws,
+                    shipped=spec.shipped and ws is spec.workspace,
+                    unknown_fraction=fraction,
+                )
+            )
+    keys = [s.key for s in out]
+    duplicates = sorted({k for k in keys if keys.count(k) > 1})
+    if duplicates:
+        raise BenchInputError(
+            f"--unknown-fraction: workspace name(s) {', '.join(duplicates)} would stand for "
+            f"two maps (a file is named like another's partial map); rename the file"
+        )
+    return out
+
+
 def make_env(spec: WorkspaceSpec) -> gym.Env:
     """The env of a workspace with the package's default settings (start jitter, sensor)."""
     from hvff_gym.envs import CUSTOM_ENV_ID, env_id
@@ -258,9 +319,10 @@ def shipped_model_path(policy: str, workspace_name: str | None = None) -> Path:
     elif policy == PPO_SPECIALIST:
         if workspace_name is None:
             raise ValueError("the ppo specialist needs a workspace name")
-        # PPO reads only its sensors and the goal, never the map: a --hide-map workspace
-        # is the same task to it, so it uses the specialist of the workspace it hides.
-        env = f"HVFF-{workspace_name.removesuffix(HIDDEN_SUFFIX)}-v0"
+        # PPO reads only its sensors and the goal, never the map: a --hide-map or
+        # --unknown-fraction workspace is the same task to it, so it uses the specialist of
+        # the workspace it was made from.
+        env = f"HVFF-{base_name(workspace_name)}-v0"
     else:
         raise ValueError(f"not a shipped learned policy: {policy!r}; use one of {SHIPPED_LEARNED}")
     return models_dir() / "ppo" / env / "model.zip"

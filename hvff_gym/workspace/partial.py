@@ -32,14 +32,12 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from hvff_gym._config import is_int, is_real
-
-if TYPE_CHECKING:
-    from hvff_gym.workspace.model import Workspace
+from hvff_gym.workspace.model import HIDDEN_SUFFIX, Workspace
 
 UNKNOWN_CHOICE_TAG = 0x756E6B
 """Second word of the choice's seed, ``default_rng([seed, UNKNOWN_CHOICE_TAG])`` ("unk"): a
@@ -138,6 +136,19 @@ def split_partial_name(name: str) -> tuple[str, float, int] | None:
     if not 0.0 < fraction < 1.0 or match.start() == 0:
         return None
     return name[: match.start()], fraction, int(match["seed"])
+
+
+def base_name(name: str) -> str:
+    """The workspace a partial map's name was made from: ``SPSet08`` from ``SPSet08-u50s0``,
+    ``SPSet08-Hidden`` or ``SPSet08-u50s0-u25s1`` (every suffix of this module removed)."""
+    while True:
+        if name.endswith(HIDDEN_SUFFIX) and len(name) > len(HIDDEN_SUFFIX):
+            name = name.removesuffix(HIDDEN_SUFFIX)
+            continue
+        split = split_partial_name(name)
+        if split is None:
+            return name
+        name = split[0]
 
 
 def with_unknown(workspace: Workspace, fraction: float, seed: int) -> Workspace:
