@@ -36,7 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from hvff_gym.bench import TABLE2_WORKSPACES
-from hvff_gym.bench.families import FAMILIES, HELD_OUT_SEED_MIN
+from hvff_gym.bench.families import DEFAULT_FAMILIES, FAMILIES, HELD_OUT_SEED_MIN
 from hvff_gym.bench.metrics import ERROR_OUTCOME
 from hvff_gym.bench.registry import (
     IL_GENERALIST,
@@ -228,8 +228,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--families",
         type=_names,
         default=None,
-        help="comma-separated families for --procedural (default: all but "
-        "'mixed': " + ",".join(f for f in FAMILIES if f != "mixed") + ")",
+        help="comma-separated families for --procedural (default: "
+        + ",".join(DEFAULT_FAMILIES)
+        + "; also mixed, and the partially known "
+        + ",".join(f for f in FAMILIES if f not in (*DEFAULT_FAMILIES, "mixed"))
+        + ")",
     )
     parser.add_argument(
         "--procedural-seed",
@@ -297,7 +300,7 @@ def main(argv: list[str] | None = None) -> int:
     _check_backend(parser, args)
     try:
         if args.procedural is not None:
-            families = args.families or [f for f in FAMILIES if f != "mixed"]
+            families = args.families or list(DEFAULT_FAMILIES)
             workspaces = procedural_specs(
                 args.procedural, families, args.procedural_seed, args.difficulty
             )
@@ -350,7 +353,7 @@ def main(argv: list[str] | None = None) -> int:
             {
                 "procedural_count": args.procedural,
                 "difficulty": args.difficulty,
-                "families": args.families or [f for f in FAMILIES if f != "mixed"],
+                "families": args.families or list(DEFAULT_FAMILIES),
                 "procedural_seed": args.procedural_seed,
                 "held_out": f"seeds >= {HELD_OUT_SEED_MIN} of every family, and every seed of "
                 "the held-out families",

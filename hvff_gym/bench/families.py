@@ -4,8 +4,9 @@ Each family builds a :class:`~hvff_gym.Workspace` (public API only) around one w
 HVFF's start-only trap test misses a local minimum of the VFF field, and keeps it only if
 the oracle can solve it: a grid path at the oracle's margin
 (:data:`hvff_gym.planning.DEFAULT_MARGIN_M`) on the grid that errs toward blocked
-(``approx="under"``), so "solvable" is certain. Every obstacle is known: these maps measure
-what the a-priori map lets HVFF do, not sensing.
+(``approx="under"``), so "solvable" is certain. Every obstacle of these families is known:
+they measure what the a-priori map lets HVFF do, not sensing (``--unknown-fraction`` hides a
+share of it; the partial-map families below are drawn partially known).
 
 Families (the issue's class numbers):
 
@@ -23,7 +24,10 @@ Families (the issue's class numbers):
 * ``narrow`` (7): a wall with one narrow opening (2-3 robot diameters), on or off the line of
   sight;
 * ``procedural``: :func:`hvff_gym.generate_workspace` at the given difficulty;
-* ``mixed``: one of the above (held-out ones only on held-out seeds), drawn per seed.
+* ``mixed``: one of the above (held-out ones only on held-out seeds), drawn per seed;
+* ``unknown-clutter`` and ``unknown-trap`` (:mod:`hvff_gym.bench.families_partial`): the
+  paper's partially known maps, the structure known and the clutter not, or the reverse.
+  Not in :data:`DEFAULT_FAMILIES` nor in ``mixed``, so those draw the maps they always drew.
 
 Held-out split (never tune on it): every seed ``>= HELD_OUT_SEED_MIN`` of every family, and
 the whole ``gap-wall`` family (:data:`HELD_OUT_FAMILIES`). Tuning uses seeds below it of
@@ -44,10 +48,10 @@ import numpy as np
 from shapely.geometry import Point, Polygon, box
 
 from hvff_gym import ProceduralParams, Workspace, generate_workspace
-from hvff_gym.bench.registry import HIDDEN_SUFFIX
 from hvff_gym.planning import DEFAULT_MARGIN_M
 from hvff_gym.planning.scene import Scene
 from hvff_gym.planning.search import path_exists
+from hvff_gym.workspace.partial import base_name
 
 HELD_OUT_SEED_MIN = 10**6
 """Seeds from here on are the held-out split of every family: never tune on them."""
@@ -245,7 +249,13 @@ HELD_OUT_FAMILIES: tuple[str, ...] = ("gap-wall",)
 TUNING_FAMILIES: tuple[str, ...] = tuple(f for f in DRAWS if f not in HELD_OUT_FAMILIES)
 """Families whose seeds below :data:`HELD_OUT_SEED_MIN` may be tuned on."""
 
-FAMILIES: tuple[str, ...] = (*DRAWS, "procedural", "mixed")
+PARTIAL_FAMILIES: tuple[str, ...] = ("unknown-clutter", "unknown-trap")
+"""The partial-map families (:mod:`hvff_gym.bench.families_partial`, imported when drawn)."""
+
+DEFAULT_FAMILIES: tuple[str, ...] = (*DRAWS, "procedural")
+"""The families of ``--procedural`` without ``--families``."""
+
+FAMILIES: tuple[str, ...] = (*DRAWS, "procedural", "mixed", *PARTIAL_FAMILIES)
 """Every name ``--families`` accepts."""
 
 
@@ -334,9 +344,16 @@ def family_workspace(family: str, seed: int, difficulty: float = 1.0) -> Workspa
         if chosen == "procedural":
             ws = generate_workspace(int(seed), ProceduralParams(difficulty=difficulty))
             return Workspace.from_dict({**ws.to_dict(), "name": name}, source=f"<{name}>")
+    partial = chosen in PARTIAL_FAMILIES
+    if partial:  # it imports this module's helpers; hence the late import
+        from hvff_gym.bench.families_partial import PARTIAL_DRAWS, meets_unknown
     for attempt in range(1, MAX_ATTEMPTS + 1):
         w, h = FIELDS_M[int(rng.integers(len(FIELDS_M)))]
-        polys, start, goal, note = DRAWS[chosen](rng, w, h, difficulty)
+        if partial:
+            polys, known, start, goal, note = PARTIAL_DRAWS[chosen](rng, w, h, difficulty)
+        else:
+            polys, start, goal, note = DRAWS[chosen](rng, w, h, difficulty)
+            known = [True] * len(polys)
         apply, size = _transform(rng, w, h)
         moved = [
             _clip(Polygon([apply(x, y) for x, y in p.exterior.coords[:-1]]), size) for p in polys
@@ -352,6 +369,13 @@ def family_workspace(family: str, seed: int, difficulty: float = 1.0) -> Workspa
         heading = math.degrees(math.atan2(g[1] - s[1], g[0] - s[0]))
         heading += float(_uniform(rng, -30.0, 30.0))
         split = "held-out" if is_held_out(family, seed) else "tuning"
+        unknown = len(known) - sum(known)
+        knowledge = (
+            f"{len(known) - unknown} obstacles known, {unknown} unknown, the known map's "
+            f"shortest path meeting an unknown one"
+            if partial
+            else "every obstacle known"
+        )
         data: dict[str, Any] = {
             "format": "hvff-workspace/1",
             "name": name,
@@ -359,9 +383,8 @@ def family_workspace(family: str, seed: int, difficulty: float = 1.0) -> Workspa
                 f"Trap family '{chosen}'"
                 + (" (via 'mixed')" if family == "mixed" else "")
                 + f" (hvff_gym.bench.families), seed {seed}, attempt {attempt}, "
-                f"difficulty {difficulty:g}, {split} split: {note}; every "
-                f"obstacle known; solvable at the oracle's margin "
-                f"{DEFAULT_MARGIN_M:g} m."
+                f"difficulty {difficulty:g}, {split} split: {note}; {knowledge}; "
+                f"solvable at the oracle's margin {DEFAULT_MARGIN_M:g} m."
             ),
             "size_m": list(size),
             "robot_diameter_m": ROBOT_DIAMETER_M,
@@ -370,15 +393,18 @@ def family_workspace(family: str, seed: int, difficulty: float = 1.0) -> Workspa
             "obstacles": [
                 {
                     "vertices": [[round(x, 3), round(y, 3)] for x, y in p.exterior.coords[:-1]],
-                    "known": True,
+                    "known": k,
                 }
-                for p in obstacles
+                for p, k in zip(obstacles, known, strict=True)
             ],
         }
         try:
-            return Workspace.from_dict(data, source=f"<{name}>")
+            ws = Workspace.from_dict(data, source=f"<{name}>")
         except ValueError:
             continue
+        if partial and not meets_unknown(ws):
+            continue
+        return ws
     raise ValueError(
         f"family_workspace({family!r}, seed={seed}): no solvable draw in "
         f"{MAX_ATTEMPTS} attempts at difficulty {difficulty:g}"
@@ -387,8 +413,9 @@ def family_workspace(family: str, seed: int, difficulty: float = 1.0) -> Workspa
 
 def family_of(workspace_name: str) -> tuple[str, int]:
     """``("split-u", 7)`` from ``"split-u-7"`` (or its ``--hide-map`` name
-    ``"split-u-7-Hidden"``): the family and seed a map was drawn for."""
-    family, _, seed = workspace_name.removesuffix(HIDDEN_SUFFIX).rpartition("-")
+    ``"split-u-7-Hidden"``, or its ``--unknown-fraction`` name ``"split-u-7-u50s0"``): the
+    family and seed a map was drawn for."""
+    family, _, seed = base_name(workspace_name).rpartition("-")
     if family not in FAMILIES or not seed.isdigit():
         raise ValueError(f"{workspace_name!r} is not a family map name '<family>-<seed>'")
     return family, int(seed)
