@@ -4,6 +4,7 @@
                [--trials 15] [--out results/] [--jobs N] [--seed S]
                [--backend process|ray] [--address ADDR]
     hvff-bench --procedural N [--difficulty D] [--families a,b,...] [--procedural-seed S]
+    hvff-bench ... [--unknown-fraction 0,0.5,1] [--unknown-seed S] | [--hide-map]
 
 Defaults: the paper's Table 2 workspaces, every scripted policy, 15 trials, ``results/``,
 one process per core, seed 0. ``--backend ray`` runs every episode as a Ray task
@@ -21,7 +22,18 @@ a figure that fails is a warning. An earlier run's outputs in ``--out`` are firs
 (:mod:`hvff_gym.bench.families`; map ``i`` is family ``i mod len(families)`` with seed
 ``S + i``) and adds the robustness summary (success over workspaces, CVaR-10 %, the
 failures' families and seeds; :mod:`hvff_gym.bench.robustness`) to ``summary.json`` and
-``metrics.md``; no figures are drawn.
+``metrics.md``; no figures are drawn but ``unknown_fraction.png``.
+
+``--unknown-fraction p1,p2,...`` runs every workspace at every fraction of its known
+obstacles marked unknown (the paper's partially known environment;
+:meth:`hvff_gym.workspace.Workspace.with_unknown`, seeded by ``--unknown-seed``, default 0):
+each fraction is a dimension of the run like a workspace (the maps are named
+``<name>-u<percent>s<seed>``, 0 keeps the map and 1 is ``--hide-map``'s), and the outputs
+gain the ``unknown_fraction`` column of ``episodes.csv``, a section of ``table.md`` and
+``metrics.md``, the ``unknown_fraction`` key of ``summary.json`` and, for more than one
+fraction, ``figures/unknown_fraction.png`` (:mod:`hvff_gym.bench.partial`). Without the flag
+every output is as before. ``--hide-map`` is ``--unknown-fraction 1``; the two are refused
+together.
 """
 
 from __future__ import annotations
@@ -49,6 +61,7 @@ from hvff_gym.bench.registry import (
     hide_maps,
     make_env,
     missing_specialists,
+    partial_maps,
     resolve_workspaces,
     shipped_il_available,
     shipped_ppo_available,
@@ -84,6 +97,33 @@ def _names(text: str) -> list[str]:
     if not names:
         raise argparse.ArgumentTypeError("expected a comma-separated list of names")
     return names
+
+
+def _fractions(text: str) -> list[float]:
+    values = []
+    for part in (p.strip() for p in text.split(",")):
+        try:
+            value = float(part)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected comma-separated numbers in [0, 1], got {part!r}"
+            ) from None
+        if not 0.0 <= value <= 1.0:
+            raise argparse.ArgumentTypeError(
+                f"each fraction must be in [0, 1] (0: the map as given, 1: every obstacle "
+                f"unknown), got {part}"
+            )
+        if value in values:
+            raise argparse.ArgumentTypeError(f"fraction {part} is given twice")
+        values.append(value)
+    return values
+
+
+def _seed(text: str) -> int:
+    value = _int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {value}")
+    return value
 
 
 def _difficulty(text: str) -> float:
@@ -245,7 +285,23 @@ def build_parser() -> argparse.ArgumentParser:
         "--hide-map",
         action="store_true",
         help="mark every obstacle unknown, so no policy has an a-priori map "
-        "(the workspaces are renamed <name>-Hidden)",
+        "(the workspaces are renamed <name>-Hidden); the same as --unknown-fraction 1",
+    )
+    parser.add_argument(
+        "--unknown-fraction",
+        type=_fractions,
+        default=None,
+        metavar="P[,P2,...]",
+        help="run every workspace at each of these shares (in [0, 1]) of its known obstacles "
+        "marked unknown: the paper's partially known maps (renamed <name>-u<percent>s<seed>; "
+        "0 is the map as given, 1 that of --hide-map)",
+    )
+    parser.add_argument(
+        "--unknown-seed",
+        type=_seed,
+        default=None,
+        help="seed of the choice of unknown obstacles, the same for every workspace and "
+        "fraction (default 0; only with --unknown-fraction)",
     )
     return parser
 
@@ -298,6 +354,14 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     _check_backend(parser, args)
+    if args.hide_map and args.unknown_fraction is not None:
+        parser.error(
+            "--hide-map: not with --unknown-fraction (--hide-map is --unknown-fraction 1); "
+            "give one of them, e.g. --unknown-fraction 0,0.5,1"
+        )
+    if args.unknown_seed is not None and args.unknown_fraction is None:
+        parser.error("--unknown-seed: only with --unknown-fraction")
+    unknown_seed = 0 if args.unknown_seed is None else args.unknown_seed
     try:
         if args.procedural is not None:
             families = args.families or list(DEFAULT_FAMILIES)
@@ -309,6 +373,8 @@ def main(argv: list[str] | None = None) -> int:
         check_solvable(workspaces)
         if args.hide_map:
             workspaces = hide_maps(workspaces)
+        if args.unknown_fraction is not None:
+            workspaces = partial_maps(workspaces, args.unknown_fraction, unknown_seed)
         if args.policies is None:
             args.policies = default_policies(workspaces)
         elif args.policies == [ALL_POLICIES]:
@@ -348,6 +414,18 @@ def main(argv: list[str] | None = None) -> int:
         "seed": args.seed,
         "trial_seed": "reset(seed=seed + k) for trial k",
         "hide_map": args.hide_map,
+        **(
+            {
+                "unknown_fractions": args.unknown_fraction,
+                "unknown_seed": unknown_seed,
+                "unknown_choice": "Workspace.with_unknown(fraction, unknown_seed): of the n "
+                "known obstacles, floor(fraction * n + 0.5), the first of "
+                "default_rng([unknown_seed, UNKNOWN_CHOICE_TAG]).permutation(n) "
+                "(hvff_gym.workspace.partial)",
+            }
+            if args.unknown_fraction is not None
+            else {}
+        ),
         "procedural": args.procedural is not None,
         **(
             {

@@ -3,7 +3,10 @@
 - ``figures/<workspace>.png``: the workspace with every policy's trajectory of trial 0, and
   HVFF's virtual goals and virtual obstacle, in the spirit of the paper's Figs 5c-11c;
 - ``figures/success.png``: a heat map of the success rates, workspaces by policies as in
-  ``table.md``, each cell's percentage written in it (the intervals are in ``metrics.md``).
+  ``table.md``, each cell's percentage written in it (the intervals are in ``metrics.md``);
+- ``figures/unknown_fraction.png`` (``--unknown-fraction`` with more than one fraction):
+  success with its Wilson 95 % interval and path efficiency with its 95 % interval against
+  the unknown fraction, one line per policy (:mod:`hvff_gym.bench.partial`).
 
 Every PNG carries ``Software: hvff-bench ...`` in its header (:data:`SOFTWARE_TAG`), by which
 a later run recognises it as its own (:mod:`hvff_gym.bench.outputs`).
@@ -257,6 +260,74 @@ def success_figure(
     """Write :func:`success_heatmap` to ``path``."""
     plt = _pyplot()
     fig = success_heatmap(summary, policies)
+    try:
+        _save(fig, path)
+    finally:
+        plt.close(fig)
+
+
+def unknown_fraction_plot(table: dict[str, Any], policies: list[str]) -> Any:
+    """Success and path efficiency against the unknown fraction as a matplotlib figure
+    (close it after use), from :func:`hvff_gym.bench.partial.summarise`.
+
+    Left: success [%] with its Wilson 95 % interval; right: path efficiency (over the
+    successful episodes) with the 95 % interval of its mean, drawn where a policy had a
+    success. Each policy is one line; the points are spread a little along x so that the
+    intervals of policies with equal values stay apart.
+    """
+    plt = _pyplot()
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11.0, 4.4))
+    labels = short_labels(policies)
+    fractions = sorted(table["fractions"])
+    spread = 0.012 * (max(fractions) - min(fractions) or 1.0)
+    for i, (policy, label) in enumerate(zip(policies, labels, strict=True)):
+        entries = sorted(table["policies"].get(policy, []), key=lambda m: m["unknown_fraction"])
+        if not entries:
+            continue
+        style = {
+            "color": _COLOURS[i % len(_COLOURS)],
+            "linestyle": _STYLES[(i // len(_COLOURS)) % len(_STYLES)],
+            "marker": "osD^v<>"[i % 7],
+            "markersize": 5,
+            "capsize": 3,
+            "label": label,
+        }
+        shift = spread * (i - 0.5 * (len(policies) - 1))
+        x = np.array([m["unknown_fraction"] for m in entries]) + shift
+        rate = np.array([100.0 * m["success_rate"] for m in entries])
+        lo = np.array([100.0 * m["success_ci95"][0] for m in entries])
+        hi = np.array([100.0 * m["success_ci95"][1] for m in entries])
+        left.errorbar(x, rate, yerr=[rate - lo, hi - rate], **style)
+        has = [m for m in entries if m["path_efficiency"] is not None]
+        if has:
+            xe = np.array([m["unknown_fraction"] for m in has]) + shift
+            eff = np.array([m["path_efficiency"] for m in has])
+            ci = [m["path_efficiency_ci95"] or [m["path_efficiency"]] * 2 for m in has]
+            err = [eff - np.array([c[0] for c in ci]), np.array([c[1] for c in ci]) - eff]
+            right.errorbar(xe, eff, yerr=err, **style)
+    episodes = {m["trials"] for e in table["policies"].values() for m in e}
+    per = f" ({episodes.pop()} episodes per point)" if len(episodes) == 1 else ""
+    left.set_title(f"Success [%], Wilson 95 % intervals{per}", fontsize=10)
+    left.set_ylim(-3.0, 103.0)
+    left.set_ylabel("success [%]")
+    right.set_title("Path efficiency of the successes, 95 % intervals", fontsize=10)
+    right.set_ylabel("path efficiency (reference / path length)")
+    for ax in (left, right):
+        ax.set_xlabel("unknown fraction (share of the known obstacles off the map)")
+        ax.set_xticks(fractions, [f"{f:g}" for f in fractions])
+        ax.grid(alpha=0.3)
+    handles, names = left.get_legend_handles_labels()
+    fig.legend(
+        handles, names, loc="lower center", ncol=min(6, len(names)), fontsize=8, frameon=False
+    )
+    fig.subplots_adjust(bottom=0.24, wspace=0.25)
+    return fig
+
+
+def unknown_fraction_figure(path: Path, table: dict[str, Any], policies: list[str]) -> None:
+    """Write :func:`unknown_fraction_plot` to ``path``."""
+    plt = _pyplot()
+    fig = unknown_fraction_plot(table, policies)
     try:
         _save(fig, path)
     finally:

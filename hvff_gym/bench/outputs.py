@@ -2,15 +2,16 @@
 
 :func:`write_outputs` writes the data first, ``episodes.csv``, ``metrics.md``,
 ``summary.json`` and ``table.md`` (last of them, so a ``table.md`` present means the data is
-complete), then the figures, ``figures/<workspace>.png`` and ``figures/success.png``. A
-figure that fails is a warning: the results are never lost to a plotting problem.
+complete), then the figures, ``figures/<workspace>.png``, ``figures/success.png`` and, for a
+run over several unknown fractions, ``figures/unknown_fraction.png``. A figure that fails is
+a warning: the results are never lost to a plotting problem.
 
 Before a run writes, :func:`retire_previous_run` moves an earlier run's outputs out of the
 way into ``<out>/previous/`` (replacing an older ``previous/``), so that no file of another
 run looks current. It touches only what hvff-bench writes: the four data files, and of
 ``figures/`` the PNGs that carry hvff-bench's mark (:data:`figures.SOFTWARE_TAG`), that the
-earlier ``summary.json`` lists, or that are named ``success.png``; anything else in ``--out``
-stays where it is.
+earlier ``summary.json`` lists, or that are named ``success.png`` or ``unknown_fraction.png``;
+anything else in ``--out`` stays where it is.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import struct
 from pathlib import Path
 from typing import Any
 
-from hvff_gym.bench import figures, report, robustness
+from hvff_gym.bench import figures, partial, report, robustness
 from hvff_gym.bench.metrics import EpisodeRun
 from hvff_gym.bench.registry import WorkspaceSpec
 
@@ -31,6 +32,7 @@ DATA_FILES: tuple[str, ...] = ("episodes.csv", "metrics.md", "summary.json", "ta
 
 FIGURES_DIR = "figures"
 SUCCESS_FIGURE = "success.png"
+UNKNOWN_FRACTION_FIGURE = "unknown_fraction.png"
 PREVIOUS_DIR = "previous"
 """Where :func:`retire_previous_run` moves an earlier run's outputs, inside ``--out``."""
 
@@ -53,7 +55,11 @@ def write_outputs(
         runs: Every episode, from :func:`hvff_gym.bench.runner.run_tasks`.
         config: ``summary.json``'s ``config`` (see :func:`hvff_gym.bench.report.summary_json`);
             a true ``config["procedural"]`` adds the robustness summary
-            (:mod:`hvff_gym.bench.robustness`) and skips the figures (hundreds of maps).
+            (:mod:`hvff_gym.bench.robustness`) and skips the figures (hundreds of maps)
+            but the unknown fraction's. Workspaces with an ``unknown_fraction``
+            (``--unknown-fraction``) add the results by fraction
+            (:mod:`hvff_gym.bench.partial`) to every data file and, for more than one
+            fraction, its figure.
 
     Returns:
         One warning per figure that could not be written (its file and the error); the data
@@ -66,13 +72,27 @@ def write_outputs(
     metrics = report.metrics_md(summary)
     if procedural:
         metrics += robustness.markdown(extra["procedural"])
-    report.write_text(out / "episodes.csv", report.episodes_csv([r.episode for r in runs]))
+    table = report.table_md(summary, policies, config)
+    fractions = partial.fractions_of(workspaces) or None
+    if fractions is not None:
+        extra["unknown_fraction"] = partial.summarise(runs, workspaces, policies)
+        metrics += partial.markdown(extra["unknown_fraction"], config)
+        table += partial.table_section(extra["unknown_fraction"], policies, config)
+    episodes = [r.episode for r in runs]
+    report.write_text(out / "episodes.csv", report.episodes_csv(episodes, fractions))
     report.write_text(out / "metrics.md", metrics)
     report.write_text(out / "summary.json", report.summary_json(summary, config, extra))
-    report.write_text(out / "table.md", report.table_md(summary, policies, config))
+    report.write_text(out / "table.md", table)
 
     warnings = []
     (out / FIGURES_DIR).mkdir(exist_ok=True)
+    if fractions is not None and len(set(fractions.values())) > 1:
+        try:
+            figures.unknown_fraction_figure(
+                out / FIGURES_DIR / UNKNOWN_FRACTION_FIGURE, extra["unknown_fraction"], policies
+            )
+        except Exception as exc:
+            warnings.append(_figure_warning(UNKNOWN_FRACTION_FIGURE, exc))
     # A --procedural run has hundreds of maps: no figure per map, the success figure only.
     for spec in [] if procedural else workspaces:
         trial0 = [r for r in runs if r.episode.workspace == spec.key and r.episode.trial == 0]
@@ -135,7 +155,7 @@ def run_files(folder: Path) -> list[Path]:
     found = [folder / n for n in DATA_FILES if (folder / n).is_file()]
     figs = folder / FIGURES_DIR
     if figs.is_dir():
-        listed = {SUCCESS_FIGURE} | {
+        listed = {SUCCESS_FIGURE, UNKNOWN_FRACTION_FIGURE} | {
             figures.figure_name(w) for w in _listed_workspaces(folder / "summary.json")
         }
         for path in sorted(figs.glob("*.png")):

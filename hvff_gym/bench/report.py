@@ -15,7 +15,7 @@ import math
 import os
 import platform
 import secrets
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -299,19 +299,29 @@ def metrics_md(summary: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def episodes_csv(episodes: list[Episode]) -> str:
+def episodes_csv(
+    episodes: list[Episode], unknown_fraction: Mapping[str, float] | None = None
+) -> str:
     """One row per episode with every metric (empty cell = not applicable or, in an
     ``error`` row, not measured); the last column, ``error``, holds an errored episode's
-    traceback (quoted, over several lines), empty otherwise."""
+    traceback (quoted, over several lines), empty otherwise.
+
+    ``unknown_fraction`` (``{workspace: fraction}``, from ``--unknown-fraction``) adds a
+    column of that name after ``workspace``; without it the columns are as they were."""
     buf = io.StringIO()
     fields = list(Episode.__dataclass_fields__)
+    if unknown_fraction is not None:
+        fields.insert(fields.index("workspace") + 1, "unknown_fraction")
     writer = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
     writer.writeheader()
     for e in episodes:
+        row = e.row()
+        if unknown_fraction is not None:
+            row["unknown_fraction"] = unknown_fraction[e.workspace]
         writer.writerow(
             {
                 k: ("" if v is None else repr(v) if isinstance(v, float) else v)
-                for k, v in e.row().items()
+                for k, v in row.items()
             }
         )
     return buf.getvalue()
