@@ -30,6 +30,7 @@ import multiprocessing
 import os
 import sys
 import traceback
+from collections import OrderedDict
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -65,15 +66,29 @@ class Task:
 
 
 # Per-process caches: building HVFF's Step II or loading a model once per process, not once
-# per episode. Keyed by (workspace name, policy spec); small, a process sees few pairs.
-_ENVS: dict[str, gym.Env] = {}
+# per episode. Keyed by (workspace name, policy spec).
+_ENVS: OrderedDict[str, gym.Env] = OrderedDict()
 _POLICIES: dict[tuple[str, str], Policy] = {}
+
+CACHED_WORKSPACES = 8
+"""Workspaces whose env and policies a process keeps, the least recently used dropped first.
+Tasks arrive workspace by workspace (:func:`make_tasks`), so a process rarely returns to a
+dropped one; without a bound a run over a thousand maps (``--procedural 200`` at five
+``--unknown-fraction`` values) kept a thousand envs and their policies in every process
+(about 1.7 MB each with the default policies, before their episodes' caches)."""
 
 
 def _env_and_policy(task: Task) -> tuple[gym.Env, Policy]:
     key = task.workspace.key
-    if key not in _ENVS:
+    if key in _ENVS:
+        _ENVS.move_to_end(key)
+    else:
         _ENVS[key] = make_env(task.workspace)
+        while len(_ENVS) > CACHED_WORKSPACES:
+            dropped, old = _ENVS.popitem(last=False)
+            for pair in [pair for pair in _POLICIES if pair[0] == dropped]:
+                del _POLICIES[pair]
+            old.close()
     env = _ENVS[key]
     if (key, task.policy) not in _POLICIES:
         _POLICIES[key, task.policy] = make_policy(task.policy, env)

@@ -162,3 +162,25 @@ def test_run_tasks_rejects_a_bad_backend() -> None:
         runner.run_tasks([], 1, backend="dask")
     with pytest.raises(ValueError, match="address 'auto' is for backend 'ray' only"):
         runner.run_tasks([], 1, address="auto")
+
+
+def test_a_process_keeps_a_bounded_number_of_workspaces(monkeypatch: pytest.MonkeyPatch) -> None:
+    # A thousand-map run must not keep a thousand envs per process; a dropped workspace is
+    # rebuilt when it comes back, with the same results.
+    specs = registry.resolve_workspaces(["Fig2-UTrap", "Fig3a-Star", "Fig3b-TouchingPair"])
+    tasks = runner.make_tasks(specs, ["oracle"], 1, 0)
+    monkeypatch.setattr(runner, "_ENVS", runner.OrderedDict())
+    monkeypatch.setattr(runner, "_POLICIES", {})
+    first = runner.run_tasks(tasks, jobs=1)
+    monkeypatch.setattr(runner, "CACHED_WORKSPACES", 2)
+    monkeypatch.setattr(runner, "_ENVS", runner.OrderedDict())
+    monkeypatch.setattr(runner, "_POLICIES", {})
+    bounded = runner.run_tasks([*tasks, tasks[0]], jobs=1)
+    assert list(runner._ENVS) == ["Fig3b-TouchingPair", "Fig2-UTrap"]
+    assert {k for k, _ in runner._POLICIES} == {"Fig3b-TouchingPair", "Fig2-UTrap"}
+
+    def rows(runs: list[EpisodeRun]) -> list[dict[str, object]]:
+        skip = ("decision_ms_median", "decision_ms_p99")
+        return [{k: v for k, v in r.episode.row().items() if k not in skip} for r in runs]
+
+    assert rows(bounded) == [*rows(first), rows(first)[0]]
