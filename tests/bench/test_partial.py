@@ -53,8 +53,11 @@ def test_every_fraction_is_a_dimension_of_the_run(fraction_run: Path) -> None:
     rows = _rows(fraction_run)
     header = list(rows[0])
     assert header[:3] == ["workspace", "unknown_fraction", "policy"]
-    names = {"0.0": "Fig3b-TouchingPair", "0.5": "Fig3b-TouchingPair-u50s0", "1.0": None}
-    names["1.0"] = "Fig3b-TouchingPair-Hidden"
+    names = {
+        "0.0": "Fig3b-TouchingPair",
+        "0.5": "Fig3b-TouchingPair-u50s0",
+        "1.0": "Fig3b-TouchingPair-Hidden",
+    }
     assert {(r["unknown_fraction"], r["workspace"]) for r in rows} == set(names.items())
     assert len(rows) == 3 * 2 * 2
     doc = json.loads((fraction_run / "summary.json").read_text())
@@ -80,7 +83,7 @@ def test_every_fraction_is_a_dimension_of_the_run(fraction_run: Path) -> None:
     oracle = [r for r in rows if r["policy"] == "oracle"]
     by_trial = {(r["trial"], r["path_length_m"]) for r in oracle}
     assert len(by_trial) == 2
-    # The unknown obstacle is drawn as one in the map's figure, and the fraction figure exists.
+    # Every map has its figure, and the curve over the fractions is drawn.
     figure = fraction_run / "figures" / "unknown_fraction.png"
     assert (_png_software(figure) or "").startswith(SOFTWARE_TAG)
     assert (fraction_run / "figures" / "Fig3b-TouchingPair-u50s0.png").is_file()
