@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 import shapely
-from shapely.geometry import LineString, Point, Polygon, box
+from shapely.geometry import LinearRing, LineString, Point, Polygon, box
 from shapely.geometry.base import BaseGeometry
 from shapely.geometry.polygon import orient
 from shapely.ops import nearest_points, unary_union
@@ -172,9 +173,9 @@ class VisibilityGraph:
     node keeps at least ``clearance_m`` from every obstacle and wall. Corners of one
     obstacle's inflation that fall inside another's are dropped with it. Edges join points that
     see each other (:meth:`FreeSpace.is_visible`: the robot radius kept from everything). The
-    static part (nodes, node-node edges, all-pairs shortest paths by Floyd-Warshall) is
-    computed once; :meth:`shortest_path` then tests only the segments from its two end points
-    to the nodes, and equals Dijkstra on the graph with those two points added.
+    static part (nodes, node-node edges and their lengths) is computed once;
+    :meth:`shortest_path` then tests only the segments from its two end points to the nodes
+    and runs Dijkstra from the one source over the graph with those two points added.
 
     Why the path is short: around a convex corner the nodes lie on the circle of radius
     ``clearance_m``, so a path through them is inscribed in the round inflation and no longer
@@ -229,7 +230,7 @@ class VisibilityGraph:
             dist[i[ok], j[ok]] = lengths
             dist[j[ok], i[ok]] = lengths
         self.num_edges = int(np.isfinite(dist).sum() - n) // 2
-        self._dist, self._next = _floyd_warshall(dist)
+        self._weights = dist
         self._goal_cache: tuple[Point2, npt.NDArray[np.bool_], npt.NDArray[np.float64]] | None = (
             None
         )
@@ -241,19 +242,9 @@ class VisibilityGraph:
 
     def _make_nodes(self, d: float) -> npt.NDArray[np.float64]:
         solid = self.free_space.solid
-        grown = solid.buffer(d + EPS_M, quad_segs=_NODE_QUAD_SEGS)
-        grown = grown.simplify(0.01 * d, preserve_topology=True)
+        rings = corner_rings(solid, d)
+        pts = np.concatenate([r.corners for r in rings]) if rings else np.zeros((0, 2))
         w, h = self.free_space.size_m
-        points: list[npt.NDArray[np.float64]] = []
-        for poly in polygons_in(grown):
-            poly = orient(poly, 1.0)  # material on the left of every ring
-            for ring in (poly.exterior, *poly.interiors):
-                c = np.asarray(ring.coords)[:-1]
-                e0 = c - np.roll(c, 1, axis=0)
-                e1 = np.roll(c, -1, axis=0) - c
-                convex = e0[:, 0] * e1[:, 1] - e0[:, 1] * e1[:, 0] > 0.0
-                points.append(c[convex])
-        pts = np.concatenate(points) if points else np.zeros((0, 2))
         inside = (pts[:, 0] > 0) & (pts[:, 0] < w) & (pts[:, 1] > 0) & (pts[:, 1] < h)
         pts = pts[inside]
         # Simplification may leave a vertex a hair inside another obstacle's inflation.
@@ -291,29 +282,136 @@ class VisibilityGraph:
         if len(ia) == 0 or len(ib) == 0:
             return None
         len_a = np.hypot(*(self.nodes[ia] - np.asarray(pa)).T)
-        total = len_a[:, None] + self._dist[np.ix_(ia, ib)] + len_b[ib][None, :]
-        k = int(np.argmin(total))
-        if not np.isfinite(total.flat[k]):
+        chain = _dijkstra(self._weights, ia, len_a, ib, len_b[ib])
+        if chain is None:
             return None
-        i, j = int(ia[k // len(ib)]), int(ib[k % len(ib)])
-        chain = [i]
-        while chain[-1] != j:
-            chain.append(int(self._next[chain[-1], j]))
         return (pa, *(as_point(self.nodes[c]) for c in chain), pb)
 
 
-def _floyd_warshall(
-    dist: npt.NDArray[np.float64],
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
-    """All-pairs shortest paths and the next hop on each (numpy, O(n^3) vectorised)."""
-    n = dist.shape[0]
-    d = dist.copy()
-    nxt = np.tile(np.arange(n, dtype=np.int64), (n, 1))
-    nxt[~np.isfinite(d)] = -1
-    for k in range(n):
-        alt = d[:, k : k + 1] + d[k : k + 1, :]
-        better = alt < d - 1e-12
+@dataclass(frozen=True)
+class CornerRing:
+    """One ring of an outline grown by a clearance, with its convex corners.
+
+    Attributes:
+        ring: The ring, oriented with the material on its left (an exterior runs
+            counter-clockwise, a hole clockwise).
+        corners: Its convex corners ``(K, 2)`` [m], in the ring's order.
+        exterior: Whether it is the exterior of its polygon (else a hole).
+    """
+
+    ring: LinearRing
+    corners: npt.NDArray[np.float64]
+    exterior: bool
+
+
+def corner_rings(geom: BaseGeometry, d: float) -> list[CornerRing]:
+    """The rings of ``geom`` grown by ``d`` (+ 1 um) and their convex corners.
+
+    The growth is round with a vertex every 45 degrees, then simplified to 1 % of ``d``, so
+    every corner lies ``d`` from a convex vertex of ``geom`` (on the arc around it) and none
+    sits at a reflex one. These corners are :class:`VisibilityGraph`'s candidate nodes
+    (before it drops those outside the field or within ``d`` of anything) and the perimeter
+    points the greedy virtual-goal chain walks (:mod:`hvff_gym.policies.hvff.vgc_greedy`).
+    """
+    grown = geom.buffer(d + EPS_M, quad_segs=_NODE_QUAD_SEGS)
+    grown = grown.simplify(0.01 * d, preserve_topology=True)
+    out: list[CornerRing] = []
+    for poly in polygons_in(grown):
+        poly = orient(poly, 1.0)  # material on the left of every ring
+        for k, ring in enumerate((poly.exterior, *poly.interiors)):
+            c = np.asarray(ring.coords)[:-1]
+            e0 = c - np.roll(c, 1, axis=0)
+            e1 = np.roll(c, -1, axis=0) - c
+            convex = e0[:, 0] * e1[:, 1] - e0[:, 1] * e1[:, 0] > 0.0
+            out.append(CornerRing(ring=ring, corners=c[convex], exterior=k == 0))
+    return out
+
+
+_TIE_M = 1e-12
+"""Ways to a node whose lengths differ by less than this [m] are ties (float noise)."""
+
+
+def _dijkstra(
+    weights: npt.NDArray[np.float64],
+    sources: npt.NDArray[np.intp],
+    source_m: npt.NDArray[np.float64],
+    targets: npt.NDArray[np.intp],
+    target_m: npt.NDArray[np.float64],
+) -> list[int] | None:
+    """The node chain of the shortest way from an end point that sees ``sources`` (at
+    ``source_m``) to one that sees ``targets`` (at ``target_m``), or None.
+
+    Dijkstra from the one source over the dense edge lengths ``weights`` (``inf``: no edge),
+    stopped once no open node can beat the best way found. Ties are broken as the
+    all-pairs Floyd-Warshall this replaces broke them, so that the chains (and the episodes
+    that follow them) are unchanged: between two ways from the same first node whose lengths
+    differ by less than :data:`_TIE_M`, the one whose highest-numbered node not shared with
+    the other is lower wins (Floyd-Warshall keeps the way found first, i.e. through the
+    lowest intermediate nodes); ways from different first nodes compare by exact length,
+    then by the first node's number, then (at the end) by the last node's, as its
+    ``argmin`` over (first, last) pairs did.
+    """
+    n = weights.shape[0]
+    dist = np.full(n, np.inf)
+    dist[sources] = source_m
+    pred = np.full(n, -1, dtype=np.int64)
+    root = np.full(n, -1, dtype=np.int64)
+    root[sources] = sources
+    exit_m = np.full(n, np.inf)
+    exit_m[targets] = target_m
+    pick = dist.copy()  # the open nodes' distances, inf once closed (what argmin reads)
+    beat = dist.copy()  # the same, -inf once closed (what a relaxation must beat)
+    best = np.inf
+    while True:
+        u = int(np.argmin(pick))
+        du = float(pick[u])
+        if du == np.inf or du > best + 1e-9:  # nothing open is reachable, or can beat best
+            break
+        pick[u] = np.inf
+        beat[u] = -np.inf
+        best = min(best, du + float(exit_m[u]))
+        alt = du + weights[u]
+        better = alt < beat - _TIE_M
+        tied = np.flatnonzero((alt < beat + _TIE_M) & ~better)
+        for v in tied:
+            better[v] = _tie_prefers(float(alt[v]), u, int(v), dist, pred, root)
         if better.any():
-            d = np.where(better, alt, d)
-            nxt = np.where(better, nxt[:, k : k + 1], nxt)
-    return d, nxt
+            dist[better] = alt[better]
+            pick[better] = alt[better]
+            beat[better] = alt[better]
+            pred[better] = u
+            root[better] = root[u]
+    total = dist[targets] + target_m
+    if not np.isfinite(total).any():
+        return None
+    tied = targets[total == total.min()]
+    last = int(min(tied, key=lambda j: (int(root[j]), int(j))))
+    chain = [last]
+    while pred[chain[-1]] >= 0:
+        chain.append(int(pred[chain[-1]]))
+    return chain[::-1]
+
+
+def _tie_prefers(
+    alt_m: float,
+    u: int,
+    v: int,
+    dist: npt.NDArray[np.float64],
+    pred: npt.NDArray[np.int64],
+    root: npt.NDArray[np.int64],
+) -> bool:
+    """Whether the way to ``v`` through ``u`` (``alt_m`` long) beats ``v``'s current way,
+    their lengths within :data:`_TIE_M` (see :func:`_dijkstra`)."""
+    if root[u] != root[v]:
+        return bool((alt_m, int(root[u])) < (float(dist[v]), int(root[v])))
+
+    def inner(k: int) -> set[int]:
+        out = set()
+        while k >= 0 and k != root[v]:
+            out.add(k)
+            k = int(pred[k])
+        return out
+
+    new, old = inner(u), inner(int(pred[v]))
+    differ = new ^ old
+    return bool(differ) and max(differ) in old

@@ -120,6 +120,26 @@ def test_query_from_a_robot_pressed_against_an_obstacle() -> None:
     assert is_visible(km, pressed, chain.virtual_goals[0])
 
 
+def test_shortest_path_breaks_ties_as_floyd_warshall_did() -> None:
+    # From inside the U (left arm x = 6.2..6.5, tip at y = 6.5) to (4.9, 8.7) outside it, the
+    # way leaves by the mouth and rounds the left arm's tip on the nodes d = 0.5 m from its
+    # two corners: (7, 6.5) -> (6.5, 6) -> (5.7, 6.5) and (7, 6.5) -> (6.2, 6) -> (5.7, 6.5)
+    # have legs hypot(0.5, 0.5) and hypot(0.8, 0.5) in either order, exactly as long. The
+    # all-pairs Floyd-Warshall this package used kept the way through the lower-numbered
+    # node, (6.2, 6); the single-source Dijkstra must keep it too (a plain Dijkstra keeps the
+    # one it relaxes first, (6.5, 6), and hvff's episodes would change).
+    _, km = shipped("Fig2-UTrap")
+    graph = VisibilityGraph.from_scene(km.scene())
+    path = graph.shortest_path((7.8, 8.6), (4.9, 8.7))
+    assert path is not None
+    inner = path[1:-1]
+    assert len(inner) == 3
+    for got, want in zip(inner, [(7.0, 6.5), (6.2, 6.0), (5.7, 6.5)], strict=True):
+        assert got == pytest.approx(want, abs=1e-5)
+    legs = [math.dist(a, b) for a, b in itertools.pairwise(inner)]
+    assert legs == pytest.approx([math.hypot(0.8, 0.5), math.hypot(0.5, 0.5)], abs=1e-5)
+
+
 # ------------------------------------------------------------------ visibility and clearance
 
 
