@@ -8,11 +8,14 @@
   Section 4.1.4.1);
 - :mod:`~hvff_gym.policies.hvff.voc`: the Virtual Obstacle Concept, Step 5 of Section
   4.1.2.2 (:func:`place_virtual_obstacle`);
-- :mod:`~hvff_gym.policies.hvff.vgc`: the Virtual Goal Concept, Section 4.1.4
-  (:func:`virtual_goal_chain`);
+- :mod:`~hvff_gym.policies.hvff.vgc_greedy`: the Virtual Goal Concept as Section 4.1.4.2
+  places the goals, a greedy chain around the obstacle in the way
+  (:func:`greedy_virtual_goal_chain` on :class:`ObstaclePerimeters`);
+- :mod:`~hvff_gym.policies.hvff.vgc`: the chain as the shortest path on the visibility
+  graph of every known obstacle (:func:`virtual_goal_chain`, ``hvff``'s);
 - :mod:`~hvff_gym.policies.hvff.policy`: Step V read literally,
-  :class:`HVFFLiteralPolicy` (``"hvff-literal"``), VFF toward the virtual goals with the
-  virtual obstacle's push, the trap tests made once at the start;
+  :class:`HVFFLiteralPolicy` (``"hvff-literal"``), VFF toward the greedy chain's virtual
+  goals with the virtual obstacle's push, the trap tests made once at the start;
 - :mod:`~hvff_gym.policies.hvff.step3` and :mod:`~hvff_gym.policies.hvff.extended`:
   :class:`HVFFPolicy` (``"hvff"``), Step II as a grid survey of the VFF field's minima,
   Step III re-checked along the way, a virtual obstacle that never seals the way, ``T_nso``
@@ -43,6 +46,7 @@ from hvff_gym.policies.hvff.survey import (
     obstacle_groups,
 )
 from hvff_gym.policies.hvff.vgc import VirtualGoalChain, virtual_goal_chain
+from hvff_gym.policies.hvff.vgc_greedy import ObstaclePerimeters, greedy_virtual_goal_chain
 from hvff_gym.policies.hvff.voc import Placement, VirtualObstacle, place_virtual_obstacle
 
 __all__ = [
@@ -55,6 +59,7 @@ __all__ = [
     "HVFFPolicy",
     "MouthCrossing",
     "NarrowOpening",
+    "ObstaclePerimeters",
     "Placement",
     "Pocket",
     "StallParams",
@@ -62,6 +67,7 @@ __all__ = [
     "VirtualObstacle",
     "find_narrow_openings",
     "find_pockets",
+    "greedy_virtual_goal_chain",
     "line_of_sight_index",
     "mouth_crossings",
     "narrow_opening_crossings",

@@ -22,10 +22,13 @@ The paper's Steps I-V (section 5) on the robot's sensors and a-priori map:
   puts it on ``p-p'``, the farthest the paper allows) and ``f_voc = 1``. It repels exactly
   like sensed cells of the certainty grid (Models 22-25).
 * VGC (sections 4.1.3-4.1.4.2): if ``f_voc = 1`` or ``T_nso = 1``, virtual goals are placed
-  by backtracking from the real goal around the intervening known obstacles: the inner
-  nodes of the shortest path on the visibility graph of the known obstacles inflated by the
-  virtual-goal clearance ``d`` (see :mod:`hvff_gym.policies.hvff.vgc` for why that chain meets
-  every condition of section 4.1.4.2).
+  as Section 4.1.4.2 places them: backtracking from the real goal, skirting the perimeter
+  of the obstacle in the way, each virtual goal the last perimeter point (``d`` from a
+  vertex) still visible from the one before (``V_rg``), until the robot sees the last one
+  (``V_mr = 0``): the greedy chain of :mod:`hvff_gym.policies.hvff.vgc_greedy`, which
+  documents what the text leaves open. If it finds none (every side closed), Step V runs
+  plain VFF to the goal. (``hvff`` uses the visibility graph's shortest chain instead,
+  ``HVFFExtensions.shortest_chain``.)
 * Step V: VFF attracts toward the current virtual goal, moving on when it is reached or when
   a later one (or the real goal) comes into sight of the robot; the real goal last. "In
   sight" here means the segment keeps the virtual-goal clearance ``d`` from the known
@@ -60,7 +63,7 @@ from hvff_gym.policies.hvff.survey import (
     find_narrow_openings,
     find_pockets,
 )
-from hvff_gym.policies.hvff.vgc import virtual_goal_chain
+from hvff_gym.policies.hvff.vgc_greedy import ObstaclePerimeters, greedy_virtual_goal_chain
 from hvff_gym.policies.hvff.voc import Placement, VirtualObstacle, place_virtual_obstacle
 from hvff_gym.policies.vff import Vector, VFFParams, VFFPolicy
 
@@ -197,6 +200,17 @@ class HVFFLiteralPolicy(VFFPolicy):
         self.sight = FreeSpace(
             [o.polygon for o in known_map.obstacles], known_map.size_m, self.graph.clearance_m
         )
+        self._perimeters: ObstaclePerimeters | None = None
+
+    @property
+    def perimeters(self) -> ObstaclePerimeters:
+        """The known obstacles' perimeters the greedy chain walks, at the graph's ``d``
+        (built the first time a chain is asked for on the current map)."""
+        if self._perimeters is None:
+            self._perimeters = ObstaclePerimeters.from_scene(
+                self.planning_map.scene(), clearance_m=self.graph.clearance_m
+            )
+        return self._perimeters
 
     # ------------------------------------------------------------------ planning
 
@@ -226,12 +240,9 @@ class HVFFLiteralPolicy(VFFPolicy):
         f_voc = int(vo is not None)
         goals: tuple[Vector, ...] = ()
         if f_voc or t_nso or force_goals:
-            chain = virtual_goal_chain(self.graph, robot, goal)
-            if chain is None:
-                # At clearance d the goal may be walled off; the paper's minimum (the radius)
-                # is the last resort before plain VFF.
-                fallback = VisibilityGraph.from_scene(km.scene(), clearance_m=km.robot_radius_m)
-                chain = virtual_goal_chain(fallback, robot, goal)
+            # Section 4.1.4.2 as written (Steps 1-4, V_rg, d, V_mr): the greedy chain. None
+            # (every side closed): plain VFF, the paper has nothing else.
+            chain = greedy_virtual_goal_chain(self.perimeters, robot, goal)
             if chain is not None:
                 goals = tuple(chain.virtual_goals)
         return HVFFPlan(

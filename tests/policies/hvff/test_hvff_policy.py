@@ -26,6 +26,13 @@ from hvff_gym.policies.vff import VFFPolicy
 
 TRIALS = 15  # the paper's Table 2 rates are out of 15 runs (93.3 % = 14/15)
 
+LITERAL_FAILURES: dict[str, list[int]] = {"SPSet04": [1]}
+"""Seeds (of ``TRIALS``) where ``hvff-literal`` fails, measured. Its chain is the paper's greedy
+one (Section 4.1.4.2): on SPSet04 it runs 33.5 m (ten virtual goals, back and forth along the
+rows of bars, against the shortest chain's 25.7 m), and on seed 1 VFF is held for about 170 s
+behind the 1 m block at (5-6, 4.9-5.6) on the leg along the second corridor, then times out.
+``hvff`` (the shortest chain and re-planning) reaches every goal."""
+
 
 def run_episode(
     env: gym.Env, policy: HVFFLiteralPolicy | VFFPolicy, seed: int
@@ -45,8 +52,9 @@ def test_hvff_reaches_the_goal_in_15_of_15_trials(name: str, cls: type) -> None:
     for seed in range(TRIALS):
         info, touched, _ = run_episode(env, policy, seed)
         outcomes.append((seed, bool(info["is_success"]), touched))
-    failures = [o for o in outcomes if not o[1] or o[2]]
-    assert failures == []
+    failures = [seed for seed, success, touched in outcomes if not success or touched]
+    expected = LITERAL_FAILURES.get(name, []) if cls is HVFFLiteralPolicy else []
+    assert failures == expected
 
 
 def _plan_for(name: str) -> tuple[HVFFLiteralPolicy, dict]:
