@@ -1,9 +1,9 @@
 """``hvff``: the paper's HVFF with Step II as a full survey and Step III along the way.
 
 :class:`HVFFPolicy` keeps every part of ``hvff-literal``
-(:class:`~hvff_gym.policies.hvff.policy.HVFFLiteralPolicy`): VFF (Models 20-27), the VGC's
-visibility-graph chain (Section 4.1.4.2), the virtual obstacle next to the robot (Section
-4.1.2.2, Step 5). What it adds, each switchable for the ablation (:class:`HVFFExtensions`):
+(:class:`~hvff_gym.policies.hvff.policy.HVFFLiteralPolicy`): VFF (Models 20-27), the VGC
+(Section 4.1.4.2), the virtual obstacle next to the robot (Section 4.1.2.2, Step 5). What it
+adds, each switchable for the ablation (:class:`HVFFExtensions`):
 
 * ``survey`` (Step II, Section 5): the areas prone to local minima are wherever the VFF
   field toward the target comes to rest away from it, found on the known map's grid
@@ -14,7 +14,12 @@ visibility-graph chain (Section 4.1.4.2), the virtual obstacle next to the robot
   virtual goal is skipped, or progress toward the target stalls; the virtual goals are then
   recomputed from where the robot is. From the second stall of an episode on, the virtual
   goals follow the known map's grid path instead, at a margin growing with every stall
-  (escalation: the chain has not got VFF through).
+  (escalation: the chain has not got VFF through): ``grid_fallback``.
+* ``shortest_chain`` (VGC, Section 4.1.4.2): the virtual goals are the shortest path on the
+  visibility graph of every known obstacle
+  (:func:`~hvff_gym.policies.hvff.vgc.virtual_goal_chain`), a global plan, instead of the
+  paper's greedy chain around the obstacle in the way
+  (:func:`~hvff_gym.policies.hvff.vgc_greedy.greedy_virtual_goal_chain`, ``hvff-literal``'s).
 * ``safe_vo`` (VOC): the virtual obstacle never seals the way to the first virtual goal
   (:func:`~hvff_gym.policies.hvff.step3.safe_virtual_obstacle`).
 * ``tnso`` (``T_nso``, Section 4.1.4.1): robot and goal on opposite sides of a narrow opening
@@ -46,6 +51,7 @@ from hvff_gym.policies.hvff.step3 import (
     safe_virtual_obstacle,
 )
 from hvff_gym.policies.hvff.vgc import virtual_goal_chain
+from hvff_gym.policies.hvff.vgc_greedy import ObstaclePerimeters, greedy_virtual_goal_chain
 from hvff_gym.policies.hvff.voc import VirtualObstacle
 from hvff_gym.policies.vff import Vector
 
@@ -60,6 +66,12 @@ class HVFFExtensions:
         recheck: Step III at every target reached or skipped and on a stall.
         safe_vo: The virtual obstacle is checked against the free space.
         tnso: ``T_nso`` from the way to the goal, with two aligning virtual goals.
+        shortest_chain: The virtual goals are the shortest path on the visibility graph of
+            every known obstacle; False: the paper's greedy chain around the obstacle in the
+            way (Section 4.1.4.2, ``hvff-literal``'s), at the same graded clearances.
+        grid_fallback: From the second stall of an episode on, the virtual goals follow the
+            known map's grid path (beyond the paper); False: every stall re-plans with the
+            chain. Only ``recheck`` re-plans on a stall, so it needs that.
         stall_s: No progress of ``stall_progress_m`` toward the target for this long is a
             stall [s]. Ours, 8: VFF swinging round a convex obstacle keeps closing in.
         stall_progress_m: See ``stall_s`` [m]. Ours, 0.5: one robot diameter.
@@ -72,6 +84,8 @@ class HVFFExtensions:
     recheck: bool = True
     safe_vo: bool = True
     tnso: bool = True
+    shortest_chain: bool = True
+    grid_fallback: bool = True
     stall_s: float = 8.0
     stall_progress_m: float = 0.5
     opening_lead_m: float | None = None
@@ -147,11 +161,12 @@ class HVFFPolicy(HVFFLiteralPolicy):
         d = self.graph.clearance_m
         # Built on first use (most plans need the first only; a re-plan of hvff+ on a
         # sensed map would otherwise pay for all four).
+        margins = (SURVEY_MARGIN_M, 0.5 * SURVEY_MARGIN_M)
         self._chain_builders: list[Callable[[], VisibilityGraph]] = [
             functools.partial(
                 VisibilityGraph, polys, known_map.size_m, r + m, clearance_m=max(d, r + m)
             )
-            for m in (SURVEY_MARGIN_M, 0.5 * SURVEY_MARGIN_M)
+            for m in margins
         ]
         graph = self.graph
         self._chain_builders += [
@@ -159,16 +174,35 @@ class HVFFPolicy(HVFFLiteralPolicy):
             functools.partial(VisibilityGraph.from_scene, known_map.scene(), clearance_m=r),
         ]
         self._chain_graphs: dict[int, VisibilityGraph] = {}
+        # The greedy chain's perimeters at the same clearances (shortest_chain off).
+        self._perimeter_builders: list[Callable[[], ObstaclePerimeters]] = [
+            functools.partial(
+                ObstaclePerimeters, polys, known_map.size_m, r + m, clearance_m=max(d, r + m)
+            )
+            for m in margins
+        ]
+        self._perimeter_builders += [
+            lambda: self.perimeters,
+            functools.partial(ObstaclePerimeters.from_scene, known_map.scene(), clearance_m=r),
+        ]
+        self._chain_perimeters: dict[int, ObstaclePerimeters] = {}
         passable = 2.0 * (r + SURVEY_MARGIN_M)
         self.passable_openings = tuple(o for o in self.openings if o.width_m >= passable)
 
     def _chain(self, a: Vector, b: Vector) -> list[Vector] | None:
-        """The VGC's chain (Section 4.1.4.2) on the first of :attr:`chain_graphs` that
-        joins ``a`` to ``b``."""
-        for graph in self.chain_graphs():
-            chain = virtual_goal_chain(graph, a, b)
-            if chain is not None:
-                return list(chain.virtual_goals)
+        """The VGC's chain (Section 4.1.4.2) from ``a`` to ``b``: the shortest path on the
+        first of :meth:`chain_graphs` that joins them (``shortest_chain``), else the greedy
+        chain on the first of :meth:`chain_perimeters` that finds one."""
+        if self.ext.shortest_chain:
+            for graph in self.chain_graphs():
+                chain = virtual_goal_chain(graph, a, b)
+                if chain is not None:
+                    return list(chain.virtual_goals)
+            return None
+        for perimeters in self.chain_perimeters():
+            greedy = greedy_virtual_goal_chain(perimeters, a, b)
+            if greedy is not None:
+                return list(greedy.virtual_goals)
         return None
 
     def chain_graphs(self) -> Iterator[VisibilityGraph]:
@@ -179,6 +213,14 @@ class HVFFPolicy(HVFFLiteralPolicy):
             if k not in self._chain_graphs:
                 self._chain_graphs[k] = build()
             yield self._chain_graphs[k]
+
+    def chain_perimeters(self) -> Iterator[ObstaclePerimeters]:
+        """The greedy chain's perimeters at :meth:`chain_graphs`' clearances, in the same
+        order, each built the first time it is needed on the current map."""
+        for k, build in enumerate(self._perimeter_builders):
+            if k not in self._chain_perimeters:
+                self._chain_perimeters[k] = build()
+            yield self._chain_perimeters[k]
 
     def _grid_goals(self, robot: Vector, goal: Vector, margin_m: float) -> list[Vector] | None:
         """Virtual goals along the known map's shortest grid path at ``margin_m`` beyond the
@@ -203,7 +245,7 @@ class HVFFPolicy(HVFFLiteralPolicy):
         # From the second stall on, the chain has not got VFF through: follow the known
         # map's grid path instead, at a margin that grows by 0.1 m a stall (up to 0.65 m)
         # so that a passage VFF could not take is given up for a wider one.
-        escalate = force_goals and self._stalls >= 2
+        escalate = ext.grid_fallback and force_goals and self._stalls >= 2
         if i_ls or force_goals:
             margin = min(DEFAULT_MARGIN_M + 0.1 * (self._stalls - 2), 0.65)
             chain = self._grid_goals(robot, goal, margin) if escalate else self._chain(robot, goal)
