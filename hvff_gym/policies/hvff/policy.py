@@ -56,6 +56,7 @@ from hvff_gym.policies.hvff.line_of_sight import (
     mouth_crossings,
     narrow_opening_index,
     pocket_containing,
+    robot_trapped_inside,
 )
 from hvff_gym.policies.hvff.survey import (
     NarrowOpening,
@@ -259,10 +260,15 @@ class HVFFLiteralPolicy(VFFPolicy):
         )
 
     def _trap_pocket(self, robot: Vector, goal: Vector) -> Pocket | None:
+        """The pocket that set ``I_LS``, in :func:`line_of_sight_index`'s order: the
+        nearest whose mouth the line of sight crosses into its frame, else the first that
+        holds the robot with the line of sight meeting its frame. Not merely the first pocket
+        holding the robot: with nested pockets (a small U in a big one's pocket) that one
+        need not trap the line of sight, and no virtual obstacle could be placed for it."""
         for crossing in mouth_crossings(self.pockets, robot, goal):
             if crossing.entering and crossing.blocked:
                 return crossing.pocket
-        return pocket_containing(self.pockets, robot)
+        return next((k for k in self.pockets if robot_trapped_inside(k, robot, goal)), None)
 
     def _adopt(self, plan: HVFFPlan) -> None:
         self.plan = plan

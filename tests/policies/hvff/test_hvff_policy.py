@@ -8,6 +8,7 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+from hvff_maps import known_map_of, make_workspace
 
 import hvff_gym
 from hvff_gym.envs import env_id
@@ -21,6 +22,7 @@ from hvff_gym.policies import (
     HVFFPolicy,
     StallParams,
 )
+from hvff_gym.policies.hvff import pocket_containing
 from hvff_gym.policies.rollout import rollout
 from hvff_gym.policies.vff import VFFPolicy
 
@@ -241,3 +243,28 @@ def test_policy_registry_names() -> None:
         policy.reset(obs, info)
         action = policy.act(obs, info)
         assert action.dtype == np.float32 and env.action_space.contains(action)
+
+
+def test_nested_pockets_the_virtual_obstacle_seals_the_pocket_that_set_i_ls() -> None:
+    # A big U (arms x = 2..2.5 and 13.5..14, y = 4..12, base y = 12..12.5) opening down, and
+    # inside its pocket a small U (arms x = 6..6.4 and 9.6..10, y = 6..9, base y = 9..9.4),
+    # 2.6 m and more from it (two groups). The robot (8, 7.5) stands in the small U, the
+    # goal (8, 11) above the small U's base but under the big one's: the line of sight meets
+    # the small U's frame (I_LS = 1) and not the big U's. The first pocket holding the
+    # robot is the big U's (obstacle 0 comes first), which does not trap that line: a
+    # virtual obstacle for it cannot be placed (place_virtual_obstacle raised ValueError).
+    # It must be the small U's.
+    big = [[2, 4], [2.5, 4], [2.5, 12], [13.5, 12], [13.5, 4], [14, 4], [14, 12.5], [2, 12.5]]
+    small = [[6, 6], [6.4, 6], [6.4, 9], [9.6, 9], [9.6, 6], [10, 6], [10, 9.4], [6, 9.4]]
+    robot, goal = (8.0, 7.5), (8.0, 11.0)
+    km = known_map_of(make_workspace((16.0, 16.0), robot, goal, [big, small]))
+    policy = HVFFLiteralPolicy(km)
+    first = pocket_containing(policy.pockets, robot)
+    assert first is not None and first.obstacle_indices == (0,)
+    plan = policy.make_plan(robot, goal)
+    assert (plan.i_ls, plan.f_voc) == (1, 1)
+    vo = plan.virtual_obstacle
+    assert vo is not None and vo.pocket.obstacle_indices == (1,)
+    # Right next to the robot on the line of sight x = 8: one diameter up, one either side.
+    assert vo.centre == pytest.approx((8.0, 8.0))
+    assert sorted(vo.segment) == [pytest.approx((7.5, 8.0)), pytest.approx((8.5, 8.0))]
