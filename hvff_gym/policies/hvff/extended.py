@@ -241,6 +241,7 @@ class HVFFPolicy(HVFFLiteralPolicy):
         if ext.survey and not i_ls:
             i_ls = int(self.survey.trapped(robot, goal))
         goals: list[Vector] = []
+        from_grid = False
         barrier = -1
         # From the second stall on, the chain has not got VFF through: follow the known
         # map's grid path instead, at a margin that grows by 0.1 m a stall (up to 0.65 m)
@@ -250,6 +251,7 @@ class HVFFPolicy(HVFFLiteralPolicy):
             margin = min(DEFAULT_MARGIN_M + 0.1 * (self._stalls - 2), 0.65)
             chain = self._grid_goals(robot, goal, margin) if escalate else self._chain(robot, goal)
             goals = chain or []
+            from_grid = escalate and bool(goals)
         t_nso = 0
         if ext.tnso:
             crossed = opening_crossed(self.passable_openings, [robot, *goals, goal])
@@ -263,6 +265,7 @@ class HVFFPolicy(HVFFLiteralPolicy):
                     head = self._chain(robot, pair[0]) or []
                     tail = self._chain(pair[1], goal) or []
                     goals = [*head, pair[0], pair[1], *tail]
+                    from_grid = False  # the chains round the opening replace the grid path
                     barrier = len(head)
         vo = None
         if i_ls and goals:
@@ -287,6 +290,7 @@ class HVFFPolicy(HVFFLiteralPolicy):
             pockets=self.pockets,
             openings=self.openings,
             replanned=replanned,
+            grid_fallback=(True,) * len(goals) if from_grid else (),
         )
 
     def _replan(self, robot: Vector, goal: Vector, reason: str) -> None:
@@ -308,6 +312,14 @@ class HVFFPolicy(HVFFLiteralPolicy):
         self._best_step = 0
         self._tracked = -1
         super().reset(observation, info, seed=seed)
+
+    def episode_counters(self) -> dict[str, int]:
+        """``hvff-literal``'s counts with this episode's re-plans: ``replans`` (on a stall
+        or a target reached or skipped) and ``stalls`` (of those, on a stall)."""
+        counters = super().episode_counters()
+        counters["replans"] = self.replans
+        counters["stalls"] = self._stalls
+        return counters
 
     def current_target(self, observation: np.ndarray, info: Info) -> Vector:
         """The current virtual goal (Step V), with Step III's re-checks along the way."""

@@ -163,6 +163,13 @@ class HVFFPlusPolicy(HVFFPolicy):
         self._blocked_steps = 0
         super().reset(observation, info, seed=seed)
 
+    def episode_counters(self) -> dict[str, int]:
+        """``hvff``'s counts with ``sensed_replans``, the re-plans the sensed map called
+        (not in ``replans``; ``len(plan_history()) == 1 + replans + sensed_replans``)."""
+        counters = super().episode_counters()
+        counters["sensed_replans"] = self.sensed_replans
+        return counters
+
     def current_target(self, observation: np.ndarray, info: Info) -> Vector:
         """``hvff``'s target (Step III along the way), and the sensed map's check.
 

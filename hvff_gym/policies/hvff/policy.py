@@ -137,6 +137,8 @@ class HVFFPlan:
         pockets: The pockets (Step II) the plan was made with.
         openings: The narrow openings (Step II).
         replanned: Whether this plan came from a stall (``hvff+``) rather than the start.
+        grid_fallback: Per virtual goal, whether it lies on ``hvff``'s grid-path fallback
+            (``HVFFExtensions.grid_fallback``) rather than on a VGC chain; empty: none does.
     """
 
     robot: Vector
@@ -149,6 +151,7 @@ class HVFFPlan:
     pockets: tuple[Pocket, ...] = field(repr=False)
     openings: tuple[NarrowOpening, ...] = field(repr=False)
     replanned: bool = False
+    grid_fallback: tuple[bool, ...] = ()
 
 
 class HVFFLiteralPolicy(VFFPolicy):
@@ -168,6 +171,9 @@ class HVFFLiteralPolicy(VFFPolicy):
             :class:`~hvff_gym.policies.base.PlanReporter`).
         target_index: Index of the current virtual goal; ``len(virtual_goals)`` once the
             real goal is the target.
+
+    For the benchmark, :meth:`episode_counters` and :meth:`plan_history` report what the
+    episode's plans did.
     """
 
     name = "hvff-literal"
@@ -186,6 +192,9 @@ class HVFFLiteralPolicy(VFFPolicy):
         self._vo_points = np.zeros((0, 2))
         self._vo_certainty = np.zeros(0)
         self._steps = 0
+        self._planner_steps = 0
+        self._fallback_steps = 0
+        self._plan_history: list[PlanSummary] = []
 
     def _map_for(self, known_map: KnownMap) -> None:
         """Step II on ``known_map``: pockets, openings and the visibility graph."""
@@ -273,6 +282,7 @@ class HVFFLiteralPolicy(VFFPolicy):
     def _adopt(self, plan: HVFFPlan) -> None:
         self.plan = plan
         self.target_index = 0
+        self._plan_history.append(_summary(plan))
         # Sight-line end points, checked every step: the virtual goals (graph nodes, already
         # at clearance d) and the goal, pushed out of the clearance band once here.
         self._sight_targets = np.array(
@@ -297,6 +307,9 @@ class HVFFLiteralPolicy(VFFPolicy):
         """New episode: empty grid; Steps III-V planned from the start pose and goal."""
         super().reset(observation, info, seed=seed)
         self._steps = 0
+        self._planner_steps = 0
+        self._fallback_steps = 0
+        self._plan_history = []
         x, y, _ = info["pose"]
         gx, gy = info["goal"]
         self._adopt(self.make_plan((float(x), float(y)), (float(gx), float(gy))))
@@ -304,22 +317,41 @@ class HVFFLiteralPolicy(VFFPolicy):
     def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
         """Step V: VFF toward the current virtual goal (or the goal), with the VO's push."""
         self._steps += 1
-        return super().act(observation, info)
+        action = super().act(observation, info)
+        # What this step steered toward (current_target ran inside act, a re-plan included).
+        plan = self.plan
+        if plan is not None and self.target_index < len(plan.virtual_goals):
+            self._planner_steps += 1
+            if plan.grid_fallback and plan.grid_fallback[self.target_index]:
+                self._fallback_steps += 1
+        return action
 
     def plan_summary(self) -> PlanSummary | None:
         """The current plan's virtual goals and virtual obstacle (:class:`PlanReporter`);
         None before the first :meth:`reset`."""
-        plan = self.plan
-        if plan is None:
-            return None
-        segment = None
-        if plan.virtual_obstacle is not None:
-            (ax, ay), (bx, by) = plan.virtual_obstacle.segment
-            segment = ((float(ax), float(ay)), (float(bx), float(by)))
-        return PlanSummary(
-            virtual_goals=tuple((float(x), float(y)) for x, y in plan.virtual_goals),
-            virtual_obstacle_segment=segment,
-        )
+        return None if self.plan is None else _summary(self.plan)
+
+    def plan_history(self) -> list[PlanSummary]:
+        """The summary of every plan this episode adopted, in order: the first (at
+        :meth:`reset`), every re-plan, and a plan for a new goal without a reset."""
+        return list(self._plan_history)
+
+    def episode_counters(self) -> dict[str, int]:
+        """This episode's counts (reset by :meth:`reset`).
+
+        ``replans`` (``hvff``'s re-plans on a stall or a target reached), ``stalls`` (of
+        those, the stall ones) and ``sensed_replans`` (``hvff+``'s on sensed obstacles) are 0
+        here: ``hvff-literal`` plans once. ``planner_steps`` counts the control steps that
+        steered toward a virtual goal rather than the real goal, ``fallback_steps`` those
+        of them toward a goal of ``hvff``'s grid-path fallback.
+        """
+        return {
+            "replans": 0,
+            "stalls": 0,
+            "sensed_replans": 0,
+            "fallback_steps": self._fallback_steps,
+            "planner_steps": self._planner_steps,
+        }
 
     # ------------------------------------------------------------------ VFF hooks
 
@@ -381,3 +413,15 @@ class HVFFLiteralPolicy(VFFPolicy):
                 canvas.marker(vg, colour, size_px=6, shape="o")
                 canvas.text((vg[0] + 0.15, vg[1] + 0.15), f"VG{k + 1}", colour, size_px=13)
         super().draw(canvas)
+
+
+def _summary(plan: HVFFPlan) -> PlanSummary:
+    """``plan``'s virtual goals and virtual obstacle, as the benchmark draws them."""
+    segment = None
+    if plan.virtual_obstacle is not None:
+        (ax, ay), (bx, by) = plan.virtual_obstacle.segment
+        segment = ((float(ax), float(ay)), (float(bx), float(by)))
+    return PlanSummary(
+        virtual_goals=tuple((float(x), float(y)) for x, y in plan.virtual_goals),
+        virtual_obstacle_segment=segment,
+    )
