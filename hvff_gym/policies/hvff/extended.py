@@ -277,6 +277,9 @@ class HVFFPolicy(HVFFLiteralPolicy):
             if seg is not None:
                 # A survey trap need not be a Step II pocket, so the VO records none.
                 vo = VirtualObstacle(centre=_mid(seg), segment=seg, placement="robot", pocket=None)  # type: ignore[arg-type]
+        f_voc = int(vo is not None)
+        if not self.hvff_params.virtual_obstacle:
+            vo = None  # the ablation: f_voc stands, nothing repels
         self._barrier = barrier
         self.plan_ms.append(1e3 * (time.perf_counter() - t0))
         return HVFFPlan(
@@ -284,7 +287,7 @@ class HVFFPolicy(HVFFLiteralPolicy):
             goal=goal,
             i_ls=i_ls,
             t_nso=t_nso,
-            f_voc=int(vo is not None),
+            f_voc=f_voc,
             virtual_obstacle=vo,
             virtual_goals=tuple(goals),
             pockets=self.pockets,

@@ -92,6 +92,9 @@ class HVFFParams:
             goal is in sight (a vectorised shapely test, about 0.1 ms). Ours, 2: moving on
             0.1 s late is nothing next to the seconds between virtual goals, and it halves
             the cost.
+        virtual_obstacle: Whether the virtual obstacle is placed (Section 4.1.2.2, Step 5).
+            False is an ablation: the VOC still decides ``f_voc`` (and with it whether
+            virtual goals are needed, Section 4.1.4.1) but nothing repels.
     """
 
     vff: VFFParams = field(default_factory=VFFParams)
@@ -100,6 +103,7 @@ class HVFFParams:
     virtual_goal_reached_m: float = 0.5
     virtual_obstacle_certainty: float = 15.0
     sight_check_every: int = 2
+    virtual_obstacle: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.vff, VFFParams):
@@ -119,6 +123,10 @@ class HVFFParams:
         if not isinstance(self.sight_check_every, int) or self.sight_check_every < 1:
             raise ValueError(
                 f"HVFFParams.sight_check_every must be an int >= 1, got {self.sight_check_every!r}"
+            )
+        if not isinstance(self.virtual_obstacle, bool):
+            raise TypeError(
+                f"HVFFParams.virtual_obstacle must be a bool, got {self.virtual_obstacle!r}"
             )
 
 
@@ -248,6 +256,8 @@ class HVFFLiteralPolicy(VFFPolicy):
                     placement = "robot"  # inside the pocket already: only "robot" applies
                 vo = place_virtual_obstacle(km, robot, goal, pocket, placement)
         f_voc = int(vo is not None)
+        if not self.hvff_params.virtual_obstacle:
+            vo = None  # the ablation: f_voc stands, nothing repels
         goals: tuple[Vector, ...] = ()
         if f_voc or t_nso or force_goals:
             # Section 4.1.4.2 as written (Steps 1-4, V_rg, d, V_mr): the greedy chain. None

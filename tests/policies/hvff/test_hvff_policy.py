@@ -268,3 +268,23 @@ def test_nested_pockets_the_virtual_obstacle_seals_the_pocket_that_set_i_ls() ->
     # Right next to the robot on the line of sight x = 8: one diameter up, one either side.
     assert vo.centre == pytest.approx((8.0, 8.0))
     assert sorted(vo.segment) == [pytest.approx((7.5, 8.0)), pytest.approx((8.5, 8.0))]
+
+
+@pytest.mark.parametrize("cls", [HVFFLiteralPolicy, HVFFPolicy], ids=["hvff-literal", "hvff"])
+def test_virtual_obstacle_switched_off_keeps_f_voc_and_the_goals(cls: type) -> None:
+    # Fig. 2's U: I_LS = 1, so the VOC fires (f_voc = 1) and the virtual goals are needed;
+    # with the ablation's switch off no virtual obstacle is placed, and nothing extra repels.
+    env = gym.make("HVFF-Fig2-UTrap-v0", start_jitter_m=0.0, heading_jitter_deg=0.0)
+    obs, info = env.reset(seed=0)
+    on = cls.from_env(env)
+    on.reset(obs, info)
+    off = cls.from_env(env, params=HVFFParams(virtual_obstacle=False))
+    off.reset(obs, info)
+    assert on.plan is not None and off.plan is not None
+    assert on.plan.virtual_obstacle is not None and off.plan.virtual_obstacle is None
+    assert off.plan.f_voc == on.plan.f_voc == 1
+    assert off.plan.virtual_goals == on.plan.virtual_goals and len(off.plan.virtual_goals) >= 1
+    assert off.extra_sources(8.0, 1.5, math.pi / 2)[0].shape == (0, 2)
+    assert off.plan_summary() is not None and off.plan_summary().virtual_obstacle_segment is None  # type: ignore[union-attr]
+    with pytest.raises(TypeError, match="virtual_obstacle must be a bool"):
+        HVFFParams(virtual_obstacle=1)  # type: ignore[arg-type]
