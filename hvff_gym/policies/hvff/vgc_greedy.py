@@ -27,22 +27,27 @@ Where the paper leaves room, this module decides:
 
 * **Which side.** At each new intervening obstacle both directions are walked to their
   first virtual goal; the one with the shorter detour ``|anchor - vg| + |vg - robot|`` is
-  taken (a tie keeps the current direction; at the first obstacle, counter-clockwise).
-  If the walk on the first obstacle's chosen side fails, the other side is walked from the
-  goal again; there is no third try.
+  taken first (a tie keeps the current direction; at the first obstacle, counter-clockwise),
+  and if the walk that way fails, the other way from the same anchor. The tries nest: a
+  failure further on falls back to an earlier obstacle's other side (depth first).
 * **How far along the perimeter.** As far as the points stay visible from the anchor and
   clear by ``d``: the first point that is hidden, or lies closer than ``d`` to something,
   ends the stretch.
 * **Another obstacle in the way.** After each virtual goal the sight line to the robot is
   tested again; if another obstacle now intercepts it first, that one is skirted next (its
-  side chosen as above). If the walk cannot move on because the next perimeter point is
-  hidden by, or lies within ``d`` of, another obstacle, the walk switches to that obstacle
-  with the same hand (its perimeter in the same rotational sense), so a cluster of
-  obstacles is skirted on its outside.
+  side chosen as above), unless the anchor sees none of its perimeter points either way
+  (it sees that obstacle face on, through a gap): then the current obstacle is skirted on
+  until the next one comes into view. From the goal itself, with no obstacle to skirt on,
+  the virtual goal goes on the sight line where it comes within ``d`` of that face (Step 4:
+  "along the line of sight"; ``d`` "between VG and the edge of the obstacle"). If the walk
+  cannot move on because the next perimeter point is hidden by, or lies within ``d`` of,
+  another obstacle, it switches to that obstacle with the same hand (its perimeter in the
+  same rotational sense), so a cluster of obstacles is skirted on its outside.
 * **Failure.** A side fails when the next perimeter point is closed off by a field wall or
   by the obstacle itself (nothing to switch to), when a point would be placed twice, or
-  after :data:`MAX_VIRTUAL_GOALS`; with both sides failed there is no chain (``None``) and
-  the policy drives plain VFF to the goal, as the paper's Step IV would.
+  after :data:`MAX_VIRTUAL_GOALS` virtual goals; the whole search fails after
+  :data:`MAX_STRETCHES` perimeter stretches. With every side failed there is no chain
+  (``None``) and the policy drives plain VFF to the goal, as the paper's Step IV would.
 
 The chain is local and greedy, not optimal: it may be longer than the shortest path on the
 visibility graph (:func:`~hvff_gym.policies.hvff.vgc.virtual_goal_chain`, which ``hvff``
