@@ -1,13 +1,15 @@
-"""The Virtual Goal Concept (Sections 4.1.3-4.1.4.2): virtual goals around the known obstacles.
+"""The Virtual Goal Concept (Sections 4.1.3-4.1.4.2) as a shortest path: ``hvff``'s chain.
 
 :func:`virtual_goal_chain` reads a :class:`~hvff_gym.planning.visibility.VisibilityGraph` of the
-inflated known obstacles (walls included). A shortest path on it is the backtracking chain of
-Section 4.1.4.2 with every condition met at once: each virtual goal is next to an obstacle
-vertex at clearance ``d`` (a node of the graph), each sees the one before it, the first sees
-the real goal (``V_rg``, the path's edges), and the robot sees the last one placed
-(``V_mr = 0``, the path's first edge). Being shortest, it needs no virtual goal that could be
-skipped. The policy asks for a chain when ``f_voc = 1`` or ``T_nso = 1``
-(:mod:`~hvff_gym.policies.hvff.policy`).
+inflated known obstacles (walls included). A shortest path on it meets every condition of
+Section 4.1.4.2's chain at once: each virtual goal is next to an obstacle vertex at
+clearance ``d`` (a node of the graph), each sees the one before it, the first sees the real
+goal (``V_rg``, the path's edges), and the robot sees the last one placed (``V_mr = 0``, the
+path's first edge). Being shortest, it needs no virtual goal that could be skipped. But it
+is a global plan over every known obstacle, not the paper's construction, which backtracks
+greedily around the obstacle in the way
+(:func:`~hvff_gym.policies.hvff.vgc_greedy.greedy_virtual_goal_chain`, ``hvff-literal``'s);
+``hvff`` uses this one with ``HVFFExtensions.shortest_chain`` (the default).
 """
 
 from __future__ import annotations
