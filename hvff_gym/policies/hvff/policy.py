@@ -22,10 +22,13 @@ The paper's Steps I-V (section 5) on the robot's sensors and a-priori map:
   puts it on ``p-p'``, the farthest the paper allows) and ``f_voc = 1``. It repels exactly
   like sensed cells of the certainty grid (Models 22-25).
 * VGC (sections 4.1.3-4.1.4.2): if ``f_voc = 1`` or ``T_nso = 1``, virtual goals are placed
-  by backtracking from the real goal around the intervening known obstacles: the inner
-  nodes of the shortest path on the visibility graph of the known obstacles inflated by the
-  virtual-goal clearance ``d`` (see :mod:`hvff_gym.policies.hvff.vgc` for why that chain meets
-  every condition of section 4.1.4.2).
+  as Section 4.1.4.2 places them: backtracking from the real goal, skirting the perimeter
+  of the obstacle in the way, each virtual goal the last perimeter point (``d`` from a
+  vertex) still visible from the one before (``V_rg``), until the robot sees the last one
+  (``V_mr = 0``): the greedy chain of :mod:`hvff_gym.policies.hvff.vgc_greedy`, which
+  documents what the text leaves open. If it finds none (every side closed), Step V runs
+  plain VFF to the goal. (``hvff`` uses the visibility graph's shortest chain instead,
+  ``HVFFExtensions.shortest_chain``.)
 * Step V: VFF attracts toward the current virtual goal, moving on when it is reached or when
   a later one (or the real goal) comes into sight of the robot; the real goal last. "In
   sight" here means the segment keeps the virtual-goal clearance ``d`` from the known
@@ -53,6 +56,7 @@ from hvff_gym.policies.hvff.line_of_sight import (
     mouth_crossings,
     narrow_opening_index,
     pocket_containing,
+    robot_trapped_inside,
 )
 from hvff_gym.policies.hvff.survey import (
     NarrowOpening,
@@ -60,7 +64,7 @@ from hvff_gym.policies.hvff.survey import (
     find_narrow_openings,
     find_pockets,
 )
-from hvff_gym.policies.hvff.vgc import virtual_goal_chain
+from hvff_gym.policies.hvff.vgc_greedy import ObstaclePerimeters, greedy_virtual_goal_chain
 from hvff_gym.policies.hvff.voc import Placement, VirtualObstacle, place_virtual_obstacle
 from hvff_gym.policies.vff import Vector, VFFParams, VFFPolicy
 
@@ -88,6 +92,9 @@ class HVFFParams:
             goal is in sight (a vectorised shapely test, about 0.1 ms). Ours, 2: moving on
             0.1 s late is nothing next to the seconds between virtual goals, and it halves
             the cost.
+        virtual_obstacle: Whether the virtual obstacle is placed (Section 4.1.2.2, Step 5).
+            False is an ablation: the VOC still decides ``f_voc`` (and with it whether
+            virtual goals are needed, Section 4.1.4.1) but nothing repels.
     """
 
     vff: VFFParams = field(default_factory=VFFParams)
@@ -96,6 +103,7 @@ class HVFFParams:
     virtual_goal_reached_m: float = 0.5
     virtual_obstacle_certainty: float = 15.0
     sight_check_every: int = 2
+    virtual_obstacle: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.vff, VFFParams):
@@ -116,6 +124,10 @@ class HVFFParams:
             raise ValueError(
                 f"HVFFParams.sight_check_every must be an int >= 1, got {self.sight_check_every!r}"
             )
+        if not isinstance(self.virtual_obstacle, bool):
+            raise TypeError(
+                f"HVFFParams.virtual_obstacle must be a bool, got {self.virtual_obstacle!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -133,6 +145,8 @@ class HVFFPlan:
         pockets: The pockets (Step II) the plan was made with.
         openings: The narrow openings (Step II).
         replanned: Whether this plan came from a stall (``hvff+``) rather than the start.
+        grid_fallback: Per virtual goal, whether it lies on ``hvff``'s grid-path fallback
+            (``HVFFExtensions.grid_fallback``) rather than on a VGC chain; empty: none does.
     """
 
     robot: Vector
@@ -145,6 +159,7 @@ class HVFFPlan:
     pockets: tuple[Pocket, ...] = field(repr=False)
     openings: tuple[NarrowOpening, ...] = field(repr=False)
     replanned: bool = False
+    grid_fallback: tuple[bool, ...] = ()
 
 
 class HVFFLiteralPolicy(VFFPolicy):
@@ -164,6 +179,9 @@ class HVFFLiteralPolicy(VFFPolicy):
             :class:`~hvff_gym.policies.base.PlanReporter`).
         target_index: Index of the current virtual goal; ``len(virtual_goals)`` once the
             real goal is the target.
+
+    For the benchmark, :meth:`episode_counters` and :meth:`plan_history` report what the
+    episode's plans did.
     """
 
     name = "hvff-literal"
@@ -184,6 +202,9 @@ class HVFFLiteralPolicy(VFFPolicy):
         self._vo_points = np.zeros((0, 2))
         self._vo_certainty = np.zeros(0)
         self._steps = 0
+        self._planner_steps = 0
+        self._fallback_steps = 0
+        self._plan_history: list[PlanSummary] = []
 
     def _map_for(self, known_map: KnownMap) -> None:
         """Step II on ``known_map``: pockets, openings and the visibility graph."""
@@ -199,6 +220,17 @@ class HVFFLiteralPolicy(VFFPolicy):
         self.sight = FreeSpace(
             [o.polygon for o in known_map.obstacles], known_map.size_m, self.graph.clearance_m
         )
+        self._perimeters: ObstaclePerimeters | None = None
+
+    @property
+    def perimeters(self) -> ObstaclePerimeters:
+        """The known obstacles' perimeters the greedy chain walks, at the graph's ``d``
+        (built the first time a chain is asked for on the current map)."""
+        if self._perimeters is None:
+            self._perimeters = ObstaclePerimeters.from_scene(
+                self.planning_map.scene(), clearance_m=self.graph.clearance_m
+            )
+        return self._perimeters
 
     # ------------------------------------------------------------------ planning
 
@@ -226,14 +258,13 @@ class HVFFLiteralPolicy(VFFPolicy):
                     placement = "robot"  # inside the pocket already: only "robot" applies
                 vo = place_virtual_obstacle(km, robot, goal, pocket, placement)
         f_voc = int(vo is not None)
+        if not self.hvff_params.virtual_obstacle:
+            vo = None  # the ablation: f_voc stands, nothing repels
         goals: tuple[Vector, ...] = ()
         if f_voc or t_nso or force_goals:
-            chain = virtual_goal_chain(self.graph, robot, goal)
-            if chain is None:
-                # At clearance d the goal may be walled off; the paper's minimum (the radius)
-                # is the last resort before plain VFF.
-                fallback = VisibilityGraph.from_scene(km.scene(), clearance_m=km.robot_radius_m)
-                chain = virtual_goal_chain(fallback, robot, goal)
+            # Section 4.1.4.2 as written (Steps 1-4, V_rg, d, V_mr): the greedy chain. None
+            # (every side closed): plain VFF, the paper has nothing else.
+            chain = greedy_virtual_goal_chain(self.perimeters, robot, goal)
             if chain is not None:
                 goals = tuple(chain.virtual_goals)
         return HVFFPlan(
@@ -250,14 +281,20 @@ class HVFFLiteralPolicy(VFFPolicy):
         )
 
     def _trap_pocket(self, robot: Vector, goal: Vector) -> Pocket | None:
+        """The pocket that set ``I_LS``, in :func:`line_of_sight_index`'s order: the
+        nearest whose mouth the line of sight crosses into its frame, else the first that
+        holds the robot with the line of sight meeting its frame. Not merely the first pocket
+        holding the robot: with nested pockets (a small U in a big one's pocket) that one
+        need not trap the line of sight, and no virtual obstacle could be placed for it."""
         for crossing in mouth_crossings(self.pockets, robot, goal):
             if crossing.entering and crossing.blocked:
                 return crossing.pocket
-        return pocket_containing(self.pockets, robot)
+        return next((k for k in self.pockets if robot_trapped_inside(k, robot, goal)), None)
 
     def _adopt(self, plan: HVFFPlan) -> None:
         self.plan = plan
         self.target_index = 0
+        self._plan_history.append(_summary(plan))
         # Sight-line end points, checked every step: the virtual goals (graph nodes, already
         # at clearance d) and the goal, pushed out of the clearance band once here.
         self._sight_targets = np.array(
@@ -282,6 +319,9 @@ class HVFFLiteralPolicy(VFFPolicy):
         """New episode: empty grid; Steps III-V planned from the start pose and goal."""
         super().reset(observation, info, seed=seed)
         self._steps = 0
+        self._planner_steps = 0
+        self._fallback_steps = 0
+        self._plan_history = []
         x, y, _ = info["pose"]
         gx, gy = info["goal"]
         self._adopt(self.make_plan((float(x), float(y)), (float(gx), float(gy))))
@@ -289,22 +329,41 @@ class HVFFLiteralPolicy(VFFPolicy):
     def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
         """Step V: VFF toward the current virtual goal (or the goal), with the VO's push."""
         self._steps += 1
-        return super().act(observation, info)
+        action = super().act(observation, info)
+        # What this step steered toward (current_target ran inside act, a re-plan included).
+        plan = self.plan
+        if plan is not None and self.target_index < len(plan.virtual_goals):
+            self._planner_steps += 1
+            if plan.grid_fallback and plan.grid_fallback[self.target_index]:
+                self._fallback_steps += 1
+        return action
 
     def plan_summary(self) -> PlanSummary | None:
         """The current plan's virtual goals and virtual obstacle (:class:`PlanReporter`);
         None before the first :meth:`reset`."""
-        plan = self.plan
-        if plan is None:
-            return None
-        segment = None
-        if plan.virtual_obstacle is not None:
-            (ax, ay), (bx, by) = plan.virtual_obstacle.segment
-            segment = ((float(ax), float(ay)), (float(bx), float(by)))
-        return PlanSummary(
-            virtual_goals=tuple((float(x), float(y)) for x, y in plan.virtual_goals),
-            virtual_obstacle_segment=segment,
-        )
+        return None if self.plan is None else _summary(self.plan)
+
+    def plan_history(self) -> list[PlanSummary]:
+        """The summary of every plan this episode adopted, in order: the first (at
+        :meth:`reset`), every re-plan, and a plan for a new goal without a reset."""
+        return list(self._plan_history)
+
+    def episode_counters(self) -> dict[str, int]:
+        """This episode's counts (reset by :meth:`reset`).
+
+        ``replans`` (``hvff``'s re-plans on a stall or a target reached), ``stalls`` (of
+        those, the stall ones) and ``sensed_replans`` (``hvff+``'s on sensed obstacles) are 0
+        here: ``hvff-literal`` plans once. ``planner_steps`` counts the control steps that
+        steered toward a virtual goal rather than the real goal, ``fallback_steps`` those
+        of them toward a goal of ``hvff``'s grid-path fallback.
+        """
+        return {
+            "replans": 0,
+            "stalls": 0,
+            "sensed_replans": 0,
+            "fallback_steps": self._fallback_steps,
+            "planner_steps": self._planner_steps,
+        }
 
     # ------------------------------------------------------------------ VFF hooks
 
@@ -366,3 +425,15 @@ class HVFFLiteralPolicy(VFFPolicy):
                 canvas.marker(vg, colour, size_px=6, shape="o")
                 canvas.text((vg[0] + 0.15, vg[1] + 0.15), f"VG{k + 1}", colour, size_px=13)
         super().draw(canvas)
+
+
+def _summary(plan: HVFFPlan) -> PlanSummary:
+    """``plan``'s virtual goals and virtual obstacle, as the benchmark draws them."""
+    segment = None
+    if plan.virtual_obstacle is not None:
+        (ax, ay), (bx, by) = plan.virtual_obstacle.segment
+        segment = ((float(ax), float(ay)), (float(bx), float(by)))
+    return PlanSummary(
+        virtual_goals=tuple((float(x), float(y)) for x, y in plan.virtual_goals),
+        virtual_obstacle_segment=segment,
+    )
