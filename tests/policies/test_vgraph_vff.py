@@ -48,20 +48,31 @@ def test_it_reaches_the_goal_on_the_hardest_table_2_workspace() -> None:
     assert all(len(r.plans[0].virtual_goals) >= 3 for r in runs)
 
 
-def test_it_is_hvff_literal_without_the_virtual_obstacle() -> None:
-    # SPSet04: hvff-literal's T_nso fires and its plan has virtual goals but no virtual
-    # obstacle: then the two drive the same episode, bit for bit. SPSet08: its plan has a
-    # virtual obstacle, and the episodes part.
+def test_it_follows_the_shortest_chain_where_hvff_literal_walks_the_greedy_one() -> None:
+    # SPSet04: hvff-literal's plan has virtual goals and no virtual obstacle, so the two
+    # differ only in the chain: vgraph-vff's is the visibility graph's shortest path (what
+    # `hvff` plans with HVFFExtensions.shortest_chain), hvff-literal's the paper's greedy
+    # backtracking, which skirts each obstacle in the way and is longer there.
     from hvff_gym.policies import HVFFLiteralPolicy
+    from hvff_gym.policies.hvff.vgc import virtual_goal_chain
 
-    for name, same in (("SPSet04", True), ("SPSet08", False)):
-        env = gym.make(f"HVFF-{name}-v0")
-        literal = HVFFLiteralPolicy.from_env(env)
-        a = rollout(env, VGraphVFFPolicy.from_env(env), seed=0, max_steps=300)
-        b = rollout(env, literal, seed=0, max_steps=300)
-        assert literal.plan is not None and literal.plan.virtual_goals
-        assert (literal.plan.virtual_obstacle is None) == same
-        assert np.array_equal(a.poses, b.poses) == same, name
+    env = gym.make("HVFF-SPSet04-v0")
+    vgraph, literal = VGraphVFFPolicy.from_env(env), HVFFLiteralPolicy.from_env(env)
+    a = rollout(env, vgraph, seed=0, max_steps=300)
+    b = rollout(env, literal, seed=0, max_steps=300)
+    assert literal.plan is not None and literal.plan.virtual_obstacle is None
+    start, goal = literal.plan.robot, literal.plan.goal  # the same start: the same seed
+    shortest = virtual_goal_chain(vgraph.graph, start, goal)
+    assert shortest is not None and a.plans[0].virtual_goals == shortest.virtual_goals
+    greedy = literal.plan.virtual_goals
+    assert greedy != shortest.virtual_goals
+
+    def length_m(goals: tuple) -> float:
+        path = np.array([start, *goals, goal])
+        return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+
+    assert length_m(greedy) > 1.1 * length_m(shortest.virtual_goals)
+    assert not np.array_equal(a.poses, b.poses)
 
 
 def _partial() -> Workspace:
