@@ -11,6 +11,10 @@ take a shipped name (or ``<shipped>-Hidden``) for a different map. A policy is
   (DAgger of the oracle on procedural maps, then PPO fine-tuning; it reads the known map
   as HVFF does, through the ``observation.json`` beside its model); all read from
   :func:`models_dir` and need the ``rl`` extra (stable-baselines3);
+- ``il-sensors``: the shipped *sensors-only* imitation generalist (a GRU trained by DAgger
+  of ``tangent-bug``; it reads the env's observation only, never the map:
+  :data:`SENSORS_ONLY_LEARNED`), read from ``<models_dir>/il-sensors/`` (``model.pt`` and
+  ``architecture.json``); it needs torch only. Not among the default policies: name it;
 - ``ppo:path/to/model.zip``: a Stable-Baselines3 PPO model, acting deterministically;
 - ``package.module:ClassName``: a third-party class with ``from_env(env)`` (or a constructor
   taking the env's ``known_map``) and ``reset(obs, info, *, seed=None)`` /
@@ -41,6 +45,7 @@ from hvff_gym.policies import SCRIPTED_POLICIES
 from hvff_gym.policies.base import Policy
 from hvff_gym.policies.learned import (
     OBSERVATION_FILE,
+    RecurrentStudentPolicy,
     SB3Policy,
     StudentPolicy,
     vecnormalize_beside,
@@ -63,7 +68,15 @@ IL_GENERALIST = "il-general"
 ``observation.json`` (:class:`hvff_gym.policies.learned.StudentPolicy`)."""
 
 SHIPPED_LEARNED = (*SHIPPED_PPO, IL_GENERALIST)
-"""Every shipped learned policy, by its ``hvff-bench`` name."""
+"""Every shipped Stable-Baselines3 policy, by its ``hvff-bench`` name."""
+
+IL_SENSORS = "il-sensors"
+"""The shipped sensors-only recurrent student: ``<models_dir>/il-sensors/model.pt`` with its
+``architecture.json`` (:class:`hvff_gym.policies.learned.RecurrentStudentPolicy`)."""
+
+SENSORS_ONLY_LEARNED = (IL_SENSORS,)
+"""Shipped learned policies that read the env's observation only (no known map, no
+``info``): their result does not change with ``--hide-map``."""
 
 MODELS_DIR_ENV = "HVFF_GYM_MODELS"
 """Environment variable that overrides where the shipped models are looked up."""
@@ -303,6 +316,23 @@ def shipped_il_available() -> bool:
     return rl_available() and model.is_file() and model.with_name(OBSERVATION_FILE).is_file()
 
 
+def il_sensors_dir() -> Path:
+    """The folder of ``il-sensors``' ``model.pt`` and ``architecture.json``."""
+    return models_dir() / IL_SENSORS
+
+
+def shipped_il_sensors_available() -> bool:
+    """Whether ``il-sensors`` can run: torch installed, its weights and architecture present."""
+    from hvff_gym.policies.learned import ARCHITECTURE_FILE, WEIGHTS_FILE
+
+    folder = il_sensors_dir()
+    return (
+        importlib.util.find_spec("torch") is not None
+        and (folder / WEIGHTS_FILE).is_file()
+        and (folder / ARCHITECTURE_FILE).is_file()
+    )
+
+
 def missing_specialists(workspaces: list[WorkspaceSpec]) -> list[str]:
     """The workspaces (their keys) for which no ``ppo`` specialist is shipped."""
     return [w.key for w in workspaces if not shipped_model_path(PPO_SPECIALIST, w.key).is_file()]
@@ -333,6 +363,10 @@ def model_files(policy: str, workspace_name: str) -> tuple[Path, Path | None] | 
     layout is :func:`observation_file`)."""
     if policy == IL_GENERALIST:
         return shipped_model_path(policy), None
+    if policy == IL_SENSORS:
+        from hvff_gym.policies.learned import WEIGHTS_FILE
+
+        return il_sensors_dir() / WEIGHTS_FILE, None
     if policy in SHIPPED_PPO:
         model = shipped_model_path(policy, workspace_name)
     elif policy.startswith(PPO_PREFIX):
@@ -378,6 +412,18 @@ def validate_policy(spec: str) -> None:
     """
     if spec in SCRIPTED_POLICIES:
         return
+    if spec == IL_SENSORS:
+        if importlib.util.find_spec("torch") is None:
+            raise BenchInputError(
+                f"policy '{spec}' needs torch: pip install torch==2.13.0 (the CPU build), "
+                f"or the rl extra"
+            )
+        if not shipped_il_sensors_available():
+            raise BenchInputError(
+                f"policy '{spec}': no model.pt and architecture.json in {il_sensors_dir()}; "
+                f"set {MODELS_DIR_ENV} to the folder holding il-sensors/"
+            )
+        return
     if spec in SHIPPED_LEARNED:
         if not rl_available():
             raise BenchInputError(
@@ -413,7 +459,7 @@ def validate_policy(spec: str) -> None:
     if ":" in spec:
         _import_class(spec)
         return
-    names = sorted(SCRIPTED_POLICIES) + list(SHIPPED_LEARNED)
+    names = sorted(SCRIPTED_POLICIES) + list(SHIPPED_LEARNED) + list(SENSORS_ONLY_LEARNED)
     raise BenchInputError(
         f"unknown policy '{spec}';{did_you_mean(spec, names)} valid names: "
         f"{', '.join(names)}, ppo:<model.zip> or <module>:<Class>"
@@ -428,6 +474,8 @@ def make_policy(spec: str, env: gym.Env) -> Policy:
     unwrapped: Any = env.unwrapped
     if spec == IL_GENERALIST:
         return StudentPolicy.load(shipped_model_path(spec), env)
+    if spec == IL_SENSORS:
+        return RecurrentStudentPolicy.load(il_sensors_dir(), env)
     files = model_files(spec, unwrapped.workspace.name)
     if files is not None:
         model, stats = files

@@ -7,6 +7,12 @@
   observation, optionally the known-map windows HVFF's a-priori map gives, optionally a
   frame stack), whose layout is saved beside the model as ``observation.json``:
   ``hvff-bench``'s ``il-general``, and the imitation students of ``baselines.imitation``.
+- :class:`RecurrentStudentPolicy`: a GRU over the env's observation alone (sensors, goal
+  distance and bearing, velocities; no map), one step at a time with its state carried
+  and reset at every episode's start: ``hvff-bench``'s ``il-sensors``. Saved as a
+  ``state_dict`` (``model.pt``, loaded with ``torch.load(weights_only=True)``) and
+  ``architecture.json`` (:mod:`hvff_gym.policies.recurrent_net`); trained by
+  ``baselines.imitation.sensors``, which the runtime does not need.
 - :class:`DeterministicActor` (:mod:`hvff_gym.policies.sb3`): the deterministic action of
   an SB3 actor-critic policy (its Gaussian's mean, clipped to the action space, as
   ``predict(deterministic=True)`` returns it) without ``predict``'s per-call overhead,
@@ -47,10 +53,13 @@ from hvff_gym.policies.sb3 import (
 )
 
 __all__ = [
+    "ARCHITECTURE_FILE",
     "OBSERVATION_FILE",
     "VECNORMALIZE_FILE",
+    "WEIGHTS_FILE",
     "DeterministicActor",
     "ObservationNormalizer",
+    "RecurrentStudentPolicy",
     "SB3Policy",
     "StudentObservation",
     "StudentPolicy",
@@ -235,3 +244,86 @@ class StudentPolicy:
     def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
         """The student's deterministic action."""
         return self.actor(self.model_input(observation, info))
+
+
+# ------------------------------------------------------------------------------ recurrent
+
+WEIGHTS_FILE = "model.pt"
+"""A recurrent student's weights: a ``state_dict`` saved with ``torch.save``."""
+
+ARCHITECTURE_FILE = "architecture.json"
+"""Beside :data:`WEIGHTS_FILE`: the :class:`~hvff_gym.policies.recurrent_net.RecurrentArch`."""
+
+
+class RecurrentStudentPolicy:
+    """A recurrent (GRU) student that reads the env's observation only: sensors-only.
+
+    The network (:class:`hvff_gym.policies.recurrent_net.RecurrentStudentNet`) reads the
+    env's observation vector (the ranges, goal distance and bearing, velocities; see
+    ``NavigationEnv``'s Observation Space) and nothing else: not ``info``, not the known
+    map, not the simulator. Its GRU state is zeroed at every :meth:`reset` and carried
+    from step to step, so its action depends on the episode's observations so far. Actions
+    are the network's output in ``(-1, 1)`` (no sampling): deterministic.
+
+    Args:
+        net: The network (:func:`~hvff_gym.policies.recurrent_net.build_net`).
+        env: The env it acts in (only its observation shape is checked).
+
+    Raises:
+        ValueError: if the network's ``obs_dim`` is not the env's observation length.
+    """
+
+    name = "il-sensors"
+    reads_known_map = False
+    """Declared for the benchmark: nothing of the a-priori map is read."""
+
+    def __init__(self, net: Any, env: gym.Env) -> None:
+        import torch
+
+        space = env.observation_space
+        shape = getattr(space, "shape", None)
+        if shape is None or len(shape) != 1 or int(shape[0]) != net.arch.obs_dim:
+            raise ValueError(
+                f"RecurrentStudentPolicy: the network reads observations of length "
+                f"{net.arch.obs_dim}, the env gives {shape}; use the env (sensor layout) "
+                f"the model was trained on"
+            )
+        self.net = net
+        self.env = env
+        self._torch = torch
+        self._state: Any = None
+
+    @classmethod
+    def load(cls, model_dir: str | Path, env: gym.Env) -> RecurrentStudentPolicy:
+        """The student saved in ``model_dir`` (:data:`WEIGHTS_FILE`, :data:`ARCHITECTURE_FILE`).
+
+        Raises:
+            FileNotFoundError: naming the missing file.
+        """
+        import torch
+
+        from hvff_gym.policies.recurrent_net import RecurrentArch, build_net
+
+        folder = Path(model_dir)
+        weights, arch_file = folder / WEIGHTS_FILE, folder / ARCHITECTURE_FILE
+        for path in (weights, arch_file):
+            if not path.is_file():
+                raise FileNotFoundError(
+                    f"RecurrentStudentPolicy: no {path.name} in {folder}; a recurrent "
+                    f"student is the folder holding {WEIGHTS_FILE} and {ARCHITECTURE_FILE}"
+                )
+        arch = RecurrentArch.from_dict(json.loads(arch_file.read_text()))
+        state_dict = torch.load(weights, map_location="cpu", weights_only=True)
+        return cls(build_net(arch, state_dict), env)
+
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
+        """Start an episode: the GRU state back to zeros (``seed`` is unused)."""
+        self._state = None
+
+    def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
+        """The student's action for this step (call once per step, after :meth:`reset`)."""
+        torch = self._torch
+        with torch.inference_mode():
+            x = torch.as_tensor(np.asarray(observation, dtype=np.float32)).view(1, 1, -1)
+            action, _, self._state = self.net(x, self._state)
+        return np.clip(action.view(-1).numpy().astype(np.float64), -1.0, 1.0)
