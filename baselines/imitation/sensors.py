@@ -69,6 +69,9 @@ EXTRA_FAMILIES = ("random", "staggered")
 """Beyond the bench's tuning families: ``HVFF-Random-v0``'s maps at a random difficulty, and
 the same crossed by staggered walls."""
 
+RESUMABLE = ("rounds", "time_budget_s")
+"""Settings a resumed run may change (to extend it); every other one must be the same."""
+
 PROGRESS_FILE = "progress.csv"
 RUN_FILE = "run.json"
 
@@ -422,7 +425,8 @@ def _save_episodes(path: Path, episodes: list[Episode]) -> None:
 
 
 def _load_episodes(path: Path) -> list[Episode]:
-    z = np.load(path)
+    with np.load(path) as npz:
+        z = {k: npz[k] for k in npz.files}  # each access of an .npz decompresses: once
     bounds = np.concatenate([[0], np.cumsum(z["lengths"])])
     return [
         Episode(
@@ -473,8 +477,18 @@ def run_sensors_dagger(
     record: dict[str, Any]
     if run_path.is_file():
         record = json.loads(run_path.read_text())
-        if record["config"] != json.loads(json.dumps(asdict(cfg))):
-            raise ValueError(f"{run_path}: the run in {out} has another config; use a new --out")
+        given = json.loads(json.dumps(asdict(cfg)))
+        differ = sorted(
+            k for k in given if k not in RESUMABLE and record["config"].get(k) != given[k]
+        )
+        if differ:
+            raise ValueError(
+                f"{run_path}: the run in {out} has another config ({', '.join(differ)} "
+                f"differ); resume with the same settings (only {', '.join(RESUMABLE)} may "
+                f"change) or use a new --out"
+            )
+        record["config"] = given
+        record.setdefault("commands", [record["command"]]).append(command)
         log(f"resuming after round {len(record['rows']) - 1}")
     else:
         record = {

@@ -58,6 +58,10 @@ def test_dagger_over_sequences_runs_and_resumes_on_a_tiny_budget(tmp_path: Path)
     assert again["rows"] == record["rows"]
     with pytest.raises(ValueError, match="another config"):
         sensors.run_sensors_dagger(_tiny_config(seed=1), tmp_path, log=lambda s: None)
+    # More rounds extend it: the data and the student of the rounds run are kept.
+    longer = sensors.run_sensors_dagger(_tiny_config(rounds=3), tmp_path, log=lambda s: None)
+    assert longer["rows"][:2] == record["rows"] and len(longer["rows"]) == 3
+    assert (tmp_path / "data" / "round_02.npz").is_file()
 
 
 def test_the_expert_labels_every_step_the_student_drives() -> None:
