@@ -102,6 +102,11 @@ class SensorsConfig:
         max_episode_steps: Cap on a training episode (None: the env's limit).
         seed: Seeds every draw (maps, starts, mixture, network).
         time_budget_s: Stop starting new rounds after this much wall time (None: never).
+        takeover_range_m: The expert takes over when the student drives this close to a
+            sensed obstacle (range from the robot's centre [m]; None: never).
+        init_from: A run folder whose finished rounds (data, student, optimizer, rows)
+            this run starts from, as rounds ``0 .. k-1`` of its own (None: start afresh);
+            its record is kept in ``run.json``'s ``init``.
     """
 
     rounds: int = 40
@@ -131,6 +136,8 @@ class SensorsConfig:
     max_episode_steps: int | None = None
     seed: int = 0
     time_budget_s: float | None = None
+    takeover_range_m: float | None = None
+    init_from: str | None = None
 
     def __post_init__(self) -> None:
         known = (*TUNING_FAMILIES, "procedural", *EXTRA_FAMILIES)
@@ -258,11 +265,16 @@ def run_episode(
     segment_steps: int,
     label: bool = True,
     family: str = "",
+    takeover_range_m: float | None = None,
 ) -> Episode:
     """One episode driven by the expert/student mixture, every step labelled by the expert.
 
     ``student=None`` or ``beta=1`` lets the expert drive throughout; ``label=False`` (with
-    ``beta=0``) runs the student alone (validation) and records no labels.
+    ``beta=0``) runs the student alone (validation) and records no labels. With
+    ``takeover_range_m``, the expert also takes over for ``segment_steps`` steps whenever
+    the student drives and the nearest range reading is below it (HG-DAgger's expert
+    intervention, Kelly et al. 2019): the episode goes on past the student's near-collision,
+    and the states on the way into it stay labelled.
     """
     from hvff_gym.policies.bug.tangent_bug import TangentBugPolicy
 
@@ -276,10 +288,19 @@ def run_episode(
     expert_drives = student is None or rng.random() < beta
     expert_steps = 0
     step = 0
+    takeover_until = -1
     success = False
     while True:
         if step > 0 and step % segment_steps == 0:
             expert_drives = student is None or rng.random() < beta
+        if (
+            takeover_range_m is not None
+            and expert is not None
+            and not expert_drives
+            and step >= takeover_until
+            and float(expert.ranges_m(obs).min()) < takeover_range_m
+        ):
+            takeover_until = step + segment_steps
         a_expert = expert.act(obs, info) if expert is not None else None
         a_student = student.act(obs) if student is not None else None
         if label:
@@ -287,7 +308,7 @@ def run_episode(
             observations.append(np.asarray(obs, dtype=np.float32))
             actions.append(np.asarray(a_expert, dtype=np.float32))
             modes.append(expert_class(expert))
-        if expert_drives or a_student is None:
+        if expert_drives or a_student is None or step < takeover_until:
             assert a_expert is not None
             a = a_expert
             expert_steps += 1
@@ -508,6 +529,8 @@ def run_sensors_dagger(
             "env_steps": 0,
             "labelled_steps": 0,
         }
+    if cfg.init_from is not None and not record["rows"]:
+        _start_from(Path(cfg.init_from), out, record, log)
     torch.manual_seed(cfg.seed)
     obs_dim = int(make_map_env(family_map("procedural", TRAIN_MAP_SEED)).observation_space.shape[0])
     arch = RecurrentArch(obs_dim, cfg.embed_dim, cfg.hidden_dim, cfg.head_dim)
@@ -546,7 +569,15 @@ def run_sensors_dagger(
             ws = family_map(fam, TRAIN_MAP_SEED + map_counter)
             map_counter += 1
             env = make_map_env(ws, cfg.max_episode_steps)
-            ep = run_episode(env, student, beta, rng, cfg.segment_steps, family=fam)
+            ep = run_episode(
+                env,
+                student,
+                beta,
+                rng,
+                cfg.segment_steps,
+                family=fam,
+                takeover_range_m=cfg.takeover_range_m,
+            )
             env.close()
             new.append(ep)
             env_steps += len(ep.obs)
@@ -577,6 +608,7 @@ def run_sensors_dagger(
             "collect_s": round(collect_s, 1),
             "fit_s": round(fit_s, 1),
             "val_s": round(val_s, 1),
+            "run": str(out),
         }
         record["rows"].append(row)
         best = record["best_round"]
@@ -596,8 +628,30 @@ def run_sensors_dagger(
     return record
 
 
+def _start_from(src: Path, out: Path, record: dict[str, Any], log: Callable[[str], None]) -> None:
+    """Copy ``src``'s finished rounds into ``out`` as this run's first rounds."""
+    import shutil
+
+    init = json.loads((src / RUN_FILE).read_text())
+    rows = init["rows"]
+    if not rows:
+        raise ValueError(f"init_from: the run in {src} has no finished round")
+    for r in range(len(rows)):
+        shutil.copy2(src / "data" / f"round_{r:02d}.npz", out / "data" / f"round_{r:02d}.npz")
+    last = f"round_{len(rows) - 1:02d}"
+    shutil.copytree(src / last, out / last, dirs_exist_ok=True)
+    best = int(init["best_round"])
+    shutil.copytree(src / f"round_{best:02d}", out / "best", dirs_exist_ok=True)
+    record["init"] = {k: init[k] for k in ("config", "command", "rows", "best_round")}
+    record["rows"] = [{**row, "run": str(src)} for row in rows]
+    record["best_round"] = best
+    for key in ("wall_time_s", "env_steps", "labelled_steps", "maps_drawn"):
+        record[key] = init.get(key, 0)
+    log(f"starting from {src}'s {len(rows)} rounds (best round {best})")
+
+
 def _write_progress(path: Path, rows: list[dict[str, Any]]) -> None:
-    keys = [k for k in rows[0] if k != "val_by_family"]
+    keys = [k for k in rows[-1] if k not in ("val_by_family", "run")]
     with path.open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(keys)
@@ -622,6 +676,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--validation-maps", type=int, default=SensorsConfig.validation_maps)
     p.add_argument("--seed", type=int, default=SensorsConfig.seed)
     p.add_argument("--time-budget-s", type=float, default=None)
+    p.add_argument("--takeover-range-m", type=float, default=None)
+    p.add_argument("--init-from", default=None)
+    p.add_argument("--beta0", type=float, default=SensorsConfig.beta0)
     a = p.parse_args(argv)
     cfg = SensorsConfig(
         rounds=a.rounds,
@@ -632,6 +689,9 @@ def main(argv: list[str] | None = None) -> int:
         validation_maps=a.validation_maps,
         seed=a.seed,
         time_budget_s=a.time_budget_s,
+        takeover_range_m=a.takeover_range_m,
+        init_from=a.init_from,
+        beta0=a.beta0,
     )
     command = "python -m baselines.imitation.sensors " + shlex.join(
         sys.argv[1:] if argv is None else argv

@@ -62,6 +62,13 @@ def test_dagger_over_sequences_runs_and_resumes_on_a_tiny_budget(tmp_path: Path)
     longer = sensors.run_sensors_dagger(_tiny_config(rounds=3), tmp_path, log=lambda s: None)
     assert longer["rows"][:2] == record["rows"] and len(longer["rows"]) == 3
     assert (tmp_path / "data" / "round_02.npz").is_file()
+    # A new run may start from this one's rounds, with other settings.
+    child = tmp_path / "child"
+    cfg_child = _tiny_config(rounds=4, takeover_range_m=0.4, init_from=str(tmp_path))
+    grown = sensors.run_sensors_dagger(cfg_child, child, log=lambda s: None)
+    assert [row["round"] for row in grown["rows"]] == [0, 1, 2, 3]
+    assert grown["rows"][2]["run"] == str(tmp_path) and grown["rows"][3]["run"] == str(child)
+    assert grown["init"]["rows"] == longer["rows"]
 
 
 def test_the_expert_labels_every_step_the_student_drives() -> None:
@@ -73,6 +80,11 @@ def test_the_expert_labels_every_step_the_student_drives() -> None:
     assert set(np.unique(ep.aux)) <= {0, 1, 2}
     expert = sensors.run_episode(env, None, 1.0, rng, 5)
     assert expert.expert_steps == len(expert.obs)
+    # Expert intervention: with beta 0 the expert still drives when an obstacle is near.
+    takeover = sensors.run_episode(
+        env, sensors.StudentActor(net), 0.0, rng, 5, takeover_range_m=9.0
+    )
+    assert takeover.expert_steps == len(takeover.obs)
 
 
 def test_held_out_maps_are_refused() -> None:
