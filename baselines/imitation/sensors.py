@@ -542,6 +542,8 @@ def run_sensors_dagger(
         net.load_state_dict(torch.load(last / WEIGHTS_FILE, weights_only=True))
         if (last / "optimizer.pt").is_file():
             optimizer.load_state_dict(torch.load(last / "optimizer.pt", weights_only=True))
+            for group in optimizer.param_groups:  # the config's (a run started from another)
+                group["lr"] = cfg.learning_rate
         assert (last / ARCHITECTURE_FILE).is_file()
     episodes: list[Episode] = []
     for r in range(start_round):
@@ -679,6 +681,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--takeover-range-m", type=float, default=None)
     p.add_argument("--init-from", default=None)
     p.add_argument("--beta0", type=float, default=SensorsConfig.beta0)
+    p.add_argument("--learning-rate", type=float, default=SensorsConfig.learning_rate)
     a = p.parse_args(argv)
     cfg = SensorsConfig(
         rounds=a.rounds,
@@ -692,6 +695,7 @@ def main(argv: list[str] | None = None) -> int:
         takeover_range_m=a.takeover_range_m,
         init_from=a.init_from,
         beta0=a.beta0,
+        learning_rate=a.learning_rate,
     )
     command = "python -m baselines.imitation.sensors " + shlex.join(
         sys.argv[1:] if argv is None else argv

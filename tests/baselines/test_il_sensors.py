@@ -182,3 +182,21 @@ def test_validate_policy_names_the_missing_model(
     monkeypatch.setenv(registry.MODELS_DIR_ENV, str(tmp_path))
     with pytest.raises(registry.BenchInputError, match="il-sensors"):
         registry.validate_policy(registry.IL_SENSORS)
+
+
+def test_the_card_is_written_from_the_run_and_bench_files(tmp_path: Path) -> None:
+    from baselines.imitation import sensors_card
+
+    run = tmp_path / "run"
+    sensors.run_sensors_dagger(_tiny_config(rounds=1), run, log=lambda s: None)
+    cell = {"trials": 2, "successes": 1, "success_rate": 0.5, "collision_rate": 0.5}
+    summary = {
+        "config": {"trials": 2},
+        "workspaces": {"A": {"il-sensors": {**cell, "timeout_rate": 0.0}}},
+    }
+    (tmp_path / "t2.json").write_text(json.dumps(summary))
+    dest = sensors_card.ship(run, tmp_path / "t2.json", None, tmp_path / "ship")
+    text = (dest / "README.md").read_text()
+    assert "50.0 %" in text and "1 of 2 trials" in text and "not measured" in text
+    assert (dest / WEIGHTS_FILE).is_file() and (dest / "run.json").is_file()
+    assert json.loads((dest / "results.json").read_text())["table2_hidden"]["successes"] == 1
