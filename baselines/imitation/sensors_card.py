@@ -88,6 +88,7 @@ def card_text(
         "stream and labelling every step, whoever drives (`baselines.imitation.sensors`).",
         "",
         f"- Command: `{run['command']}`",
+        *_init_lines(run),
         f"- Seed {cfg['seed']}; {len(rows)} rounds run, round {best} selected (best "
         f"validation success; later round on ties).",
         f"- Round 0 drives the expert over {cfg['episodes_round0']} episodes; later rounds "
@@ -156,6 +157,43 @@ def card_text(
     return "\n".join(lines) + "\n"
 
 
+def _init_lines(run: dict[str, Any]) -> list[str]:
+    """How a run that started from another run's rounds differs from it."""
+    init = run.get("init")
+    if not init:
+        return []
+    cfg, first = run["config"], init["config"]
+    differ = [
+        f"{k} {first.get(k)!r} -> {cfg[k]!r}"
+        for k in cfg
+        if k not in ("init_from", "time_budget_s", "rounds") and first.get(k) != cfg[k]
+    ]
+    n = len(init["rows"])
+    return [
+        f"- Rounds 0-{n - 1} were run as `{init['command']}` (seeds, data and student "
+        f"carried over: `init_from`); rounds {n}+ with "
+        + (", ".join(differ) if differ else "the same settings")
+        + ". The settings below are the later rounds'."
+    ]
+
+
+def _check_model(summary: dict[str, Any], sha256: str, path: Path) -> None:
+    """Refuse a bench summary whose ``il-sensors`` ran another model than the shipped one.
+
+    Raises:
+        ValueError: naming the summary and both digests.
+    """
+    used = {
+        cell.get("sha256")
+        for cell in summary.get("config", {}).get("models", {}).get(IL_SENSORS, {}).values()
+    }
+    if used != {sha256}:
+        raise ValueError(
+            f"{path}: its il-sensors column ran model(s) {sorted(map(str, used))}, not the "
+            f"shipped model.pt ({sha256}); run hvff-bench on the model being shipped"
+        )
+
+
 def _trials_note(summary: dict[str, Any]) -> str:
     trials = summary["config"].get("trials")
     return f", {trials} trials" if trials != 15 else ""
@@ -184,6 +222,7 @@ def ship(
             results.append(None)
             continue
         summary = json.loads(Path(path).read_text())
+        _check_model(summary, _sha256(dest / WEIGHTS_FILE), Path(path))
         res = bench_result(summary)
         res["extra"] = _trials_note(summary)
         results.append(res)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 from pathlib import Path
 from typing import Any
@@ -190,8 +191,9 @@ def test_the_card_is_written_from_the_run_and_bench_files(tmp_path: Path) -> Non
     run = tmp_path / "run"
     sensors.run_sensors_dagger(_tiny_config(rounds=1), run, log=lambda s: None)
     cell = {"trials": 2, "successes": 1, "success_rate": 0.5, "collision_rate": 0.5}
+    sha = hashlib.sha256((run / "best" / WEIGHTS_FILE).read_bytes()).hexdigest()
     summary = {
-        "config": {"trials": 2},
+        "config": {"trials": 2, "models": {"il-sensors": {"A": {"sha256": sha}}}},
         "workspaces": {"A": {"il-sensors": {**cell, "timeout_rate": 0.0}}},
     }
     (tmp_path / "t2.json").write_text(json.dumps(summary))
@@ -200,3 +202,7 @@ def test_the_card_is_written_from_the_run_and_bench_files(tmp_path: Path) -> Non
     assert "50.0 %" in text and "1 of 2 trials" in text and "not measured" in text
     assert (dest / WEIGHTS_FILE).is_file() and (dest / "run.json").is_file()
     assert json.loads((dest / "results.json").read_text())["table2_hidden"]["successes"] == 1
+    summary["config"]["models"]["il-sensors"]["A"]["sha256"] = "0" * 64
+    (tmp_path / "t2.json").write_text(json.dumps(summary))
+    with pytest.raises(ValueError, match="not the shipped"):
+        sensors_card.ship(run, tmp_path / "t2.json", None, tmp_path / "ship")
