@@ -12,6 +12,10 @@ a-priori map, as the plugin ``baselines.imitation.student:ILStudent``.
   stack) and the student as a benchmark policy.
 - :mod:`baselines.imitation.dagger`: data collection with a beta mixture, the BC fit, the
   procedural evaluation splits, and the DAgger loop that writes a run folder.
+- :mod:`baselines.imitation.sensors`: DAgger over sequences of a sensors-only expert
+  (``tangent-bug``) into a recurrent student, ``hvff-bench``'s ``il-sensors``
+  (``python -m baselines.imitation.sensors``); :mod:`baselines.imitation.sensors_card`
+  ships it and writes its card.
 - ``python -m baselines.imitation``: the command line (see ``--help``).
 
 The ``imitation`` library is not used: it pins gymnasium ~0.29.
