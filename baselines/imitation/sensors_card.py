@@ -64,6 +64,7 @@ def card_text(
     table2: dict[str, Any] | None,
     heldout: dict[str, Any] | None,
     weights_sha256: str,
+    note: str = "",
 ) -> str:
     """The card's Markdown."""
     cfg = run["config"]
@@ -154,6 +155,8 @@ def card_text(
             lines += ["| workspace | success |", "|---|---|"]
             lines += [f"| {w} | {_pct(s)} |" for w, s in res["per_workspace"].items()]
             lines.append("")
+    if note:
+        lines += ["## Notes", "", note, ""]
     return "\n".join(lines) + "\n"
 
 
@@ -204,6 +207,7 @@ def ship(
     table2: str | Path | None = None,
     heldout: str | Path | None = None,
     dest: str | Path = DEST,
+    note: str = "",
 ) -> Path:
     """Copy ``run_dir/best`` and the run's records into ``dest``; write ``README.md``."""
     run_dir, dest = Path(run_dir), Path(dest)
@@ -229,7 +233,7 @@ def ship(
         shutil.copy2(path, dest / name)
     out = {"table2_hidden": results[0], "heldout_procedural_hidden": results[1]}
     (dest / "results.json").write_text(json.dumps(out, indent=2) + "\n")
-    text = card_text(run, results[0], results[1], _sha256(dest / WEIGHTS_FILE))
+    text = card_text(run, results[0], results[1], _sha256(dest / WEIGHTS_FILE), note)
     (dest / "README.md").write_text(text)
     return dest
 
@@ -241,8 +245,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--table2", help="hvff-bench summary.json of Table 2 with --hide-map")
     p.add_argument("--heldout", help="hvff-bench summary.json of the held-out procedural maps")
     p.add_argument("--dest", default=str(DEST))
+    p.add_argument("--note", default="", help="what no file knows (a Notes section)")
     a = p.parse_args(argv)
-    print(ship(a.run_dir, a.table2, a.heldout, a.dest))
+    print(ship(a.run_dir, a.table2, a.heldout, a.dest, a.note))
     return 0
 
 
