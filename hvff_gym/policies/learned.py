@@ -24,6 +24,7 @@ they are imported when a model is loaded.
 
 from __future__ import annotations
 
+import io
 import json
 from pathlib import Path
 from typing import Any, ClassVar
@@ -287,8 +288,10 @@ class RecurrentStudentPolicy:
     """
 
     name = "il-sensors"
-    reads_known_map = False
-    """Declared for the benchmark: nothing of the a-priori map is read."""
+    information: ClassVar[Information] = "sensors"
+    """It reads the env's observation alone: nothing of the a-priori map, nor ``info``."""
+    planner: ClassVar[Planner] = "none"
+    """A recurrent network: no search."""
 
     def __init__(self, net: Any, env: gym.Env) -> None:
         import torch
@@ -325,8 +328,13 @@ class RecurrentStudentPolicy:
                     f"RecurrentStudentPolicy: no {path.name} in {folder}; a recurrent "
                     f"student is the folder holding {WEIGHTS_FILE} and {ARCHITECTURE_FILE}"
                 )
-        arch = RecurrentArch.from_dict(json.loads(arch_file.read_text()))
-        state_dict = torch.load(weights, map_location="cpu", weights_only=True)
+        # Checked as every model file is (a shipped one against baselines/models/SHA256SUMS);
+        # neither runs code (a weights-only load and a JSON), so one from elsewhere needs no
+        # trust. The hashed bytes are the ones loaded.
+        arch_bytes = check_file(arch_file, runs_code=False).data
+        weight_bytes = check_file(weights, runs_code=False).data
+        arch = RecurrentArch.from_dict(json.loads(arch_bytes))
+        state_dict = torch.load(io.BytesIO(weight_bytes), map_location="cpu", weights_only=True)
         return cls(build_net(arch, state_dict), env)
 
     def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:

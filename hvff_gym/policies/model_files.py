@@ -52,7 +52,14 @@ MANIFEST = SHIPPED_MODELS_DIR / MANIFEST_FILE
 """The committed sha256 of every shipped file in :data:`CHECKED_NAMES`; the only manifest
 that makes a file shipped (one in ``$HVFF_GYM_MODELS`` would vouch for itself)."""
 
-CHECKED_NAMES = ("model.zip", "vecnormalize.json", "vecnormalize.pkl", "observation.json")
+CHECKED_NAMES = (
+    "model.zip",
+    "vecnormalize.json",
+    "vecnormalize.pkl",
+    "observation.json",
+    "model.pt",
+    "architecture.json",
+)
 """The shipped files that loaders read, and so the ones the manifest lists."""
 
 TRUST_MODELS_ENV = "HVFF_GYM_TRUST_MODELS"

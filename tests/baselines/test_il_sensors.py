@@ -14,6 +14,7 @@ torch = pytest.importorskip("torch")
 
 from baselines.imitation import sensors  # noqa: E402
 from hvff_gym.bench import registry  # noqa: E402
+from hvff_gym.policies.base import Track, declared_track  # noqa: E402
 from hvff_gym.policies.learned import (  # noqa: E402
     ARCHITECTURE_FILE,
     WEIGHTS_FILE,
@@ -165,7 +166,7 @@ def test_il_sensors_reads_only_the_sensors() -> None:
     if not registry.shipped_il_sensors_available():
         pytest.skip("the shipped il-sensors model is not here")
     assert registry.IL_SENSORS in registry.SENSORS_ONLY_LEARNED
-    assert RecurrentStudentPolicy.reads_known_map is False
+    assert declared_track(RecurrentStudentPolicy) == Track("sensors", "none")
     env = registry.make_env(registry.resolve_workspaces(["SPSet05"])[0])
     policy = registry.make_policy(registry.IL_SENSORS, env)
     assert isinstance(policy, RecurrentStudentPolicy)

@@ -18,7 +18,7 @@ from hvff_gym.policies.base import (
     Track,
     declared_track,
 )
-from hvff_gym.policies.learned import SB3Policy, StudentPolicy
+from hvff_gym.policies.learned import RecurrentStudentPolicy, SB3Policy, StudentPolicy
 from hvff_gym.policies.rollout import rollout
 from hvff_gym.workspace import load_workspace
 
@@ -70,6 +70,8 @@ def test_the_base_class_and_learned_policies() -> None:
     assert declared_track(SB3Policy) == Track("sensors", "none")
     # il-general reads the known map's cost-to-go window, a global search's result.
     assert declared_track(StudentPolicy) == Track("known-map", "global")
+    # il-sensors: a GRU over the env's observation alone.
+    assert declared_track(RecurrentStudentPolicy) == Track("sensors", "none")
 
 
 class _Silent:
