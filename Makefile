@@ -32,7 +32,7 @@ $(VENV)/.installed-dev: $(VENV)/.installed
 	$(PIP) install $(CONSTRAINTS) -e ".[$(DEV_EXTRAS)]"
 	touch $@
 
-# The main job: Table 2 reproduced (every scripted policy, then the shipped learned ones:
+# The main job: Table 2 reproduced (the default scripted policies, then the shipped learned ones:
 # ppo, ppo-general, il-general; 7 workspaces x 15 trials) into results/.
 bench: $(VENV)/.installed
 	$(VENV)/bin/hvff-bench
