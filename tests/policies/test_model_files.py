@@ -22,6 +22,7 @@ import pytest
 from gymnasium import spaces
 
 import hvff_gym  # noqa: F401 - registers the ids
+from hvff_gym.bench import TABLE2_WORKSPACES
 from hvff_gym.policies import model_files as mf
 from hvff_gym.policies.sb3 import SB3Policy
 
@@ -109,17 +110,7 @@ def test_the_manifest_lists_every_shipped_file_that_loaders_read() -> None:
     }
     assert mf.read_manifest() == files  # every file, matching, and no stale entry
     assert {n for n in files if n.endswith("/model.zip")} == {
-        f"ppo/HVFF-{w}-v0/model.zip"
-        for w in (
-            "Random",
-            "SPSet01",
-            "SPSet02",
-            "SPSet04",
-            "SPSet05",
-            "SPSet06",
-            "SPSet07",
-            "SPSet08",
-        )
+        f"ppo/HVFF-{w}-v0/model.zip" for w in ("Random", *TABLE2_WORKSPACES)
     } | {"il/HVFF-Random-v0/model.zip"}
     # A model trained with normalisation carries its statistics as data too.
     for name in files:
