@@ -204,6 +204,15 @@ def check_not_impostor(ws: Workspace) -> None:
     )
 
 
+def repeated_keys(specs: list[WorkspaceSpec]) -> list[str]:
+    """The keys (workspace names) that more than one of ``specs`` has, sorted."""
+    seen: set[str] = set()
+    repeated: set[str] = set()
+    for spec in specs:
+        (repeated if spec.key in seen else seen).add(spec.key)
+    return sorted(repeated)
+
+
 def resolve_workspaces(values: list[str]) -> list[WorkspaceSpec]:
     """Load every workspace given by name or path; names must be unique.
 
@@ -228,8 +237,7 @@ def resolve_workspaces(values: list[str]) -> list[WorkspaceSpec]:
         if value not in shipped:
             check_not_impostor(ws)
         specs.append(WorkspaceSpec(key=ws.name, workspace=ws, shipped=value in shipped))
-    keys = [s.key for s in specs]
-    duplicates = sorted({k for k in keys if keys.count(k) > 1})
+    duplicates = repeated_keys(specs)
     if duplicates:
         raise BenchInputError(
             f"workspace name(s) given twice: {', '.join(duplicates)}; each "
@@ -300,8 +308,7 @@ def partial_maps(
                     unknown_fraction=fraction,
                 )
             )
-    keys = [s.key for s in out]
-    duplicates = sorted({k for k in keys if keys.count(k) > 1})
+    duplicates = repeated_keys(out)
     if duplicates:
         raise BenchInputError(
             f"--unknown-fraction: workspace name(s) {', '.join(duplicates)} would stand for "

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -11,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+import hvff_gym
 from hvff_gym.bench import registry, runner
 from hvff_gym.bench.metrics import EpisodeRun
 
@@ -184,3 +186,19 @@ def test_a_process_keeps_a_bounded_number_of_workspaces(monkeypatch: pytest.Monk
         return [{k: v for k, v in r.episode.row().items() if k not in skip} for r in runs]
 
     assert rows(bounded) == [*rows(first), rows(first)[0]]
+
+
+def test_a_workspace_name_given_twice_is_refused(tmp_path: Path) -> None:
+    # Two files whose "name" is the same would share one row of every output.
+    ws = hvff_gym.load_workspace("SPSet01").to_dict()
+    ws["name"] = "MyRoom"
+    paths = []
+    for i in range(2):
+        path = tmp_path / f"room{i}.json"
+        path.write_text(json.dumps(ws))
+        paths.append(str(path))
+    with pytest.raises(registry.BenchInputError, match="workspace name\\(s\\) given twice: MyRoom"):
+        registry.resolve_workspaces(paths)
+    specs = registry.resolve_workspaces([paths[0], "SPSet01", "SPSet02"])
+    assert registry.repeated_keys(specs) == []
+    assert registry.repeated_keys([*specs, specs[1], specs[0], specs[1]]) == ["MyRoom", "SPSet01"]
