@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import pytest
+from cli_errors import cli_error  # tests/bench is on sys.path
 
 import hvff_gym
 from hvff_gym.bench import RUN_KEYS, TIMING_KEYS
@@ -215,15 +216,6 @@ def test_hide_map_takes_the_a_priori_map_away(tmp_path: Path) -> None:
     assert cells["hvff+"]["success_rate"] == 1.0
 
 
-def _fails(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
-    with pytest.raises(SystemExit) as info:
-        main(argv)
-    assert info.value.code == 2
-    err = capsys.readouterr().err
-    assert "Traceback" not in err
-    return err
-
-
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
@@ -247,7 +239,7 @@ def _fails(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
 def test_bad_arguments(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str], message: str
 ) -> None:
-    err = _fails(capsys, [*argv, "--out", str(tmp_path / "out")])
+    err = cli_error(capsys, [*argv, "--out", str(tmp_path / "out")])
     assert message in err
     assert not (tmp_path / "out").exists(), "nothing is written on bad input"
 
@@ -257,17 +249,17 @@ def test_invalid_workspace_file(capsys: pytest.CaptureFixture[str], tmp_path: Pa
     data["obstacles"][0]["vertices"] = [[3, 3], [5, 5], [5, 3], [3, 5]]
     path = tmp_path / "bad.json"
     path.write_text(json.dumps(data))
-    err = _fails(capsys, ["--workspaces", str(path), "--out", str(tmp_path / "out")])
+    err = cli_error(capsys, ["--workspaces", str(path), "--out", str(tmp_path / "out")])
     assert f"{path}: obstacles[0].vertices: polygon is not simple" in err
     (tmp_path / "junk.json").write_bytes(b"\xff\xfe")
-    err = _fails(capsys, ["--workspaces", str(tmp_path / "junk.json")])
+    err = cli_error(capsys, ["--workspaces", str(tmp_path / "junk.json")])
     assert "not UTF-8 text" in err
 
 
 def test_unwritable_out(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     blocker = tmp_path / "a_file"
     blocker.write_text("")
-    err = _fails(capsys, ["--trials", "1", "--out", str(blocker / "out")])
+    err = cli_error(capsys, ["--trials", "1", "--out", str(blocker / "out")])
     assert f"--out {blocker / 'out'}: cannot write there" in err
 
 
@@ -292,7 +284,7 @@ def test_unsolvable_workspace_is_refused_before_anything_runs(
     ]
     path = _workspace_file(tmp_path, "Walled", wall)
     hvff_gym.load_workspace(path)  # valid
-    err = _fails(
+    err = cli_error(
         capsys,
         [
             "--workspaces",
@@ -414,11 +406,11 @@ def test_a_worker_that_always_dies_gives_error_rows_after_a_retry(
 
 
 def test_address_needs_the_ray_backend(capsys: pytest.CaptureFixture[str]) -> None:
-    err = _fails(capsys, ["--address", "auto"])
+    err = cli_error(capsys, ["--address", "auto"])
     assert "--address: only with --backend ray" in err
-    err = _fails(capsys, ["--backend", "ray", "--address", "auto", "--jobs", "2"])
+    err = cli_error(capsys, ["--backend", "ray", "--address", "auto", "--jobs", "2"])
     assert "--jobs: not with --address" in err
-    err = _fails(capsys, ["--backend", "dask"])
+    err = cli_error(capsys, ["--backend", "dask"])
     assert "invalid choice: 'dask'" in err
 
 
@@ -431,7 +423,7 @@ def test_a_different_map_under_a_shipped_name_is_refused(
     data["obstacles"] = data["obstacles"][1:]
     path = tmp_path / "my_room.json"
     path.write_text(json.dumps(data))
-    err = _fails(
+    err = cli_error(
         capsys,
         [
             "--workspaces",
@@ -461,7 +453,7 @@ def test_a_hidden_name_with_another_map_is_refused(
     data["start"]["x"] += 1.0
     path = tmp_path / "SPSet05.json"  # the file's name is no way out either
     path.write_text(json.dumps(data))
-    err = _fails(capsys, ["--workspaces", str(path), "--out", str(tmp_path / "out")])
+    err = cli_error(capsys, ["--workspaces", str(path), "--out", str(tmp_path / "out")])
     assert (
         "name 'SPSet05-Hidden' is a shipped workspace's, but this map differs from the "
         "shipped SPSet05 with --hide-map (start, obstacles' known flags)" in err

@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import pytest
+from cli_errors import cli_error  # tests/bench is on sys.path
 
 import hvff_gym
 from hvff_gym.bench import TIMING_KEYS
@@ -152,15 +153,6 @@ def test_procedural_maps_at_several_fractions(tmp_path: Path) -> None:
     assert not (out / "figures" / "convex-0.png").exists()  # no per-map figures, as before
 
 
-def _fails(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
-    with pytest.raises(SystemExit) as info:
-        main(argv)
-    assert info.value.code == 2
-    err = capsys.readouterr().err
-    assert "Traceback" not in err
-    return err
-
-
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
@@ -176,7 +168,7 @@ def _fails(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
 def test_bad_flags_are_refused(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str], message: str
 ) -> None:
-    assert message in _fails(capsys, [*argv, "--out", str(tmp_path)])
+    assert message in cli_error(capsys, [*argv, "--out", str(tmp_path)])
 
 
 def test_partial_maps_order_names_and_ids() -> None:
@@ -216,7 +208,7 @@ def test_a_file_may_not_take_a_shipped_maps_partial_name(
     # ... another map under that name is not.
     data["obstacles"][0]["known"] = not data["obstacles"][0]["known"]
     path.write_text(json.dumps(data))
-    err = _fails(capsys, ["--workspaces", str(path), "--out", str(tmp_path / "out")])
+    err = cli_error(capsys, ["--workspaces", str(path), "--out", str(tmp_path / "out")])
     assert (
         "differs from the shipped SPSet05 with --unknown-fraction 0.5 --unknown-seed 0 "
         "(obstacles' known flags)" in err
