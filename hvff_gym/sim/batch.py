@@ -25,7 +25,6 @@ This layer knows nothing of Gymnasium. Where the compiled calls do not work (see
 from __future__ import annotations
 
 import itertools
-import math
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
@@ -33,23 +32,8 @@ import numpy as np
 from numba import njit
 from numba.typed import List
 
-from hvff_gym.sim import _kernels
-from hvff_gym.sim._native import (
-    GET_ANGLE,
-    GET_ANGULAR_VELOCITY,
-    GET_POSITION,
-    GET_VELOCITY,
-    SET_ANGULAR_VELOCITY,
-    SET_VELOCITY,
-    SPACE_STEP,
-    address,
-    call_get_double,
-    call_get_vect,
-    call_ptr_double,
-    call_ptr_vect,
-    function_table,
-    native_calls_work,
-)
+from hvff_gym.sim._native import address, function_table, native_calls_work
+from hvff_gym.sim._stepping import drive_substeps, read_state, sense_at
 from hvff_gym.sim.sensor import RayCaster
 from hvff_gym.sim.world import World
 
@@ -72,50 +56,26 @@ def _step_world(
     velocity: np.ndarray,
     contact: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
-    """``World.step`` then ``World._update_state`` of world i, in C calls.
+    """``World.step`` of world i (:mod:`._stepping`'s substeps and state read-back).
 
     ``params[i]`` is ``(substep_dt_s, dv_max, wheel_base_m)``; ``wheels``, ``omega_set``,
-    ``pose`` and ``velocity`` are updated in place. The expressions are World.step's.
-    ``contact[i]`` is world i's contact flag: cleared here, set by its compiled pre-solve
-    callback during ``cpSpaceStep``.
+    ``pose`` and ``velocity`` are updated in place. ``contact[i]`` is world i's contact
+    flag: cleared here, set by its compiled pre-solve callback during ``cpSpaceStep``.
     """
-    dt = params[i, 0]
-    dv_max = params[i, 1]
-    base = params[i, 2]
-    left = wheels[i, 0]
-    right = wheels[i, 1]
-    cmd_l = cmd[i, 0]
-    cmd_r = cmd[i, 1]
-    om = omega_set[i]
-    body = bodies[i]
-    control = controls[i]
     contact[i] = 0
-    for _ in range(substeps[i]):
-        d = cmd_l - left
-        left += dv_max if d > dv_max else (-dv_max if d < -dv_max else d)
-        d = cmd_r - right
-        right += dv_max if d > dv_max else (-dv_max if d < -dv_max else d)
-        v = 0.5 * (left + right)
-        angle = call_get_double(table[GET_ANGLE], body)
-        call_ptr_vect(table[SET_VELOCITY], control, v * math.cos(angle), v * math.sin(angle))
-        omega = (right - left) / base
-        if omega != om:
-            call_ptr_double(table[SET_ANGULAR_VELOCITY], control, omega)
-            om = omega
-        call_ptr_double(table[SPACE_STEP], spaces[i], dt)
+    left, right, om = drive_substeps(
+        table, spaces[i], bodies[i], controls[i], cmd[i, 0], cmd[i, 1], wheels[i, 0],
+        wheels[i, 1], omega_set[i], substeps[i], params[i, 0], params[i, 1], params[i, 2],
+    )  # fmt: skip
     wheels[i, 0] = left
     wheels[i, 1] = right
     omega_set[i] = om
-    x, y = call_get_vect(table[GET_POSITION], body)
-    a = call_get_double(table[GET_ANGLE], body)
-    c = math.cos(a)
-    s = math.sin(a)
-    vx, vy = call_get_vect(table[GET_VELOCITY], body)
+    x, y, heading, v, omega = read_state(table, bodies[i])
     pose[i, 0] = x
     pose[i, 1] = y
-    pose[i, 2] = math.atan2(s, c)
-    velocity[i, 0] = vx * c + vy * s
-    velocity[i, 1] = call_get_double(table[GET_ANGULAR_VELOCITY], body)
+    pose[i, 2] = heading
+    velocity[i, 0] = v
+    velocity[i, 1] = omega
 
 
 @njit(cache=True)
@@ -133,28 +93,15 @@ def _sense_world(
     ranges: np.ndarray,
     nearest: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
-    """``RayCaster.cast`` and ``RayCaster.min_distance`` of world i.
+    """``World.ranges`` and the nearest edge of world i (:func:`._stepping.sense_at`).
 
     ``grid[i]`` is ``(cell_m, nx, ny)`` of world i's caster; the lists hold its arrays.
     """
-    x = pose[i, 0]
-    y = pose[i, 1]
-    cell = grid[i, 0]
-    nx = int(grid[i, 1])
-    ny = int(grid[i, 2])
-    ci = min(max(int(x / cell), 0), nx - 1)
-    cj = min(max(int(y / cell), 0), ny - 1)
-    c = ci * ny + cj
-    off = offsets[i]
-    a = off[c]
-    b = off[c + 1]
-    p = cell_p[i][a:b]
-    e = cell_e[i][a:b]
-    _kernels.cast_rays(x, y, pose[i, 2], ray_angles, p, e, max_range_m, ranges[i])
-    d = _kernels.min_distance(x, y, p, e)
-    if d > max_range_m:
-        d = _kernels.min_distance(x, y, all_p[i], all_e[i])
-    nearest[i] = d
+    nearest[i] = sense_at(
+        pose[i, 0], pose[i, 1], pose[i, 2], ray_angles, max_range_m, grid[i, 0],
+        int(grid[i, 1]), int(grid[i, 2]), offsets[i], cell_p[i], cell_e[i], all_p[i],
+        all_e[i], ranges[i],
+    )  # fmt: skip
 
 
 STEP, SENSE = 1, 2
@@ -290,7 +237,7 @@ class WorldBatch:
         self._bodies[i] = address(world.body._body)
         self._controls[i] = address(world.control._body)
         self._wheels[i] = world.wheel_speeds_mps
-        self._omega_set[i] = world._control_omega
+        self._omega_set[i] = world.control_omega_rad_s
         self._substeps[i] = world.substeps
         dt = world.substep_dt_s
         self._params[i] = (dt, world.drive.max_wheel_accel_mps2 * dt, world.wheel_base_m)
@@ -391,5 +338,5 @@ class WorldBatch:
         world.pose = (x, y, heading)
         v, omega = self.velocity[i].tolist()
         world.velocity = (v, omega)
-        world._wheel_l, world._wheel_r = self._wheels[i].tolist()
-        world._control_omega = float(self._omega_set[i])
+        left, right = self._wheels[i].tolist()
+        world.set_drive_state(left, right, float(self._omega_set[i]))

@@ -29,7 +29,8 @@ import numpy as np
 import pymunk
 import shapely
 
-from hvff_gym.sim._native import install_contact_flag
+from hvff_gym.sim import _stepping
+from hvff_gym.sim._native import address, function_table, install_contact_flag, native_calls_work
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.sim.sensor import apply_noise, pymunk_ranges
 from hvff_gym.sim.static import prepared_solid, static_geometry
@@ -129,7 +130,17 @@ class World:
         self.caster = self._geometry.caster
         self._solid = prepared_solid(self._geometry)
         self._static: list[Any] | None = None
-        self._ray_angles = self.sensor.ray_angles_rad
+        self._ray_angles = np.ascontiguousarray(self.sensor.ray_angles_rad, dtype=np.float64)
+        self._noisy = self.sensor.is_noisy
+        self.native = native_calls_work()
+        """Whether :meth:`step` is one compiled call (else pymunk's Python API, the same
+        results; see :func:`~hvff_gym.sim._native.native_calls_work`)."""
+        self._table = function_table() if self.native else np.zeros(0, dtype=np.uint64)
+        self._handles = np.zeros(_stepping.HANDLES_SIZE, dtype=np.uint64)
+        self._state = self._initial_state()
+        self._scan = np.empty(self._ray_angles.shape[0])
+        self._scan_pose: tuple[float, float, float] | None = None
+        self._nearest = math.inf
         self.contact_flag = np.zeros(1, dtype=np.uint8)
         """``contact_flag[0]`` is set to 1 by every robot-wall contact (a compiled pymunk
         pre-solve callback, :func:`~hvff_gym.sim._native.install_contact_flag`) and cleared
@@ -141,6 +152,20 @@ class World:
         self.reset(workspace.start.x, workspace.start.y, workspace.start.heading_rad)
 
     # ------------------------------------------------------------------ construction
+
+    def _initial_state(self) -> np.ndarray:
+        """The compiled step's state vector (layout in :mod:`._stepping`), wheels at rest."""
+        state = np.zeros(_stepping.STATE_SIZE)
+        caster = self.caster
+        state[_stepping.DT] = self.substep_dt_s
+        state[_stepping.DV_MAX] = self.drive.max_wheel_accel_mps2 * self.substep_dt_s
+        state[_stepping.BASE] = self.wheel_base_m
+        state[_stepping.SUBSTEPS] = self.substeps
+        state[_stepping.MAX_RANGE] = caster.max_range_m
+        state[_stepping.CELL] = caster.cell_m
+        state[_stepping.NX] = caster._nx
+        state[_stepping.NY] = caster._ny
+        return state
 
     def _static_shapes(self) -> list[Any]:
         """The static body and its segment shapes, made once per world: ``[body, *shapes]``.
@@ -192,6 +217,10 @@ class World:
         self.body = body
         self.shape = shape
         self.control = control
+        if self.native:
+            self._handles[_stepping.SPACE] = address(space._space)
+            self._handles[_stepping.BODY] = address(body._body)
+            self._handles[_stepping.CONTROL] = address(control._body)
 
     @property
     def in_contact(self) -> bool:
@@ -212,10 +241,28 @@ class World:
         self.control.position = (x_m, y_m)
         self.control.angle = heading_rad
         self.space.reindex_shapes_for_body(self.body)
-        self._wheel_l = self._wheel_r = 0.0
-        self._control_omega = 0.0
+        self.set_drive_state(0.0, 0.0, 0.0)
         self.contact_flag[0] = 0
         self._update_state()
+
+    @property
+    def wheel_speeds_mps(self) -> tuple[float, float]:
+        """Current left and right wheel speeds [m/s] (after the acceleration limit)."""
+        left, right = self._state[_stepping.WHEEL_L : _stepping.WHEEL_R + 1].tolist()
+        return left, right
+
+    @property
+    def control_omega_rad_s(self) -> float:
+        """The turn rate last commanded to the control body [rad/s] (the joints follow it)."""
+        return float(self._state[_stepping.OMEGA_SET])
+
+    def set_drive_state(self, left_mps: float, right_mps: float, control_omega: float) -> None:
+        """Set the wheel speeds [m/s] and the control body's commanded turn rate [rad/s]
+        (what a :class:`~hvff_gym.sim.batch.WorldBatch` stepped for this world)."""
+        state = self._state
+        state[_stepping.WHEEL_L] = left_mps
+        state[_stepping.WHEEL_R] = right_mps
+        state[_stepping.OMEGA_SET] = control_omega
 
     # ------------------------------------------------------------------ stepping
 
@@ -225,12 +272,33 @@ class World:
         The wheel speeds ramp toward the command within the acceleration limit at every
         physics substep. The command must already be finite and within ``+-v_max``.
 
+        Natively (:attr:`native`) the substeps, the new pose and the noise-free range scan at
+        it are one compiled call (:func:`~hvff_gym.sim._stepping.advance_world`), bitwise
+        the Python loop's results; :meth:`ranges` and :meth:`clearance_m` then read that
+        scan while the pose stays the one it was taken at.
+
         Returns:
             True if the robot touched a wall or obstacle during the step (pymunk contact).
         """
+        if not self.native:
+            return self._step_python(wheel_cmd_mps)
+        state = self._state
+        state[_stepping.CMD_L] = wheel_cmd_mps[0]
+        state[_stepping.CMD_R] = wheel_cmd_mps[1]
+        caster = self.caster
+        self.pose, self.velocity, self._nearest, touched = _stepping.advance_world(
+            self._table, self._handles, state, self.contact_flag, self._ray_angles,
+            caster._offsets, caster._cell_p, caster._cell_e, caster._p, caster._e, self._scan,
+        )  # fmt: skip
+        self._scan_pose = self.pose
+        return touched
+
+    def _step_python(self, wheel_cmd_mps: tuple[float, float]) -> bool:
+        """:meth:`step` through pymunk's Python API (where the compiled calls do not work;
+        the reference the compiled step is tested against)."""
         dt = self.substep_dt_s
         dv_max = self.drive.max_wheel_accel_mps2 * dt
-        left, right = self._wheel_l, self._wheel_r
+        left, right = self.wheel_speeds_mps
         cmd_l, cmd_r = float(wheel_cmd_mps[0]), float(wheel_cmd_mps[1])
         base = self.wheel_base_m
         body, control, space = self.body, self.control, self.space
@@ -240,7 +308,7 @@ class World:
         set_velocity = _SET_VELOCITY
         set_angular_velocity = _SET_ANGULAR_VELOCITY
         raw_step = _raw_space_step(space)
-        omega_set = self._control_omega
+        omega_set = self.control_omega_rad_s
         flag = self.contact_flag
         flag[0] = 0
         for _ in range(self.substeps):
@@ -256,8 +324,7 @@ class World:
                 set_angular_velocity(control, omega)
                 omega_set = omega
             raw_step(dt)
-        self._control_omega = omega_set
-        self._wheel_l, self._wheel_r = left, right
+        self.set_drive_state(left, right, omega_set)
         self._update_state()
         return bool(flag[0])
 
@@ -270,11 +337,6 @@ class World:
         self.pose = (x, y, math.atan2(s, c))
         self.velocity = (vx * c + vy * s, body.angular_velocity)
 
-    @property
-    def wheel_speeds_mps(self) -> tuple[float, float]:
-        """Current left and right wheel speeds [m/s] (after the acceleration limit)."""
-        return self._wheel_l, self._wheel_r
-
     def ray_directions(self) -> np.ndarray:
         """World-frame unit vectors of the rays, shape ``(N, 2)``."""
         angles = self._ray_angles + self.pose[2]
@@ -285,9 +347,12 @@ class World:
 
         Noise and dropout apply only when configured and an ``rng`` is given.
         """
-        x, y, heading = self.pose
-        out = self.caster.cast(x, y, heading, self._ray_angles)
-        if rng is not None and self.sensor.is_noisy:
+        if self.pose is self._scan_pose:  # the scan :meth:`step` took here
+            out = self._scan.copy()
+        else:
+            x, y, heading = self.pose
+            out = self.caster.cast(x, y, heading, self._ray_angles)
+        if rng is not None and self._noisy:
             apply_noise(out, self.sensor, rng)
         return out
 
@@ -314,6 +379,8 @@ class World:
 
         Negative when the robot overlaps a segment (penetration depth).
         """
+        if self.pose is self._scan_pose:
+            return self._nearest - self.radius_m
         x, y, _ = self.pose
         return self.caster.min_distance(x, y) - self.radius_m
 
@@ -324,7 +391,7 @@ class World:
         state = {
             k: v
             for k, v in self.__dict__.items()
-            if k not in ("space", "body", "shape", "control", "_solid", "_static")
+            if k not in ("space", "body", "shape", "control", "_solid", "_static", "_table")
         }
         state["_bodies"] = (
             (tuple(body.position), body.angle, tuple(body.velocity), body.angular_velocity),
@@ -340,6 +407,9 @@ class World:
     def __setstate__(self, state: dict[str, Any]) -> None:
         bodies = state.pop("_bodies")
         self.__dict__.update(state)
+        self.native = native_calls_work()
+        self._table = function_table() if self.native else np.zeros(0, dtype=np.uint64)
+        self._scan_pose = None
         self._solid = prepared_solid(self._geometry)
         self._static = None
         self._build_space()

@@ -235,3 +235,56 @@ def test_a_1_cm_robot_does_not_tunnel_through_walls() -> None:
     )
     worst = _random_wall_runs(tiny, DriveConfig(max_wheel_accel_mps2=20.0), runs=15, seed=3)
     assert worst > -0.0025
+
+
+def _pressed_and_wandering(world: World, steps: int, seed: int) -> list[tuple[object, ...]]:
+    """Everything a step leaves behind, over a drive that presses into the bottom wall and
+    then wanders at random (turning on the spot, reversing, clipped commands)."""
+    world.reset(3.0, 0.75, -math.pi / 2)
+    rng = np.random.default_rng(seed)
+    v = world.drive.max_wheel_speed_mps
+    out: list[tuple[object, ...]] = []
+    for k in range(steps):
+        cmd = (v, 0.9 * v) if k < 30 else tuple(rng.uniform(-v, v, size=2).tolist())
+        touched = world.step(cmd)
+        out.append(
+            (
+                world.pose,
+                world.velocity,
+                world.wheel_speeds_mps,
+                world.control_omega_rad_s,
+                touched,
+                world.ranges().tobytes(),
+                world.clearance_m(),
+            )
+        )
+    return out
+
+
+@pytest.mark.parametrize("v_max", [0.5, 5.0])
+def test_the_compiled_step_is_bitwise_the_python_step(v_max: float) -> None:
+    # World.step is one compiled call (substeps, state, scan); World._step_python, the
+    # pymunk-API loop it replaced, stays as the fallback and the reference.
+    compiled = World(hvff_gym.load_workspace("SPSet08"), DriveConfig(max_wheel_speed_mps=v_max))
+    if not compiled.native:
+        pytest.skip("the compiled chipmunk calls do not work on this platform")
+    reference = World(hvff_gym.load_workspace("SPSet08"), DriveConfig(max_wheel_speed_mps=v_max))
+    reference.native = False  # World.step takes the Python path
+    fast = _pressed_and_wandering(compiled, 300, seed=5)
+    slow = _pressed_and_wandering(reference, 300, seed=5)
+    assert any(row[4] for row in fast) and not all(row[4] for row in fast)  # contacts happened
+    assert fast == slow  # bitwise: floats compared with ==, ranges as bytes
+
+
+def test_ranges_after_a_step_are_the_scan_at_the_pose_and_follow_a_moved_pose() -> None:
+    world = World(hvff_gym.load_workspace("SPSet08"))
+    world.step((0.3, 0.5))
+    x, y, heading = world.pose
+    fresh = world.caster.cast(x, y, heading, world.sensor.ray_angles_rad)
+    assert world.ranges().tobytes() == fresh.tobytes()
+    assert world.clearance_m() == world.caster.min_distance(x, y) - world.radius_m
+    # A pose written from outside (WorldBatch.write_back does) is sensed anew.
+    world.pose = (2.0, 2.0, 0.5)
+    expected = world.caster.cast(2.0, 2.0, 0.5, world.sensor.ray_angles_rad)
+    assert world.ranges().tobytes() == expected.tobytes()
+    assert world.clearance_m() == world.caster.min_distance(2.0, 2.0) - world.radius_m
