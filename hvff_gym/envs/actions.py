@@ -19,7 +19,9 @@ def parse_action(action: Any) -> tuple[float, float]:
             generators, a wrong number of elements).
     """
     if type(action) is np.ndarray and action.shape == (2,) and action.dtype.kind in _REAL_KINDS:
-        return float(action[0]), float(action[1])
+        # What a policy passes: one tolist() makes both Python numbers (exact, as float()).
+        left, right = action.tolist()
+        return float(left), float(right)
     try:
         array = np.asarray(action)
     except (TypeError, ValueError) as exc:  # e.g. ragged nested lists
@@ -48,7 +50,8 @@ def wheel_speeds_mps(action: Any, max_wheel_speed_mps: float) -> tuple[float, fl
     left, right = parse_action(action)
     if not (math.isfinite(left) and math.isfinite(right)):
         raise ValueError(f"action must be finite, got {action!r}; check the policy's output")
-    return (
-        min(max(left, -1.0), 1.0) * max_wheel_speed_mps,
-        min(max(right, -1.0), 1.0) * max_wheel_speed_mps,
-    )
+    # min(max(a, -1.0), 1.0), spelled as the comparisons min and max make (a unless -1.0 > a,
+    # then unless 1.0 < it: -0.0 stays -0.0), without two builtin calls per wheel.
+    left = -1.0 if left < -1.0 else (1.0 if left > 1.0 else left)
+    right = -1.0 if right < -1.0 else (1.0 if right > 1.0 else right)
+    return left * max_wheel_speed_mps, right * max_wheel_speed_mps

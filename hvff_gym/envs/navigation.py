@@ -31,7 +31,7 @@ from hvff_gym.envs.episode import (
 )
 from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.envs.limits import default_max_episode_steps
-from hvff_gym.envs.observations import sensor_observation, sensor_observation_space
+from hvff_gym.envs.observations import sensor_observation_space
 from hvff_gym.envs.rendering import (
     RENDER_PX_RANGE,
     Overlay,
@@ -49,6 +49,7 @@ from hvff_gym.envs.rewards import (
     zero_terms,
 )
 from hvff_gym.envs.tally import EpisodeTally
+from hvff_gym.envs.vector_kernels import observe_row
 from hvff_gym.planning.distance_field import GoalDistanceField
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.sim.world import World
@@ -307,6 +308,7 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
         self._renderer: Any = None
         self._ranges = np.full(n, self.sensor.max_range_m)
         self._field: GoalDistanceField | None = None
+        self._time_table: list[float] = []
         self.tally = EpisodeTally(self._start_xy)
         """The running episode's counters and distances (an ``EpisodeTally``)."""
 
@@ -412,15 +414,17 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
 
     def _observe(self) -> np.ndarray:
         """The observation vector (see Observation Space) of the current state."""
-        x, y, heading = self.world.pose
-        v, omega = self.world.velocity
-        return sensor_observation(
-            self._ranges * self._inv_range,
-            self.tally.distance_m * self._inv_diag,
-            math.atan2(self._goal[1] - y, self._goal[0] - x) - heading,
-            v / self._v_max,
-            omega / self._omega_max,
-        )
+        world = self.world
+        x, y, heading = world.pose
+        v, omega = world.velocity
+        goal_x, goal_y = self._goal
+        obs = np.empty(self._ranges.shape[0] + 5, dtype=np.float32)
+        # One compiled call, the operations of observations.sensor_observation (tested).
+        observe_row(
+            self._ranges, x, y, heading, v, omega, goal_x, goal_y, self.tally.distance_m,
+            self._inv_diag, self._inv_range, self._v_max, self._omega_max, obs,
+        )  # fmt: skip
+        return obs
 
     def _reward_terms(self, outcome: StepOutcome) -> dict[str, float]:
         """The weighted reward terms of a step, keyed like ``reward_config.weights``.
@@ -431,7 +435,7 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
         signals = reward_signals(
             outcome.progress_before_m, self.tally.progress_m, outcome.collided, outcome.reached
         )
-        return weighted_terms(self.reward_config.weights, signals)
+        return weighted_terms(self.reward_config.term_weights, signals)
 
     def _is_terminated(self, outcome: StepOutcome) -> bool:
         """Goal reached, or a contact with ``on_collision="terminate"``."""
@@ -454,9 +458,20 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
             "path_length_m": tally.path_length_m,
             "clearance_m": outcome.clearance_m,
             "min_clearance_m": tally.min_clearance_m,
-            "time_s": round(tally.steps * self.drive.control_dt_s, 9),
+            "time_s": self._time_s(tally.steps),
             "rewards": rewards,
         }
+
+    def _time_s(self, steps: int) -> float:
+        """``round(steps * drive.control_dt_s, 9)``, each step count's rounded once per env
+        (the table grows as the episodes do)."""
+        table = self._time_table
+        if steps < len(table):
+            return table[steps]
+        value = round(steps * self.drive.control_dt_s, 9)
+        if steps == len(table):
+            table.append(value)
+        return value
 
     # ------------------------------------------------------------------ reset hooks
 

@@ -13,6 +13,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from functools import cached_property
+from types import MappingProxyType
 from typing import Literal
 
 from hvff_gym._config import check_finite, plain_numbers
@@ -66,6 +67,17 @@ class RewardConfig:
         return dict(self._weights)
 
     @cached_property
+    def term_weights(self) -> Mapping[str, float]:
+        """:attr:`weights` as one read-only mapping, made once per config (what every step
+        of the env reads; ``weights`` copies)."""
+        return MappingProxyType(dict(self._weights))
+
+    def __getstate__(self) -> dict[str, object]:
+        state = dict(self.__dict__)
+        state.pop("term_weights", None)  # a mappingproxy does not pickle; rebuilt on use
+        return state
+
+    @cached_property
     def _weights(self) -> tuple[tuple[str, float], ...]:
         # Read once per config (it is frozen): dataclasses.fields on every step cost about a
         # tenth of an env step.
@@ -108,16 +120,17 @@ def weighted_terms(weights: Mapping[str, float], signals: Mapping[str, float]) -
     Raises:
         ValueError: for a signal without a weight, naming it and the weights there are.
     """
+    if signals.keys() <= weights.keys():  # the usual case, tested without building sets
+        return {
+            name: weight * signals[name] if name in signals else 0.0
+            for name, weight in weights.items()
+        }
     unknown = sorted(set(signals) - set(weights))
-    if unknown:
-        raise ValueError(
-            f"reward signal(s) {unknown} have no weight; the weighted terms are "
-            f"{list(weights)}: add a RewardConfig field with metadata "
-            f"{{'term': name}}"
-        )
-    return {
-        name: weight * signals[name] if name in signals else 0.0 for name, weight in weights.items()
-    }
+    raise ValueError(
+        f"reward signal(s) {unknown} have no weight; the weighted terms are "
+        f"{list(weights)}: add a RewardConfig field with metadata "
+        f"{{'term': name}}"
+    )
 
 
 def zero_terms(weights: Mapping[str, float]) -> dict[str, float]:

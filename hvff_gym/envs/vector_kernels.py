@@ -1,9 +1,11 @@
-"""Array forms of NavigationEnv's observation and reward, for the batched vector env.
+"""Compiled forms of NavigationEnv's observation and reward: one row for the single env
+(:func:`observe_row`, which ``NavigationEnv._observe`` calls), arrays for the batched vector
+env.
 
 Each function does, row by row, exactly the floating-point operations of the single env's
-code (``actions.wheel_speeds_mps``, ``NavigationEnv._observe``,
-:func:`hvff_gym.envs.rewards.reward_signals`, ``weighted_terms``, ``total_reward``), so the
-batched values are bitwise the single env's.
+plain code (``actions.wheel_speeds_mps``, :func:`hvff_gym.envs.observations.
+sensor_observation`, :func:`hvff_gym.envs.rewards.reward_signals`, ``weighted_terms``,
+``total_reward``), so the batched values are bitwise the single env's.
 Python's ``min(a, b)`` returns ``a`` unless ``b < a``, and ``max(a, b)`` ``a`` unless
 ``b > a``: the comparisons below keep that order. Trigonometry runs in numba, which calls the
 same C library functions as Python's ``math``.
@@ -18,7 +20,51 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-__all__ = ["TERM_CODES", "finish_step", "observe", "term_codes", "wheel_commands"]
+__all__ = [
+    "TERM_CODES",
+    "finish_step",
+    "observe",
+    "observe_row",
+    "term_codes",
+    "wheel_commands",
+]
+
+
+@njit(cache=True)
+def observe_row(
+    ranges: np.ndarray,
+    x: float,
+    y: float,
+    heading: float,
+    speed: float,
+    turn_rate: float,
+    goal_x: float,
+    goal_y: float,
+    distance: float,
+    inv_diag: float,
+    inv_range: float,
+    v_max: float,
+    omega_max: float,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """One observation (``NavigationEnv._observe``) into ``out`` (float32, rays + 5), from
+    the ranges [m], the pose, the measured speed and turn rate, the goal, its distance [m]
+    and the normalising scales; the plain form is
+    :func:`hvff_gym.envs.observations.sensor_observation`."""
+    n = ranges.shape[0]
+    bearing = math.atan2(goal_y - y, goal_x - x) - heading
+    for k in range(n):
+        out[k] = ranges[k] * inv_range
+    d = distance * inv_diag
+    out[n] = 1.0 if d > 1.0 else d
+    out[n + 1] = math.sin(bearing)
+    out[n + 2] = math.cos(bearing)
+    v = speed / v_max
+    v = -1.0 if v < -1.0 else v
+    out[n + 3] = 1.0 if v > 1.0 else v
+    w = turn_rate / omega_max
+    w = -1.0 if w < -1.0 else w
+    out[n + 4] = 1.0 if w > 1.0 else w
 
 
 @njit(cache=True)
@@ -34,24 +80,13 @@ def observe(
     omega_max: np.ndarray,
     out: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
-    """``NavigationEnv._observe`` of every row, written into ``out`` (float32, (N, rays + 5))."""
-    n = ranges.shape[1]
+    """:func:`observe_row` of every row, written into ``out`` (float32, (N, rays + 5))."""
     for i in range(ranges.shape[0]):
-        x = pose[i, 0]
-        y = pose[i, 1]
-        bearing = math.atan2(goal[i, 1] - y, goal[i, 0] - x) - pose[i, 2]
-        for k in range(n):
-            out[i, k] = ranges[i, k] * inv_range
-        d = distance[i] * inv_diag[i]
-        out[i, n] = 1.0 if d > 1.0 else d
-        out[i, n + 1] = math.sin(bearing)
-        out[i, n + 2] = math.cos(bearing)
-        v = velocity[i, 0] / v_max
-        v = -1.0 if v < -1.0 else v
-        out[i, n + 3] = 1.0 if v > 1.0 else v
-        w = velocity[i, 1] / omega_max[i]
-        w = -1.0 if w < -1.0 else w
-        out[i, n + 4] = 1.0 if w > 1.0 else w
+        observe_row(
+            ranges[i], pose[i, 0], pose[i, 1], pose[i, 2], velocity[i, 0], velocity[i, 1],
+            goal[i, 0], goal[i, 1], distance[i], inv_diag[i], inv_range, v_max, omega_max[i],
+            out[i],
+        )  # fmt: skip
 
 
 TERM_CODES = {"progress": 0, "collision": 1, "success": 2, "time": 3}

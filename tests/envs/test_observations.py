@@ -107,3 +107,33 @@ def test_bad_config_is_refused_with_the_valid_choices() -> None:
     assert KnownMapObservationConfig.from_dict(cfg.to_dict()) == cfg
     with pytest.raises(TypeError, match="navigation env"):
         KnownMapObservation(gym.make("CartPole-v1"))
+
+
+def test_the_compiled_observation_is_bitwise_the_plain_one() -> None:
+    # NavigationEnv._observe calls vector_kernels.observe_row; sensor_observation is the plain
+    # Python form it must equal, clipping (speed, turn rate, distance beyond 1) included.
+    from hvff_gym.envs.observations import sensor_observation
+    from hvff_gym.envs.vector_kernels import observe_row
+
+    rng = np.random.default_rng(11)
+    inv_range, v_max, omega_max = 1.0 / 5.0, 0.5, 1.875
+    for _ in range(500):
+        ranges = rng.uniform(0.0, 5.0, size=24)
+        x, y, gx, gy = rng.uniform(0.0, 16.0, size=4).tolist()
+        heading = float(rng.uniform(-math.pi, math.pi))
+        v, w = (rng.uniform(-1.5, 1.5, size=2) * (v_max, omega_max)).tolist()
+        distance = math.hypot(gx - x, gy - y)
+        inv_diag = float(rng.choice([1.0 / 22.6, 1.0 / 8.0]))  # 1/8: the distance clips
+        expected = sensor_observation(
+            ranges * inv_range,
+            distance * inv_diag,
+            math.atan2(gy - y, gx - x) - heading,
+            v / v_max,
+            w / omega_max,
+        )
+        got = np.empty(29, dtype=np.float32)
+        observe_row(
+            ranges, x, y, heading, v, w, gx, gy, distance, inv_diag, inv_range, v_max,
+            omega_max, got,
+        )  # fmt: skip
+        assert got.tobytes() == expected.tobytes()
