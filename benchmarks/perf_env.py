@@ -1,15 +1,19 @@
 """Throughput of the env, measured beside LunarLander-v3 in the same run.
 
-    python benchmarks/perf_env.py [--steps 20000] [--workspace SPSet08]
+    python benchmarks/perf_env.py [--steps 20000] [--workspace SPSet08] [--rounds 3]
 
 Prints steps/s of ``gym.make(...)`` envs (with the wrappers gym.make adds, no rendering,
 random actions, resets included), reset time, and ``rgb_array`` frame time. The machines are
-shared and noisy, so the figure to quote is the ratio to LunarLander-v3 measured alongside.
+shared and noisy, so the figure to quote is the ratio to LunarLander-v3 measured alongside,
+with the load average (printed). Then ``HVFF-Random-v0`` beside the fixed-workspace env,
+steps only (the time of the resets taken out: a procedural reset generates a workspace),
+and the two envs' reset times apart. Rounds alternate the envs; each one's best is kept.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import statistics
@@ -35,6 +39,33 @@ def steps_per_s(env: gym.Env, steps: int, seed: int = 0) -> float:
     return steps / (time.perf_counter() - start)
 
 
+def step_only_rate(env: gym.Env, steps: int, seed: int = 0) -> tuple[float, list[float]]:
+    """Steps per second with the resets' time taken out, and each reset's time [ms]."""
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(steps)]
+    clock = time.perf_counter
+    resets: list[float] = []
+    start = clock()
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            t = clock()
+            env.reset()
+            resets.append(clock() - t)
+    elapsed = clock() - start - sum(resets)
+    return steps / elapsed, [1e3 * r for r in resets]
+
+
+def rounds_line(name: str, rates: list[float], unit: str = "steps/s") -> str:
+    """``name  best unit  (rounds: ...)``."""
+    return (
+        f"{name:22s} {max(rates):10,.0f} {unit}  (rounds: "
+        + ", ".join(f"{r:,.0f}" for r in rates)
+        + ")"
+    )
+
+
 def median_ms(fn: Callable[[], object], repeats: int) -> float:
     """Median wall time of ``fn()`` [ms]."""
     times = []
@@ -51,7 +82,11 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=20_000)
     parser.add_argument("--workspace", default="SPSet08")
     parser.add_argument("--rounds", type=int, default=3, help="alternating rounds; best kept")
+    parser.add_argument(
+        "--no-random", action="store_true", help="skip HVFF-Random-v0 beside the fixed env"
+    )
     args = parser.parse_args()
+    load_before = os.getloadavg()
 
     ours_id = hvff_gym.envs.env_id(args.workspace)
     ours = gym.make(ours_id)
@@ -78,25 +113,41 @@ def main() -> None:
     frame = render_env.render()
     shape = getattr(frame, "shape", None)
 
+    fixed_only: list[float] = []
+    random_only: list[float] = []
+    random_reset_ms = math.nan
+    if not args.no_random:
+        procedural = gym.make(hvff_gym.envs.RANDOM_ENV_ID)
+        for _ in range(args.rounds):
+            fixed_only.append(step_only_rate(ours, args.steps)[0])
+            random_only.append(step_only_rate(procedural, args.steps)[0])
+        random_reset_ms = median_ms(lambda: procedural.reset(), 50)
+
     print(
         f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
     )
+    print("load average (1, 5, 15 min): before " + ", ".join(f"{x:.2f}" for x in load_before)
+          + "; after " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))  # fmt: skip
     best = max(ours_rates)
-    print(
-        f"{ours_id:22s} {best:10,.0f} steps/s  (rounds: "
-        + ", ".join(f"{r:,.0f}" for r in ours_rates)
-        + ")"
-    )
+    print(rounds_line(ours_id, ours_rates))
     if peer_rates:
         peer_best = max(peer_rates)
-        print(
-            f"{'LunarLander-v3':22s} {peer_best:10,.0f} steps/s  (rounds: "
-            + ", ".join(f"{r:,.0f}" for r in peer_rates)
-            + ")"
-        )
+        print(rounds_line("LunarLander-v3", peer_rates))
         print(f"ratio {ours_id} / LunarLander-v3: {best / peer_best:.2f}")
     print(f"reset: {reset_ms:.3f} ms (median of 200)")
     print(f"rgb_array frame {shape}: {frame_ms:.2f} ms (median of 100)")
+    if random_only:
+        print("steps only (resets' time taken out):")
+        print(rounds_line(ours_id, fixed_only))
+        print(rounds_line(hvff_gym.envs.RANDOM_ENV_ID, random_only))
+        print(
+            f"ratio {hvff_gym.envs.RANDOM_ENV_ID} / {ours_id}: "
+            f"{max(random_only) / max(fixed_only):.2f}"
+        )
+        print(
+            f"{hvff_gym.envs.RANDOM_ENV_ID} reset: {random_reset_ms:.1f} ms (median of 50; it "
+            f"generates a workspace)"
+        )
 
 
 if __name__ == "__main__":
