@@ -42,6 +42,11 @@ from hvff_gym.sim.sensor import apply_noise
 __all__ = ["NavigationVectorEnv"]
 
 
+def _hypots(d: np.ndarray) -> list[float]:
+    """Python's ``math.hypot`` of every row ``(dx, dy)`` of ``d`` (n, 2)."""
+    return list(map(math.hypot, d[:, 0].tolist(), d[:, 1].tolist()))
+
+
 class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     """## Description
 
@@ -273,16 +278,16 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         # Physics and the noise-free ranges (World.ranges, NavigationEnv._sense) in one pass.
         touched = batch.advance(cmd, active, self._tally.ranges, self._tally.nearest)
         pose = batch.pose
-        # Python's math.hypot (numpy's and numba's differ from it in the last bit).
-        hypot = math.hypot
+        # Python's math.hypot (numpy's and numba's differ from it in the last bit), mapped
+        # over the columns as lists (a third faster than unpacking rows in a comprehension).
         if some_reset:
             rows = np.flatnonzero(active).tolist()
             moved = before[rows] - pose[rows, :2]
-            self._tally.path_length[rows] += [hypot(dx, dy) for dx, dy in moved.tolist()]
+            self._tally.path_length[rows] += _hypots(moved)
         else:
             rows = self._all_rows
             moved = before - pose[:, :2]
-            self._tally.path_length += [hypot(dx, dy) for dx, dy in moved.tolist()]
+            self._tally.path_length += _hypots(moved)
         if self.render_mode is not None:
             for i in rows:
                 self._tally.trails[i].append((float(pose[i, 0]), float(pose[i, 1])))
@@ -296,7 +301,7 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             if some_reset
             else (self._tally.goal - pose[:, :2])
         )
-        distances = [hypot(dx, dy) for dx, dy in to_goal.tolist()]
+        distances = _hypots(to_goal)
         if some_reset:
             self._tally.distance[rows] = distances
         else:
