@@ -1,6 +1,7 @@
 """Throughput of the env, measured beside LunarLander-v3 in the same run.
 
     python benchmarks/perf_env.py [--steps 20000] [--workspace SPSet08] [--rounds 3]
+    python benchmarks/perf_env.py --calls [--steps 5000]
 
 Prints steps/s of ``gym.make(...)`` envs (with the wrappers gym.make adds, no rendering,
 random actions, resets included), reset time, and ``rgb_array`` frame time. The machines are
@@ -8,14 +9,20 @@ shared and noisy, so the figure to quote is the ratio to LunarLander-v3 measured
 with the load average (printed). Then ``HVFF-Random-v0`` beside the fixed-workspace env,
 steps only (the time of the resets taken out: a procedural reset generates a workspace),
 and the two envs' reset times apart. Rounds alternate the envs; each one's best is kept.
+
+``--calls`` counts instead the Python function calls (cProfile's, builtins included) per
+``step`` of the fixed env and of ``HVFF-Random-v0``, through ``gym.make``'s wrappers, random
+actions, the resets left out: the env's Python overhead, independent of the machine's load.
 """
 
 from __future__ import annotations
 
 import argparse
+import cProfile
 import math
 import os
 import platform
+import pstats
 import statistics
 import time
 from collections.abc import Callable
@@ -57,6 +64,27 @@ def step_only_rate(env: gym.Env, steps: int, seed: int = 0) -> tuple[float, list
     return steps / elapsed, [1e3 * r for r in resets]
 
 
+def calls_per_step(env: gym.Env, steps: int, seed: int = 0) -> float:
+    """Python function calls per ``env.step`` (cProfile), resets not counted."""
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(steps)]
+    for action in actions[:100]:  # caches and compiled code warm
+        env.step(action)
+    env.reset(seed=seed + 1)
+    profile = cProfile.Profile()
+    profile.enable()
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            profile.disable()
+            env.reset()
+            profile.enable()
+    profile.disable()
+    stats = pstats.Stats(profile).stats  # type: ignore[attr-defined]
+    return sum(row[1] for row in stats.values()) / steps
+
+
 def rounds_line(name: str, rates: list[float], unit: str = "steps/s") -> str:
     """``name  best unit  (rounds: ...)``."""
     return (
@@ -85,8 +113,16 @@ def main() -> None:
     parser.add_argument(
         "--no-random", action="store_true", help="skip HVFF-Random-v0 beside the fixed env"
     )
+    parser.add_argument(
+        "--calls", action="store_true", help="count Python calls per step instead (cProfile)"
+    )
     args = parser.parse_args()
     load_before = os.getloadavg()
+    if args.calls:
+        for ident in (hvff_gym.envs.env_id(args.workspace), hvff_gym.envs.RANDOM_ENV_ID):
+            count = calls_per_step(gym.make(ident), min(args.steps, 5_000))
+            print(f"{ident:22s} {count:6.1f} Python calls per step")
+        return
 
     ours_id = hvff_gym.envs.env_id(args.workspace)
     ours = gym.make(ours_id)
