@@ -275,7 +275,9 @@ class World:
         Natively (:attr:`native`) the substeps, the new pose and the noise-free range scan at
         it are one compiled call (:func:`~hvff_gym.sim._stepping.advance_world`), bitwise
         the Python loop's results; :meth:`ranges` and :meth:`clearance_m` then read that
-        scan while the pose stays the one it was taken at.
+        scan while the pose stays the one it was taken at. The substeps, their length, the
+        acceleration limit and the wheel base are read at construction (as
+        ``WorldBatch.attach`` reads them), not at every step.
 
         Returns:
             True if the robot touched a wall or obstacle during the step (pymunk contact).
