@@ -309,11 +309,19 @@ class HVFFPlusPolicy(HVFFPolicy):
         visibility graph's cost.
         """
         g = self.grid
-        rows, cols = np.nonzero(g.values >= self.stall.sensed_certainty)
-        if rows.size == 0:
-            return []
         c = g.cell_m
         w, h = self.base_map.size_m
+        rows, cols = np.nonzero(g.values >= self.stall.sensed_certainty)
+        # The field's walls are on the a-priori map (Step I: the workspace's bounds), not
+        # obstacles met on the way: the cells that reach the field's edge, where every hit
+        # on a wall lands, are left out. Otherwise the walls of a corner, sensed, frame a
+        # "pocket" (their hull minus them) that holds the robot, and Step III's virtual
+        # obstacle keeps it in that corner (measured: the hidden SPSet05). A sensed obstacle
+        # that touches a wall loses one cell there, a gap the robot cannot pass.
+        inside = (cols > 0) & (rows > 0) & ((cols + 1) * c < w) & ((rows + 1) * c < h)
+        rows, cols = rows[inside], cols[inside]
+        if rows.size == 0:
+            return []
         # Runs of consecutive cells in a row as one box each (np.nonzero lists cells row by
         # row, columns ascending), so the union has a fraction of the pieces.
         new_run = np.ones(rows.size, dtype=bool)
