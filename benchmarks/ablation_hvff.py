@@ -4,6 +4,7 @@
     python benchmarks/ablation_hvff.py --procedural N [--procedural-seed S]
         [--families convex,...] [--difficulty 1.0] [--trials 1] [--jobs 2]
     python benchmarks/ablation_hvff.py --count C [--seed S] [--families ...]
+    python benchmarks/ablation_hvff.py --variants "hvff,hvff -vo" ...  (some rows only)
 
 Runs ``hvff-literal`` and ``hvff`` with parts switched off on Table 2's workspaces (the
 default; trial ``k`` is ``reset(seed=k)`` with the default start jitter, as ``hvff-bench``),
@@ -135,14 +136,43 @@ def run(job: Job) -> list[Outcome]:
     return out
 
 
-def table(outcomes: Sequence[Outcome], columns: Sequence[str]) -> list[str]:
-    """The Markdown rows: success [%] per column and over all, stalls per episode, and the
-    episodes in which the grid-path fallback steered."""
+CHAIN_ROWS: tuple[str, ...] = VARIANTS[:7]
+"""The rows of the paper's parts and the named extensions: the greedy chain with and without
+the virtual obstacle, and ``hvff`` with and without the shortest chain, the grid-path fallback
+and the virtual obstacle (``--variants chain``)."""
+
+
+def parse_variants(text: str | None) -> tuple[str, ...]:
+    """``--variants``: None (every row), ``"chain"`` (:data:`CHAIN_ROWS`) or comma-separated
+    names from :data:`VARIANTS`, kept in the table's order.
+
+    Raises:
+        ValueError: naming the unknown variant and the valid ones.
+    """
+    if text is None:
+        return VARIANTS
+    if text.strip() == "chain":
+        return CHAIN_ROWS
+    names = [" ".join(v.split()) for v in text.split(",") if v.strip()]
+    unknown = [v for v in names if v not in VARIANTS]
+    if unknown or not names:
+        raise ValueError(
+            f"--variants: unknown variant {unknown[0] if unknown else text!r}; valid: 'chain' "
+            f"or comma-separated names from {', '.join(VARIANTS)}"
+        )
+    return tuple(v for v in VARIANTS if v in names)
+
+
+def table(
+    outcomes: Sequence[Outcome], columns: Sequence[str], variants: Sequence[str] = VARIANTS
+) -> list[str]:
+    """The Markdown rows (``variants``, in that order): success [%] per column and over all,
+    stalls per episode, and the episodes in which the grid-path fallback steered."""
     lines = [
         "| variant | " + " | ".join(columns) + " | all | stalls/ep | fallback ep |",
         "|---|" + "---:|" * (len(columns) + 3),
     ]
-    for v in VARIANTS:
+    for v in variants:
         mine = [o for o in outcomes if o.variant == v]
         cells = []
         for c in columns:
@@ -169,7 +199,16 @@ def main() -> None:
     parser.add_argument("--families", default=None)
     parser.add_argument("--difficulty", type=float, default=1.0)
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument(
+        "--variants",
+        default=None,
+        help="'chain' (the first 7 rows) or comma-separated rows (default: every row)",
+    )
     args = parser.parse_args()
+    try:
+        variants = parse_variants(args.variants)
+    except ValueError as exc:
+        parser.error(str(exc))
     if args.procedural is not None and args.count is not None:
         parser.error("--procedural and --count draw family maps two ways: give one")
     family_maps = args.procedural is not None or args.count is not None
@@ -198,7 +237,7 @@ def main() -> None:
         places = [(n, n) for n in names]
         columns = names
         what = "Table 2's workspaces"
-    jobs = [Job(c, w, args.difficulty, v, trials) for c, w in places for v in VARIANTS]
+    jobs = [Job(c, w, args.difficulty, v, trials) for c, w in places for v in variants]
     with ProcessPoolExecutor(args.jobs, mp_context=pool_context()) as pool:
         outcomes = [o for batch in pool.map(run, jobs) for o in batch]
     print(
@@ -206,7 +245,7 @@ def main() -> None:
         f"every episode; stalls/ep: stall re-plans per episode; fallback ep: episodes in "
         f"which the grid-path fallback steered.\n"
     )
-    print("\n".join(table(outcomes, columns)))
+    print("\n".join(table(outcomes, columns, variants)))
 
 
 if __name__ == "__main__":

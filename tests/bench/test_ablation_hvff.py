@@ -60,3 +60,27 @@ def test_table_rows(ablation: ModuleType) -> None:
     assert len(lines) == 2 + len(ablation.VARIANTS)
     # A: 1 of 2, B: 1 of 1, all 2 of 3; (0 + 3 + 1) / 3 stalls; one episode fell back.
     assert lines[2] == "| hvff-literal | 50 | 100 | 66.7 | 1.33 | 1 |"
+
+
+def test_variants_option_keeps_the_table_order_and_refuses_unknown_rows(
+    ablation: ModuleType,
+) -> None:
+    assert ablation.parse_variants(None) == ablation.VARIANTS
+    assert ablation.parse_variants("chain") == ablation.CHAIN_ROWS
+    assert "hvff -shortest_chain -grid_fallback" in ablation.CHAIN_ROWS
+    assert "none" not in ablation.CHAIN_ROWS
+    # order of the table, not of the option; spaces inside a name normalised
+    assert ablation.parse_variants("hvff  -vo,hvff-literal") == ("hvff-literal", "hvff -vo")
+    with pytest.raises(ValueError, match="unknown variant 'hvff -fast'"):
+        ablation.parse_variants("hvff,hvff -fast")
+    with pytest.raises(ValueError, match="unknown variant"):
+        ablation.parse_variants(",")
+
+
+def test_table_prints_only_the_chosen_rows(ablation: ModuleType) -> None:
+    outcomes = [
+        ablation.Outcome("A", "hvff", True, 0, 0),
+        ablation.Outcome("A", "hvff -vo", False, 1, 3),
+    ]
+    lines = ablation.table(outcomes, ["A"], ("hvff", "hvff -vo"))
+    assert lines[2:] == ["| hvff | 100 | 100.0 | 0.00 | 0 |", "| hvff -vo | 0 | 0.0 | 1.00 | 1 |"]

@@ -149,3 +149,28 @@ def test_a_new_target_behind_sensed_obstacles_replans_without_waiting_for_new_ce
     outcome, steps = _first_replans(plus, env)
     assert outcome == "success"
     assert steps and all(reason == "sensed" for _, reason in steps)
+
+
+def test_sensed_obstacles_leave_out_the_field_walls_cells() -> None:
+    # Hits on the field's walls land in the grid's outermost ring; the walls are the
+    # workspace's bounds, on the a-priori map, so they are not sensed obstacles (a sensed
+    # corner of two walls framed a pocket holding the robot on the hidden SPSet05).
+    policy = HVFFPlusPolicy.from_env(_hidden_env("convex", 0))
+    g = policy.grid
+    rows, cols = g.values.shape
+    c = policy.stall.sensed_certainty
+    g.values[:] = 0
+    g.values[0, : cols // 2] = c  # the bottom wall, half of it
+    g.values[: rows // 2, -1] = c  # the right wall, half of it
+    assert policy.sensed_obstacles() == []
+    g.values[20:30, 40:45] = c  # a box inside the field, and one touching the left wall
+    g.values[60:70, 0:5] = c
+    obstacles = policy.sensed_obstacles()
+    assert len(obstacles) == 2
+    w, h = policy.base_map.size_m
+    for ob in obstacles:
+        xs, ys = zip(*ob.vertices, strict=True)
+        assert min(xs) >= g.cell_m - 1e-9 and min(ys) >= g.cell_m - 1e-9
+        assert max(xs) <= w - g.cell_m + 1e-9 and max(ys) <= h - g.cell_m + 1e-9
+    touching = min(obstacles, key=lambda ob: min(x for x, _ in ob.vertices))
+    assert min(x for x, _ in touching.vertices) == pytest.approx(g.cell_m)  # lost one cell
