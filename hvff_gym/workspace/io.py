@@ -15,6 +15,7 @@ import stat
 from importlib import resources
 from pathlib import Path
 
+from hvff_gym.workspace.importers import import_source, kind_of
 from hvff_gym.workspace.model import MAX_TOTAL_VERTICES, Workspace, WorkspaceError
 from hvff_gym.workspace.parse import parse_workspace
 
@@ -60,6 +61,10 @@ def shipped_workspace_names() -> list[str]:
 def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
     """Load a shipped workspace by name (e.g. ``"SPSet08"``) or a workspace file by path.
 
+    A path with a source format's suffix (``.world``, ``.sdf``, ``.yaml``, ``.yml``,
+    ``.scen``, ``.map``) is imported (:mod:`hvff_gym.workspace.importers`, the importer's
+    defaults).
+
     A :class:`Workspace` is returned unchanged, so callers can accept all three.
 
     Raises:
@@ -77,8 +82,9 @@ def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
     if isinstance(name_or_path, str) and text_name in shipped:
         ref = resources.files(_DATA_PACKAGE) / _DATA_DIR / f"{text_name}.json"
         return Workspace.from_json(ref.read_text(encoding="utf-8"), source=f"{text_name}.json")
+    kind = kind_of(text_name)
     looks_like_path = isinstance(name_or_path, os.PathLike) or (
-        text_name.endswith(".json") or "/" in text_name or "\\" in text_name
+        text_name.endswith(".json") or "/" in text_name or "\\" in text_name or kind is not None
     )
     path = Path(name_or_path)
     try:
@@ -105,6 +111,10 @@ def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
             + ", ".join(shipped)
             + ") or a path to a .json file",
         )
+    if kind is not None and not path.is_dir():
+        # A source format (a BARN world, a ROS map, a MovingAI scenario), with its
+        # importer's defaults: hvff_gym.workspace.importers.
+        return import_source(kind, path)
     raw = _read_file(path, text_name)
     try:
         text = raw.decode("utf-8")
