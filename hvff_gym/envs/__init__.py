@@ -31,8 +31,11 @@ RANDOM_ENTRY_POINT = "hvff_gym.envs.random_nav:RandomNavigationEnv"
 VECTOR_ENTRY_POINT = "hvff_gym.envs.vector:NavigationVectorEnv"
 """The batched vector env of every id but ``HVFF-Random-v0`` (``gym.make_vec``)."""
 RANDOM_VECTOR_ENTRY_POINT = "hvff_gym.envs.random_vector:RandomNavigationVectorEnv"
+BARN_ENV_ID = "HVFF-BARN-v0"
+"""Id of the BARN dataset's worlds, ``world=`` 0..299 (:mod:`hvff_gym.envs.barn`)."""
 
 __all__ = [
+    "BARN_ENV_ID",
     "CUSTOM_ENV_ID",
     "ENTRY_POINT",
     "RANDOM_ENTRY_POINT",
@@ -52,7 +55,8 @@ def env_id(workspace_name: str) -> str:
 
 
 def register_envs() -> list[str]:
-    """Register one id per shipped workspace, ``HVFF-Custom-v0`` and ``HVFF-Random-v0``.
+    """Register one id per shipped workspace, ``HVFF-Custom-v0``, ``HVFF-Random-v0`` and
+    ``HVFF-BARN-v0`` (its spec's limit: BARN's 100 s in 0.1 s steps).
 
     Idempotent. Step limits (see :mod:`hvff_gym.envs.limits`): a shipped workspace's id
     carries its default in the spec (1,600 for SPSet08); the other two cannot, their default
@@ -94,5 +98,14 @@ def register_envs() -> list[str]:
             entry_point=RANDOM_ENTRY_POINT,
             additional_wrappers=SYNC_STEP_LIMIT_WRAPPERS,
             vector_entry_point=RANDOM_VECTOR_ENTRY_POINT,
+        )
+    ids.append(BARN_ENV_ID)
+    if BARN_ENV_ID not in registry:
+        register(
+            id=BARN_ENV_ID,
+            entry_point="hvff_gym.envs.barn:make_barn_env",
+            max_episode_steps=1000,
+            additional_wrappers=SYNC_STEP_LIMIT_WRAPPERS,
+            vector_entry_point="hvff_gym.envs.barn:make_barn_vector_env",
         )
     return ids

@@ -13,7 +13,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import hvff_gym
-from hvff_gym.envs import CUSTOM_ENV_ID, RANDOM_ENV_ID, env_id
+from hvff_gym.envs import BARN_ENV_ID, CUSTOM_ENV_ID, RANDOM_ENV_ID, env_id
 
 IDS = sorted(i for i in gym.registry if i.startswith("HVFF-"))
 
@@ -38,6 +38,7 @@ def test_every_shipped_workspace_custom_and_random_are_registered() -> None:
     expected = {env_id(n) for n in hvff_gym.shipped_workspace_names()} | {
         CUSTOM_ENV_ID,
         RANDOM_ENV_ID,
+        BARN_ENV_ID,
     }
     assert set(IDS) == expected
     assert len(hvff_gym.shipped_workspace_names()) == 10
