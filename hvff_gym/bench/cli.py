@@ -5,6 +5,7 @@
                [--backend process|ray] [--address ADDR] [--trust-models]
     hvff-bench --procedural N [--difficulty D] [--families a,b,...] [--procedural-seed S]
     hvff-bench ... [--unknown-fraction 0,0.5,1] [--unknown-seed S] | [--hide-map]
+    hvff-bench --suite {table2,barn,heldout-v1,partial-v1} [--worlds 0-299:6] [--policies ...]
 
 Defaults: the paper's Table 2 workspaces, every scripted policy, 15 trials, ``results/``,
 one process per core, seed 0. ``--backend ray`` runs every episode as a Ray task
@@ -26,6 +27,14 @@ line and exits 130 (143 for SIGTERM).
 ``S + i``) and adds the robustness summary (success over workspaces, CVaR-10 %, the
 failures' families and seeds; :mod:`hvff_gym.bench.robustness`) to ``summary.json`` and
 ``metrics.md``; no figures are drawn but ``unknown_fraction.png``.
+
+``--suite NAME`` runs a versioned suite (:mod:`hvff_gym.bench.suites`): its workspaces,
+fractions, trials and seed are fixed (``--workspaces``, ``--procedural``, ``--unknown-*``,
+``--hide-map``, ``--trials`` and ``--seed`` are refused beside it); ``summary.json``'s
+``config.suite`` records its name, version and task hash. ``--worlds`` picks BARN worlds
+for ``--suite barn`` (a subset, recorded as such); that suite adds BARN's metric to
+``summary.json`` and ``table.md`` and ``figures/barn_success.png`` instead of a figure per
+world.
 
 ``--unknown-fraction p1,p2,...`` runs every workspace at every fraction of its known
 obstacles marked unknown (the paper's partially known environment;
@@ -70,6 +79,7 @@ from hvff_gym.bench.registry import (
     shipped_ppo_available,
     validate_policy,
 )
+from hvff_gym.bench.suites import SUITES, Suite, get_suite, parse_worlds, task_hash
 from hvff_gym.envs import unwrap
 from hvff_gym.policies import SCRIPTED_POLICIES
 from hvff_gym.policies.model_files import TRUST_FLAG, TRUST_MODELS_ENV
@@ -125,6 +135,13 @@ def _fractions(text: str) -> list[float]:
             raise argparse.ArgumentTypeError(f"fraction {part} is given twice")
         values.append(value)
     return values
+
+
+def _worlds(text: str) -> list[int]:
+    try:
+        return parse_worlds(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("--worlds: ")) from None
 
 
 def _seed(text: str) -> int:
@@ -211,9 +228,23 @@ def build_parser() -> argparse.ArgumentParser:
         "write table.md, metrics.md, summary.json, episodes.csv and figures/.",
     )
     parser.add_argument(
+        "--suite",
+        default=None,
+        metavar="NAME",
+        help="run a versioned suite: "
+        + "; ".join(f"{s.name} ({s.description})" for s in SUITES.values()),
+    )
+    parser.add_argument(
+        "--worlds",
+        type=_worlds,
+        default=None,
+        metavar="I,A-B,A-B:STEP",
+        help="with --suite barn: the BARN worlds to run (default 0-299; 0-299:6 is every sixth)",
+    )
+    parser.add_argument(
         "--workspaces",
         type=_names,
-        default=list(TABLE2_WORKSPACES),
+        default=None,
         help="comma-separated shipped names or workspace file paths "
         f"(default: Table 2's {','.join(TABLE2_WORKSPACES)})",
     )
@@ -233,8 +264,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--trials",
         type=_positive_int,
-        default=15,
-        help="trials per (workspace, policy); trial k is reset(seed=S+k)",
+        default=None,
+        help="trials per (workspace, policy); trial k is reset(seed=S+k) (default 15)",
     )
     parser.add_argument(
         "--out", type=Path, default=Path("results"), help="output folder (default: results/)"
@@ -260,7 +291,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="with --backend ray, the running Ray cluster to use (e.g. auto, or "
         "<head-ip>:6379 as printed by `ray start --head`); default: a local instance",
     )
-    parser.add_argument("--seed", type=_int, default=0, help="base seed S (default 0)")
+    parser.add_argument("--seed", type=_int, default=None, help="base seed S (default 0)")
     parser.add_argument(
         "--procedural",
         type=_positive_int,
@@ -364,6 +395,53 @@ def _check_backend(parser: argparse.ArgumentParser, args: argparse.Namespace) ->
             parser.error(f"--backend ray: Ray is not installed; {INSTALL_HINT}")
 
 
+def _suite_workspaces(
+    parser: argparse.ArgumentParser, args: argparse.Namespace, suite: Suite
+) -> list[WorkspaceSpec]:
+    """The suite's workspaces (its fractions applied); its trials and seed into ``args``.
+    Refuses the options that would change its tasks."""
+    fixed = {
+        "--workspaces": args.workspaces is not None,
+        "--procedural": args.procedural is not None,
+        "--families": args.families is not None,
+        "--unknown-fraction": args.unknown_fraction is not None,
+        "--unknown-seed": args.unknown_seed is not None,
+        "--hide-map": args.hide_map,
+        "--trials": args.trials is not None,
+        "--seed": args.seed is not None,
+    }
+    for flag, given in fixed.items():
+        if given:
+            parser.error(
+                f"{flag}: not with --suite (a suite fixes its workspaces, fractions, trials "
+                f"and seed); leave it out, or run without --suite"
+            )
+    if args.worlds is not None and suite.name != "barn":
+        parser.error(f"--worlds: only with --suite barn, not --suite {suite.name}")
+    specs = suite.workspaces(args.worlds)
+    args.trials, args.seed = suite.trials, suite.seed
+    if suite.unknown_fractions is not None:
+        args.unknown_fraction = list(suite.unknown_fractions)
+        specs = partial_maps(specs, args.unknown_fraction, 0)
+    if suite.name not in ("barn", "table2"):
+        # Procedural maps: the robustness summary, no figure per map.
+        args.procedural, args.procedural_seed, args.difficulty = len(specs), HELD_OUT_SEED_MIN, 1.0
+    return specs
+
+
+def _suite_config(
+    suite: Suite, args: argparse.Namespace, workspaces: list[WorkspaceSpec]
+) -> dict[str, Any]:
+    """``summary.json``'s ``config.suite``: name, version, task hash, subset or not."""
+    return {
+        "name": suite.name,
+        "version": suite.version,
+        "tasks_sha256": task_hash(workspaces, args.trials, args.seed),
+        "subset": args.worlds is not None,
+        **({"worlds": args.worlds} if args.worlds is not None else {}),
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``hvff-bench``; returns 0, or 1 if an episode raised (every output is
     still written; one line per such episode names it and its error), and exits with 2 on
@@ -393,15 +471,24 @@ def _main(argv: list[str] | None, staged: list[StagedRun]) -> int:
     if args.unknown_seed is not None and args.unknown_fraction is None:
         parser.error("--unknown-seed: only with --unknown-fraction")
     unknown_seed = 0 if args.unknown_seed is None else args.unknown_seed
+    suite: Suite | None = None
     try:
-        if args.procedural is not None:
+        if args.suite is not None:
+            suite = get_suite(args.suite)
+            workspaces = _suite_workspaces(parser, args, suite)
+            unknown_seed = 0
+        elif args.worlds is not None:
+            parser.error("--worlds: only with --suite barn")
+        elif args.procedural is not None:
             families = args.families or list(DEFAULT_FAMILIES)
             workspaces = procedural_specs(
                 args.procedural, families, args.procedural_seed, args.difficulty
             )
         else:
-            workspaces = resolve_workspaces(args.workspaces)
-        check_solvable(workspaces)
+            workspaces = resolve_workspaces(args.workspaces or list(TABLE2_WORKSPACES))
+        if suite is None or suite.name != "barn":
+            # BARN's 300 worlds were each checked when converted (scripts/convert_barn.py).
+            check_solvable(workspaces)
         if args.hide_map:
             workspaces = hide_maps(workspaces)
         if args.unknown_fraction is not None:
@@ -417,6 +504,8 @@ def _main(argv: list[str] | None, staged: list[StagedRun]) -> int:
         parser.error(str(exc))
     if len(set(args.policies)) != len(args.policies):
         parser.error("--policies: a policy is given twice")
+    args.trials = 15 if args.trials is None else args.trials
+    args.seed = 0 if args.seed is None else args.seed
     _prepare_out(parser, args.out)
 
     # Imported here so that `hvff-bench --help` and input errors stay fast.
@@ -487,6 +576,7 @@ def _main(argv: list[str] | None, staged: list[StagedRun]) -> int:
             if args.procedural is not None
             else {}
         ),
+        **({"suite": _suite_config(suite, args, workspaces)} if suite is not None else {}),
         "env": env_config,
         "models": models,
         "jobs": None if args.address is not None else args.jobs,
@@ -495,6 +585,10 @@ def _main(argv: list[str] | None, staged: list[StagedRun]) -> int:
         "cpu_count": os.cpu_count(),
         "wall_time_s": time.perf_counter() - start,
     }
+    if suite is not None and suite.name == "barn":
+        from hvff_gym.bench.suites import barn_metric
+
+        config["suite"]["barn_metric"] = barn_metric(runs, args.policies)
     warnings = outputs.write_outputs(stage.staging, workspaces, args.policies, runs, config)
     installed = stage.install()
     if installed.retired:

@@ -393,3 +393,36 @@ def unknown_fraction_figure(path: Path, table: dict[str, Any], policies: list[st
         _save(fig, path)
     finally:
         plt.close(fig)
+
+
+BARN_WINDOW = 5
+"""Worlds per point of :func:`barn_figure`'s running mean."""
+
+
+def barn_figure(path: Path, runs: list[EpisodeRun], policies: list[str]) -> None:
+    """Success against BARN's difficulty order (the world index) per policy: the running mean
+    over :data:`BARN_WINDOW` consecutive worlds of the run (all trials), one line each."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(8.0, 4.0))
+    try:
+        for policy in policies:
+            by_world: dict[int, list[float]] = {}
+            for r in runs:
+                e = r.episode
+                if e.policy == policy and e.workspace.startswith("BARN-"):
+                    world = int(e.workspace.split("-")[1])
+                    by_world.setdefault(world, []).append(float(e.outcome == "success"))
+            worlds = sorted(by_world)
+            if not worlds:
+                continue
+            rates = np.array([np.mean(by_world[w]) for w in worlds])
+            n = min(BARN_WINDOW, len(rates))
+            smooth = np.convolve(rates, np.ones(n) / n, mode="valid")
+            ax.plot(worlds[n - 1 :], 100 * smooth, label=policy)
+        ax.set_xlabel("BARN world (BARN's difficulty order)")
+        ax.set_ylabel(f"success [%], running mean of {BARN_WINDOW} worlds")
+        ax.set_ylim(-2, 102)
+        ax.legend(fontsize=8, ncol=2)
+        _save(fig, path)
+    finally:
+        plt.close(fig)

@@ -44,7 +44,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any, TextIO
 
-from hvff_gym.bench import figures, interrupt, partial, report, robustness
+from hvff_gym.bench import figures, interrupt, partial, report, robustness, suites
 from hvff_gym.bench.metrics import EpisodeRun
 from hvff_gym.bench.registry import WorkspaceSpec
 
@@ -53,6 +53,8 @@ DATA_FILES: tuple[str, ...] = ("episodes.csv", "metrics.md", "summary.json", "ta
 
 FIGURES_DIR = "figures"
 SUCCESS_FIGURE = "success.png"
+BARN_FIGURE = "barn_success.png"
+"""``--suite barn``'s figure: success against the world index (BARN's difficulty order)."""
 UNKNOWN_FRACTION_FIGURE = "unknown_fraction.png"
 PREVIOUS_DIR = "previous"
 """Where :func:`retire_previous_run` moves an earlier run's outputs, inside ``--out``."""
@@ -105,6 +107,9 @@ def write_outputs(
         extra["unknown_fraction"] = partial.summarise(runs, workspaces, policies)
         metrics += partial.markdown(extra["unknown_fraction"], config)
         table += partial.table_section(extra["unknown_fraction"], policies, config)
+    barn = config.get("suite", {}).get("barn_metric")
+    if barn is not None:
+        table += suites.barn_markdown(barn)
     episodes = [r.episode for r in runs]
     report.write_text(out / "episodes.csv", report.episodes_csv(episodes, fractions))
     report.write_text(out / "metrics.md", metrics)
@@ -120,6 +125,12 @@ def write_outputs(
             )
         except Exception as exc:
             warnings.append(_figure_warning(UNKNOWN_FRACTION_FIGURE, exc))
+    if barn is not None:
+        try:
+            figures.barn_figure(out / FIGURES_DIR / BARN_FIGURE, runs, policies)
+        except Exception as exc:
+            warnings.append(_figure_warning(BARN_FIGURE, exc))
+        return warnings  # hundreds of worlds: no figure per world
     # A --procedural run has hundreds of maps: no figure per map, the success figure only.
     for spec in [] if procedural else workspaces:
         trial0 = [r for r in runs if r.episode.workspace == spec.key and r.episode.trial == 0]

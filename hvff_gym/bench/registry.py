@@ -126,12 +126,17 @@ class WorkspaceSpec:
         shipped: Whether it is a shipped one (then its registered env id is used).
         unknown_fraction: The share of its known obstacles that ``--unknown-fraction``
             marked unknown (:func:`partial_maps`); None without that flag.
+        env_id, env_kwargs: The registered id and ``gym.make`` arguments its env is made
+            with (``HVFF-BARN-v0``, ``world=i``: BARN's goal radius and time limit); None:
+            the shipped id, else ``HVFF-Custom-v0`` with the workspace.
     """
 
     key: str
     workspace: Workspace
     shipped: bool
     unknown_fraction: float | None = None
+    env_id: str | None = None
+    env_kwargs: tuple[tuple[str, Any], ...] = ()
 
 
 def _differences(ws: Workspace, ref: Workspace) -> list[str]:
@@ -321,6 +326,8 @@ def make_env(spec: WorkspaceSpec) -> gym.Env:
     """The env of a workspace with the package's default settings (start jitter, sensor)."""
     from hvff_gym.envs import CUSTOM_ENV_ID, env_id
 
+    if spec.env_id is not None:
+        return gym.make(spec.env_id, **dict(spec.env_kwargs))
     if spec.shipped:
         return gym.make(env_id(spec.key))
     return gym.make(CUSTOM_ENV_ID, workspace=spec.workspace)
