@@ -20,14 +20,29 @@ if TYPE_CHECKING:
 
 
 def make_barn_env(world: int = 0, **kwargs: Any) -> NavigationEnv:
-    """The env of BARN world ``world`` (0..299); ``kwargs`` are NavigationEnv's."""
+    """The env of BARN world ``world`` (0..299); ``kwargs`` are NavigationEnv's.
+
+    Raises:
+        ValueError: for a world outside 0..299.
+        TypeError: for ``workspace=`` (the world is the workspace).
+    """
+    _refuse_workspace(kwargs)
     kwargs.setdefault("goal_radius_m", BARN_GOAL_RADIUS_M)
     return NavigationEnv(workspace=barn_workspace(check_world(world)), **kwargs)
 
 
 def make_barn_vector_env(num_envs: int = 1, world: int = 0, **kwargs: Any) -> NavigationVectorEnv:
     """The batched vector env of BARN world ``world`` (``gym.make_vec``)."""
+    _refuse_workspace(kwargs)
     from hvff_gym.envs.vector import NavigationVectorEnv  # numba kernels: only when asked
 
     kwargs.setdefault("goal_radius_m", BARN_GOAL_RADIUS_M)
     return NavigationVectorEnv(num_envs, workspace=barn_workspace(check_world(world)), **kwargs)
+
+
+def _refuse_workspace(kwargs: dict[str, Any]) -> None:
+    if "workspace" in kwargs:
+        raise TypeError(
+            "HVFF-BARN-v0 takes world= (0..299), not workspace=; for another map use "
+            "gym.make('HVFF-Custom-v0', workspace=...)"
+        )

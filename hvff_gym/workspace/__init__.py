@@ -9,7 +9,11 @@
   not imported here, import it by its module path.
 - :mod:`~hvff_gym.workspace.partial`: partially known maps, the choice rule of
   :meth:`Workspace.with_unknown` (a seeded share of the known obstacles marked unknown).
-- ``data/*.json``: the shipped workspaces, one registered env id each.
+- :mod:`~hvff_gym.workspace.importers`: BARN/Gazebo worlds, ROS maps and MovingAI grids as
+  workspaces (``hvff-workspace import``); :func:`load_workspace` reads them by suffix.
+- :mod:`~hvff_gym.workspace.barn`: the BARN dataset's 300 worlds (``HVFF-BARN-v0``).
+- ``data/*.json``: the shipped workspaces, one registered env id each; ``data/barn/``: the
+  BARN worlds as packed grids, with their licence.
 """
 
 from __future__ import annotations

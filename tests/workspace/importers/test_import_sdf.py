@@ -37,7 +37,6 @@ def cylinder(name: str, x: float, y: float, r: float = 0.075) -> str:
 
 def barn_world_text(occupied: np.ndarray) -> str:
     """A BARN world file of a grid, as BARN writes them (x = -0.075 - 0.15 c from the right)."""
-    rows, cols = occupied.shape
     models = []
     for r, c in zip(*np.nonzero(occupied), strict=True):
         # Grid column 0 is BARN's leftmost (x = -4.5 + 0.15 c + 0.075).
@@ -86,7 +85,10 @@ def test_cylinders_on_the_lattice_merge_and_the_start_is_barns(tmp_path: Path) -
 def test_state_poses_win_boxes_rotate_and_nested_models_compose(tmp_path: Path) -> None:
     box_shape = "<box><size>1 0.5 1</size></box>"
     boxed = CYLINDER.format(name="crate", x=0, y=0, yaw=1.5707963267948966, shape=box_shape)
-    state = "<state world_name='default'><model name='crate'><pose>2 5 0 0 0 1.5707963267948966</pose></model></state>"
+    state = (
+        "<state world_name='default'><model name='crate'>"
+        "<pose>2 5 0 0 0 1.5707963267948966</pose></model></state>"
+    )
     nested = (
         "<model name='outer'><pose>1 1 0 0 0 0</pose>"
         + CYLINDER.format(
