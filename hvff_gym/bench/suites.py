@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Any
 
 from hvff_gym.bench import TABLE2_WORKSPACES
@@ -41,6 +41,8 @@ k = 2 and k = 4 differ only for a robot that cuts BARN's grid path by a quarter.
 
 BARN_CLIP_HIGH = 8.0
 """BARN's metric's upper clip (8 OT)."""
+
+OUTCOMES: tuple[str, ...] = ("success", "collision", "timeout", "error")
 
 HELDOUT_PER_FAMILY = 5
 PARTIAL_FRACTIONS: tuple[float, ...] = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -198,42 +200,69 @@ def task_hash(specs: list[WorkspaceSpec], trials: int, seed: int) -> str:
 
 
 def barn_metric(runs: list[EpisodeRun], policies: list[str]) -> dict[str, Any]:
-    """BARN's metric per policy: the mean over its BARN episodes of
-    ``1[success] * OT / clip(AT, k OT, 8 OT)``, ``OT`` = BARN's path length (``path_<i>.npy``
-    with start and goal, :func:`hvff_gym.workspace.barn.path_length_m`) over BARN's 2 m/s,
-    ``AT`` the episode's time to the goal, ``k`` = :data:`BARN_K`."""
+    """:func:`barn_summary` of a run's episodes."""
+    return barn_summary([asdict(r.episode) for r in runs], policies)
+
+
+def barn_summary(episodes: list[Mapping[str, Any]], policies: list[str]) -> dict[str, Any]:
+    """Per policy over its BARN episodes: the share of each outcome and BARN's metric, the
+    mean of ``1[success] * OT / clip(AT, k OT, 8 OT)`` with ``OT`` = BARN's path length
+    (``path_<i>.npy`` with start and goal, :func:`hvff_gym.workspace.barn.path_length_m`) over
+    BARN's 2 m/s, ``AT`` the episode's time to the goal and ``k`` = :data:`BARN_K`.
+
+    Args:
+        episodes: :class:`~hvff_gym.bench.metrics.Episode` fields as a mapping (a dataclass's
+            ``asdict``, or an ``episodes.csv`` row, whose empty cells are None).
+        policies: The policies, in report order.
+    """
     from hvff_gym.workspace.barn import BARN_SPEED_MPS, path_length_m
 
     scores: dict[str, list[float]] = {p: [] for p in policies}
-    for run in runs:
-        e = run.episode
-        if not e.workspace.startswith("BARN-") or e.policy not in scores:
+    outcomes: dict[str, list[str]] = {p: [] for p in policies}
+    for e in episodes:
+        workspace, policy = str(e["workspace"]), str(e["policy"])
+        if not workspace.startswith("BARN-") or policy not in scores:
             continue
         score = 0.0
-        if e.outcome == "success" and e.time_to_goal_s is not None:
-            optimal_s = path_length_m(int(e.workspace.split("-")[1])) / BARN_SPEED_MPS
-            clipped = min(max(e.time_to_goal_s, BARN_K * optimal_s), BARN_CLIP_HIGH * optimal_s)
+        time_s = e.get("time_to_goal_s")
+        if e["outcome"] == "success" and time_s not in (None, ""):
+            optimal_s = path_length_m(int(workspace.split("-")[1])) / BARN_SPEED_MPS
+            clipped = min(max(float(time_s), BARN_K * optimal_s), BARN_CLIP_HIGH * optimal_s)
             score = optimal_s / clipped
-        scores[e.policy].append(score)
+        scores[policy].append(score)
+        outcomes[policy].append(str(e["outcome"]))
     return {
         "definition": "mean of 1[success] * OT / clip(AT, k OT, 8 OT); OT = BARN's path length "
         "(path_files/path_<i>.npy with start and goal) / 2 m/s; AT = time to goal [s]",
         "k": BARN_K,
         "by_policy": {p: (sum(v) / len(v) if v else None) for p, v in scores.items()},
+        "outcomes": {
+            p: {
+                "episodes": len(v),
+                **{o: (v.count(o) / len(v) if v else None) for o in OUTCOMES},
+            }
+            for p, v in outcomes.items()
+        },
     }
 
 
 def barn_markdown(metric: dict[str, Any]) -> str:
-    """A section for ``table.md``: BARN's metric per policy."""
+    """A section for ``table.md``: outcomes and BARN's metric per policy."""
     lines = [
         "",
-        f"## BARN's metric (k = {metric['k']:g})",
+        f"## BARN: outcomes and BARN's metric (k = {metric['k']:g})",
         "",
-        metric["definition"] + ".",
+        "BARN's metric: " + metric["definition"] + ".",
         "",
-        "| policy | BARN metric |",
-        "|---|---:|",
+        "| policy | episodes | success | collision | timeout | BARN metric |",
+        "|---|---:|---:|---:|---:|---:|",
     ]
     for policy, value in metric["by_policy"].items():
-        lines.append(f"| {policy} | {'-' if value is None else f'{value:.4f}'} |")
+        o = metric["outcomes"][policy]
+        shares = " | ".join(
+            "-" if o[k] is None else f"{100 * o[k]:.0f} %"
+            for k in ("success", "collision", "timeout")
+        )
+        score = "-" if value is None else f"{value:.3f}"
+        lines.append(f"| {policy} | {o['episodes']} | {shares} | {score} |")
     return "\n".join(lines) + "\n"

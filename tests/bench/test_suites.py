@@ -97,7 +97,27 @@ def test_barn_suite_records_name_version_hash_and_barns_metric(tmp_path: Path) -
     # path (less only where ours is shorter than BARN's grid path).
     score = suite["barn_metric"]["by_policy"]["oracle"]
     assert 0.125 < score < 0.35 and suite["barn_metric"]["k"] == 2.0
+    outcomes = suite["barn_metric"]["outcomes"]["oracle"]
+    assert (outcomes["episodes"], outcomes["success"], outcomes["timeout"]) == (1, 1.0, 0.0)
     assert summary["config"]["trials"] == 1
     assert "BARN's metric (k = 2)" in (tmp_path / "table.md").read_text()
     assert (tmp_path / "figures" / "barn_success.png").stat().st_size > 1000
     assert not (tmp_path / "figures" / "BARN-0.png").exists()
+
+
+def test_barn_summary_reads_episodes_csv_rows() -> None:
+    from hvff_gym.bench.suites import barn_markdown, barn_summary
+    from hvff_gym.workspace.barn import path_length_m
+
+    ot = path_length_m(5) / 2.0
+    rows = [
+        {"workspace": "BARN-5", "policy": "a", "outcome": "success", "time_to_goal_s": str(3 * ot)},
+        {"workspace": "BARN-5", "policy": "a", "outcome": "timeout", "time_to_goal_s": ""},
+        {"workspace": "BARN-5", "policy": "b", "outcome": "success", "time_to_goal_s": str(ot)},
+        {"workspace": "SPSet01", "policy": "a", "outcome": "success", "time_to_goal_s": "1"},
+    ]
+    summary = barn_summary(rows, ["a", "b"])
+    assert summary["by_policy"]["a"] == pytest.approx((1 / 3) / 2)  # 3 OT, and a failure
+    assert summary["by_policy"]["b"] == pytest.approx(0.5)  # faster than 2 OT: clipped
+    assert summary["outcomes"]["a"]["timeout"] == 0.5
+    assert "| b | 1 | 100 % | 0 % | 0 % | 0.500 |" in barn_markdown(summary)
