@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -204,7 +204,7 @@ def barn_metric(runs: list[EpisodeRun], policies: list[str]) -> dict[str, Any]:
     return barn_summary([asdict(r.episode) for r in runs], policies)
 
 
-def barn_summary(episodes: list[Mapping[str, Any]], policies: list[str]) -> dict[str, Any]:
+def barn_summary(episodes: Sequence[Mapping[str, Any]], policies: list[str]) -> dict[str, Any]:
     """Per policy over its BARN episodes: the share of each outcome and BARN's metric, the
     mean of ``1[success] * OT / clip(AT, k OT, 8 OT)`` with ``OT`` = BARN's path length
     (``path_<i>.npy`` with start and goal, :func:`hvff_gym.workspace.barn.path_length_m`) over
