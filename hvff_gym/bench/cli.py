@@ -398,7 +398,7 @@ def _check_backend(parser: argparse.ArgumentParser, args: argparse.Namespace) ->
 def _suite_workspaces(
     parser: argparse.ArgumentParser, args: argparse.Namespace, suite: Suite
 ) -> list[WorkspaceSpec]:
-    """The suite's workspaces (its fractions applied); its trials and seed into ``args``.
+    """The suite's workspaces; its trials, seed and fractions into ``args``.
     Refuses the options that would change its tasks."""
     fixed = {
         "--workspaces": args.workspaces is not None,
@@ -420,9 +420,8 @@ def _suite_workspaces(
         parser.error(f"--worlds: only with --suite barn, not --suite {suite.name}")
     specs = suite.workspaces(args.worlds)
     args.trials, args.seed = suite.trials, suite.seed
-    if suite.unknown_fractions is not None:
+    if suite.unknown_fractions is not None:  # applied, with unknown seed 0, as the flag's
         args.unknown_fraction = list(suite.unknown_fractions)
-        specs = partial_maps(specs, args.unknown_fraction, 0)
     if suite.name not in ("barn", "table2"):
         # Procedural maps: the robustness summary, no figure per map.
         args.procedural, args.procedural_seed, args.difficulty = len(specs), HELD_OUT_SEED_MIN, 1.0

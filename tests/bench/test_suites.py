@@ -121,3 +121,11 @@ def test_barn_summary_reads_episodes_csv_rows() -> None:
     assert summary["by_policy"]["b"] == pytest.approx(0.5)  # faster than 2 OT: clipped
     assert summary["outcomes"]["a"]["timeout"] == 0.5
     assert "| b | 1 | 100 % | 0 % | 0 % | 0.500 |" in barn_markdown(summary)
+
+
+@pytest.mark.slow  # builds and checks the 45 held-out maps
+def test_partial_suite_gets_through_to_the_policies(capsys: pytest.CaptureFixture[str]) -> None:
+    # Its fractions are applied once (a second time named every map twice), then the
+    # policies are checked: the only error left is the policy's.
+    err = cli_error(capsys, ["--suite", "partial-v1", "--policies", "nosuch"])
+    assert "nosuch" in err and "would stand for two maps" not in err
