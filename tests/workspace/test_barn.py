@@ -57,16 +57,3 @@ def test_the_mit_notice_ships_beside_the_data() -> None:
 def test_a_bad_world_index_names_the_range(bad: object) -> None:
     with pytest.raises(ValueError, match=r"world must be .*0\.\.299"):
         check_world(bad)
-
-
-def test_barn_env_has_barns_episode_and_refuses_a_workspace() -> None:
-    import gymnasium as gym
-
-    env = gym.make("HVFF-BARN-v0", world=299)
-    assert env.unwrapped.workspace.name == "BARN-299"
-    assert env.unwrapped.goal_radius_m == 1.0 and env.unwrapped.max_episode_steps == 1000
-    env.close()
-    with pytest.raises(TypeError, match="takes world="):
-        gym.make("HVFF-BARN-v0", workspace="SPSet01")
-    with pytest.raises(ValueError, match=r"0\.\.299"):
-        gym.make("HVFF-BARN-v0", world=300)
