@@ -11,8 +11,8 @@ Cylinders on a lattice of their own diameter (BARN's: 0.15 m cells of 0.075 m cy
 become **grid cells** (a square of side the diameter, circumscribing the cylinder), merged
 with their neighbours into one traced polygon per connected blob
 (:mod:`~hvff_gym.workspace.importers.raster`). Why cells and not one polygon per cylinder: a
-BARN world has 150-350 cylinders, and as 12-gons they would give the range sensor, pymunk and
-the planners 2,000-4,000 edges where the merged cells give about 100-300 vertices; the
+BARN world has 181-365 cylinders, and as 12-gons they would give the range sensor, pymunk and
+the planners 2,172-4,380 edges where the merged cells give 50-372 vertices; the
 squares only close the 0.06 m diagonal gaps between cylinders that meet at a corner, which
 no robot passes anyway, and leave every passage along the grid exactly as wide as the
 cylinders do. Any other cylinder (off the lattice, or of another radius) is a circumscribed
