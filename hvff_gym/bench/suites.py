@@ -25,6 +25,7 @@ import hashlib
 import json
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
+from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 from hvff_gym.bench import TABLE2_WORKSPACES
@@ -96,12 +97,19 @@ def barn_specs(worlds: list[int] | None = None) -> list[WorkspaceSpec]:
 
 
 def _heldout(worlds: list[int] | None) -> list[WorkspaceSpec]:
+    return list(_heldout_specs())
+
+
+@lru_cache(maxsize=1)
+def _heldout_specs() -> tuple[WorkspaceSpec, ...]:
+    # Drawn once per process: heldout-v1 and partial-v1 share the maps (and their draws and
+    # solvability checks take seconds).
     from hvff_gym.bench.families import DEFAULT_FAMILIES, HELD_OUT_SEED_MIN, procedural_workspaces
 
     maps = procedural_workspaces(
         HELDOUT_PER_FAMILY * len(DEFAULT_FAMILIES), DEFAULT_FAMILIES, HELD_OUT_SEED_MIN, 1.0
     )
-    return [WorkspaceSpec(key=ws.name, workspace=ws, shipped=False) for ws in maps]
+    return tuple(WorkspaceSpec(key=ws.name, workspace=ws, shipped=False) for ws in maps)
 
 
 SUITES: dict[str, Suite] = {
