@@ -8,7 +8,8 @@
 ``barn_worlds.npz`` with BARN's path length per world (``path_files/path_<i>.npy`` in world
 coordinates, with the start and goal added, as BARN's ``run.py`` computes it for its metric),
 and the script checks that :func:`hvff_gym.workspace.barn.barn_workspace` rebuilds from the
-packed grid exactly the obstacles that importing the world file gives. The dataset's MIT
+packed grid exactly the obstacles that importing the world file gives, and that each world
+is solvable for the Jackal (the oracle's grid planner, as ``hvff-bench``'s check). The dataset's MIT
 licence is copied beside it as ``LICENSE-BARN``.
 """
 
@@ -24,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hvff_gym.planning import plan_path
 from hvff_gym.workspace import barn
 from hvff_gym.workspace.importers.sdf import BARN_GOAL, BARN_START, import_barn, world_obstacles
 
@@ -83,6 +85,9 @@ def main() -> int:
             assert [o.vertices for o in rebuilt.obstacles] == [
                 o.vertices for o in imported.obstacles
             ], f"world {i}: the packed grid does not rebuild the imported obstacles"
+            # hvff-bench --suite barn skips its solvability check on the strength of this one.
+            start, goal = (rebuilt.start.x, rebuilt.start.y), (rebuilt.goal.x, rebuilt.goal.y)
+            plan_path(rebuilt.scene(), start, goal, margin_m=0.0)  # raises if unsolvable
     args.out.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(
         args.out / barn.DATA_FILE,
