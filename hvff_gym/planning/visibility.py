@@ -19,7 +19,9 @@ from shapely.geometry.base import BaseGeometry
 from shapely.geometry.polygon import orient
 from shapely.ops import nearest_points, unary_union
 
+from hvff_gym.planning.graph_search import dense_shortest_chain, shortest_chain
 from hvff_gym.planning.scene import Point2, Scene
+from hvff_gym.planning.segment_index import SegmentIndex
 
 VIRTUAL_GOAL_CLEARANCE_DIAMETERS = 1.0
 """Default clearance ``d`` of a graph node (a virtual goal) from every obstacle and wall, in
@@ -30,6 +32,11 @@ diameter between the robot's edge and the obstacle."""
 
 EPS_M = 1e-6
 """Geometric tolerance [m]: far below any robot, far above float noise at 1 km."""
+DENSE_NODES = 1500
+"""Graphs of up to this many nodes test every node pair at their first query, in one
+vectorised call, and search the dense matrix; larger ones test edges as the search needs
+them (:func:`~hvff_gym.planning.graph_search.shortest_chain`). The chains are the same."""
+_MATRIX_NODES = 4096  # up to this many nodes the tested pairs are kept in an n x n byte matrix
 _NODE_QUAD_SEGS = 2  # arc vertices every 45 deg around an inflated obstacle's corners
 _BLOCK_QUAD_SEGS = 16  # radius inflation: within 0.2 % of the radius of a true disc
 
@@ -160,8 +167,17 @@ class FreeSpace:
         ends = np.array(targets, dtype=np.float64)
         if not targets_clear:
             ends = np.array([self.pushed_out(as_point(e)) for e in ends], dtype=np.float64)
-        start = np.broadcast_to(np.asarray(self.pushed_out(a), dtype=np.float64), ends.shape)
-        geoms = shapely.linestrings(np.stack((start, ends), axis=1))
+        return self.clear_from(self.pushed_out(a), ends)
+
+    def clear_from(
+        self, start: Point2, ends: npt.NDArray[np.float64]
+    ) -> npt.NDArray[np.bool_]:
+        """Whether each segment from ``start`` to a row of ``ends`` ``(N, 2)`` keeps the
+        robot radius from everything, the end points taken as they are (no push out)."""
+        if len(ends) == 0:
+            return np.zeros(0, dtype=bool)
+        begin = np.broadcast_to(np.asarray(start, dtype=np.float64), ends.shape)
+        geoms = shapely.linestrings(np.stack((begin, ends), axis=1))
         return np.asarray(~shapely.intersects(self.blocked, geoms), dtype=bool)
 
 
@@ -173,9 +189,10 @@ class VisibilityGraph:
     node keeps at least ``clearance_m`` from every obstacle and wall. Corners of one
     obstacle's inflation that fall inside another's are dropped with it. Edges join points that
     see each other (:meth:`FreeSpace.is_visible`: the robot radius kept from everything). The
-    static part (nodes, node-node edges and their lengths) is computed once;
-    :meth:`shortest_path` then tests only the segments from its two end points to the nodes
-    and runs Dijkstra from the one source over the graph with those two points added.
+    nodes are computed at construction, the edges only as :meth:`shortest_path` needs them
+    (:mod:`hvff_gym.planning.graph_search`: an A* bound, then the single-source Dijkstra
+    with Floyd-Warshall's tie-breaking on the nodes that could lie on a shortest way), each
+    tested once per graph; building a graph costs its nodes, not its ``n^2`` node pairs.
 
     Why the path is short: around a convex corner the nodes lie on the circle of radius
     ``clearance_m``, so a path through them is inscribed in the round inflation and no longer
@@ -217,23 +234,13 @@ class VisibilityGraph:
             )
         self.clearance_m = d
         self.nodes = self._make_nodes(d)
-        n = len(self.nodes)
-        dist = np.full((n, n), np.inf)
-        np.fill_diagonal(dist, 0.0)
-        if n > 1:
-            i, j = np.triu_indices(n, k=1)
-            ok = ~shapely.intersects(
-                self.free_space.blocked,
-                shapely.linestrings(np.stack((self.nodes[i], self.nodes[j]), axis=1)),
-            )
-            lengths = np.hypot(*(self.nodes[i[ok]] - self.nodes[j[ok]]).T)
-            dist[i[ok], j[ok]] = lengths
-            dist[j[ok], i[ok]] = lengths
-        self.num_edges = int(np.isfinite(dist).sum() - n) // 2
-        self._weights = dist
-        self._goal_cache: tuple[Point2, npt.NDArray[np.bool_], npt.NDArray[np.float64]] | None = (
-            None
-        )
+        # Edges are tested when a query needs them (graph_search), each pair once.
+        self._pairs: dict[int, bool] = {}
+        self._pairs_matrix: npt.NDArray[np.int8] | None = None
+        self._dense: npt.NDArray[np.float64] | None = None
+        self._segment_index: SegmentIndex | None = None
+        self._goal_cache: tuple[Point2, Point2, dict[int, bool]] | None = None
+        self._num_edges: int | None = None
 
     @classmethod
     def from_scene(cls, scene: Scene, clearance_m: float | None = None) -> VisibilityGraph:
@@ -262,8 +269,9 @@ class VisibilityGraph:
     def shortest_path(self, a: Sequence[float], b: Sequence[float]) -> tuple[Point2, ...] | None:
         """The shortest path ``(a, nodes..., b)`` from ``a`` to ``b`` on the graph, or ``None``.
 
-        ``(a, b)`` if ``b`` is visible from ``a``. The segments from ``b`` to the nodes are
-        cached, so repeated queries to the same goal test only those from ``a``.
+        ``(a, b)`` if ``b`` is visible from ``a``. The edges are tested as the search needs
+        them (:func:`~hvff_gym.planning.graph_search.shortest_chain`) and remembered, those
+        from ``b`` while the goal stays the same, so repeated queries test fewer.
         """
         pa = check_point("a", a)
         pb = check_point("b", b)
@@ -271,21 +279,122 @@ class VisibilityGraph:
             return (pa, pb)
         if len(self.nodes) == 0:
             return None
-        if self._goal_cache is not None and self._goal_cache[0] == pb:
-            vis_b, len_b = self._goal_cache[1], self._goal_cache[2]
-        else:
-            vis_b = self.free_space.visible_from(pb, self.nodes, targets_clear=True)
+        if self._goal_cache is None or self._goal_cache[0] != pb:
+            self._goal_cache = (pb, self.free_space.pushed_out(pb), {})
+        _, goal_out, from_goal = self._goal_cache
+        start_out = self.free_space.pushed_out(pa)
+        from_start: dict[int, bool] = {}
+
+        def a_visible(vs: npt.NDArray[np.intp]) -> npt.NDArray[np.bool_]:
+            return self._end_visible(start_out, from_start, vs)
+
+        def b_visible(vs: npt.NDArray[np.intp]) -> npt.NDArray[np.bool_]:
+            return self._end_visible(goal_out, from_goal, vs)
+
+        n = len(self.nodes)
+        if n <= DENSE_NODES:
+            # Small graphs: every edge at once (one vectorised test beats many small ones).
+            if self._dense is None:
+                self._dense = self.edge_lengths()
+            everyone = np.arange(n)
+            ia = np.flatnonzero(a_visible(everyone))
+            ib = np.flatnonzero(b_visible(everyone))
+            if len(ia) == 0 or len(ib) == 0:
+                return None
+            len_a = np.hypot(*(self.nodes[ia] - np.asarray(pa)).T)
             len_b = np.hypot(*(self.nodes - np.asarray(pb)).T)
-            self._goal_cache = (pb, vis_b, len_b)
-        vis_a = self.free_space.visible_from(pa, self.nodes, targets_clear=True)
-        ia, ib = np.flatnonzero(vis_a), np.flatnonzero(vis_b)
-        if len(ia) == 0 or len(ib) == 0:
-            return None
-        len_a = np.hypot(*(self.nodes[ia] - np.asarray(pa)).T)
-        chain = _dijkstra(self._weights, ia, len_a, ib, len_b[ib])
+            chain = dense_shortest_chain(self._dense, ia, len_a, ib, len_b[ib])
+        else:
+            chain = shortest_chain(self.nodes, pa, pb, self.pairs_visible, a_visible, b_visible)
         if chain is None:
             return None
         return (pa, *(as_point(self.nodes[c]) for c in chain), pb)
+
+    def pairs_visible(
+        self, us: npt.NDArray[np.intp], vs: npt.NDArray[np.intp]
+    ) -> npt.NDArray[np.bool_]:
+        """Whether nodes ``us[k]`` and ``vs[k]`` see each other (an edge), for each ``k``;
+        each pair is tested once (the segment from the lower-numbered node) and remembered."""
+        lo, hi = np.minimum(us, vs), np.maximum(us, vs)
+        n = len(self.nodes)
+        if self._pairs_matrix is None and n <= _MATRIX_NODES:
+            self._pairs_matrix = np.zeros((n, n), dtype=np.int8)  # 0 untested, 1 seen, 2 hidden
+        if self._pairs_matrix is not None:
+            state = self._pairs_matrix[lo, hi]
+            todo = state == 0
+            if todo.any():
+                fresh = self._test_pairs(lo[todo], hi[todo])
+                state[todo] = np.where(fresh, 1, 2)
+                self._pairs_matrix[lo[todo], hi[todo]] = state[todo]
+            return np.asarray(state == 1)
+        keys = (lo * n + hi).tolist()
+        known = self._pairs
+        out = np.array([known.get(k, False) for k in keys], dtype=bool)
+        miss = np.array([k not in known for k in keys], dtype=bool)
+        if miss.any():
+            fresh = self._test_pairs(lo[miss], hi[miss])
+            out[miss] = fresh
+            known.update(zip(np.asarray(keys)[miss].tolist(), fresh.tolist(), strict=True))
+        return out
+
+    def _test_pairs(
+        self, i: npt.NDArray[np.intp], j: npt.NDArray[np.intp]
+    ) -> npt.NDArray[np.bool_]:
+        """Whether the segments ``nodes[i]-nodes[j]`` keep the robot radius from everything:
+        ``~shapely.intersects(blocked, segment)``, by a grid of ``blocked``'s boundary (the
+        nodes lie outside ``blocked`` and inside the field)."""
+        return ~self._index().meets(self.nodes[i], self.nodes[j])
+
+    def _index(self) -> SegmentIndex:
+        if self._segment_index is None:
+            self._segment_index = SegmentIndex(self.free_space.blocked, self.free_space.size_m)
+        return self._segment_index
+
+    def _inside_free(self, p: Point2) -> bool:
+        """Whether ``p`` lies strictly inside the field and outside ``blocked``."""
+        w, h = self.free_space.size_m
+        inside = 0.0 < p[0] < w and 0.0 < p[1] < h
+        return inside and not self.free_space.blocked.intersects(Point(p))
+
+    def _end_visible(
+        self, end: Point2, known: dict[int, bool], vs: npt.NDArray[np.intp]
+    ) -> npt.NDArray[np.bool_]:
+        """Whether the (pushed out) end point ``end`` sees nodes ``vs``, remembered in ``known``."""
+        out = np.array([known.get(v, False) for v in vs.tolist()], dtype=bool)
+        todo = np.array([v not in known for v in vs.tolist()], dtype=bool)
+        if todo.any():
+            ends = self.nodes[vs[todo]]
+            if self._inside_free(end):  # both ends outside blocked: the grid's test holds
+                begin = np.broadcast_to(np.asarray(end, dtype=np.float64), ends.shape)
+                fresh = ~self._index().meets(begin, ends)
+            else:
+                fresh = self.free_space.clear_from(end, ends)
+            out[todo] = fresh
+            known.update(zip(vs[todo].tolist(), fresh.tolist(), strict=True))
+        return out
+
+    def edge_lengths(self) -> npt.NDArray[np.float64]:
+        """Every edge's length as an ``(n, n)`` matrix (``inf``: no edge, 0 on the
+        diagonal), every pair tested: ``n^2`` segment tests, for inspection and tests (a
+        query needs only a few of them)."""
+        n = len(self.nodes)
+        dist = np.full((n, n), np.inf)
+        np.fill_diagonal(dist, 0.0)
+        if n > 1:
+            i, j = np.triu_indices(n, k=1)
+            ok = self.pairs_visible(i, j)
+            lengths = np.hypot(*(self.nodes[i[ok]] - self.nodes[j[ok]]).T)
+            dist[i[ok], j[ok]] = lengths
+            dist[j[ok], i[ok]] = lengths
+        return dist
+
+    @property
+    def num_edges(self) -> int:
+        """The number of edges (all pairs tested the first time: see :meth:`edge_lengths`)."""
+        if self._num_edges is None:
+            n = len(self.nodes)
+            self._num_edges = int(np.isfinite(self.edge_lengths()).sum() - n) // 2
+        return self._num_edges
 
 
 @dataclass(frozen=True)
@@ -325,93 +434,3 @@ def corner_rings(geom: BaseGeometry, d: float) -> list[CornerRing]:
             convex = e0[:, 0] * e1[:, 1] - e0[:, 1] * e1[:, 0] > 0.0
             out.append(CornerRing(ring=ring, corners=c[convex], exterior=k == 0))
     return out
-
-
-_TIE_M = 1e-12
-"""Ways to a node whose lengths differ by less than this [m] are ties (float noise)."""
-
-
-def _dijkstra(
-    weights: npt.NDArray[np.float64],
-    sources: npt.NDArray[np.intp],
-    source_m: npt.NDArray[np.float64],
-    targets: npt.NDArray[np.intp],
-    target_m: npt.NDArray[np.float64],
-) -> list[int] | None:
-    """The node chain of the shortest way from an end point that sees ``sources`` (at
-    ``source_m``) to one that sees ``targets`` (at ``target_m``), or None.
-
-    Dijkstra from the one source over the dense edge lengths ``weights`` (``inf``: no edge),
-    stopped once no open node can beat the best way found. Ties are broken as the
-    all-pairs Floyd-Warshall this replaces broke them, so that the chains (and the episodes
-    that follow them) are unchanged: between two ways from the same first node whose lengths
-    differ by less than :data:`_TIE_M`, the one whose highest-numbered node not shared with
-    the other is lower wins (Floyd-Warshall keeps the way found first, i.e. through the
-    lowest intermediate nodes); ways from different first nodes compare by exact length,
-    then by the first node's number, then (at the end) by the last node's, as its
-    ``argmin`` over (first, last) pairs did.
-    """
-    n = weights.shape[0]
-    dist = np.full(n, np.inf)
-    dist[sources] = source_m
-    pred = np.full(n, -1, dtype=np.int64)
-    root = np.full(n, -1, dtype=np.int64)
-    root[sources] = sources
-    exit_m = np.full(n, np.inf)
-    exit_m[targets] = target_m
-    pick = dist.copy()  # the open nodes' distances, inf once closed (what argmin reads)
-    beat = dist.copy()  # the same, -inf once closed (what a relaxation must beat)
-    best = np.inf
-    while True:
-        u = int(np.argmin(pick))
-        du = float(pick[u])
-        if du == np.inf or du > best + 1e-9:  # nothing open is reachable, or can beat best
-            break
-        pick[u] = np.inf
-        beat[u] = -np.inf
-        best = min(best, du + float(exit_m[u]))
-        alt = du + weights[u]
-        better = alt < beat - _TIE_M
-        tied = np.flatnonzero((alt < beat + _TIE_M) & ~better)
-        for v in tied:
-            better[v] = _tie_prefers(float(alt[v]), u, int(v), dist, pred, root)
-        if better.any():
-            dist[better] = alt[better]
-            pick[better] = alt[better]
-            beat[better] = alt[better]
-            pred[better] = u
-            root[better] = root[u]
-    total = dist[targets] + target_m
-    if not np.isfinite(total).any():
-        return None
-    tied = targets[total == total.min()]
-    last = int(min(tied, key=lambda j: (int(root[j]), int(j))))
-    chain = [last]
-    while pred[chain[-1]] >= 0:
-        chain.append(int(pred[chain[-1]]))
-    return chain[::-1]
-
-
-def _tie_prefers(
-    alt_m: float,
-    u: int,
-    v: int,
-    dist: npt.NDArray[np.float64],
-    pred: npt.NDArray[np.int64],
-    root: npt.NDArray[np.int64],
-) -> bool:
-    """Whether the way to ``v`` through ``u`` (``alt_m`` long) beats ``v``'s current way,
-    their lengths within :data:`_TIE_M` (see :func:`_dijkstra`)."""
-    if root[u] != root[v]:
-        return bool((alt_m, int(root[u])) < (float(dist[v]), int(root[v])))
-
-    def inner(k: int) -> set[int]:
-        out = set()
-        while k >= 0 and k != root[v]:
-            out.add(k)
-            k = int(pred[k])
-        return out
-
-    new, old = inner(u), inner(int(pred[v]))
-    differ = new ^ old
-    return bool(differ) and max(differ) in old
