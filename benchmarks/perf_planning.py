@@ -25,6 +25,9 @@ prints the median and the maximum of
   re-plans included);
 * ``tangent-bug``: ``act()`` over the first ``--steps`` steps (it has no plan);
 
+(a policy stops early on a map once it has taken ``--budget-s`` seconds there: the episodes
+and steps measured are fewer on the largest maps)
+
 and, per policy, the growth exponent: the slope of log(median) against log(n), least
 squares over the counts. The machine's load (``os.getloadavg``) is printed before and after;
 the machines are shared, so compare figures from one run.
@@ -36,7 +39,9 @@ import argparse
 import math
 import os
 import platform
+import sys
 import time
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -126,7 +131,11 @@ def barn_workspace(n: int, seed: int = 0) -> Workspace:
     ]
     height = grid.shape[0] * c + 2 * margin
     return _workspace(
-        f"BARN-{n}", (side, height), 0.3, (side / 2, margin / 2), (side / 2, height - margin / 2),
+        f"BARN-{n}",
+        (side, height),
+        0.3,
+        (side / 2, margin / 2),
+        (side / 2, height - margin / 2),
         obstacles,
     )
 
@@ -157,14 +166,21 @@ def _workspace(
 KINDS = {"clutter": clutter_workspace, "barn": barn_workspace}
 
 
-def measure(name: str, env: gym.Env, episodes: int, steps: int) -> tuple[list[float], float]:
+def measure(
+    name: str, env: gym.Env, episodes: int, steps: int, budget_s: float
+) -> tuple[list[float], float]:
     """The plan (or act) durations [ms] of ``name`` on ``env`` (see the module docstring),
-    and the p99 of its ``act()`` [ms] (``nan`` where no step is taken)."""
-    policy = make_policy(name, env)
+    and the p99 of its ``act()`` [ms] (``nan`` where no step is taken). After ``budget_s``
+    seconds no new episode starts and a running one stops stepping (at least one plan is
+    measured)."""
+    policy: Any = make_policy(name, env)  # hvff's plan_ms is not on the Policy protocol
     plans: list[float] = []
     acts: list[float] = []
     stepping = name in ("hvff+", "tangent-bug")
+    began = time.perf_counter()
     for seed in range(episodes):
+        if seed and time.perf_counter() - began > budget_s:
+            break
         obs, info = env.reset(seed=seed)
         t0 = time.perf_counter()
         policy.reset(obs, info)
@@ -178,7 +194,7 @@ def measure(name: str, env: gym.Env, episodes: int, steps: int) -> tuple[list[fl
             action = policy.act(obs, info)
             acts.append(1e3 * (time.perf_counter() - t0))
             obs, _, terminated, truncated, info = env.step(action)
-            if terminated or truncated:
+            if terminated or truncated or time.perf_counter() - began > budget_s:
                 break
         if name == "hvff+":
             plans.extend(policy.plan_ms[1:])
@@ -206,28 +222,36 @@ def main() -> None:
     parser.add_argument("--policies", default=",".join(POLICIES))
     parser.add_argument("--episodes", type=int, default=3)
     parser.add_argument("--steps", type=int, default=300, help="steps of hvff+/tangent-bug")
+    parser.add_argument(
+        "--budget-s", type=float, default=300.0, help="time per policy and map, at most"
+    )
     args = parser.parse_args()
     counts = [int(c) for c in args.counts.split(",")]
     policies = args.policies.split(",")
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
-    print(f"{platform.machine()}, Python {platform.python_version()}, {os.cpu_count()} cores, "
-          f"load {load} (1, 5, 15 min) at the start")
+    print(
+        f"{platform.machine()}, Python {platform.python_version()}, {os.cpu_count()} cores, "
+        f"load {load} (1, 5, 15 min) at the start"
+    )
     for kind in args.kinds.split(","):
-        print(f"\n{kind}: plan time [ms] median / max ({args.episodes} episodes; hvff+: its "
-              f"re-plans and act p99 over {args.steps} steps; tangent-bug: act)")
+        print(
+            f"\n{kind}: plan time [ms] median / max ({args.episodes} episodes; hvff+: its "
+            f"re-plans and act p99 over {args.steps} steps; tangent-bug: act)"
+        )
         head = f"{'policy':<12}" + "".join(f"{'n=' + str(n):>18}" for n in counts)
         print(head + f"{'exponent':>10}")
         table: dict[str, list[tuple[float, float, float]]] = {p: [] for p in policies}
-        nodes = []
         for n in counts:
             ws = KINDS[kind](n)
             env = gym.make("HVFF-Custom-v0", workspace=ws, max_episode_steps=args.steps)
             for name in policies:
-                plans, p99 = measure(name, env, args.episodes, args.steps)
+                plans, p99 = measure(name, env, args.episodes, args.steps, args.budget_s)
                 med = float(np.median(plans)) if plans else math.nan
                 top = float(np.max(plans)) if plans else math.nan
                 table[name].append((med, top, p99))
-            nodes.append(len(env.unwrapped.workspace.obstacles))
+                print(
+                    f"  {kind} n={n} {name}: {med:.1f} / {top:.1f} ms", file=sys.stderr, flush=True
+                )
             env.close()
         for name in policies:
             cells = "".join(f"{m:>9.1f} /{t:>7.1f}" for m, t, _ in table[name])

@@ -92,9 +92,7 @@ def shortest_chain(
     def sub_b(vs: npt.NDArray[np.intp]) -> npt.NDArray[np.bool_]:
         return b_visible(keep[vs])
 
-    chain = _dijkstra(
-        nodes[keep], len_a[keep], to_b[keep], limit, sub_pairs, sub_a, sub_b
-    )
+    chain = _dijkstra(nodes[keep], len_a[keep], to_b[keep], limit, sub_pairs, sub_a, sub_b)
     return None if chain is None else [int(keep[c]) for c in chain]
 
 
@@ -155,7 +153,8 @@ def dense_shortest_chain(
 
 
 def _cheapest_visible(
-    values: npt.NDArray[np.float64], visible: Callable[[npt.NDArray[np.intp]], npt.NDArray[np.bool_]]
+    values: npt.NDArray[np.float64],
+    visible: Callable[[npt.NDArray[np.intp]], npt.NDArray[np.bool_]],
 ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.bool_], int]:
     """Test ``values``' ways cheapest first until one is visible and every way within
     ``2 * TIE_M`` steps above it is tested too (the fold's "below the gap").
@@ -243,9 +242,12 @@ def _astar_length(
             scanned[w] = count
 
             def visible(
-                k: npt.NDArray[np.intp], w: int = w, done: npt.NDArray[np.intp] = done
+                k: npt.NDArray[np.intp],
+                w: int = w,
+                done: npt.NDArray[np.intp] = done,
+                with_start: bool = first == 0,
             ) -> npt.NDArray[np.bool_]:
-                return _ways_visible(k, w, done, first == 0, pairs_visible, a_visible)
+                return _ways_visible(k, w, done, with_start, pairs_visible, a_visible)
 
             order, seen, stop = _cheapest_visible(values, visible)
             if stop:
@@ -306,8 +308,20 @@ def _dijkstra(
             # A failed fold found every way in hidden: only the nodes settled since count.
             first = int(scanned[w])
             scanned[w] = count
-            if _fold(w, first, nodes, len_a, to_b, limit, settled[:count], dist, pred, root,
-                     pairs_visible, a_visible):
+            if _fold(
+                w,
+                first,
+                nodes,
+                len_a,
+                to_b,
+                limit,
+                settled[:count],
+                dist,
+                pred,
+                root,
+                pairs_visible,
+                a_visible,
+            ):
                 verified[w] = True
                 key[w] = dist[w]
             else:

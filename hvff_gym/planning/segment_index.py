@@ -52,8 +52,8 @@ class SegmentIndex:
         cells_per_side = int(min(512, max(1, math.ceil(math.sqrt(max(m, 1) / 2.0)))))
         self.origin = (-2.0 * pad, -2.0 * pad)
         self.cell_m = (max(w, h) + 4.0 * pad) / cells_per_side
-        self.cols = int(math.ceil((w + 4.0 * pad) / self.cell_m))
-        self.rows = int(math.ceil((h + 4.0 * pad) / self.cell_m))
+        self.cols = math.ceil((w + 4.0 * pad) / self.cell_m)
+        self.rows = math.ceil((h + 4.0 * pad) / self.cell_m)
         eps = 1e-9 * self.cell_m
         c0 = np.clip(np.floor((lo_x - eps - self.origin[0]) / self.cell_m), 0, self.cols - 1)
         c1 = np.clip(np.floor((hi_x + eps - self.origin[0]) / self.cell_m), 0, self.cols - 1)
@@ -72,7 +72,9 @@ class SegmentIndex:
         self.cell_start = np.cumsum(self.cell_start)
         self.scale_m = float(max(w, h, 1.0))
 
-    def meets(self, starts: npt.NDArray[np.float64], ends: npt.NDArray[np.float64]) -> npt.NDArray[np.bool_]:
+    def meets(
+        self, starts: npt.NDArray[np.float64], ends: npt.NDArray[np.float64]
+    ) -> npt.NDArray[np.bool_]:
         """Whether each segment ``starts[k]-ends[k]`` meets the region: exactly
         ``shapely.intersects(region, segment)``, for end points outside the region."""
         from hvff_gym.planning._segment_kernel import UNSURE, classify

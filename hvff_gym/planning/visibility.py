@@ -169,9 +169,7 @@ class FreeSpace:
             ends = np.array([self.pushed_out(as_point(e)) for e in ends], dtype=np.float64)
         return self.clear_from(self.pushed_out(a), ends)
 
-    def clear_from(
-        self, start: Point2, ends: npt.NDArray[np.float64]
-    ) -> npt.NDArray[np.bool_]:
+    def clear_from(self, start: Point2, ends: npt.NDArray[np.float64]) -> npt.NDArray[np.bool_]:
         """Whether each segment from ``start`` to a row of ``ends`` ``(N, 2)`` keeps the
         robot radius from everything, the end points taken as they are (no push out)."""
         if len(ends) == 0:
@@ -189,10 +187,13 @@ class VisibilityGraph:
     node keeps at least ``clearance_m`` from every obstacle and wall. Corners of one
     obstacle's inflation that fall inside another's are dropped with it. Edges join points that
     see each other (:meth:`FreeSpace.is_visible`: the robot radius kept from everything). The
-    nodes are computed at construction, the edges only as :meth:`shortest_path` needs them
-    (:mod:`hvff_gym.planning.graph_search`: an A* bound, then the single-source Dijkstra
-    with Floyd-Warshall's tie-breaking on the nodes that could lie on a shortest way), each
-    tested once per graph; building a graph costs its nodes, not its ``n^2`` node pairs.
+    nodes are computed at construction, the edges at the first query: all at once on a
+    graph of up to :data:`DENSE_NODES` nodes (by :class:`~hvff_gym.planning.segment_index.
+    SegmentIndex`, a grid of the blocked region's boundary), else only as the search needs
+    them (:mod:`hvff_gym.planning.graph_search`: an A* bound, then the single-source
+    Dijkstra on the nodes that could lie on a shortest way); each pair is tested once per
+    graph. Either way the chain is that of the single-source Dijkstra over every edge, ties
+    broken as the all-pairs Floyd-Warshall before it broke them.
 
     Why the path is short: around a convex corner the nodes lie on the circle of radius
     ``clearance_m``, so a path through them is inscribed in the round inflation and no longer

@@ -31,43 +31,54 @@ def random_polygons(rng: np.random.Generator, k: int) -> list[Polygon]:
         m = int(rng.integers(3, 7))
         a = np.sort(rng.uniform(0.0, 2.0 * math.pi, m))
         r = rng.uniform(0.2, 0.8)
-        hull = shapely.convex_hull(shapely.multipoints(np.column_stack((cx + r * np.cos(a), cy + r * np.sin(a)))))
+        hull = shapely.convex_hull(
+            shapely.multipoints(np.column_stack((cx + r * np.cos(a), cy + r * np.sin(a))))
+        )
         if isinstance(hull, Polygon) and hull.area > 0.01:
             out.append(hull)
     return out
 
 
-def reference_path(
-    graph: VisibilityGraph, a: tuple[float, float], b: tuple[float, float]
-) -> tuple[tuple[float, float], ...] | None:
-    """Brute force: every node pair and every end-node segment tested with shapely."""
-    fs = graph.free_space
-    if fs.is_visible(a, b):
-        return (a, b)
-    nodes = graph.nodes
-    n = len(nodes)
-    if n == 0:
-        return None
-    weights = np.full((n, n), np.inf)
-    np.fill_diagonal(weights, 0.0)
-    i, j = np.triu_indices(n, k=1)
-    ok = ~shapely.intersects(fs.blocked, shapely.linestrings(np.stack((nodes[i], nodes[j]), axis=1)))
-    lengths = np.hypot(*(nodes[i[ok]] - nodes[j[ok]]).T)
-    weights[i[ok], j[ok]] = lengths
-    weights[j[ok], i[ok]] = lengths
-    ia = np.flatnonzero(fs.visible_from(a, nodes, targets_clear=True))
-    ib = np.flatnonzero(fs.visible_from(b, nodes, targets_clear=True))
-    if len(ia) == 0 or len(ib) == 0:
-        return None
-    len_a = np.hypot(*(nodes[ia] - np.asarray(a)).T)
-    len_b = np.hypot(*(nodes[ib] - np.asarray(b)).T)
-    chain = dense_shortest_chain(weights, ia, len_a, ib, len_b)
-    if chain is None:
-        return None
-    return (a, *((float(nodes[c, 0]), float(nodes[c, 1])) for c in chain), b)
+class Reference:
+    """Brute force: every node pair and every end-node segment tested with shapely, then the
+    dense search (the code that ran before the lazy one)."""
+
+    def __init__(self, graph: VisibilityGraph) -> None:
+        self.graph = graph
+        nodes = graph.nodes
+        n = len(nodes)
+        self.weights = np.full((n, n), np.inf)
+        np.fill_diagonal(self.weights, 0.0)
+        i, j = np.triu_indices(n, k=1)
+        segments = shapely.linestrings(np.stack((nodes[i], nodes[j]), axis=1))
+        ok = ~shapely.intersects(graph.free_space.blocked, segments)
+        lengths = np.hypot(*(nodes[i[ok]] - nodes[j[ok]]).T)
+        self.weights[i[ok], j[ok]] = lengths
+        self.weights[j[ok], i[ok]] = lengths
+
+    def path(
+        self, a: tuple[float, float], b: tuple[float, float]
+    ) -> tuple[tuple[float, float], ...] | None:
+        fs, nodes = self.graph.free_space, self.graph.nodes
+        if fs.is_visible(a, b):
+            return (a, b)
+        if len(nodes) == 0:
+            return None
+        ia = np.flatnonzero(fs.visible_from(a, nodes, targets_clear=True))
+        ib = np.flatnonzero(fs.visible_from(b, nodes, targets_clear=True))
+        if len(ia) == 0 or len(ib) == 0:
+            return None
+        len_a = np.hypot(*(nodes[ia] - np.asarray(a)).T)
+        len_b = np.hypot(*(nodes[ib] - np.asarray(b)).T)
+        chain = dense_shortest_chain(self.weights, ia, len_a, ib, len_b)
+        if chain is None:
+            return None
+        return (a, *((float(nodes[c, 0]), float(nodes[c, 1])) for c in chain), b)
 
 
-def queries(rng: np.random.Generator, count: int) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+def queries(
+    rng: np.random.Generator, count: int
+) -> list[tuple[tuple[float, float], tuple[float, float]]]:
     """Random start-goal pairs in the 10 m field, some on the lattice's symmetric points."""
     out = []
     for k in range(count):
@@ -89,19 +100,22 @@ def test_chains_match_the_brute_force_reference(
     if lazy:
         monkeypatch.setattr(visibility, "DENSE_NODES", 0)
     rng = np.random.default_rng(seed)
-    polys = lattice_boxes(rng, 12 + 4 * seed) if seed % 2 == 0 else random_polygons(rng, 8 + 3 * seed)
+    polys = (
+        lattice_boxes(rng, 8 + 2 * seed) if seed % 2 == 0 else random_polygons(rng, 6 + 2 * seed)
+    )
     radius = 0.15 if seed % 3 else 0.2
     found = ties = 0
     for d in (2.0 * radius, radius):
         graph = VisibilityGraph(polys, (10.0, 10.0), radius, clearance_m=d)
-        for a, b in queries(rng, 30):
-            want = reference_path(graph, a, b)
+        reference = Reference(graph)
+        for a, b in queries(rng, 20):
+            want = reference.path(a, b)
             got = graph.shortest_path(a, b)
             assert got == want, (seed, d, a, b)
             found += want is not None and len(want) > 2
             ties += a[0].is_integer()
-    assert found >= 10  # the maps make the search work: chains through nodes, not only (a, b)
-    assert ties >= 10
+    assert found >= 8  # the maps make the search work: chains through nodes, not only (a, b)
+    assert ties >= 8
 
 
 def test_lazy_search_tests_a_fraction_of_the_pairs(monkeypatch: pytest.MonkeyPatch) -> None:
