@@ -29,8 +29,9 @@ prints the median and the maximum of
 and steps measured are fewer on the largest maps)
 
 and, per policy, the growth exponent: the slope of log(median) against log(n), least
-squares over the counts. The machine's load (``os.getloadavg``) is printed before and after;
-the machines are shared, so compare figures from one run.
+squares over the counts, and each median as a ratio to the oracle's (a grid search on the
+same map, measured in the same run). The machine's load (``os.getloadavg``) is printed
+before and after; the machines are shared, so compare figures from one run.
 """
 
 from __future__ import annotations
@@ -259,6 +260,13 @@ def main() -> None:
             print(f"{name:<12}{cells}{exp:>10.2f}")
             if name == "hvff+":
                 print(f"{'  act p99':<12}" + "".join(f"{p:>18.1f}" for _, _, p in table[name]))
+        if "oracle" in table:  # the grid search on the same map, measured in the same run
+            print("median as a ratio to the oracle's on the same map")
+            peer = [m for m, _, _ in table["oracle"]]
+            for name in policies:
+                if name != "oracle":
+                    ratios = [m / o for (m, _, _), o in zip(table[name], peer, strict=True)]
+                    print(f"{name:<12}" + "".join(f"{r:>18.2f}" for r in ratios))
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
     print(f"\nload {load} at the end")
 
