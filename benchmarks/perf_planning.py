@@ -11,9 +11,10 @@ For each map kind and obstacle count ``n`` a seeded map is drawn in code (no dow
 * ``barn``: a BARN-like grid (Perille et al. 2020, "Benchmarking Metric Ground Navigation"):
   0.15 m cells, 30 x 30 of them (more for ``n > 225``, at most a quarter filled), filled at
   random and smoothed by a cellular automaton (4 rounds: a filled cell stays with 3 filled
-  neighbours, an empty one fills with 5), then trimmed or topped up at random to exactly
-  ``n`` filled cells, each a 0.15 m box; 1 m free above and below, start below, goal above;
-  robot 0.3 m. Not every map has a way through at every planner's clearance.
+  neighbours, an empty one fills with 5), a corridor four cells wide kept free from the
+  bottom row to the top (so there is a way through, as BARN's worlds have), then trimmed or
+  topped up at random to exactly ``n`` filled cells, each a 0.15 m box; 1 m free above and
+  below, start below, goal above; robot 0.3 m.
 
 Every obstacle is known. Per policy, over ``--episodes`` resets (seeds 0, 1, ...), it
 prints the median and the maximum of
@@ -103,11 +104,21 @@ def barn_grid(n: int, seed: int = 0) -> np.ndarray:
             if dr or dq
         )
         g = np.where(g, around >= 3, around >= 5)
+    # A corridor four cells wide wanders from the bottom row to the top one and stays free
+    # (BARN keeps only worlds with a way through; this makes one).
+    corridor = np.zeros((c, c), dtype=bool)
+    col = c // 2
+    for r in range(c):
+        step = int(rng.integers(-1, 2))
+        new = min(max(col + step, 2), c - 2)
+        corridor[r, min(col, new) - 2 : max(col, new) + 2] = True
+        col = new
+    g &= ~corridor
     filled = np.argwhere(g)
     if len(filled) > n:
         filled = filled[rng.permutation(len(filled))[:n]]
     elif len(filled) < n:
-        empty = np.argwhere(~g)
+        empty = np.argwhere(~g & ~corridor)
         filled = np.concatenate([filled, empty[rng.permutation(len(empty))[: n - len(filled)]]])
     out = np.zeros((c, c), dtype=bool)
     out[filled[:, 0], filled[:, 1]] = True
@@ -184,7 +195,11 @@ def measure(
             break
         obs, info = env.reset(seed=seed)
         t0 = time.perf_counter()
-        policy.reset(obs, info)
+        try:
+            policy.reset(obs, info)
+        except ValueError as exc:  # e.g. the oracle finds no way on this map
+            print(f"  {name}: {exc}", file=sys.stderr)
+            continue
         reset_ms = 1e3 * (time.perf_counter() - t0)
         if not stepping:
             plan_ms = getattr(policy, "plan_ms", None)
