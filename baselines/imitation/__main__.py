@@ -11,8 +11,14 @@ python -m baselines.imitation evaluate hvff --split test --episodes 100
 # ... on the staggered-walls family's validation set (baselines.imitation.maps)
 python -m baselines.imitation evaluate hvff --split validation --family staggered \
     --first-index 2 --episodes 15
+# ... on partially known maps: each map a random share of its obstacles unknown (a quarter
+# of them fully known), labelled by the oracle on the known map plus what it has met
+python -m baselines.imitation train --out runs/il/partial --known-map cost \
+    --unknown-fraction-range 0,1 --unknown-zero-share 0.25 --expert sensed-oracle
 # PPO fine-tuning of a student (geodesic reward, actor frozen while the critic warms up)
 python -m baselines.imitation finetune runs/il/map/model.zip --out runs/il/map-ppo
+python -m baselines.imitation finetune runs/il/partial/model.zip --out runs/il/partial-ppo \
+    --unknown-fraction-range 0,1 --unknown-zero-share 0.25
 # PPO from scratch on the student's observation: recurrent (LSTM) or memoryless
 python -m baselines.imitation rl --algo recurrent-ppo --out runs/il/rppo-map --known-map cost
 python -m baselines.imitation rl --algo ppo --out runs/il/ppo-map --known-map cost
@@ -46,7 +52,9 @@ from baselines.imitation.dagger import (
     run_dagger,
     student_factory,
 )
+from baselines.imitation.expert import EXPERTS
 from baselines.imitation.finetune import FinetuneConfig, run_finetune
+from baselines.imitation.partial import DEFAULT_ZERO_SHARE, UnknownFractions
 from baselines.imitation.student import SHIPPED_MODEL, StudentObservation, load_model
 from hvff_gym.envs.observations import KnownMapObservationConfig
 from hvff_gym.policies import SCRIPTED_POLICIES
@@ -66,6 +74,45 @@ def _sets(text: str) -> tuple[tuple[str, float], ...]:
             )
         out.append((family, float(d)))
     return tuple(out)
+
+
+def _range(text: str) -> tuple[float, float]:
+    try:
+        fractions = UnknownFractions.parse(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return (fractions.low, fractions.high)
+
+
+def _seed_run(text: str) -> Any:
+    from baselines.imitation.card import SeedRun
+
+    try:
+        return SeedRun.parse(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _add_unknown_arguments(parser: argparse.ArgumentParser) -> None:
+    """The partial-map options of ``train`` and ``finetune``
+    (:class:`baselines.imitation.partial.UnknownFractions`)."""
+    parser.add_argument(
+        "--unknown-fraction-range",
+        type=_range,
+        default=None,
+        metavar="LOW,HIGH",
+        help="give every training and validation map a random share of its obstacles "
+        "unknown: 0 with probability --unknown-zero-share, else uniform in [LOW, HIGH] "
+        "(e.g. 0,1); the known-map window then shows the known ones only, the sensors the "
+        "rest. Default: every map fully known",
+    )
+    parser.add_argument(
+        "--unknown-zero-share",
+        type=float,
+        default=DEFAULT_ZERO_SHARE,
+        help="with --unknown-fraction-range, the share of maps drawn fully known "
+        f"(default {DEFAULT_ZERO_SHARE})",
+    )
 
 
 def _add_window_arguments(parser: argparse.ArgumentParser) -> None:
@@ -144,6 +191,14 @@ def build_parser() -> argparse.ArgumentParser:
         default=0,
         help="distinct training workspaces in all (0: a new one every episode)",
     )
+    _add_unknown_arguments(t)
+    t.add_argument(
+        "--expert",
+        choices=sorted(EXPERTS),
+        default=d.expert,
+        help="who labels: oracle (every obstacle, known or not) or sensed-oracle (the "
+        "known map plus the unknown obstacles that have come within sensor range)",
+    )
     f = sub.add_parser("finetune", help="PPO fine-tuning of a student (geodesic reward)")
     c = FinetuneConfig(model="", out_dir="")
     f.add_argument("model", help="the student's model.zip (observation.json beside it)")
@@ -165,6 +220,7 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--eval-every-steps", type=int, default=c.eval_every_steps)
     f.add_argument("--validation-sets", type=_sets, default=c.validation_sets)
     f.add_argument("--validation-episodes", type=int, default=c.validation_episodes)
+    _add_unknown_arguments(f)
     r = sub.add_parser("rl", help="PPO or recurrent PPO from scratch on the student's observation")
     _add_rl_arguments(r)
     s = sub.add_parser("ship", help="copy a run into baselines/models/il/ and write its card")
@@ -173,6 +229,22 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--test", required=True, help="evaluate --split test --json output")
     s.add_argument("--dest", default=str(SHIPPED_MODEL.parent))
     s.add_argument("--note", default="", help="text no file knows, added to the card")
+    s.add_argument(
+        "--partial",
+        default=None,
+        help="hvff-bench summary.json of this model on held-out partial maps "
+        "(--unknown-fraction ...), shipped and tabled",
+    )
+    s.add_argument(
+        "--seed-run",
+        dest="seed_runs",
+        action="append",
+        type=_seed_run,
+        default=[],
+        metavar="RUN,TABLE2[,PARTIAL]",
+        help="a training seed of the recipe (repeat for each, the shipped run included): "
+        "its run folder and hvff-bench summaries; tabled on the card",
+    )
     e = sub.add_parser("evaluate", help="a model or scripted policy on a procedural split")
     e.add_argument("policy", help="a student's model.zip, or a scripted policy's name")
     e.add_argument("--split", choices=("validation", "test"), default="test")
@@ -269,6 +341,9 @@ def _train(args: argparse.Namespace, command: str) -> dict[str, Any]:
         staggered_difficulties=args.staggered_difficulties,
         validation_staggered_difficulties=args.validation_staggered_difficulties,
         train_maps=args.train_maps,
+        unknown_fraction_range=args.unknown_fraction_range,
+        unknown_zero_share=args.unknown_zero_share,
+        expert=args.expert,
     )
     return run_dagger(config, command)
 
@@ -317,7 +392,9 @@ def main(argv: Sequence[str] | None = None) -> Any:
     if args.cmd == "ship":
         from baselines.imitation.card import ship
 
-        path = ship(args.run, args.bench, args.test, args.dest, args.note)
+        path = ship(
+            args.run, args.bench, args.test, args.dest, args.note, args.partial, args.seed_runs
+        )
         print(path)
         return path
     if args.cmd == "rl":

@@ -36,7 +36,8 @@ import gymnasium as gym
 import numpy as np
 
 import hvff_gym  # noqa: F401 - registers the ids
-from baselines.imitation.expert import DEFAULT_REPLAN_DISTANCE_M, OracleLabeller
+from baselines.imitation.expert import DEFAULT_REPLAN_DISTANCE_M, EXPERTS, OracleLabeller
+from baselines.imitation.partial import UnknownFractions, set_unknown_fraction
 from baselines.imitation.student import StudentObservation, StudentPolicy, deterministic_action
 from hvff_gym.planning import shortest_feasible_length_m
 from hvff_gym.policies.base import Info, Policy
@@ -267,25 +268,37 @@ def collect(
     rng: np.random.Generator | None = None,
     replan_distance_m: float = DEFAULT_REPLAN_DISTANCE_M,
     turned_start_share: float = 0.0,
+    unknown_fractions: Sequence[float] | None = None,
+    expert: type[OracleLabeller] = OracleLabeller,
 ) -> Batch:
-    """Run one episode per seed, the oracle labelling every state.
+    """Run one episode per seed, the expert (the oracle by default) labelling every state.
 
-    At each step the oracle drives with probability ``beta``, else the student (its
-    deterministic action); without a ``model`` the oracle always drives. An episode ends at
+    At each step the expert drives with probability ``beta``, else the student (its
+    deterministic action); without a ``model`` the expert always drives. An episode ends at
     the env's end or after ``max_steps`` steps. A share ``turned_start_share`` of the
     episodes starts at the seed's start position with a uniformly drawn heading
-    (procedural starts face roughly the goal; the Table 2 starts often do not).
+    (procedural starts face roughly the goal; the Table 2 starts often do not). With
+    ``unknown_fractions`` (one per seed), episode ``i``'s map has that share of its
+    obstacles unknown (:func:`~baselines.imitation.partial.set_unknown_fraction`); else the
+    env's own setting holds.
     """
     if not 0.0 <= beta <= 1.0:
         raise ValueError(f"collect: beta must be in [0, 1], got {beta!r}")
     if model is None and beta < 1.0:
         raise ValueError("collect: beta < 1 needs a student model")
+    if unknown_fractions is not None and len(unknown_fractions) != len(seeds):
+        raise ValueError(
+            f"collect: need one unknown fraction per seed, got {len(unknown_fractions)} "
+            f"for {len(seeds)} seeds"
+        )
     rng = rng if rng is not None else np.random.default_rng(0)
-    labeller = OracleLabeller(env, replan_distance_m)
+    labeller = expert(env, replan_distance_m)
     observations: list[np.ndarray] = []
     actions: list[np.ndarray] = []
     student_steps = successes = collisions = 0
-    for seed in seeds:
+    for i, seed in enumerate(seeds):
+        if unknown_fractions is not None:
+            set_unknown_fraction(env, unknown_fractions[i])
         obs, info = env.reset(seed=int(seed))
         if turned_start_share > 0 and rng.random() < turned_start_share:
             x, y, _ = info["pose"]
@@ -386,8 +399,13 @@ def evaluate(
     first_seed: int,
     difficulty: float = 0.5,
     family: str = "procedural",
+    unknown: UnknownFractions | None = None,
 ) -> Evaluation:
-    """Run ``factory(env)``'s policy on ``reset(seed=first_seed + k)``, k < ``episodes``."""
+    """Run ``factory(env)``'s policy on ``reset(seed=first_seed + k)``, k < ``episodes``.
+
+    With ``unknown``, episode ``k``'s map has ``unknown.for_episode(first_seed + k)`` of its
+    obstacles unknown (the same maps for every run of the same settings).
+    """
     if episodes < 1:
         raise ValueError(f"evaluate: episodes must be >= 1, got {episodes}")
     env = make_env(difficulty, family)
@@ -396,6 +414,8 @@ def evaluate(
     effs: list[float] = []
     try:
         for k in range(episodes):
+            if unknown is not None:
+                set_unknown_fraction(env, unknown.for_episode(first_seed + k))
             run = rollout(env, policy, seed=first_seed + k)
             steps += len(run.actions)
             hit += run.collided
@@ -441,10 +461,12 @@ def validate_student(
     sets: Sequence[tuple[str, float]],
     episodes: int,
     policy: StudentMaker = StudentPolicy,
+    unknown: UnknownFractions | None = None,
 ) -> list[Evaluation]:
     """The student ``model`` (as ``policy``, :class:`StudentPolicy` by default) on each
     validation set ``(family, difficulty)``: set i is ``reset(seed=VALIDATION_FIRST_SEED +
-    1000 * i + k)``, k < ``episodes``."""
+    1000 * i + k)``, k < ``episodes``, with ``unknown``'s fractions if given
+    (:func:`evaluate`)."""
     return [
         evaluate(
             student_factory(model, observe, policy),
@@ -452,6 +474,7 @@ def validate_student(
             VALIDATION_FIRST_SEED + 1000 * i,
             d,
             family,
+            unknown,
         )
         for i, (family, d) in enumerate(sets)
     ]
@@ -494,6 +517,16 @@ class DaggerConfig:
         train_maps: Distinct training workspaces in all (0: a new one every episode): the
             training sets share them equally, and episode ``i`` of a set replays its map
             ``i mod (train_maps // sets)`` (turned starts drawn anew).
+        unknown_fraction_range: ``(low, high)``: each training and validation map gets a
+            random share of its obstacles unknown
+            (:class:`~baselines.imitation.partial.UnknownFractions`; training maps draw from
+            the run's generator, validation maps from their seed); None: every map fully
+            known.
+        unknown_zero_share: With ``unknown_fraction_range``, the share of maps drawn fully
+            known (fraction exactly 0).
+        expert: Who labels: a name of :data:`baselines.imitation.expert.EXPERTS`
+            (``oracle``: every obstacle; ``sensed-oracle``: the known map and the obstacles
+            met so far).
     """
 
     out_dir: str
@@ -518,6 +551,23 @@ class DaggerConfig:
     staggered_difficulties: tuple[float, ...] = ()
     validation_staggered_difficulties: tuple[float, ...] = ()
     train_maps: int = 0
+    unknown_fraction_range: tuple[float, float] | None = None
+    unknown_zero_share: float = 0.25
+    expert: str = "oracle"
+
+    def __post_init__(self) -> None:
+        if self.expert not in EXPERTS:
+            raise ValueError(
+                f"DaggerConfig.expert: unknown expert {self.expert!r}; valid: {sorted(EXPERTS)}"
+            )
+        self.unknown()  # validates the range and share
+
+    def unknown(self) -> UnknownFractions | None:
+        """How the maps' unknown fractions are drawn (None: fully known maps)."""
+        if self.unknown_fraction_range is None:
+            return None
+        low, high = self.unknown_fraction_range
+        return UnknownFractions(float(low), float(high), self.unknown_zero_share)
 
     def training_sets(self) -> list[tuple[str, float]]:
         """``(family, difficulty)`` of each training set."""
@@ -578,6 +628,10 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
     observe.save(out / "checkpoints")
     model = new_student(observe, config.seed, config.net_arch)
     rng = np.random.default_rng(config.seed)
+    unknown = config.unknown()
+    # A generator of its own, so that a run without unknown obstacles draws what it always drew.
+    unknown_rng = np.random.default_rng([config.seed, 0x756E6B])
+    expert = EXPERTS[config.expert]
     sets = config.training_sets()
     envs = [make_env(d, family) for family, d in sets]
     per_set = config.train_maps // len(sets) if config.train_maps else 0
@@ -591,6 +645,7 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
     data_act: list[np.ndarray] = []
     rows: list[dict[str, Any]] = []
     env_steps = 0
+    unknown_drawn: list[float] = []
     best: tuple[float, float, int] | None = None
     record: dict[str, Any] = {
         "format": "hvff-imitation-run/1",
@@ -607,6 +662,16 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
             "validation_sets": [f"{f}:{d}" for f, d in config.validation_sets()],
             "validation_first": VALIDATION_FIRST_SEED,
             "test_first": TEST_FIRST_SEED,
+            **(
+                {
+                    "unknown_fractions": unknown.to_dict(),
+                    "training_unknown": "UnknownFractions.draw(default_rng([seed, 0x756E6B]))"
+                    ", one per episode in order; the choice seeded by the map's seed",
+                    "validation_unknown": "UnknownFractions.for_episode(reset seed)",
+                }
+                if unknown is not None
+                else {}
+            ),
         },
         "machine": {
             "python": sys.version.split()[0],
@@ -634,6 +699,9 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
             else:
                 seeds = [train_seed(config.seed, r, j * n_eps + i) for i in range(n_eps)]
             episodes_run[j] += n_eps
+            fractions = None if unknown is None else [unknown.draw(unknown_rng) for _ in seeds]
+            if fractions is not None:
+                unknown_drawn.extend(fractions)
             batches.append(
                 collect(
                     env,
@@ -644,6 +712,8 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
                     max_steps=config.max_steps,
                     rng=rng,
                     turned_start_share=config.turned_start_share,
+                    unknown_fractions=fractions,
+                    expert=expert,
                 )
             )
         new_obs = np.concatenate([b.observations for b in batches])
@@ -666,7 +736,7 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
         ckpt = out / "checkpoints" / f"round_{r}.zip"
         model.save(ckpt)
         vals = validate_student(
-            model, observe, config.validation_sets(), config.validation_episodes
+            model, observe, config.validation_sets(), config.validation_episodes, unknown=unknown
         )
         n_val = sum(v.episodes for v in vals)
         effs = [v.path_efficiency * v.successes for v in vals if v.successes]
@@ -707,6 +777,13 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
         record["best_round"] = best[2]
         record["wall_time_s"] = round(time.perf_counter() - t_start, 1)
         record["env_steps"] = env_steps
+        if unknown is not None:
+            drawn = np.asarray(unknown_drawn)
+            record["unknown_drawn"] = {
+                "episodes": len(drawn),
+                "fully_known": int((drawn == 0).sum()),
+                "mean": round(float(drawn.mean()), 4),
+            }
         (out / "run.json").write_text(json.dumps(record, indent=2, default=float) + "\n")
         print(
             f"round {r}: beta {beta:.3f}, dataset {len(all_act)}, on-policy loss "

@@ -6,18 +6,31 @@ then lags or lies far off, and its command no longer says what the oracle would 
 here. :class:`OracleLabeller` re-plans from the current pose whenever the robot is more
 than ``replan_distance_m`` from the progress point, so every label is the oracle's command
 on a plan through the state actually visited.
+
+On a partially known map the oracle's labels depend on obstacles the student has not met:
+it steers around an unknown wall long before any ray reaches it. :class:`SensedOracleLabeller`
+plans instead on the known obstacles plus the unknown ones that have come within the range
+sensor's reach of the robot so far in the episode (whole polygons, occlusion ignored), and
+re-plans whenever one more comes within reach; unknown space counts as free, the free-space
+assumption of planning in partially known worlds (Stentz 1994). Its labels are a function of
+the known map and of what lay within sensor range of the path driven, not of what lies
+beyond; on a fully known map they are :class:`OracleLabeller`'s.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
+import shapely
 
+from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies.base import Info, Information, Planner
 from hvff_gym.policies.oracle import PathFollowerPolicy
+from hvff_gym.workspace import Workspace
 
 DEFAULT_REPLAN_DISTANCE_M = 0.35
 """Distance from the plan beyond which the labeller re-plans [m]: below the oracle's
@@ -79,3 +92,97 @@ class OracleLabeller:
     def state(self) -> dict[str, Any]:
         """Counters for run records."""
         return {"replans": self.replans}
+
+
+class SensedOracleLabeller(OracleLabeller):
+    """The oracle on the map known so far: the known obstacles, plus each unknown obstacle
+    once the robot has come within ``sensor.max_range_m`` of it (see the module docstring).
+
+    Args:
+        env: The navigation env (any wrapper; ``env.unwrapped`` is read).
+        replan_distance_m: Re-plan when the robot is farther than this from the plan [m].
+
+    Attributes:
+        sensed: Indices into ``workspace.obstacles`` of the unknown obstacles met this
+            episode.
+        sensed_replans: Re-plans because an obstacle came within reach (also counted in
+            ``replans``).
+    """
+
+    information: ClassVar[Information] = "known-map"
+
+    def __init__(self, env: gym.Env, replan_distance_m: float = DEFAULT_REPLAN_DISTANCE_M) -> None:
+        super().__init__(env, replan_distance_m)
+        self.sensed: set[int] = set()
+        self.sensed_replans = 0
+        self._workspace: Workspace | None = None
+        self._known_map: KnownMap | None = None
+        self._unknown: list[tuple[int, Any]] = []
+
+    def _oracle(self) -> PathFollowerPolicy:
+        """An oracle whose whole workspace is the known map plus the sensed obstacles."""
+        ws, km = self._workspace, self._known_map
+        assert ws is not None and km is not None
+        seen = tuple(
+            dataclasses.replace(o, known=True)
+            for i, o in enumerate(ws.obstacles)
+            if o.known or i in self.sensed
+        )
+        known_map = dataclasses.replace(km, obstacles=seen)
+        workspace = dataclasses.replace(ws, obstacles=seen)
+        return PathFollowerPolicy(known_map, workspace)
+
+    def _newly_sensed(self, info: Info) -> bool:
+        """Add the unknown obstacles within sensor range of ``info["pose"]``; True if any."""
+        if not self._unknown:
+            return False
+        assert self._known_map is not None
+        x, y, _ = info["pose"]
+        here = shapely.Point(float(x), float(y))
+        reach = self._known_map.sensor.max_range_m
+        new = [i for i, poly in self._unknown if poly.distance(here) <= reach]
+        if not new:
+            return False
+        self.sensed.update(new)
+        self._unknown = [(i, p) for i, p in self._unknown if i not in self.sensed]
+        return True
+
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
+        """Forget what was sensed, note what is sensed from the start, plan."""
+        inner: Any = self.env.unwrapped
+        self._workspace, self._known_map = inner.workspace, inner.known_map
+        assert self._workspace is not None
+        self.sensed = set()
+        self._unknown = [
+            (i, o.polygon) for i, o in enumerate(self._workspace.obstacles) if not o.known
+        ]
+        self._newly_sensed(info)
+        self.oracle = self._oracle()
+        self.oracle.reset(observation, info, seed=seed)
+
+    def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
+        """As :meth:`OracleLabeller.act`, on a new plan first if an obstacle came within
+        reach (keeping the old plan if there is none from here)."""
+        if self.oracle is not None and self._newly_sensed(info):
+            oracle = self._oracle()
+            try:
+                oracle.reset(observation, info)
+            except ValueError:
+                pass
+            else:
+                self.oracle = oracle
+                self.replans += 1
+                self.sensed_replans += 1
+        return super().act(observation, info)
+
+    def state(self) -> dict[str, Any]:
+        """Counters for run records."""
+        return {"replans": self.replans, "sensed_replans": self.sensed_replans}
+
+
+EXPERTS: dict[str, type[OracleLabeller]] = {
+    "oracle": OracleLabeller,
+    "sensed-oracle": SensedOracleLabeller,
+}
+"""DAgger's experts by name: ``oracle`` (every obstacle, known or not) and
+``sensed-oracle`` (the known map plus the obstacles met so far)."""

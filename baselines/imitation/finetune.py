@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from baselines.imitation.dagger import VALIDATION_FIRST_SEED, validate_student
+from baselines.imitation.partial import DEFAULT_ZERO_SHARE, UnknownFractions
 from baselines.imitation.progress import FIELDS, ProgressLog, training_venv
 from baselines.imitation.student import StudentObservation
 from hvff_gym.policies.model_files import load_sb3
@@ -49,6 +50,11 @@ class FinetuneConfig:
         validation_sets: ``(family, difficulty)`` of the validation sets, in
             ``dagger.DaggerConfig.validation_sets`` seed order.
         validation_episodes: Episodes per validation set.
+        unknown_fraction_range: ``(low, high)``: every training and validation episode's map
+            gets a random share of its obstacles unknown, as in
+            :class:`~baselines.imitation.dagger.DaggerConfig` (training envs draw from their
+            own seeded generators); None: fully known maps.
+        unknown_zero_share: With ``unknown_fraction_range``, the share of fully known maps.
     """
 
     model: str
@@ -73,6 +79,18 @@ class FinetuneConfig:
         ("staggered", 0.5),
     )
     validation_episodes: int = 15
+    unknown_fraction_range: tuple[float, float] | None = None
+    unknown_zero_share: float = DEFAULT_ZERO_SHARE
+
+    def __post_init__(self) -> None:
+        self.unknown()  # validates the range and share
+
+    def unknown(self) -> UnknownFractions | None:
+        """How the maps' unknown fractions are drawn (None: fully known maps)."""
+        if self.unknown_fraction_range is None:
+            return None
+        low, high = self.unknown_fraction_range
+        return UnknownFractions(float(low), float(high), self.unknown_zero_share)
 
 
 def _actor_parameters(model: Any) -> list[Any]:
@@ -97,7 +115,8 @@ def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
     observe = StudentObservation.beside(config.model)
     observe.save(out)
     observe.save(out / "checkpoints")
-    venv = training_venv(observe, config.sets, config.n_envs, config.seed)
+    unknown = config.unknown()
+    venv = training_venv(observe, config.sets, config.n_envs, config.seed, unknown)
     # Floats here: PPO._setup_model turns them into the constant schedules.
     # Checked (hvff_gym.policies.model_files): a shipped student loads without running its
     # pickles; any other needs HVFF_GYM_TRUST_MODELS=1.
@@ -121,6 +140,15 @@ def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
         {
             "validation_first": VALIDATION_FIRST_SEED,
             "validation": "VALIDATION_FIRST_SEED + 1000 * set + episode",
+            **(
+                {
+                    "unknown_fractions": unknown.to_dict(),
+                    "training_unknown": "RandomUnknownFraction(seed + env index)",
+                    "validation_unknown": "UnknownFractions.for_episode(reset seed)",
+                }
+                if unknown is not None
+                else {}
+            ),
         },
         t0,
     )
@@ -128,7 +156,9 @@ def run_finetune(config: FinetuneConfig, command: str = "") -> dict[str, Any]:
     def validate(steps: int) -> None:
         ckpt = out / "checkpoints" / f"step_{steps}.zip"
         model.save(ckpt)
-        vals = validate_student(model, observe, config.validation_sets, config.validation_episodes)
+        vals = validate_student(
+            model, observe, config.validation_sets, config.validation_episodes, unknown=unknown
+        )
         log.add(steps, ckpt, vals)
 
     class _Every(BaseCallback):

@@ -245,7 +245,9 @@ class StaggeredNavigationEnv(RandomNavigationEnv):
     Notes:
         Overrides ``RandomNavigationEnv._next_workspace`` (the one hook that chooses the
         next workspace), so that everything derived from it (known map, world, distance
-        field, failed-reset restore) follows as for the base env.
+        field, failed-reset restore) follows as for the base env. ``unknown_fraction``
+        applies to the composed map, walls included (chosen with the map's seed, as the
+        base env chooses).
     """
 
     def __init__(self, *args: Any, staggered: StaggeredParams | None = None, **kwargs: Any) -> None:
@@ -255,9 +257,16 @@ class StaggeredNavigationEnv(RandomNavigationEnv):
         super().__init__(*args, **kwargs)
 
     def _next_workspace(self) -> Workspace:
-        workspace = super()._next_workspace()
+        # The walls are added to the fully known base map and the env's unknown fraction is
+        # applied to the composed one (walls included): add_staggered_walls rebuilds every
+        # obstacle as known, so a partial base map would lose its unknown ones.
+        fraction, self.unknown_fraction = self.unknown_fraction, 0.0
+        try:
+            workspace = super()._next_workspace()
+        finally:
+            self.unknown_fraction = fraction
         ws = add_staggered_walls(
             workspace, np.random.default_rng([self.workspace_seed, 0x57A6]), self.staggered
         )
         self.composed += ws is not workspace
-        return ws
+        return self._partial_map(ws, self.workspace_seed)

@@ -25,6 +25,7 @@ from typing import Any
 import gymnasium as gym
 
 from baselines.imitation.dagger import Evaluation, make_env
+from baselines.imitation.partial import RandomUnknownFraction, UnknownFractions
 from baselines.imitation.student import StudentObservation
 
 FIELDS = (
@@ -39,7 +40,11 @@ FIELDS = (
 
 
 def training_venv(
-    observe: StudentObservation, sets: Sequence[tuple[str, float]], n_envs: int, seed: int
+    observe: StudentObservation,
+    sets: Sequence[tuple[str, float]],
+    n_envs: int,
+    seed: int,
+    unknown: UnknownFractions | None = None,
 ) -> Any:
     """The training envs of a PPO run: ``n_envs`` envs cycling over ``sets``.
 
@@ -53,12 +58,17 @@ def training_venv(
         sets: ``(family, difficulty)`` of the envs; env k gets ``sets[k % len(sets)]``.
         n_envs: Number of envs.
         seed: The vector env's seed.
+        unknown: If given, env k draws every episode's unknown fraction from it
+            (:class:`~baselines.imitation.partial.RandomUnknownFraction`, seeded
+            ``seed + k``).
     """
     from stable_baselines3.common.vec_env import DummyVecEnv, VecFrameStack, VecMonitor
 
     def factory(k: int) -> Callable[[], gym.Env]:
         family, d = sets[k % len(sets)]
-        return lambda: observe.wrap(make_env(d, family))
+        if unknown is None:
+            return lambda: observe.wrap(make_env(d, family))
+        return lambda: observe.wrap(RandomUnknownFraction(make_env(d, family), unknown, seed + k))
 
     venv: Any = VecMonitor(
         DummyVecEnv([factory(k) for k in range(n_envs)]), info_keywords=("is_success",)
