@@ -5,6 +5,12 @@ Everything on the card is read from the run's own files: ``run.json`` and ``prog
 ``observation.json``, an ``hvff-bench`` ``summary.json`` whose ILStudent column ran this
 model, and the ``evaluate --split test`` JSON. ``note`` adds what no file knows (e.g. the
 comparison with the model it replaces, measured on the validation split).
+
+A student trained on partially known maps (``--unknown-fraction-range``) also ships the
+``hvff-bench --unknown-fraction ...`` summary of its held-out partial maps, and every
+training seed of its recipe (:class:`SeedRun`: each seed's run folder and its two
+benchmark summaries) is tabled beside it, the selected one marked, so the card shows the
+spread over seeds and not only the model chosen.
 """
 
 from __future__ import annotations
@@ -15,13 +21,24 @@ import shutil
 from pathlib import Path
 from typing import Any
 
+from baselines.imitation.card_seeds import (
+    STUDENT_COLUMN,
+    SeedRun,
+    partial_figures,
+    partial_section,
+    seed_figures,
+    seeds_section,
+)
 from hvff_gym.policies.model_files import write_manifest
-
-STUDENT_COLUMN = "baselines.imitation.student:ILStudent"
-"""The ``hvff-bench`` column of a student run as a plugin."""
 
 SHIPPED_FILES = ("model.zip", "observation.json", "run.json", "progress.csv")
 """Copied from the run folder."""
+
+PARTIAL_FILE = "bench-partial-summary.json"
+"""The shipped copy of the held-out partial maps' ``hvff-bench`` summary."""
+
+SEEDS_FILE = "seeds.json"
+"""What the card's table over seeds was read from (every seed's figures, shipped)."""
 
 
 def _pct(x: float) -> str:
@@ -43,14 +60,51 @@ def _sees(obs: dict[str, Any]) -> str:
     return sees
 
 
+def _expert(cfg: dict[str, Any]) -> str:
+    """The DAgger run's expert as the card names it."""
+    return {"oracle": "oracle", "sensed-oracle": "sensed oracle"}.get(
+        cfg.get("expert", "oracle"), str(cfg.get("expert"))
+    )
+
+
+def _unknown_text(cfg: dict[str, Any], run: dict[str, Any]) -> str:
+    """What a DAgger run's config says about partially known maps and its expert ('' for
+    fully known maps and the oracle)."""
+    text = ""
+    rng = cfg.get("unknown_fraction_range")
+    if rng is not None:
+        drawn = run.get("unknown_drawn", {})
+        text += (
+            f" Partially known maps: each training and validation map has a random share of "
+            f"its obstacles unknown (the window shows the known ones, the sensors the rest): "
+            f"0 with probability {cfg['unknown_zero_share']:g}, else uniform in "
+            f"[{rng[0]:g}, {rng[1]:g}] (`baselines.imitation.partial`); of the "
+            f"{drawn.get('episodes', '?')} training episodes {drawn.get('fully_known', '?')} "
+            f"were fully known, mean fraction {drawn.get('mean', '?')}."
+        )
+    if cfg.get("expert", "oracle") == "sensed-oracle":
+        text += (
+            " Expert: the *sensed oracle* (`baselines.imitation.expert."
+            "SensedOracleLabeller`), the oracle planning on the known obstacles plus each "
+            "unknown one once the robot has come within sensor range (4 m) of it, "
+            "re-planning when one more does: its labels depend on the known map and on what "
+            "lay within reach of the path driven, never on obstacles the student could not "
+            "yet have sensed; on a fully known map it is the oracle."
+        )
+    return text
+
+
 def card_text(
     run: dict[str, Any],
     rows: list[dict[str, str]],
     bench: dict[str, Any],
     test: list[dict[str, Any]],
     note: str = "",
+    partial: dict[str, Any] | None = None,
+    seeds: list[dict[str, Any]] | None = None,
 ) -> str:
-    """The model card's Markdown."""
+    """The model card's Markdown (``partial``: the held-out partial maps' summary;
+    ``seeds``: :func:`seed_figures` of every training seed)."""
     cfg = run["config"]
     obs = cfg["observation"]
     best = int(run["best_round"])
@@ -61,7 +115,7 @@ def card_text(
     ]
     sees = _sees(obs)
     lines = [
-        "# Imitation generalist for HVFF-Random-v0 (DAgger of the oracle)",
+        f"# Imitation generalist for HVFF-Random-v0 (DAgger of the {_expert(cfg)})",
         "",
         "Written by `python -m baselines.imitation ship` from the files beside it: `run.json`"
         " and `progress.csv` (the training run), `bench-table2-summary.json` (hvff-bench) "
@@ -78,12 +132,13 @@ def card_text(
             else ""
         )
         + f"; round 0 behaviour cloning of "
-        f"{cfg['bc_episodes']} oracle episodes per set, then DAgger rounds of "
+        f"{cfg['bc_episodes']} {_expert(cfg)} episodes per set, then DAgger rounds of "
         f"{cfg['episodes_per_round']} episodes per set (beta {cfg['beta0']} halving, 0 "
         f"below 0.05); {_pct(cfg['turned_start_share'])} of the episodes start with a "
         f"uniform heading. Distinct training maps: "
         f"{cfg.get('train_maps') or 'a new one every episode'}. Seeds: "
-        f"`{run['seeds']['train']}`; never a Table 2 workspace nor the test split.",
+        f"`{run['seeds']['train']}`; never a Table 2 workspace nor the test split."
+        + _unknown_text(cfg, run),
         "",
         f"**Selection.** Round {best} has the best validation success on {', '.join(vsets)} "
         f"({cfg['validation_episodes']} episodes each, seeds "
@@ -109,15 +164,24 @@ def card_text(
         f"`nice -n 10`, the machine shared with other jobs).",
         "",
     ]
-    return _results(lines, bench, test, note)
+    return _results(lines, bench, test, note, partial, seeds)
 
 
-def _results(lines: list[str], bench: dict[str, Any], test: list[dict[str, Any]], note: str) -> str:
-    """``lines`` followed by the Table 2 and test-split results, the note and the use."""
+def _results(
+    lines: list[str],
+    bench: dict[str, Any],
+    test: list[dict[str, Any]],
+    note: str,
+    partial: dict[str, Any] | None = None,
+    seeds: list[dict[str, Any]] | None = None,
+) -> str:
+    """``lines`` followed by the Table 2, test-split and (if given) partial-map results,
+    the table over seeds, the note and the use."""
     lines += [
         "**Table 2** (`HVFF_IL_MODEL=<model.zip> PYTHONPATH=. hvff-bench --workspaces "
         "SPSet01,SPSet02,SPSet04,SPSet05,SPSet06,SPSet07,SPSet08 --policies "
-        f"{STUDENT_COLUMN} --trials 15 --jobs 1`):",
+        f"{STUDENT_COLUMN} --trials {bench['config'].get('trials', 15)} --jobs "
+        f"{bench['config'].get('jobs', 1)}`):",
         "",
         "| workspace | successes | collisions | timeouts | path efficiency |",
         "|---|---:|---:|---:|---:|",
@@ -147,6 +211,10 @@ def _results(lines: list[str], bench: dict[str, Any], test: list[dict[str, Any]]
             f"{t['successes']}/{t['episodes']}, {t['collisions']} collisions, "
             f"{t['timeouts']} timeouts, path efficiency {t['path_efficiency']:.3f}."
         )
+    if partial is not None:
+        lines += ["", *partial_section(partial)]
+    if seeds:
+        lines += ["", *seeds_section(seeds)]
     if note:
         lines += ["", note]
     lines += [
@@ -164,15 +232,18 @@ def finetune_card_text(
     bench: dict[str, Any],
     test: list[dict[str, Any]],
     note: str = "",
+    partial: dict[str, Any] | None = None,
+    seeds: list[dict[str, Any]] | None = None,
 ) -> str:
     """The card of a PPO fine-tuning run (``run.json`` of ``baselines.imitation finetune``)
-    of the DAgger run ``parent``."""
+    of the DAgger run ``parent`` (``partial``, ``seeds``: as :func:`card_text`)."""
     cfg = run["config"]
     pb = parent["rows"][int(parent["best_round"])]
     best = int(run["best_timesteps"])
     row = next(r for r in run["rows"] if int(r["timesteps"]) == best)
     lines = [
-        "# Imitation generalist for HVFF-Random-v0 (DAgger of the oracle, then PPO)",
+        f"# Imitation generalist for HVFF-Random-v0 (DAgger of the "
+        f"{_expert(parent['config'])}, then PPO)",
         "",
         "Written by `python -m baselines.imitation ship` from the files beside it: `run.json`"
         " and `progress.csv` (the PPO fine-tuning), `dagger-run.json` (the DAgger run it "
@@ -183,7 +254,8 @@ def finetune_card_text(
         "",
         f"**Start.** `{cfg['model']}`: the round-{parent['best_round']} student of "
         f"`{parent['command']}` (validation {pb['val_success_rate']:.3f}, "
-        f"{int(pb['env_steps_total']):,} labelled env steps, {pb['wall_time_s']:.0f} s).",
+        f"{int(pb['env_steps_total']):,} labelled env steps, {pb['wall_time_s']:.0f} s)."
+        + _unknown_text(parent["config"], parent),
         "",
         f"**Fine-tuning.** `{run['command']}` (seed {cfg['seed']}): SB3 PPO on "
         f"{', '.join(f'{f}:{d}' for f, d in cfg['sets'])} ({cfg['n_envs']} envs), geodesic "
@@ -191,7 +263,14 @@ def finetune_card_text(
         f" entropy {cfg['ent_coef']:g}, {cfg['n_steps']} steps per env and rollout; the actor "
         f"frozen for the first {cfg['value_warmup_steps']:,} steps (DAgger never trained the "
         f"critic). {cfg['timesteps']:,} steps in {run['wall_time_s']:.0f} s (validations "
-        f"included; one torch thread, `nice -n 10`, the machine shared with other jobs).",
+        f"included; one torch thread, `nice -n 10`, the machine shared with other jobs)."
+        + (
+            f" Every training and validation episode's map partially known as in the DAgger "
+            f"run (0 with probability {cfg['unknown_zero_share']:g}, else uniform in "
+            f"[{cfg['unknown_fraction_range'][0]:g}, {cfg['unknown_fraction_range'][1]:g}])."
+            if cfg.get("unknown_fraction_range") is not None
+            else ""
+        ),
         "",
         f"**Selection.** Every {cfg['eval_every_steps']:,} steps on "
         f"{', '.join(f'{f}:{d}' for f, d in cfg['validation_sets'])} "
@@ -211,7 +290,7 @@ def finetune_card_text(
             f"{'-' if ts != ts else f'{ts:.2f}'} | {r['wall_time_s']:.0f} |"
         )
     lines.append("")
-    return _results(lines, bench, test, note)
+    return _results(lines, bench, test, note, partial, seeds)
 
 
 def ship(
@@ -220,14 +299,19 @@ def ship(
     test_json: str | Path,
     dest: str | Path,
     note: str = "",
+    partial_summary: str | Path | None = None,
+    seeds: list[SeedRun] | None = None,
 ) -> Path:
     """Copy the run's files into ``dest`` and write ``dest/README.md``; returns its path.
 
-    Rewrites the manifest ``SHA256SUMS`` of the models folder holding ``dest``
+    With ``partial_summary`` (the held-out partial maps' ``hvff-bench`` summary) it is
+    shipped as :data:`PARTIAL_FILE` and tabled; with ``seeds`` (every training seed of the
+    recipe, this run's included) their figures are shipped as :data:`SEEDS_FILE` and
+    tabled. Rewrites the manifest ``SHA256SUMS`` of the models folder holding ``dest``
     (``<models>/il/<env-id>/``; else of ``dest``), as ``baselines.ship`` does.
 
     Raises:
-        ValueError: if the summary has no ILStudent column.
+        ValueError: if the summary has no ILStudent column, or ``seeds`` lack this run.
     """
     run_dir, dest = Path(run_dir), Path(dest)
     bench = json.loads(Path(bench_summary).read_text())
@@ -238,6 +322,12 @@ def ship(
         )
     run = json.loads((run_dir / "run.json").read_text())
     test = json.loads(Path(test_json).read_text())
+    partial = None if partial_summary is None else json.loads(Path(partial_summary).read_text())
+    if partial is not None:
+        partial_figures(partial)  # refuses a summary without the student by fraction
+    figures = seed_figures(list(seeds), run_dir) if seeds else None
+    if figures is not None and not any(f["shipped"] for f in figures):
+        raise ValueError(f"ship: the seeds given do not include the shipped run {run_dir}")
     dest.mkdir(parents=True, exist_ok=True)
     for name in SHIPPED_FILES:
         shutil.copyfile(run_dir / name, dest / name)
@@ -250,13 +340,18 @@ def ship(
         parent = json.loads(parent_path.read_text())
         if parent_path.resolve() != stale.resolve():
             shutil.copyfile(parent_path, stale)
-        text = finetune_card_text(run, parent, bench, test, note)
+        text = finetune_card_text(run, parent, bench, test, note, partial, figures)
     else:
         stale.unlink(missing_ok=True)
         rows = list(csv.DictReader((run_dir / "progress.csv").open()))
-        text = card_text(run, rows, bench, test, note)
+        text = card_text(run, rows, bench, test, note, partial, figures)
     shutil.copyfile(bench_summary, dest / "bench-table2-summary.json")
     shutil.copyfile(test_json, dest / "test-split.json")
+    for name, content in ((PARTIAL_FILE, partial), (SEEDS_FILE, figures)):
+        if content is None:
+            (dest / name).unlink(missing_ok=True)
+        else:
+            (dest / name).write_text(json.dumps(content, indent=2) + "\n")
     path = dest / "README.md"
     path.write_text(text)
     # The models folder of the layout <models>/il/<env-id>/ (else dest itself) records the

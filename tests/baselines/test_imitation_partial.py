@@ -5,6 +5,7 @@ family's walls can be unknown, the sensed oracle, and the ``train``/``finetune``
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -81,7 +82,13 @@ def test_train_and_finetune_take_the_range_and_refuse_a_bad_one(
         dagger.DaggerConfig(out_dir="", expert="hvff")
 
 
-def _features(known_map: KnownMap, goal: tuple[float, float], pose: np.ndarray) -> np.ndarray:
+def _inner(env: gym.Env) -> Any:
+    """The navigation env under the wrappers (typed loosely: its attributes are the
+    subclass's)."""
+    return env.unwrapped
+
+
+def _features(known_map: KnownMap, goal: tuple[float, float], pose: Any) -> np.ndarray:
     return KnownMapFeatures(known_map, goal, WINDOW).features(pose)
 
 
@@ -95,7 +102,7 @@ def test_the_training_window_shows_the_known_obstacles_only(family: str) -> None
         env, StudentObservation(WINDOW), [seed], max_steps=1, unknown_fractions=[1.0]
     )
     _, info = env.reset(seed=seed)  # collect's first state: the fraction stays set
-    inner = env.unwrapped
+    inner = _inner(env)
     ws, known = inner.workspace, inner.known_map
     assert len(ws.obstacles) > 0 and known.obstacles == ()
     window = batch.observations[0, SENSOR_DIM:]
@@ -110,21 +117,21 @@ def test_a_partial_map_keeps_its_known_obstacles_in_the_window_and_the_rest_out(
     env = dagger.make_env(0.5, "staggered")
     set_unknown_fraction(env, 0.5)
     env.reset(seed=11)
-    ws, known = env.unwrapped.workspace, env.unwrapped.known_map
+    ws, known = _inner(env).workspace, _inner(env).known_map
     n = len(ws.obstacles)
     assert len(ws.unknown_obstacles) == unknown_count(0.5, n) and 0 < len(known.obstacles) < n
     assert known.obstacles == ws.known_obstacles
     # the staggered walls themselves can be unknown (they are added before the choice)
     base = dagger.make_env(0.5, "procedural")
     base.reset(seed=11)
-    assert len(ws.obstacles) > len(base.unwrapped.workspace.obstacles)
+    assert len(ws.obstacles) > len(_inner(base).workspace.obstacles)
 
 
 def test_validation_gives_each_episode_its_seeds_fraction() -> None:
     seen: list[int] = []
 
     def factory(env: gym.Env) -> Policy:
-        seen.append(len(env.unwrapped.workspace.unknown_obstacles))
+        seen.append(len(_inner(env).workspace.unknown_obstacles))
         oracle: Policy = PathFollowerPolicy.from_env(env)
         return oracle
 
@@ -139,7 +146,7 @@ def test_the_wrapper_draws_a_fraction_per_reset() -> None:
     fractions = []
     for k in range(3):
         _, info = env.reset(seed=k)
-        ws = env.unwrapped.workspace
+        ws = _inner(env).workspace
         assert len(ws.unknown_obstacles) == unknown_count(
             info["unknown_fraction"], len(ws.obstacles)
         )
@@ -151,11 +158,11 @@ def test_the_sensed_oracle_plans_on_what_is_known_and_met() -> None:
     env = dagger.make_env(0.5, "staggered")
     set_unknown_fraction(env, 1.0)
     obs, info = env.reset(seed=dagger.train_seed(0, 0, 3))
-    ws = env.unwrapped.workspace
+    ws = _inner(env).workspace
     labeller = SensedOracleLabeller(env)
     labeller.reset(obs, info)
     x, y, _ = info["pose"]
-    reach = env.unwrapped.known_map.sensor.max_range_m
+    reach = _inner(env).known_map.sensor.max_range_m
     near = {
         i for i, o in enumerate(ws.obstacles) if o.polygon.distance(shapely.Point(x, y)) <= reach
     }

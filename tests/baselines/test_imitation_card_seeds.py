@@ -1,0 +1,86 @@
+"""baselines.imitation.card_seeds: the card's table over seeds and its held-out partial maps
+come from the files given (the shipped run's, copied and edited here), never typed."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from baselines.imitation.card import PARTIAL_FILE, SEEDS_FILE, ship
+from baselines.imitation.card_seeds import STUDENT_COLUMN, SeedRun, partial_figures
+from baselines.imitation.student import SHIPPED_MODEL
+
+SHIPPED = SHIPPED_MODEL.parent
+
+
+def _partial_summary(path: Path, successes: list[int], trials: int = 40) -> Path:
+    """A summary.json with the student's entries by unknown fraction (0, 0.5, 1)."""
+    entries = [
+        {
+            "unknown_fraction": f,
+            "trials": trials,
+            "successes": ok,
+            "collision_rate": 1 / trials,
+            "timeout_rate": (trials - ok - 1) / trials,
+        }
+        for f, ok in zip((0.0, 0.5, 1.0), successes, strict=True)
+    ]
+    config = {
+        "unknown_fractions": [0.0, 0.5, 1.0],
+        "procedural_count": trials,
+        "procedural_seed": 1_000_000,
+        "families": ["convex", "procedural"],
+        "difficulty": 1.0,
+        "trials": 1,
+        "jobs": 2,
+    }
+    path.write_text(
+        json.dumps({"unknown_fraction": {"policies": {STUDENT_COLUMN: entries}}, "config": config})
+    )
+    return path
+
+
+def test_the_card_tables_every_seed_and_the_partial_maps_from_their_files(tmp_path: Path) -> None:
+    other = tmp_path / "seed-1"
+    shutil.copytree(SHIPPED, other)
+    run = json.loads((other / "run.json").read_text())
+    run["config"]["seed"] = 1
+    (other / "run.json").write_text(json.dumps(run))
+    bench = SHIPPED / "bench-table2-summary.json"
+    mine = _partial_summary(tmp_path / "p0.json", [39, 31, 12])
+    theirs = _partial_summary(tmp_path / "p1.json", [38, 30, 17])
+    card = ship(
+        SHIPPED,
+        bench,
+        SHIPPED / "test-split.json",
+        tmp_path / "il",
+        partial_summary=mine,
+        seeds=[
+            SeedRun(str(SHIPPED), str(bench), str(mine)),
+            SeedRun(str(other), str(bench), str(theirs)),
+        ],
+    ).read_text()
+    assert "| 0.5 | 31/40 | 1 | 8 | 77.5 |" in card  # the shipped model's own row
+    assert "| **0** |" in card and "| 1 |" in card  # both seeds, the shipped one marked
+    assert "42.5 (1)" in card and "30.0 (1)" in card  # each seed's cell at fraction 1
+    seeds = json.loads((tmp_path / "il" / SEEDS_FILE).read_text())
+    assert [s["shipped"] for s in seeds] == [True, False]
+    assert (tmp_path / "il" / PARTIAL_FILE).is_file()
+    with pytest.raises(ValueError, match="do not include the shipped run"):
+        ship(
+            SHIPPED,
+            bench,
+            SHIPPED / "test-split.json",
+            tmp_path / "x",
+            seeds=[SeedRun(str(other), str(bench))],
+        )
+
+
+def test_a_summary_without_the_student_by_fraction_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="by unknown fraction"):
+        partial_figures({"workspaces": {}})
+    with pytest.raises(ValueError, match="RUN,TABLE2"):
+        SeedRun.parse("only-a-run")
