@@ -10,7 +10,10 @@ its ``--hide-map`` and ``--unknown-fraction`` maps) for a different map. A polic
   alone), ``ppo-general``: the shipped PPO *generalist* (trained on ``HVFF-Random-v0``,
   never on a benchmark workspace), ``il-general``: the shipped *imitation generalist*
   (DAgger of the oracle on procedural maps, then PPO fine-tuning; it reads the known map
-  as HVFF does, through the ``observation.json`` beside its model); all read from
+  as HVFF does, through the ``observation.json`` beside its model), ``il-partial-map``: the
+  same kind of student trained on partially known maps (a random share of each training
+  map's obstacles unknown, DAgger of the oracle on the known map plus the obstacles met so
+  far; it reads the sensors and the known part of the map); all read from
   :func:`models_dir` and need the ``rl`` extra (stable-baselines3);
 - ``il-sensors``: the shipped *sensors-only* imitation generalist (a GRU trained by DAgger
   of ``tangent-bug``; it reads the env's observation only, never the map:
@@ -81,7 +84,16 @@ IL_GENERALIST = "il-general"
 """The shipped imitation generalist: ``<models_dir>/il/HVFF-Random-v0/model.zip`` with its
 ``observation.json`` (:class:`hvff_gym.policies.learned.StudentPolicy`)."""
 
-SHIPPED_LEARNED = (*SHIPPED_PPO, IL_GENERALIST)
+IL_PARTIAL = "il-partial-map"
+"""The shipped imitation student of partially known maps: ``<models_dir>/il-partial-map/
+model.zip`` with its ``observation.json`` (:class:`hvff_gym.policies.learned.StudentPolicy`,
+known-map track)."""
+
+IL_STUDENTS: dict[str, str] = {IL_GENERALIST: "il/HVFF-Random-v0", IL_PARTIAL: IL_PARTIAL}
+"""The shipped imitation students (``model.zip`` and ``observation.json``) by ``hvff-bench``
+name: their folder under :func:`models_dir`."""
+
+SHIPPED_LEARNED = (*SHIPPED_PPO, *IL_STUDENTS)
 """Every shipped Stable-Baselines3 policy, by its ``hvff-bench`` name."""
 
 IL_SENSORS = "il-sensors"
@@ -341,10 +353,10 @@ def models_dir() -> Path:
 
 
 def shipped_model_path(policy: str, workspace_name: str | None = None) -> Path:
-    """The ``model.zip`` of ``ppo`` (for ``workspace_name``), ``ppo-general`` or
-    ``il-general``."""
-    if policy == IL_GENERALIST:
-        return models_dir() / "il" / _GENERALIST_ENV_ID / "model.zip"
+    """The ``model.zip`` of ``ppo`` (for ``workspace_name``), ``ppo-general`` or an
+    imitation student (:data:`IL_STUDENTS`)."""
+    if policy in IL_STUDENTS:
+        return models_dir() / IL_STUDENTS[policy] / "model.zip"
     if policy == PPO_GENERALIST:
         env = _GENERALIST_ENV_ID
     elif policy == PPO_SPECIALIST:
@@ -390,9 +402,10 @@ def shipped_ppo_available() -> bool:
     )
 
 
-def shipped_il_available() -> bool:
-    """Whether ``il-general`` can run: SB3 installed, its model and layout present."""
-    model = shipped_model_path(IL_GENERALIST)
+def shipped_il_available(policy: str = IL_GENERALIST) -> bool:
+    """Whether the imitation student ``policy`` (``il-general`` by default; one of
+    :data:`IL_STUDENTS`) can run: SB3 installed, its model and layout present."""
+    model = shipped_model_path(policy)
     return rl_available() and model.is_file() and model.with_name(OBSERVATION_FILE).is_file()
 
 
@@ -473,7 +486,7 @@ def model_files(policy: str, workspace_name: str) -> tuple[Path, Path | None] | 
     """The model file and the ``VecNormalize`` statistics (or None) that ``policy`` loads on
     ``workspace_name``; None for a policy that is not a saved model (``il-general``'s
     layout is :func:`observation_file`)."""
-    if policy == IL_GENERALIST:
+    if policy in IL_STUDENTS:
         return shipped_model_path(policy), None
     if policy == IL_SENSORS:
         from hvff_gym.policies.learned import WEIGHTS_FILE
@@ -490,8 +503,9 @@ def model_files(policy: str, workspace_name: str) -> tuple[Path, Path | None] | 
 
 def observation_file(policy: str) -> Path | None:
     """The ``observation.json`` (the student's observation layout) that ``policy`` reads
-    beside its model: ``il-general``'s; None for every other policy."""
-    if policy != IL_GENERALIST:
+    beside its model: an imitation student's (:data:`IL_STUDENTS`); None for every other
+    policy."""
+    if policy not in IL_STUDENTS:
         return None
     return shipped_model_path(policy).with_name(OBSERVATION_FILE)
 
@@ -547,12 +561,12 @@ def validate_policy(spec: str) -> None:
                 f"policy '{spec}': no model at {shipped_model_path(spec)}; "
                 f"set {MODELS_DIR_ENV} to the folder holding ppo/"
             )
-        if spec == IL_GENERALIST:
+        if spec in IL_STUDENTS:
             model = shipped_model_path(spec)
             if not model.is_file():
                 raise BenchInputError(
                     f"policy '{spec}': no model at {model}; set {MODELS_DIR_ENV} to the "
-                    f"folder holding il/"
+                    f"folder holding {IL_STUDENTS[spec].split('/')[0]}/"
                 )
             if not model.with_name(OBSERVATION_FILE).is_file():
                 raise BenchInputError(
@@ -589,7 +603,7 @@ def make_policy(spec: str, env: gym.Env) -> Policy:
     if spec in SCRIPTED_POLICIES:
         return SCRIPTED_POLICIES[spec].from_env(env)
     unwrapped: Any = env.unwrapped
-    if spec == IL_GENERALIST:
+    if spec in IL_STUDENTS:
         return StudentPolicy.load(shipped_model_path(spec), env)
     if spec == IL_SENSORS:
         return RecurrentStudentPolicy.load(il_sensors_dir(), env)
@@ -614,7 +628,7 @@ def policy_class(spec: str) -> type | None:
     """
     if spec in SCRIPTED_POLICIES:
         return SCRIPTED_POLICIES[spec]
-    if spec == IL_GENERALIST:
+    if spec in IL_STUDENTS:
         return StudentPolicy
     if spec in SHIPPED_PPO or spec.startswith(PPO_PREFIX):
         return SB3Policy

@@ -21,6 +21,7 @@ import hvff_gym  # noqa: F401 - registers the ids
 from hvff_gym.bench import TIMING_KEYS, registry
 from hvff_gym.bench.cli import default_policies, main
 from hvff_gym.envs import env_id
+from hvff_gym.policies.base import Track
 from hvff_gym.policies.learned import (
     DeterministicActor,
     ObservationNormalizer,
@@ -268,6 +269,20 @@ def test_il_general_is_a_default_policy_with_clear_errors(
         registry.validate_policy("il-general")
     with pytest.raises(registry.BenchInputError, match="il-general"):
         registry.validate_policy("il-generl")  # the did-you-mean lists it
+
+
+def test_il_partial_map_is_registered_from_its_own_folder_in_the_known_map_track(
+    sb3: Any, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    assert registry.policy_track("il-partial-map") == Track("known-map", "global")
+    folder = REPO / "baselines/models/il-partial-map"
+    assert registry.shipped_model_path("il-partial-map") == folder / "model.zip"
+    if registry.shipped_il_available("il-partial-map"):
+        registry.validate_policy("il-partial-map")
+        assert "il-partial-map" not in default_policies()  # named, not run by default
+    monkeypatch.setenv(registry.MODELS_DIR_ENV, str(tmp_path))
+    with pytest.raises(registry.BenchInputError, match=r"no model at .*il-partial-map"):
+        registry.validate_policy("il-partial-map")
 
 
 def test_summary_records_the_model_and_its_observation_layout(sb3: Any) -> None:
