@@ -226,7 +226,12 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("ship", help="copy a run into baselines/models/il/ and write its card")
     s.add_argument("run", help="the run folder")
     s.add_argument("--bench", required=True, help="hvff-bench summary.json of this model")
-    s.add_argument("--test", required=True, help="evaluate --split test --json output")
+    s.add_argument(
+        "--test",
+        default=None,
+        help="evaluate --split test --json output (optional: without it the card has no "
+        "test-split line)",
+    )
     s.add_argument("--dest", default=str(SHIPPED_MODEL.parent))
     s.add_argument("--note", default="", help="text no file knows, added to the card")
     s.add_argument(
@@ -264,6 +269,14 @@ def build_parser() -> argparse.ArgumentParser:
         "i-th difficulty (validation: the staggered sets follow the procedural "
         "ones, index 2 with the default two)",
     )
+    e.add_argument(
+        "--first-episode",
+        type=int,
+        default=0,
+        help="skip this many episodes of each set (e.g. 10: episodes beyond a run's own "
+        "--validation-episodes 10)",
+    )
+    _add_unknown_arguments(e)
     e.add_argument("--json", default=None, help="also write the results to this file")
     return p
 
@@ -362,7 +375,13 @@ def _evaluate(args: argparse.Namespace, command: str) -> list[dict[str, Any]]:
     results = []
     for i, d in enumerate(args.difficulties):
         t0 = time.perf_counter()
-        v = evaluate(factory, args.episodes, first + 1000 * (args.first_index + i), d, args.family)
+        unknown = (
+            None
+            if args.unknown_fraction_range is None
+            else UnknownFractions(*args.unknown_fraction_range, args.unknown_zero_share)
+        )
+        set_first = first + 1000 * (args.first_index + i) + args.first_episode
+        v = evaluate(factory, args.episodes, set_first, d, args.family, unknown)
         res = {
             "policy": args.policy,
             "split": args.split,

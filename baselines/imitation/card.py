@@ -29,13 +29,16 @@ from baselines.imitation.card_seeds import (
     seed_figures,
     seeds_section,
 )
-from hvff_gym.policies.model_files import write_manifest
+from hvff_gym.policies.model_files import MANIFEST_FILE, write_manifest
 
 SHIPPED_FILES = ("model.zip", "observation.json", "run.json", "progress.csv")
 """Copied from the run folder."""
 
 PARTIAL_FILE = "bench-partial-summary.json"
 """The shipped copy of the held-out partial maps' ``hvff-bench`` summary."""
+
+PARTIAL_KEYS = ("format", "config", "unknown_fraction", "versions")
+"""The parts of that summary shipped (not the per-map cells)."""
 
 SEEDS_FILE = "seeds.json"
 """What the card's table over seeds was read from (every seed's figures, shipped)."""
@@ -58,6 +61,22 @@ def _sees(obs: dict[str, Any]) -> str:
     if obs.get("frame_stack", 1) > 1:
         sees += f", stacked over {obs['frame_stack']} steps"
     return sees
+
+
+def _more_files(
+    test: list[dict[str, Any]],
+    partial: dict[str, Any] | None,
+    seeds: list[dict[str, Any]] | None,
+) -> str:
+    """The card's other source files, as its first line names them."""
+    files = ["`bench-table2-summary.json` (hvff-bench)"]
+    if test:
+        files.append("`test-split.json`")
+    if partial is not None:
+        files.append(f"`{PARTIAL_FILE}` (hvff-bench, held-out partial maps)")
+    if seeds:
+        files.append(f"`{SEEDS_FILE}` (every training seed)")
+    return ", ".join(files[:-1]) + " and " + files[-1] if len(files) > 1 else files[0]
 
 
 def _expert(cfg: dict[str, Any]) -> str:
@@ -118,8 +137,7 @@ def card_text(
         f"# Imitation generalist for HVFF-Random-v0 (DAgger of the {_expert(cfg)})",
         "",
         "Written by `python -m baselines.imitation ship` from the files beside it: `run.json`"
-        " and `progress.csv` (the training run), `bench-table2-summary.json` (hvff-bench) "
-        "and `test-split.json`.",
+        " and `progress.csv` (the training run), " + _more_files(test, partial, seeds) + ".",
         "",
         f"**What it sees.** {sees}; layout in `observation.json`. Known obstacles only.",
         "",
@@ -247,7 +265,7 @@ def finetune_card_text(
         "",
         "Written by `python -m baselines.imitation ship` from the files beside it: `run.json`"
         " and `progress.csv` (the PPO fine-tuning), `dagger-run.json` (the DAgger run it "
-        "started from), `bench-table2-summary.json` (hvff-bench) and `test-split.json`.",
+        "started from), " + _more_files(test, partial, seeds) + ".",
         "",
         f"**What it sees.** {_sees(parent['config']['observation'])}; layout in "
         "`observation.json`. Known obstacles only.",
@@ -296,7 +314,7 @@ def finetune_card_text(
 def ship(
     run_dir: str | Path,
     bench_summary: str | Path,
-    test_json: str | Path,
+    test_json: str | Path | None,
     dest: str | Path,
     note: str = "",
     partial_summary: str | Path | None = None,
@@ -321,7 +339,7 @@ def ship(
             f"benchmark the run with --policies {STUDENT_COLUMN}"
         )
     run = json.loads((run_dir / "run.json").read_text())
-    test = json.loads(Path(test_json).read_text())
+    test = [] if test_json is None else json.loads(Path(test_json).read_text())
     partial = None if partial_summary is None else json.loads(Path(partial_summary).read_text())
     if partial is not None:
         partial_figures(partial)  # refuses a summary without the student by fraction
@@ -346,15 +364,25 @@ def ship(
         rows = list(csv.DictReader((run_dir / "progress.csv").open()))
         text = card_text(run, rows, bench, test, note, partial, figures)
     shutil.copyfile(bench_summary, dest / "bench-table2-summary.json")
-    shutil.copyfile(test_json, dest / "test-split.json")
-    for name, content in ((PARTIAL_FILE, partial), (SEEDS_FILE, figures)):
+    if test_json is None:
+        (dest / "test-split.json").unlink(missing_ok=True)
+    else:
+        shutil.copyfile(test_json, dest / "test-split.json")
+    # Of the partial maps' summary only what the card reads (its per-map cells run to MBs).
+    kept = None if partial is None else {k: partial[k] for k in PARTIAL_KEYS if k in partial}
+    for name, content in ((PARTIAL_FILE, kept), (SEEDS_FILE, figures)):
         if content is None:
             (dest / name).unlink(missing_ok=True)
         else:
             (dest / name).write_text(json.dumps(content, indent=2) + "\n")
     path = dest / "README.md"
     path.write_text(text)
-    # The models folder of the layout <models>/il/<env-id>/ (else dest itself) records the
-    # new files' sha256, which the loaders check.
-    write_manifest(dest.parents[1] if dest.parent.name == "il" else dest)
+    # The models folder (of <models>/il/<env-id>/, or of <models>/<name>/ when it holds the
+    # manifest; else dest itself) records the new files' sha256, which the loaders check.
+    if dest.parent.name == "il":
+        write_manifest(dest.parents[1])
+    elif (dest.parent / MANIFEST_FILE).is_file():
+        write_manifest(dest.parent)
+    else:
+        write_manifest(dest)
     return path
