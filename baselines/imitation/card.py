@@ -134,7 +134,8 @@ def card_text(
     ]
     sees = _sees(obs)
     lines = [
-        f"# Imitation generalist for HVFF-Random-v0 (DAgger of the {_expert(cfg)})",
+        f"# Imitation generalist for HVFF-Random-v0 (DAgger of the {_expert(cfg)}"
+        + (", partially known maps)" if cfg.get("unknown_fraction_range") else ")"),
         "",
         "Written by `python -m baselines.imitation ship` from the files beside it: `run.json`"
         " and `progress.csv` (the training run), " + _more_files(test, partial, seeds) + ".",
@@ -179,7 +180,7 @@ def card_text(
         f"selected round ({int(run['env_steps']):,} for the whole run), "
         f"{best_row['wall_time_s']:.0f} s to the selected round, {run['wall_time_s']:.0f}"
         f" s for the whole run ({run['machine']['processor']}, one torch thread, "
-        f"`nice -n 10`, the machine shared with other jobs).",
+        f"the machine shared with other jobs).",
         "",
     ]
     return _results(lines, bench, test, note, partial, seeds)
@@ -281,7 +282,7 @@ def finetune_card_text(
         f" entropy {cfg['ent_coef']:g}, {cfg['n_steps']} steps per env and rollout; the actor "
         f"frozen for the first {cfg['value_warmup_steps']:,} steps (DAgger never trained the "
         f"critic). {cfg['timesteps']:,} steps in {run['wall_time_s']:.0f} s (validations "
-        f"included; one torch thread, `nice -n 10`, the machine shared with other jobs)."
+        f"included; one torch thread, the machine shared with other jobs)."
         + (
             f" Every training and validation episode's map partially known as in the DAgger "
             f"run (0 with probability {cfg['unknown_zero_share']:g}, else uniform in "

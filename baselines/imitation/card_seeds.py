@@ -116,6 +116,22 @@ def _run_cost(run_dir: Path) -> dict[str, Any]:
     }
 
 
+EXTENDED_VALIDATION = "extval-*.json"
+"""``evaluate --split validation --first-episode N --json`` outputs in a run folder: more
+validation episodes of the same sets, beyond the run's own (the tie-break between seeds)."""
+
+
+def extended_validation(run_dir: Path) -> dict[str, int] | None:
+    """Successes, collisions and episodes over the run folder's :data:`EXTENDED_VALIDATION`
+    files; None without any."""
+    entries = [
+        e for p in sorted(run_dir.glob(EXTENDED_VALIDATION)) for e in json.loads(p.read_text())
+    ]
+    if not entries:
+        return None
+    return {k: sum(int(e[k]) for e in entries) for k in ("successes", "collisions", "episodes")}
+
+
 def seed_figures(seeds: list[SeedRun], shipped: Path) -> list[dict[str, Any]]:
     """Every seed's cost, validation, Table 2 and partial-map figures (``seeds.json``);
     ``shipped`` (a run folder) marks the selected one."""
@@ -125,6 +141,7 @@ def seed_figures(seeds: list[SeedRun], shipped: Path) -> list[dict[str, Any]]:
             "run": s.run,
             "shipped": Path(s.run).resolve() == shipped.resolve(),
             **_run_cost(Path(s.run)),
+            "extended_validation": extended_validation(Path(s.run)),
             "table2": table2_figures(json.loads(Path(s.table2).read_text())),
             "partial": (
                 None
@@ -139,16 +156,28 @@ def seed_figures(seeds: list[SeedRun], shipped: Path) -> list[dict[str, Any]]:
 def seeds_section(seeds: list[dict[str, Any]]) -> list[str]:
     """The card's table over training seeds (from :func:`seed_figures`)."""
     fractions = [p["unknown_fraction"] for p in (seeds[0]["partial"] or [])]
-    head = "| seed | validation | Table 2 | collisions |" + "".join(
-        f" unknown {f:g} |" for f in fractions
-    )
+    extended = any(s["extended_validation"] for s in seeds)
+    head = (
+        "| seed | validation | "
+        + ("more validation |" if extended else "")
+        + " Table 2 | collisions |"
+    ) + "".join(f" unknown {f:g} |" for f in fractions)
     lines = [
         f"**Every training seed** ({len(seeds)}; the model was chosen on validation "
-        "success alone, ties to fewer collisions; Table 2 and the held-out partial maps "
-        "were measured after the choice and selected nothing):",
+        "success alone, ties to fewer collisions"
+        + (
+            ", then to the success on more validation episodes of the same sets (`python -m "
+            "baselines.imitation evaluate <model.zip> --split validation --first-episode "
+            "<the run's --validation-episodes> ...`, the `extval-*.json` of each run folder: "
+            "successes/episodes (collisions))"
+            if extended
+            else ""
+        )
+        + "; Table 2 and the held-out partial maps were measured after the choice and "
+        "selected nothing):",
         "",
         head + " labelled steps | PPO steps | wall time [min] |",
-        "|---:|---:|---:|---:|" + "---:|" * len(fractions) + "---:|---:|---:|",
+        "|---:|---:|---:|---:|" + "---:|" * (len(fractions) + extended) + "---:|---:|---:|",
     ]
     for s in seeds:
         t = s["table2"]
@@ -157,8 +186,16 @@ def seeds_section(seeds: list[dict[str, Any]]) -> list[str]:
             f" {100 * p['successes'] / p['trials']:.1f} ({p['collisions']}) |"
             for p in (s["partial"] or [])
         )
+        ev = s["extended_validation"]
+        more = (
+            ""
+            if not extended
+            else (
+                " - |" if not ev else f" {ev['successes']}/{ev['episodes']} ({ev['collisions']}) |"
+            )
+        )
         lines.append(
-            f"| {mark}{s['seed']}{mark} | {s['val_success_rate']:.3f} | "
+            f"| {mark}{s['seed']}{mark} | {s['val_success_rate']:.3f} |{more} "
             f"{t['successes']}/{t['trials']} | {t['collisions']} |{cells} "
             f"{s['labelled_steps']:,} | {s['ppo_steps']:,} | {s['wall_time_s'] / 60:.1f} |"
         )

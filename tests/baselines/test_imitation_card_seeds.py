@@ -49,6 +49,11 @@ def test_the_card_tables_every_seed_and_the_partial_maps_from_their_files(tmp_pa
     run = json.loads((other / "run.json").read_text())
     run["config"]["seed"] = 1
     (other / "run.json").write_text(json.dumps(run))
+    more = [
+        {"successes": 7, "collisions": 2, "episodes": 9},
+        {"successes": 1, "collisions": 0, "episodes": 3},
+    ]
+    (other / "extval-procedural.json").write_text(json.dumps(more))
     bench = SHIPPED / "bench-table2-summary.json"
     mine = _partial_summary(tmp_path / "p0.json", [39, 31, 12])
     theirs = _partial_summary(tmp_path / "p1.json", [38, 30, 17])
@@ -66,6 +71,7 @@ def test_the_card_tables_every_seed_and_the_partial_maps_from_their_files(tmp_pa
     assert "| 0.5 | 31/40 | 1 | 8 | 77.5 |" in card  # the shipped model's own row
     assert "| **0** |" in card and "| 1 |" in card  # both seeds, the shipped one marked
     assert "42.5 (1)" in card and "30.0 (1)" in card  # each seed's cell at fraction 1
+    assert "| 1 | 1.000 | 8/12 (2) |" in card and "| **0** | 1.000 | - |" in card  # more validation
     seeds = json.loads((tmp_path / "il" / SEEDS_FILE).read_text())
     assert [s["shipped"] for s in seeds] == [True, False]
     assert (tmp_path / "il" / PARTIAL_FILE).is_file()
