@@ -373,13 +373,12 @@ def _evaluate(args: argparse.Namespace, command: str) -> list[dict[str, Any]]:
     else:
         factory = student_factory(load_model(args.policy), StudentObservation.beside(args.policy))
     results = []
+    unknown = None
+    if args.unknown_fraction_range is not None:
+        low, high = args.unknown_fraction_range
+        unknown = UnknownFractions(low, high, args.unknown_zero_share)
     for i, d in enumerate(args.difficulties):
         t0 = time.perf_counter()
-        unknown = (
-            None
-            if args.unknown_fraction_range is None
-            else UnknownFractions(*args.unknown_fraction_range, args.unknown_zero_share)
-        )
         set_first = first + 1000 * (args.first_index + i) + args.first_episode
         v = evaluate(factory, args.episodes, set_first, d, args.family, unknown)
         res = {
