@@ -564,10 +564,7 @@ class DaggerConfig:
 
     def unknown(self) -> UnknownFractions | None:
         """How the maps' unknown fractions are drawn (None: fully known maps)."""
-        if self.unknown_fraction_range is None:
-            return None
-        low, high = self.unknown_fraction_range
-        return UnknownFractions(float(low), float(high), self.unknown_zero_share)
+        return UnknownFractions.from_config(self.unknown_fraction_range, self.unknown_zero_share)
 
     def training_sets(self) -> list[tuple[str, float]]:
         """``(family, difficulty)`` of each training set."""

@@ -87,10 +87,7 @@ class FinetuneConfig:
 
     def unknown(self) -> UnknownFractions | None:
         """How the maps' unknown fractions are drawn (None: fully known maps)."""
-        if self.unknown_fraction_range is None:
-            return None
-        low, high = self.unknown_fraction_range
-        return UnknownFractions(float(low), float(high), self.unknown_zero_share)
+        return UnknownFractions.from_config(self.unknown_fraction_range, self.unknown_zero_share)
 
 
 def _actor_parameters(model: Any) -> list[Any]:

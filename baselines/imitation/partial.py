@@ -79,6 +79,17 @@ class UnknownFractions:
             ) from None
         return cls(low, high, zero_share)
 
+    @classmethod
+    def from_config(
+        cls, fraction_range: tuple[float, float] | None, zero_share: float
+    ) -> UnknownFractions | None:
+        """A run config's ``unknown_fraction_range`` and ``unknown_zero_share`` as fractions
+        (None: fully known maps); validates them."""
+        if fraction_range is None:
+            return None
+        low, high = fraction_range
+        return cls(float(low), float(high), zero_share)
+
     def draw(self, rng: np.random.Generator) -> float:
         """One map's fraction: 0 with probability ``zero_share``, else uniform in
         ``[low, high]`` (two draws from ``rng`` either way, so the stream does not depend
