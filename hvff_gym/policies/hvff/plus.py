@@ -318,7 +318,9 @@ class HVFFPlusPolicy(HVFFPolicy):
         # "pocket" (their hull minus them) that holds the robot, and Step III's virtual
         # obstacle keeps it in that corner (measured: the hidden SPSet05). A sensed obstacle
         # that touches a wall loses one cell there, a gap the robot cannot pass.
-        inside = (cols > 0) & (rows > 0) & ((cols + 1) * c < w) & ((rows + 1) * c < h)
+        # (half a cell of slack against float noise in (index + 1) * cell_m)
+        far_x, far_y = w - 0.5 * c, h - 0.5 * c
+        inside = (cols > 0) & (rows > 0) & ((cols + 1) * c < far_x) & ((rows + 1) * c < far_y)
         rows, cols = rows[inside], cols[inside]
         if rows.size == 0:
             return []
