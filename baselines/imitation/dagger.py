@@ -608,6 +608,11 @@ PROGRESS_FIELDS = (
 """Columns of ``progress.csv``, one row per round."""
 
 
+def _write_run(out: Path, record: dict[str, Any]) -> None:
+    """``run.json``: the run's record as it stands."""
+    (out / "run.json").write_text(json.dumps(record, indent=2, default=float) + "\n")
+
+
 def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
     """Round 0 (behaviour cloning), then DAgger rounds; writes the run folder.
 
@@ -683,6 +688,7 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
     for r in range(config.rounds + 1):
         if r > 0 and time.perf_counter() - t_start > config.max_wall_time_s:
             record["stopped"] = f"wall time limit before round {r}"
+            _write_run(out, record)  # the last round's record does not say it stopped
             break
         beta = config.beta(r)
         n_eps = config.bc_episodes if r == 0 else config.episodes_per_round
@@ -781,7 +787,7 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
                 "fully_known": int((drawn == 0).sum()),
                 "mean": round(float(drawn.mean()), 4),
             }
-        (out / "run.json").write_text(json.dumps(record, indent=2, default=float) + "\n")
+        _write_run(out, record)
         print(
             f"round {r}: beta {beta:.3f}, dataset {len(all_act)}, on-policy loss "
             f"{on_policy:.4f}, train loss {losses[-1]:.4f}, val success "

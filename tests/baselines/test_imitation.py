@@ -324,3 +324,49 @@ def test_the_plugins_refuse_a_model_from_elsewhere(
         monkeypatch.setenv(variable, str(model))
         with pytest.raises(UntrustedModelError, match=r"model\.zip: not a shipped model file"):
             plugin.from_env(env)
+
+
+@pytest.mark.slow
+def test_run_dagger_stopped_by_its_wall_time_says_so_in_run_json(tmp_path: Path) -> None:
+    from baselines.imitation.__main__ import main
+
+    out = tmp_path / "run"
+    record = main(
+        [
+            "train",
+            "--out",
+            str(out),
+            "--known-map",
+            "cost",
+            "--window-cells",
+            "3",
+            "--rounds",
+            "3",
+            "--bc-episodes",
+            "1",
+            "--episodes-per-round",
+            "1",
+            "--difficulties",
+            "0.5",
+            "--validation-episodes",
+            "1",
+            "--validation-difficulties",
+            "0.5",
+            "--net-arch",
+            "16",
+            "--bc-epochs",
+            "1",
+            "--epochs",
+            "1",
+            "--max-steps",
+            "100",
+            "--train-maps",
+            "1",
+            "--max-wall-time-min",
+            "0",
+        ]
+    )
+    rows = list(csv.DictReader((out / "progress.csv").open()))
+    assert [int(r["round"]) for r in rows] == [0]  # no round after the limit
+    run = json.loads((out / "run.json").read_text())
+    assert run["stopped"] == "wall time limit before round 1" == record["stopped"]
