@@ -27,6 +27,7 @@ from typing import Any
 
 from hvff_gym.bench.figures import unknown_fraction_figure
 from hvff_gym.bench.partial import table_section
+from hvff_gym.workspace.partial import base_name
 
 SAME_FIELDS: tuple[str, ...] = ("unknown_seed", "seed", "trials", "procedural")
 """``config`` fields every merged run must share (and the base workspaces, see
@@ -38,18 +39,9 @@ class MergeError(ValueError):
 
 
 def base_workspaces(config: dict[str, Any]) -> list[str]:
-    """The run's workspaces before the fraction: ``-u<percent>s<seed>`` and ``-Hidden``
-    dropped from each name, duplicates removed, in order."""
-    names = []
-    for name in config.get("workspaces", []):
-        base = str(name)
-        if base.endswith("-Hidden"):
-            base = base[: -len("-Hidden")]
-        head, sep, tail = base.rpartition("-u")
-        if sep and tail and tail[0].isdigit() and "s" in tail:
-            base = head
-        names.append(base)
-    return list(dict.fromkeys(names))
+    """The run's workspaces before the fraction (:func:`hvff_gym.workspace.partial.base_name`
+    of each), duplicates removed, in order."""
+    return list(dict.fromkeys(base_name(str(name)) for name in config.get("workspaces", [])))
 
 
 def load_run(folder: Path) -> dict[str, Any]:
