@@ -37,6 +37,9 @@ SOFTWARE_TAG = "hvff-bench"
 _COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000")
 # Policies that drive the same path (hvff and hvff+ without a stall) stay distinguishable.
 _STYLES = ("-", "--", "-.", ":")
+# The line of a policy in the curve figures says its track (known-map solid, sensors
+# dashed, the full-map reference dotted), its colour and marker which policy it is.
+_TRACK_STYLES = {"known-map": "-", "sensors": "--", "full-map": ":", "unknown": "-."}
 
 
 def _pyplot() -> Any:
@@ -333,12 +336,19 @@ def unknown_fraction_plot(table: dict[str, Any], policies: list[str]) -> Any:
 
     Left: success [%] with its Wilson 95 % interval; right: path efficiency (over the
     successful episodes) with the 95 % interval of its mean, drawn where a policy had a
-    success. Each policy is one line; the points are spread a little along x so that the
-    intervals of policies with equal values stay apart.
+    success. Each policy is one line, labelled with its track, the policies grouped by
+    track (:func:`~hvff_gym.bench.registry.order_by_track`) and the line style the track's;
+    the points are spread a little along x so that the intervals of policies with equal
+    values stay apart.
     """
     plt = _pyplot()
     fig, (left, right) = plt.subplots(1, 2, figsize=(11.0, 4.4))
-    labels = short_labels(policies)
+    policies = order_by_track(list(policies))
+    tracks = tracks_of(policies)
+    labels = [
+        f"{label} [{tracks[p].information}]"
+        for p, label in zip(policies, short_labels(policies), strict=True)
+    ]
     fractions = sorted(table["fractions"])
     spread = 0.012 * (max(fractions) - min(fractions) or 1.0)
     for i, (policy, label) in enumerate(zip(policies, labels, strict=True)):
@@ -347,8 +357,8 @@ def unknown_fraction_plot(table: dict[str, Any], policies: list[str]) -> Any:
             continue
         style = {
             "color": _COLOURS[i % len(_COLOURS)],
-            "linestyle": _STYLES[(i // len(_COLOURS)) % len(_STYLES)],
-            "marker": "osD^v<>"[i % 7],
+            "linestyle": _TRACK_STYLES.get(tracks[policy].information, "-."),
+            "marker": "osD^v<>"[(i // len(_COLOURS) + i) % 7],
             "markersize": 5,
             "capsize": 3,
             "label": label,
@@ -401,11 +411,15 @@ BARN_WINDOW = 5
 
 def barn_figure(path: Path, runs: list[EpisodeRun], policies: list[str]) -> None:
     """Success against BARN's difficulty order (the world index) per policy: the running mean
-    over :data:`BARN_WINDOW` consecutive worlds of the run (all trials), one line each."""
+    over :data:`BARN_WINDOW` consecutive worlds of the run (all trials), one line each,
+    labelled with its track, grouped by track and styled by it as in
+    :func:`unknown_fraction_plot`."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8.0, 4.0))
+    policies = order_by_track(list(policies))
+    tracks = tracks_of(policies)
     try:
-        for policy in policies:
+        for i, policy in enumerate(policies):
             by_world: dict[int, list[float]] = {}
             for r in runs:
                 e = r.episode
@@ -418,7 +432,13 @@ def barn_figure(path: Path, runs: list[EpisodeRun], policies: list[str]) -> None
             rates = np.array([np.mean(by_world[w]) for w in worlds])
             n = min(BARN_WINDOW, len(rates))
             smooth = np.convolve(rates, np.ones(n) / n, mode="valid")
-            ax.plot(worlds[n - 1 :], 100 * smooth, label=policy)
+            ax.plot(
+                worlds[n - 1 :],
+                100 * smooth,
+                color=_COLOURS[i % len(_COLOURS)],
+                linestyle=_TRACK_STYLES.get(tracks[policy].information, "-."),
+                label=f"{policy} [{tracks[policy].information}]",
+            )
         ax.set_xlabel("BARN world (BARN's difficulty order)")
         ax.set_ylabel(f"success [%], running mean of {BARN_WINDOW} worlds")
         ax.set_ylim(-2, 102)

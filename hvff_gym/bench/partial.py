@@ -25,8 +25,9 @@ from typing import Any
 import numpy as np
 
 from hvff_gym.bench.metrics import WILSON_Z, EpisodeRun, aggregate
-from hvff_gym.bench.registry import WorkspaceSpec
+from hvff_gym.bench.registry import WorkspaceSpec, order_by_track
 from hvff_gym.bench.robustness import cvar
+from hvff_gym.bench.tracks import BEST_RULE, TRACKS_EXPLAINED, best_of_tracks, is_best, tracks_of
 from hvff_gym.workspace.partial import fraction_text
 
 
@@ -113,23 +114,28 @@ def markdown(table: dict[str, Any], config: dict[str, Any]) -> str:
         "",
         "## By unknown fraction",
         "",
-        "Every episode at one unknown fraction, pooled over its workspaces. "
+        "Every episode at one unknown fraction, pooled over its workspaces, the policies "
+        f"grouped by what each reads ({TRACKS_EXPLAINED}). "
         + _choice(config)
         + " Success with its 95 % Wilson interval; CVaR-10 % = mean success of the worst "
         "10 % of the workspaces; path efficiency over the successful episodes only (a "
         "policy that succeeds only on easy maps can look efficient), with the 95 % normal "
         "interval of its mean.",
         "",
-        "| policy | unknown fraction | workspaces | episodes | success [%] (95% Wilson) "
-        "| CVaR-10 % [%] | collision [%] | timeout [%] | error [%] "
+        "| policy | track | planner | unknown fraction | workspaces | episodes "
+        "| success [%] (95% Wilson) | CVaR-10 % [%] | collision [%] | timeout [%] | error [%] "
         "| path efficiency (95% CI) |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
-    for policy, entries in table["policies"].items():
-        for m in entries:
+    policies = order_by_track(list(table["policies"]))
+    tracks = tracks_of(policies)
+    for policy in policies:
+        track = tracks[policy]
+        for m in table["policies"][policy]:
             lo, hi = m["success_ci95"]
             lines.append(
-                f"| {policy} | {fraction_text(m['unknown_fraction'])} | {m['workspaces']} "
+                f"| {policy} | {track.information} | {track.planner} "
+                f"| {fraction_text(m['unknown_fraction'])} | {m['workspaces']} "
                 f"| {m['trials']} | {_pct(m['success_rate'])} ({_pct(lo)}-{_pct(hi)}) "
                 f"| {_pct(m['cvar10_success_rate'])} | {_pct(m['collision_rate'])} "
                 f"| {_pct(m['timeout_rate'])} | {_pct(m['error_rate'])} | {_efficiency(m)} |"
@@ -139,7 +145,14 @@ def markdown(table: dict[str, Any], config: dict[str, Any]) -> str:
 
 def table_section(table: dict[str, Any], policies: list[str], config: dict[str, Any]) -> str:
     """The ``table.md`` section: success [%] by unknown fraction (rows) and policy (columns),
-    pooled over the workspaces, each with its 95 % Wilson interval."""
+    pooled over the workspaces, each with its 95 % Wilson interval.
+
+    The columns are grouped by track (:func:`~hvff_gym.bench.registry.order_by_track`, each
+    group in the order of ``policies``), with a track and a planner row, and the best of each
+    ranked track at each fraction is bold (:func:`~hvff_gym.bench.tracks.best_of_tracks`
+    on the pooled success and path efficiency)."""
+    policies = order_by_track(list(policies))
+    tracks = tracks_of(policies)
     by_fraction = {
         p: {m["unknown_fraction"]: m for m in table["policies"].get(p, [])} for p in policies
     }
@@ -148,20 +161,27 @@ def table_section(table: dict[str, Any], policies: list[str], config: dict[str, 
         "## By unknown fraction",
         "",
         "Success rate [%] (95 % Wilson interval) over every episode at one unknown fraction, "
-        "pooled over the workspaces. " + _choice(config) + " Path efficiency and the other "
-        "rates by fraction are in metrics.md; figures/unknown_fraction.png draws both.",
+        "pooled over the workspaces. " + _choice(config) + " Columns are grouped by what each "
+        f"policy reads (its track, first row; {TRACKS_EXPLAINED}): rates compare fairly "
+        f"within a track. Bold: {BEST_RULE}, here at each fraction. Path efficiency and the "
+        "other rates by fraction are in metrics.md; figures/unknown_fraction.png draws both.",
         "",
         "| unknown fraction | " + " | ".join(policies) + " |",
         "|---:|" + "---:|" * len(policies),
+        "| *track* | " + " | ".join(tracks[p].information for p in policies) + " |",
+        "| *planner* | " + " | ".join(tracks[p].planner for p in policies) + " |",
     ]
     for fraction in table["fractions"]:
-        cells = []
+        cells = {p: by_fraction[p][fraction] for p in policies if fraction in by_fraction[p]}
+        best = best_of_tracks(cells, tracks)
+        row = []
         for p in policies:
-            m = by_fraction[p].get(fraction)
+            m = cells.get(p)
             if m is None:
-                cells.append("-")
+                row.append("-")
                 continue
             lo, hi = m["success_ci95"]
-            cells.append(f"{_pct(m['success_rate'])} ({_pct(lo)}-{_pct(hi)})")
-        lines.append(f"| {fraction_text(fraction)} | " + " | ".join(cells) + " |")
+            text = f"{_pct(m['success_rate'])} ({_pct(lo)}-{_pct(hi)})"
+            row.append(f"**{text}**" if is_best(best, p) else text)
+        lines.append(f"| {fraction_text(fraction)} | " + " | ".join(row) + " |")
     return "\n".join(lines) + "\n"

@@ -91,7 +91,10 @@ def test_every_fraction_is_a_dimension_of_the_run(fraction_run: Path) -> None:
     table_md = (fraction_run / "table.md").read_text()
     assert "## By unknown fraction" in table_md and "| 0.5 |" in table_md
     metrics = (fraction_run / "metrics.md").read_text()
-    assert "| hvff | 0.5 | 1 | 2 |" in metrics and "| oracle | 1 | 1 | 2 |" in metrics
+    assert "| hvff | known-map | global | 0.5 | 1 | 2 |" in metrics
+    assert "| oracle | full-map | global | 1 | 1 | 2 |" in metrics
+    assert metrics.index("| hvff | known-map |") < metrics.index("| oracle | full-map |")
+    assert "| *track* | known-map | full-map |" in table_md
 
 
 @pytest.mark.slow

@@ -254,3 +254,29 @@ def test_vgraph_vff_with_the_map_hidden_is_vff_and_runs_procedural(tmp_path: Pat
     assert section.index("| vff | sensors | all | all |") < section.index(
         "| vgraph-vff | known-map | all | all |"
     )
+
+
+def test_the_curve_figures_label_and_style_each_policy_by_its_track() -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    entry = {
+        "unknown_fraction": 0.0,
+        "trials": 2,
+        "success_rate": 0.5,
+        "success_ci95": [0.1, 0.9],
+        "path_efficiency": 0.9,
+        "path_efficiency_ci95": [0.8, 1.0],
+    }
+    table = {"fractions": [0.0], "policies": {p: [entry] for p in ("oracle", "hvff", "vff")}}
+    fig = figures.unknown_fraction_plot(table, ["oracle", "hvff", "vff"])
+    try:
+        left = fig.axes[0]
+        handles, labels = left.get_legend_handles_labels()
+        assert labels == ["vff [sensors]", "hvff [known-map]", "oracle [full-map]"]
+        styles = [h.lines[0].get_linestyle() for h in handles]
+        assert styles == ["--", "-", ":"]
+    finally:
+        plt.close(fig)

@@ -80,9 +80,26 @@ def test_main_writes_the_section_and_the_figure(tmp_path: Path) -> None:
         == 0
     )
     text = md.read_text(encoding="utf-8")
-    assert "| unknown fraction | hvff | vff |" in text
+    # Grouped by track: the sensors policy (second run) before the known-map one.
+    assert "| unknown fraction | vff | hvff |" in text
+    assert "| *track* | sensors | known-map |" in text
+    assert "| *planner* | none | global |" in text
+    # One policy per ranked track: nothing is bold.
     assert "| 1 | 50.0 (30.0-70.0) | 50.0 (30.0-70.0) |" in text
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_best_of_each_track_is_bold_at_each_fraction(tmp_path: Path) -> None:
+    known = _run(tmp_path, "known", {"hvff": [1.0, 0.5], "hvff-literal": [0.5, 0.5]}, [0.0, 1.0])
+    oracle = _run(tmp_path, "oracle", {"oracle": [1.0, 1.0]}, [0.0, 1.0])
+    md = tmp_path / "t.md"
+    assert partial_merge.main([str(oracle), str(known), "--markdown", str(md)]) == 0
+    text = md.read_text(encoding="utf-8")
+    assert "| unknown fraction | hvff | hvff-literal | oracle |" in text
+    # Fraction 0: hvff leads its track; fraction 1: a tie in rate and efficiency marks both.
+    # The oracle (full-map) is a reference and never bold.
+    assert "| 0 | **100.0 (80.0-100.0)** | 50.0 (30.0-70.0) | 100.0 (80.0-100.0) |" in text
+    assert "| 1 | **50.0 (30.0-70.0)** | **50.0 (30.0-70.0)** | 100.0 (80.0-100.0) |" in text
 
 
 @pytest.mark.parametrize(
