@@ -273,7 +273,7 @@ class HVFFPolicy(HVFFLiteralPolicy):
         if i_ls and goals:
             seg = None
             if ext.safe_vo:
-                seg = safe_virtual_obstacle(self.survey, self.planning_map, robot, goal, goals[0])
+                seg = self._safe_segment(robot, goal, goals[0])
             else:
                 seg = _literal_segment(self.planning_map.robot_diameter_m, robot, goal)
             if seg is not None:
@@ -297,6 +297,12 @@ class HVFFPolicy(HVFFLiteralPolicy):
             replanned=replanned,
             grid_fallback=(True,) * len(goals) if from_grid else (),
         )
+
+    def _safe_segment(
+        self, robot: Vector, goal: Vector, first_target: Vector
+    ) -> tuple[Vector, Vector] | None:
+        """``safe_vo``'s virtual obstacle (:func:`safe_virtual_obstacle`)."""
+        return safe_virtual_obstacle(self.survey, self.planning_map, robot, goal, first_target)
 
     def _replan(self, robot: Vector, goal: Vector, reason: str) -> None:
         self.replans += 1
@@ -339,8 +345,7 @@ class HVFFPolicy(HVFFLiteralPolicy):
             assert plan is not None
         goals = plan.virtual_goals
         before = self.target_index
-        reach = self.hvff_params.virtual_goal_reached_m
-        while self.target_index < len(goals) and math.dist(robot, goals[self.target_index]) < reach:
+        while self.target_index < len(goals) and self._reached(robot, goal):
             self.target_index += 1
         barrier = self._barrier
         if (
@@ -375,6 +380,14 @@ class HVFFPolicy(HVFFLiteralPolicy):
             self._tracked = self.target_index
             return self._target(goal)
         return target
+
+    def _reached(self, robot: Vector, goal: Vector) -> bool:
+        """Whether the current virtual goal counts as reached: the robot's centre within
+        ``virtual_goal_reached_m`` of it (``hvff+`` also asks the sensed map)."""
+        plan = self.plan
+        assert plan is not None
+        target = plan.virtual_goals[self.target_index]
+        return math.dist(robot, target) < self.hvff_params.virtual_goal_reached_m
 
     def _target(self, goal: Vector) -> Vector:
         plan = self.plan

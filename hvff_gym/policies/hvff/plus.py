@@ -8,8 +8,10 @@ trap that the map did not show. Between re-plans it keeps Step II's survey on th
 up to date (:class:`~hvff_gym.policies.hvff.sensed.SensedSurvey`) and re-plans as soon as
 the sensed obstacles trap VFF's descent toward its target, not only after a stall; and it
 turns a robot that VFF's laws hold still in front of a corner (blocked ahead, resultant in
-front) on the spot. Only sensor data is added: the unknown obstacles are never read from a
-map. Its effect is reported separately from the paper's HVFF.
+front) on the spot. It moves on from a virtual goal only with the next target in sight on
+the sensed map, and places a virtual obstacle only where it leaves VFF's descent toward the
+first virtual goal open. Only sensor data is added: the unknown obstacles are never read
+from a map. Its effect is reported separately from the paper's HVFF.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from hvff_gym.policies.base import Info
 from hvff_gym.policies.hvff.extended import HVFFExtensions, HVFFPolicy
 from hvff_gym.policies.hvff.policy import HVFFParams, HVFFPlan
 from hvff_gym.policies.hvff.sensed import SENSED_MARGIN_M, SensedSurvey
+from hvff_gym.policies.hvff.step3 import safe_virtual_obstacle
 from hvff_gym.policies.vff import Vector
 from hvff_gym.workspace import Obstacle
 
@@ -35,7 +38,8 @@ from hvff_gym.workspace import Obstacle
 @dataclass(frozen=True)
 class StallParams:
     """What :class:`HVFFPlusPolicy` adds to ``hvff`` (beyond the paper): the sensed map at a
-    re-plan, the sensed map's check between re-plans, the blocked-ahead turn.
+    re-plan, the sensed map's check between re-plans, the blocked-ahead turn, the sensed
+    sight to the next target, the virtual obstacle's descent check.
 
     Attributes:
         sensed_certainty: Grid cells at or above this certainty become obstacles on the
@@ -65,6 +69,27 @@ class StallParams:
             to stop from full speed, so the robot is at rest, and VFF's own law has had the
             chance to turn it free (measured: turning at once, while the robot still rolls
             on, brushed the corner it was passing).
+        sighted_reach: A virtual goal within ``HVFFParams.virtual_goal_reached_m`` counts as
+            reached only if the next target (the next virtual goal, or the real goal) is in
+            sight on the sensed map from where the robot is
+            (:meth:`~hvff_gym.policies.hvff.sensed.SensedSurvey.in_sight`), or once the
+            robot is within its own radius of it. Ours: the 0.5 m reach is harmless because
+            the next target was in sight of the virtual goal when the chain was built; an
+            obstacle sensed since can hide it from a robot still half a metre short, and
+            VFF then steers for the next target across that obstacle's corner (measured:
+            the hidden SPSet05, a box beside a 1.2 m lane, a collision and a robot held
+            below the box). The sensed map is the one the sensed check keeps (cells at most
+            ``sensed_check_every`` steps old; with that check off, nothing is sensed and
+            this test passes). False: ``hvff``'s reach.
+        vo_descent: The virtual obstacle (``HVFFExtensions.safe_vo``) must leave VFF's
+            descent toward the first virtual goal open, on the survey grid with the segment
+            grown like an obstacle
+            (:func:`~hvff_gym.policies.hvff.step3.safe_virtual_obstacle`, ``descent=True``),
+            not only some path. Ours: a
+            segment next to the robot that leaves a 0.6-0.8 m gap to a wall (connected on
+            the grid, closed to VFF) held the robot below it through stall after stall,
+            each re-plan placing it again (measured: the hidden SPSet05). False: ``hvff``'s
+            check.
     """
 
     sensed_certainty: int = 6
@@ -73,6 +98,8 @@ class StallParams:
     max_sensed_replans: int = 30
     blocked_turn_rad_s: float = 1.0
     blocked_after_s: float = 1.0
+    sighted_reach: bool = True
+    vo_descent: bool = True
 
     def __post_init__(self) -> None:
         c = self.sensed_certainty
@@ -82,6 +109,9 @@ class StallParams:
             e = getattr(self, name)
             if not (isinstance(e, int) and not isinstance(e, bool) and e >= 0):
                 raise ValueError(f"StallParams.{name} must be an int >= 0 (0: off), got {e!r}")
+        for name in ("sighted_reach", "vo_descent"):
+            if not isinstance(getattr(self, name), bool):
+                raise TypeError(f"StallParams.{name} must be a bool, got {getattr(self, name)!r}")
         for name in ("sensed_margin_m", "blocked_turn_rad_s", "blocked_after_s"):
             m = getattr(self, name)
             if not (isinstance(m, (int, float)) and math.isfinite(m) and m >= 0.0):
@@ -103,8 +133,10 @@ class HVFFPlusPolicy(HVFFPolicy):
     counted as a stall) when it closes; unknown space counts as free, the free-space
     assumption of planning in partially known worlds (Stentz 1994, "Optimal and efficient
     path planning for partially-known environments"). :meth:`_steer` adds the
-    blocked-ahead turn (``StallParams.blocked_turn_rad_s``). A new episode starts from the
-    a-priori map.
+    blocked-ahead turn (``StallParams.blocked_turn_rad_s``), :meth:`_reached` the sensed
+    sight to the next target (``StallParams.sighted_reach``), :meth:`_safe_segment` the
+    virtual obstacle's descent check (``StallParams.vo_descent``). A new episode starts
+    from the a-priori map.
 
     Args:
         known_map: The a-priori map (known obstacles only).
@@ -209,6 +241,29 @@ class HVFFPlusPolicy(HVFFPolicy):
         self._replan(robot, goal, "sensed")
         self._tracked = self.target_index
         return self._target(goal)
+
+    def _safe_segment(
+        self, robot: Vector, goal: Vector, first_target: Vector
+    ) -> tuple[Vector, Vector] | None:
+        """``hvff``'s safe virtual obstacle; with ``StallParams.vo_descent``, one that
+        leaves VFF's descent toward the first virtual goal open."""
+        return safe_virtual_obstacle(
+            self.survey, self.planning_map, robot, goal, first_target, self.stall.vo_descent
+        )
+
+    def _reached(self, robot: Vector, goal: Vector) -> bool:
+        """``hvff``'s reach, and (``StallParams.sighted_reach``) the next target in sight on
+        the sensed map, unless the robot is within its radius of the virtual goal."""
+        if not super()._reached(robot, goal):
+            return False
+        plan = self.plan
+        assert plan is not None
+        goals = plan.virtual_goals
+        here = goals[self.target_index]
+        if not self.stall.sighted_reach or math.dist(robot, here) < self.base_map.robot_radius_m:
+            return True
+        after = goals[self.target_index + 1] if self.target_index + 1 < len(goals) else goal
+        return self.sensed_survey.in_sight(robot, after)
 
     def _sense(self) -> int:
         """Add the certainty-grid cells that have reached the threshold since the last call

@@ -9,6 +9,8 @@ the goal distance from the robot's cell, walked cell by cell (the same rule as
 away from the target. Unknown space counts as free, so the test is optimistic: when it fires,
 the obstacles already sensed trap VFF, whatever is still unseen. It costs about a
 millisecond, so ``hvff+`` can ask it whenever the sensed map changes, not only after a stall.
+:meth:`SensedSurvey.in_sight` asks whether a straight segment keeps that clearance from the
+sensed cells (``hvff+``'s reach of a virtual goal).
 
 Beyond the paper (whose Step II reads only the a-priori map).
 """
@@ -20,9 +22,13 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from hvff_gym.planning.grid import point_to_cell
 from hvff_gym.planning.visibility import Point2
-from hvff_gym.policies.hvff.step3 import SURVEY_MARGIN_M, TRAP_TOLERANCE_M, GridSurvey
+from hvff_gym.policies.hvff.step3 import (
+    SURVEY_MARGIN_M,
+    TRAP_TOLERANCE_M,
+    GridSurvey,
+    walk_descent,
+)
 
 SENSED_MARGIN_M = 0.5 * SURVEY_MARGIN_M
 """Clearance beyond the robot radius around a sensed cell's centre [m]: half the a-priori
@@ -30,8 +36,6 @@ survey's. A hit cell holds the obstacle's surface somewhere inside it, so its ce
 to half a cell (0.05 m) off the surface, either way; at the full 0.2 m a sensed opening a
 tenth of a metre under the survey's 0.9 m would close, and the test must be sure before it
 fires (an opening VFF takes must not read as a trap)."""
-
-_NEIGHBOURS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
 
 
 class SensedSurvey:
@@ -70,12 +74,14 @@ class SensedSurvey:
         inside = dr * dr + dc * dc <= reach * reach
         self._disk = (dr[inside].astype(np.int64), dc[inside].astype(np.int64))
         self.free = self.base_free.copy()
+        self.blocked = np.zeros(self.shape, dtype=bool)  # by sensed cells alone
         self._seen = np.zeros(self.shape, dtype=bool)
         self.sensed_cells = 0
 
     def reset(self) -> None:
         """A new episode: nothing sensed."""
         np.copyto(self.free, self.base_free)
+        self.blocked.fill(False)
         self._seen.fill(False)
         self.sensed_cells = 0
 
@@ -98,42 +104,34 @@ class SensedSurvey:
         cc = (q[:, None] + self._disk[1][None, :]).ravel()
         ok = (rr >= 0) & (rr < rows) & (cc >= 0) & (cc < cols)
         self.free[rr[ok], cc[ok]] = False
+        self.blocked[rr[ok], cc[ok]] = True
         added = int(np.unique(r * cols + q).size)
         self.sensed_cells += added
         return added
 
+    def in_sight(self, start: Point2, end: Point2) -> bool:
+        """Whether the straight drive from ``start`` to ``end`` stays clear of what has been
+        sensed: no survey cell the segment passes (sampled every half cell) lies within the
+        robot radius plus the margin of a sensed cell's centre. Only sensed cells count
+        (:attr:`blocked`), not the a-priori map's, which the plan was made on; the cell of
+        ``start`` itself is not judged (the robot stands there)."""
+        c = self.cell_m
+        length = math.dist(start, end)
+        n = max(1, math.ceil(2.0 * length / c))
+        t = np.linspace(0.0, 1.0, n + 1)
+        px = start[0] + t * (end[0] - start[0])
+        py = start[1] + t * (end[1] - start[1])
+        rows, cols = self.shape
+        r = np.clip(np.floor(py / c).astype(np.int64), 0, rows - 1)
+        q = np.clip(np.floor(px / c).astype(np.int64), 0, cols - 1)
+        away = (r != r[0]) | (q != q[0])
+        return not bool(self.blocked[r[away], q[away]].any())
+
     def descent_end(self, start: Point2, target: Point2) -> tuple[Point2, float] | None:
         """Where the steepest descent of the distance to ``target`` from ``start`` rests on
         the free grid, and its distance to ``target`` [m]; None if no free cell lies within
-        5 cells of ``start`` (as :meth:`~hvff_gym.planning.minima.DescentField.end_of`)."""
-        free = self.free.tobytes()  # flat, row-major: indexing bytes beats numpy scalars
-        rows, cols = self.shape
-        c = self.cell_m
-        r0, c0 = point_to_cell(start, c, self.shape)
-        best: tuple[float, int, int] | None = None
-        for r in range(max(r0 - 5, 0), min(r0 + 6, rows)):
-            for q in range(max(c0 - 5, 0), min(c0 + 6, cols)):
-                if free[r * cols + q]:
-                    d = math.hypot(r - r0, q - c0)
-                    if best is None or d < best[0]:
-                        best = (d, r, q)
-        if best is None:
-            return None
-        _, r, q = best
-        tx, ty = target
-        here = math.hypot((q + 0.5) * c - tx, (r + 0.5) * c - ty)
-        for _ in range(rows * cols):
-            step: tuple[float, int, int] | None = None
-            for dr, dc in _NEIGHBOURS:
-                nr, nq = r + dr, q + dc
-                if 0 <= nr < rows and 0 <= nq < cols and free[nr * cols + nq]:
-                    d = math.hypot((nq + 0.5) * c - tx, (nr + 0.5) * c - ty)
-                    if d < (here if step is None else step[0]) - 1e-9:
-                        step = (d, nr, nq)
-            if step is None:
-                break
-            here, r, q = step
-        return ((q + 0.5) * c, (r + 0.5) * c), here
+        5 cells of ``start`` (:func:`~hvff_gym.policies.hvff.step3.walk_descent`)."""
+        return walk_descent(self.free, self.cell_m, start, target)
 
     def trapped(self, start: Point2, target: Point2) -> bool:
         """The survey's ``I_LS`` on the sensed map: the descent from ``start`` toward

@@ -46,6 +46,48 @@ TRAP_TOLERANCE_M = 0.35
 """A descent that ends this close to the target [m] reaches it (grid and goal-cell error)."""
 
 
+_NEIGHBOURS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
+
+
+def walk_descent(
+    free: np.ndarray, cell_m: float, start: Point2, target: Point2
+) -> tuple[Point2, float] | None:
+    """Where the steepest descent of the distance to ``target`` from ``start`` rests on the
+    free grid ``free`` (cell ``cell_m``), and its distance to ``target`` [m], walked cell by
+    cell (the rule of :func:`~hvff_gym.planning.minima.descent_field`, without computing the
+    whole field); None if no free cell lies within 5 cells of ``start`` (as
+    :meth:`~hvff_gym.planning.minima.DescentField.end_of`)."""
+    shape = (int(free.shape[0]), int(free.shape[1]))
+    flat = free.tobytes()  # flat, row-major: indexing bytes beats numpy scalars
+    rows, cols = shape
+    c = cell_m
+    r0, c0 = point_to_cell(start, c, shape)
+    best: tuple[float, int, int] | None = None
+    for r in range(max(r0 - 5, 0), min(r0 + 6, rows)):
+        for q in range(max(c0 - 5, 0), min(c0 + 6, cols)):
+            if flat[r * cols + q]:
+                d = math.hypot(r - r0, q - c0)
+                if best is None or d < best[0]:
+                    best = (d, r, q)
+    if best is None:
+        return None
+    _, r, q = best
+    tx, ty = target
+    here = math.hypot((q + 0.5) * c - tx, (r + 0.5) * c - ty)
+    for _ in range(rows * cols):
+        step: tuple[float, int, int] | None = None
+        for dr, dc in _NEIGHBOURS:
+            nr, nq = r + dr, q + dc
+            if 0 <= nr < rows and 0 <= nq < cols and flat[nr * cols + nq]:
+                d = math.hypot((nq + 0.5) * c - tx, (nr + 0.5) * c - ty)
+                if d < (here if step is None else step[0]) - 1e-9:
+                    step = (d, nr, nq)
+        if step is None:
+            break
+        here, r, q = step
+    return ((q + 0.5) * c, (r + 0.5) * c), here
+
+
 class GridSurvey:
     """The known map's survey grid and its descent fields, one per target (cached).
 
@@ -107,7 +149,12 @@ class GridSurvey:
 
 
 def safe_virtual_obstacle(
-    survey: GridSurvey, known_map: KnownMap, robot: Point2, goal: Point2, first_target: Point2
+    survey: GridSurvey,
+    known_map: KnownMap,
+    robot: Point2,
+    goal: Point2,
+    first_target: Point2,
+    descent: bool = False,
 ) -> tuple[Point2, Point2] | None:
     """The virtual obstacle (Section 4.1.2.2, Step 5) that cannot seal the way on.
 
@@ -119,6 +166,12 @@ def safe_virtual_obstacle(
     must still reach ``first_target`` (the first virtual goal). If it cannot (a dead-end
     corridor 1.2 m wide, a robot pressed against a wall), the half-width is shrunk to 0.5
     and then 0.25 diameters; if even that seals the way, there is no virtual obstacle.
+
+    ``descent=True`` (``hvff+``, beyond the paper) asks more of each size: with the segment
+    grown like an obstacle of the survey (the robot radius plus :data:`SURVEY_MARGIN_M`: it
+    repels like a wall), the steepest descent toward ``first_target`` from ``robot`` must
+    reach it (:func:`walk_descent`), not just a path exist. A segment that leaves only a gap
+    VFF will not enter, or stands across the way to the first virtual goal, is a new trap.
 
     Lifetime (kept by the policy): until the first virtual goal is reached or skipped, or
     Step III re-plans; its job is the first move, and once the robot heads for a virtual
@@ -132,6 +185,14 @@ def safe_virtual_obstacle(
     cx, cy = robot[0] + dia * ux, robot[1] + dia * uy
     for half in (dia, 0.5 * dia, 0.25 * dia):
         seg = ((cx - half * uy, cy + half * ux), (cx + half * uy, cy - half * ux))
+        if descent:
+            cells = survey.cells_near(seg, known_map.robot_radius_m + SURVEY_MARGIN_M)
+            grid = survey.free.copy()
+            grid[cells[:, 0], cells[:, 1]] = False
+            end = walk_descent(grid, survey.cell_m, robot, first_target)
+            if end is None or end[1] <= TRAP_TOLERANCE_M:
+                return seg
+            continue
         cells = survey.cells_near(seg, known_map.robot_radius_m)
         if survey.connected(robot, first_target, cells):
             return seg

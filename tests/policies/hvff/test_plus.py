@@ -3,9 +3,13 @@ triggers as soon as the sensed obstacles trap VFF, before any stall."""
 
 from __future__ import annotations
 
+import dataclasses
+import math
+
 import gymnasium as gym
 import numpy as np
 import pytest
+from hvff_maps import known_map_of, make_workspace, rect
 
 import hvff_gym  # noqa: F401  (registers the envs)
 from hvff_gym.bench.families import family_workspace
@@ -13,7 +17,7 @@ from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning.minima import descent_field
 from hvff_gym.policies import HVFFPlusPolicy, StallParams
 from hvff_gym.policies.hvff.sensed import SensedSurvey
-from hvff_gym.policies.hvff.step3 import GridSurvey
+from hvff_gym.policies.hvff.step3 import GridSurvey, safe_virtual_obstacle, walk_descent
 from hvff_gym.policies.rollout import rollout
 
 
@@ -174,3 +178,96 @@ def test_sensed_obstacles_leave_out_the_field_walls_cells() -> None:
         assert max(xs) <= w - g.cell_m + 1e-9 and max(ys) <= h - g.cell_m + 1e-9
     touching = min(obstacles, key=lambda ob: min(x for x, _ in ob.vertices))
     assert min(x for x, _ in touching.vertices) == pytest.approx(g.cell_m)  # lost one cell
+
+
+def test_in_sight_is_blocked_by_sensed_cells_alone_and_not_at_the_start() -> None:
+    survey, known = _empty_survey()
+    sensed = SensedSurvey(survey, known.robot_radius_m)
+    start, end = (8.0, 4.0), (8.0, 12.0)
+    assert sensed.in_sight(start, end)
+    sensed.add(_wall(5.0, 11.0, 8.0))
+    assert not sensed.in_sight(start, end)  # the bar crosses the segment
+    assert sensed.in_sight((2.0, 4.0), (2.0, 12.0))  # 1 m beside its end: radius + margin
+    assert not sensed.in_sight((4.7, 4.0), (4.7, 12.0))  # 0.3 m beside it: too close
+    # The robot's own cell is not judged: a robot standing within the clearance of what it
+    # sensed (its cell blocked) still sees a target away from it.
+    at = (8.0, 7.75)  # the blocked cells' lowest row (7.7-7.8 m)
+    assert sensed.blocked[int(at[1] / sensed.cell_m), int(at[0] / sensed.cell_m)]
+    assert sensed.in_sight(at, (8.0, 5.0))
+    assert not sensed.in_sight((8.0, 7.85), (8.0, 5.0))  # the next cell down is blocked
+    sensed.reset()
+    assert sensed.in_sight(start, end) and not sensed.blocked.any()
+
+
+def _plus_with_goals(
+    goals: tuple[tuple[float, float], ...], stall: StallParams | None = None
+) -> tuple[HVFFPlusPolicy, tuple[float, float]]:
+    """``hvff+`` on an empty hidden field, reset, its plan's virtual goals replaced."""
+    env = _hidden_env("convex", 0)
+    plus = HVFFPlusPolicy.from_env(env, stall=stall)
+    obs, info = env.reset(seed=0)
+    plus.reset(obs, info, seed=0)
+    assert plus.plan is not None
+    plus.plan = dataclasses.replace(plus.plan, virtual_goals=goals)
+    plus.target_index = 0
+    gx, gy = info["goal"]
+    return plus, (float(gx), float(gy))
+
+
+def test_a_virtual_goal_is_reached_only_with_the_next_target_in_sensed_sight() -> None:
+    # A virtual goal 0.45 m off (within hvff's 0.5 m reach) whose next target lies beyond a
+    # bar sensed since the plan: hvff moves on; hvff+ keeps homing on the virtual goal
+    # until the next target is in sight, or the robot stands within its radius of it.
+    vg, after = (8.0, 7.0), (8.0, 12.0)
+    plus, goal = _plus_with_goals((vg, after))
+    plus.sensed_survey.add(_wall(8.1, 11.0, 8.0))  # its left end 0.1 m right of x = 8
+    robot = (8.45, 7.0)
+    assert math.dist(robot, vg) < plus.hvff_params.virtual_goal_reached_m
+    assert not plus.sensed_survey.in_sight(robot, after)
+    assert not plus._reached(robot, goal)
+    assert plus._reached((8.2, 7.0), goal)  # within the robot radius (0.25 m)
+    assert not plus._reached((8.7, 7.0), goal)  # beyond hvff's reach: never
+    # Seen from the left of the virtual goal the next target is in sight: reached.
+    plus.sensed_survey.reset()
+    plus.sensed_survey.add(_wall(8.5, 11.0, 8.0))
+    assert plus._reached((7.6, 7.0), goal)
+    # The last virtual goal is judged against the real goal: a bar sensed across the way.
+    plus.target_index = 1
+    assert plus._reached((8.0, 11.6), goal)
+    plus.sensed_survey.add(_wall(8.0, 12.0, 5.5)[:, ::-1])  # x = 5.5, y from 8 to 12
+    assert goal[0] < 5.5 - 1.0 and 8.0 < goal[1] < 12.0
+    assert not plus._reached((8.0, 11.6), goal)
+    off, goal = _plus_with_goals((vg, after), StallParams(sighted_reach=False))
+    off.sensed_survey.add(_wall(8.1, 11.0, 8.0))
+    assert off._reached(robot, goal)
+
+
+def test_sighted_reach_and_vo_descent_are_validated() -> None:
+    for name in ("sighted_reach", "vo_descent"):
+        with pytest.raises(TypeError, match=f"StallParams.{name} must be a bool"):
+            StallParams(**{name: 1})  # type: ignore[arg-type]
+
+
+def test_virtual_obstacle_must_leave_the_descent_to_the_first_virtual_goal_open() -> None:
+    # SPSet05's lane: a wall ending 1.1 m left of the robot, the first virtual goal up and
+    # to the left, the goal straight up. The paper's segment next to the robot (one
+    # diameter ahead, one to either side) leaves a 0.6 m gap to the wall: the survey grid
+    # still joins robot and virtual goal round its right end, but VFF's descent toward the
+    # virtual goal rests below the segment (hvff+ stalled there again and again).
+    ws = make_workspace((16.0, 16.0), (14.1, 1.9), (14.1, 14.0), [rect(12.5, 1.5, 13.0, 9.5)])
+    km = known_map_of(ws)
+    survey = GridSurvey(km)
+    robot, goal, first = (14.1, 1.9), (14.1, 14.0), (13.8, 5.0)
+    old = safe_virtual_obstacle(survey, km, robot, goal, first)
+    assert old is not None and math.dist(*old) == pytest.approx(2.0 * km.robot_diameter_m)
+    new = safe_virtual_obstacle(survey, km, robot, goal, first, descent=True)
+    assert new is None or math.dist(*new) < math.dist(*old)
+    if new is not None:  # whatever it keeps, the descent reaches the virtual goal
+        cells = survey.cells_near(new, km.robot_radius_m + 0.2)
+        grid = survey.free.copy()
+        grid[cells[:, 0], cells[:, 1]] = False
+        end = walk_descent(grid, survey.cell_m, robot, first)
+        assert end is not None and end[1] <= 0.35
+    # Where the segment stands clear of the way, both checks keep it whole.
+    clear = safe_virtual_obstacle(survey, km, (14.5, 1.9), (14.5, 14.0), (15.4, 4.0), True)
+    assert clear is not None and math.dist(*clear) == pytest.approx(2.0 * km.robot_diameter_m)
