@@ -19,6 +19,7 @@ a later run recognises it as its own (:mod:`hvff_gym.bench.outputs`).
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping, Sequence
 from pathlib import Path, PurePath
 from typing import Any
 
@@ -410,10 +411,35 @@ BARN_WINDOW = 5
 
 
 def barn_figure(path: Path, runs: list[EpisodeRun], policies: list[str]) -> None:
+    """:func:`barn_figure_of_episodes` of a run's episodes."""
+    barn_figure_of_episodes(
+        path,
+        [
+            {
+                "policy": r.episode.policy,
+                "workspace": r.episode.workspace,
+                "outcome": r.episode.outcome,
+            }
+            for r in runs
+        ],
+        policies,
+    )
+
+
+def barn_figure_of_episodes(
+    path: Path, episodes: Sequence[Mapping[str, Any]], policies: list[str]
+) -> None:
     """Success against BARN's difficulty order (the world index) per policy: the running mean
-    over :data:`BARN_WINDOW` consecutive worlds of the run (all trials), one line each,
+    over :data:`BARN_WINDOW` consecutive worlds of the episodes (all trials), one line each,
     labelled with its track, grouped by track and styled by it as in
-    :func:`unknown_fraction_plot`."""
+    :func:`unknown_fraction_plot`.
+
+    Args:
+        path: The PNG to write.
+        episodes: ``policy``, ``workspace`` and ``outcome`` of each episode (an
+            ``episodes.csv`` row will do); workspaces not named ``BARN-<i>`` are skipped.
+        policies: The policies to draw.
+    """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8.0, 4.0))
     policies = order_by_track(list(policies))
@@ -421,11 +447,11 @@ def barn_figure(path: Path, runs: list[EpisodeRun], policies: list[str]) -> None
     try:
         for i, policy in enumerate(policies):
             by_world: dict[int, list[float]] = {}
-            for r in runs:
-                e = r.episode
-                if e.policy == policy and e.workspace.startswith("BARN-"):
-                    world = int(e.workspace.split("-")[1])
-                    by_world.setdefault(world, []).append(float(e.outcome == "success"))
+            for e in episodes:
+                workspace = str(e["workspace"])
+                if e["policy"] == policy and workspace.startswith("BARN-"):
+                    world = int(workspace.split("-")[1])
+                    by_world.setdefault(world, []).append(float(e["outcome"] == "success"))
             worlds = sorted(by_world)
             if not worlds:
                 continue
@@ -437,6 +463,9 @@ def barn_figure(path: Path, runs: list[EpisodeRun], policies: list[str]) -> None
                 100 * smooth,
                 color=_COLOURS[i % len(_COLOURS)],
                 linestyle=_TRACK_STYLES.get(tracks[policy].information, "-."),
+                marker="osD^v<>"[(i // len(_COLOURS) + i) % 7],
+                markevery=max(1, len(worlds) // 12),
+                markersize=4,
                 label=f"{policy} [{tracks[policy].information}]",
             )
         ax.set_xlabel("BARN world (BARN's difficulty order)")

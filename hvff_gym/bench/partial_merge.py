@@ -5,7 +5,8 @@ A sweep of every policy at every fraction on hundreds of maps is long; it can ru
 the same maps. This puts their ``summary.json`` ``unknown_fraction`` tables together::
 
     python -m hvff_gym.bench.partial_merge RUN_DIR [RUN_DIR ...] \\
-        [--figure unknown_fraction.png] [--markdown table.md]
+        [--figure unknown_fraction.png] [--markdown table.md] [--metrics metrics.md] \\
+        [--later-wins]
 
 It prints (or writes) ``table.md``'s "By unknown fraction" section
 (:func:`hvff_gym.bench.partial.table_section`) over every run's policies, in the order the
@@ -13,7 +14,9 @@ runs list them, and draws :func:`hvff_gym.bench.figures.unknown_fraction_figure`
 recomputed or filled in: a policy run at fewer fractions has the cells it was run at and
 ``-`` elsewhere. The runs must describe the same maps: the same workspaces before the
 fraction (``config.procedural`` or ``config.workspaces``), ``unknown_seed``, ``seed`` and
-``trials``; and no policy may appear in two runs.
+``trials``; and no policy may appear in two runs, unless ``--later-wins`` takes it from the
+last run that has it (one policy re-run after a change). ``--metrics`` also writes
+``metrics.md``'s section (:func:`hvff_gym.bench.partial.markdown`).
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from hvff_gym.bench.figures import unknown_fraction_figure
-from hvff_gym.bench.partial import table_section
+from hvff_gym.bench.partial import markdown, table_section
 from hvff_gym.workspace.partial import base_name
 
 SAME_FIELDS: tuple[str, ...] = ("unknown_seed", "seed", "trials", "procedural")
@@ -65,13 +68,21 @@ def load_run(folder: Path) -> dict[str, Any]:
     return summary
 
 
-def merge(runs: Sequence[dict[str, Any]]) -> tuple[dict[str, Any], list[str], dict[str, Any]]:
+def merge(
+    runs: Sequence[dict[str, Any]], *, later_wins: bool = False
+) -> tuple[dict[str, Any], list[str], dict[str, Any]]:
     """The merged ``unknown_fraction`` table, its policies in order, and the first run's
     ``config`` (for the section's text).
 
+    Args:
+        runs: :func:`load_run` of each folder, in order.
+        later_wins: A policy in several runs is taken from the last of them (a policy
+            re-run after a change; each replacement is reported on stderr), keeping its
+            place in the order; without it, a policy in two runs is an error.
+
     Raises:
         MergeError: fewer than one run, runs on different maps (naming the field and both
-            values), or a policy in two runs.
+            values), or (without ``later_wins``) a policy in two runs.
     """
     if not runs:
         raise MergeError("give at least one run folder")
@@ -98,10 +109,16 @@ def merge(runs: Sequence[dict[str, Any]]) -> tuple[dict[str, Any], list[str], di
             if fraction not in fractions:
                 fractions.append(fraction)
         for policy, entries in table["policies"].items():
-            if policy in policies:
+            if policy in policies and later_wins:
+                print(
+                    f"partial_merge: policy {policy!r} taken from {run['_path']} "
+                    f"(also in {owner[policy]})",
+                    file=sys.stderr,
+                )
+            elif policy in policies:
                 raise MergeError(
                     f"{run['_path']}: policy {policy!r} is also in {owner[policy]}; "
-                    "each policy must come from one run"
+                    "each policy must come from one run (or give --later-wins)"
                 )
             policies[policy] = entries
             owner[policy] = run["_path"]
@@ -119,9 +136,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("runs", nargs="+", type=Path, help="hvff-bench --out folders")
     parser.add_argument("--figure", type=Path, default=None, help="write the figure here")
     parser.add_argument("--markdown", type=Path, default=None, help="write the section here")
+    parser.add_argument(
+        "--metrics",
+        type=Path,
+        default=None,
+        help="also write metrics.md's section (a row per policy and fraction) here",
+    )
+    parser.add_argument(
+        "--later-wins",
+        action="store_true",
+        help="a policy in several runs is taken from the last of them (a re-run after a "
+        "change), instead of an error",
+    )
     args = parser.parse_args(argv)
     try:
-        table, policies, config = merge([load_run(folder) for folder in args.runs])
+        table, policies, config = merge(
+            [load_run(folder) for folder in args.runs], later_wins=args.later_wins
+        )
     except MergeError as exc:
         print(f"partial_merge: error: {exc}", file=sys.stderr)
         return 2
@@ -130,6 +161,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(text, end="")
     else:
         args.markdown.write_text(text, encoding="utf-8")
+    if args.metrics is not None:
+        args.metrics.write_text(markdown(table, config), encoding="utf-8")
     if args.figure is not None:
         unknown_fraction_figure(args.figure, table, policies)
     return 0

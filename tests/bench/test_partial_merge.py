@@ -29,6 +29,11 @@ def _entry(fraction: float, rate: float) -> dict[str, Any]:
         "success_ci95": [max(rate - 0.2, 0.0), min(rate + 0.2, 1.0)],
         "path_efficiency": 0.9 if rate else None,
         "path_efficiency_ci95": [0.85, 0.95] if rate else None,
+        "workspaces": len(MAPS),
+        "cvar10_success_rate": rate,
+        "collision_rate": 0.0,
+        "timeout_rate": 1.0 - rate,
+        "error_rate": 0.0,
     }
 
 
@@ -100,6 +105,32 @@ def test_the_best_of_each_track_is_bold_at_each_fraction(tmp_path: Path) -> None
     # The oracle (full-map) is a reference and never bold.
     assert "| 0 | **100.0 (80.0-100.0)** | 50.0 (30.0-70.0) | 100.0 (80.0-100.0) |" in text
     assert "| 1 | **50.0 (30.0-70.0)** | **50.0 (30.0-70.0)** | 100.0 (80.0-100.0) |" in text
+
+
+def test_later_wins_takes_a_re_run_policy_from_the_last_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    first = _run(tmp_path, "first", {"hvff": [0.5, 0.5], "vff": [0.5, 0.5]}, [0.0, 1.0])
+    again = _run(tmp_path, "again", {"hvff": [1.0, 1.0]}, [0.0, 1.0])
+    assert partial_merge.main([str(first), str(again)]) == 2
+    assert "--later-wins" in capsys.readouterr().err
+    md, metrics = tmp_path / "t.md", tmp_path / "m.md"
+    args = [
+        str(first),
+        str(again),
+        "--later-wins",
+        "--markdown",
+        str(md),
+        "--metrics",
+        str(metrics),
+    ]
+    assert partial_merge.main(args) == 0
+    assert "'hvff' taken from" in capsys.readouterr().err
+    text = md.read_text(encoding="utf-8")
+    assert "| unknown fraction | vff | hvff |" in text
+    assert "| 1 | 50.0 (30.0-70.0) | 100.0 (80.0-100.0) |" in text
+    rows = metrics.read_text(encoding="utf-8")
+    assert "| hvff | known-map | global | 1 |" in rows and "100.0 (80.0-100.0)" in rows
 
 
 @pytest.mark.parametrize(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import pytest
 from cli_errors import cli_error  # tests/bench is on sys.path
@@ -129,3 +130,51 @@ def test_partial_suite_gets_through_to_the_policies(capsys: pytest.CaptureFixtur
     # policies are checked: the only error left is the policy's.
     err = cli_error(capsys, ["--suite", "partial-v1", "--policies", "nosuch"])
     assert "nosuch" in err and "would stand for two maps" not in err
+
+
+def _barn_script() -> Any:
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[2] / "scripts" / "barn_table.py"
+    spec = importlib.util.spec_from_file_location("barn_table", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _episodes_csv(path: Path, rows: list[dict[str, str]]) -> Path:
+    import csv
+
+    with path.open("w", newline="", encoding="utf-8") as f:
+        writer = csv.DictWriter(f, fieldnames=["workspace", "policy", "outcome", "time_to_goal_s"])
+        writer.writeheader()
+        writer.writerows(rows)
+    return path
+
+
+def test_barn_table_script_puts_split_runs_together_and_draws_them(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    script = _barn_script()
+    row = {"workspace": "BARN-5", "outcome": "success", "time_to_goal_s": "40"}
+    a = _episodes_csv(tmp_path / "a.csv", [{**row, "policy": "hvff"}])
+    b = _episodes_csv(tmp_path / "b.csv", [{**row, "policy": "vff", "outcome": "timeout"}])
+    png = tmp_path / "f.png"
+    assert script.main([str(a), str(b), "--figure", str(png)]) == 0
+    out = capsys.readouterr().out
+    assert (
+        "1 BARN worlds: 5" in out and "| hvff | 1 | 100 % |" in out and "| vff | 1 | 0 % |" in out
+    )
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # A policy in two runs, or runs on other worlds, cannot be put together.
+    assert script.main([str(a), str(a)]) == 2
+    assert "in both" in capsys.readouterr().err
+    # A re-run after a change replaces the policy's episodes with --later-wins.
+    again = _episodes_csv(tmp_path / "again.csv", [{**row, "policy": "hvff", "outcome": "timeout"}])
+    assert script.main([str(a), str(b), str(again), "--later-wins"]) == 0
+    captured = capsys.readouterr()
+    assert "'hvff' taken from" in captured.err and "| hvff | 1 | 0 % |" in captured.out
+    c = _episodes_csv(tmp_path / "c.csv", [{**row, "workspace": "BARN-6", "policy": "oracle"}])
+    assert script.main([str(a), str(c)]) == 2
+    assert "other BARN worlds" in capsys.readouterr().err
