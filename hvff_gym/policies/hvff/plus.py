@@ -22,7 +22,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import numpy.typing as npt
 import shapely
 from shapely.geometry import Polygon, box
 
@@ -177,9 +176,6 @@ class HVFFPlusPolicy(HVFFPolicy):
             self.survey, known_map.robot_radius_m, self.stall.sensed_margin_m
         )
         self._sensed_mask = np.zeros(self.grid.values.shape, dtype=bool)  # cells passed on
-        self._known_cells = known_obstacle_cells(
-            known_map, self.grid.cell_m, self.grid.values.shape
-        )
         # How far the robot can travel between two _sense calls, with a metre to spare [m].
         every = max(self.stall.sensed_check_every, 1)
         self._travel_m = every * known_map.drive.control_dt_s * self._v_max + 1.0
@@ -362,9 +358,7 @@ class HVFFPlusPolicy(HVFFPolicy):
     def sensed_obstacles(self) -> list[Obstacle]:
         """Certainty-grid cells at or above the threshold, merged into simple polygons.
 
-        Cells at the field's edge and cells on a known obstacle
-        (:func:`known_obstacle_cells`) are left out: the a-priori map holds both. Cells
-        within the robot's radius of each other are merged (the robot cannot pass
+        Cells within the robot's radius of each other are merged (the robot cannot pass
         between them), then simplified to half a grid cell (a hit cell places the surface no
         better than that), which halves the vertices of a staircase edge and with them the
         visibility graph's cost.
@@ -382,13 +376,6 @@ class HVFFPlusPolicy(HVFFPolicy):
         # (half a cell of slack against float noise in (index + 1) * cell_m)
         far_x, far_y = w - 0.5 * c, h - 0.5 * c
         inside = (cols > 0) & (rows > 0) & ((cols + 1) * c < far_x) & ((rows + 1) * c < far_y)
-        # Likewise the known obstacles: a cell on one of them (its centre within a cell of
-        # it, where the hits on its faces land) is the a-priori map seen again, not a new
-        # obstacle. Added as a polygon of its own, grown and merged with its neighbours, it
-        # lies a cell or so outside the known obstacle and closes the narrow gaps the plan
-        # was made through (measured: BARN's fully known worlds, where hvff+ re-planned and
-        # stalled in clutter that hvff drives through).
-        inside &= ~self._known_cells[rows, cols]
         rows, cols = rows[inside], cols[inside]
         if rows.size == 0:
             return []
@@ -414,30 +401,3 @@ class HVFFPlusPolicy(HVFFPolicy):
                 if len(coords) >= 3:
                     out.append(Obstacle(vertices=coords, known=True))
         return out
-
-
-def known_obstacle_cells(
-    known_map: KnownMap, cell_m: float, shape: tuple[int, ...]
-) -> npt.NDArray[np.bool_]:
-    """The certainty-grid cells on the a-priori map's obstacles: those whose centre lies
-    within one cell (``cell_m``) of a known obstacle, where the range hits on its faces land
-    (a hit on a face at a cell boundary is floored into the cell on either side).
-
-    Args:
-        known_map: The a-priori map.
-        cell_m: The certainty grid's cell side [m].
-        shape: The grid's ``(rows, cols)``.
-
-    Returns:
-        A boolean mask of the grid's shape; all False for a map with no known obstacle.
-    """
-    rows, cols = int(shape[0]), int(shape[1])
-    mask = np.zeros((rows, cols), dtype=bool)
-    if not known_map.obstacles:
-        return mask
-    known = shapely.union_all([Polygon(o.vertices) for o in known_map.obstacles])
-    shapely.prepare(known)
-    yy, xx = np.mgrid[0:rows, 0:cols]
-    centres = shapely.points((xx.ravel() + 0.5) * cell_m, (yy.ravel() + 0.5) * cell_m)
-    mask[:] = shapely.dwithin(known, centres, cell_m).reshape(rows, cols)
-    return mask

@@ -16,7 +16,6 @@ from hvff_gym.bench.families import family_workspace
 from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning.minima import descent_field
 from hvff_gym.policies import HVFFPlusPolicy, StallParams
-from hvff_gym.policies.hvff.plus import known_obstacle_cells
 from hvff_gym.policies.hvff.sensed import SensedSurvey
 from hvff_gym.policies.hvff.step3 import GridSurvey, safe_virtual_obstacle, walk_descent
 from hvff_gym.policies.rollout import rollout
@@ -179,31 +178,6 @@ def test_sensed_obstacles_leave_out_the_field_walls_cells() -> None:
         assert max(xs) <= w - g.cell_m + 1e-9 and max(ys) <= h - g.cell_m + 1e-9
     touching = min(obstacles, key=lambda ob: min(x for x, _ in ob.vertices))
     assert min(x for x, _ in touching.vertices) == pytest.approx(g.cell_m)  # lost one cell
-
-
-def test_sensed_obstacles_leave_out_the_cells_on_known_obstacles() -> None:
-    # A known box's faces, sensed, are the a-priori map seen again: grown and merged they
-    # lay a second box a cell outside the first and closed BARN's narrow gaps (hvff+ 83 %
-    # on BARN's 300 fully known worlds against hvff's 99 %). Cells on an unknown obstacle,
-    # even one touching the known box, stay.
-    ws = make_workspace((8.0, 8.0), (1.0, 1.0), (7.0, 7.0), [rect(3.0, 3.0, 4.0, 4.0)])
-    policy = HVFFPlusPolicy(known_map_of(ws))
-    g = policy.grid
-    c = policy.stall.sensed_certainty
-    mask = known_obstacle_cells(policy.base_map, g.cell_m, g.values.shape)
-    assert mask[35, 35] and mask[29, 35] and mask[35, 40]  # inside, below and right: within
-    assert not mask[28, 35] and not mask[35, 41]  # a cell and a half off: not
-    g.values[:] = 0
-    g.values[29, 30:40] = c  # hits on the box's bottom face (y = 3.0) floored below it
-    g.values[30:40, 40] = c  # and on its right face
-    assert policy.sensed_obstacles() == []
-    g.values[30:40, 41:46] = c  # an unknown box against the known one's right face
-    (unknown,) = policy.sensed_obstacles()
-    xs = [x for x, _ in unknown.vertices]
-    assert min(xs) == pytest.approx(4.1) and max(xs) == pytest.approx(4.6)
-    # With no known obstacle, nothing is left out (the hidden maps' runs are unchanged).
-    hidden = HVFFPlusPolicy(known_map_of(make_workspace((8.0, 8.0), (1.0, 1.0), (7.0, 7.0), [])))
-    assert not known_obstacle_cells(hidden.base_map, g.cell_m, g.values.shape).any()
 
 
 def test_in_sight_is_blocked_by_sensed_cells_alone_and_not_at_the_start() -> None:
