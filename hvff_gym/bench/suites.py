@@ -255,22 +255,45 @@ def barn_summary(episodes: Sequence[Mapping[str, Any]], policies: list[str]) -> 
 
 
 def barn_markdown(metric: dict[str, Any]) -> str:
-    """A section for ``table.md``: outcomes and BARN's metric per policy."""
+    """A section for ``table.md``: outcomes and BARN's metric per policy, the policies
+    grouped by track (:func:`~hvff_gym.bench.registry.order_by_track`) with their track and
+    planner, the best of each ranked track in bold (the highest success, ties broken by the
+    higher BARN metric; :func:`~hvff_gym.bench.tracks.best_of_tracks`)."""
+    from hvff_gym.bench.registry import order_by_track
+    from hvff_gym.bench.tracks import RANKED_TRACKS, TRACKS_EXPLAINED, best_of_tracks, tracks_of
+
+    policies = order_by_track(list(metric["by_policy"]))
+    tracks = tracks_of(policies)
+    cells = {
+        p: {
+            "success_rate": metric["outcomes"][p]["success"] or 0.0,
+            "path_efficiency": metric["by_policy"][p],
+        }
+        for p in policies
+    }
+    best = best_of_tracks(cells, tracks)
     lines = [
         "",
         f"## BARN: outcomes and BARN's metric (k = {metric['k']:g})",
         "",
-        "BARN's metric: " + metric["definition"] + ".",
+        "BARN's metric: " + metric["definition"] + ". Policies are grouped by what each "
+        f"reads ({TRACKS_EXPLAINED}); bold: the highest success of its track, ties broken by "
+        f"the higher BARN metric (only the {' and '.join(RANKED_TRACKS)} tracks are ranked).",
         "",
-        "| policy | episodes | success | collision | timeout | BARN metric |",
-        "|---|---:|---:|---:|---:|---:|",
+        "| policy | track | planner | episodes | success | collision | timeout | BARN metric |",
+        "|---|---|---|---:|---:|---:|---:|---:|",
     ]
-    for policy, value in metric["by_policy"].items():
+    for policy in policies:
+        value = metric["by_policy"][policy]
         o = metric["outcomes"][policy]
         shares = " | ".join(
-            "-" if o[k] is None else f"{100 * o[k]:.0f} %"
+            "-" if o[k] is None else f"{100 * o[k]:.1f} %"
             for k in ("success", "collision", "timeout")
         )
         score = "-" if value is None else f"{value:.3f}"
-        lines.append(f"| {policy} | {o['episodes']} | {shares} | {score} |")
+        name = f"**{policy}**" if any(policy in m for m in best.values()) else policy
+        t = tracks[policy]
+        lines.append(
+            f"| {name} | {t.information} | {t.planner} | {o['episodes']} | {shares} | {score} |"
+        )
     return "\n".join(lines) + "\n"

@@ -121,7 +121,27 @@ def test_barn_summary_reads_episodes_csv_rows() -> None:
     assert summary["by_policy"]["a"] == pytest.approx((1 / 3) / 2)  # 3 OT, and a failure
     assert summary["by_policy"]["b"] == pytest.approx(0.5)  # faster than 2 OT: clipped
     assert summary["outcomes"]["a"]["timeout"] == 0.5
-    assert "| b | 1 | 100 % | 0 % | 0 % | 0.500 |" in barn_markdown(summary)
+    assert "| b | unknown | unknown | 1 | 100.0 % | 0.0 % | 0.0 % | 0.500 |" in barn_markdown(
+        summary
+    )
+
+
+def test_barn_table_groups_by_track_and_bolds_the_best_of_each() -> None:
+    from hvff_gym.bench.suites import barn_markdown, barn_summary
+
+    row = {"workspace": "BARN-5", "time_to_goal_s": "40"}
+    rows = [
+        {**row, "policy": "oracle", "outcome": "success"},
+        {**row, "policy": "hvff", "outcome": "success"},
+        {**row, "policy": "hvff+", "outcome": "timeout"},
+        {**row, "policy": "vff", "outcome": "timeout"},
+        {**row, "policy": "tangent-bug", "outcome": "success"},
+    ]
+    text = barn_markdown(barn_summary(rows, ["oracle", "hvff", "hvff+", "vff", "tangent-bug"]))
+    order = [line.split(" | ")[0].strip("|* ") for line in text.splitlines() if "| 1 |" in line]
+    assert order == ["vff", "tangent-bug", "hvff", "hvff+", "oracle"]
+    assert "| **tangent-bug** | sensors | local |" in text and "| **hvff** | known-map |" in text
+    assert "| oracle | full-map |" in text  # a reference, never bold
 
 
 @pytest.mark.slow  # builds and checks the 45 held-out maps
@@ -164,7 +184,9 @@ def test_barn_table_script_puts_split_runs_together_and_draws_them(
     assert script.main([str(a), str(b), "--figure", str(png)]) == 0
     out = capsys.readouterr().out
     assert (
-        "1 BARN worlds: 5" in out and "| hvff | 1 | 100 % |" in out and "| vff | 1 | 0 % |" in out
+        "1 BARN worlds: 5" in out
+        and "| hvff | known-map | global | 1 | 100.0 % |" in out
+        and "| vff | sensors | none | 1 | 0.0 % |" in out
     )
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # A policy in two runs, or runs on other worlds, cannot be put together.
@@ -174,7 +196,10 @@ def test_barn_table_script_puts_split_runs_together_and_draws_them(
     again = _episodes_csv(tmp_path / "again.csv", [{**row, "policy": "hvff", "outcome": "timeout"}])
     assert script.main([str(a), str(b), str(again), "--later-wins"]) == 0
     captured = capsys.readouterr()
-    assert "'hvff' taken from" in captured.err and "| hvff | 1 | 0 % |" in captured.out
+    assert (
+        "'hvff' taken from" in captured.err
+        and "| hvff | known-map | global | 1 | 0.0 % |" in captured.out
+    )
     c = _episodes_csv(tmp_path / "c.csv", [{**row, "workspace": "BARN-6", "policy": "oracle"}])
     assert script.main([str(a), str(c)]) == 2
     assert "other BARN worlds" in capsys.readouterr().err
