@@ -406,8 +406,9 @@ def unknown_fraction_figure(path: Path, table: dict[str, Any], policies: list[st
         plt.close(fig)
 
 
-BARN_WINDOW = 5
-"""Worlds per point of :func:`barn_figure`'s running mean."""
+BARN_BLOCKS = 10
+"""Blocks of consecutive worlds (in BARN's difficulty order) that :func:`barn_figure` pools:
+300 worlds in 10 blocks of 30, so a point is 30 episodes a trial, not one world's 0 or 1."""
 
 
 def barn_figure(path: Path, runs: list[EpisodeRun], policies: list[str]) -> None:
@@ -429,10 +430,11 @@ def barn_figure(path: Path, runs: list[EpisodeRun], policies: list[str]) -> None
 def barn_figure_of_episodes(
     path: Path, episodes: Sequence[Mapping[str, Any]], policies: list[str]
 ) -> None:
-    """Success against BARN's difficulty order (the world index) per policy: the running mean
-    over :data:`BARN_WINDOW` consecutive worlds of the episodes (all trials), one line each,
-    labelled with its track, grouped by track and styled by it as in
-    :func:`unknown_fraction_plot`.
+    """Success against BARN's difficulty order (the world index) per policy: the worlds of
+    the episodes in :data:`BARN_BLOCKS` blocks of consecutive indices (equal counts, the
+    last block takes the rest), each block's success over all its episodes at the mean index
+    of its worlds, one line each, labelled with its track, grouped by track and styled by it
+    as in :func:`unknown_fraction_plot`.
 
     Args:
         path: The PNG to write.
@@ -441,10 +443,11 @@ def barn_figure_of_episodes(
         policies: The policies to draw.
     """
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(8.0, 4.0))
+    fig, ax = plt.subplots(figsize=(9.0, 4.6))
     policies = order_by_track(list(policies))
     tracks = tracks_of(policies)
     try:
+        block_size = 1
         for i, policy in enumerate(policies):
             by_world: dict[int, list[float]] = {}
             for e in episodes:
@@ -455,23 +458,30 @@ def barn_figure_of_episodes(
             worlds = sorted(by_world)
             if not worlds:
                 continue
-            rates = np.array([np.mean(by_world[w]) for w in worlds])
-            n = min(BARN_WINDOW, len(rates))
-            smooth = np.convolve(rates, np.ones(n) / n, mode="valid")
+            block_size = max(1, len(worlds) // BARN_BLOCKS)
+            starts = list(range(0, len(worlds), block_size))
+            if len(starts) > 1 and len(worlds) - starts[-1] < block_size:
+                starts.pop()  # the last block takes the rest
+            bounds = [*starts[1:], len(worlds)]
+            x, y = [], []
+            for a, b in zip(starts, bounds, strict=True):
+                chunk = worlds[a:b]
+                x.append(float(np.mean(chunk)))
+                y.append(100.0 * float(np.mean([v for w in chunk for v in by_world[w]])))
             ax.plot(
-                worlds[n - 1 :],
-                100 * smooth,
+                x,
+                y,
                 color=_COLOURS[i % len(_COLOURS)],
                 linestyle=_TRACK_STYLES.get(tracks[policy].information, "-."),
                 marker="osD^v<>"[(i // len(_COLOURS) + i) % 7],
-                markevery=max(1, len(worlds) // 12),
                 markersize=4,
                 label=f"{policy} [{tracks[policy].information}]",
             )
-        ax.set_xlabel("BARN world (BARN's difficulty order)")
-        ax.set_ylabel(f"success [%], running mean of {BARN_WINDOW} worlds")
+        ax.set_xlabel("BARN world (BARN's difficulty order), block mean")
+        ax.set_ylabel(f"success [%], blocks of {block_size} worlds")
         ax.set_ylim(-2, 102)
-        ax.legend(fontsize=8, ncol=2)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, ncol=1, loc="center left", bbox_to_anchor=(1.01, 0.5))
         _save(fig, path)
     finally:
         plt.close(fig)
