@@ -21,12 +21,11 @@ exit of a region closed by a wall is an opening between an obstacle and the wall
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 
+import numpy as np
 import shapely
 from shapely.geometry import LineString
-from shapely.geometry.base import BaseGeometry
 
 from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.planning import clusters, traps
@@ -109,23 +108,40 @@ def find_narrow_openings(
         "bottom": LineString([(0, 0), (w, 0)]),
         "top": LineString([(0, h), (w, h)]),
     }
-    candidates: list[tuple[BaseGeometry, BaseGeometry, tuple[int, ...], str | None]] = [
-        (polys[i], polys[j], (i, j), None) for i, j in itertools.combinations(range(len(polys)), 2)
-    ]
-    candidates += [
-        (polys[i], line, (i,), name) for i in range(len(polys)) for name, line in walls.items()
-    ]
+    # Only pairs whose boxes come within ``top`` can be openings, and only obstacles whose
+    # boxes come within EPS_M of an opening can close it (STR trees, not every pair); the
+    # distances and shortest segments are one shapely call over all candidates.
+    pairs = clusters.near_pairs(polys, top)
+    shapes = np.asarray([*polys, *walls.values()], dtype=object)
+    names = [None] * len(polys) + list(walls)
+    cand = np.asarray(
+        [*pairs, *((i, len(polys) + k) for i in range(len(polys)) for k in range(len(walls)))],
+        dtype=np.intp,
+    ).reshape(-1, 2)
+    gaps = shapely.distance(shapes[cand[:, 0]], shapes[cand[:, 1]])
+    fits = (dia < gaps) & (gaps <= top)
+    cand, gaps = cand[fits], gaps[fits]
+    segs = shapely.shortest_line(shapes[cand[:, 0]], shapes[cand[:, 1]])
+    lo, hi = shapely.bounds(segs)[:, :2] - 2.0 * EPS_M, shapely.bounds(segs)[:, 2:] + 2.0 * EPS_M
+    seg_of, near = shapely.STRtree(polys).query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
+    third = (near != cand[seg_of, 0]) & (near != cand[seg_of, 1])
+    seg_of, near = seg_of[third], near[third]
+    closed = np.zeros(len(cand), dtype=bool)
+    closed[
+        seg_of[shapely.distance(np.asarray(polys, dtype=object)[near], segs[seg_of]) < EPS_M]
+    ] = True
     out: list[NarrowOpening] = []
-    for a, b, indices, wall in candidates:
-        gap = a.distance(b)
-        if not dia < gap <= top:
+    for (i, j), gap, seg, shut in zip(cand.tolist(), gaps.tolist(), segs, closed, strict=True):
+        if shut:  # a third obstacle closes it
             continue
-        seg = shapely.shortest_line(a, b)
-        others = [polys[k] for k in range(len(polys)) if k not in indices]
-        if any(o.distance(seg) < EPS_M for o in others):  # a third obstacle closes it
-            continue
+        wall = names[j]
         p, q = (as_point(c) for c in seg.coords)
         out.append(
-            NarrowOpening(segment=(p, q), width_m=float(gap), obstacle_indices=indices, wall=wall)
+            NarrowOpening(
+                segment=(p, q),
+                width_m=float(gap),
+                obstacle_indices=(i,) if wall else (i, j),
+                wall=wall,
+            )
         )
     return tuple(out)

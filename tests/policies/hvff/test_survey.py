@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 from hvff_maps import TOL, close, known_map_of, make_workspace, rect, shipped
 from shapely import affinity
@@ -78,6 +79,54 @@ def test_a_gap_narrower_than_the_robot_joins_a_group_a_wider_one_does_not() -> N
             (opening,) = openings
             assert opening.width_m == pytest.approx(gap)
             assert close(opening.segment[0], (8.278, 9.052), 1e-9)
+
+
+def _openings_of_every_pair(km: KnownMap) -> list[tuple[object, ...]]:
+    """find_narrow_openings as it was: every pair, every third obstacle (the reference)."""
+    import itertools
+
+    import shapely
+    from shapely.geometry import LineString
+
+    dia = km.robot_diameter_m
+    polys = [o.polygon for o in km.obstacles]
+    w, h = km.size_m
+    walls = {
+        "left": LineString([(0, 0), (0, h)]),
+        "right": LineString([(w, 0), (w, h)]),
+        "bottom": LineString([(0, 0), (w, 0)]),
+        "top": LineString([(0, h), (w, h)]),
+    }
+    cands = [
+        (polys[i], polys[j], (i, j), None) for i, j in itertools.combinations(range(len(polys)), 2)
+    ]
+    cands += [(polys[i], line, (i,), n) for i in range(len(polys)) for n, line in walls.items()]
+    out = []
+    for a, b, idx, wall in cands:
+        gap = a.distance(b)
+        if not dia < gap <= 3.0 * dia:
+            continue
+        seg = shapely.shortest_line(a, b)
+        if any(polys[k].distance(seg) < 1e-6 for k in range(len(polys)) if k not in idx):
+            continue
+        out.append((tuple(seg.coords), gap, idx, wall))
+    return out
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_narrow_openings_are_those_of_every_pair(seed: int) -> None:
+    # Boxes 0.3-0.9 m scattered at random over a 10 m field, robot 0.5 m: the STR-tree search
+    # finds exactly the openings, in the order, that looking at every pair does.
+    rng = np.random.default_rng(seed)
+    boxes = []
+    for _ in range(40):
+        x, y = rng.uniform(1.0, 8.5, 2)
+        wx, wy = rng.uniform(0.3, 0.9, 2)
+        boxes.append(rect(x, y, x + wx, y + wy))
+    km = known_map_of(make_workspace((10.0, 10.0), (0.3, 0.3), (9.7, 9.7), boxes))
+    found = [(o.segment, o.width_m, o.obstacle_indices, o.wall) for o in find_narrow_openings(km)]
+    assert found == _openings_of_every_pair(km)
+    assert found  # the maps do have openings
 
 
 def test_convex_obstacle_has_no_pocket_and_a_star_has_five() -> None:
