@@ -25,7 +25,6 @@ Pure geometry over a :class:`~hvff_gym.planning.scene.Scene` (shapely and numpy)
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -81,22 +80,40 @@ class Pocket:
 
 
 def _group_solid(polys: Sequence[Polygon], radius_m: float) -> BaseGeometry:
-    """The members joined, with a bridge over every gap between members that do not overlap.
+    """The members joined, with a bridge over every gap narrower than the robot's diameter
+    (``2 * radius_m``) between members that do not overlap.
 
     A bridge is the convex hull of the parts of each member within ``gap + radius`` of the
     other: it fills the gap (which the robot cannot pass) and nothing the robot's centre could
     reach by more than about a radius. Members that overlap or share an edge need none, so
-    their union stays exact (the mouth ends are then exact obstacle vertices).
+    their union stays exact (the mouth ends are then exact obstacle vertices). Members a
+    diameter or more apart get no bridge even when the group joins them through others: the
+    robot passes between them. Only the pairs whose boxes come that close are looked at
+    (:func:`~hvff_gym.planning.clusters.near_pairs`), and the union is taken once.
     """
-    parts: list[BaseGeometry] = list(polys)
-    for a, b in itertools.combinations(polys, 2):
-        common = a.intersection(b)
-        if common.area > 0.0 or common.length > 0.0:
-            continue
-        reach = a.distance(b) + radius_m
-        near = unary_union([a.intersection(b.buffer(reach)), b.intersection(a.buffer(reach))])
-        parts.append(near.convex_hull)
-    return unary_union(parts)
+    diameter = 2.0 * radius_m
+    pairs = np.asarray(clusters.near_pairs(polys, diameter), dtype=np.intp).reshape(-1, 2)
+    members = np.asarray(polys, dtype=object)
+    a, b = members[pairs[:, 0]], members[pairs[:, 1]]
+    # Pair by pair, as one shapely call per step over all pairs (the same GEOS operations).
+    gap = shapely.distance(a, b)
+    close = gap < diameter
+    a, b, gap = a[close], b[close], gap[close]
+    common = shapely.intersection(a, b)
+    apart = ~((shapely.area(common) > 0.0) | (shapely.length(common) > 0.0))
+    a, b, reach = a[apart], b[apart], gap[apart] + radius_m
+    # (quad_segs=16: BaseGeometry.buffer's default, which the scalar version used)
+    near = shapely.union_all(
+        np.stack(
+            [
+                shapely.intersection(a, shapely.buffer(b, reach, quad_segs=16)),
+                shapely.intersection(b, shapely.buffer(a, reach, quad_segs=16)),
+            ],
+            axis=1,
+        ),
+        axis=1,
+    )
+    return unary_union([*polys, *shapely.convex_hull(near).tolist()])
 
 
 def _pockets_of(
@@ -183,7 +200,10 @@ def find_pockets(
         if len(group) == 1:
             continue
         for i in group:
-            for pocket in _pockets_of(polys[i].convex_hull, solid, (i,), min_depth, min_mouth):
+            hull = polys[i].convex_hull
+            if hull.area - polys[i].area < EPS_M:
+                continue  # convex: the solid covers its hull, no pocket of area EPS_M is left
+            for pocket in _pockets_of(hull, solid, (i,), min_depth, min_mouth):
                 if not any(
                     pocket.polygon.symmetric_difference(g.polygon).area < 1e-6 * pocket.polygon.area
                     for g in group_pockets

@@ -81,6 +81,23 @@ def test_a_gap_narrower_than_the_robot_joins_a_group_a_wider_one_does_not() -> N
             assert close(opening.segment[0], (8.278, 9.052), 1e-9)
 
 
+def test_a_u_of_three_bars_is_a_pocket_its_arms_a_corridor_apart_are_not_bridged() -> None:
+    # A dead end of three bars (procedural dead-end-77): arms [2.713, 6.347] x [8.292, 8.592]
+    # and x [6.792, 7.092], joined by a back bar [6.347, 6.647] x [6.792, 8.592] that touches
+    # both. The arms are 1.2 m apart (over two diameters): the robot drives in between them,
+    # so no bridge fills the corridor (one did while every pair of a group was bridged, and
+    # the dead end had no pocket). The pocket is the corridor, closed by its open end.
+    arms = [rect(2.713, 8.292, 6.347, 8.592), rect(2.713, 6.792, 6.347, 7.092)]
+    ws = make_workspace(
+        (16.0, 16.0), (1.0, 7.9), (14.0, 7.9), [*arms, rect(6.347, 6.792, 6.647, 8.592)]
+    )
+    (pocket,) = find_pockets(known_map_of(ws))
+    assert pocket.obstacle_indices == (0, 1, 2)
+    assert pocket.mouth == ((2.713, 7.092), (2.713, 8.292))
+    assert pocket.depth_m == pytest.approx(6.347 - 2.713)
+    assert pocket.polygon.area == pytest.approx((6.347 - 2.713) * (8.292 - 7.092))
+
+
 def _openings_of_every_pair(km: KnownMap) -> list[tuple[object, ...]]:
     """find_narrow_openings as it was: every pair, every third obstacle (the reference)."""
     import itertools
