@@ -102,16 +102,16 @@ def _group_solid(polys: Sequence[Polygon], radius_m: float) -> BaseGeometry:
     common = shapely.intersection(a, b)
     apart = ~((shapely.area(common) > 0.0) | (shapely.length(common) > 0.0))
     a, b, reach = a[apart], b[apart], gap[apart] + radius_m
-    # (quad_segs=16: BaseGeometry.buffer's default, which the scalar version used)
-    near = shapely.union_all(
+    # (quad_segs=16: BaseGeometry.buffer's default.) The hull of the two near parts is that
+    # of their points: no union needed (a and b do not overlap, so it would add none).
+    near = shapely.geometrycollections(
         np.stack(
             [
                 shapely.intersection(a, shapely.buffer(b, reach, quad_segs=16)),
                 shapely.intersection(b, shapely.buffer(a, reach, quad_segs=16)),
             ],
             axis=1,
-        ),
-        axis=1,
+        )
     )
     return unary_union([*polys, *shapely.convex_hull(near).tolist()])
 
