@@ -99,8 +99,10 @@ def test_cli_procedural_writes_rates_cvar_and_failure_seeds(tmp_path) -> None:
     doc = json.loads((out / "summary.json").read_text())
     assert list(doc["workspaces"]) == ["convex-0", "dead-end-1"]
     lit = doc["procedural"]["policies"]["hvff-literal"]
-    assert lit["success_rate"] == 0.0 and lit["cvar10_success_rate"] == 0.0
-    assert [f["seed"] for f in lit["failures"]] == [0, 1]
+    # hvff-literal fails on convex-0; dead-end-1's three bars frame a pocket (its corridor;
+    # traps.find_pockets), so I_LS sends it round: one success in two, the failure's seed.
+    assert lit["success_rate"] == 0.5 and lit["cvar10_success_rate"] == 0.0
+    assert [f["seed"] for f in lit["failures"]] == [0]
     assert doc["procedural"]["policies"]["oracle"]["success_rate"] == 1.0
     assert doc["config"]["procedural"] is True and doc["config"]["difficulty"] == 1.0
     assert "## Procedural workspaces" in (out / "metrics.md").read_text()
