@@ -356,7 +356,9 @@ class ScriptedPolicy:
         x, y, heading = info["pose"]
         r = self.ranges_m(observation)
         angles = self.ray_angles_rad + heading
-        ends = np.stack((x + r * np.cos(angles), y + r * np.sin(angles)), axis=1)
+        ends = np.empty((angles.shape[0], 2))  # np.stack's values, without its overhead
+        ends[:, 0] = x + r * np.cos(angles)
+        ends[:, 1] = y + r * np.sin(angles)
         return ends, r < self.max_range_m - 1e-9
 
     def wheel_command(self, forward_mps: float, turn_rad_s: float) -> np.ndarray:

@@ -28,6 +28,7 @@ import numpy as np
 
 from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies.base import Info, Information, Planner, ScriptedPolicy, wrap_angle
+from hvff_gym.policies.vff._force_kernel import constant_weights, free_travel, window_offsets
 from hvff_gym.policies.vff.certainty_grid import CertaintyGrid
 from hvff_gym.policies.vff.params import VFFParams
 
@@ -177,11 +178,10 @@ class VFFPolicy(ScriptedPolicy):
         # The active window's occupied cells, as offsets robot -> cell centre [m].
         window = self.grid.window(x, y, p.window_cells)
         row0, row1, col0, col1 = window
-        active = self.grid.values[row0:row1, col0:col1]
-        rows, cols = np.nonzero(active)
-        off_x = (cols + (col0 + 0.5)) * p.cell_m - x
-        off_y = (rows + (row0 + 0.5)) * p.cell_m - y
-        certainty = active[rows, cols]
+        # Compiled: the numpy of np.nonzero and the offsets, element by element.
+        off_x, off_y, certainty = window_offsets(
+            self.grid.values, row0, row1, col0, col1, p.cell_m, x, y
+        )
         extra_xy, extra_c = self.extra_sources(x, y, heading)
         if len(extra_xy):
             extra_xy = np.asarray(extra_xy, dtype=np.float64).reshape(-1, 2)
@@ -285,11 +285,18 @@ class VFFPolicy(ScriptedPolicy):
             return 0.0, 0.0
         p = self.params
         # Model 25: d_obstacle, clamped so that a cell under the robot stays finite.
-        d = np.maximum(np.sqrt(off_x * off_x + off_y * off_y), p.min_cell_distance_m)
         if p.repulsion == "constant":
-            # Models 22-23, constant F_cr: magnitude F_cr c / d^2 along -offset / d.
-            weight = certainty * (p.repulsion_gain_m2 / (d * d * d))
+            # Models 22-23, constant F_cr: magnitude F_cr c / d^2 along -offset / d (Model
+            # 25's clamped d; compiled, numpy's operations element by element).
+            weight = constant_weights(
+                np.asarray(off_x, dtype=np.float64),
+                np.asarray(off_y, dtype=np.float64),
+                np.asarray(certainty, dtype=np.float64),
+                p.min_cell_distance_m,
+                p.repulsion_gain_m2,
+            )
         else:
+            d = np.maximum(np.sqrt(off_x * off_x + off_y * off_y), p.min_cell_distance_m)
             # Model 24: F_cr = k * 3 rel_angle / d; Models 22-23: F_cr / 3 * c / d^2.
             bearing = np.arctan2(off_y, off_x) - heading_rad
             rel_angle = math.pi - np.abs(np.arctan2(np.sin(bearing), np.cos(bearing)))
@@ -314,15 +321,14 @@ class VFFPolicy(ScriptedPolicy):
         Returns:
             The free travel [m], ``inf`` if no point is in the corridor.
         """
-        c, s = math.cos(heading_rad), math.sin(heading_rad)
-        along = c * off_x + s * off_y
-        lateral = c * off_y - s * off_x
-        room = self._corridor_m * self._corridor_m - lateral * lateral
-        in_way = (along > 0.0) & (room > 0.0)
-        if not in_way.any():
-            return math.inf
-        reach = along[in_way] - np.sqrt(room[in_way])
-        return max(float(reach.min()), 0.0)
+        # Compiled (_force_kernel.free_travel): numpy's operations, element by element.
+        return free_travel(
+            math.cos(heading_rad),
+            math.sin(heading_rad),
+            self._corridor_m,
+            np.asarray(off_x, dtype=np.float64),
+            np.asarray(off_y, dtype=np.float64),
+        )
 
     def _steer(self, error_rad: float, free_m: float) -> tuple[float, float]:
         """B&K's steering law, turn rate ``K_s * error``, and our speed law.
