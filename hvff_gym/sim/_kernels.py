@@ -30,28 +30,39 @@ def cast_rays(
 
     Ray k starts at ``(ox, oy)`` with world angle ``heading_rad + ray_angles_rad[k]``;
     ``p`` and ``e`` are ``(M, 2)`` segment starts and edge vectors. Misses read max range.
+
+    Segments outside, rays inside: what does not depend on the ray (the offset ``w`` from
+    the origin to the segment's start and ``t``'s numerator) is computed once per segment.
+    Each ray still meets the segments in order with the same operations on the same
+    values, so ``out`` is bitwise what the ray-by-ray loop gave (``tests/sim/test_sensor.py``).
     """
     m = p.shape[0]
-    for k in range(ray_angles_rad.shape[0]):
+    n = ray_angles_rad.shape[0]
+    dxs = np.empty(n)
+    dys = np.empty(n)
+    for k in range(n):
         a = heading_rad + ray_angles_rad[k]
-        dx = math.cos(a)
-        dy = math.sin(a)
-        best = max_range_m
-        for s in range(m):
-            ex = e[s, 0]
-            ey = e[s, 1]
+        dxs[k] = math.cos(a)
+        dys[k] = math.sin(a)
+        out[k] = max_range_m
+    for s in range(m):
+        ex = e[s, 0]
+        ey = e[s, 1]
+        wx = p[s, 0] - ox
+        wy = p[s, 1] - oy
+        num_t = wx * ey - wy * ex
+        for k in range(n):
+            dx = dxs[k]
+            dy = dys[k]
             denom = dx * ey - dy * ex
             if denom == 0.0:
                 continue  # parallel: a collinear graze is caught by the neighbouring edges
-            wx = p[s, 0] - ox
-            wy = p[s, 1] - oy
-            t = (wx * ey - wy * ex) / denom
-            if t < 0.0 or t >= best:
+            t = num_t / denom
+            if t < 0.0 or t >= out[k]:
                 continue
             u = (wx * dy - wy * dx) / denom
             if 0.0 <= u <= 1.0:
-                best = t
-        out[k] = best
+                out[k] = t
 
 
 @njit(cache=True)

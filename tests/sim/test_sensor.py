@@ -6,8 +6,10 @@ import math
 
 import numpy as np
 import pytest
+from numba import njit
 
 import hvff_gym
+from hvff_gym.sim import _kernels
 from hvff_gym.sim.config import RangeSensorConfig
 from hvff_gym.sim.sensor import (
     RayCaster,
@@ -253,3 +255,49 @@ def test_compiled_buckets_equal_the_plain_numpy_grid_bitwise(max_range_m: float)
         ):
             assert got.dtype == want.dtype and got.shape == want.shape
             np.testing.assert_array_equal(got, want)
+
+
+@njit(cache=False)
+def _ray_by_ray(ox, oy, heading_rad, ray_angles_rad, p, e, max_range_m, out):  # pragma: no cover
+    """``cast_rays`` as it was before issue 25: rays outside, every term per (ray, segment)."""
+    m = p.shape[0]
+    for k in range(ray_angles_rad.shape[0]):
+        a = heading_rad + ray_angles_rad[k]
+        dx = math.cos(a)
+        dy = math.sin(a)
+        best = max_range_m
+        for s in range(m):
+            ex = e[s, 0]
+            ey = e[s, 1]
+            denom = dx * ey - dy * ex
+            if denom == 0.0:
+                continue
+            wx = p[s, 0] - ox
+            wy = p[s, 1] - oy
+            t = (wx * ey - wy * ex) / denom
+            if t < 0.0 or t >= best:
+                continue
+            u = (wx * dy - wy * dx) / denom
+            if 0.0 <= u <= 1.0:
+                best = t
+        out[k] = best
+
+
+def test_cast_rays_equals_the_ray_by_ray_loop_bitwise() -> None:
+    """Segments outside and rays inside, the ray-independent terms hoisted: the same ranges."""
+    rng = np.random.default_rng(0)
+    for trial in range(2000):
+        m, n = int(rng.integers(0, 80)), int(rng.choice([1, 8, 24, 37]))
+        p, e = rng.uniform(0, 10, (m, 2)), rng.uniform(-3, 3, (m, 2))
+        if m and trial % 3 == 0:  # axis-parallel edges and grid points: parallels, grazes
+            e[: m // 2] = np.round(e[: m // 2])
+            p[: m // 3] = np.round(p[: m // 3])
+        ox, oy = (p[0] if trial % 5 == 0 and m else rng.uniform(0, 10, 2)).tolist()
+        angles = np.sort(rng.uniform(-math.pi, math.pi, n))
+        if trial % 4 == 0:
+            angles = np.linspace(-math.pi, math.pi, n, endpoint=False)
+        heading = float(rng.uniform(-7, 7))
+        want, got = np.empty(n), np.empty(n)
+        _ray_by_ray(ox, oy, heading, angles, p, e, 4.0, want)
+        _kernels.cast_rays(ox, oy, heading, angles, p, e, 4.0, got)
+        assert want.tobytes() == got.tobytes(), trial
