@@ -37,8 +37,8 @@ import gymnasium as gym
 
 from hvff_gym.bench import TABLE2_WORKSPACES
 from hvff_gym.bench.families import (
+    DEFAULT_FAMILIES,
     DRAWS,
-    FAMILIES,
     family_of,
     family_workspace,
     procedural_workspaces,
@@ -163,6 +163,13 @@ def parse_variants(text: str | None) -> tuple[str, ...]:
     return tuple(v for v in VARIANTS if v in names)
 
 
+def procedural_families(text: str | None) -> list[str]:
+    """``--families`` for ``--procedural``, or ``hvff-bench --procedural``'s default families
+    (the partial ones, ``unknown-clutter`` and ``unknown-trap``, only when named: added to
+    the default they would change which maps "three of each family" draws)."""
+    return text.split(",") if text else list(DEFAULT_FAMILIES)
+
+
 def table(
     outcomes: Sequence[Outcome], columns: Sequence[str], variants: Sequence[str] = VARIANTS
 ) -> list[str]:
@@ -215,7 +222,7 @@ def main() -> None:
     trials = args.trials if args.trials is not None else (1 if family_maps else 5)
     # (column, workspace) pairs: a column is a workspace or a family
     if args.procedural is not None:
-        fams = args.families.split(",") if args.families else [f for f in FAMILIES if f != "mixed"]
+        fams = procedural_families(args.families)
         maps = procedural_workspaces(args.procedural, fams, args.procedural_seed, args.difficulty)
         drawn = [family_of(ws.name) for ws in maps]
         places = [(fam, f"{fam}:{seed}") for fam, seed in drawn]

@@ -84,3 +84,11 @@ def test_table_prints_only_the_chosen_rows(ablation: ModuleType) -> None:
     ]
     lines = ablation.table(outcomes, ["A"], ("hvff", "hvff -vo"))
     assert lines[2:] == ["| hvff | 100 | 100.0 | 0.00 | 0 |", "| hvff -vo | 0 | 0.0 | 1.00 | 1 |"]
+
+
+def test_procedural_maps_default_to_hvff_benchs_families(ablation: ModuleType) -> None:
+    from hvff_gym.bench.families import DEFAULT_FAMILIES, PARTIAL_FAMILIES
+
+    assert ablation.procedural_families(None) == list(DEFAULT_FAMILIES)
+    assert not set(PARTIAL_FAMILIES) & set(ablation.procedural_families(None))
+    assert ablation.procedural_families("unknown-trap,convex") == ["unknown-trap", "convex"]
