@@ -637,6 +637,8 @@ def policy_class(spec: str) -> type | None:
         return SCRIPTED_POLICIES[spec]
     if spec in IL_STUDENTS:
         return StudentPolicy
+    if spec == IL_SENSORS:
+        return RecurrentStudentPolicy
     if spec in SHIPPED_PPO or spec.startswith(PPO_PREFIX):
         return SB3Policy
     if ":" in spec:

@@ -27,6 +27,9 @@ def test_every_kind_of_spec_has_a_track() -> None:
     for spec in ("ppo", "ppo-general", "ppo:/no/such/model.zip"):
         assert policy_track(spec) == Track("sensors", "none"), spec  # SB3Policy's
     assert policy_track("il-general") == Track("known-map", "global")  # StudentPolicy's
+    assert policy_track("il-partial-map") == Track("known-map", "global")
+    # RecurrentStudentPolicy's (it was "unknown": policy_class did not know the name)
+    assert policy_track("il-sensors") == Track("sensors", "none")
     assert policy_track("bench_plugin:CountingOracle") == Track("known-map", "global")
     for spec in ("bench_plugin:KnownMapPolicy", "no_such_module:X", "not-a-policy"):
         assert policy_track(spec) == Track("unknown", "unknown"), spec
