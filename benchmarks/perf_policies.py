@@ -10,6 +10,8 @@ stable-baselines3 and the shipped models are present, the learned policies
 (``hvff-bench``'s ``ppo``, ``ppo-general`` and ``il-general``), over whole episodes (seeds
 0..episodes-1), and the steps/s of the env and each policy together, beside the env alone
 with random actions measured in the same run (quote the ratio: machines are shared and noisy).
+Each policy first drives a few untimed steps (:func:`warm_up`), so a first run after an
+install does not time numba's compilation.
 
 For each learned policy a second table splits a decision, step by step on the same
 observations, into SB3's ``model.predict(x, deterministic=True)`` (the path before
@@ -41,6 +43,24 @@ from hvff_gym.bench.registry import (
     shipped_ppo_available,
 )
 from hvff_gym.policies import SCRIPTED_POLICIES
+
+WARM_UP_STEPS = 20
+"""Untimed steps each policy drives first (:func:`warm_up`)."""
+
+
+def warm_up(name: str, ident: str, steps: int = WARM_UP_STEPS) -> None:
+    """Drive ``steps`` untimed steps of an episode the timing does not use (seed 10**6), so
+    that numba's first-use compilation of the kernels the policy calls (seconds, once per
+    install and cache) is not counted in its figures."""
+    env = gym.make(ident)
+    policy = make_policy(name, env)
+    obs, info = env.reset(seed=10**6)
+    policy.reset(obs, info)
+    for _ in range(steps):
+        obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
+        if terminated or truncated:
+            break
+    env.close()
 
 
 def time_policy(name: str, ident: str, episodes: int) -> tuple[np.ndarray, np.ndarray, float, int]:
@@ -186,6 +206,7 @@ def main() -> None:
     )
     args = parser.parse_args()
     ident = hvff_gym.envs.env_id(args.workspace)
+    steps_per_s(gym.make(ident), 200)  # untimed: numba compiles the env's kernels once
     baseline = steps_per_s(gym.make(ident), 20_000)
     print(f"{ident}, {args.episodes} episodes per policy")
     print(
@@ -195,6 +216,7 @@ def main() -> None:
     learned = learned_policies()
     names = [] if args.learned_only else list(SCRIPTED_POLICIES)
     for name in names + learned:
+        warm_up(name, ident)
         durations, plans, rate, ok = time_policy(name, ident, args.episodes)
         median_ms = 1e3 * np.median(durations)
         p99_ms = 1e3 * np.percentile(durations, 99)
