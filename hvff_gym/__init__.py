@@ -14,6 +14,7 @@ from hvff_gym.workspace import (
     Workspace,
     WorkspaceError,
     load_workspace,
+    moving_workspace_names,
     shipped_workspace_names,
 )
 from hvff_gym.workspace.procedural import GenerationError, ProceduralParams, generate_workspace
@@ -32,6 +33,7 @@ __all__ = [
     "__version__",
     "generate_workspace",
     "load_workspace",
+    "moving_workspace_names",
     "shipped_workspace_names",
 ]
 

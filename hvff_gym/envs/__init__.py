@@ -19,7 +19,7 @@ from hvff_gym.envs.limits import (
     random_max_episode_steps,
 )
 from hvff_gym.envs.unwrap import unwrap
-from hvff_gym.workspace import load_workspace, shipped_workspace_names
+from hvff_gym.workspace import load_workspace, moving_workspace_names, shipped_workspace_names
 
 ENTRY_POINT = "hvff_gym.envs.navigation:NavigationEnv"
 """String entry point, so registering imports neither pymunk nor pygame."""
@@ -55,8 +55,9 @@ def env_id(workspace_name: str) -> str:
 
 
 def register_envs() -> list[str]:
-    """Register one id per shipped workspace, ``HVFF-Custom-v0``, ``HVFF-Random-v0`` and
-    ``HVFF-BARN-v0`` (its spec's limit: BARN's 100 s in 0.1 s steps).
+    """Register one id per shipped workspace (the static ones and those with moving
+    obstacles, :func:`~hvff_gym.workspace.moving_workspace_names`), ``HVFF-Custom-v0``,
+    ``HVFF-Random-v0`` and ``HVFF-BARN-v0`` (its spec's limit: BARN's 100 s in 0.1 s steps).
 
     Idempotent. Step limits (see :mod:`hvff_gym.envs.limits`): a shipped workspace's id
     carries its default in the spec (1,600 for SPSet08); the other two cannot, their default
@@ -70,7 +71,7 @@ def register_envs() -> list[str]:
         The ids this package provides.
     """
     ids = []
-    for name in shipped_workspace_names():
+    for name in shipped_workspace_names() + moving_workspace_names():
         ident = env_id(name)
         ids.append(ident)
         if ident in registry:

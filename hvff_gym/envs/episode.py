@@ -55,6 +55,9 @@ class EpisodeConfig:
             of a shipped id this field holds over the id's registered limit (its
             ``TimeLimit`` is set to it); giving ``gym.make``'s own ``max_episode_steps=``
             as well, with another value, raises ``ValueError``.
+        on_collision_moving: The same for a contact with a moving obstacle (the keyword
+            argument is ``collision_moving=``; only workspaces with moving obstacles have
+            such contacts).
     """
 
     goal_radius_m: float = 0.3
@@ -62,6 +65,7 @@ class EpisodeConfig:
     start_jitter_m: float = 0.25
     heading_jitter_deg: float = 15.0
     max_episode_steps: int | None = None
+    on_collision_moving: OnCollision = "terminate"
 
     def __post_init__(self) -> None:
         if self.on_collision not in ON_COLLISION_CHOICES:
@@ -69,6 +73,12 @@ class EpisodeConfig:
                 f"EpisodeConfig.on_collision (the collision= argument) must be "
                 f"'terminate' or 'continue', got {self.on_collision!r}; "
                 f"'continue' keeps the episode going after a contact"
+            )
+        if self.on_collision_moving not in ON_COLLISION_CHOICES:
+            raise ValueError(
+                f"EpisodeConfig.on_collision_moving (the collision_moving= argument) must be "
+                f"'terminate' or 'continue', got {self.on_collision_moving!r}; "
+                f"'continue' keeps the episode going after a contact with a moving obstacle"
             )
         check_finite(
             "EpisodeConfig.",
@@ -107,13 +117,15 @@ class EpisodeConfig:
         start_jitter_m: float = 0.25,
         heading_jitter_deg: float = 15.0,
         max_episode_steps: int | None = None,
+        collision_moving: OnCollision = "terminate",
     ) -> EpisodeConfig:
         """The config of ``episode=`` or, without it, of the loose keyword arguments.
 
         Args:
             episode: A config, a dict of its fields, or None (then the keywords apply).
-            goal_radius_m, collision, start_jitter_m, heading_jitter_deg, max_episode_steps:
-                The keyword arguments of ``gym.make`` (``collision`` is ``on_collision``).
+            goal_radius_m, collision, start_jitter_m, heading_jitter_deg, max_episode_steps,
+            collision_moving: The keyword arguments of ``gym.make`` (``collision`` is
+                ``on_collision``, ``collision_moving`` is ``on_collision_moving``).
 
         Raises:
             ValueError: for a bad value (naming the field, the value and the fix), an unknown
@@ -127,6 +139,7 @@ class EpisodeConfig:
             "start_jitter_m": start_jitter_m,
             "heading_jitter_deg": heading_jitter_deg,
             "max_episode_steps": max_episode_steps,
+            "on_collision_moving": collision_moving,
         }
         if episode is None:
             return cls(**loose)
@@ -139,7 +152,7 @@ class EpisodeConfig:
         for name, value in loose.items():
             default = getattr(defaults, name)
             if value is not default and value != default:
-                keyword = "collision" if name == "on_collision" else name
+                keyword = name.removeprefix("on_")
                 raise ValueError(
                     f"NavigationEnv: {keyword}={value!r} and episode= are both "
                     f"given; put {name} into episode= (or drop episode=)"
@@ -151,15 +164,19 @@ class EpisodeConfig:
 
         The order and names are those of ``summary.json``'s ``config.env`` (a contract):
         ``max_episode_steps``, ``goal_radius_m``, ``start_jitter_m``, ``heading_jitter_deg``,
-        ``collision``.
+        ``collision``; then ``collision_moving`` only when it is not the default
+        ``"terminate"`` (so that no summary written before moving obstacles changes).
         """
-        return {
+        keywords: dict[str, Any] = {
             "max_episode_steps": self.max_episode_steps,
             "goal_radius_m": self.goal_radius_m,
             "start_jitter_m": self.start_jitter_m,
             "heading_jitter_deg": self.heading_jitter_deg,
             "collision": self.on_collision,
         }
+        if self.on_collision_moving != "terminate":
+            keywords["collision_moving"] = self.on_collision_moving
+        return keywords
 
     def with_max_episode_steps(self, steps: int) -> EpisodeConfig:
         """This config with another step limit (validated)."""
@@ -171,17 +188,21 @@ class StepOutcome:
     """What a control step did, as the hooks after ``_simulate`` read it.
 
     Attributes:
-        collided: A contact with a wall or obstacle during the step (``info["collision"]``).
+        collided: A contact with a wall or static obstacle during the step
+            (``info["collision"]``).
         reached: The robot's centre is within ``goal_radius_m`` of the goal.
         progress_before_m: The progress distance before the step [m] (see
             ``RewardConfig.progress_metric``); the distance after it is the env's current.
         clearance_m: Rim to the nearest edge after the step [m].
+        collided_moving: A contact with a moving obstacle during the step
+            (``info["collision_moving"]``).
     """
 
     collided: bool
     reached: bool
     progress_before_m: float
     clearance_m: float
+    collided_moving: bool = False
 
 
 EPISODE_KEYWORDS = (
@@ -190,6 +211,7 @@ EPISODE_KEYWORDS = (
     "start_jitter_m",
     "heading_jitter_deg",
     "max_episode_steps",
+    "collision_moving",
 )
 """The loose keyword arguments that :meth:`EpisodeConfig.from_arguments` takes."""
 

@@ -144,6 +144,8 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
       (``info["is_success"] = True``).
     - Termination: a contact with a wall or obstacle, unless ``collision="continue"``
       (``EpisodeConfig.on_collision``).
+    - Termination: a contact with a moving obstacle (``info["collision_moving"]``), unless
+      ``collision_moving="continue"`` (``EpisodeConfig.on_collision_moving``).
     - Truncation: ``max_episode_steps`` steps (``env.unwrapped.max_episode_steps``, also
       ``env.spec.max_episode_steps``). The default fits a path three times the start-goal
       distance at 0.25 m/s, rounded up to 100 steps (1,600 for SPSet08); a shipped
@@ -172,8 +174,10 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
     - ``drive``, ``sensor``, ``reward``: a config dataclass or a dict of its fields.
     - ``goal_radius_m`` (> 0), ``collision`` (``"terminate"`` or ``"continue"``),
       ``start_jitter_m`` (>= 0), ``heading_jitter_deg`` (0 to 180), ``max_episode_steps``
-      (an int >= 1; None: the default above): the episode settings, validated by
-      :class:`~hvff_gym.envs.episode.EpisodeConfig` (``collision`` is its ``on_collision``).
+      (an int >= 1; None: the default above), ``collision_moving`` (as ``collision``, for
+      moving obstacles): the episode settings, validated by
+      :class:`~hvff_gym.envs.episode.EpisodeConfig` (``collision`` is its ``on_collision``,
+      ``collision_moving`` its ``on_collision_moving``).
     - ``episode``: the same settings as an ``EpisodeConfig`` or a dict of its fields,
       instead of the five keywords (giving a keyword other than its default as well raises
       ``ValueError``). ``env.unwrapped.episode`` holds them, with the step limit in force.
@@ -206,6 +210,14 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
       ``is_success``, ``collision`` (a contact this step), ``collisions`` (steps with a
       contact so far), ``path_length_m``, ``clearance_m`` (rim to nearest edge now),
       ``min_clearance_m`` (its minimum over the episode), ``time_s``, ``rewards``.
+      In a workspace with moving obstacles also ``collision_moving`` (a contact with one
+      this step; ``collision`` and ``collisions`` count walls and static obstacles only)
+      and ``moving_obstacles`` (each one's centroid ``(x, y)`` [m] now, in file order).
+    - Moving obstacles (:mod:`hvff_gym.sim.moving`): the range sensor sees them and
+      ``clearance_m`` measures to them; the known map never holds them; the
+      ``collision`` reward term applies to their contacts as well. Each reset draws one
+      int from ``np_random`` for their random walks (only in such workspaces). The batched
+      vector env refuses them: ``gym.make_vec(id, n, vectorization_mode="sync")``.
     - The physics allows a small overlap during contact, reported as a negative
       ``clearance_m``: below 0.01 m at any wheel speed (worst measured 0.0097 m, over 1,000
       random drives into the shipped workspaces' walls and obstacles at each of 0.5, 2 and
@@ -258,6 +270,7 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
         start_jitter_m: float = EpisodeConfig.start_jitter_m,
         heading_jitter_deg: float = EpisodeConfig.heading_jitter_deg,
         max_episode_steps: int | None = None,
+        collision_moving: OnCollision = EpisodeConfig.on_collision_moving,
         render_long_side_px: int = 512,
         unknown_fraction: float = 0.0,
         unknown_seed: int | None = None,
@@ -280,6 +293,7 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
             start_jitter_m=start_jitter_m,
             heading_jitter_deg=heading_jitter_deg,
             max_episode_steps=max_episode_steps,
+            collision_moving=collision_moving,
         )
         self.drive = coerce_config(drive, DriveConfig, "NavigationEnv(drive=...)")
         self.sensor = coerce_config(sensor, RangeSensorConfig, "NavigationEnv(sensor=...)")
@@ -341,7 +355,9 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
         self._field = field
         self._goal = goal
         self._start_xy = (x, y)
-        self.world.reset(x, y, heading)
+        # Drawn only where obstacles move, so that every static env's np_random is unchanged.
+        motion_seed = 0 if self.world.moving is None else int(self.np_random.integers(2**63))
+        self.world.reset(x, y, heading, motion_seed)
         self.tally = EpisodeTally((x, y))
         clearance = self._sense()
         obs = self._observe()
@@ -364,12 +380,13 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
         """
         wheels_mps = self._apply_action(action)
         collided = self._simulate(wheels_mps)
+        collided_moving = self.world.moving is not None and self.world.in_moving_contact
         progress_before_m = self.tally.progress_m
         clearance = self._sense()
         obs = self._observe()
         reached = self.tally.distance_m <= self.goal_radius_m
         self.tally.success = self.tally.success or reached
-        outcome = StepOutcome(collided, reached, progress_before_m, clearance)
+        outcome = StepOutcome(collided, reached, progress_before_m, clearance, collided_moving)
         terms = self._reward_terms(outcome)
         terminated = self._is_terminated(outcome)
         truncated = self._is_truncated(terminated)
@@ -433,13 +450,22 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
         term in one place: ``return {**super()._reward_terms(outcome), "name": value}``.
         """
         signals = reward_signals(
-            outcome.progress_before_m, self.tally.progress_m, outcome.collided, outcome.reached
+            outcome.progress_before_m,
+            self.tally.progress_m,
+            outcome.collided or outcome.collided_moving,
+            outcome.reached,
         )
         return weighted_terms(self.reward_config.term_weights, signals)
 
     def _is_terminated(self, outcome: StepOutcome) -> bool:
-        """Goal reached, or a contact with ``on_collision="terminate"``."""
-        return outcome.reached or (outcome.collided and self.episode.on_collision == "terminate")
+        """Goal reached, or a contact with ``on_collision="terminate"`` (with a moving
+        obstacle: ``on_collision_moving``)."""
+        episode = self.episode
+        return (
+            outcome.reached
+            or (outcome.collided and episode.on_collision == "terminate")
+            or (outcome.collided_moving and episode.on_collision_moving == "terminate")
+        )
 
     def _is_truncated(self, terminated: bool) -> bool:
         """The step limit reached, and the episode not terminated."""
@@ -448,7 +474,7 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
     def _info(self, outcome: StepOutcome, rewards: dict[str, float]) -> dict[str, Any]:
         """The documented ``info`` dict (see Notes)."""
         tally = self.tally
-        return {
+        info: dict[str, Any] = {
             "pose": self.world.pose,
             "goal": self._goal,
             "distance_to_goal": tally.distance_m,
@@ -461,6 +487,11 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
             "time_s": self._time_s(tally.steps),
             "rewards": rewards,
         }
+        moving = self.world.moving
+        if moving is not None:  # only where obstacles move: other envs' info stays as it was
+            info["collision_moving"] = outcome.collided_moving
+            info["moving_obstacles"] = moving.poses()
+        return info
 
     def _time_s(self, steps: int) -> float:
         """``round(steps * drive.control_dt_s, 9)``, each step count's rounded once per env

@@ -119,7 +119,8 @@ def navigation_scene(
 ) -> Any:
     """The ``hvff_gym.render.Scene`` of a navigation env's frame: the robot of ``world``
     (a :class:`hvff_gym.sim.world.World`), its rays of ``ranges_m`` (a ray at the sensor's
-    maximum is drawn as no hit), goal, start, and the episode's trail."""
+    maximum is drawn as no hit), goal, start, the episode's trail, and the moving obstacles
+    with their short trails."""
     from hvff_gym.render import Scene
 
     x, y, heading = world.pose
@@ -135,4 +136,8 @@ def navigation_scene(
         ray_hit=ranges_m < world.sensor.max_range_m,
         trail_xy=np.asarray(tally.trail, dtype=np.float64).reshape(-1, 2),
         collided=tally.collisions > 0,
+        moving_polygons_xy=() if world.moving is None else tuple(world.moving.polygons()),
+        moving_trails_xy=()
+        if world.moving is None
+        else tuple(np.asarray(t, dtype=np.float64) for t in world.moving.trails),
     )

@@ -38,6 +38,7 @@ from hvff_gym.envs.vector_kernels import (
 )
 from hvff_gym.sim.batch import WorldBatch
 from hvff_gym.sim.sensor import apply_noise
+from hvff_gym.workspace import Workspace
 
 __all__ = ["NavigationVectorEnv"]
 
@@ -47,6 +48,21 @@ def _hypots(d: np.ndarray) -> list[float]:
     return list(map(math.hypot, d[:, 0].tolist(), d[:, 1].tolist()))
 
 
+def refuse_moving_obstacles(workspace: Workspace) -> None:
+    """Refuse a workspace with moving obstacles: the batched step does not move them.
+
+    Raises:
+        ValueError: naming the workspace and the fix (``vectorization_mode="sync"``).
+    """
+    if workspace.moving_obstacles:
+        raise ValueError(
+            f"NavigationVectorEnv: workspace {workspace.name!r} has "
+            f"{len(workspace.moving_obstacles)} moving obstacle(s), which the batched vector "
+            "env does not support yet; use gym.make_vec(id, num_envs=N, "
+            'vectorization_mode="sync") (one NavigationEnv per sub-env)'
+        )
+
+
 class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     """## Description
 
@@ -54,6 +70,10 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     ``gymnasium.vector.VectorEnv`` that steps them as a batch. Made by
     ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")``; the
     spaces, rewards and episode ends are the single env's (see its docstring).
+
+    A workspace with moving obstacles is refused (``ValueError``): the batched step does
+    not move them yet. ``gym.make_vec(id, num_envs=N, vectorization_mode="sync")`` runs
+    such an id, one single env per sub-env.
 
     ## Equivalence with single envs
 
@@ -133,6 +153,7 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             NavigationEnv(workspace, "rgb_array" if render_mode else None, **limit, **kwargs)
             for _ in range(self.num_envs)
         ]
+        refuse_moving_obstacles(self._envs[0].workspace)
         if given is not None and self._limit:
             first = self._envs[0]
             default = default_max_episode_steps(first.workspace, first.drive)

@@ -43,6 +43,9 @@ _HIT_DOT = (213, 94, 0)
 _ROBOT_FILL = (86, 180, 233)
 _ROBOT_EDGE = (0, 64, 110)
 _COLLIDED = (220, 20, 30)
+_MOVING_FILL = (204, 121, 167)
+_MOVING_EDGE = (120, 50, 95)
+_MOVING_TRAIL = (204, 121, 167)
 
 
 def _frame_surface(size_px: tuple[int, int]) -> pygame.Surface:
@@ -103,6 +106,9 @@ class Scene:
         ray_hit: Shape ``(N,)`` bool; True where the ray hit something before max range.
         trail_xy: The robot centre's past positions, oldest first, shape ``(K, 2)`` [m].
         collided: Whether the robot is touching an obstacle or wall now.
+        moving_polygons_xy: Each moving obstacle's vertices now, ``(n_i, 2)`` [m].
+        moving_trails_xy: Each moving obstacle's recent centroids, oldest first, ``(K_i, 2)``
+            [m] (drawn as a short trail).
     """
 
     robot_xy: tuple[float, float]
@@ -115,6 +121,8 @@ class Scene:
     ray_hit: np.ndarray
     trail_xy: np.ndarray
     collided: bool
+    moving_polygons_xy: tuple[np.ndarray, ...] = ()
+    moving_trails_xy: tuple[np.ndarray, ...] = ()
 
     def __post_init__(self) -> None:
         ends = _points_array(self.ray_end_xy, "ray_end_xy")
@@ -325,6 +333,11 @@ class Renderer:
         canvas.circle(scene.goal_xy, scene.goal_radius_m, _GOAL, 2)
         canvas.marker(scene.goal_xy, _GOAL, size_px=max(3, round(0.12 * self._ppm)), shape="x")
         canvas.polyline(scene.trail_xy, _TRAIL, 2)
+        for trail in scene.moving_trails_xy:
+            canvas.polyline(trail, _MOVING_TRAIL, 2)
+        for polygon in scene.moving_polygons_xy:
+            canvas.polygon(polygon, _MOVING_FILL)
+            canvas.polygon(polygon, _MOVING_EDGE, 2)
         if len(scene.ray_end_xy):
             origin = canvas.to_px(scene.ray_origin_xy)
             ends = canvas._px(scene.ray_end_xy).tolist()

@@ -220,8 +220,14 @@ class WorldBatch:
         """Take world i's state: after its ``reset``, or a new world (a new workspace).
 
         Raises:
-            ValueError: for a world whose sensor differs from the batch's.
+            ValueError: for a world whose sensor differs from the batch's, or one with
+                moving obstacles (the compiled batch step does not move them).
         """
+        if world.moving is not None:
+            raise ValueError(
+                "WorldBatch: a world with moving obstacles cannot be batched; step it alone "
+                "(World.step)"
+            )
         if world.sensor.max_range_m != self.max_range_m or not np.array_equal(
             world.sensor.ray_angles_rad, self.ray_angles_rad
         ):

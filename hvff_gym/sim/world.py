@@ -17,6 +17,15 @@ distance it moves in one substep. The world therefore shortens the substep below
 ``drive.physics_dt_s`` when the robot could move more than :data:`MAX_SUBSTEP_TRAVEL_M` (or a
 quarter of its radius) in one: the overlap stays below 0.01 m at any speed (measured 0.096 m at
 5 m/s with fixed 0.02 s substeps), at the cost of more substeps for fast robots.
+
+Moving obstacles (a workspace's ``moving_obstacles``) are kinematic ``Poly`` bodies. Each
+control step :class:`~hvff_gym.sim.moving.MovingObstacles` plans their moves (never into a
+wall or static obstacle, ``on_block`` where they would meet the robot); each body gets the
+velocity that covers its move over the step's substeps, so that pymunk resolves the robot's
+contacts with it, and is set exactly on its planned pose afterwards. The range sensor casts
+against their current edges as well (an extra segment set, no buckets); a contact with one
+sets :attr:`World.moving_contact_flag`, not :attr:`World.contact_flag`. In a workspace
+without moving obstacles none of this runs: the static path is unchanged, bit for bit.
 """
 
 from __future__ import annotations
@@ -29,9 +38,10 @@ import numpy as np
 import pymunk
 import shapely
 
-from hvff_gym.sim import _stepping
+from hvff_gym.sim import _kernels, _stepping
 from hvff_gym.sim._native import address, function_table, install_contact_flag, native_calls_work
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
+from hvff_gym.sim.moving import MovingObstacles
 from hvff_gym.sim.sensor import apply_noise, pymunk_ranges
 from hvff_gym.sim.static import prepared_solid, static_geometry
 from hvff_gym.workspace import Workspace
@@ -46,6 +56,12 @@ STATIC_CATEGORY = 0b10
 """ShapeFilter category bit of walls and obstacles."""
 RAY_FILTER = pymunk.ShapeFilter(mask=STATIC_CATEGORY)
 """Query filter that sees walls and obstacles, never the robot."""
+MOVING_COLLISION_TYPE = 3
+"""pymunk collision type of moving obstacles."""
+MOVING_CATEGORY = 0b100
+"""ShapeFilter category bit of moving obstacles."""
+MOVING_RAY_FILTER = pymunk.ShapeFilter(mask=STATIC_CATEGORY | MOVING_CATEGORY)
+"""Query filter that sees walls, static and moving obstacles, never the robot."""
 MAX_SUBSTEP_TRAVEL_M = 0.01
 """Farthest a point of the robot may move in one physics substep at full speed [m]. It bounds
 the overlap during contact; the default drive (0.5 m/s, 0.02 s substeps) just meets it."""
@@ -149,6 +165,20 @@ class World:
         """Robot pose ``(x [m], y [m], heading [rad])``, heading wrapped to (-pi, pi]."""
         self.velocity: tuple[float, float] = (0.0, 0.0)
         """Measured forward speed [m/s] and turn rate [rad/s] of the robot body."""
+        self.moving: MovingObstacles | None = None
+        """The moving obstacles' state and planner, or None for a static workspace."""
+        self.moving_contact_flag = np.zeros(1, dtype=np.uint8)
+        """``moving_contact_flag[0]`` is 1 after a step in which the robot touched a moving
+        obstacle (as :attr:`contact_flag` for walls and static obstacles)."""
+        self._moving_bodies: list[pymunk.Body] = []
+        if workspace.moving_obstacles:
+            # The robot may move this far in a step toward a waiting obstacle.
+            margin_m = self.drive.max_wheel_speed_mps * self.drive.control_dt_s
+            self.moving = MovingObstacles(
+                workspace, self.drive.control_dt_s, margin_m + MAX_SUBSTEP_TRAVEL_M
+            )
+            starts = shapely.union_all([o.polygon for o in workspace.moving_obstacles])
+            self._moving_start_wkb = shapely.to_wkb(starts)
         self.reset(workspace.start.x, workspace.start.y, workspace.start.heading_rad)
 
     # ------------------------------------------------------------------ construction
@@ -201,7 +231,8 @@ class World:
         body = pymunk.Body(mass, pymunk.moment_for_circle(mass, 0.0, self.radius_m))
         shape = pymunk.Circle(body, self.radius_m)
         shape.collision_type = ROBOT_COLLISION_TYPE
-        shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY, mask=STATIC_CATEGORY)
+        mask = STATIC_CATEGORY if self.moving is None else STATIC_CATEGORY | MOVING_CATEGORY
+        shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY, mask=mask)
         shape.friction = 0.3
         shape.elasticity = 0.0
         control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
@@ -213,6 +244,8 @@ class World:
         gear.max_force = self.drive.max_drive_torque_nm
         space.add(body, shape, control, pivot, gear)
         install_contact_flag(space, ROBOT_COLLISION_TYPE, STATIC_COLLISION_TYPE, self.contact_flag)
+        if self.moving is not None:
+            self._add_moving_bodies(space)
         self.space = space
         self.body = body
         self.shape = shape
@@ -221,6 +254,32 @@ class World:
             self._handles[_stepping.SPACE] = address(space._space)
             self._handles[_stepping.BODY] = address(body._body)
             self._handles[_stepping.CONTROL] = address(control._body)
+
+    def _add_moving_bodies(self, space: pymunk.Space) -> None:
+        """One kinematic body per moving obstacle, at its current offset (vertices in the
+        file's coordinates: the body's position is the offset from them)."""
+        assert self.moving is not None
+        moving_filter = pymunk.ShapeFilter(categories=MOVING_CATEGORY)
+        bodies = []
+        for obstacle, offset in zip(self.moving.obstacles, self.moving.offsets, strict=True):
+            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            body.position = offset
+            poly = pymunk.Poly(body, obstacle.vertices, radius=0.0)
+            poly.collision_type = MOVING_COLLISION_TYPE
+            poly.filter = moving_filter
+            poly.friction = 0.3
+            poly.elasticity = 0.0
+            space.add(body, poly)
+            bodies.append(body)
+        install_contact_flag(
+            space, ROBOT_COLLISION_TYPE, MOVING_COLLISION_TYPE, self.moving_contact_flag
+        )
+        self._moving_bodies = bodies
+
+    @property
+    def in_moving_contact(self) -> bool:
+        """Whether the robot touched a moving obstacle during the last :meth:`step`."""
+        return bool(self.moving_contact_flag[0])
 
     @property
     def in_contact(self) -> bool:
@@ -233,8 +292,12 @@ class World:
         self.contact_flag = flag
         install_contact_flag(self.space, ROBOT_COLLISION_TYPE, STATIC_COLLISION_TYPE, flag)
 
-    def reset(self, x_m: float, y_m: float, heading_rad: float) -> None:
-        """Rebuild the space and place the robot at rest at the given pose."""
+    def reset(self, x_m: float, y_m: float, heading_rad: float, motion_seed: int = 0) -> None:
+        """Rebuild the space and place the robot at rest at the given pose; moving
+        obstacles back at their start poses, random walks seeded from ``motion_seed``."""
+        if self.moving is not None:
+            self.moving.reset(motion_seed)
+            self.moving_contact_flag[0] = 0
         self._build_space()
         self.body.position = (x_m, y_m)
         self.body.angle = heading_rad
@@ -279,9 +342,42 @@ class World:
         acceleration limit and the wheel base are read at construction (as
         ``WorldBatch.attach`` reads them), not at every step.
 
+        With moving obstacles (:attr:`moving`) their step is planned first and the scan takes
+        in their edges after it (see the module notes).
+
         Returns:
-            True if the robot touched a wall or obstacle during the step (pymunk contact).
+            True if the robot touched a wall or static obstacle during the step (pymunk
+            contact); a moving obstacle's contact is :attr:`in_moving_contact`.
         """
+        if self.moving is None:
+            return self._step_static(wheel_cmd_mps)
+        moving = self.moving
+        plan = moving.plan(self._solid, self.pose[:2], self._fits_static)
+        inv_dt = 1.0 / self.drive.control_dt_s
+        for body, (ax, ay), (bx, by) in zip(self._moving_bodies, moving.offsets, plan, strict=True):
+            body.velocity = ((bx - ax) * inv_dt, (by - ay) * inv_dt)
+        self.moving_contact_flag[0] = 0
+        touched = self._step_static(wheel_cmd_mps)
+        for body, offset in zip(self._moving_bodies, plan, strict=True):
+            body.position = offset  # exactly the planned, checked pose
+            body.velocity = (0.0, 0.0)
+            self.space.reindex_shapes_for_body(body)
+        moving.commit(plan)
+        if self.pose is self._scan_pose:
+            x, y, heading = self.pose
+            extra = np.empty_like(self._scan)
+            _kernels.cast_rays(
+                x, y, heading, self._ray_angles, moving.edge_p, moving.edge_e,
+                self.caster.max_range_m, extra,
+            )  # fmt: skip
+            np.minimum(self._scan, extra, out=self._scan)
+            self._nearest = min(
+                self._nearest, float(_kernels.min_distance(x, y, moving.edge_p, moving.edge_e))
+            )
+        return touched
+
+    def _step_static(self, wheel_cmd_mps: tuple[float, float]) -> bool:
+        """:meth:`step` of the robot alone (the whole step in a static workspace)."""
         if not self.native:
             return self._step_python(wheel_cmd_mps)
         state = self._state
@@ -354,6 +450,13 @@ class World:
         else:
             x, y, heading = self.pose
             out = self.caster.cast(x, y, heading, self._ray_angles)
+            if self.moving is not None:
+                extra = np.empty_like(out)
+                _kernels.cast_rays(
+                    x, y, heading, self._ray_angles, self.moving.edge_p, self.moving.edge_e,
+                    self.caster.max_range_m, extra,
+                )  # fmt: skip
+                np.minimum(out, extra, out=out)
         if rng is not None and self._noisy:
             apply_noise(out, self.sensor, rng)
         return out
@@ -361,13 +464,24 @@ class World:
     def reference_ranges(self) -> np.ndarray:
         """Noise-free ranges from pymunk's own ray queries (the test reference)."""
         x, y, _ = self.pose
+        ray_filter = RAY_FILTER if self.moving is None else MOVING_RAY_FILTER
         return pymunk_ranges(
-            self.space, (x, y), self.ray_directions(), self.sensor.max_range_m, RAY_FILTER
+            self.space, (x, y), self.ray_directions(), self.sensor.max_range_m, ray_filter
         )
 
     def is_free(self, x_m: float, y_m: float) -> bool:
         """Whether the robot fits at ``(x_m, y_m)``: inside the field, clear of every wall
-        and obstacle (known or not, their edges and their insides)."""
+        and obstacle (known or not, their edges and their insides) and of every moving
+        obstacle at its start pose (the test of an episode's start)."""
+        if not self._fits_static(x_m, y_m):
+            return False
+        if self.moving is None:
+            return True
+        starts = shapely.from_wkb(self._moving_start_wkb)
+        return bool(shapely.distance(starts, shapely.Point(x_m, y_m)) >= self.radius_m)
+
+    def _fits_static(self, x_m: float, y_m: float) -> bool:
+        """:meth:`is_free` against the walls and static obstacles only."""
         r = self.radius_m
         w, h = self.workspace.size_m
         if not (r <= x_m <= w - r and r <= y_m <= h - r):
@@ -384,7 +498,11 @@ class World:
         if self.pose is self._scan_pose:
             return self._nearest - self.radius_m
         x, y, _ = self.pose
-        return self.caster.min_distance(x, y) - self.radius_m
+        nearest = self.caster.min_distance(x, y)
+        if self.moving is not None:
+            moving = self.moving
+            nearest = min(nearest, float(_kernels.min_distance(x, y, moving.edge_p, moving.edge_e)))
+        return nearest - self.radius_m
 
     # ------------------------------------------------------------------ pickling
 
@@ -393,7 +511,17 @@ class World:
         state = {
             k: v
             for k, v in self.__dict__.items()
-            if k not in ("space", "body", "shape", "control", "_solid", "_static", "_table")
+            if k
+            not in (
+                "space",
+                "body",
+                "shape",
+                "control",
+                "_solid",
+                "_static",
+                "_table",
+                "_moving_bodies",
+            )
         }
         state["_bodies"] = (
             (tuple(body.position), body.angle, tuple(body.velocity), body.angular_velocity),
@@ -414,6 +542,7 @@ class World:
         self._scan_pose = None
         self._solid = prepared_solid(self._geometry)
         self._static = None
+        self._moving_bodies = []
         self._build_space()
         for b, (pos, angle, vel, omega) in zip((self.body, self.control), bodies, strict=True):
             b.position = pos

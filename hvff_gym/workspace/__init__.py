@@ -18,7 +18,12 @@
 
 from __future__ import annotations
 
-from hvff_gym.workspace.io import load_workspace, parse_workspace, shipped_workspace_names
+from hvff_gym.workspace.io import (
+    load_workspace,
+    moving_workspace_names,
+    parse_workspace,
+    shipped_workspace_names,
+)
 from hvff_gym.workspace.model import (
     DEFAULT_ROBOT_DIAMETER_M,
     FORMAT_TAG,
@@ -30,6 +35,8 @@ from hvff_gym.workspace.model import (
     MAX_TOTAL_VERTICES,
     MIN_ROBOT_DIAMETER_M,
     GoalPoint,
+    Motion,
+    MovingObstacle,
     Obstacle,
     StartPose,
     Workspace,
@@ -47,11 +54,14 @@ __all__ = [
     "MAX_TOTAL_VERTICES",
     "MIN_ROBOT_DIAMETER_M",
     "GoalPoint",
+    "Motion",
+    "MovingObstacle",
     "Obstacle",
     "StartPose",
     "Workspace",
     "WorkspaceError",
     "load_workspace",
+    "moving_workspace_names",
     "parse_workspace",
     "shipped_workspace_names",
 ]

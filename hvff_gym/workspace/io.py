@@ -58,6 +58,23 @@ def shipped_workspace_names() -> list[str]:
     )
 
 
+_MOVING_DIR = "data/moving"
+"""The shipped workspaces with moving obstacles: ``hvff_gym/workspace/data/moving/*.json``.
+Apart from :func:`shipped_workspace_names` (the static ones, which the benchmark, the
+policies' and the planning tests sweep); loaded by name all the same."""
+
+
+def moving_workspace_names() -> list[str]:
+    """Names of the shipped workspaces with moving obstacles, sorted (each has an env id,
+    ``HVFF-<name>-v0``, but is in no benchmark suite)."""
+    folder = resources.files(_DATA_PACKAGE) / _MOVING_DIR
+    return sorted(
+        p.name[: -len(".json")]
+        for p in folder.iterdir()
+        if p.name.endswith(".json") and p.is_file()
+    )
+
+
 def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
     """Load a shipped workspace by name (e.g. ``"SPSet08"``) or a workspace file by path.
 
@@ -82,6 +99,11 @@ def load_workspace(name_or_path: str | Path | Workspace) -> Workspace:
     if isinstance(name_or_path, str) and text_name in shipped:
         ref = resources.files(_DATA_PACKAGE) / _DATA_DIR / f"{text_name}.json"
         return Workspace.from_json(ref.read_text(encoding="utf-8"), source=f"{text_name}.json")
+    moving = moving_workspace_names()
+    if isinstance(name_or_path, str) and text_name in moving:
+        ref = resources.files(_DATA_PACKAGE) / _MOVING_DIR / f"{text_name}.json"
+        return Workspace.from_json(ref.read_text(encoding="utf-8"), source=f"{text_name}.json")
+    shipped = shipped + moving
     kind = kind_of(text_name)
     looks_like_path = isinstance(name_or_path, os.PathLike) or (
         text_name.endswith(".json") or "/" in text_name or "\\" in text_name or kind is not None

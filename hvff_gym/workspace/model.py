@@ -15,7 +15,7 @@ import dataclasses
 import json
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 from shapely.geometry import Polygon
 
@@ -155,6 +155,116 @@ class Obstacle:
         return [(v[i], v[(i + 1) % len(v)]) for i in range(len(v))]
 
 
+MotionType = Literal["waypoints", "velocity", "random-walk"]
+"""The kinds of :class:`Motion`."""
+MOTION_TYPES: tuple[MotionType, ...] = ("waypoints", "velocity", "random-walk")
+WaypointMode = Literal["loop", "ping-pong"]
+"""How a waypoint path repeats: back to the first waypoint, or back along itself."""
+WAYPOINT_MODES: tuple[WaypointMode, ...] = ("loop", "ping-pong")
+OnBlock = Literal["wait", "reverse", "push"]
+"""What a moving obstacle does when its next step would meet the robot."""
+ON_BLOCK_CHOICES: tuple[OnBlock, ...] = ("wait", "reverse", "push")
+MAX_OBSTACLE_SPEED_MPS = 5.0
+"""Fastest accepted moving obstacle [m/s] (ten times the default robot's top speed)."""
+MAX_START_DELAY_S = 3600.0
+"""Longest accepted ``start_delay_s`` [s]."""
+MAX_WAYPOINTS = 100
+"""Most waypoints one motion may have."""
+
+
+@dataclass(frozen=True)
+class Motion:
+    """How a moving obstacle moves: it translates (never turns) from where its vertices put it.
+
+    ``type`` chooses the motion; only the fields of that type are read (the others keep their
+    defaults, and :meth:`to_dict` writes only those of the type):
+
+    * ``"waypoints"``: the polygon's *anchor*, ``waypoints[0]`` at the vertices' position,
+      travels along the waypoints at ``speed_mps`` (the polygon at waypoint ``k`` is the
+      vertices shifted by ``waypoints[k] - waypoints[0]``); ``mode`` ``"loop"`` returns from
+      the last waypoint to the first, ``"ping-pong"`` back along the path.
+    * ``"velocity"``: constant ``velocity_mps``; where the next step would meet a wall or a
+      static obstacle it reflects: first the x component, else the y one, else both (an exact
+      reflection off axis-aligned walls and edges).
+    * ``"random-walk"``: ``speed_mps`` in a heading drawn anew every ``turn_every_s`` (and
+      when the next step would meet a wall or static obstacle) from a generator seeded by
+      the episode (the env's ``reset(seed=...)``), so the same seed gives the same walk.
+
+    Attributes:
+        type: ``"waypoints"``, ``"velocity"`` or ``"random-walk"``.
+        speed_mps: Speed along the path [m/s] (waypoints, random-walk); ``|velocity_mps|``
+            for ``"velocity"``.
+        waypoints: The anchor's path [m], at least 2 points (waypoints only).
+        mode: ``"loop"`` or ``"ping-pong"`` (waypoints only).
+        velocity_mps: ``(vx, vy)`` [m/s] (velocity only).
+        turn_every_s: Time between heading draws [s] (random-walk only).
+        start_delay_s: The obstacle stands still for this long after a reset [s].
+        on_block: When its next step would meet the robot: ``"wait"`` (stand still this
+            step, try again next), ``"reverse"`` (turn back: a waypoint path is run the other
+            way, a velocity or heading is negated) or ``"push"`` (keep going and shove the
+            robot, unless the shove would press the robot into a wall or static obstacle:
+            then wait).
+    """
+
+    type: MotionType
+    speed_mps: float = 0.0
+    waypoints: tuple[tuple[float, float], ...] = ()
+    mode: WaypointMode = "loop"
+    velocity_mps: tuple[float, float] = (0.0, 0.0)
+    turn_every_s: float = 1.0
+    start_delay_s: float = 0.0
+    on_block: OnBlock = "wait"
+
+    def to_dict(self) -> dict[str, Any]:
+        """The motion as the JSON object of a workspace file."""
+        out: dict[str, Any] = {"type": self.type}
+        if self.type == "waypoints":
+            out["waypoints"] = [[x, y] for x, y in self.waypoints]
+            out["speed_mps"] = self.speed_mps
+            out["mode"] = self.mode
+        elif self.type == "velocity":
+            out["velocity_mps"] = [self.velocity_mps[0], self.velocity_mps[1]]
+        else:
+            out["speed_mps"] = self.speed_mps
+            out["turn_every_s"] = self.turn_every_s
+        out["start_delay_s"] = self.start_delay_s
+        out["on_block"] = self.on_block
+        return out
+
+
+@dataclass(frozen=True)
+class MovingObstacle:
+    """A convex polygon that moves (:class:`Motion`); never on the a-priori map.
+
+    In a file it is an obstacle with a ``"motion"`` (and ``"known"`` absent or false). It is
+    kept apart from :attr:`Workspace.obstacles`, which are static: the planning scene, the
+    known map and the progress reward never see it; the world and its range sensor do.
+
+    Attributes:
+        vertices: The polygon's vertices at the start of an episode [m], convex, not closed.
+        motion: How it moves.
+    """
+
+    vertices: tuple[tuple[float, float], ...]
+    motion: Motion
+
+    known = False
+    """Always false: a moving obstacle is never on the a-priori map."""
+
+    @property
+    def polygon(self) -> Polygon:
+        """The obstacle at its start pose, as a shapely polygon."""
+        return Polygon(self.vertices)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The obstacle as the JSON object of a workspace file."""
+        return {
+            "vertices": [[x, y] for x, y in self.vertices],
+            "known": False,
+            "motion": self.motion.to_dict(),
+        }
+
+
 @dataclass(frozen=True)
 class Workspace:
     """An immutable, validated workspace.
@@ -169,7 +279,10 @@ class Workspace:
         robot_diameter_m: Robot diameter [m] (also the differential drive's wheel base).
         start: Nominal start pose.
         goal: Goal position.
-        obstacles: The obstacles, known and unknown.
+        obstacles: The static obstacles, known and unknown.
+        moving_obstacles: The moving obstacles (never known); a file lists them among its
+            ``obstacles``, each with a ``motion``, and :meth:`to_dict` writes them after the
+            static ones.
         source: Where it came from (file path or ``"<dict>"``); used in error messages.
     """
 
@@ -181,6 +294,7 @@ class Workspace:
     goal: GoalPoint
     obstacles: tuple[Obstacle, ...]
     source: str = field(default="<dict>", compare=False)
+    moving_obstacles: tuple[MovingObstacle, ...] = ()
 
     @property
     def width_m(self) -> float:
@@ -267,7 +381,8 @@ class Workspace:
             "obstacles": [
                 {"vertices": [[x, y] for x, y in o.vertices], "known": o.known}
                 for o in self.obstacles
-            ],
+            ]
+            + [m.to_dict() for m in self.moving_obstacles],
         }
 
     def to_json(self, indent: int | None = 2) -> str:

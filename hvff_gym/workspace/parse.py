@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, cast
 
 from shapely.geometry import Point, Polygon
 from shapely.validation import explain_validity
@@ -26,6 +26,7 @@ from hvff_gym.workspace.model import (
     MAX_TOTAL_VERTICES,
     MIN_ROBOT_DIAMETER_M,
     GoalPoint,
+    MovingObstacle,
     Obstacle,
     StartPose,
     Workspace,
@@ -305,13 +306,25 @@ def parse_workspace(data: Any, src: str) -> Workspace:
             'write a list of {"vertices": [...]} objects (it may be empty)',
         )
     _check_vertex_total(raw_obstacles, src)
-    obstacles = tuple(
+    parsed = [
         _obstacle(o, src, f"obstacles[{i}]", width, height) for i, o in enumerate(raw_obstacles)
-    )
+    ]
+    # File indices of each kind, so that errors name the obstacle as the file numbers it.
+    static_at = [i for i, o in enumerate(parsed) if isinstance(o, Obstacle)]
+    moving_at = [i for i, o in enumerate(parsed) if isinstance(o, MovingObstacle)]
+    obstacles = tuple(cast(Obstacle, parsed[i]) for i in static_at)
+    moving = tuple(cast(MovingObstacle, parsed[i]) for i in moving_at)
     _check_edge_length(obstacles, src)
 
     for label, x, y in (("start", start.x, start.y), ("goal", goal.x, goal.y)):
-        _check_free_point(src, label, x, y, radius, width, height, obstacles)
+        _check_free_point(src, label, x, y, radius, width, height, obstacles, static_at)
+    if moving:
+        # Late import: parse_motion uses this module's helpers.
+        from hvff_gym.workspace.parse_motion import check_moving_obstacles
+
+        check_moving_obstacles(
+            moving, moving_at, obstacles, static_at, start, radius, (width, height), src
+        )
     if math.hypot(goal.x - start.x, goal.y - start.y) < 1e-9:
         raise WorkspaceError(
             src, "goal", "goal equals start", [goal.x, goal.y], "move the goal away from the start"
@@ -325,6 +338,7 @@ def parse_workspace(data: Any, src: str) -> Workspace:
         goal=goal,
         obstacles=obstacles,
         source=src,
+        moving_obstacles=moving,
     )
 
 
@@ -376,9 +390,11 @@ def _check_edge_length(obstacles: tuple[Obstacle, ...], src: str) -> None:
             )
 
 
-def _obstacle(value: Any, src: str, path: str, width: float, height: float) -> Obstacle:
-    o = _mapping(value, src, path, ("vertices",), ("known",))
-    known = o.get("known", True)
+def _obstacle(
+    value: Any, src: str, path: str, width: float, height: float
+) -> Obstacle | MovingObstacle:
+    o = _mapping(value, src, path, ("vertices",), ("known", "motion"))
+    known = o.get("known", "motion" not in o)
     if not isinstance(known, bool):
         raise WorkspaceError(
             src,
@@ -386,6 +402,14 @@ def _obstacle(value: Any, src: str, path: str, width: float, height: float) -> O
             f"expected true or false, found {_type_name(known)}",
             known,
             "write true or false",
+        )
+    if known and "motion" in o:
+        raise WorkspaceError(
+            src,
+            f"{path}.known",
+            "a moving obstacle cannot be on the a-priori map",
+            known,
+            'write "known": false (or leave it out), or remove the "motion"',
         )
     raw = o["vertices"]
     vpath = f"{path}.vertices"
@@ -431,6 +455,10 @@ def _obstacle(value: Any, src: str, path: str, width: float, height: float) -> O
     poly = Polygon(vertices)
     if not poly.is_valid or poly.area < 1e-9:
         _explain_invalid(vertices, poly, raw, src, vpath)
+    if "motion" in o:
+        from hvff_gym.workspace.parse_motion import moving_obstacle
+
+        return moving_obstacle(vertices, poly, o["motion"], src, path, width, height)
     return Obstacle(vertices=vertices, known=known)
 
 
@@ -491,7 +519,11 @@ def _check_free_point(
     width: float,
     height: float,
     obstacles: tuple[Obstacle, ...],
+    indices: list[int] | None = None,
 ) -> None:
+    """Refuse a start or goal outside the field, near a wall, in or near an obstacle
+    (``obstacles[k]`` is named ``obstacles[indices[k]]``, its index in the file)."""
+    at = indices if indices is not None else list(range(len(obstacles)))
     if not (0.0 <= x <= width and 0.0 <= y <= height):
         raise WorkspaceError(
             src,
@@ -509,7 +541,7 @@ def _check_free_point(
             f"keep {label} within [{radius:g}, W-{radius:g}] x [{radius:g}, H-{radius:g}]",
         )
     p = Point(x, y)
-    for i, o in enumerate(obstacles):
+    for i, o in zip(at, obstacles, strict=True):
         poly = o.polygon
         if poly.contains(p):
             raise WorkspaceError(

@@ -156,7 +156,11 @@ def test_as_keywords_are_the_gym_make_names() -> None:
         "heading_jitter_deg",
         "collision",
     ]
-    assert set(keywords) == set(EPISODE_KEYWORDS)
+    # collision_moving only when not its default: summaries of static runs stay as they were.
+    assert set(keywords) == set(EPISODE_KEYWORDS) - {"collision_moving"}
     again = NavigationEnv(WS, **keywords)
     assert again.episode == env.episode
+    moving = NavigationEnv(WS, collision_moving="continue").episode.as_keywords()
+    assert list(moving)[-1] == "collision_moving" and set(moving) == set(EPISODE_KEYWORDS)
+    assert NavigationEnv(WS, **moving).episode.on_collision_moving == "continue"
     assert hvff_gym.load_workspace(WS) == again.workspace

@@ -15,9 +15,12 @@ import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
 
-from hvff_gym.envs import CUSTOM_ENV_ID
+from hvff_gym.envs import CUSTOM_ENV_ID, env_id
+from hvff_gym.workspace import moving_workspace_names
 
-IDS = sorted(i for i in gym.registry if i.startswith("HVFF-"))
+# The batched env refuses moving obstacles (tests/envs/test_registry_sweep.py checks that).
+MOVING_IDS = {env_id(n) for n in moving_workspace_names()}
+IDS = sorted(i for i in gym.registry if i.startswith("HVFF-") and i not in MOVING_IDS)
 REQUIRED_KWARGS: dict[str, dict[str, Any]] = {CUSTOM_ENV_ID: {"workspace": "Fig2-UTrap"}}
 NUM_ENVS = 3
 STEPS = 200
