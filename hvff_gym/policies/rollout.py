@@ -44,9 +44,11 @@ from hvff_gym.policies.base import (
     plan_history,
 )
 
-Outcome = Literal["success", "collision", "timeout"]
-"""How an episode ended; exclusive, in this order of precedence: ``collision`` (any contact,
-even if the goal was reached), ``success`` (the goal reached), ``timeout`` (neither)."""
+Outcome = Literal["success", "collision", "collision_moving", "timeout"]
+"""How an episode ended; exclusive, in this order of precedence: ``collision`` (any contact
+with a wall or static obstacle, even if the goal was reached), ``collision_moving`` (any
+contact with a moving obstacle, ``info["collision_moving"]``; only in workspaces that have
+them), ``success`` (the goal reached), ``timeout`` (none of these)."""
 
 
 class LegacyPolicy(Protocol):
@@ -106,7 +108,8 @@ class Rollout:
             with ``record=False`` only the reset pose and the last, ``(min(T + 1, 2), 3)``.
         actions: Every action taken, ``(T, 2)``; empty with ``record=False``.
         decision_ms: Wall-clock time of every ``act`` call [ms], ``(T,)``.
-        outcome: ``"success"``, ``"collision"`` or ``"timeout"`` (see :data:`Outcome`).
+        outcome: ``"success"``, ``"collision"``, ``"collision_moving"`` or ``"timeout"``
+            (see :data:`Outcome`).
         terminated: Whether the episode ended by termination (goal or contact).
         truncated: Whether it ended by a step limit (the env's or ``max_steps``).
         initial_plan: The policy's plan right after ``reset``, if it is a
@@ -141,8 +144,8 @@ class Rollout:
 
     @property
     def collided(self) -> bool:
-        """Whether any step had a contact."""
-        return self.outcome == "collision"
+        """Whether any step had a contact (with a wall, a static or a moving obstacle)."""
+        return self.outcome in ("collision", "collision_moving")
 
 
 @functools.cache
@@ -222,7 +225,7 @@ def rollout(
     poses = [_pose(info)]
     actions: list[np.ndarray] = []
     decision_ms: list[float] = []
-    touched = terminated = truncated = False
+    touched = touched_moving = terminated = truncated = False
     counters: dict[str, int] = {}
     while not (terminated or truncated):
         t0 = time.perf_counter()
@@ -232,6 +235,7 @@ def rollout(
         if max_steps is not None and len(decision_ms) >= max_steps and not terminated:
             truncated = True
         touched = touched or bool(info["collision"])
+        touched_moving = touched_moving or bool(info.get("collision_moving", False))
         if terminated or truncated:
             counters = episode_counters(policy)
             info = {**info, "policy": {"counters": dict(counters)}}
@@ -253,7 +257,15 @@ def rollout(
             )
     if not record and decision_ms:
         poses.append(_pose(info))
-    outcome: Outcome = "collision" if touched else "success" if info["is_success"] else "timeout"
+    outcome: Outcome = (
+        "collision"
+        if touched
+        else "collision_moving"
+        if touched_moving
+        else "success"
+        if info["is_success"]
+        else "timeout"
+    )
     return Rollout(
         observation=obs,
         info=info,

@@ -165,3 +165,27 @@ def test_the_batched_vector_env_refuses_and_sync_runs_it() -> None:
     _, info = envs.reset(seed=0)
     assert info["moving_obstacles"].shape == (2,)
     envs.close()
+
+
+class Forward:
+    """Full speed ahead, whatever it sees."""
+
+    def reset(self, observation: np.ndarray, info: dict[str, Any], seed: int | None = None) -> None:
+        """Nothing to forget."""
+
+    def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """Both wheels forward."""
+        return np.array([1.0, 1.0], np.float32)
+
+
+def test_the_episode_loop_names_the_outcome_collision_moving() -> None:
+    from hvff_gym.policies.rollout import rollout
+
+    env = gym.make(CUSTOM_ENV_ID, workspace=bar_ahead(), start_jitter_m=0.0,
+                   heading_jitter_deg=0.0)  # fmt: skip
+    run = rollout(env, Forward(), seed=0)
+    assert run.outcome == "collision_moving" and run.collided and run.terminated
+    # The same drive with no bar reaches the goal straight ahead.
+    free = Workspace.from_dict({**bar_ahead().to_dict(), "obstacles": []})
+    env = gym.make(CUSTOM_ENV_ID, workspace=free, start_jitter_m=0.0, heading_jitter_deg=0.0)
+    assert rollout(env, Forward(), seed=0).outcome == "success"
