@@ -249,8 +249,18 @@ class MovingObstacles:
         robot_free: Callable[[float, float], bool],
     ) -> tuple[float, float]:
         """``b``, or what ``on_block`` makes of it when the step would meet the robot."""
-        robot = Point(robot_xy)
         near_m = self.radius_m + self.margin_m
+        v = self.vertices[i]
+        x, y = robot_xy
+        # The swept region's bounding box first: most steps are nowhere near the robot.
+        if (
+            x + near_m < v[:, 0].min() + min(a[0], b[0])
+            or x - near_m > v[:, 0].max() + max(a[0], b[0])
+            or y + near_m < v[:, 1].min() + min(a[1], b[1])
+            or y - near_m > v[:, 1].max() + max(a[1], b[1])
+        ):
+            return b
+        robot = Point(robot_xy)
         if self._swept(i, a, b).distance(robot) >= near_m:
             return b
         before_m = self._swept(i, a, a).distance(robot)

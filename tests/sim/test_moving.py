@@ -278,3 +278,13 @@ def test_the_planner_alone_is_pure_python_state() -> None:
     planner = MovingObstacles(workspace(lane("wait")), 0.1, 0.06)
     assert len(planner) == 1 and planner.poses() == ((3.5, 5.15),)
     assert planner.edge_p.shape == planner.edge_e.shape == (4, 2)
+
+
+def test_the_compiled_step_and_the_python_step_agree_bitwise() -> None:
+    ws = workspace(*WANDERERS, statics=CLUTTER)
+    native, python = World(ws), World(ws)
+    if not native.native:
+        pytest.skip("pymunk's compiled calls do not work here")
+    python.native = False
+    actions = np.random.default_rng(3).uniform(-0.5, 0.5, size=(300, 2))
+    assert run(native, actions, seed=9) == run(python, actions, seed=9)
