@@ -8,9 +8,10 @@ Why planned, not simulated: a pymunk kinematic body goes through everything, sta
 included. So every step is checked before it is taken: the region the polygon sweeps (the
 convex hull of its two poses, exact for a convex polygon) must stay inside the field and
 clear of every static obstacle (the shapely union the world keeps), else the motion's own
-rule applies (a velocity reflects, a random walk draws a new heading, a waypoint path waits),
-and a step that still does not fit is not taken. A moving obstacle therefore never overlaps a
-wall or a static obstacle, not even by a contact's depth. The robot is checked next, at its
+rule applies (a velocity reflects, a random walk draws a new heading, a waypoint step that
+would cut a corner stops at the corner), and a step that still does not fit is not taken. A
+moving obstacle therefore never overlaps a wall or a static obstacle, not even by a
+contact's depth. The robot is checked next, at its
 pose before the step: a swept region within ``margin_m`` of the robot's rim triggers
 ``on_block`` (unless the obstacle is already that near and the step takes it farther);
 ``"push"`` moves anyway unless the robot, shoved by the step, would no longer be free
@@ -183,7 +184,11 @@ class MovingObstacles:
         if motion.type == "waypoints":
             b, leg, direction = self._along_path(i, motion.speed_mps * dt)
             if not self._fits(i, a, b, solid):
-                return a  # only a corner cut within a step of a static one: wait
+                # A step round a corner cuts it (validation checks the legs, not the chord):
+                # go to the corner this step, along the validated leg.
+                b, leg, direction = self._along_path(i, motion.speed_mps * dt, to_corner=True)
+                if not self._fits(i, a, b, solid):
+                    return a
             self._next_legs[i] = (leg, direction)
             return b
         if motion.type == "velocity":
@@ -208,9 +213,12 @@ class MovingObstacles:
             self.headings[i] = float(rng.uniform(0.0, 2.0 * math.pi))
         return a
 
-    def _along_path(self, i: int, distance_m: float) -> tuple[tuple[float, float], int, int]:
-        """The offset ``distance_m`` further along obstacle ``i``'s waypoints, and the
-        waypoint it then heads to and its direction of travel."""
+    def _along_path(
+        self, i: int, distance_m: float, to_corner: bool = False
+    ) -> tuple[tuple[float, float], int, int]:
+        """The offset ``distance_m`` further along obstacle ``i``'s waypoints (no farther
+        than the next waypoint if ``to_corner``), and the waypoint it then heads to and its
+        direction of travel."""
         motion = self.obstacles[i].motion
         wps = motion.waypoints
         n = len(wps)
@@ -229,6 +237,8 @@ class MovingObstacles:
             x, y = tx, ty
             remaining -= d
             leg, direction = self._next_leg(leg, direction, n, motion.mode)
+            if to_corner:
+                break
         return (x - w0[0], y - w0[1]), leg, direction
 
     @staticmethod

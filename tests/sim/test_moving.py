@@ -288,3 +288,28 @@ def test_the_compiled_step_and_the_python_step_agree_bitwise() -> None:
     python.native = False
     actions = np.random.default_rng(3).uniform(-0.5, 0.5, size=(300, 2))
     assert run(native, actions, seed=9) == run(python, actions, seed=9)
+
+
+def test_a_step_that_would_cut_a_corner_stops_at_it_and_goes_on() -> None:
+    # Up the static square's right side and left along its top, 0.05 m clear of both; at
+    # 2 m/s the step round the corner would clip the square's corner (7, 7).
+    square = {
+        "vertices": bar(7.05, 4.15, 0.2, 0.2),
+        "motion": {
+            "type": "waypoints",
+            "waypoints": [[7.05, 4.15], [7.05, 7.05], [3.0, 7.05]],
+            "speed_mps": 2.0,
+            "mode": "ping-pong",
+        },
+    }
+    ws = workspace(square, statics=[bar(5.0, 5.0, 2.0, 2.0)])
+    world = World(ws)
+    solid = shapely.union_all([o.polygon for o in ws.obstacles])
+    assert world.moving is not None
+    corners = 0
+    for _ in range(30):
+        world.step((0.0, 0.0))
+        assert inside_field_and_clear(world, solid)
+        corners += world.moving.offsets[0] == pytest.approx((0.0, 2.9), abs=1e-12)
+    assert corners >= 1  # it stopped at the corner on the way
+    assert world.moving.offsets[0][0] < -2.0  # and went on along the top
