@@ -132,6 +132,8 @@ class Episode:
     replans: int | None = None
     stalls: int | None = None
     sensed_replans: int | None = None
+    sighted_holds: int | None = None
+    vo_refusals: int | None = None
     fallback_steps: int | None = None
     planner_steps: int | None = None
     fallback_share: float | None = None

@@ -346,6 +346,8 @@ _COUNTER_HEADS = {
     "replans": "replans",
     "stalls": "stalls",
     "sensed_replans": "sensed replans",
+    "sighted_holds": "sighted holds",
+    "vo_refusals": "VO refusals",
     "fallback_steps": "fallback steps",
     "planner_steps": "planner steps",
 }
@@ -396,8 +398,11 @@ def counters_md(summary: dict[str, Any]) -> str:
     lines += [
         "What each policy reports of itself at the end of an episode, mean (max) over the "
         "episodes that report it; a step counter also as its mean share of the episode's "
-        "steps. Fallback steps = steps steered along a grid-fallback path; planner steps = "
-        "steps steered toward a planner's point (a virtual goal, a graph vertex). "
+        "steps. Sighted holds = steps a virtual goal in reach was held, the next target out "
+        "of sight on the sensed map (hvff+); VO refusals = virtual-obstacle sizes its safety "
+        "check refused (hvff+); fallback steps = steps steered along a grid-fallback path; "
+        "planner steps = steps steered toward a planner's point (a virtual goal, a graph "
+        "vertex). "
         "Successes with fallback = successes with fallback steps > 0, of all successes. "
         "- = not reported by the policy.",
         "",

@@ -127,6 +127,8 @@ COUNTER_KEYS: tuple[str, ...] = (
     "replans",
     "stalls",
     "sensed_replans",
+    "sighted_holds",
+    "vo_refusals",
     "fallback_steps",
     "planner_steps",
 )
@@ -135,6 +137,12 @@ COUNTER_KEYS: tuple[str, ...] = (
 - ``replans``: re-plans made after the start (stalls, a target reached into a trap);
 - ``stalls``: re-plans called by a stall (no progress toward the target);
 - ``sensed_replans``: re-plans called by obstacles sensed on the way (``hvff+``);
+- ``sighted_holds``: steps on which a virtual goal within reach was not counted reached,
+  the next target being out of sight on the sensed map (``hvff+``'s
+  ``StallParams.sighted_reach``);
+- ``vo_refusals``: virtual-obstacle sizes its safety check refused (``hvff+``: by default
+  because they closed VFF's descent toward the first virtual goal, ``StallParams.vo_descent``;
+  up to three a placement);
 - ``fallback_steps``: steps steered along a grid-fallback path;
 - ``planner_steps``: steps steered toward a planner's point (a virtual goal, a graph
   vertex) rather than the goal itself.

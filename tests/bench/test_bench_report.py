@@ -161,7 +161,7 @@ def test_error_rows_are_counted_in_the_table_and_the_metrics() -> None:
 def test_episodes_csv_keeps_a_traceback_intact() -> None:
     runs = _error_and_success_runs()
     rows = list(csv.DictReader(io.StringIO(report.episodes_csv([r.episode for r in runs]))))
-    assert list(rows[0])[-9:] == [
+    assert list(rows[0])[-(4 + len(COUNTER_KEYS)) :] == [
         "barn_score",
         *COUNTER_KEYS,
         "fallback_share",

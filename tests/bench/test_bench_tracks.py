@@ -167,11 +167,12 @@ def test_metrics_md_says_how_many_successes_needed_the_fallback(run_out: Path) -
     rows = [line for line in counters.splitlines() if line.startswith("| Fig3b")]
     cells = [[c.strip() for c in r.strip("|").split("|")] for r in rows]
     assert [c[1] for c in cells] == ["bench_plugin:CountingOracle", "vgraph-vff"]
-    replans, stalls, sensed, fallback, planner, with_fallback = cells[0][3:]
+    replans, stalls, sensed, holds, refusals, fallback, planner, with_fallback = cells[0][3:]
     assert (replans, stalls, sensed) == ("2.0 (max 2)", "1.0 (max 1)", "0.0 (max 0)")
+    assert (holds, refusals) == ("-", "-")  # hvff+'s own: the plugin does not report them
     assert fallback.endswith(", 50.0 % of steps") and planner.endswith("% of steps")
     assert with_fallback == "1 of 2"  # of the two successes, the one seeded 1
-    assert cells[1][3:7] + cells[1][-1:] == ["-"] * 5  # vgraph-vff: planner steps only
+    assert cells[1][3:9] + cells[1][-1:] == ["-"] * 7  # vgraph-vff: planner steps only
 
 
 # ------------------------------------------------------------------------------ figures

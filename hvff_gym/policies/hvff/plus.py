@@ -26,7 +26,7 @@ import shapely
 from shapely.geometry import Polygon, box
 
 from hvff_gym.envs.known_map import KnownMap
-from hvff_gym.policies.base import Info
+from hvff_gym.policies.base import COUNTER_KEYS, Info
 from hvff_gym.policies.hvff.extended import HVFFExtensions, HVFFPolicy
 from hvff_gym.policies.hvff.policy import HVFFParams, HVFFPlan
 from hvff_gym.policies.hvff.sensed import SENSED_MARGIN_M, SensedSurvey
@@ -181,6 +181,8 @@ class HVFFPlusPolicy(HVFFPolicy):
         self._travel_m = every * known_map.drive.control_dt_s * self._v_max + 1.0
         self._pose_xy = (0.0, 0.0)
         self.sensed_replans = 0
+        self.sighted_holds = 0  # steps a virtual goal in reach was held: next target unseen
+        self.vo_refusals = 0  # virtual-obstacle sizes the descent check refused
         self._sensed_key = (-1, -1)
         self._sensed_clear = True
 
@@ -191,6 +193,8 @@ class HVFFPlusPolicy(HVFFPolicy):
         self.sensed_survey.reset()
         self._sensed_mask.fill(False)
         self.sensed_replans = 0
+        self.sighted_holds = 0
+        self.vo_refusals = 0
         self._sensed_key = (-1, -1)
         self._sensed_clear = True
         self._blocked_side = 0
@@ -199,10 +203,14 @@ class HVFFPlusPolicy(HVFFPolicy):
 
     def episode_counters(self) -> dict[str, int]:
         """``hvff``'s counts with ``sensed_replans``, the re-plans the sensed map called
-        (not in ``replans``; ``len(plan_history()) == 1 + replans + sensed_replans``)."""
+        (not in ``replans``; ``len(plan_history()) == 1 + replans + sensed_replans``),
+        ``sighted_holds`` and ``vo_refusals`` (how often ``StallParams.sighted_reach`` and
+        ``vo_descent`` fired), in :data:`~hvff_gym.policies.base.COUNTER_KEYS` order."""
         counters = super().episode_counters()
         counters["sensed_replans"] = self.sensed_replans
-        return counters
+        counters["sighted_holds"] = self.sighted_holds
+        counters["vo_refusals"] = self.vo_refusals
+        return {k: counters[k] for k in COUNTER_KEYS if k in counters}
 
     def current_target(self, observation: np.ndarray, info: Info) -> Vector:
         """``hvff``'s target (Step III along the way), and the sensed map's check.
@@ -247,9 +255,18 @@ class HVFFPlusPolicy(HVFFPolicy):
     ) -> tuple[Vector, Vector] | None:
         """``hvff``'s safe virtual obstacle; with ``StallParams.vo_descent``, one that
         leaves VFF's descent toward the first virtual goal open."""
-        return safe_virtual_obstacle(
-            self.survey, self.planning_map, robot, goal, first_target, self.stall.vo_descent
+        refused: list[tuple[Vector, Vector]] = []
+        seg = safe_virtual_obstacle(
+            self.survey,
+            self.planning_map,
+            robot,
+            goal,
+            first_target,
+            self.stall.vo_descent,
+            refused,
         )
+        self.vo_refusals += len(refused)
+        return seg
 
     def _reached(self, robot: Vector, goal: Vector) -> bool:
         """``hvff``'s reach, and (``StallParams.sighted_reach``) the next target in sight on
@@ -263,7 +280,10 @@ class HVFFPlusPolicy(HVFFPolicy):
         if not self.stall.sighted_reach or math.dist(robot, here) < self.base_map.robot_radius_m:
             return True
         after = goals[self.target_index + 1] if self.target_index + 1 < len(goals) else goal
-        return self.sensed_survey.in_sight(robot, after)
+        if self.sensed_survey.in_sight(robot, after):
+            return True
+        self.sighted_holds += 1
+        return False
 
     def _sense(self) -> int:
         """Add the certainty-grid cells that have reached the threshold since the last call

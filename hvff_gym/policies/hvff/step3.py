@@ -155,6 +155,7 @@ def safe_virtual_obstacle(
     goal: Point2,
     first_target: Point2,
     descent: bool = False,
+    refused: list[tuple[Point2, Point2]] | None = None,
 ) -> tuple[Point2, Point2] | None:
     """The virtual obstacle (Section 4.1.2.2, Step 5) that cannot seal the way on.
 
@@ -172,6 +173,9 @@ def safe_virtual_obstacle(
     repels like a wall), the steepest descent toward ``first_target`` from ``robot`` must
     reach it (:func:`walk_descent`), not just a path exist. A segment that leaves only a gap
     VFF will not enter, or stands across the way to the first virtual goal, is a new trap.
+
+    ``refused``, if given, gets every segment the check turned down, in order (the policy's
+    ``vo_refusals`` counter).
 
     Lifetime (kept by the policy): until the first virtual goal is reached or skipped, or
     Step III re-plans; its job is the first move, and once the robot heads for a virtual
@@ -192,10 +196,12 @@ def safe_virtual_obstacle(
             end = walk_descent(grid, survey.cell_m, robot, first_target)
             if end is None or end[1] <= TRAP_TOLERANCE_M:
                 return seg
-            continue
-        cells = survey.cells_near(seg, known_map.robot_radius_m)
-        if survey.connected(robot, first_target, cells):
-            return seg
+        else:
+            cells = survey.cells_near(seg, known_map.robot_radius_m)
+            if survey.connected(robot, first_target, cells):
+                return seg
+        if refused is not None:
+            refused.append(seg)
     return None
 
 

@@ -7,12 +7,13 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import hvff_gym  # noqa: F401  (registers the envs)
+import hvff_gym  # registers the envs
 from hvff_gym.bench.families import family_workspace
 from hvff_gym.policies import HVFFExtensions, HVFFLiteralPolicy, HVFFPlusPolicy, HVFFPolicy
 from hvff_gym.policies.rollout import rollout
 
 KEYS = ["replans", "stalls", "sensed_replans", "fallback_steps", "planner_steps"]
+PLUS_KEYS = [*KEYS[:3], "sighted_holds", "vo_refusals", *KEYS[3:]]
 
 
 def _steered(
@@ -107,7 +108,30 @@ def test_hvff_plus_counts_its_sensed_replans() -> None:
     run = rollout(env, policy, seed=0)
     assert run.outcome == "success"
     c = policy.episode_counters()
-    assert list(c) == KEYS
+    assert list(c) == PLUS_KEYS
     assert c["sensed_replans"] == policy.sensed_replans >= 3
     assert len(policy.plan_history()) == 1 + c["replans"] + c["sensed_replans"]
     assert np.isfinite(c["planner_steps"]) and c["planner_steps"] > 0
+
+
+def test_hvff_plus_counts_how_often_its_sight_and_descent_rules_fired() -> None:
+    # The hidden SPSet05, trial 7: without the two rules the robot left a virtual goal for
+    # the goal across an unknown box's corner and hit it; with them it holds the virtual
+    # goal until the next target is in sight, and a virtual obstacle size was refused.
+    from hvff_gym.policies import StallParams
+
+    env = gym.make("HVFF-Custom-v0", workspace=hvff_gym.load_workspace("SPSet05").with_map_hidden())
+    policy = HVFFPlusPolicy.from_env(env)
+    run = rollout(env, policy, seed=7)
+    assert run.outcome == "success"
+    c = policy.episode_counters()
+    assert list(c) == PLUS_KEYS
+    assert c["sighted_holds"] > 0 and c["vo_refusals"] > 0
+    assert run.counters["sighted_holds"] == c["sighted_holds"]
+    off = HVFFPlusPolicy.from_env(env, stall=StallParams(sighted_reach=False, vo_descent=False))
+    run = rollout(env, off, seed=7)
+    assert run.outcome == "collision"
+    assert (off.sighted_holds, off.vo_refusals) == (0, 0)
+    obs, info = env.reset(seed=1)
+    policy.reset(obs, info, seed=1)
+    assert policy.episode_counters() == dict.fromkeys(PLUS_KEYS, 0)
