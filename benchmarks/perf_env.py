@@ -2,6 +2,7 @@
 
     python benchmarks/perf_env.py [--steps 20000] [--workspace SPSet08] [--rounds 3]
     python benchmarks/perf_env.py --calls [--steps 5000]
+    python benchmarks/perf_env.py --moving [--steps 20000] [--rounds 3]
 
 Prints steps/s of ``gym.make(...)`` envs (with the wrappers gym.make adds, no rendering,
 random actions, resets included), reset time, and ``rgb_array`` frame time. The machines are
@@ -13,12 +14,19 @@ and the two envs' reset times apart. Rounds alternate the envs; each one's best 
 ``--calls`` counts instead the Python function calls (cProfile's, builtins included) per
 ``step`` of the fixed env and of ``HVFF-Random-v0``, through ``gym.make``'s wrappers, random
 actions, the resets left out: the env's Python overhead, independent of the machine's load.
+
+``--moving`` measures instead a workspace with five moving obstacles (:func:`moving_workspace`:
+``UTrap-MovingBar``'s bar plus two more bars on waypoint paths, a reflecting box and a random
+walk) beside the same workspace with the moving obstacles taken out, steps only, alternating
+rounds: issue #23's ratio (>= 0.7).
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import cProfile
+import dataclasses
 import math
 import os
 import platform
@@ -26,11 +34,13 @@ import pstats
 import statistics
 import time
 from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 import hvff_gym
+from hvff_gym.workspace import Workspace, load_workspace
 
 
 def steps_per_s(env: gym.Env, steps: int, seed: int = 0) -> float:
@@ -85,6 +95,53 @@ def calls_per_step(env: gym.Env, steps: int, seed: int = 0) -> float:
     return sum(row[1] for row in stats.values()) / steps
 
 
+def moving_workspace() -> Workspace:
+    """``UTrap-MovingBar`` with five moving obstacles: its bar, two more bars (waypoints,
+    ping-pong, 0.4 and 0.35 m/s, below and above the U), a box at a constant velocity that
+    reflects, and a box on a random walk (0.3 m/s, a new heading every 2 s)."""
+    d = load_workspace("UTrap-MovingBar").to_dict()
+    bar = d["obstacles"][1]
+
+    def shifted_bar(y: float, x0: float, x1: float, speed_mps: float) -> dict[str, Any]:
+        b = copy.deepcopy(bar)
+        b["vertices"] = [[x0 - 0.5, y - 0.15], [x0 + 0.5, y - 0.15], [x0 + 0.5, y + 0.15],
+                         [x0 - 0.5, y + 0.15]]  # fmt: skip
+        b["motion"]["waypoints"] = [[x0, y], [x1, y]]
+        b["motion"]["speed_mps"] = speed_mps
+        return b
+
+    d["name"] = "UTrap-Moving5"
+    d["obstacles"] += [
+        shifted_bar(3.2, 2.0, 14.0, 0.4),
+        shifted_bar(11.0, 14.0, 2.0, 0.35),
+        {"vertices": [[12.0, 3.8], [12.6, 3.8], [12.6, 4.4], [12.0, 4.4]], "known": False,
+         "motion": {"type": "velocity", "velocity_mps": [0.3, 0.2]}},
+        {"vertices": [[3.0, 12.5], [3.6, 12.5], [3.6, 13.1], [3.0, 13.1]], "known": False,
+         "motion": {"type": "random-walk", "speed_mps": 0.3, "turn_every_s": 2.0}},
+    ]  # fmt: skip
+    return Workspace.from_dict(d)
+
+
+def compare_moving(steps: int, rounds: int) -> None:
+    """Print :func:`moving_workspace`'s env beside its static version, steps only."""
+    moving = moving_workspace()
+    static = dataclasses.replace(moving, name="UTrap-Moving5-static", moving_obstacles=())
+    envs = {
+        f"{ws.name} ({len(ws.moving_obstacles)} moving)": gym.make("HVFF-Custom-v0", workspace=ws)
+        for ws in (static, moving)
+    }
+    for env in envs.values():  # untimed: numba compiles the kernels once
+        step_only_rate(env, 200)
+    rates: dict[str, list[float]] = {name: [] for name in envs}
+    for _ in range(rounds):
+        for name, env in envs.items():
+            rates[name].append(step_only_rate(env, steps)[0])
+    for name in envs:
+        print(rounds_line(name, rates[name]))
+    static_name, moving_name = list(envs)
+    print(f"ratio moving / static: {max(rates[moving_name]) / max(rates[static_name]):.2f}")
+
+
 def rounds_line(name: str, rates: list[float], unit: str = "steps/s") -> str:
     """``name  best unit  (rounds: ...)``."""
     return (
@@ -116,8 +173,20 @@ def main() -> None:
     parser.add_argument(
         "--calls", action="store_true", help="count Python calls per step instead (cProfile)"
     )
+    parser.add_argument(
+        "--moving",
+        action="store_true",
+        help="a workspace with five moving obstacles beside its static version instead",
+    )
     args = parser.parse_args()
     load_before = os.getloadavg()
+    if args.moving:
+        print(f"machine: {platform.machine()}, {os.cpu_count()} cores, "
+              f"Python {platform.python_version()}")  # fmt: skip
+        compare_moving(args.steps, args.rounds)
+        print("load average (1, 5, 15 min): before " + ", ".join(f"{x:.2f}" for x in load_before)
+              + "; after " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))  # fmt: skip
+        return
     if args.calls:
         for ident in (hvff_gym.envs.env_id(args.workspace), hvff_gym.envs.RANDOM_ENV_ID):
             count = calls_per_step(gym.make(ident), min(args.steps, 5_000))

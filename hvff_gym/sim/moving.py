@@ -67,6 +67,10 @@ class MovingObstacles:
         self.dt_s = float(control_dt_s)
         self.margin_m = float(margin_m)
         self.vertices = [np.asarray(o.vertices, dtype=np.float64) for o in self.obstacles]
+        self._vertex_boxes = [
+            (float(v[:, 0].min()), float(v[:, 1].min()), float(v[:, 0].max()), float(v[:, 1].max()))
+            for v in self.vertices
+        ]  # each polygon's bounding box at offset 0
         self.centroids = [
             (float(o.polygon.centroid.x), float(o.polygon.centroid.y)) for o in self.obstacles
         ]
@@ -101,6 +105,8 @@ class MovingObstacles:
             deque([c], maxlen=TRAIL_STEPS) for c in self.centroids
         ]
         self._update_edges()
+        self._boxes_of: Any = None  # the solid whose part boxes _boxes holds
+        self._boxes: list[tuple[float, float, float, float]] = []
 
     def centre_xy(self, i: int) -> tuple[float, float]:
         """Obstacle ``i``'s centroid now [m]."""
@@ -165,13 +171,42 @@ class MovingObstacles:
 
     def _fits(self, i: int, a: tuple[float, float], b: tuple[float, float], solid: Any) -> bool:
         """Whether obstacle ``i`` may sweep from offset ``a`` to ``b``: inside the field and
-        clear of the static obstacles."""
-        region = self._swept(i, a, b)
-        x0, y0, x1, y1 = region.bounds
+        clear of the static obstacles.
+
+        The swept region is the convex hull of the polygon at ``a`` and at ``b``; its bounds
+        are those of the two polygons' vertices (the hull's vertices are among them), so the
+        field test and a first test against the static parts' bounding boxes need no
+        shapely geometry. Only a swept box that overlaps a static part's box (edges touching
+        included) builds the hull and asks shapely, so the answer is the same as always
+        asking it.
+        """
+        # min_k(v_k + a) is min_k(v_k) + a in floating point too (rounding is monotonic).
+        vx0, vy0, vx1, vy1 = self._vertex_boxes[i]
+        x0, x1 = min(vx0 + a[0], vx0 + b[0]), max(vx1 + a[0], vx1 + b[0])
+        y0, y1 = min(vy0 + a[1], vy0 + b[1]), max(vy1 + a[1], vy1 + b[1])
         w, h = self.size_m
         if x0 < 0.0 or y0 < 0.0 or x1 > w or y1 > h:
             return False
+        if not any(
+            bx0 <= x1 and bx1 >= x0 and by0 <= y1 and by1 >= y0
+            for bx0, by0, bx1, by1 in self._part_boxes(solid)
+        ):
+            return True
+        v = self.vertices[i]
+        pts = np.concatenate((v + np.asarray(a), v + np.asarray(b)))
+        region = shapely.convex_hull(shapely.multipoints(pts))
         return not bool(shapely.intersects(solid, region))
+
+    def _part_boxes(self, solid: Any) -> list[tuple[float, float, float, float]]:
+        """The bounding boxes ``(x0, y0, x1, y1)`` of ``solid``'s parts (cached per
+        ``solid``)."""
+        if self._boxes_of is not solid:
+            bounds = np.asarray(shapely.bounds(shapely.get_parts(solid)), dtype=np.float64)
+            self._boxes = [
+                (float(r[0]), float(r[1]), float(r[2]), float(r[3])) for r in bounds.reshape(-1, 4)
+            ]
+            self._boxes_of = solid
+        return self._boxes
 
     def _swept(self, i: int, a: tuple[float, float], b: tuple[float, float]) -> Any:
         v = self.vertices[i]
@@ -260,14 +295,14 @@ class MovingObstacles:
     ) -> tuple[float, float]:
         """``b``, or what ``on_block`` makes of it when the step would meet the robot."""
         near_m = self.radius_m + self.margin_m
-        v = self.vertices[i]
+        vx0, vy0, vx1, vy1 = self._vertex_boxes[i]
         x, y = robot_xy
         # The swept region's bounding box first: most steps are nowhere near the robot.
         if (
-            x + near_m < v[:, 0].min() + min(a[0], b[0])
-            or x - near_m > v[:, 0].max() + max(a[0], b[0])
-            or y + near_m < v[:, 1].min() + min(a[1], b[1])
-            or y - near_m > v[:, 1].max() + max(a[1], b[1])
+            x + near_m < vx0 + min(a[0], b[0])
+            or x - near_m > vx1 + max(a[0], b[0])
+            or y + near_m < vy0 + min(a[1], b[1])
+            or y - near_m > vy1 + max(a[1], b[1])
         ):
             return b
         robot = Point(robot_xy)
