@@ -1,7 +1,9 @@
 """Per-episode metrics and their aggregates over the trials of one (workspace, policy).
 
-Outcomes are exclusive: ``collision`` (any contact; the env terminates on it), else
-``success`` (goal reached), else ``timeout`` (truncated at the step limit); ``error`` is an
+Outcomes are exclusive: ``collision`` (a contact with a wall or a static obstacle; the env
+terminates on it), else ``collision_moving`` (a contact with a moving obstacle, only in a
+workspace that has them, :data:`MOVING_COLLISION_OUTCOME`), else ``success`` (goal reached),
+else ``timeout`` (truncated at the step limit); ``error`` is an
 episode that raised (the policy, or a worker that died twice under it, see
 :mod:`hvff_gym.bench.runner`): it has no measurements, its traceback is in ``error``, and
 it counts as a failure in the success rate and the BARN score, never as a success or a
@@ -14,6 +16,13 @@ A policy's own counters (:data:`hvff_gym.policies.base.COUNTER_KEYS`: re-plans, 
 fallback and planner steps, as its ``episode_counters()`` reports them at the end of the
 episode) are columns of the episode, empty for a counter the policy does not report, and the
 step counters are also given as a share of the episode's steps.
+
+In a workspace with moving obstacles an episode also measures how close it came to them
+(:class:`MovingProximity`): ``min_moving_distance_m``, the smallest distance between the
+robot's edge and any moving obstacle after a step, and ``moving_danger_share``, the share of
+its steps ending closer than :data:`DANGER_DISTANCE_M` (CrowdNav's "danger frequency",
+Chen et al. 2019, whose discomfort distance is 0.2 m between the agents' edges); both are
+None in a static workspace.
 
 The BARN score is the navigation metric of the BARN challenge (Perille, Truong, Xiao and
 Stone, "Benchmarking Metric Ground Navigation", SSRR 2020; the-barn-challenge's ``run.py``,
@@ -41,8 +50,17 @@ if TYPE_CHECKING:
 WILSON_Z = 1.959963984540054
 """Standard-normal quantile of a two-sided 95 % interval."""
 
+MOVING_COLLISION_OUTCOME = "collision_moving"
+"""The outcome of an episode that touched a moving obstacle (and no static one):
+:func:`hvff_gym.policies.rollout.rollout`'s ``collision_moving``. ``collision`` stays the
+static contacts only, so the two collision rates of :func:`aggregate` add up to all of them."""
+
 ERROR_OUTCOME = "error"
 """The outcome of an episode that raised instead of ending (see :meth:`Episode.failed`)."""
+
+DANGER_DISTANCE_M = 0.2
+"""The comfort distance [m] between the robot's edge and a moving obstacle: a step ending
+closer counts towards ``moving_danger_share`` (CrowdNav's discomfort distance, 0.2 m)."""
 
 BARN_CLIP_LOW = 2.0
 BARN_CLIP_HIGH = 8.0
@@ -89,7 +107,8 @@ class Episode:
         seed: ``reset(seed=...)`` of the trial, ``S + k``.
         start_x_m, start_y_m, start_heading_rad: The jittered start pose (None for an
             ``error`` row, as every measurement below).
-        outcome: ``"success"``, ``"collision"``, ``"timeout"`` or ``"error"``.
+        outcome: ``"success"``, ``"collision"`` (static), ``"collision_moving"`` (a moving
+            obstacle), ``"timeout"`` or ``"error"``.
         steps: Control steps taken.
         path_length_m: Distance driven [m].
         reference_length_m: The oracle's shortest feasible length from this start minus the
@@ -107,6 +126,11 @@ class Episode:
             (:data:`~hvff_gym.policies.base.COUNTER_KEYS`); None where it reports none.
         fallback_share, planner_share: ``fallback_steps`` and ``planner_steps`` over the
             episode's steps (None where the counter is, or the episode took no step).
+        min_moving_distance_m: Smallest distance between the robot's edge and any moving
+            obstacle after a step [m] (0 at a contact; None in a workspace without moving
+            obstacles, or an episode without a step).
+        moving_danger_share: Share of the steps that ended closer than
+            :data:`DANGER_DISTANCE_M` to a moving obstacle (None as above).
         error: The traceback of an ``error`` row, else ``""``.
     """
 
@@ -138,6 +162,8 @@ class Episode:
     planner_steps: int | None = None
     fallback_share: float | None = None
     planner_share: float | None = None
+    min_moving_distance_m: float | None = None
+    moving_danger_share: float | None = None
     error: str = ""
 
     def row(self) -> dict[str, Any]:
@@ -210,6 +236,51 @@ def plans_of(run: Rollout) -> list[PlanSummary]:
     return [p for p in plans if p.virtual_goals or p.virtual_obstacle_segment is not None]
 
 
+def _distance_to_edges(point: np.ndarray, polygons: list[np.ndarray]) -> float:
+    """Distance [m] from ``point`` to the nearest edge of any of ``polygons`` (``(n_i, 2)``
+    vertices each). The robot's centre never enters an obstacle (the episode ends at the
+    contact, with the robot's edge still outside), so the edges are the obstacle's surface."""
+    a = np.concatenate([np.asarray(v, dtype=np.float64) for v in polygons])
+    b = np.concatenate([np.roll(np.asarray(v, dtype=np.float64), -1, axis=0) for v in polygons])
+    ab = b - a
+    length2 = np.einsum("ij,ij->i", ab, ab)
+    along = np.einsum("ij,ij->i", point - a, ab)
+    t = np.clip(np.divide(along, length2, out=np.zeros_like(along), where=length2 > 0), 0, 1)
+    return float(np.min(np.hypot(*(a + t[:, None] * ab - point).T)))
+
+
+class MovingProximity:
+    """A :func:`~hvff_gym.policies.rollout.rollout` ``on_step`` callback that records, after
+    every step, the distance between the robot's edge and the nearest moving obstacle.
+
+    Args:
+        world: The env's :class:`~hvff_gym.sim.world.World` (its ``moving`` obstacles and
+            ``radius_m``); a world without moving obstacles records nothing.
+    """
+
+    def __init__(self, world: Any) -> None:
+        self._world = world
+        self.distances_m: list[float] = []
+
+    def __call__(self, step: Any) -> None:
+        """Record the distance after ``step`` (a :class:`~hvff_gym.policies.rollout.Step`)."""
+        moving = self._world.moving
+        if moving is None or not len(moving):
+            return
+        centre = np.asarray(step.info["pose"][:2], dtype=np.float64)
+        self.distances_m.append(
+            max(0.0, _distance_to_edges(centre, moving.polygons()) - float(self._world.radius_m))
+        )
+
+    def summary(self) -> tuple[float | None, float | None]:
+        """``(min_moving_distance_m, moving_danger_share)`` of the steps recorded, or
+        ``(None, None)`` if none was."""
+        if not self.distances_m:
+            return None, None
+        d = np.asarray(self.distances_m)
+        return float(d.min()), float(np.mean(d < DANGER_DISTANCE_M))
+
+
 def wilson_interval(successes: int, trials: int, z: float = WILSON_Z) -> tuple[float, float]:
     """Wilson score interval of a binomial proportion (95 % by default).
 
@@ -253,6 +324,7 @@ def measure(
     goal_radius_m: float,
     full_reference_length_m: float | None,
     max_speed_mps: float,
+    proximity: MovingProximity | None = None,
 ) -> Episode:
     """An episode's metrics, from its :class:`~hvff_gym.policies.rollout.Rollout`.
 
@@ -263,6 +335,8 @@ def measure(
         full_reference_length_m: The oracle's shortest feasible length from the start to the
             goal centre [m] (None if it has none; only read for a successful episode).
         max_speed_mps: The robot's maximum speed [m/s], for the BARN score's optimal time.
+        proximity: What :class:`MovingProximity` recorded in the episode (None, or nothing
+            recorded, for a workspace without moving obstacles).
     """
     x0, y0, h0 = (float(v) for v in run.poses[0])
     info = run.info
@@ -279,6 +353,7 @@ def measure(
         steps = counters[key]
         share = steps / run.steps if steps is not None and run.steps else None
         counters[key.removesuffix("_steps") + "_share"] = share
+    min_moving_m, danger_share = (None, None) if proximity is None else proximity.summary()
     return Episode(
         workspace=workspace,
         policy=policy,
@@ -299,6 +374,8 @@ def measure(
         decision_ms_median=float(np.median(times)) if times.size else math.nan,
         decision_ms_p99=float(np.percentile(times, 99)) if times.size else math.nan,
         barn_score=barn_score(success, reference, time_to_goal, max_speed_mps),
+        min_moving_distance_m=min_moving_m,
+        moving_danger_share=danger_share,
         **counters,
     )
 
@@ -339,12 +416,22 @@ def aggregate_counters(episodes: list[Episode]) -> dict[str, Any]:
 def aggregate(runs: list[EpisodeRun]) -> dict[str, Any]:
     """The ``summary.json`` entry of one (workspace, policy) from its episodes' runs.
 
-    ``success_rate``, ``collision_rate``, ``timeout_rate`` and ``error_rate`` sum to 1 over
-    every trial; ``errors`` counts the episodes that raised; ``barn_score`` is the mean BARN
-    score over every trial (an error scoring 0), None if a success has no reference length.
-    ``counters`` is :func:`aggregate_counters`; ``successes_with_fallback`` counts the
-    successes whose ``fallback_steps`` is above 0 (None if the policy reports no
-    ``fallback_steps``).
+    ``success_rate``, ``collision_rate``, ``collision_moving_rate``, ``timeout_rate`` and
+    ``error_rate`` sum to 1 over every trial: ``collision_rate`` counts the contacts with a
+    wall or a static obstacle only (outcome ``collision``, as before moving obstacles
+    existed) and ``collision_moving_rate`` those with a moving obstacle (outcome
+    ``collision_moving``; always 0 in a static workspace), so every contact is their sum (an
+    episode touching both counts as ``collision``, see
+    :func:`~hvff_gym.policies.rollout.rollout`). ``errors`` counts the episodes that
+    raised; ``barn_score`` is the mean BARN score over every trial (an error scoring 0),
+    None if a success has no reference length. ``counters`` is :func:`aggregate_counters`;
+    ``successes_with_fallback`` counts the successes whose ``fallback_steps`` is above 0
+    (None if the policy reports no ``fallback_steps``).
+
+    Where an episode measured its distance to the moving obstacles (a workspace that has
+    them, :class:`MovingProximity`), two more keys: ``min_moving_distance_m``, the smallest
+    over the episodes, and ``moving_danger_share``, the mean of the episodes'
+    ``moving_danger_share``; a static workspace's entry has neither, as before.
     """
     eps = [r.episode for r in runs]
     n = len(eps)
@@ -359,12 +446,20 @@ def aggregate(runs: list[EpisodeRun]) -> dict[str, Any]:
     effs = [e.path_efficiency for e in ok if e.path_efficiency is not None]
     smooth = [e.smoothness_rad_per_m for e in ok if e.smoothness_rad_per_m is not None]
     times = np.concatenate([r.decision_ms for r in runs]) if runs else np.zeros(0)
+    moving_min = [v for e in eps if (v := e.min_moving_distance_m) is not None]
+    danger = [v for e in eps if (v := e.moving_danger_share) is not None]
+    moving: dict[str, Any] = (
+        {"min_moving_distance_m": min(moving_min), "moving_danger_share": _mean(danger)}
+        if moving_min
+        else {}
+    )
     return {
         "trials": n,
         "successes": len(ok),
         "success_rate": len(ok) / n,
         "success_ci95": [lo, hi],
         "collision_rate": sum(e.outcome == "collision" for e in eps) / n,
+        "collision_moving_rate": sum(e.outcome == MOVING_COLLISION_OUTCOME for e in eps) / n,
         "timeout_rate": sum(e.outcome == "timeout" for e in eps) / n,
         "errors": sum(e.outcome == ERROR_OUTCOME for e in eps),
         "error_rate": sum(e.outcome == ERROR_OUTCOME for e in eps) / n,
@@ -383,4 +478,5 @@ def aggregate(runs: list[EpisodeRun]) -> dict[str, Any]:
             if any(e.fallback_steps is not None for e in eps)
             else None
         ),
+        **moving,
     }

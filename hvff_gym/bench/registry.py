@@ -65,7 +65,13 @@ from hvff_gym.policies.learned import (
     vecnormalize_beside,
 )
 from hvff_gym.policies.model_files import SHIPPED_MODELS_DIR, ModelFileError, check_file
-from hvff_gym.workspace import Workspace, WorkspaceError, load_workspace, shipped_workspace_names
+from hvff_gym.workspace import (
+    Workspace,
+    WorkspaceError,
+    load_workspace,
+    moving_workspace_names,
+    shipped_workspace_names,
+)
 from hvff_gym.workspace.model import HIDDEN_SUFFIX
 from hvff_gym.workspace.partial import base_name, fraction_text, split_partial_name
 
@@ -233,19 +239,33 @@ def repeated_keys(specs: list[WorkspaceSpec]) -> list[str]:
 def resolve_workspaces(values: list[str]) -> list[WorkspaceSpec]:
     """Load every workspace given by name or path; names must be unique.
 
+    A shipped workspace with moving obstacles (:func:`~hvff_gym.moving_workspace_names`,
+    e.g. ``UTrap-MovingBar``) is accepted by name and runs in its registered env
+    (``HVFF-<name>-v0``); it is in no suite and has no paper values.
+
     Raises:
         BenchInputError: an unknown name (with the valid ones), an unreadable or invalid file
             (the :class:`~hvff_gym.WorkspaceError` message), a file with a shipped name but
             another map (:func:`check_not_impostor`), or two workspaces with one name.
     """
+    from hvff_gym.envs import env_id
+
     shipped = shipped_workspace_names()
+    moving = moving_workspace_names()
     specs: list[WorkspaceSpec] = []
     for value in values:
         is_path = value.endswith(".json") or "/" in value or "\\" in value or Path(value).exists()
+        if value in moving and not is_path:
+            ws = load_workspace(value)
+            specs.append(
+                WorkspaceSpec(key=ws.name, workspace=ws, shipped=False, env_id=env_id(value))
+            )
+            continue
         if value not in shipped and not is_path:
+            known = [*shipped, *moving]
             raise BenchInputError(
-                f"unknown workspace '{value}';{did_you_mean(value, shipped)} "
-                f"valid names: {', '.join(shipped)} (or a path to a .json file)"
+                f"unknown workspace '{value}';{did_you_mean(value, known)} "
+                f"valid names: {', '.join(known)} (or a path to a .json file)"
             )
         try:
             ws = load_workspace(value)

@@ -25,7 +25,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from hvff_gym.bench.metrics import Episode, EpisodeRun, aggregate
+from hvff_gym.bench.metrics import DANGER_DISTANCE_M, Episode, EpisodeRun, aggregate
 from hvff_gym.bench.registry import REPO_ROOT, model_files, observation_file, order_by_track
 from hvff_gym.bench.tracks import (
     BEST_RULE,
@@ -297,16 +297,74 @@ def _fmt(value: Any, digits: int = 3) -> str:
     return str(value)
 
 
+def has_moving_collisions(summary: dict[str, Any]) -> bool:
+    """Whether any (workspace, policy) cell of ``summary`` is of a workspace with moving
+    obstacles (it measured ``min_moving_distance_m``) or had a contact with one (a
+    ``collision_moving_rate`` above 0; a summary written before the rate existed has
+    none)."""
+    return any(
+        "min_moving_distance_m" in m or (m.get("collision_moving_rate") or 0.0) > 0
+        for cells in summary.values()
+        for m in cells.values()
+    )
+
+
+def moving_md(summary: dict[str, Any]) -> str:
+    """A section on the moving obstacles, ``""`` if no cell measured them: per (workspace,
+    policy) the moving-collision rate, the smallest distance between the robot's edge and a
+    moving obstacle, and the mean share of the steps closer than
+    :data:`~hvff_gym.bench.metrics.DANGER_DISTANCE_M` (CrowdNav's danger frequency)."""
+    rows = [
+        f"| {w} | {p} | {_pct(m['collision_moving_rate'])} "
+        f"| {_fmt(m['min_moving_distance_m'])} | {_pct(m['moving_danger_share'])} |"
+        for w, cells in summary.items()
+        for p in order_by_track(list(cells))
+        if "min_moving_distance_m" in (m := cells[p])
+    ]
+    if not rows:
+        return ""
+    danger = f"{DANGER_DISTANCE_M:g} m"
+    lines = [
+        "",
+        "## Moving obstacles",
+        "",
+        "Distances are between the robot's edge and the nearest moving obstacle after each "
+        f"step. Danger = the share of an episode's steps closer than {danger} (CrowdNav's "
+        "danger frequency, its discomfort distance), averaged over the episodes.",
+        "",
+        "| workspace | policy | collision moving [%] | min distance [m] "
+        f"| danger (< {danger}) [% of steps] |",
+        "|---|---|---:|---:|---:|",
+        *rows,
+    ]
+    return "\n".join(lines) + "\n"
+
+
 def metrics_md(summary: dict[str, Any]) -> str:
     """One table of every aggregate metric per (workspace, policy), the policies of each
     workspace grouped by track, the best of each ranked track in bold; then the policies'
-    counters (:func:`counters_md`)."""
+    counters (:func:`counters_md`).
+
+    Collisions are split by kind where any cell is of a workspace with moving obstacles or
+    had a contact with one (:func:`has_moving_collisions`): ``collision static [%]`` (walls
+    and static obstacles, ``collision_rate``) and ``collision moving [%]``
+    (``collision_moving_rate``), and a section on the moving obstacles follows
+    (:func:`moving_md`); a static run keeps its single ``collision [%]`` column as it was."""
     policies = order_by_track(policies_of(summary))
     tracks = tracks_of(policies)
+    moving = has_moving_collisions(summary)
+    collision_head = "collision static [%] | collision moving [%]" if moving else "collision [%]"
     head = (
-        "| workspace | policy | track | planner | success [%] (95% Wilson) | collision [%] "
+        f"| workspace | policy | track | planner | success [%] (95% Wilson) | {collision_head} "
         "| timeout [%] | error [%] | path [m] (std) | efficiency | time to goal [s] "
         "| BARN score | smoothness [rad/m] | min clearance [m] | decision median / p99 [ms] |"
+    )
+    moving_note = (
+        " Collision static = a contact with a wall or a static obstacle; collision moving = "
+        "with a moving obstacle (outcome collision_moving; an episode touching both counts "
+        "as static)."
+        if moving
+        else ""
     )
     lines = [
         "Path length, efficiency, time to goal and smoothness are over successful episodes. "
@@ -318,20 +376,23 @@ def metrics_md(summary: dict[str, Any]) -> str:
         "traceback is in episodes.csv). "
         "Decision times are wall-clock and vary between runs. "
         f"Track = what the policy reads ({TRACKS_EXPLAINED}); rows are grouped by it, and "
-        f"metrics compare fairly within a track. Bold policy: {BEST_RULE}.",
+        f"metrics compare fairly within a track. Bold policy: {BEST_RULE}." + moving_note,
         "",
         head,
-        "|---|---|---|---|" + "---:|" * 11,
+        "|---|---|---|---|" + "---:|" * (12 if moving else 11),
     ]
     for w, cells in summary.items():
         best = best_of_tracks(cells, tracks)
         for p in policies:
             m = cells[p]
             lo, hi = m["success_ci95"]
+            collisions = _pct(m["collision_rate"])
+            if moving:
+                collisions += f" | {_pct(m.get('collision_moving_rate', 0.0))}"
             lines.append(
                 f"| {w} | {_bold(p, is_best(best, p))} | {tracks[p].information} "
                 f"| {tracks[p].planner} | {_pct(m['success_rate'])} ({_pct(lo)}-{_pct(hi)}) "
-                f"| {_pct(m['collision_rate'])} | {_pct(m['timeout_rate'])} "
+                f"| {collisions} | {_pct(m['timeout_rate'])} "
                 f"| {_pct(m['error_rate'])} "
                 f"| {_fmt(m['path_length_m'], 2)} ({_fmt(m['path_length_std_m'], 2)}) "
                 f"| {_fmt(m['path_efficiency'])} | {_fmt(m['time_to_goal_s'], 1)} "
@@ -339,7 +400,7 @@ def metrics_md(summary: dict[str, Any]) -> str:
                 f"| {_fmt(m['smoothness_rad_per_m'])} | {_fmt(m['min_clearance_m'])} "
                 f"| {_fmt(m['decision_ms_median'])} / {_fmt(m['decision_ms_p99'])} |"
             )
-    return "\n".join(lines) + "\n" + counters_md(summary)
+    return "\n".join(lines) + "\n" + moving_md(summary) + counters_md(summary)
 
 
 _COUNTER_HEADS = {

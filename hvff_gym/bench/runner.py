@@ -43,7 +43,7 @@ from multiprocessing.context import BaseContext
 import gymnasium as gym
 import numpy as np
 
-from hvff_gym.bench.metrics import Episode, EpisodeRun, measure, plans_of
+from hvff_gym.bench.metrics import Episode, EpisodeRun, MovingProximity, measure, plans_of
 from hvff_gym.bench.registry import WorkspaceSpec, make_env, make_policy
 from hvff_gym.envs import unwrap
 from hvff_gym.planning import shortest_feasible_length_m
@@ -117,10 +117,14 @@ def _reference_length_m(spec: WorkspaceSpec, start_xy: tuple[float, float]) -> f
 
 def run_episode(task: Task) -> EpisodeRun:
     """Run one episode (:func:`~hvff_gym.policies.rollout.rollout`, env and policy seeded
-    with the trial's seed) and measure it (:func:`~hvff_gym.bench.metrics.measure`)."""
+    with the trial's seed) and measure it (:func:`~hvff_gym.bench.metrics.measure`); in a
+    workspace with moving obstacles also the robot's distance to them after every step
+    (:class:`~hvff_gym.bench.metrics.MovingProximity`)."""
     env, policy = _env_and_policy(task)
     unwrapped = unwrap(env)
-    run = rollout(env, policy, seed=task.seed)
+    # Only where obstacles move: a static workspace's rollout stays as it was.
+    proximity = MovingProximity(unwrapped.world) if unwrapped.world.moving is not None else None
+    run = rollout(env, policy, seed=task.seed, on_step=proximity)
     full_reference_m = None
     if run.outcome == "success":
         x0, y0 = (float(v) for v in run.poses[0, :2])
@@ -134,6 +138,7 @@ def run_episode(task: Task) -> EpisodeRun:
         goal_radius_m=float(unwrapped.goal_radius_m),
         full_reference_length_m=full_reference_m,
         max_speed_mps=float(unwrapped.drive.max_wheel_speed_mps),
+        proximity=proximity,
     )
     decision_ms = run.decision_ms.astype(np.float32)
     if task.trial != 0:  # the figures draw trial 0 only

@@ -43,7 +43,9 @@ k = 2 and k = 4 differ only for a robot that cuts BARN's grid path by a quarter.
 BARN_CLIP_HIGH = 8.0
 """BARN's metric's upper clip (8 OT)."""
 
-OUTCOMES: tuple[str, ...] = ("success", "collision", "timeout", "error")
+OUTCOMES: tuple[str, ...] = ("success", "collision", "collision_moving", "timeout", "error")
+"""Every outcome of an episode (:mod:`hvff_gym.bench.metrics`); BARN's worlds have no moving
+obstacles, so their ``collision_moving`` share is 0, kept for the outcomes to sum to 1."""
 
 HELDOUT_PER_FAMILY = 5
 PARTIAL_FRACTIONS: tuple[float, ...] = (0.0, 0.25, 0.5, 0.75, 1.0)

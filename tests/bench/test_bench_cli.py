@@ -25,6 +25,7 @@ AGGREGATE_KEYS = {
     "success_rate",
     "success_ci95",
     "collision_rate",
+    "collision_moving_rate",
     "timeout_rate",
     "errors",
     "error_rate",
@@ -91,7 +92,13 @@ def test_summary_follows_the_schema(tiny_runs: dict[int, Path]) -> None:
             assert set(m) == AGGREGATE_KEYS
             assert m["trials"] == 2
             assert 0.0 <= m["success_rate"] <= 1.0
-            rates = ("success_rate", "collision_rate", "timeout_rate", "error_rate")
+            rates = (
+                "success_rate",
+                "collision_rate",
+                "collision_moving_rate",
+                "timeout_rate",
+                "error_rate",
+            )
             assert sum(m[r] for r in rates) == pytest.approx(1)
             assert m["errors"] == 0
             lo, hi = m["success_ci95"]

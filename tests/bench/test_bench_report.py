@@ -161,14 +161,18 @@ def test_error_rows_are_counted_in_the_table_and_the_metrics() -> None:
 def test_episodes_csv_keeps_a_traceback_intact() -> None:
     runs = _error_and_success_runs()
     rows = list(csv.DictReader(io.StringIO(report.episodes_csv([r.episode for r in runs]))))
-    assert list(rows[0])[-(4 + len(COUNTER_KEYS)) :] == [
+    assert list(rows[0])[-(6 + len(COUNTER_KEYS)) :] == [
         "barn_score",
         *COUNTER_KEYS,
         "fallback_share",
         "planner_share",
+        "min_moving_distance_m",
+        "moving_danger_share",
         "error",
     ]
     assert all(rows[0][k] == "" for k in COUNTER_KEYS)  # the policy reports no counters
+    # A static workspace measures no distance to moving obstacles: empty cells.
+    assert rows[0]["min_moving_distance_m"] == rows[0]["moving_danger_share"] == ""
     assert rows[1]["error"] == runs[1].episode.error  # several lines, quotes and commas
     assert rows[1]["outcome"] == "error" and rows[1]["steps"] == "" and rows[1]["start_x_m"] == ""
     assert rows[0]["error"] == "" and rows[0]["barn_score"] == "0.5"
