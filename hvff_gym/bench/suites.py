@@ -262,7 +262,13 @@ def barn_markdown(metric: dict[str, Any]) -> str:
     planner, the best of each ranked track in bold (the highest success, ties broken by the
     higher BARN metric; :func:`~hvff_gym.bench.tracks.best_of_tracks`)."""
     from hvff_gym.bench.registry import order_by_track
-    from hvff_gym.bench.tracks import RANKED_TRACKS, TRACKS_EXPLAINED, best_of_tracks, tracks_of
+    from hvff_gym.bench.tracks import (
+        RANKED_TRACKS,
+        TRACKS_EXPLAINED,
+        best_of_tracks,
+        is_best,
+        tracks_of,
+    )
 
     policies = order_by_track(list(metric["by_policy"]))
     tracks = tracks_of(policies)
@@ -293,7 +299,7 @@ def barn_markdown(metric: dict[str, Any]) -> str:
             for k in ("success", "collision", "timeout")
         )
         score = "-" if value is None else f"{value:.3f}"
-        name = f"**{policy}**" if any(policy in m for m in best.values()) else policy
+        name = f"**{policy}**" if is_best(best, policy) else policy
         t = tracks[policy]
         lines.append(
             f"| {name} | {t.information} | {t.planner} | {o['episodes']} | {shares} | {score} |"
