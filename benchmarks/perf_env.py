@@ -142,6 +142,23 @@ def compare_moving(steps: int, rounds: int) -> None:
     print(f"ratio moving / static: {max(rates[moving_name]) / max(rates[static_name]):.2f}")
 
 
+def machine_line() -> str:
+    """``machine: <arch>, <n> cores, Python <version>``."""
+    return (
+        f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+    )
+
+
+def load_line(before: tuple[float, float, float]) -> str:
+    """The load average at the start (``before``) and now, as the output prints it."""
+    return (
+        "load average (1, 5, 15 min): before "
+        + ", ".join(f"{x:.2f}" for x in before)
+        + "; after "
+        + ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    )
+
+
 def rounds_line(name: str, rates: list[float], unit: str = "steps/s") -> str:
     """``name  best unit  (rounds: ...)``."""
     return (
@@ -181,11 +198,9 @@ def main() -> None:
     args = parser.parse_args()
     load_before = os.getloadavg()
     if args.moving:
-        print(f"machine: {platform.machine()}, {os.cpu_count()} cores, "
-              f"Python {platform.python_version()}")  # fmt: skip
+        print(machine_line())
         compare_moving(args.steps, args.rounds)
-        print("load average (1, 5, 15 min): before " + ", ".join(f"{x:.2f}" for x in load_before)
-              + "; after " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))  # fmt: skip
+        print(load_line(load_before))
         return
     if args.calls:
         for ident in (hvff_gym.envs.env_id(args.workspace), hvff_gym.envs.RANDOM_ENV_ID):
@@ -228,11 +243,8 @@ def main() -> None:
             random_only.append(step_only_rate(procedural, args.steps)[0])
         random_reset_ms = median_ms(lambda: procedural.reset(), 50)
 
-    print(
-        f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
-    )
-    print("load average (1, 5, 15 min): before " + ", ".join(f"{x:.2f}" for x in load_before)
-          + "; after " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))  # fmt: skip
+    print(machine_line())
+    print(load_line(load_before))
     best = max(ours_rates)
     print(rounds_line(ours_id, ours_rates))
     if peer_rates:

@@ -192,10 +192,7 @@ class MovingObstacles:
             for bx0, by0, bx1, by1 in self._part_boxes(solid)
         ):
             return True
-        v = self.vertices[i]
-        pts = np.concatenate((v + np.asarray(a), v + np.asarray(b)))
-        region = shapely.convex_hull(shapely.multipoints(pts))
-        return not bool(shapely.intersects(solid, region))
+        return not bool(shapely.intersects(solid, self._swept(i, a, b)))
 
     def _part_boxes(self, solid: Any) -> list[tuple[float, float, float, float]]:
         """The bounding boxes ``(x0, y0, x1, y1)`` of ``solid``'s parts (cached per
