@@ -3,6 +3,7 @@
     python benchmarks/perf_env.py [--steps 20000] [--workspace SPSet08] [--rounds 3]
     python benchmarks/perf_env.py --calls [--steps 5000]
     python benchmarks/perf_env.py --moving [--steps 20000] [--rounds 3]
+    python benchmarks/perf_env.py --moving --calls [--steps 5000]
 
 Prints steps/s of ``gym.make(...)`` envs (with the wrappers gym.make adds, no rendering,
 random actions, resets included), reset time, and ``rgb_array`` frame time. The machines are
@@ -18,7 +19,7 @@ actions, the resets left out: the env's Python overhead, independent of the mach
 ``--moving`` measures instead a workspace with five moving obstacles (:func:`moving_workspace`:
 ``UTrap-MovingBar``'s bar plus two more bars on waypoint paths, a reflecting box and a random
 walk) beside the same workspace with the moving obstacles taken out, steps only, alternating
-rounds: issue #23's ratio (>= 0.7).
+rounds: issue #23's ratio (>= 0.7); with ``--calls``, the two envs' Python calls per step.
 """
 
 from __future__ import annotations
@@ -197,6 +198,14 @@ def main() -> None:
     )
     args = parser.parse_args()
     load_before = os.getloadavg()
+    if args.moving and args.calls:
+        moving = moving_workspace()
+        static = dataclasses.replace(moving, name="UTrap-Moving5-static", moving_obstacles=())
+        for ws in (static, moving):
+            env = gym.make("HVFF-Custom-v0", workspace=ws)
+            count = calls_per_step(env, min(args.steps, 5_000))
+            print(f"{ws.name:22s} {count:6.1f} Python calls per step")
+        return
     if args.moving:
         print(machine_line())
         compare_moving(args.steps, args.rounds)

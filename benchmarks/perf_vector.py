@@ -4,6 +4,7 @@
         [--threads 1 2]
     python benchmarks/perf_vector.py --spaces [--n 64]
     python benchmarks/perf_vector.py --train [--n 8] [--steps 8192]
+    python benchmarks/perf_vector.py --moving [--n 64] [--threads 1 2]
 
 Prints env-steps/s (all sub-envs together, random actions, autoresets included) of
 ``gym.make_vec(id, N, vectorization_mode="vector_entry_point", threads=t)`` for each ``t`` of
@@ -21,6 +22,10 @@ Spaces (as the batched env steps them) against one Space holding all N (robots f
 that they touch walls, not each other), stepped by the same compiled loop, with the same
 forward-biased commands that press robots into walls; it prints the time per robot-step and
 how many robot-steps differ, bitwise, between the two.
+
+``--moving`` measures the batched env on ``perf_env.py``'s workspace with five moving
+obstacles (:func:`perf_env.moving_workspace`) beside the same workspace without them, at each
+N and thread count, alternating rounds: env-steps/s of each and their ratio.
 
 ``--train`` measures SB3 PPO training (``MlpPolicy``, 64x64, one torch thread, ``n_steps``
 256 per env) on ``baselines.vec_env.BatchedVecEnv`` against SB3's ``DummyVecEnv`` over
@@ -301,6 +306,42 @@ def compare_training(env_id: str, n: int, steps: int, rounds: int) -> None:
     )
 
 
+def compare_moving(sizes: list[int], steps: int, rounds: int, threads: tuple[int, ...]) -> None:
+    """Print the batched env's env-steps/s on :func:`perf_env.moving_workspace` and on its
+    static version (the moving obstacles taken out), and their ratio."""
+    import dataclasses
+
+    from perf_env import moving_workspace  # the same folder: run as a script
+
+    moving = moving_workspace()
+    static = dataclasses.replace(moving, name="UTrap-Moving5-static", moving_obstacles=())
+    print(
+        f"| N | threads | static [env-steps/s] | 5 moving [env-steps/s] | moving / static |  "
+        f"(HVFF-Custom-v0, {steps} env-steps, best of {rounds})"
+    )
+    print("|---" * 5 + "|")
+    for n in sizes:
+        for t in threads:
+            built = {
+                name: gym.make_vec(
+                    "HVFF-Custom-v0", n, vectorization_mode="vector_entry_point", threads=t,
+                    workspace=ws,
+                )
+                for name, ws in (("static", static), ("moving", moving))
+            }  # fmt: skip
+            best = dict.fromkeys(built, 0.0)
+            for _ in range(rounds):
+                for name, envs in built.items():
+                    best[name] = max(best[name], env_steps_per_s(envs, steps)[0])
+            for envs in built.values():
+                envs.close()
+            ratio = best["moving"] / best["static"]
+            print(
+                f"| {n} | {t} | {best['static']:,.0f} | {best['moving']:,.0f} | {ratio:.2f} |",
+                flush=True,
+            )
+
+
 def main() -> None:
     """Measure and print."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -310,6 +351,9 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3, help="alternating rounds; best kept")
     parser.add_argument("--spaces", action="store_true", help="separate vs one shared Space")
     parser.add_argument("--train", action="store_true", help="PPO on BatchedVecEnv vs Dummy")
+    parser.add_argument(
+        "--moving", action="store_true", help="five moving obstacles vs none, batched"
+    )
     parser.add_argument(
         "--threads", type=int, nargs="+", default=[1, 2], help="the batched env's threads"
     )
@@ -325,6 +369,8 @@ def main() -> None:
     elif args.train:
         for n in args.n:
             compare_training(args.env, n, args.steps, args.rounds)
+    elif args.moving:
+        compare_moving(args.n, args.steps, args.rounds, tuple(args.threads))
     else:
         measure(args.env, args.n, args.steps, args.rounds, tuple(args.threads))
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())

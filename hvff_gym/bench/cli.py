@@ -26,7 +26,9 @@ line and exits 130 (143 for SIGTERM).
 (:mod:`hvff_gym.bench.families`; map ``i`` is family ``i mod len(families)`` with seed
 ``S + i``) and adds the robustness summary (success over workspaces, CVaR-10 %, the
 failures' families and seeds; :mod:`hvff_gym.bench.robustness`) to ``summary.json`` and
-``metrics.md``; no figures are drawn but ``unknown_fraction.png``.
+``metrics.md``; no figures are drawn but ``unknown_fraction.png``. ``--families moving``
+(or ``moving-<family>``) adds seeded moving obstacles to each map; ``--procedural 200
+--procedural-seed 1000000 --families moving`` is 200 held-out moving maps.
 
 ``--suite NAME`` runs a versioned suite (:mod:`hvff_gym.bench.suites`): its workspaces,
 fractions, trials and seed are fixed (``--workspaces``, ``--procedural``, ``--unknown-*``,
@@ -60,7 +62,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from hvff_gym.bench import TABLE2_WORKSPACES, interrupt
-from hvff_gym.bench.families import DEFAULT_FAMILIES, FAMILIES, HELD_OUT_SEED_MIN
+from hvff_gym.bench.families import (
+    DEFAULT_FAMILIES,
+    FAMILIES,
+    HELD_OUT_SEED_MIN,
+    PARTIAL_FAMILIES,
+)
 from hvff_gym.bench.metrics import ERROR_OUTCOME
 from hvff_gym.bench.registry import (
     IL_GENERALIST,
@@ -311,9 +318,9 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="comma-separated families for --procedural (default: "
         + ",".join(DEFAULT_FAMILIES)
-        + "; also mixed, and the partially known "
-        + ",".join(f for f in FAMILIES if f not in (*DEFAULT_FAMILIES, "mixed"))
-        + ")",
+        + "; also mixed, the partially known "
+        + ",".join(PARTIAL_FAMILIES)
+        + ", and with moving obstacles moving (mixed's maps) or moving-<family>)",
     )
     parser.add_argument(
         "--procedural-seed",

@@ -28,6 +28,13 @@ Families (the issue's class numbers):
 * ``unknown-clutter`` and ``unknown-trap`` (:mod:`hvff_gym.bench.families_partial`): the
   paper's partially known maps, the structure known and the clutter not, or the reverse.
   Not in :data:`DEFAULT_FAMILIES` nor in ``mixed``, so those draw the maps they always drew.
+* ``moving-<family>`` (every family above but ``mixed`` and the partial ones) and ``moving``
+  (``mixed``'s map): the static map that family draws for the seed, unchanged, plus
+  ``round(1 + 4 * difficulty)`` moving obstacles at 0.15 to ``0.15 + 0.35 * difficulty`` m/s
+  (:func:`hvff_gym.workspace.moving_procedural.with_moving_obstacles`, same seed; a lane
+  across the start-goal line, a reflecting velocity and a random walk in turn). Not in
+  :data:`DEFAULT_FAMILIES` nor in ``mixed`` either. ``hvff-bench --procedural 200
+  --procedural-seed 1000000 --families moving`` runs 200 held-out moving maps.
 
 Held-out split (never tune on it): every seed ``>= HELD_OUT_SEED_MIN`` of every family, and
 the whole ``gap-wall`` family (:data:`HELD_OUT_FAMILIES`). Tuning uses seeds below it of
@@ -47,7 +54,7 @@ from typing import Any
 import numpy as np
 from shapely.geometry import Point, Polygon, box
 
-from hvff_gym import ProceduralParams, Workspace, generate_workspace
+from hvff_gym import GenerationError, ProceduralParams, Workspace, generate_workspace
 from hvff_gym.planning import DEFAULT_MARGIN_M
 from hvff_gym.planning.scene import Scene
 from hvff_gym.planning.search import path_exists
@@ -255,13 +262,32 @@ PARTIAL_FAMILIES: tuple[str, ...] = ("unknown-clutter", "unknown-trap")
 DEFAULT_FAMILIES: tuple[str, ...] = (*DRAWS, "procedural")
 """The families of ``--procedural`` without ``--families``."""
 
-FAMILIES: tuple[str, ...] = (*DRAWS, "procedural", "mixed", *PARTIAL_FAMILIES)
+MOVING_PREFIX = "moving-"
+"""``moving-<family>`` is ``<family>``'s map plus seeded moving obstacles."""
+
+MOVING_FAMILIES: tuple[str, ...] = (
+    "moving",
+    *(f"{MOVING_PREFIX}{f}" for f in (*DRAWS, "procedural")),
+)
+"""The moving families: ``moving`` (``mixed``'s map plus moving obstacles) and
+``moving-<family>`` for every geometric family and ``procedural``."""
+
+FAMILIES: tuple[str, ...] = (*DRAWS, "procedural", "mixed", *PARTIAL_FAMILIES, *MOVING_FAMILIES)
 """Every name ``--families`` accepts."""
 
 
+def static_family(family: str) -> str:
+    """The family whose static map a family draws: ``"split-u"`` for ``"moving-split-u"``,
+    ``"mixed"`` for ``"moving"``, the family itself otherwise."""
+    if family == "moving":
+        return "mixed"
+    return family.removeprefix(MOVING_PREFIX) if family in MOVING_FAMILIES else family
+
+
 def is_held_out(family: str, seed: int) -> bool:
-    """Whether ``(family, seed)`` belongs to the held-out split."""
-    return seed >= HELD_OUT_SEED_MIN or family in HELD_OUT_FAMILIES
+    """Whether ``(family, seed)`` belongs to the held-out split (``moving-gap-wall`` is
+    held out as ``gap-wall``)."""
+    return seed >= HELD_OUT_SEED_MIN or static_family(family) in HELD_OUT_FAMILIES
 
 
 def _transform(
@@ -329,6 +355,8 @@ def family_workspace(family: str, seed: int, difficulty: float = 1.0) -> Workspa
     if not 0.0 <= difficulty <= 1.0:
         raise ValueError(f"difficulty must be in [0, 1], got {difficulty!r}")
     name = f"{family}-{seed}"
+    if family in MOVING_FAMILIES:
+        return _moving_family_workspace(family, int(seed), difficulty)
     if family == "procedural":
         ws = generate_workspace(int(seed), ProceduralParams(difficulty=difficulty))
         return Workspace.from_dict({**ws.to_dict(), "name": name}, source=f"<{name}>")
@@ -408,6 +436,27 @@ def family_workspace(family: str, seed: int, difficulty: float = 1.0) -> Workspa
     raise ValueError(
         f"family_workspace({family!r}, seed={seed}): no solvable draw in "
         f"{MAX_ATTEMPTS} attempts at difficulty {difficulty:g}"
+    )
+
+
+def _moving_family_workspace(family: str, seed: int, difficulty: float) -> Workspace:
+    """The static family's map for ``seed`` plus :func:`moving_count` moving obstacles at
+    :func:`moving_speed_range_mps` (:func:`~hvff_gym.workspace.moving_procedural.
+    with_moving_obstacles` with the same seed: a stream apart from the map's)."""
+    from hvff_gym.workspace import moving_procedural as mp
+
+    name = f"{family}-{seed}"
+    split = "held-out split" if is_held_out(family, seed) else "tuning split"
+    static = family_workspace(static_family(family), seed, difficulty)
+    try:
+        ws = mp.with_moving_obstacles(
+            static, mp.moving_count(difficulty), seed, mp.moving_speed_range_mps(difficulty)
+        )
+    except GenerationError as exc:  # a ValueError as every other family's failed draw
+        raise ValueError(f"family_workspace({family!r}, seed={seed}): {exc}") from None
+    description = f"Moving family '{family}', {split}: {ws.description}"
+    return Workspace.from_dict(
+        {**ws.to_dict(), "name": name, "description": description}, source=f"<{name}>"
     )
 
 

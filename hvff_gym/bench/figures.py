@@ -3,7 +3,8 @@
 - ``figures/<workspace>.png``: the workspace with every policy's trajectory of trial 0, each
   labelled with its track, and every plan the policy made in it (virtual goals and virtual
   obstacles: the first plan bold, each re-plan lighter), in the spirit of the paper's Figs
-  5c-11c;
+  5c-11c; in a workspace with moving obstacles, each at its start (hatched) and its path
+  over the first policy's trial 0;
 - ``figures/success.png``: a heat map of the success rates, workspaces by policies as in
   ``table.md`` (grouped by track, each group named above its columns, the best of each ranked
   track outlined), each cell's percentage written in it (the intervals are in
@@ -69,6 +70,45 @@ def _save(fig: Any, path: Path) -> None:
     )
 
 
+MOVING_COLOUR = "#8B4513"
+"""Colour of the moving obstacles and their paths in the workspace figures."""
+
+
+def _draw_moving(ax: Any, workspace: Workspace, runs: list[EpisodeRun]) -> None:
+    """Each moving obstacle at its start (hatched, brown) and, in the episode of the first
+    run that recorded one (their motion depends on the robot through ``on_block``, so the
+    legend names whose), its centroid's path, with a dot where it ended."""
+    if not workspace.moving_obstacles:
+        return
+    from matplotlib.patches import Polygon as MplPolygon
+
+    for k, obstacle in enumerate(workspace.moving_obstacles):
+        ax.add_patch(
+            MplPolygon(
+                obstacle.vertices,
+                closed=True,
+                facecolor="none",
+                edgecolor=MOVING_COLOUR,
+                hatch="xx",
+                linewidth=1.0,
+                label="moving obstacle (start)" if k == 0 else None,
+            )
+        )
+    source = next((r for r in runs if r.moving_paths.size), None)
+    if source is None:
+        return
+    for k, path in enumerate(source.moving_paths):
+        ax.plot(
+            path[:, 0],
+            path[:, 1],
+            color=MOVING_COLOUR,
+            linewidth=0.8,
+            linestyle=":",
+            label=f"moving obstacles' paths ({source.episode.policy}, trial 0)" if k == 0 else None,
+        )
+        ax.plot(path[-1:, 0], path[-1:, 1], marker="o", markersize=3, color=MOVING_COLOUR)
+
+
 def workspace_figure(path: Path, workspace: Workspace, runs: list[EpisodeRun]) -> None:
     """Draw ``workspace`` with the trial-0 trajectory of each run in ``runs`` to ``path``."""
     plt = _pyplot()
@@ -104,6 +144,7 @@ def workspace_figure(path: Path, workspace: Workspace, runs: list[EpisodeRun]) -
             ax.add_patch(patch)
         order = order_by_track([run.episode.policy for run in runs])
         runs = sorted(runs, key=lambda r: order.index(r.episode.policy))
+        _draw_moving(ax, workspace, runs)
         policies = [run.episode.policy for run in runs]
         tracks = tracks_of(policies)
         labels = short_labels(policies)

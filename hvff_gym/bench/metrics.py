@@ -217,12 +217,16 @@ class EpisodeRun:
         trajectory: The robot's positions ``(T, 2)`` [m] (trial 0 only, else empty).
         plans: Every plan the policy made in the episode, the one at the start first
             (trial 0 only; :func:`plans_of`): virtual goals and virtual obstacles.
+        moving_paths: Each moving obstacle's centroid after every step, ``(k, T, 2)`` [m]
+            (trial 0 of a workspace with moving obstacles only, else empty): they depend on
+            the robot (``on_block``), so each episode has its own.
     """
 
     episode: Episode
     decision_ms: np.ndarray
     trajectory: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     plans: list[PlanSummary] = field(default_factory=list)
+    moving_paths: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 2)))
 
 
 def plans_of(run: Rollout) -> list[PlanSummary]:
@@ -261,16 +265,27 @@ class MovingProximity:
     def __init__(self, world: Any) -> None:
         self._world = world
         self.distances_m: list[float] = []
+        self.centres: list[tuple[tuple[float, float], ...]] = []
+        """Each moving obstacle's centroid after every step [m] (the figures' paths)."""
 
     def __call__(self, step: Any) -> None:
-        """Record the distance after ``step`` (a :class:`~hvff_gym.policies.rollout.Step`)."""
+        """Record the distance and the obstacles' centroids after ``step`` (a
+        :class:`~hvff_gym.policies.rollout.Step`)."""
         moving = self._world.moving
         if moving is None or not len(moving):
             return
+        self.centres.append(moving.poses())
         centre = np.asarray(step.info["pose"][:2], dtype=np.float64)
         self.distances_m.append(
             max(0.0, _distance_to_edges(centre, moving.polygons()) - float(self._world.radius_m))
         )
+
+    def paths(self) -> np.ndarray:
+        """The centroids recorded, ``(k, T, 2)`` [m] for ``k`` obstacles over ``T`` steps
+        (``(0, 0, 2)`` if none was)."""
+        if not self.centres:
+            return np.zeros((0, 0, 2))
+        return np.asarray(self.centres, dtype=np.float64).transpose(1, 0, 2)
 
     def summary(self) -> tuple[float | None, float | None]:
         """``(min_moving_distance_m, moving_danger_share)`` of the steps recorded, or

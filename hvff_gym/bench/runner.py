@@ -148,6 +148,7 @@ def run_episode(task: Task) -> EpisodeRun:
         decision_ms=decision_ms,
         trajectory=run.poses[:, :2],
         plans=plans_of(run),
+        moving_paths=np.zeros((0, 0, 2)) if proximity is None else proximity.paths(),
     )
 
 

@@ -38,7 +38,6 @@ from hvff_gym.envs.vector_kernels import (
 )
 from hvff_gym.sim.batch import WorldBatch
 from hvff_gym.sim.sensor import apply_noise
-from hvff_gym.workspace import Workspace
 
 __all__ = ["NavigationVectorEnv"]
 
@@ -46,21 +45,6 @@ __all__ = ["NavigationVectorEnv"]
 def _hypots(d: np.ndarray) -> list[float]:
     """Python's ``math.hypot`` of every row ``(dx, dy)`` of ``d`` (n, 2)."""
     return list(map(math.hypot, d[:, 0].tolist(), d[:, 1].tolist()))
-
-
-def refuse_moving_obstacles(workspace: Workspace) -> None:
-    """Refuse a workspace with moving obstacles: the batched step does not move them.
-
-    Raises:
-        ValueError: naming the workspace and the fix (``vectorization_mode="sync"``).
-    """
-    if workspace.moving_obstacles:
-        raise ValueError(
-            f"NavigationVectorEnv: workspace {workspace.name!r} has "
-            f"{len(workspace.moving_obstacles)} moving obstacle(s), which the batched vector "
-            "env does not support yet; use gym.make_vec(id, num_envs=N, "
-            'vectorization_mode="sync") (one NavigationEnv per sub-env)'
-        )
 
 
 class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
@@ -71,9 +55,10 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")``; the
     spaces, rewards and episode ends are the single env's (see its docstring).
 
-    A workspace with moving obstacles is refused (``ValueError``): the batched step does
-    not move them yet. ``gym.make_vec(id, num_envs=N, vectorization_mode="sync")`` runs
-    such an id, one single env per sub-env.
+    Workspaces with moving obstacles are batched as well (the compiled step plans and moves
+    them, :class:`~hvff_gym.sim.batch.WorldBatch`); ``info`` then has ``collision_moving``
+    (bool) and ``moving_obstacles`` (``(N, k, 2)`` float64 centroids, where
+    ``SyncVectorEnv`` gives an object array of the single envs' tuples).
 
     ## Equivalence with single envs
 
@@ -153,7 +138,6 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             NavigationEnv(workspace, "rgb_array" if render_mode else None, **limit, **kwargs)
             for _ in range(self.num_envs)
         ]
-        refuse_moving_obstacles(self._envs[0].workspace)
         if given is not None and self._limit:
             first = self._envs[0]
             default = default_max_episode_steps(first.workspace, first.drive)
@@ -198,6 +182,7 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._inv_range = first._inv_range
         self._goal_radius_m = first.goal_radius_m
         self._terminate_on_collision = first.episode.on_collision == "terminate"
+        self._terminate_on_collision_moving = first.episode.on_collision_moving == "terminate"
         self._weights = first.reward_config.weights
         self._geodesic = first.reward_config.progress_metric == "geodesic"
         self._codes, self._code_weights = term_codes(self._weights)
@@ -210,6 +195,7 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         )
         self._control_dt_s = dt
         self._batch = WorldBatch([env.world for env in self._envs], threads=self._threads)
+        self._movers: tuple[list[Any], np.ndarray, int] | None = None
         rays = first.sensor.num_rays
         self._obs_shape = (n, rays + 5)
         self._tally = BatchTally(n, rays)
@@ -225,6 +211,8 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         """Take sub-env i's state right after its reset."""
         env = self._envs[i]
         self._batch.attach(i, env.world)
+        if self._movers is not None and self._movers[0][i] is not env.world.moving:
+            self._movers = None
         self._tally.install(i, env, keep_trail=self.render_mode is not None)
 
     def _reset_one(
@@ -298,6 +286,7 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         before = batch.pose[:, :2].copy()
         # Physics and the noise-free ranges (World.ranges, NavigationEnv._sense) in one pass.
         touched = batch.advance(cmd, active, self._tally.ranges, self._tally.nearest)
+        touched_moving = batch.moving_touched(active)
         pose = batch.pose
         # Python's math.hypot (numpy's and numba's differ from it in the last bit), mapped
         # over the columns as lists (a third faster than unpacking rows in a comprehension).
@@ -353,6 +342,7 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         finish_step(
             active,
             touched,
+            touched_moving,
             progress_before,
             self._tally.progress,
             self._tally.distance,
@@ -365,6 +355,7 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             self._code_weights,
             self._goal_radius_m,
             self._terminate_on_collision,
+            self._terminate_on_collision_moving,
             self.max_episode_steps,
             self._time_limit,
             clearance,
@@ -376,7 +367,13 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         )
         terms = dict(zip(self._weights, term_rows, strict=True))
 
-        outcome = {"reached": reached, "touched": touched, "clearance": clearance, "terms": terms}
+        outcome = {
+            "reached": reached,
+            "touched": touched,
+            "touched_moving": touched_moving,
+            "clearance": clearance,
+            "terms": terms,
+        }
         extra: dict[str, Any] = {}
         done = terminated | truncated
         if some_reset:
@@ -447,6 +444,7 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             obs[i], info = self._reset_one(i, None, None)
             outcome["reached"][i] = info["is_success"]
             outcome["touched"][i] = info["collision"]
+            outcome["touched_moving"][i] = info.get("collision_moving", False)
             outcome["clearance"][i] = info["clearance_m"]
             for name, value in info["rewards"].items():
                 outcome["terms"][name][i] = value
@@ -467,8 +465,36 @@ class NavigationVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             },
             outcome,
         )
+        self._moving_info(info, outcome["touched_moving"])
         self._extra_info(info)
         return info
+
+    def _moving_info(self, info: dict[str, Any], touched_moving: np.ndarray) -> None:
+        """``collision_moving`` and ``moving_obstacles`` (``NavigationEnv._info``'s), for the
+        rows whose workspace has moving obstacles: ``(N, k, 2)`` centroids when every row has
+        the same number k, else an object array of the single env's tuples."""
+        if self._movers is None:  # after an install: which rows move, and how many
+            movers = [env.world.moving for env in self._envs]
+            mask = np.array([m is not None for m in movers], dtype=np.bool_)
+            counts = {len(m) for m in movers if m is not None}
+            k = counts.pop() if mask.all() and len(counts) == 1 else -1
+            self._movers = (movers, mask, k)
+        movers, mask, k = self._movers
+        if not mask.any():
+            return
+        info["collision_moving"] = touched_moving & mask
+        info["_collision_moving"] = mask.copy()
+        if k >= 0:
+            centres = np.empty((self.num_envs, k, 2))
+            self._batch.moving_centres(centres)
+            info["moving_obstacles"] = centres
+        else:
+            poses = np.full(self.num_envs, None, dtype=object)
+            for i, m in enumerate(movers):
+                if m is not None:
+                    poses[i] = m.poses()
+            info["moving_obstacles"] = poses
+        info["_moving_obstacles"] = mask.copy()
 
     def _extra_info(self, info: dict[str, Any]) -> None:
         """Hook: a subclass adds its keys (with masks) to the batched info."""

@@ -23,7 +23,8 @@ def batch_info(
 
     ``infos[k]`` goes to row ``rows[k]``; the other rows are zero and unmasked. A value's
     dtype is its type's, as ``SyncVectorEnv`` makes it (``int``: int64, ``float``: float64,
-    ``bool``: bool); a tuple (``pose``, ``goal``) is a row of a float64 ``(num_envs, k)``.
+    ``bool``: bool); a tuple (``pose``, ``goal``, ``moving_obstacles``' tuple of pairs) is a
+    row of a float64 ``(num_envs, *shape)``.
     """
     out: dict[str, Any] = {}
     mask = np.zeros(num_envs, dtype=np.bool_)
@@ -35,7 +36,7 @@ def batch_info(
             out[key] = batch_info([info[key] for info in infos], rows, num_envs)
         else:
             if isinstance(value, tuple):
-                array = np.zeros((num_envs, len(value)), dtype=np.float64)
+                array = np.zeros((num_envs, *np.shape(value)), dtype=np.float64)
             else:
                 array = np.zeros(num_envs, dtype=type(value))
             for row, info in zip(rows, infos, strict=True):

@@ -136,6 +136,7 @@ def wheel_commands(
 def finish_step(
     active: np.ndarray,
     touched: np.ndarray,
+    touched_moving: np.ndarray,
     progress_before: np.ndarray,
     progress_after: np.ndarray,
     distance: np.ndarray,
@@ -148,6 +149,7 @@ def finish_step(
     weights: np.ndarray,
     goal_radius_m: float,
     terminate_on_collision: bool,
+    terminate_on_collision_moving: bool,
     max_steps: int,
     time_limit: bool,
     clearance: np.ndarray,
@@ -163,6 +165,8 @@ def finish_step(
     with ``weighted_terms`` and ``total_reward`` (terms by :data:`TERM_CODES`, summed from
     -0.0 left to right), ``_is_terminated`` and ``_is_truncated``; with ``time_limit``,
     Gymnasium's ``TimeLimit`` as well (the limit truncates a terminating step too).
+    ``touched_moving`` (a contact with a moving obstacle) counts in the collision term and
+    ends the episode with ``terminate_on_collision_moving``, not in ``collisions``.
     """
     for i in range(active.shape[0]):
         if not active[i]:
@@ -187,7 +191,7 @@ def finish_step(
                 if math.isfinite(b) and math.isfinite(a):
                     term = w * (b - a)
             elif code == 1:
-                if touched[i]:
+                if touched[i] or touched_moving[i]:
                     term = w * 1.0
             elif code == 2:
                 if r:
@@ -197,7 +201,11 @@ def finish_step(
             terms[k, i] = term
             total = total + term
         reward[i] = total
-        end = r or (touched[i] and terminate_on_collision)
+        end = (
+            r
+            or (touched[i] and terminate_on_collision)
+            or (touched_moving[i] and terminate_on_collision_moving)
+        )
         terminated[i] = end
         limit = steps[i] >= max_steps
         truncated[i] = limit if time_limit else (limit and not end)

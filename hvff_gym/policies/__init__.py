@@ -18,6 +18,8 @@
   the drive's real limits, sensors only;
 - ``dwa-global``: :class:`DWAGlobalPolicy`, the same with its heading term aimed at a carrot
   on the known map's path;
+- ``dwa-vo``: :class:`DWAVOPolicy`, ``dwa`` with a velocity-obstacle test against the
+  moving clusters it tracks in the ranges (Fiorini and Shiller 1998), sensors only;
 - ``vfh+``: :class:`VFHPlusPolicy`, Ulrich and Borenstein's VFH+ (1998) on VFF's certainty
   grid, sensors only;
 - ``bug2``, ``tangent-bug``: :class:`Bug2Policy`, :class:`TangentBugPolicy`, the classic
@@ -33,7 +35,7 @@ from __future__ import annotations
 
 from hvff_gym.policies.base import Policy, ScriptedPolicy
 from hvff_gym.policies.bug import Bug2Policy, TangentBugPolicy
-from hvff_gym.policies.dwa import DWAGlobalPolicy, DWAPolicy
+from hvff_gym.policies.dwa import DWAGlobalPolicy, DWAPolicy, DWAVOPolicy
 from hvff_gym.policies.ga import GeislerGAPolicy, HermanuGAPolicy, SedighiGAPolicy
 from hvff_gym.policies.hvff import (
     HVFFExtensions,
@@ -62,6 +64,7 @@ SCRIPTED_POLICIES: dict[str, type[ScriptedPolicy]] = {
         SedighiGAPolicy,
         DWAPolicy,
         DWAGlobalPolicy,
+        DWAVOPolicy,
         VFHPlusPolicy,
         Bug2Policy,
         TangentBugPolicy,
@@ -74,6 +77,7 @@ __all__ = [
     "Bug2Policy",
     "DWAGlobalPolicy",
     "DWAPolicy",
+    "DWAVOPolicy",
     "GeislerGAPolicy",
     "HVFFExtensions",
     "HVFFLiteralPolicy",

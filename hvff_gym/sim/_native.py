@@ -44,10 +44,12 @@ FUNCTION_NAMES = (
     "cpBodyGetPosition",
     "cpBodyGetVelocity",
     "cpBodyGetAngularVelocity",
+    "cpBodySetPosition",
+    "cpSpaceReindexShapesForBody",
 )
 """The chipmunk functions the compiled loops call, in the order of :func:`function_table`."""
 SPACE_STEP, GET_ANGLE, SET_VELOCITY, SET_ANGULAR_VELOCITY, GET_POSITION, GET_VELOCITY = range(6)
-GET_ANGULAR_VELOCITY = 6
+GET_ANGULAR_VELOCITY, SET_POSITION, REINDEX_BODY = 6, 7, 8
 
 
 @cfunc(types.void(types.voidptr, types.voidptr, types.voidptr), cache=True)
@@ -123,6 +125,20 @@ def _call_ptr_vect(typingctx: Any, fn: Any, ptr: Any, x: Any, y: Any) -> Any:
 
 
 @intrinsic
+def _call_ptr_ptr(typingctx: Any, fn: Any, a: Any, b: Any) -> Any:
+    """``fn(a, b)`` for a C function ``void f(S *, T *)``."""
+    sig = types.void(types.uint64, types.uint64, types.uint64)
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        fnty = ir.FunctionType(ir.VoidType(), [_VOID_P, _VOID_P])
+        f = builder.inttoptr(args[0], fnty.as_pointer())
+        builder.call(f, [builder.inttoptr(args[1], _VOID_P), builder.inttoptr(args[2], _VOID_P)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
 def _call_get_double(typingctx: Any, fn: Any, ptr: Any) -> Any:
     """``fn(ptr)`` for a C function ``double f(const T *)``."""
     sig = types.float64(types.uint64, types.uint64)
@@ -155,6 +171,7 @@ def _call_get_vect(typingctx: Any, fn: Any, ptr: Any) -> Any:
 # the intrinsic objects themselves, which these names are.
 call_ptr_double = cast(Callable[[int, int, float], None], _call_ptr_double)
 call_ptr_vect = cast(Callable[[int, int, float, float], None], _call_ptr_vect)
+call_ptr_ptr = cast(Callable[[int, int, int], None], _call_ptr_ptr)
 call_get_double = cast(Callable[[int, int], float], _call_get_double)
 call_get_vect = cast(Callable[[int, int], tuple[float, float]], _call_get_vect)
 
@@ -173,6 +190,9 @@ def _exercise(
     call_ptr_double(table[SPACE_STEP], space, 0.5)
     out[6], out[7] = call_get_vect(table[GET_POSITION], body)
     out[8] = call_get_double(table[GET_ANGLE], body)
+    call_ptr_vect(table[SET_POSITION], body, 4.0, 5.0)
+    call_ptr_ptr(table[REINDEX_BODY], space, body)
+    out[9], out[10] = call_get_vect(table[GET_POSITION], body)
 
 
 @cache
@@ -193,24 +213,17 @@ def native_calls_work() -> bool:
     body.position = (1.5, -2.25)
     body.angle = 0.3
     space.add(body, pymunk.Circle(body, 0.1))
-    out = np.zeros(9)
+    out = np.zeros(11)
     try:
         _exercise(function_table(), address(space._space), address(body._body), out)
     except Exception:  # pragma: no cover - a numba or LLVM that refuses the intrinsics
         return False
-    expected = (
-        0.3,
-        1.5,
-        -2.25,
-        0.125,
-        -0.375,
-        0.75,
-        body.position.x,
-        body.position.y,
-        body.angle,
-    )
+    expected = (0.3, 1.5, -2.25, 0.125, -0.375, 0.75)
     return bool(
-        out.tolist() == list(expected)
+        out[:6].tolist() == list(expected)
+        and math.isclose(out[6], 1.5 + 0.5 * 0.125)
+        and math.isclose(out[7], -2.25 - 0.5 * 0.375)
+        and out[8] == body.angle
         and tuple(body.velocity) == (0.125, -0.375)
-        and math.isclose(body.position.x, 1.5 + 0.5 * 0.125)
+        and out[9:].tolist() == [4.0, 5.0] == list(body.position)
     )

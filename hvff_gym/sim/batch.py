@@ -17,6 +17,11 @@ workspace per env (``HVFF-Random-v0``) needs a Space per env anyway.
 With ``threads=k`` the worlds are split into k contiguous ranges stepped at once by k
 threads (the compiled loops run without the GIL; chipmunk Spaces share nothing).
 
+Worlds with moving obstacles are batched too: the same compiled loop plans them, moves
+their kinematic bodies and casts against their edges, with the calls of
+:func:`._moving_kernels.advance_moving_world` in its order, so they too are bitwise N
+separate worlds.
+
 This layer knows nothing of Gymnasium. Where the compiled calls do not work (see
 :func:`._native.native_calls_work`), :meth:`WorldBatch.step` steps each world through its own
 ``World.step``: slower, the same results.
@@ -32,6 +37,7 @@ import numpy as np
 from numba import njit
 from numba.typed import List
 
+from hvff_gym.sim import _moving_kernels as mk
 from hvff_gym.sim._native import address, function_table, native_calls_work
 from hvff_gym.sim._stepping import drive_substeps, read_state, sense_at
 from hvff_gym.sim.sensor import RayCaster
@@ -116,10 +122,16 @@ def _run_worlds(
     wheels: np.ndarray, omega_set: np.ndarray, substeps: np.ndarray, params: np.ndarray,
     pose: np.ndarray, velocity: np.ndarray, contact: np.ndarray,
     ray_angles: np.ndarray, max_range_m: float, grid: np.ndarray, offsets: Any, cell_p: Any,
-    cell_e: Any, all_p: Any, all_e: Any, ranges: np.ndarray, nearest: np.ndarray,
+    cell_e: Any, all_p: Any, all_e: Any, moving: np.ndarray, mfloats: Any, mints: Any,
+    moving_contact: np.ndarray, ranges: np.ndarray, nearest: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
     """:func:`_step_world` then :func:`_sense_world` (as ``phases`` says) of every active
     world ``lo <= i < hi``, one world after the other, in one pass.
+
+    A world with moving obstacles (``moving[i]``; its planner's arrays ``mfloats[i]``,
+    ``mints[i]``, its moving-contact flag ``moving_contact[i]``) has them planned and its
+    bodies given their velocities before its substeps, set on their poses and committed
+    after, and its scan takes in their edges: ``advance_moving_world``'s calls, in its order.
 
     Without the GIL, so that threads run disjoint ranges at once (the contact callbacks
     are compiled too: no Python runs inside). (numba's own ``prange`` threads were 4-15x
@@ -131,17 +143,32 @@ def _run_worlds(
         if not active[i]:
             continue
         if phases & STEP:
+            if moving[i]:
+                mk.plan_step(pose[i, 0], pose[i, 1], mfloats[i], mints[i], all_p[i], all_e[i])
+                mk.bodies_before(table, mfloats[i], mints[i])
+                moving_contact[i] = 0
             _step_world(
                 i, table, spaces, bodies, controls, cmd, wheels, omega_set, substeps, params,
                 pose, velocity, contact,
             )
+            if moving[i]:
+                mk.bodies_after(table, spaces[i], mfloats[i], mints[i])
         if phases & SENSE:
             _sense_world(
                 i, pose, ray_angles, max_range_m, grid, offsets, cell_p, cell_e, all_p, all_e,
                 ranges, nearest,
             )
+            if moving[i]:
+                nearest[i] = mk.sense_moving(
+                    pose[i, 0], pose[i, 1], pose[i, 2], ray_angles, max_range_m, mfloats[i],
+                    mints[i], ranges[i], nearest[i],
+                )
 # fmt: on
 
+
+_NO_FLOATS = np.zeros(0)
+_NO_INTS = np.zeros(0, dtype=np.int64)
+"""A static world's entries in the moving obstacles' lists (never read)."""
 
 THREADED_MIN_WORLDS = 16
 """Below this many worlds, :class:`WorldBatch` ignores ``threads``: handing work to a thread
@@ -203,10 +230,16 @@ class WorldBatch:
         self._cell_e: Any = List()
         self._all_p: Any = List()
         self._all_e: Any = List()
+        self._moving = np.zeros(n, dtype=np.bool_)
+        self._moving_contact = np.zeros(n, dtype=np.uint8)
+        self._mfloats: Any = List()
+        self._mints: Any = List()
         for i, world in enumerate(worlds):
             c = world.caster
             for lst, arr in zip(self._lists(), self._caster_arrays(c), strict=True):
                 lst.append(arr)
+            self._mfloats.append(_NO_FLOATS)
+            self._mints.append(_NO_INTS)
             self.attach(i, world)
 
     def _lists(self) -> tuple[Any, ...]:
@@ -220,14 +253,8 @@ class WorldBatch:
         """Take world i's state: after its ``reset``, or a new world (a new workspace).
 
         Raises:
-            ValueError: for a world whose sensor differs from the batch's, or one with
-                moving obstacles (the compiled batch step does not move them).
+            ValueError: for a world whose sensor differs from the batch's.
         """
-        if world.moving is not None:
-            raise ValueError(
-                "WorldBatch: a world with moving obstacles cannot be batched; step it alone "
-                "(World.step)"
-            )
         if world.sensor.max_range_m != self.max_range_m or not np.array_equal(
             world.sensor.ray_angles_rad, self.ray_angles_rad
         ):
@@ -254,6 +281,15 @@ class WorldBatch:
         flag = self._contact[i : i + 1]
         if world.contact_flag.ctypes.data != flag.ctypes.data:
             world.share_contact_flag(flag)
+        moving = world.moving
+        self._moving[i] = moving is not None
+        self._mfloats[i] = _NO_FLOATS if moving is None else moving.floats
+        self._mints[i] = _NO_INTS if moving is None else moving.ints
+        self._moving_contact[i] = 0
+        if moving is not None:
+            flag = self._moving_contact[i : i + 1]
+            if world.moving_contact_flag.ctypes.data != flag.ctypes.data:
+                world.share_moving_contact_flag(flag)
 
     def _physics(self) -> tuple[Any, ...]:
         """The arrays :func:`_run_worlds` steps with (its ``physics``)."""
@@ -267,8 +303,19 @@ class WorldBatch:
         """The arrays and lists :func:`_run_worlds` casts rays with (its ``sensing``)."""
         return (
             self.ray_angles_rad, self.max_range_m, self._grid, self._offsets, self._cell_p,
-            self._cell_e, self._all_p, self._all_e,
+            self._cell_e, self._all_p, self._all_e, self._moving, self._mfloats, self._mints,
+            self._moving_contact,
         )  # fmt: skip
+
+    def moving_touched(self, active: np.ndarray) -> np.ndarray:
+        """``(N,)`` bool: a contact with a moving obstacle during the last step (False for
+        inactive worlds and worlds without moving obstacles), as ``World.in_moving_contact``."""
+        return self._moving_contact.astype(bool) & active & self._moving
+
+    def moving_centres(self, out: np.ndarray) -> None:
+        """Each moving world's obstacle centroids now into ``out[i]`` (``(N, k, 2)``, every
+        moving world with k obstacles; the other rows untouched), in one compiled call."""
+        mk.gather_centres(self._moving, self._mfloats, self._mints, out)
 
     def step(self, cmd_mps: np.ndarray, active: np.ndarray) -> np.ndarray:
         """One control step of every active world with wheel commands ``cmd_mps`` (N, 2).

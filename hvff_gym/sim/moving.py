@@ -1,112 +1,293 @@
 """Moving obstacles: where each is, and where it goes next (no pymunk here).
 
 :class:`MovingObstacles` holds the state of a workspace's moving obstacles (each a convex
-polygon that translates, :class:`~hvff_gym.workspace.Motion`) and plans one control step at a
-time; :class:`~hvff_gym.sim.world.World` turns the plan into kinematic pymunk bodies.
+polygon that translates, :class:`~hvff_gym.workspace.Motion`) in flat arrays and plans one
+control step at a time in compiled code (:mod:`._moving_kernels`, numba);
+:class:`~hvff_gym.sim.world.World` turns the plan into kinematic pymunk bodies, in the same
+compiled call where pymunk's C calls work (:func:`._moving_kernels.advance_moving_world`).
 
 Why planned, not simulated: a pymunk kinematic body goes through everything, static shapes
 included. So every step is checked before it is taken: the region the polygon sweeps (the
 convex hull of its two poses, exact for a convex polygon) must stay inside the field and
-clear of every static obstacle (the shapely union the world keeps), else the motion's own
-rule applies (a velocity reflects, a random walk draws a new heading, a waypoint step that
-would cut a corner stops at the corner), and a step that still does not fit is not taken. A
-moving obstacle therefore never overlaps a wall or a static obstacle, not even by a
-contact's depth. The robot is checked next, at its
-pose before the step: a swept region within ``margin_m`` of the robot's rim triggers
-``on_block`` (unless the obstacle is already that near and the step takes it farther);
-``"push"`` moves anyway unless the robot, shoved by the step, would no longer be free
-(``robot_free``), which keeps the robot from being crushed against a wall.
+clear of every static obstacle (each a simple polygon, concave allowed: a bounding-box test,
+then the rims' segment distance and a containment test, touching within
+:data:`~._moving_kernels.CONTACT_EPS_M` counting as meeting), else the motion's own rule
+applies (a velocity reflects, a random walk draws a new heading, a waypoint step that would
+cut a corner stops at the corner), and a step that still does not fit is not taken. A moving
+obstacle therefore never overlaps a wall or a static obstacle, not even by a contact's
+depth. The robot is checked next, at its pose before the step: a swept region within
+``margin_m`` of the robot's rim triggers ``on_block`` (unless the obstacle is already that
+near and the step takes it farther); ``"push"`` moves anyway unless the robot, shoved by the
+step, would no longer be free (inside the field, its radius from every static edge, outside
+every static polygon), which keeps the robot from being crushed against a wall. A waypoint
+path with ``dwell_s`` stops at every waypoint it reaches and stands there for ``dwell_s``
+(rounded to whole control steps) before it goes on.
 
 The robot meets a moving obstacle as pymunk resolves a kinematic body: with no force limit
 of its own. ``"wait"`` and ``"reverse"`` never drive an obstacle into the robot (only the
 robot can drive into one, as into a wall); ``"push"`` shoves it at the obstacle's speed,
 bounded by the crush test above, not by a force.
 
-Time counts in control steps (an int), the only randomness is a random walk's generator
-(seeded at :meth:`MovingObstacles.reset`), so a step is a pure function of the state, the
-robot's pose and the seed: the same seed and actions give bitwise the same motion.
+Time counts in control steps (an int); the only randomness is a random walk's headings, a
+counter-based stream per obstacle keyed by the reset's seed
+(:func:`~._moving_kernels.uniform01`), so a step is a pure function of the state, the
+robot's pose and the seed: the same seed and actions give bitwise the same motion. Python
+objects (``offsets``, ``poses()``, ``polygons()``, ``trails``) are built from the arrays
+only when asked for.
 """
 
 from __future__ import annotations
 
-import math
-from collections import deque
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-import shapely
-from shapely.geometry import Point
 
+from hvff_gym.sim import _moving_kernels as mk
 from hvff_gym.workspace import MovingObstacle, Workspace
 
 TRAIL_STEPS = 20
 """Positions kept per moving obstacle for the rendered trail (2 s at 0.1 s steps)."""
 RANDOM_WALK_TAG = 0x6D6F76
-"""Mixed into a random walk's seed, so that its draws are no other generator's."""
-REDRAWS = 8
+"""Mixed into a random walk's stream key, so that its draws are no other stream's."""
+REDRAWS = mk.REDRAWS
 """Headings a random walk tries when its next step would meet a wall or static obstacle."""
+
+_TYPES = {"waypoints": mk.WAYPOINTS, "velocity": mk.VELOCITY, "random-walk": mk.RANDOM_WALK}
+_MODES = {"loop": mk.LOOP, "ping-pong": mk.PING_PONG}
+_ON_BLOCK = {"wait": mk.WAIT, "reverse": mk.REVERSE, "push": mk.PUSH}
+
+
+def _rows(points: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """``points`` stacked ``(K, 2)`` and their offsets ``(len + 1,)`` (int64)."""
+    first = np.zeros(len(points) + 1, dtype=np.int64)
+    first[1:] = np.cumsum([len(p) for p in points], dtype=np.int64)
+    stacked = np.concatenate(points) if points else np.zeros((0, 2))
+    return np.ascontiguousarray(stacked, dtype=np.float64).reshape(-1, 2), first
 
 
 class MovingObstacles:
     """The moving obstacles of one world: state, plan of a step, edges for the sensor.
 
     Args:
-        workspace: Its ``moving_obstacles`` are simulated (the static ones are the
-            ``solid`` passed to :meth:`plan`).
+        workspace: Its ``moving_obstacles`` are simulated, against its static obstacles.
         control_dt_s: Length of a control step [s].
         margin_m: How near the robot's rim a swept region may come before ``on_block``
             applies [m]: the robot's own travel in one step, so that a waiting obstacle is
             never run into by its own motion.
+        static_p: The static segments' starts ``(M, 2)`` [m] (walls and obstacles, the
+            sensor's ``RayCaster._p``), for the push rule's free test; None: built here.
+        static_e: Their edge vectors ``(M, 2)`` [m].
+
+    Everything the kernels read or write is in two flat arrays, :attr:`floats` (float64) and
+    :attr:`ints` (int64), laid out as :mod:`._moving_kernels` says (two arrays: a compiled call
+    costs per array argument); the named attributes (``params``, ``fstate``, ``edge_p``, ...)
+    are views into them. :meth:`plan` and :meth:`commit` run the kernels on them, and
+    :func:`._moving_kernels.advance_moving_world` takes them as they are.
     """
 
-    def __init__(self, workspace: Workspace, control_dt_s: float, margin_m: float) -> None:
+    def __init__(
+        self,
+        workspace: Workspace,
+        control_dt_s: float,
+        margin_m: float,
+        static_p: np.ndarray | None = None,
+        static_e: np.ndarray | None = None,
+    ) -> None:
         self.obstacles: tuple[MovingObstacle, ...] = workspace.moving_obstacles
         self.size_m = workspace.size_m
         self.radius_m = workspace.robot_radius_m
         self.dt_s = float(control_dt_s)
         self.margin_m = float(margin_m)
+        n = len(self.obstacles)
         self.vertices = [np.asarray(o.vertices, dtype=np.float64) for o in self.obstacles]
-        self._vertex_boxes = [
-            (float(v[:, 0].min()), float(v[:, 1].min()), float(v[:, 0].max()), float(v[:, 1].max()))
-            for v in self.vertices
-        ]  # each polygon's bounding box at offset 0
         self.centroids = [
             (float(o.polygon.centroid.x), float(o.polygon.centroid.y)) for o in self.obstacles
         ]
-        rows = [
-            (*v[k], *(v[(k + 1) % len(v)] - v[k])) for v in self.vertices for k in range(len(v))
-        ]
-        edges = np.asarray(rows, dtype=np.float64).reshape(-1, 4)
-        self._p0 = np.ascontiguousarray(edges[:, 0:2])
-        self.edge_e = np.ascontiguousarray(edges[:, 2:4])
-        """Edge vectors of every moving polygon, ``(K, 2)`` [m]: fixed, since they translate."""
-        self._owner = np.repeat(np.arange(len(self.vertices)), [len(v) for v in self.vertices])
-        self.edge_p = self._p0.copy()
-        """Edge start points at the current poses, ``(K, 2)`` [m]."""
+        self._centroid = np.asarray(self.centroids, dtype=np.float64).reshape(n, 2)
+        verts, vfirst = _rows(self.vertices)
+        wps, wfirst = _rows(
+            [
+                np.asarray(o.motion.waypoints, dtype=np.float64).reshape(-1, 2)
+                for o in self.obstacles
+            ]
+        )
+        statics = [np.asarray(o.vertices, dtype=np.float64) for o in workspace.obstacles]
+        sverts, sfirst = _rows(statics)
+        sbox = np.asarray(
+            [(*v.min(axis=0), *v.max(axis=0)) for v in statics], dtype=np.float64
+        ).reshape(-1, 4)
+        edge_e = _rows([np.roll(v, -1, axis=0) - v for v in self.vertices])[0]
+        k = len(verts)
+        # The layout: each block's size, in order.
+        floats = {
+            "cfg": mk.CFG, "params": n * mk.PARAMS, "verts": 2 * k, "edge_e": 2 * k,
+            "edge_p": 2 * k, "wps": wps.size, "sverts": sverts.size, "sbox": sbox.size,
+            "fstate": n * mk.FSTATE, "trails": n * TRAIL_STEPS * 2, "centres": 2 * n,
+        }  # fmt: skip
+        ints = {
+            "counters": mk.COUNTERS, "vfirst": n + 1, "wfirst": n + 1, "sfirst": len(sfirst),
+            "istate": n * mk.ISTATE, "keys": n, "bodies": n,
+        }  # fmt: skip
+        self.floats = np.zeros(sum(floats.values()))
+        self.ints = np.zeros(mk.HEADER + sum(ints.values()), dtype=np.int64)
+        header = {
+            "cfg": mk.H_CFG, "params": mk.H_PARAMS, "verts": mk.H_VERTS, "edge_e": mk.H_EDGE_E,
+            "edge_p": mk.H_EDGE_P, "wps": mk.H_WPS, "sverts": mk.H_SVERTS, "sbox": mk.H_SBOX,
+            "fstate": mk.H_FSTATE, "trails": mk.H_TRAILS, "counters": mk.H_COUNTERS,
+            "vfirst": mk.H_VFIRST, "wfirst": mk.H_WFIRST, "sfirst": mk.H_SFIRST,
+            "istate": mk.H_ISTATE, "keys": mk.H_KEYS, "bodies": mk.H_BODIES,
+            "centres": mk.H_CENTRES,
+        }  # fmt: skip
+        at = 0
+        for name, size in floats.items():
+            self.ints[header[name]] = at
+            at += size
+        at = mk.HEADER
+        for name, size in ints.items():
+            self.ints[header[name]] = at
+            at += size
+        self.ints[mk.H_N], self.ints[mk.H_M], self.ints[mk.H_K] = n, len(statics), k
+        self.ints[mk.H_TRAIL], self.ints[mk.H_S], self.ints[mk.H_WN] = (
+            TRAIL_STEPS,
+            len(sverts),
+            len(wps),
+        )
+        self._bind_views()
+        self.cfg[[mk.C_W, mk.C_H]] = self.size_m
+        self.cfg[mk.C_DT] = self.dt_s
+        self.cfg[mk.C_RADIUS] = self.radius_m
+        self.cfg[mk.C_NEAR] = self.radius_m + self.margin_m
+        for i, (o, v) in enumerate(zip(self.obstacles, self.vertices, strict=True)):
+            m = o.motion
+            row = self.params[i]
+            row[mk.P_TYPE] = _TYPES[m.type]
+            row[mk.P_SPEED] = m.speed_mps
+            row[mk.P_MODE] = _MODES[m.mode]
+            row[mk.P_DELAY] = m.start_delay_s
+            row[mk.P_ON_BLOCK] = _ON_BLOCK[m.on_block]
+            row[mk.P_TURN_STEPS] = max(1, round(m.turn_every_s / self.dt_s))
+            row[mk.P_VX], row[mk.P_VY] = m.velocity_mps
+            row[mk.P_DWELL_STEPS] = round(m.dwell_s / self.dt_s)
+            row[mk.P_BOX_X0], row[mk.P_BOX_Y0] = v.min(axis=0)
+            row[mk.P_BOX_X1], row[mk.P_BOX_Y1] = v.max(axis=0)
+            row[mk.P_CX], row[mk.P_CY] = self.centroids[i]
+        self.verts[:] = verts
+        self.edge_e[:] = edge_e
+        self.wps[:] = wps
+        self.sverts[:] = sverts
+        self.sbox[:] = sbox
+        self.vfirst[:] = vfirst
+        self.wfirst[:] = wfirst
+        self.sfirst[:] = sfirst
+        if static_p is None or static_e is None:
+            from hvff_gym.sim.sensor import workspace_segments
+
+            segments = workspace_segments(workspace)
+            static_p = segments[:, 0:2]
+            static_e = segments[:, 2:4] - static_p
+        self.static_p = np.ascontiguousarray(static_p, dtype=np.float64)
+        self.static_e = np.ascontiguousarray(static_e, dtype=np.float64)
         self.reset(0)
+
+    def _bind_views(self) -> None:
+        """The named views into :attr:`floats` and :attr:`ints` (after building or unpickling)."""
+        fa, ia = self.floats, self.ints
+        n, k = int(ia[mk.H_N]), int(ia[mk.H_K])
+
+        def f(block: int, size: int) -> np.ndarray:
+            at = int(ia[block])
+            return fa[at : at + size]
+
+        def i(block: int, size: int) -> np.ndarray:
+            at = int(ia[block])
+            return ia[at : at + size]
+
+        self.cfg = f(mk.H_CFG, mk.CFG)
+        self.params = f(mk.H_PARAMS, n * mk.PARAMS).reshape(n, mk.PARAMS)
+        self.verts = f(mk.H_VERTS, 2 * k).reshape(k, 2)
+        self.edge_e = f(mk.H_EDGE_E, 2 * k).reshape(k, 2)
+        """Edge vectors of every moving polygon, ``(K, 2)`` [m]: fixed, since they translate."""
+        self.edge_p = f(mk.H_EDGE_P, 2 * k).reshape(k, 2)
+        """Edge start points at the current poses, ``(K, 2)`` [m] (updated in place)."""
+        w = int(ia[mk.H_WN])
+        self.wps = f(mk.H_WPS, 2 * w).reshape(w, 2)
+        s, m = int(ia[mk.H_S]), int(ia[mk.H_M])
+        self.sverts = f(mk.H_SVERTS, 2 * s).reshape(s, 2)
+        self.sbox = f(mk.H_SBOX, 4 * m).reshape(m, 4)
+        self.fstate = f(mk.H_FSTATE, n * mk.FSTATE).reshape(n, mk.FSTATE)
+        self.centres = f(mk.H_CENTRES, 2 * n).reshape(n, 2)
+        """Each obstacle's centroid now, ``(n, 2)`` [m]."""
+        self.trail_xy = f(mk.H_TRAILS, n * TRAIL_STEPS * 2).reshape(n, TRAIL_STEPS, 2)
+        """The trails' ring buffer, ``(n, TRAIL_STEPS, 2)`` [m] (see :attr:`trails`)."""
+        self.counters = i(mk.H_COUNTERS, mk.COUNTERS)
+        self.vfirst = i(mk.H_VFIRST, n + 1)
+        self.wfirst = i(mk.H_WFIRST, n + 1)
+        self.sfirst = i(mk.H_SFIRST, m + 1)
+        self.istate = i(mk.H_ISTATE, n * mk.ISTATE).reshape(n, mk.ISTATE)
+        self.keys = i(mk.H_KEYS, n)
+        """Each random walk's stream key (a uint64's bits)."""
+        self.bodies = i(mk.H_BODIES, n)
+        """The world's kinematic bodies (chipmunk pointers), set by the world."""
+
+    _VIEWS = (
+        "cfg", "params", "verts", "centres", "edge_e", "edge_p", "wps", "sverts", "sbox", "fstate",
+        "trail_xy", "counters", "vfirst", "wfirst", "sfirst", "istate", "keys", "bodies",
+    )  # fmt: skip
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {k: v for k, v in self.__dict__.items() if k not in self._VIEWS}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._bind_views()
 
     def __len__(self) -> int:
         return len(self.obstacles)
 
     def reset(self, seed: int) -> None:
-        """Every obstacle back at its start pose; random walks seeded from ``seed``."""
+        """Every obstacle back at its start pose; random walks keyed from ``seed``."""
         n = len(self.obstacles)
-        self.steps = 0
-        self.offsets: list[tuple[float, float]] = [(0.0, 0.0)] * n
-        self.legs = [1] * n
-        self.directions = [1] * n
-        self.velocities = [o.motion.velocity_mps for o in self.obstacles]
-        self.rngs = [np.random.default_rng([seed, RANDOM_WALK_TAG, i]) for i in range(n)]
-        self.headings = [0.0] * n
-        self.turn_in = [0] * n  # control steps until the next heading draw
-        self._next_legs: list[tuple[int, int]] = list(zip(self.legs, self.directions, strict=True))
-        self.trails: list[deque[tuple[float, float]]] = [
-            deque([c], maxlen=TRAIL_STEPS) for c in self.centroids
-        ]
-        self._update_edges()
-        self._boxes_of: Any = None  # the solid whose part boxes _boxes holds
-        self._boxes: list[tuple[float, float, float, float]] = []
+        self.counters[:] = 0
+        self.fstate[:] = 0.0
+        self.fstate[:, mk.F_VX] = self.params[:, mk.P_VX]
+        self.fstate[:, mk.F_VY] = self.params[:, mk.P_VY]
+        self.istate[:] = 0
+        self.istate[:, mk.I_LEG] = 1
+        self.istate[:, mk.I_DIR] = 1
+        keys = [mk.walk_key(int(seed), RANDOM_WALK_TAG, i) for i in range(n)]
+        self.keys[:] = np.array(keys, dtype=np.uint64).view(np.int64)
+        self.trail_xy[:, 0] = self._centroid
+        self.centres[:] = self._centroid
+        self.counters[mk.K_TRAIL_HEAD] = 1 % TRAIL_STEPS
+        self.counters[mk.K_TRAIL_LEN] = 1
+        self.edge_p[:] = self.verts
+
+    # ------------------------------------------------------------------ views
+
+    @property
+    def steps(self) -> int:
+        """Control steps since the reset."""
+        return int(self.counters[mk.K_STEPS])
+
+    @property
+    def offset(self) -> np.ndarray:
+        """Each obstacle's offset from its file pose now, ``(n, 2)`` [m] (a view)."""
+        return self.fstate[:, mk.F_OX : mk.F_OY + 1]
+
+    @property
+    def planned(self) -> np.ndarray:
+        """The offsets :meth:`plan` decided, ``(n, 2)`` [m] (a view)."""
+        return self.fstate[:, mk.F_NX : mk.F_NY + 1]
+
+    @property
+    def offsets(self) -> list[tuple[float, float]]:
+        """Each obstacle's offset now, as ``(dx, dy)`` tuples [m]."""
+        return [(x, y) for x, y in self.offset.tolist()]
+
+    @property
+    def velocities(self) -> list[tuple[float, float]]:
+        """Each velocity motion's current velocity ``(vx, vy)`` [m/s] (as reflected)."""
+        return [(x, y) for x, y in self.fstate[:, mk.F_VX : mk.F_VY + 1].tolist()]
 
     def centre_xy(self, i: int) -> tuple[float, float]:
         """Obstacle ``i``'s centroid now [m]."""
@@ -115,212 +296,42 @@ class MovingObstacles:
 
     def poses(self) -> tuple[tuple[float, float], ...]:
         """Each obstacle's centroid ``(x [m], y [m])`` now (they translate, never turn)."""
-        return tuple(self.centre_xy(i) for i in range(len(self.obstacles)))
+        return tuple(map(tuple, self.centres.tolist()))
 
     def polygons(self) -> list[np.ndarray]:
         """Each obstacle's vertices now, ``(n_i, 2)`` [m]."""
-        return [v + np.asarray(d) for v, d in zip(self.vertices, self.offsets, strict=True)]
+        return [v + d for v, d in zip(self.vertices, self.offset, strict=True)]
 
-    def _update_edges(self) -> None:
-        if len(self._owner):
-            self.edge_p = self._p0 + np.asarray(self.offsets)[self._owner]
+    @property
+    def trails(self) -> list[np.ndarray]:
+        """Each obstacle's last positions (centroids, oldest first, at most
+        :data:`TRAIL_STEPS`), ``(k, 2)`` [m]."""
+        head, count = int(self.counters[mk.K_TRAIL_HEAD]), int(self.counters[mk.K_TRAIL_LEN])
+        order = [(head - count + k) % TRAIL_STEPS for k in range(count)]
+        return [t[order] for t in self.trail_xy]
 
     # ------------------------------------------------------------------ one step
 
-    def plan(
-        self,
-        solid: Any,
-        robot_xy: tuple[float, float],
-        robot_free: Callable[[float, float], bool],
-    ) -> list[tuple[float, float]]:
-        """Decide this control step's move of every obstacle; the new offsets [m].
+    def plan(self, robot_xy: tuple[float, float]) -> np.ndarray:
+        """Decide this control step's move of every obstacle; the new offsets ``(n, 2)``
+        [m] (:attr:`planned`, a view).
 
         Nothing moves until :meth:`commit`; the world sets each body's velocity to
         ``(new - old) / dt`` for the substeps and then commits.
 
         Args:
-            solid: The static obstacles' union (shapely, prepared or not).
             robot_xy: The robot's centre before the step [m].
-            robot_free: Whether the robot would fit at a point (walls and static obstacles).
         """
-        out: list[tuple[float, float]] = []
-        elapsed_s = self.steps * self.dt_s
-        self._next_legs = list(zip(self.legs, self.directions, strict=True))
-        for i, o in enumerate(self.obstacles):
-            a = self.offsets[i]
-            if elapsed_s < o.motion.start_delay_s:
-                out.append(a)
-                continue
-            b = self._propose(i, a, solid)
-            if b != a:
-                b = self._robot_rule(i, a, b, solid, robot_xy, robot_free)
-            if b == a:  # not moving: a waypoint path stays on its leg (or its reversed one)
-                self._next_legs[i] = (self.legs[i], self.directions[i])
-            out.append(b)
-        return out
+        mk.plan_step(
+            float(robot_xy[0]),
+            float(robot_xy[1]),
+            self.floats,
+            self.ints,
+            self.static_p,
+            self.static_e,
+        )
+        return self.planned
 
-    def commit(self, offsets: list[tuple[float, float]]) -> None:
+    def commit(self) -> None:
         """Take the step :meth:`plan` decided."""
-        self.steps += 1
-        self.offsets = list(offsets)
-        self.legs = [leg for leg, _ in self._next_legs]
-        self.directions = [d for _, d in self._next_legs]
-        for i in range(len(self.obstacles)):
-            self.trails[i].append(self.centre_xy(i))
-        self._update_edges()
-
-    def _fits(self, i: int, a: tuple[float, float], b: tuple[float, float], solid: Any) -> bool:
-        """Whether obstacle ``i`` may sweep from offset ``a`` to ``b``: inside the field and
-        clear of the static obstacles.
-
-        The swept region is the convex hull of the polygon at ``a`` and at ``b``; its bounds
-        are those of the two polygons' vertices (the hull's vertices are among them), so the
-        field test and a first test against the static parts' bounding boxes need no
-        shapely geometry. Only a swept box that overlaps a static part's box (edges touching
-        included) builds the hull and asks shapely, so the answer is the same as always
-        asking it.
-        """
-        # min_k(v_k + a) is min_k(v_k) + a in floating point too (rounding is monotonic).
-        vx0, vy0, vx1, vy1 = self._vertex_boxes[i]
-        x0, x1 = min(vx0 + a[0], vx0 + b[0]), max(vx1 + a[0], vx1 + b[0])
-        y0, y1 = min(vy0 + a[1], vy0 + b[1]), max(vy1 + a[1], vy1 + b[1])
-        w, h = self.size_m
-        if x0 < 0.0 or y0 < 0.0 or x1 > w or y1 > h:
-            return False
-        if not any(
-            bx0 <= x1 and bx1 >= x0 and by0 <= y1 and by1 >= y0
-            for bx0, by0, bx1, by1 in self._part_boxes(solid)
-        ):
-            return True
-        return not bool(shapely.intersects(solid, self._swept(i, a, b)))
-
-    def _part_boxes(self, solid: Any) -> list[tuple[float, float, float, float]]:
-        """The bounding boxes ``(x0, y0, x1, y1)`` of ``solid``'s parts (cached per
-        ``solid``)."""
-        if self._boxes_of is not solid:
-            bounds = np.asarray(shapely.bounds(shapely.get_parts(solid)), dtype=np.float64)
-            self._boxes = [
-                (float(r[0]), float(r[1]), float(r[2]), float(r[3])) for r in bounds.reshape(-1, 4)
-            ]
-            self._boxes_of = solid
-        return self._boxes
-
-    def _swept(self, i: int, a: tuple[float, float], b: tuple[float, float]) -> Any:
-        v = self.vertices[i]
-        pts = np.concatenate((v + np.asarray(a), v + np.asarray(b)))
-        return shapely.convex_hull(shapely.multipoints(pts))
-
-    def _propose(self, i: int, a: tuple[float, float], solid: Any) -> tuple[float, float]:
-        motion = self.obstacles[i].motion
-        dt = self.dt_s
-        if motion.type == "waypoints":
-            b, leg, direction = self._along_path(i, motion.speed_mps * dt)
-            if not self._fits(i, a, b, solid):
-                # A step round a corner cuts it (validation checks the legs, not the chord):
-                # go to the corner this step, along the validated leg.
-                b, leg, direction = self._along_path(i, motion.speed_mps * dt, to_corner=True)
-                if not self._fits(i, a, b, solid):
-                    return a
-            self._next_legs[i] = (leg, direction)
-            return b
-        if motion.type == "velocity":
-            vx, vy = self.velocities[i]
-            for cx, cy in ((vx, vy), (-vx, vy), (vx, -vy), (-vx, -vy)):
-                b = (a[0] + cx * dt, a[1] + cy * dt)
-                if self._fits(i, a, b, solid):
-                    self.velocities[i] = (cx, cy)
-                    return b
-            return a
-        rng = self.rngs[i]
-        if self.turn_in[i] <= 0:
-            self.headings[i] = float(rng.uniform(0.0, 2.0 * math.pi))
-            self.turn_in[i] = max(1, round(motion.turn_every_s / dt))
-        self.turn_in[i] -= 1
-        step_m = motion.speed_mps * dt
-        for _ in range(REDRAWS + 1):
-            heading = self.headings[i]
-            b = (a[0] + step_m * math.cos(heading), a[1] + step_m * math.sin(heading))
-            if self._fits(i, a, b, solid):
-                return b
-            self.headings[i] = float(rng.uniform(0.0, 2.0 * math.pi))
-        return a
-
-    def _along_path(
-        self, i: int, distance_m: float, to_corner: bool = False
-    ) -> tuple[tuple[float, float], int, int]:
-        """The offset ``distance_m`` further along obstacle ``i``'s waypoints (no farther
-        than the next waypoint if ``to_corner``), and the waypoint it then heads to and its
-        direction of travel."""
-        motion = self.obstacles[i].motion
-        wps = motion.waypoints
-        n = len(wps)
-        w0 = wps[0]
-        a = self.offsets[i]
-        x, y = w0[0] + a[0], w0[1] + a[1]
-        leg, direction = self.legs[i], self.directions[i]
-        remaining = distance_m
-        for _ in range(4 * n + 4):  # a step longer than the whole path: stop at a corner
-            tx, ty = wps[leg]
-            d = math.hypot(tx - x, ty - y)
-            if d > remaining:
-                x += (tx - x) * (remaining / d)
-                y += (ty - y) * (remaining / d)
-                break
-            x, y = tx, ty
-            remaining -= d
-            leg, direction = self._next_leg(leg, direction, n, motion.mode)
-            if to_corner:
-                break
-        return (x - w0[0], y - w0[1]), leg, direction
-
-    @staticmethod
-    def _next_leg(leg: int, direction: int, n: int, mode: str) -> tuple[int, int]:
-        if mode == "loop":
-            return (leg + direction) % n, direction
-        if not 0 <= leg + direction < n:
-            direction = -direction
-        return leg + direction, direction
-
-    def _robot_rule(
-        self,
-        i: int,
-        a: tuple[float, float],
-        b: tuple[float, float],
-        solid: Any,
-        robot_xy: tuple[float, float],
-        robot_free: Callable[[float, float], bool],
-    ) -> tuple[float, float]:
-        """``b``, or what ``on_block`` makes of it when the step would meet the robot."""
-        near_m = self.radius_m + self.margin_m
-        vx0, vy0, vx1, vy1 = self._vertex_boxes[i]
-        x, y = robot_xy
-        # The swept region's bounding box first: most steps are nowhere near the robot.
-        if (
-            x + near_m < vx0 + min(a[0], b[0])
-            or x - near_m > vx1 + max(a[0], b[0])
-            or y + near_m < vy0 + min(a[1], b[1])
-            or y - near_m > vy1 + max(a[1], b[1])
-        ):
-            return b
-        robot = Point(robot_xy)
-        if self._swept(i, a, b).distance(robot) >= near_m:
-            return b
-        before_m = self._swept(i, a, a).distance(robot)
-        if before_m < near_m and self._swept(i, b, b).distance(robot) > before_m:
-            return b  # already near and moving away: free to go
-        motion = self.obstacles[i].motion
-        if motion.on_block == "push":
-            shoved = (robot_xy[0] + b[0] - a[0], robot_xy[1] + b[1] - a[1])
-            return b if robot_free(*shoved) else a
-        if motion.on_block == "reverse":
-            if motion.type == "waypoints":
-                # Head back to the waypoint it came from (the advance _propose found is dropped).
-                n = len(motion.waypoints)
-                leg, direction = self.legs[i], self.directions[i]
-                self.legs[i], self.directions[i] = (leg - direction) % n, -direction
-            elif motion.type == "velocity":
-                vx, vy = self.velocities[i]
-                self.velocities[i] = (-vx, -vy)
-            else:
-                self.headings[i] = math.remainder(self.headings[i] + math.pi, 2.0 * math.pi)
-        return a
+        mk.commit_step(self.floats, self.ints)

@@ -18,14 +18,18 @@ distance it moves in one substep. The world therefore shortens the substep below
 quarter of its radius) in one: the overlap stays below 0.01 m at any speed (measured 0.096 m at
 5 m/s with fixed 0.02 s substeps), at the cost of more substeps for fast robots.
 
-Moving obstacles (a workspace's ``moving_obstacles``) are kinematic ``Poly`` bodies. Each
-control step :class:`~hvff_gym.sim.moving.MovingObstacles` plans their moves (never into a
-wall or static obstacle, ``on_block`` where they would meet the robot); each body gets the
-velocity that covers its move over the step's substeps, so that pymunk resolves the robot's
-contacts with it, and is set exactly on its planned pose afterwards. The range sensor casts
-against their current edges as well (an extra segment set, no buckets); a contact with one
-sets :attr:`World.moving_contact_flag`, not :attr:`World.contact_flag`. In a workspace
-without moving obstacles none of this runs: the static path is unchanged, bit for bit.
+Moving obstacles (a workspace's ``moving_obstacles``) are kinematic ``Poly`` bodies that
+collide with the robot only. Each control step :class:`~hvff_gym.sim.moving.MovingObstacles`
+plans their moves (never into a wall or static obstacle, ``on_block`` where they would meet
+the robot); each body gets the velocity that covers its move over the step's substeps, so
+that pymunk resolves the robot's contacts with it, and is set exactly on its planned pose
+afterwards. The range sensor casts against their current edges as well (an extra segment
+set, no buckets; obstacles out of range skipped); a contact with one sets
+:attr:`World.moving_contact_flag`, not :attr:`World.contact_flag`. Natively all of it is
+one compiled call per control step (:func:`~hvff_gym.sim._moving_kernels.
+advance_moving_world`); otherwise the same kernels plan and pymunk's Python API moves the
+bodies, with the same results. In a workspace without moving obstacles none of this runs:
+the static path is unchanged, bit for bit.
 """
 
 from __future__ import annotations
@@ -38,7 +42,7 @@ import numpy as np
 import pymunk
 import shapely
 
-from hvff_gym.sim import _kernels, _stepping
+from hvff_gym.sim import _kernels, _moving_kernels, _stepping
 from hvff_gym.sim._native import address, function_table, install_contact_flag, native_calls_work
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.sim.moving import MovingObstacles
@@ -175,7 +179,11 @@ class World:
             # The robot may move this far in a step toward a waiting obstacle.
             margin_m = self.drive.max_wheel_speed_mps * self.drive.control_dt_s
             self.moving = MovingObstacles(
-                workspace, self.drive.control_dt_s, margin_m + MAX_SUBSTEP_TRAVEL_M
+                workspace,
+                self.drive.control_dt_s,
+                margin_m + MAX_SUBSTEP_TRAVEL_M,
+                self.caster._p,
+                self.caster._e,
             )
             starts = shapely.union_all([o.polygon for o in workspace.moving_obstacles])
             self._moving_start_wkb = shapely.to_wkb(starts)
@@ -259,7 +267,8 @@ class World:
         """One kinematic body per moving obstacle, at its current offset (vertices in the
         file's coordinates: the body's position is the offset from them)."""
         assert self.moving is not None
-        moving_filter = pymunk.ShapeFilter(categories=MOVING_CATEGORY)
+        # Only the robot: no narrow phase against the walls they are planned clear of.
+        moving_filter = pymunk.ShapeFilter(categories=MOVING_CATEGORY, mask=ROBOT_CATEGORY)
         bodies = []
         for obstacle, offset in zip(self.moving.obstacles, self.moving.offsets, strict=True):
             body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
@@ -275,6 +284,7 @@ class World:
             space, ROBOT_COLLISION_TYPE, MOVING_COLLISION_TYPE, self.moving_contact_flag
         )
         self._moving_bodies = bodies
+        self.moving.bodies[:] = [address(b._body) for b in bodies]
 
     @property
     def in_moving_contact(self) -> bool:
@@ -291,6 +301,13 @@ class World:
         array) from now on, in this space and every space :meth:`reset` builds."""
         self.contact_flag = flag
         install_contact_flag(self.space, ROBOT_COLLISION_TYPE, STATIC_COLLISION_TYPE, flag)
+
+    def share_moving_contact_flag(self, flag: np.ndarray) -> None:
+        """As :meth:`share_contact_flag`, for contacts with moving obstacles
+        (:attr:`moving_contact_flag`); a world without them ignores it."""
+        self.moving_contact_flag = flag
+        if self.moving is not None:
+            install_contact_flag(self.space, ROBOT_COLLISION_TYPE, MOVING_COLLISION_TYPE, flag)
 
     def reset(self, x_m: float, y_m: float, heading_rad: float, motion_seed: int = 0) -> None:
         """Rebuild the space and place the robot at rest at the given pose; moving
@@ -352,28 +369,31 @@ class World:
         if self.moving is None:
             return self._step_static(wheel_cmd_mps)
         moving = self.moving
-        plan = moving.plan(self._solid, self.pose[:2], self._fits_static)
+        if self.native:
+            caster = self.caster
+            state = self._state
+            state[_stepping.CMD_L] = wheel_cmd_mps[0]
+            state[_stepping.CMD_R] = wheel_cmd_mps[1]
+            x, y, _ = self.pose
+            self.pose, self.velocity, self._nearest, touched = _moving_kernels.advance_moving_world(
+                self._table, self._handles, state, self.contact_flag, self._ray_angles,
+                caster._offsets, caster._cell_p, caster._cell_e, caster._p, caster._e,
+                self._scan, x, y, self.moving_contact_flag, moving.floats, moving.ints,
+            )  # fmt: skip
+            self._scan_pose = self.pose
+            return touched
+        # pymunk's Python API: the same plan, bodies and commit (the compiled call's reference).
+        plan = moving.plan(self.pose[:2]).tolist()
         inv_dt = 1.0 / self.drive.control_dt_s
         for body, (ax, ay), (bx, by) in zip(self._moving_bodies, moving.offsets, plan, strict=True):
             body.velocity = ((bx - ax) * inv_dt, (by - ay) * inv_dt)
         self.moving_contact_flag[0] = 0
-        touched = self._step_static(wheel_cmd_mps)
+        touched = self._step_python(wheel_cmd_mps)
         for body, offset in zip(self._moving_bodies, plan, strict=True):
             body.position = offset  # exactly the planned, checked pose
             body.velocity = (0.0, 0.0)
             self.space.reindex_shapes_for_body(body)
-        moving.commit(plan)
-        if self.pose is self._scan_pose:
-            x, y, heading = self.pose
-            extra = np.empty_like(self._scan)
-            _kernels.cast_rays(
-                x, y, heading, self._ray_angles, moving.edge_p, moving.edge_e,
-                self.caster.max_range_m, extra,
-            )  # fmt: skip
-            np.minimum(self._scan, extra, out=self._scan)
-            self._nearest = min(
-                self._nearest, float(_kernels.min_distance(x, y, moving.edge_p, moving.edge_e))
-            )
+        moving.commit()
         return touched
 
     def _step_static(self, wheel_cmd_mps: tuple[float, float]) -> bool:

@@ -182,7 +182,9 @@ class Motion:
     * ``"waypoints"``: the polygon's *anchor*, ``waypoints[0]`` at the vertices' position,
       travels along the waypoints at ``speed_mps`` (the polygon at waypoint ``k`` is the
       vertices shifted by ``waypoints[k] - waypoints[0]``); ``mode`` ``"loop"`` returns from
-      the last waypoint to the first, ``"ping-pong"`` back along the path.
+      the last waypoint to the first, ``"ping-pong"`` back along the path. With
+      ``dwell_s > 0`` it stops at every waypoint it reaches and stands there that long
+      (rounded to whole control steps) before it goes on: a door that opens and closes.
     * ``"velocity"``: constant ``velocity_mps``; where the next step would meet a wall or a
       static obstacle it reflects: first the x component, else the y one, else both (an exact
       reflection off axis-aligned walls and edges).
@@ -196,6 +198,7 @@ class Motion:
             for ``"velocity"``.
         waypoints: The anchor's path [m], at least 2 points (waypoints only).
         mode: ``"loop"`` or ``"ping-pong"`` (waypoints only).
+        dwell_s: Pause at each waypoint reached [s], >= 0 (waypoints only; 0: none).
         velocity_mps: ``(vx, vy)`` [m/s] (velocity only).
         turn_every_s: Time between heading draws [s] (random-walk only).
         start_delay_s: The obstacle stands still for this long after a reset [s].
@@ -210,6 +213,7 @@ class Motion:
     speed_mps: float = 0.0
     waypoints: tuple[tuple[float, float], ...] = ()
     mode: WaypointMode = "loop"
+    dwell_s: float = 0.0
     velocity_mps: tuple[float, float] = (0.0, 0.0)
     turn_every_s: float = 1.0
     start_delay_s: float = 0.0
@@ -222,6 +226,8 @@ class Motion:
             out["waypoints"] = [[x, y] for x, y in self.waypoints]
             out["speed_mps"] = self.speed_mps
             out["mode"] = self.mode
+            if self.dwell_s:
+                out["dwell_s"] = self.dwell_s
         elif self.type == "velocity":
             out["velocity_mps"] = [self.velocity_mps[0], self.velocity_mps[1]]
         else:

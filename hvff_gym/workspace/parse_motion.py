@@ -6,12 +6,13 @@ raises :class:`~hvff_gym.workspace.model.WorkspaceError` naming the file, the fi
 value and the fix.
 
 The format, as a file writes it (``start_delay_s`` and ``on_block`` optional, with the
-defaults 0 and ``"wait"``)::
+defaults 0 and ``"wait"``; a waypoint path's ``mode`` and ``dwell_s``, the pause at each
+waypoint reached, optional too, defaults ``"loop"`` and 0)::
 
     {"vertices": [[7.0, 5.0], [9.0, 5.0], [9.0, 5.3], [7.0, 5.3]], "known": false,
      "motion": {"type": "waypoints", "waypoints": [[8.0, 5.15], [12.0, 5.15]],
                 "speed_mps": 0.3, "mode": "ping-pong", "start_delay_s": 0.0,
-                "on_block": "wait"}}
+                "on_block": "wait", "dwell_s": 2.0}}
     "motion": {"type": "velocity", "velocity_mps": [0.2, 0.1]}
     "motion": {"type": "random-walk", "speed_mps": 0.2, "turn_every_s": 2.0}
 """
@@ -42,7 +43,7 @@ from hvff_gym.workspace.parse import _mapping, _number, _point, _type_name
 
 _COMMON_KEYS = ("start_delay_s", "on_block")
 _KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    "waypoints": (("type", "waypoints", "speed_mps"), ("mode", *_COMMON_KEYS)),
+    "waypoints": (("type", "waypoints", "speed_mps"), ("mode", "dwell_s", *_COMMON_KEYS)),
     "velocity": (("type", "velocity_mps"), _COMMON_KEYS),
     "random-walk": (("type", "speed_mps", "turn_every_s"), _COMMON_KEYS),
 }
@@ -60,6 +61,19 @@ def _speed(value: Any, src: str, path: str) -> float:
             "give the speed in metres per second, e.g. 0.3",
         )
     return speed
+
+
+def _dwell(value: Any, src: str, path: str) -> float:
+    dwell = _number(value, src, path)
+    if not 0.0 <= dwell <= MAX_START_DELAY_S:
+        raise WorkspaceError(
+            src,
+            path,
+            f"dwell at a waypoint must be within [0, {MAX_START_DELAY_S:g}] s",
+            dwell,
+            "give the pause in seconds, e.g. 0 (none) or 3.0",
+        )
+    return dwell
 
 
 def _choice(value: Any, choices: tuple[str, ...], src: str, path: str) -> Any:
@@ -116,6 +130,7 @@ def moving_obstacle(
             speed_mps=_speed(m["speed_mps"], src, f"{mpath}.speed_mps"),
             waypoints=_waypoints(m["waypoints"], src, f"{mpath}.waypoints", width, height),
             mode=_choice(m.get("mode", "loop"), WAYPOINT_MODES, src, f"{mpath}.mode"),
+            dwell_s=_dwell(m.get("dwell_s", 0.0), src, f"{mpath}.dwell_s"),
             **common,
         )
     elif kind == "velocity":

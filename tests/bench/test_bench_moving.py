@@ -86,6 +86,9 @@ class _Moving:
     def polygons(self) -> list[np.ndarray]:
         return [self.square]
 
+    def poses(self) -> tuple[tuple[float, float], ...]:
+        return ((2.5, 0.5),)
+
 
 class _World:
     radius_m = 0.25
@@ -105,6 +108,7 @@ def test_moving_proximity_measures_from_the_robots_edge() -> None:
     assert tracker.distances_m == pytest.approx([1.75, 0.75, 0.15, 0.0])
     assert DANGER_DISTANCE_M == 0.2
     assert tracker.summary() == (0.0, 0.5)
+    assert tracker.paths().shape == (1, 4, 2)  # one obstacle's centroid after each step
 
 
 def test_metrics_md_splits_collisions_only_where_a_moving_one_happened() -> None:
@@ -161,3 +165,27 @@ def test_a_run_on_a_moving_workspace_writes_every_output(tmp_path: Path) -> None
     assert all(r["min_moving_distance_m"] != "" for r in rows)
     text = (tmp_path / "metrics.md").read_text()
     assert "collision moving [%]" in text and "## Moving obstacles" in text
+
+
+def test_the_workspace_figure_draws_the_moving_obstacles_and_their_paths(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from hvff_gym.bench import figures
+    from hvff_gym.bench.registry import resolve_workspaces
+    from hvff_gym.bench.runner import Task, run_episode
+
+    spec = resolve_workspaces(["UTrap-MovingBar"])[0]
+    ws = spec.workspace
+    run = run_episode(Task(workspace=spec, policy="vff", trial=0, seed=0))
+    k = len(ws.moving_obstacles)
+    assert k >= 1 and run.moving_paths.shape == (k, run.trajectory.shape[0] - 1, 2)
+    start = np.asarray(ws.moving_obstacles[0].polygon.centroid.coords[0])
+    assert np.linalg.norm(run.moving_paths[0] - start, axis=1).max() > 1.0  # the bar moved
+    later = run_episode(Task(workspace=spec, policy="vff", trial=1, seed=1))
+    assert later.moving_paths.size == 0  # trial 0 only, as the trajectories
+    saved: list[object] = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: saved.append(fig))
+    figures.workspace_figure(tmp_path / "w.png", ws, [run])
+    labels = [t.get_text() for t in saved[0].axes[0].get_legend().get_texts()]
+    assert "moving obstacle (start)" in labels
+    assert "moving obstacles' paths (vff, trial 0)" in labels

@@ -158,13 +158,21 @@ def test_rgb_array_draws_the_moving_obstacle_and_its_trail() -> None:
     assert not np.all(static.render() == (204, 121, 167), axis=-1).any()
 
 
-def test_the_batched_vector_env_refuses_and_sync_runs_it() -> None:
-    with pytest.raises(ValueError, match=r'moving obstacle.*vectorization_mode="sync"'):
-        gym.make_vec(MOVING_ID, num_envs=2, vectorization_mode="vector_entry_point")
-    envs = gym.make_vec(MOVING_ID, num_envs=2, vectorization_mode="sync")
+def test_the_batched_vector_env_batches_the_moving_keys() -> None:
+    envs = gym.make_vec(MOVING_ID, num_envs=2, vectorization_mode="vector_entry_point")
     _, info = envs.reset(seed=0)
-    assert info["moving_obstacles"].shape == (2,)
+    assert info["moving_obstacles"].shape == (2, 1, 2) and info["_moving_obstacles"].all()
+    assert info["moving_obstacles"][1].tolist() == [
+        list(load_workspace("UTrap-MovingBar").moving_obstacles[0].polygon.centroid.coords[0])
+    ]
+    _, _, _, _, info = envs.step(np.zeros((2, 2), np.float32))
+    assert info["collision_moving"].dtype == np.bool_ and not info["collision_moving"].any()
+    assert info["moving_obstacles"][0, 0] == pytest.approx((4.03, 5.55))
     envs.close()
+    sync = gym.make_vec(MOVING_ID, num_envs=2, vectorization_mode="sync")
+    _, info = sync.reset(seed=0)
+    assert info["moving_obstacles"].shape == (2,)  # the single envs' tuples, as objects
+    sync.close()
 
 
 class Forward:

@@ -107,3 +107,68 @@ def test_pickled_env_keeps_its_workspace_and_sequence() -> None:
 def test_exported_from_the_package() -> None:
     assert hvff_gym.generate_workspace is generate_workspace
     assert RANDOM_ENV_ID in hvff_gym.envs.register_envs()
+
+
+def test_moving_obstacles_pass_check_env_and_rebuild_from_the_seed() -> None:
+    from gymnasium.utils.env_checker import check_env
+
+    from hvff_gym.workspace.moving_procedural import with_moving_obstacles
+
+    env = gym.make(RANDOM_ENV_ID, moving_obstacles=3, moving_speed_mps=(0.2, 0.3))
+    check_env(env.unwrapped, skip_render_check=True)
+    _, info = env.reset(seed=4)
+    ws = env.unwrapped.workspace
+    assert len(ws.moving_obstacles) == 3 and len(info["moving_obstacles"]) == 3
+    assert all(0.2 - 1e-3 <= m.motion.speed_mps <= 0.3 + 1e-3 for m in ws.moving_obstacles)
+    s = info["workspace_seed"]
+    assert ws == with_moving_obstacles(generate_workspace(s), 3, s, (0.2, 0.3))
+    # The static map is the one moving_obstacles=0 draws for the same reset seed.
+    plain = gym.make(RANDOM_ENV_ID)
+    plain.reset(seed=4)
+    assert plain.unwrapped.workspace.obstacles == ws.obstacles
+
+
+def test_moving_obstacles_same_seed_same_episode() -> None:
+    def episode() -> tuple[list[np.ndarray], list[object]]:
+        env = gym.make(RANDOM_ENV_ID, moving_obstacles=3)
+        obs, info = env.reset(seed=11)
+        frames, where = [obs], [info["moving_obstacles"]]
+        rng = np.random.default_rng(0)
+        for _ in range(80):
+            obs, _, term, trunc, info = env.step(rng.uniform(-1, 1, 2).astype(np.float32))
+            frames.append(obs)
+            where.append(info["moving_obstacles"])
+            if term or trunc:
+                break
+        return frames, where
+
+    (obs_a, where_a), (obs_b, where_b) = episode(), episode()
+    assert len(obs_a) == len(obs_b)
+    for a, b in zip(obs_a, obs_b, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert where_a == where_b
+    assert where_a[0] != where_a[-1]  # they moved
+
+
+def test_default_is_unchanged_and_bad_moving_arguments_say_what_is_wrong() -> None:
+    a, b = gym.make(RANDOM_ENV_ID), gym.make(RANDOM_ENV_ID, moving_obstacles=0)
+    for env in (a, b):
+        env.reset(seed=2)
+    assert a.unwrapped.workspace == b.unwrapped.workspace
+    assert not a.unwrapped.workspace.moving_obstacles
+    _, info = a.reset(seed=3)
+    assert "moving_obstacles" not in info and "collision_moving" not in info
+    # np_random is drawn as before moving_obstacles existed: the same map seeds per reset
+    # (those of commit 9422997), with steps between the resets.
+    seeds = [a.reset(seed=5)[1]["workspace_seed"]]
+    for _ in range(3):
+        for _ in range(20):
+            a.step(np.array([0.8, 0.5], np.float32))
+        seeds.append(a.reset()[1]["workspace_seed"])
+    assert seeds == [1440510676, 1728730615, 281451239, 97227738]
+    for bad in (-1, 21, 2.0, True, "3"):
+        with pytest.raises(ValueError, match=r"moving_obstacles=.*int in \[0, 20\]"):
+            gym.make(RANDOM_ENV_ID, moving_obstacles=bad)
+    for speed in ((0.5, 0.2), (0.0, 0.3), (0.1, 6.0), 0.3, (0.1, float("nan"))):
+        with pytest.raises(ValueError, match=r"moving_speed_mps=.*0 < min <= max <= 5"):
+            gym.make(RANDOM_ENV_ID, moving_obstacles=1, moving_speed_mps=speed)

@@ -16,7 +16,6 @@ import hvff_gym
 from hvff_gym.envs import BARN_ENV_ID, CUSTOM_ENV_ID, RANDOM_ENV_ID, env_id
 
 IDS = sorted(i for i in gym.registry if i.startswith("HVFF-"))
-MOVING_IDS = frozenset(env_id(n) for n in hvff_gym.moving_workspace_names())
 
 # HVFF-Custom-v0 requires workspace=; it gets a shipped one that the sweep also runs alone.
 REQUIRED_KWARGS: dict[str, dict[str, object]] = {CUSTOM_ENV_ID: {"workspace": "Fig2-UTrap"}}
@@ -44,7 +43,8 @@ def test_every_shipped_workspace_custom_and_random_are_registered() -> None:
     }
     assert set(IDS) == expected
     assert len(hvff_gym.shipped_workspace_names()) == 10
-    assert hvff_gym.moving_workspace_names() == ["UTrap-MovingBar"]
+    moving = ["Corridor-People", "Door-Periodic", "UTrap-MovingBar"]
+    assert hvff_gym.moving_workspace_names() == moving
 
 
 @pytest.mark.parametrize("ident", IDS)
@@ -202,17 +202,9 @@ def test_custom_takes_a_name_a_path_or_a_workspace(tmp_path) -> None:  # type: i
 @pytest.mark.slow  # the first call compiles the batched env's kernels (numba, cached after)
 @pytest.mark.parametrize("ident", IDS)
 def test_make_vec_vector_entry_point(ident: str) -> None:
-    # The batched env for every id (equivalence with single envs: test_vector_equivalence),
-    # but those with moving obstacles, which it refuses (naming the fix) and "sync" runs.
+    # The batched env for every id, moving obstacles included (equivalence with single
+    # envs: test_vector_equivalence).
     kwargs = REQUIRED_KWARGS.get(ident, {})
-    if ident in MOVING_IDS:
-        with pytest.raises(ValueError, match='vectorization_mode="sync"'):
-            gym.make_vec(ident, num_envs=2, vectorization_mode="vector_entry_point", **kwargs)
-        envs = gym.make_vec(ident, num_envs=2, vectorization_mode="sync", **kwargs)
-        envs.reset(seed=0)
-        envs.step(envs.action_space.sample())
-        envs.close()
-        return
     envs = gym.make_vec(ident, num_envs=2, vectorization_mode="vector_entry_point", **kwargs)
     single = make(ident)
     assert isinstance(envs, gym.vector.VectorEnv) and envs.num_envs == 2

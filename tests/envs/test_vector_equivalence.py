@@ -16,11 +16,10 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 from hvff_gym.envs import CUSTOM_ENV_ID, env_id
-from hvff_gym.workspace import moving_workspace_names
+from hvff_gym.workspace import FORMAT_TAG, Workspace, load_workspace, moving_workspace_names
 
-# The batched env refuses moving obstacles (tests/envs/test_registry_sweep.py checks that).
 MOVING_IDS = {env_id(n) for n in moving_workspace_names()}
-IDS = sorted(i for i in gym.registry if i.startswith("HVFF-") and i not in MOVING_IDS)
+IDS = sorted(i for i in gym.registry if i.startswith("HVFF-"))
 REQUIRED_KWARGS: dict[str, dict[str, Any]] = {CUSTOM_ENV_ID: {"workspace": "Fig2-UTrap"}}
 NUM_ENVS = 3
 STEPS = 200
@@ -96,7 +95,7 @@ def run_both(
     assert_info_equal(info_b, info_s, "reset")
     rays = batched.single_observation_space.shape[0] - 5
     rng = np.random.default_rng(seed)
-    counts = {"terminated": 0, "truncated": 0, "collisions": 0, "successes": 0}
+    counts = {"terminated": 0, "truncated": 0, "collisions": 0, "successes": 0, "moving": 0}
     for t in range(steps):
         actions = seek_actions(obs_s, rng, rays)
         obs_b, rew_b, term_b, trunc_b, info_b = batched.step(actions)
@@ -114,7 +113,13 @@ def run_both(
         # In SAME_STEP, an ended episode's last info is final_info (info is the reset's).
         step_info = info_s.get("final_info", {})
         ended = info_s.get("_final_info", np.zeros(NUM_ENVS, dtype=bool))
-        for key, name in (("collision", "collisions"), ("is_success", "successes")):
+        for key, name in (
+            ("collision", "collisions"),
+            ("is_success", "successes"),
+            ("collision_moving", "moving"),
+        ):
+            if key not in info_s:
+                continue
             counts[name] += int(info_s[key][~ended].sum())
             counts[name] += int(step_info[key][ended].sum()) if ended.any() else 0
     batched.close()
@@ -152,3 +157,53 @@ def test_goals_and_terminating_collisions_are_equal() -> None:
     assert counts["successes"] > 0, counts
     counts = run_both("HVFF-SPSet01-v0", AutoresetMode.SAME_STEP)
     assert counts["collisions"] > 0 and counts["terminated"] >= counts["collisions"], counts
+
+
+def five_moving() -> Workspace:
+    """``UTrap-MovingBar`` with five moving obstacles of every motion and ``on_block``: its
+    bar, a bar below it (ping-pong, dwelling), a bar that pushes inside the U's cavity (a
+    loop), a reversing box, a pushing random walk; the start in the U's mouth, so that
+    robots that head for the goal run into the cavity and meet the bar."""
+    d = load_workspace("UTrap-MovingBar").to_dict()
+    d["name"] = "UTrap-Moving5"
+    d["start"] = {"x": 8.0, "y": 6.2, "heading_deg": 90.0}
+    d["obstacles"] += [
+        {"vertices": [[1.5, 3.05], [2.5, 3.05], [2.5, 3.35], [1.5, 3.35]], "known": False,
+         "motion": {"type": "waypoints", "waypoints": [[2.0, 3.2], [14.0, 3.2]],
+                    "speed_mps": 0.4, "mode": "ping-pong", "dwell_s": 0.5}},
+        {"vertices": [[6.7, 8.3], [7.7, 8.3], [7.7, 8.6], [6.7, 8.6]], "known": False,
+         "motion": {"type": "waypoints", "waypoints": [[7.2, 8.45], [8.8, 8.45]],
+                    "speed_mps": 0.4, "mode": "loop", "on_block": "push"}},
+        {"vertices": [[12.0, 3.8], [12.6, 3.8], [12.6, 4.4], [12.0, 4.4]], "known": False,
+         "motion": {"type": "velocity", "velocity_mps": [0.3, 0.2], "on_block": "reverse"}},
+        {"vertices": [[9.0, 12.5], [9.6, 12.5], [9.6, 13.1], [9.0, 13.1]], "known": False,
+         "motion": {"type": "random-walk", "speed_mps": 0.3, "turn_every_s": 2.0,
+                    "on_block": "push"}},
+    ]  # fmt: skip
+    assert d["format"] == FORMAT_TAG
+    return Workspace.from_dict(d)
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_moving_obstacles_are_batched_bitwise_with_collisions_and_resets(
+    mode: AutoresetMode,
+) -> None:
+    counts = run_both("HVFF-UTrap-MovingBar-v0", mode, steps=300, max_episode_steps=80)
+    assert counts["terminated"] + counts["truncated"] >= NUM_ENVS * 3, counts
+    moving = run_both(CUSTOM_ENV_ID, mode, steps=300, workspace=five_moving(),
+                      max_episode_steps=100)  # fmt: skip
+    # Episodes end in contacts with moving obstacles (and reset inside the rollout).
+    assert moving["moving"] > 0 and moving["terminated"] >= moving["moving"], moving
+
+
+@pytest.mark.slow
+def test_moving_obstacles_with_noise_and_continued_collisions_are_equal() -> None:
+    counts = run_both(
+        CUSTOM_ENV_ID,
+        AutoresetMode.NEXT_STEP,
+        steps=300,
+        workspace=five_moving(),
+        sensor={"noise_std_m": 0.03, "dropout_prob": 0.1},
+        collision_moving="continue",
+    )
+    assert counts["moving"] > 0, counts

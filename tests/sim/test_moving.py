@@ -268,16 +268,99 @@ def test_a_velocity_reflects_off_walls() -> None:
     assert abs(vx) == 0.9 and abs(vy) == 0.6 and (vx, vy) != (0.9, 0.6)
 
 
-def test_the_batch_refuses_a_moving_world() -> None:
-    world = World(workspace(lane("wait")))
-    with pytest.raises(ValueError, match="moving obstacles"):
-        WorldBatch([world])
+def _mixed_worlds(n: int) -> list[World]:
+    """Worlds with the wanderers and a pushing lane (two thirds) and without (a third),
+    every other robot in the lane."""
+    low_lane = lane("push")  # y 2.0-2.3, below the clutter
+    low_lane["vertices"] = bar(3.0, 2.0)
+    low_lane["motion"]["waypoints"] = [[3.0, 2.0], [12.0, 2.0]]
+    moving = workspace(*WANDERERS, low_lane, statics=CLUTTER)
+    static = workspace(statics=CLUTTER)
+    out = []
+    for i in range(n):
+        world = World(static if i % 3 == 2 else moving)
+        world.reset(4.0 + 0.4 * i, 2.15 if i % 2 else 1.0, 0.3 * i, motion_seed=i)
+        out.append(world)
+    return out
 
 
-def test_the_planner_alone_is_pure_python_state() -> None:
+@pytest.mark.parametrize(("threads", "fused"), [(1, True), (1, False), (2, True)])
+def test_the_batch_moves_them_bitwise_as_separate_worlds(threads: int, fused: bool) -> None:
+    n, steps = 18, 120
+    cmds = np.random.default_rng(4).uniform(-0.5, 0.5, size=(steps, n, 2))
+    worlds = _mixed_worlds(n)
+    reference = []
+    for cmd in cmds:
+        touched = [w.step((float(c[0]), float(c[1]))) for w, c in zip(worlds, cmd, strict=True)]
+        reference.append(
+            (
+                np.array([w.pose for w in worlds]),
+                np.array([w.ranges() for w in worlds]),
+                np.array(touched),
+                np.array([w.in_moving_contact for w in worlds]),
+                [w.moving.offsets if w.moving else [] for w in worlds],
+            )
+        )
+    batch = WorldBatch(_mixed_worlds(n), threads=threads)
+    ranges, nearest = np.zeros((n, len(batch.ray_angles_rad))), np.zeros(n)
+    active = np.ones(n, dtype=bool)
+    pushed = 0
+    try:
+        for cmd, (pose, ref_ranges, touched, moving_touched, offsets) in zip(
+            cmds, reference, strict=True
+        ):
+            if fused:
+                got = batch.advance(cmd, active, ranges, nearest)
+            else:
+                got = batch.step(cmd, active)
+                batch.sense(active, ranges, nearest)
+            assert np.array_equal(batch.pose, pose)
+            assert np.array_equal(ranges, ref_ranges)
+            assert np.array_equal(got, touched)
+            assert np.array_equal(batch.moving_touched(active), moving_touched)
+            assert [w.moving.offsets if w.moving else [] for w in batch.worlds] == offsets
+            pushed += int(moving_touched.sum())
+    finally:
+        batch.close()
+    assert pushed > 20  # the robots in the lane were pushed
+
+
+def test_the_batch_without_native_calls_moves_them_as_well(monkeypatch: pytest.MonkeyPatch) -> None:
+    from hvff_gym.sim import batch as batch_module
+
+    n = 6
+    cmds = np.random.default_rng(5).uniform(-0.5, 0.5, size=(40, n, 2))
+    worlds = _mixed_worlds(n)
+    monkeypatch.setattr(batch_module, "native_calls_work", lambda: False)
+    batch = WorldBatch(_mixed_worlds(n))
+    assert not batch.native
+    ranges, nearest = np.zeros((n, len(batch.ray_angles_rad))), np.zeros(n)
+    active = np.ones(n, dtype=bool)
+    for cmd in cmds:
+        touched = [w.step((float(c[0]), float(c[1]))) for w, c in zip(worlds, cmd, strict=True)]
+        assert np.array_equal(batch.advance(cmd, active, ranges, nearest), touched)
+        assert np.array_equal(batch.pose, np.array([w.pose for w in worlds]))
+        assert np.array_equal(ranges, np.array([w.ranges() for w in worlds]))
+        assert np.array_equal(batch.moving_touched(active), [w.in_moving_contact for w in worlds])
+
+
+def test_the_planner_alone_needs_no_world_and_its_views_share_its_arrays() -> None:
     planner = MovingObstacles(workspace(lane("wait")), 0.1, 0.06)
     assert len(planner) == 1 and planner.poses() == ((3.5, 5.15),)
     assert planner.edge_p.shape == planner.edge_e.shape == (4, 2)
+    planner.plan((1.0, 1.0))
+    planner.commit()
+    step = planner.offsets
+    assert step[0] == pytest.approx((0.05, 0.0), abs=1e-12)
+    assert planner.poses() == ((3.5 + step[0][0], 5.15),)
+    assert np.shares_memory(planner.edge_p, planner.floats)
+    assert planner.edge_p[0].tolist() == [3.0 + step[0][0], 5.0]
+    clone = pickle.loads(pickle.dumps(planner))  # the views are rebound, not copied
+    clone.plan((1.0, 1.0))
+    clone.commit()
+    assert np.shares_memory(clone.edge_p, clone.floats) and clone.offsets[0][0] > 0.09
+    assert planner.offsets == step
+    np.testing.assert_allclose(clone.trails[0], [[3.5, 5.15], [3.55, 5.15], [3.6, 5.15]])
 
 
 def test_the_compiled_step_and_the_python_step_agree_bitwise() -> None:
@@ -313,3 +396,116 @@ def test_a_step_that_would_cut_a_corner_stops_at_it_and_goes_on() -> None:
         corners += world.moving.offsets[0] == pytest.approx((0.0, 2.9), abs=1e-12)
     assert corners >= 1  # it stopped at the corner on the way
     assert world.moving.offsets[0][0] < -2.0  # and went on along the top
+
+
+U_TRAP = [[6.2, 6.5], [6.5, 6.5], [6.5, 9.2], [9.5, 9.2], [9.5, 6.5], [9.8, 6.5], [9.8, 9.5],
+          [6.2, 9.5]]  # fmt: skip
+IN_THE_U = (
+    {
+        "vertices": bar(7.6, 7.6, 0.5, 0.5),
+        "motion": {"type": "velocity", "velocity_mps": [1.7, 1.1]},
+    },
+    {
+        "vertices": [[8.6, 8.0], [9.1, 8.2], [8.8, 8.7]],
+        "motion": {"type": "random-walk", "speed_mps": 1.5, "turn_every_s": 0.3},
+    },
+    {
+        "vertices": bar(10.2, 7.0, 0.4, 0.4),
+        "motion": {"type": "random-walk", "speed_mps": 2.0, "turn_every_s": 0.5},
+    },
+)
+
+
+def test_never_inside_a_concave_static_obstacle_over_5k_steps_checked_each() -> None:
+    # Starting inside the U's cavity and by its arm, fast: the arms' edges, their inner
+    # corners and the U's box (which covers the cavity) are met again and again.
+    ws = workspace(*IN_THE_U, statics=[U_TRAP])
+    world = World(ws)
+    world.reset(2.0, 2.0, 0.0, motion_seed=4)
+    solid = shapely.union_all([o.polygon for o in ws.obstacles])
+    in_box = near = 0
+    box = shapely.box(*solid.bounds)
+    assert world.moving is not None
+    for _ in range(5_000):
+        world.step((0.0, 0.0))
+        assert inside_field_and_clear(world, solid)
+        polygons = [shapely.Polygon(v) for v in world.moving.polygons()]
+        in_box += sum(bool(shapely.intersects(box, p)) for p in polygons)  # the exact test ran
+        near += sum(shapely.distance(solid, p) < 0.1 for p in polygons)
+    # About 1,000 poses in the U's box (where the exact test runs: they leave the cavity by
+    # its mouth and come back) and 180 within 0.1 m of it with this seed.
+    assert in_box > 500 and near > 50, (in_box, near)
+
+
+def test_the_swept_test_agrees_with_shapely_on_a_concave_polygon() -> None:
+    from hvff_gym.sim import _moving_kernels as mk
+
+    ws = workspace(IN_THE_U[0], statics=[U_TRAP])
+    planner = MovingObstacles(ws, 0.1, 0.06)
+    solid = shapely.Polygon(U_TRAP)
+    verts = planner.vertices[0]
+    rng = np.random.default_rng(0)
+    outcomes = {True: 0, False: 0}
+    for _ in range(3_000):
+        a = rng.uniform(-3.0, 3.0, 2)
+        b = a + rng.normal(0.0, 0.6, 2)
+        ok = mk.fits(planner.floats, planner.ints, 0, a[0], a[1], b[0], b[1])
+        swept = shapely.convex_hull(shapely.MultiPoint(np.concatenate((verts + a, verts + b))))
+        gap = shapely.distance(solid, swept)
+        inside = shapely.Polygon([(0, 0), (16, 0), (16, 16), (0, 16)]).covers(swept)
+        assert ok == (inside and gap >= mk.CONTACT_EPS_M), (a, b, gap)
+        outcomes[ok] += 1
+    assert min(outcomes.values()) > 300, outcomes
+
+
+def test_the_random_walk_stream_is_a_pure_function_of_key_and_counter() -> None:
+    from hvff_gym.sim import _moving_kernels as mk
+
+    key = mk.walk_key(7, 0x6D6F76, 2)
+    draws = [mk.uniform01(np.uint64(key), k) for k in range(2_000)]
+    assert draws[:5] == [mk.uniform01(np.uint64(key), k) for k in range(5)]
+    expected = [(mk.mix64(key + (k + 1) * 0x9E3779B97F4A7C15) >> 11) / 2.0**53 for k in range(5)]
+    assert draws[:5] == expected
+    assert min(draws) >= 0.0 and max(draws) < 1.0 and abs(np.mean(draws) - 0.5) < 0.03
+    assert mk.walk_key(7, 0x6D6F76, 3) != key != mk.walk_key(8, 0x6D6F76, 2)
+
+
+def dwelling_lane(mode: str, dwell_s: float) -> dict[str, Any]:
+    """A bar from x = 3 to x = 4 and back (1 m at 0.5 m/s: 20 steps a leg)."""
+    data = lane("wait", mode=mode, dwell_s=dwell_s)
+    data["motion"]["waypoints"] = [[3.0, 5.0], [4.0, 5.0]]
+    return data
+
+
+@pytest.mark.parametrize("mode", ["ping-pong", "loop"])
+def test_a_waypoint_dwell_stops_it_that_long_at_each_waypoint(mode: str) -> None:
+    world = World(workspace(dwelling_lane(mode, 1.0)))  # 10 control steps
+    assert world.moving is not None
+    xs = []
+    for _ in range(100):
+        world.step((0.0, 0.0))
+        xs.append(round(world.moving.offsets[0][0], 9))
+    # 20 steps out, 10 standing at x = 1, 20 back, 10 standing at 0, then out again.
+    assert xs[19] == 1.0 and xs[18] < 1.0
+    assert xs[19:30] == [1.0] * 11 and xs[30] < 1.0
+    assert xs[49] == 0.0 and xs[48] > 0.0
+    assert xs[49:60] == [0.0] * 11 and xs[60] > 0.0
+    assert xs[79] == 1.0 and xs[89] == 1.0 and xs[90] < 1.0
+    no_dwell = World(workspace(dwelling_lane(mode, 0.0)))
+    assert no_dwell.moving is not None
+    for _ in range(21):
+        no_dwell.step((0.0, 0.0))
+    assert no_dwell.moving.offsets[0][0] == pytest.approx(0.95)  # turned straight back
+
+
+def test_a_dwell_stops_a_fast_step_at_the_waypoint_it_passes() -> None:
+    # At 3 m/s a step (0.3 m) would run past the waypoint at x = 1; with a dwell it ends there.
+    data = dwelling_lane("ping-pong", 0.3)
+    data["motion"]["speed_mps"] = 3.0
+    world = World(workspace(data))
+    assert world.moving is not None
+    xs = []
+    for _ in range(10):
+        world.step((0.0, 0.0))
+        xs.append(round(world.moving.offsets[0][0], 9))
+    assert xs[:8] == [0.3, 0.6, 0.9, 1.0, 1.0, 1.0, 1.0, 0.7]

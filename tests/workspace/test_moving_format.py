@@ -74,6 +74,19 @@ def test_defaults_and_fields() -> None:
     assert velocity.speed_mps == pytest.approx(0.2236068, abs=1e-6)
 
 
+def test_a_waypoint_dwell_loads_round_trips_and_is_written_only_when_set() -> None:
+    ws = Workspace.from_dict(room(with_motion(dwell_s=2.5, mode="ping-pong")))
+    motion = ws.moving_obstacles[0].motion
+    assert motion.dwell_s == 2.5 and motion.mode == "ping-pong"
+    assert ws.to_dict()["obstacles"][1]["motion"]["dwell_s"] == 2.5
+    assert Workspace.from_dict(ws.to_dict()) == ws
+    plain = Workspace.from_dict(room(WAYPOINTS))
+    assert plain.moving_obstacles[0].motion.dwell_s == 0.0
+    assert "dwell_s" not in plain.to_dict()["obstacles"][1]["motion"]  # files stay as they were
+    zero = Workspace.from_dict(room(with_motion(dwell_s=0)))
+    assert zero == plain
+
+
 def test_a_static_workspace_writes_no_moving_key() -> None:
     ws = load_workspace("Fig2-UTrap")
     assert ws.moving_obstacles == ()
@@ -81,7 +94,7 @@ def test_a_static_workspace_writes_no_moving_key() -> None:
 
 
 def test_the_shipped_moving_workspace_is_apart_from_the_static_ones() -> None:
-    assert moving_workspace_names() == ["UTrap-MovingBar"]
+    assert moving_workspace_names() == ["Corridor-People", "Door-Periodic", "UTrap-MovingBar"]
     assert "UTrap-MovingBar" not in shipped_workspace_names()
     ws = load_workspace("UTrap-MovingBar")
     assert len(ws.moving_obstacles) == 1 and ws.obstacles == load_workspace("Fig2-UTrap").obstacles
@@ -104,6 +117,10 @@ def with_motion(**changes: Any) -> dict[str, Any]:
         (room(with_motion(mode="bounce")), "obstacles[1].motion.mode", "unknown value"),
         (room(with_motion(on_block="crush")), "obstacles[1].motion.on_block", "unknown value"),
         (room(with_motion(start_delay_s=-1)), "obstacles[1].motion.start_delay_s", "within"),
+        (room(with_motion(dwell_s=-0.5)), "obstacles[1].motion.dwell_s", "within [0, 3600] s"),
+        (room(with_motion(dwell_s=1e9)), "obstacles[1].motion.dwell_s", "within"),
+        (room(with_motion(dwell_s="long")), "obstacles[1].motion.dwell_s", "number"),
+        (room({**VELOCITY, "dwell_s": 1.0}), "obstacles[1].motion.dwell_s", "unknown key"),
         (room(with_motion(velocity_mps=[1, 0])), "obstacles[1].motion.velocity_mps", "unknown"),
         (room(with_motion(waypoints=[[4.0, 3.15]])), "obstacles[1].motion.waypoints", "2 to"),
         (

@@ -139,6 +139,27 @@ class DWAPolicy(ScriptedPolicy):
         gx, gy = info["goal"]
         return float(gx), float(gy)
 
+    def moving_obstacle_terms(
+        self,
+        observation: np.ndarray,
+        info: Info,
+        v_mps: np.ndarray,
+        omega_rad_s: np.ndarray,
+        admissible: np.ndarray,
+    ) -> tuple[np.ndarray, tuple[float, np.ndarray] | None]:
+        """Hook for what moves (``dwa-vo`` overrides it): the admissible candidates after
+        the policy's own test, and an extra term of G as ``(weight, term)`` (normalised
+        like the others), or None. ``dwa`` returns ``(admissible, None)``.
+
+        Args:
+            observation: The env's observation.
+            info: The env's ``info``.
+            v_mps: Forward speed of each candidate ``(K,)`` [m/s].
+            omega_rad_s: Turn rate of each candidate ``(K,)`` [rad/s].
+            admissible: Reachable candidates whose stop fits in the free arc ``(K,)``.
+        """
+        return admissible, None
+
     # ------------------------------------------------------------------ Policy API
 
     def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
@@ -189,6 +210,8 @@ class DWAPolicy(ScriptedPolicy):
         free = free_arc_length(np.abs(v), omega, pts, self._radius_m, omega * self.dt_s)
         # A disc turning on the spot sweeps nothing new: v = 0 is always admissible.
         admissible = reachable & ((v <= 1e-12) | (stop <= free))
+        admissible, extra_term = self.moving_obstacle_terms(observation, info, v, omega,
+                                                            admissible)  # fmt: skip
 
         # Heading: the target's bearing from the pose after this step and a stop on the arc.
         t_pred = self.dt_s + fastest / (2.0 * self.accel_mps2)
@@ -207,6 +230,9 @@ class DWAPolicy(ScriptedPolicy):
             + p.clearance_weight * _normalised(dist_term, admissible)
             + p.velocity_weight * _normalised(vel_term, admissible)
         )
+        if extra_term is not None:
+            weight, term = extra_term
+            raw = raw + weight * _normalised(term, admissible)
         score = self._smooth(raw, admissible, reachable)
         score = np.where(admissible, score, -math.inf)
         if admissible.any():

@@ -225,6 +225,7 @@ def test_policy_registry_names() -> None:
         "bug2",
         "dwa",
         "dwa-global",
+        "dwa-vo",
         "ga-geisler",
         "ga-hermanu",
         "ga-sedighi",
