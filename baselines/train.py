@@ -14,6 +14,20 @@ file and the evaluation and early-stop settings, for ``baselines.ship``'s model 
 ``best_model.zip`` (``EvalCallback``, which also logs ``eval/success_rate`` from
 ``info["is_success"]``), ``checkpoints/``, ``progress.csv`` and TensorBoard event files when
 tensorboard is installed.
+
+``--resume`` continues the run in its folder from its latest checkpoint
+(``checkpoints/model_<N>_steps.zip``, with ``model_vecnormalize_<N>_steps.pkl``): the model
+and its optimizer, the normalisation statistics, the ``N`` timesteps done (the learning-rate
+schedule goes on from there) and the evaluations up to ``N`` (``evaluations.npz``, the best
+model's reward, the early-stop streak). ``CheckpointCallback`` saves during a rollout (at
+its last step at the latest), before the update on it: that rollout is collected anew.
+Episodes under way start again, the training envs seeded ``seed + RESUME_SEED_OFFSET + N``
+(so a resumed run is not bitwise the uninterrupted one); the earlier attempts'
+``monitor.csv`` and ``progress.csv`` are kept as ``monitor-<k>.csv`` and
+``progress-<k>.csv``, and ``train_result.json``'s ``wall_time_s`` is the last attempt's.
+Every setting but ``n_timesteps`` must be the run's (``hyperparams.json``); a run without a
+checkpoint starts afresh, a finished one
+(``train_result.json``) is left as it is.
 """
 
 from __future__ import annotations
@@ -23,12 +37,13 @@ import importlib.util
 import json
 import os
 import platform
+import re
 import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from baselines.hyperparams import (
     SPECIAL_KEYS,
@@ -39,6 +54,9 @@ from baselines.hyperparams import (
     schedule,
 )
 
+if TYPE_CHECKING:
+    from baselines.callbacks import StopOnSuccessRate
+
 DEFAULT_CONF_DIR = Path(__file__).resolve().parent / "hyperparams"
 """Where ``<algo>.yml`` is looked up when ``conf`` is not given."""
 
@@ -47,6 +65,10 @@ ALGOS = ("ppo",)
 
 EVAL_SEED_OFFSET = 10_000
 """The evaluation env is seeded ``seed + EVAL_SEED_OFFSET``: episodes unseen in training."""
+
+RESUME_SEED_OFFSET = 1_000_000
+"""A resumed run's training envs are seeded ``seed + RESUME_SEED_OFFSET + N`` (``N`` steps
+done), not replaying the first attempt's episodes."""
 
 VecKind = Literal["dummy", "subproc", "batched"]
 
@@ -233,6 +255,7 @@ def train(
     stop_success_rate: float | None = None,
     stop_after_evals: int = 2,
     torch_threads: int | None = None,
+    resume: bool = False,
 ) -> TrainResult:
     """Train ``algo`` on ``env_id`` with the settings from ``conf``; see the module docstring.
 
@@ -257,9 +280,12 @@ def train(
             this success rate (needs ``eval_freq`` > 0); None trains ``n_timesteps``.
         stop_after_evals: See ``stop_success_rate``.
         torch_threads: ``torch.set_num_threads`` (1 lets two runs share two cores).
+        resume: Continue the run in its folder from its latest checkpoint (see the module
+            docstring; :func:`latest_checkpoint`).
 
     Raises:
-        HyperparamsError: for a missing entry or an invalid hyperparameter.
+        HyperparamsError: for a missing entry or an invalid hyperparameter, or (``resume``)
+            a setting other than ``n_timesteps`` that differs from the run's.
     """
     if algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
@@ -306,17 +332,43 @@ def train(
         "algo": algo,
         "env_id": env_id,
     }
+    checkpoint = _resume_point(run_dir, used) if resume else None
+    if isinstance(checkpoint, TrainResult):  # finished already
+        if verbose:
+            print(f"{run_dir}: finished already (train_result.json); nothing to resume")
+        return checkpoint
+    done = 0 if checkpoint is None else checkpoint[0]
     (run_dir / "hyperparams.json").write_text(json.dumps(used, indent=2, default=repr))
+    if checkpoint is not None:
+        _keep_earlier_logs(run_dir)
 
-    set_random_seed(seed)
+    env_seed = seed if checkpoint is None else seed + RESUME_SEED_OFFSET + done
+    set_random_seed(env_seed)
     # The wrappers (e.g. ExploringStarts) shape training only: evaluation starts where the
     # benchmark does.
     train_env = make_vec_env(
-        env_id, n_envs, seed, env_kwargs, vec, run_dir / "monitor.csv", params.get("env_wrapper")
+        env_id,
+        n_envs,
+        env_seed,
+        env_kwargs,
+        vec,
+        run_dir / "monitor.csv",
+        params.get("env_wrapper"),
     )
     eval_env = make_vec_env(env_id, 1, seed + EVAL_SEED_OFFSET, env_kwargs, "dummy")
-    if norm_kwargs is not None:
+    if norm_kwargs is not None and checkpoint is not None:
+        stats = checkpoint[2]
+        if stats is None:
+            raise HyperparamsError(
+                f"{checkpoint[1]}: no model_vecnormalize_{done}_steps.pkl beside it, and the "
+                f"run normalises observations; resume from a checkpoint that has one, or "
+                f"train into a new --log-dir"
+            )
+        train_env = VecNormalize.load(str(stats), train_env)
+        train_env.training = True
+    elif norm_kwargs is not None:
         train_env = VecNormalize(train_env, **norm_kwargs)
+    if norm_kwargs is not None:
         # Evaluation uses the training statistics (EvalCallback copies them) and raw rewards.
         eval_env = VecNormalize(
             eval_env,
@@ -335,15 +387,21 @@ def train(
             "(pip install tensorboard); progress.csv has the same scalars"
         )
 
-    model = PPO(
-        params.get("policy", "MlpPolicy"),
-        train_env,
-        policy_kwargs=policy_kwargs,
-        seed=seed,
-        verbose=verbose,
-        device=device,
-        **algo_kwargs,
-    )
+    if checkpoint is None:
+        model = PPO(
+            params.get("policy", "MlpPolicy"),
+            train_env,
+            policy_kwargs=policy_kwargs,
+            seed=seed,
+            verbose=verbose,
+            device=device,
+            **algo_kwargs,
+        )
+    else:
+        model = PPO.load(checkpoint[1], env=train_env, device=device)
+        model.verbose = verbose
+        if verbose:
+            print(f"resuming {run_dir} from {checkpoint[1].name} ({done} steps done)")
     model.set_logger(configure(str(run_dir), formats))
 
     callbacks: list[BaseCallback] = []
@@ -357,23 +415,33 @@ def train(
             )
         )
     if eval_freq > 0:
-        callbacks.append(
-            EvalCallback(
-                eval_env,
-                n_eval_episodes=n_eval_episodes,
-                eval_freq=max(eval_freq // n_envs, 1),
-                log_path=str(run_dir),
-                best_model_save_path=str(run_dir),
-                deterministic=True,
-                verbose=verbose,
-                callback_after_eval=None
-                if stop_success_rate is None
-                else StopOnSuccessRate(stop_success_rate, stop_after_evals, verbose),
-            )
+        stopper = (
+            None
+            if stop_success_rate is None
+            else StopOnSuccessRate(stop_success_rate, stop_after_evals, verbose)
         )
+        evaluator = EvalCallback(
+            eval_env,
+            n_eval_episodes=n_eval_episodes,
+            eval_freq=max(eval_freq // n_envs, 1),
+            log_path=str(run_dir),
+            best_model_save_path=str(run_dir),
+            deterministic=True,
+            verbose=verbose,
+            callback_after_eval=stopper,
+        )
+        if checkpoint is not None:
+            restore_evaluations(evaluator, run_dir / "evaluations.npz", done, stopper)
+        callbacks.append(evaluator)
     start = time.perf_counter()
     try:
-        model.learn(total, callback=callbacks, progress_bar=progress_bar)
+        if total > done:  # (a run killed after its last checkpoint only needs saving)
+            model.learn(
+                total - done,
+                callback=callbacks,
+                progress_bar=progress_bar,
+                reset_num_timesteps=checkpoint is None,
+            )
         seconds = time.perf_counter() - start
         model_path = run_dir / "model.zip"
         model.save(model_path)
@@ -393,7 +461,8 @@ def train(
                     n_eval_episodes,
                     stop_success_rate,
                     stop_after_evals,
-                ),
+                )
+                | {"resumed_from_timesteps": None if checkpoint is None else done},
                 indent=2,
             )
         )
@@ -401,6 +470,104 @@ def train(
         train_env.close()
         eval_env.close()
     return TrainResult(run_dir, model_path, norm_path, int(model.num_timesteps), seconds)
+
+
+_CHECKPOINT = re.compile(r"model_(\d+)_steps\.zip")
+
+
+def latest_checkpoint(run_dir: str | Path) -> tuple[int, Path, Path | None] | None:
+    """The latest checkpoint of a run: ``(timesteps, model.zip, vecnormalize.pkl or None)``,
+    or None without one (``CheckpointCallback``'s ``checkpoints/model_<N>_steps.zip``)."""
+    folder = Path(run_dir) / "checkpoints"
+    found = sorted(
+        (int(m.group(1)), p)
+        for p in (folder.iterdir() if folder.is_dir() else [])
+        if (m := _CHECKPOINT.fullmatch(p.name))
+    )
+    if not found:
+        return None
+    steps, path = found[-1]
+    stats = folder / f"model_vecnormalize_{steps}_steps.pkl"
+    return steps, path, stats if stats.is_file() else None
+
+
+def _resume_point(
+    run_dir: Path, used: Mapping[str, Any]
+) -> tuple[int, Path, Path | None] | TrainResult | None:
+    """Where ``--resume`` continues: the latest checkpoint, the finished run's result, or
+    None (start afresh).
+
+    Raises:
+        HyperparamsError: if a setting other than ``n_timesteps`` differs from the run's.
+    """
+    settings = run_dir / "hyperparams.json"
+    if settings.is_file():
+        old = json.loads(settings.read_text())
+        new = json.loads(json.dumps(used, default=repr))
+        differ = [
+            f"{k}: run {old.get(k)!r}, given {new.get(k)!r}"
+            for k in sorted(set(old) | set(new))
+            if k != "n_timesteps" and old.get(k) != new.get(k)
+        ]
+        if differ:
+            raise HyperparamsError(
+                f"{settings}: --resume with other settings than the run's ({'; '.join(differ)}); "
+                f"resume with the run's own (only --n-timesteps may change) or train into a "
+                f"new --log-dir"
+            )
+    result = run_dir / "train_result.json"
+    if result.is_file() and (run_dir / "model.zip").is_file():
+        record = json.loads(result.read_text())
+        norm = run_dir / "vecnormalize.pkl"
+        return TrainResult(
+            run_dir,
+            run_dir / "model.zip",
+            norm if norm.is_file() else None,
+            int(record["timesteps"]),
+            float(record["wall_time_s"]),
+        )
+    return latest_checkpoint(run_dir)
+
+
+def _keep_earlier_logs(run_dir: Path) -> None:
+    """Move an earlier attempt's ``monitor.csv`` and ``progress.csv`` to ``<name>-<k>.csv``
+    (SB3 starts both afresh)."""
+    for name in ("monitor", "progress"):
+        path = run_dir / f"{name}.csv"
+        if path.is_file():
+            k = 1
+            while (run_dir / f"{name}-{k}.csv").exists():
+                k += 1
+            path.rename(run_dir / f"{name}-{k}.csv")
+
+
+def restore_evaluations(
+    evaluator: Any, path: Path, done: int, stopper: StopOnSuccessRate | None = None
+) -> None:
+    """Give a resumed run's ``EvalCallback`` the evaluations up to ``done`` steps.
+
+    Reads ``evaluations.npz`` (if any): its timesteps, rewards, lengths and successes up to
+    ``done``, the best mean reward among them (``best_model.zip`` is replaced only by a
+    better one), and ``stopper``'s streak of evaluations at its success rate.
+    """
+    if not path.is_file():
+        return
+    import numpy as np
+
+    with np.load(path) as z:
+        keep = z["timesteps"] <= done
+        evaluator.evaluations_timesteps = [int(t) for t in z["timesteps"][keep]]
+        evaluator.evaluations_results = [list(map(float, r)) for r in z["results"][keep]]
+        evaluator.evaluations_length = [list(map(int, r)) for r in z["ep_lengths"][keep]]
+        if "successes" in z.files:
+            evaluator.evaluations_successes = [list(map(bool, r)) for r in z["successes"][keep]]
+    if evaluator.evaluations_results:
+        evaluator.best_mean_reward = max(float(np.mean(r)) for r in evaluator.evaluations_results)
+    if stopper is not None:
+        streak = 0
+        for r in evaluator.evaluations_successes:
+            streak = streak + 1 if sum(r) / max(len(r), 1) >= stopper.rate else 0
+        stopper.streak = streak
 
 
 def _run_record(
@@ -510,6 +677,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--stop-after-evals", type=int, default=2)
     p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the run in its folder from its latest checkpoint (model, "
+        "VecNormalize statistics, timesteps done, evaluations); only --n-timesteps may "
+        "differ from the run's settings; without a checkpoint it starts afresh",
+    )
+    p.add_argument(
         "--torch-threads",
         type=int,
         default=None,
@@ -540,6 +714,7 @@ def main(argv: Sequence[str] | None = None) -> TrainResult:
             stop_success_rate=args.stop_success_rate,
             stop_after_evals=args.stop_after_evals,
             torch_threads=args.torch_threads,
+            resume=args.resume,
         )
     except HyperparamsError as exc:
         print(f"error: {exc}", file=sys.stderr)

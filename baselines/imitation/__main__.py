@@ -15,6 +15,14 @@ python -m baselines.imitation evaluate hvff --split validation --family staggere
 # of them fully known), labelled by the oracle on the known map plus what it has met
 python -m baselines.imitation train --out runs/il/partial --known-map cost \
     --unknown-fraction-range 0,1 --unknown-zero-share 0.25 --expert sensed-oracle
+# sensors only: the window of a map the student builds from its own ranges, every obstacle
+# of every map unknown, labelled by a planner on that same sensed grid
+python -m baselines.imitation train --out runs/il/sensed --known-map cost \
+    --map-source sensed --hide-map --expert sensed-map
+# partially known maps, the window on the known map completed by that sensed grid
+python -m baselines.imitation train --out runs/il/known-sensed --known-map cost \
+    --map-source known+sensed --unknown-fraction-range 0,1 --unknown-zero-share 0.25 \
+    --expert known-sensed-map
 # PPO fine-tuning of a student (geodesic reward, actor frozen while the critic warms up)
 python -m baselines.imitation finetune runs/il/map/model.zip --out runs/il/map-ppo
 python -m baselines.imitation finetune runs/il/partial/model.zip --out runs/il/partial-ppo \
@@ -26,6 +34,10 @@ python -m baselines.imitation rl --algo ppo --out runs/il/ppo-map --known-map co
 python -m baselines.imitation ship runs/il/map --bench results/il/summary.json \
     --test runs/il/map/test.json
 ```
+
+``train`` into a folder that holds a run resumes it after its last finished round (the
+same settings, only ``--rounds`` and ``--max-wall-time-min`` may change to extend it;
+``baselines.imitation.dagger.resumable_run``); a new run needs a new ``--out``.
 
 Torch runs on one thread. ``evaluate`` prints one JSON line per difficulty and, with
 ``--json PATH``, writes them to a file.
@@ -56,7 +68,7 @@ from baselines.imitation.expert import EXPERTS
 from baselines.imitation.finetune import FinetuneConfig, run_finetune
 from baselines.imitation.partial import DEFAULT_ZERO_SHARE, UnknownFractions
 from baselines.imitation.student import SHIPPED_MODEL, StudentObservation, load_model
-from hvff_gym.envs.observations import KnownMapObservationConfig
+from hvff_gym.envs.observations import MAP_SOURCES, KnownMapObservationConfig
 from hvff_gym.policies import SCRIPTED_POLICIES
 
 
@@ -125,17 +137,59 @@ def _add_window_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--window-cells", type=int, default=9)
     parser.add_argument("--window-cell-m", type=float, default=0.5)
+    parser.add_argument(
+        "--map-source",
+        choices=MAP_SOURCES,
+        default="known",
+        help="the window's map: known (the a-priori map's obstacles), sensed (an "
+        "occupancy grid the student builds from its own ranges and pose, no a-priori "
+        "obstacle; hvff_gym.envs.observations.SensedMapFeatures) or known+sensed (that "
+        "grid on top of the a-priori map, for partially known maps)",
+    )
+
+
+def _add_hide_map_argument(parser: argparse.ArgumentParser) -> None:
+    """``--hide-map`` of ``train`` and ``evaluate`` (read by :func:`_unknown_range`)."""
+    parser.add_argument(
+        "--hide-map",
+        action="store_true",
+        help="every obstacle of every map unknown: --unknown-fraction-range 1,1 "
+        "--unknown-zero-share 0 (refused beside --unknown-fraction-range)",
+    )
+
+
+def _unknown_range(args: argparse.Namespace) -> tuple[tuple[float, float] | None, float]:
+    """``(unknown_fraction_range, unknown_zero_share)`` of the options, ``--hide-map``
+    folded in.
+
+    Raises:
+        SystemExit: for ``--hide-map`` beside ``--unknown-fraction-range``.
+    """
+    if not getattr(args, "hide_map", False):
+        return args.unknown_fraction_range, args.unknown_zero_share
+    if args.unknown_fraction_range is not None:
+        raise SystemExit(
+            "python -m baselines.imitation: --hide-map is --unknown-fraction-range 1,1 "
+            "--unknown-zero-share 0; pass one or the other"
+        )
+    return (1.0, 1.0), 0.0
 
 
 def _known_map(args: argparse.Namespace) -> KnownMapObservationConfig | None:
     """The known-map window the options of :func:`_add_window_arguments` ask for (None:
     the env's observation only)."""
     if not args.known_map:
+        if args.map_source != "known":
+            raise SystemExit(
+                f"python -m baselines.imitation: --map-source {args.map_source} needs "
+                f"the window's channels, e.g. --known-map cost"
+            )
         return None
     return KnownMapObservationConfig(
         window_cells=args.window_cells,
         window_cell_m=args.window_cell_m,
         channels=tuple(args.known_map.split(",")),
+        map_source=args.map_source,
     )
 
 
@@ -145,9 +199,17 @@ def build_parser() -> argparse.ArgumentParser:
         prog="python -m baselines.imitation", description=__doc__.split("\n\n")[0]
     )
     sub = p.add_subparsers(dest="cmd", required=True)
-    t = sub.add_parser("train", help="behaviour cloning then DAgger; writes a run folder")
+    t = sub.add_parser(
+        "train",
+        help="behaviour cloning then DAgger; writes a run folder (resumes the run in --out)",
+    )
     d = DaggerConfig(out_dir="")
-    t.add_argument("--out", required=True, help="the run folder")
+    t.add_argument(
+        "--out",
+        required=True,
+        help="the run folder; a run already in it resumes after its last finished round "
+        "(with its own settings: only --rounds and --max-wall-time-min may change)",
+    )
     t.add_argument("--seed", type=int, default=d.seed)
     _add_window_arguments(t)
     t.add_argument("--frame-stack", type=int, default=1)
@@ -192,12 +254,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="distinct training workspaces in all (0: a new one every episode)",
     )
     _add_unknown_arguments(t)
+    _add_hide_map_argument(t)
     t.add_argument(
         "--expert",
         choices=sorted(EXPERTS),
         default=d.expert,
-        help="who labels: oracle (every obstacle, known or not) or sensed-oracle (the "
-        "known map plus the unknown obstacles that have come within sensor range)",
+        help="who labels: oracle (every obstacle, known or not), sensed-oracle (the "
+        "known map plus the unknown obstacles that have come within sensor range) or "
+        "sensed-map (a planner on the grid built from the robot's own ranges, no "
+        "a-priori map)",
     )
     f = sub.add_parser("finetune", help="PPO fine-tuning of a student (geodesic reward)")
     c = FinetuneConfig(model="", out_dir="")
@@ -241,6 +306,13 @@ def build_parser() -> argparse.ArgumentParser:
         "(--unknown-fraction ...), shipped and tabled",
     )
     s.add_argument(
+        "--heldout",
+        default=None,
+        help="hvff-bench summary.json of this model on held-out procedural maps "
+        "(--procedural N --procedural-seed 1000000, with --hide-map or not), shipped and "
+        "summed up on the card",
+    )
+    s.add_argument(
         "--seed-run",
         dest="seed_runs",
         action="append",
@@ -277,6 +349,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--validation-episodes 10)",
     )
     _add_unknown_arguments(e)
+    _add_hide_map_argument(e)
     e.add_argument("--json", default=None, help="also write the results to this file")
     return p
 
@@ -331,6 +404,7 @@ def _rl(args: argparse.Namespace, command: str) -> dict[str, Any]:
 def _train(args: argparse.Namespace, command: str) -> dict[str, Any]:
     known = _known_map(args)
     observe = StudentObservation(known, args.frame_stack)
+    unknown_range, zero_share = _unknown_range(args)
     config = DaggerConfig(
         out_dir=args.out,
         seed=args.seed,
@@ -354,8 +428,8 @@ def _train(args: argparse.Namespace, command: str) -> dict[str, Any]:
         staggered_difficulties=args.staggered_difficulties,
         validation_staggered_difficulties=args.validation_staggered_difficulties,
         train_maps=args.train_maps,
-        unknown_fraction_range=args.unknown_fraction_range,
-        unknown_zero_share=args.unknown_zero_share,
+        unknown_fraction_range=unknown_range,
+        unknown_zero_share=zero_share,
         expert=args.expert,
     )
     return run_dagger(config, command)
@@ -374,9 +448,10 @@ def _evaluate(args: argparse.Namespace, command: str) -> list[dict[str, Any]]:
         factory = student_factory(load_model(args.policy), StudentObservation.beside(args.policy))
     results = []
     unknown = None
-    if args.unknown_fraction_range is not None:
-        low, high = args.unknown_fraction_range
-        unknown = UnknownFractions(low, high, args.unknown_zero_share)
+    unknown_range, zero_share = _unknown_range(args)
+    if unknown_range is not None:
+        low, high = unknown_range
+        unknown = UnknownFractions(low, high, zero_share)
     for i, d in enumerate(args.difficulties):
         t0 = time.perf_counter()
         set_first = first + 1000 * (args.first_index + i) + args.first_episode
@@ -411,7 +486,14 @@ def main(argv: Sequence[str] | None = None) -> Any:
         from baselines.imitation.card import ship
 
         path = ship(
-            args.run, args.bench, args.test, args.dest, args.note, args.partial, args.seed_runs
+            args.run,
+            args.bench,
+            args.test,
+            args.dest,
+            args.note,
+            args.partial,
+            args.seed_runs,
+            args.heldout,
         )
         print(path)
         return path

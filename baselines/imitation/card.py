@@ -40,12 +40,36 @@ PARTIAL_FILE = "bench-partial-summary.json"
 PARTIAL_KEYS = ("format", "config", "unknown_fraction", "versions")
 """The parts of that summary shipped (not the per-map cells)."""
 
+HELDOUT_FILE = "bench-heldout-summary.json"
+"""The shipped copy of the held-out procedural maps' ``hvff-bench`` summary."""
+
 SEEDS_FILE = "seeds.json"
 """What the card's table over seeds was read from (every seed's figures, shipped)."""
 
 
 def _pct(x: float) -> str:
     return f"{100 * x:.0f} %"
+
+
+MAP_TEXT = {
+    "known": "the *known map's* geodesic cost-to-go",
+    "sensed": (
+        "the geodesic cost-to-go on a map it builds from its own ranges and pose (a VFF "
+        "certainty grid, `hvff_gym.envs.observations.SensedMapFeatures`; no a-priori "
+        "obstacle, so `--hide-map` changes nothing for it)"
+    ),
+    "known+sensed": (
+        "the geodesic cost-to-go on the known map completed by a map it builds from its "
+        "own ranges and pose (`SensedMapFeatures`, `map_source` `known+sensed`)"
+    ),
+}
+"""What the window shows, by the layout's ``map_source``."""
+
+
+def _map_source(obs: dict[str, Any]) -> str:
+    """The layout's ``map_source`` (``known`` when absent, as layouts before it)."""
+    km = obs.get("known_map") or {}
+    return str(km.get("map_source", "known"))
 
 
 def _sees(obs: dict[str, Any]) -> str:
@@ -55,7 +79,7 @@ def _sees(obs: dict[str, Any]) -> str:
     if km:
         sees += (
             f" plus a {km['window_cells']} x {km['window_cells']} egocentric window, "
-            f"{km['window_cell_m']} m apart, of the *known map's* geodesic cost-to-go "
+            f"{km['window_cell_m']} m apart, of {MAP_TEXT[_map_source(obs)]} "
             f"(channels {', '.join(km['channels'])}, margin {km['margin_m']} m)"
         )
     if obs.get("frame_stack", 1) > 1:
@@ -67,6 +91,7 @@ def _more_files(
     test: list[dict[str, Any]],
     partial: dict[str, Any] | None,
     seeds: list[dict[str, Any]] | None,
+    heldout: dict[str, Any] | None = None,
 ) -> str:
     """The card's other source files, as its first line names them."""
     files = ["`bench-table2-summary.json` (hvff-bench)"]
@@ -74,6 +99,8 @@ def _more_files(
         files.append("`test-split.json`")
     if partial is not None:
         files.append(f"`{PARTIAL_FILE}` (hvff-bench, held-out partial maps)")
+    if heldout is not None:
+        files.append(f"`{HELDOUT_FILE}` (hvff-bench, held-out procedural maps)")
     if seeds:
         files.append(f"`{SEEDS_FILE}` (every training seed)")
     return ", ".join(files[:-1]) + " and " + files[-1] if len(files) > 1 else files[0]
@@ -81,9 +108,12 @@ def _more_files(
 
 def _expert(cfg: dict[str, Any]) -> str:
     """The DAgger run's expert as the card names it."""
-    return {"oracle": "oracle", "sensed-oracle": "sensed oracle"}.get(
-        cfg.get("expert", "oracle"), str(cfg.get("expert"))
-    )
+    return {
+        "oracle": "oracle",
+        "sensed-oracle": "sensed oracle",
+        "sensed-map": "sensed-map planner",
+        "known-sensed-map": "known+sensed-map planner",
+    }.get(cfg.get("expert", "oracle"), str(cfg.get("expert")))
 
 
 def _unknown_text(cfg: dict[str, Any], run: dict[str, Any]) -> str:
@@ -91,7 +121,12 @@ def _unknown_text(cfg: dict[str, Any], run: dict[str, Any]) -> str:
     fully known maps and the oracle)."""
     text = ""
     rng = cfg.get("unknown_fraction_range")
-    if rng is not None:
+    if rng is not None and list(rng) == [1.0, 1.0] and not cfg.get("unknown_zero_share"):
+        text += (
+            " Every obstacle of every training and validation map unknown (`--hide-map`):"
+            " the student and the expert see only what the ranges find."
+        )
+    elif rng is not None:
         drawn = run.get("unknown_drawn", {})
         text += (
             f" Partially known maps: each training and validation map has a random share of "
@@ -110,6 +145,16 @@ def _unknown_text(cfg: dict[str, Any], run: dict[str, Any]) -> str:
             "lay within reach of the path driven, never on obstacles the student could not "
             "yet have sensed; on a fully known map it is the oracle."
         )
+    if cfg.get("expert") in ("sensed-map", "known-sensed-map"):
+        start = "the bare field" if cfg["expert"] == "sensed-map" else "the known map"
+        text += (
+            " Expert: a planner on the map the robot senses (`baselines.imitation.expert."
+            f"SensedMapLabeller`; the grid starts from {start}): the search's cell path to "
+            "the goal on the same certainty grid the student builds, followed by the "
+            "oracle's pure pursuit, a new path whenever the grid is searched again or the "
+            "robot is 0.35 m off it; its labels are a function of what the student can "
+            "know."
+        )
     return text
 
 
@@ -121,9 +166,11 @@ def card_text(
     note: str = "",
     partial: dict[str, Any] | None = None,
     seeds: list[dict[str, Any]] | None = None,
+    heldout: dict[str, Any] | None = None,
 ) -> str:
     """The model card's Markdown (``partial``: the held-out partial maps' summary;
-    ``seeds``: :func:`seed_figures` of every training seed)."""
+    ``seeds``: :func:`seed_figures` of every training seed; ``heldout``: an ``hvff-bench
+    --procedural`` summary of held-out maps)."""
     cfg = run["config"]
     obs = cfg["observation"]
     best = int(run["best_round"])
@@ -133,14 +180,19 @@ def card_text(
         f"procedural:{d}" for d in cfg["validation_difficulties"]
     ]
     sees = _sees(obs)
+    rng = cfg.get("unknown_fraction_range")
+    hidden = rng is not None and list(rng) == [1.0, 1.0] and not cfg.get("unknown_zero_share")
     lines = [
         f"# Imitation generalist for HVFF-Random-v0 (DAgger of the {_expert(cfg)}"
-        + (", partially known maps)" if cfg.get("unknown_fraction_range") else ")"),
+        + (", map hidden)" if hidden else ", partially known maps)" if rng else ")"),
         "",
         "Written by `python -m baselines.imitation ship` from the files beside it: `run.json`"
-        " and `progress.csv` (the training run), " + _more_files(test, partial, seeds) + ".",
+        " and `progress.csv` (the training run), "
+        + _more_files(test, partial, seeds, heldout)
+        + ".",
         "",
-        f"**What it sees.** {sees}; layout in `observation.json`. Known obstacles only.",
+        f"**What it sees.** {sees}; layout in `observation.json`."
+        + (" Known obstacles only." if _map_source(obs) == "known" else ""),
         "",
         f"**How it was trained.** `{run['command']}` (seed {cfg['seed']}). Training sets: "
         f"{', '.join(sets)}"
@@ -183,7 +235,36 @@ def card_text(
         f"the machine shared with other jobs).",
         "",
     ]
-    return _results(lines, bench, test, note, partial, seeds)
+    return _results(lines, bench, test, note, partial, seeds, heldout)
+
+
+def heldout_section(bench: dict[str, Any]) -> list[str]:
+    """The shipped model on held-out procedural maps (an ``hvff-bench --procedural``
+    summary, ``--hide-map`` or not): the command and the counts over every map."""
+    cfg = bench.get("config", {})
+    hide = " --hide-map" if cfg.get("hide_map") else ""
+    command = (
+        f"HVFF_IL_MODEL=<model.zip> PYTHONPATH=. hvff-bench --trust-models --policies "
+        f"{STUDENT_COLUMN} --procedural {cfg.get('procedural_count')} --procedural-seed "
+        f"{cfg.get('procedural_seed')}{hide} --trials {cfg.get('trials')} --jobs "
+        f"{cfg.get('jobs')}"
+    )
+    n = hits = late = wins = 0
+    for cols in bench["workspaces"].values():
+        c = cols[STUDENT_COLUMN]
+        t = int(c["trials"])
+        n += t
+        wins += int(c["successes"])
+        hits += round(c["collision_rate"] * t)
+        late += round(c["timeout_rate"] * t)
+    maps = len(bench["workspaces"])
+    return [
+        f"**Held-out procedural maps{', map hidden' if hide else ''}** (`{command}`: {maps} "
+        f"maps of the families {', '.join(cfg.get('families', []))} at difficulty "
+        f"{cfg.get('difficulty')}, seeds from {cfg.get('procedural_seed')}, the held-out "
+        f"split, never trained on nor selected by): {wins}/{n} "
+        f"({100 * wins / max(n, 1):.1f} %), {hits} collisions, {late} timeouts.",
+    ]
 
 
 def _results(
@@ -193,13 +274,16 @@ def _results(
     note: str,
     partial: dict[str, Any] | None = None,
     seeds: list[dict[str, Any]] | None = None,
+    heldout: dict[str, Any] | None = None,
 ) -> str:
-    """``lines`` followed by the Table 2, test-split and (if given) partial-map results,
-    the table over seeds, the note and the use."""
+    """``lines`` followed by the Table 2, test-split and (if given) partial-map and
+    held-out results, the table over seeds, the note and the use."""
+    hide = " --hide-map" if bench["config"].get("hide_map") else ""
     lines += [
-        "**Table 2** (`HVFF_IL_MODEL=<model.zip> PYTHONPATH=. hvff-bench --workspaces "
+        f"**Table 2{', map hidden' if hide else ''}** (`HVFF_IL_MODEL=<model.zip> "
+        "PYTHONPATH=. hvff-bench --workspaces "
         "SPSet01,SPSet02,SPSet04,SPSet05,SPSet06,SPSet07,SPSet08 --policies "
-        f"{STUDENT_COLUMN} --trials {bench['config'].get('trials', 15)} --jobs "
+        f"{STUDENT_COLUMN}{hide} --trials {bench['config'].get('trials', 15)} --jobs "
         f"{bench['config'].get('jobs', 1)}`):",
         "",
         "| workspace | successes | collisions | timeouts | path efficiency |",
@@ -232,6 +316,8 @@ def _results(
         )
     if partial is not None:
         lines += ["", *partial_section(partial)]
+    if heldout is not None:
+        lines += ["", *heldout_section(heldout)]
     if seeds:
         lines += ["", *seeds_section(seeds)]
     if note:
@@ -320,14 +406,17 @@ def ship(
     note: str = "",
     partial_summary: str | Path | None = None,
     seeds: list[SeedRun] | None = None,
+    heldout_summary: str | Path | None = None,
 ) -> Path:
     """Copy the run's files into ``dest`` and write ``dest/README.md``; returns its path.
 
     With ``partial_summary`` (the held-out partial maps' ``hvff-bench`` summary) it is
     shipped as :data:`PARTIAL_FILE` and tabled; with ``seeds`` (every training seed of the
     recipe, this run's included) their figures are shipped as :data:`SEEDS_FILE` and
-    tabled. Rewrites the manifest ``SHA256SUMS`` of the models folder holding ``dest``
-    (``<models>/il/<env-id>/``; else of ``dest``), as ``baselines.ship`` does.
+    tabled; with ``heldout_summary`` (an ``hvff-bench --procedural`` summary of held-out
+    maps) it is shipped as :data:`HELDOUT_FILE` and summed up. Rewrites the manifest
+    ``SHA256SUMS`` of the models folder holding ``dest`` (``<models>/il/<env-id>/``; else of
+    ``dest``), as ``baselines.ship`` does.
 
     Raises:
         ValueError: if the summary has no ILStudent column, or ``seeds`` lack this run.
@@ -342,6 +431,12 @@ def ship(
     run = json.loads((run_dir / "run.json").read_text())
     test = [] if test_json is None else json.loads(Path(test_json).read_text())
     partial = None if partial_summary is None else json.loads(Path(partial_summary).read_text())
+    heldout = None if heldout_summary is None else json.loads(Path(heldout_summary).read_text())
+    if heldout is not None and not all(STUDENT_COLUMN in c for c in heldout["workspaces"].values()):
+        raise ValueError(
+            f"{heldout_summary}: no {STUDENT_COLUMN} column in every workspace; "
+            f"benchmark the run with --policies {STUDENT_COLUMN}"
+        )
     if partial is not None:
         partial_figures(partial)  # refuses a summary without the student by fraction
     figures = seed_figures(list(seeds), run_dir) if seeds else None
@@ -363,7 +458,7 @@ def ship(
     else:
         stale.unlink(missing_ok=True)
         rows = list(csv.DictReader((run_dir / "progress.csv").open()))
-        text = card_text(run, rows, bench, test, note, partial, figures)
+        text = card_text(run, rows, bench, test, note, partial, figures, heldout)
     shutil.copyfile(bench_summary, dest / "bench-table2-summary.json")
     if test_json is None:
         (dest / "test-split.json").unlink(missing_ok=True)
@@ -371,7 +466,7 @@ def ship(
         shutil.copyfile(test_json, dest / "test-split.json")
     # Of the partial maps' summary only what the card reads (its per-map cells run to MBs).
     kept = None if partial is None else {k: partial[k] for k in PARTIAL_KEYS if k in partial}
-    for name, content in ((PARTIAL_FILE, kept), (SEEDS_FILE, figures)):
+    for name, content in ((PARTIAL_FILE, kept), (SEEDS_FILE, figures), (HELDOUT_FILE, heldout)):
         if content is None:
             (dest / name).unlink(missing_ok=True)
         else:

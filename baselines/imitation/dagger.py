@@ -28,7 +28,7 @@ import shutil
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import MISSING, asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -608,9 +608,74 @@ PROGRESS_FIELDS = (
 """Columns of ``progress.csv``, one row per round."""
 
 
+RESUMABLE = ("rounds", "max_wall_time_s", "out_dir")
+""":class:`DaggerConfig` settings a resumed run may change (more rounds, a longer wall-time
+limit, a moved run folder); every other one must be the run's."""
+
+
 def _write_run(out: Path, record: dict[str, Any]) -> None:
-    """``run.json``: the run's record as it stands."""
-    (out / "run.json").write_text(json.dumps(record, indent=2, default=float) + "\n")
+    """``run.json``: the run's record as it stands (written whole, then renamed, so that a
+    kill mid-write leaves the previous one)."""
+    tmp = out / "run.json.tmp"
+    tmp.write_text(json.dumps(record, indent=2, default=float) + "\n")
+    tmp.replace(out / "run.json")
+
+
+def _data_path(out: Path, round_index: int) -> Path:
+    """Round ``round_index``'s labelled states (what a resumed run aggregates)."""
+    return out / "checkpoints" / f"data_round_{round_index}.npz"
+
+
+def _config_default(name: str) -> Any:
+    """A :class:`DaggerConfig` field's default, as ``run.json`` writes it."""
+    f = next(f for f in fields(DaggerConfig) if f.name == name)
+    value = f.default_factory() if f.default_factory is not MISSING else f.default
+    return json.loads(json.dumps(value, default=float))
+
+
+def resumable_run(config: DaggerConfig) -> dict[str, Any] | None:
+    """The record of the run in ``config.out_dir`` that ``config`` continues, or None.
+
+    None when the folder has no ``run.json`` or its run finished no round. A setting the
+    record lacks (the run predates it) counts as that setting's default.
+
+    Raises:
+        ValueError: if the run's config differs in a setting outside :data:`RESUMABLE`
+            (naming each, with both values), or the run was written before runs could
+            resume (no saved state).
+    """
+    path = Path(config.out_dir) / "run.json"
+    if not path.is_file():
+        return None
+    record = json.loads(path.read_text())
+    if not record.get("rows"):
+        return None
+    given = json.loads(json.dumps(asdict(config), default=float))
+    old = record.get("config", {})
+    differ = [
+        f"{k}: run {old.get(k, _config_default(k))!r}, given {given[k]!r}"
+        for k in given
+        if k not in RESUMABLE and old.get(k, _config_default(k)) != given[k]
+    ]
+    if differ:
+        raise ValueError(
+            f"{path}: the run in {config.out_dir} has other settings ({'; '.join(differ)}); "
+            f"resume it with its own settings (only {', '.join(RESUMABLE)} may change) or "
+            f"train into a new --out"
+        )
+    last = len(record["rows"]) - 1
+    missing = [
+        str(p)
+        for p in [_data_path(path.parent, r) for r in range(last + 1)]
+        + [path.parent / "checkpoints" / f"round_{last}.zip"]
+        if not p.is_file()
+    ]
+    if "resume_state" not in record or missing:
+        raise ValueError(
+            f"{path}: the run cannot resume (written before runs saved their state, or "
+            f"missing {', '.join(missing) or 'resume_state'}); train into a new --out"
+        )
+    return record
 
 
 def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
@@ -620,10 +685,19 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
     ``run.json`` (command, config, seeds, machine, rows, best round, wall time),
     ``checkpoints/round_<i>.zip``, and ``model.zip`` (the round with the best validation
     success, ties to fewer collisions, then the later round) with ``observation.json``
-    beside it. Returns the ``run.json`` content.
+    beside it, and ``checkpoints/data_round_<i>.npz`` (each round's labelled states).
+    Returns the ``run.json`` content.
+
+    A run found in ``out_dir`` (:func:`resumable_run`) resumes after its last finished
+    round: its rounds' data, the last round's student, the generators' states and the rows
+    are loaded, so that the rounds that follow are those an uninterrupted run would have
+    run (every column but the wall times); ``rounds`` and ``max_wall_time_s`` may be raised
+    to extend it (the wall time counts every attempt's finished rounds). ``run.json``
+    lists each attempt's command under ``commands``.
     """
     t_start = time.perf_counter()
     out = Path(config.out_dir)
+    prior = resumable_run(config)
     (out / "checkpoints").mkdir(parents=True, exist_ok=True)
     observe = StudentObservation.from_dict(config.observation)
     observe.save(out)
@@ -685,7 +759,33 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
     csv_path = out / "progress.csv"
     with csv_path.open("w", newline="") as f:
         csv.writer(f).writerow(PROGRESS_FIELDS)
-    for r in range(config.rounds + 1):
+    start_round = 0
+    if prior is not None:  # resume after the last finished round, as if never stopped
+        start_round = len(prior["rows"])
+        record = {**prior, "config": record["config"], "rows": rows}
+        record.setdefault("commands", [prior["command"]]).append(command)
+        record.pop("stopped", None)
+        rows.extend(prior["rows"])
+        state = prior["resume_state"]
+        rng.bit_generator.state = state["rng"]
+        unknown_rng.bit_generator.state = state["unknown_rng"]
+        episodes_run = list(state["episodes_run"])
+        env_steps = int(prior["env_steps"])
+        for r in range(start_round):
+            with np.load(_data_path(out, r)) as z:
+                data_obs.append(z["observations"])
+                data_act.append(z["actions"])
+                unknown_drawn.extend(z["unknown"].tolist())
+            key = (float(rows[r]["val_success_rate"]), -float(rows[r]["val_collision_rate"]), r)
+            best = key if best is None or key > best else best
+        model.set_parameters(str(out / "checkpoints" / f"round_{start_round - 1}.zip"))
+        assert best is not None
+        shutil.copyfile(out / "checkpoints" / f"round_{best[2]}.zip", out / "model.zip")
+        with csv_path.open("a", newline="") as f:
+            csv.writer(f).writerows([row[k] for k in PROGRESS_FIELDS] for row in rows)
+        t_start -= float(prior.get("wall_time_s", 0.0))
+        print(f"resuming {out} after round {start_round - 1}", flush=True)
+    for r in range(start_round, config.rounds + 1):
         if r > 0 and time.perf_counter() - t_start > config.max_wall_time_s:
             record["stopped"] = f"wall time limit before round {r}"
             _write_run(out, record)  # the last round's record does not say it stopped
@@ -721,6 +821,13 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
             )
         new_obs = np.concatenate([b.observations for b in batches])
         new_act = np.concatenate([b.actions for b in batches])
+        drawn_here = unknown_drawn[len(unknown_drawn) - len(sets) * n_eps :] if unknown else []
+        np.savez(
+            _data_path(out, r),
+            observations=new_obs,
+            actions=new_act,
+            unknown=np.asarray(drawn_here, dtype=np.float64),
+        )
         on_policy = imitation_loss(model, new_obs, new_act) if r > 0 else math.nan
         data_obs.append(new_obs)
         data_act.append(new_act)
@@ -787,6 +894,11 @@ def run_dagger(config: DaggerConfig, command: str = "") -> dict[str, Any]:
                 "fully_known": int((drawn == 0).sum()),
                 "mean": round(float(drawn.mean()), 4),
             }
+        record["resume_state"] = {
+            "rng": rng.bit_generator.state,
+            "unknown_rng": unknown_rng.bit_generator.state,
+            "episodes_run": list(episodes_run),
+        }
         _write_run(out, record)
         print(
             f"round {r}: beta {beta:.3f}, dataset {len(all_act)}, on-policy loss "

@@ -14,7 +14,11 @@ sensor's reach of the robot so far in the episode (whole polygons, occlusion ign
 re-plans whenever one more comes within reach; unknown space counts as free, the free-space
 assumption of planning in partially known worlds (Stentz 1994). Its labels are a function of
 the known map and of what lay within sensor range of the path driven, not of what lies
-beyond; on a fully known map they are :class:`OracleLabeller`'s.
+beyond; on a fully known map they are :class:`OracleLabeller`'s. It still adds each met
+obstacle's *whole* polygon, more than the sensors saw: :class:`SensedMapLabeller` plans
+instead on the grid the robot builds from its own ranges
+(:class:`~hvff_gym.envs.observations.SensedMapFeatures`), no a-priori map, so that a
+``sensed`` student is taught only what it can know.
 """
 
 from __future__ import annotations
@@ -27,9 +31,18 @@ import gymnasium as gym
 import numpy as np
 import shapely
 
+from hvff_gym.envs import unwrap
 from hvff_gym.envs.known_map import KnownMap
-from hvff_gym.policies.base import Info, Information, Planner
+from hvff_gym.envs.observations import (
+    REFRESH_SLACK_M,
+    KnownMapObservationConfig,
+    MapSource,
+    SensedMapFeatures,
+)
+from hvff_gym.planning import DEFAULT_MARGIN_M
+from hvff_gym.policies.base import Info, Information, Planner, ScriptedPolicy
 from hvff_gym.policies.oracle import PathFollowerPolicy
+from hvff_gym.policies.tracking import PurePursuitTracker
 from hvff_gym.workspace import Workspace
 
 DEFAULT_REPLAN_DISTANCE_M = 0.35
@@ -180,9 +193,127 @@ class SensedOracleLabeller(OracleLabeller):
         return {"replans": self.replans, "sensed_replans": self.sensed_replans}
 
 
+class SensedMapLabeller(OracleLabeller):
+    """A planner on the map the robot builds from its own range readings: no a-priori map.
+
+    It keeps its own :class:`~hvff_gym.envs.observations.SensedMapFeatures` (the grid a
+    ``sensed`` student builds, from the same ranges and poses: VFF's certainty grid,
+    cells at :data:`~hvff_gym.envs.observations.SENSED_CERTAINTY` and above obstacles for the
+    episode, grown by the robot radius plus the oracle's 0.25 m margin), follows the search's
+    8-connected cell path from the robot's cell to the goal with the oracle's pure pursuit
+    tracker, and takes a new path whenever the grid is searched again (a cell blocked since
+    the last search had a cost-to-go within :data:`~hvff_gym.envs.observations.REFRESH_SLACK_M`
+    of the robot's, so it may lie on the path) or the robot is farther than
+    ``replan_distance_m`` from the path. Unknown space counts as free (Stentz 1994). It
+    reads the ranges, ``info["pose"]`` and ``info["goal"]``, and of the env's known map only
+    the field size, robot and sensor: it labels from what a ``sensed`` student can know.
+
+    Args:
+        env: The navigation env (any wrapper; ``env.unwrapped.known_map`` is read for its
+            field size, robot and sensor only).
+        replan_distance_m: Re-plan when the robot is farther than this from the path [m].
+
+    Attributes:
+        sensed_replans: New paths because the grid was searched again (also counted in
+            ``replans``).
+    """
+
+    information: ClassVar[Information] = "sensors"
+    planner: ClassVar[Planner] = "global"
+    map_source: ClassVar[MapSource] = "sensed"
+    """The grid's start: the bare field (``sensed``) or the a-priori map (``known+sensed``)."""
+
+    def __init__(self, env: gym.Env, replan_distance_m: float = DEFAULT_REPLAN_DISTANCE_M) -> None:
+        super().__init__(env, replan_distance_m)
+        self.sensed_replans = 0
+        self.map: SensedMapFeatures | None = None
+        self.tracker: PurePursuitTracker | None = None
+        self._driver: ScriptedPolicy | None = None
+        self._searches = 0
+
+    def reset(self, observation: np.ndarray, info: Info, *, seed: int | None = None) -> None:
+        """An empty sensed map, this scan in, a path from ``info["pose"]``."""
+        known_map = unwrap(self.env).known_map
+        config = KnownMapObservationConfig(margin_m=DEFAULT_MARGIN_M, map_source=self.map_source)
+        self.map = SensedMapFeatures(known_map, info["goal"], config)
+        self.tracker = PurePursuitTracker(known_map.drive, known_map.robot_diameter_m)
+        self._driver = ScriptedPolicy(known_map)
+        self.map.update(observation, info["pose"])
+        self._set_path(info["pose"], keep_speed=False)
+
+    def _set_path(self, pose: Any, *, keep_speed: bool = True) -> bool:
+        """Follow the search's path from ``pose``; False (path unchanged) if none."""
+        assert self.map is not None and self.tracker is not None
+        x, y = float(pose[0]), float(pose[1])
+        cells = self.map.path_cells(x, y)
+        self._searches = self.map.searches
+        if cells is None:
+            if not keep_speed:  # nothing reachable from the start: head for the goal
+                self.tracker.set_path(np.array([[x, y], self.map.goal_xy]))
+            return False
+        c = self.map.config.field_cell_m
+        rc = np.asarray(cells, dtype=np.float64).reshape(-1, 2)
+        points = np.vstack([[x, y], (rc[:, ::-1] + 0.5) * c, [self.map.goal_xy]])
+        # A new path, the same robot: the tracker's speed ramp carries over (set_path would
+        # start it from rest, and the path changes every few steps near what is sensed).
+        v_cmd = self.tracker._v_cmd
+        self.tracker.set_path(points)
+        if keep_speed:
+            self.tracker._v_cmd = v_cmd
+        return True
+
+    def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
+        """Take the scan in; a new path if the grid was searched again or the robot is off
+        the path; pure pursuit along it.
+
+        Raises:
+            RuntimeError: before :meth:`reset`.
+        """
+        sensed, tracker, driver = self.map, self.tracker, self._driver
+        if sensed is None or tracker is None or driver is None:
+            raise RuntimeError("SensedMapLabeller.act called before reset(observation, info)")
+        pose = info["pose"]
+        sensed.update(observation, pose)
+        x, y = float(pose[0]), float(pose[1])
+        sensed.refresh(sensed.geodesic_distance_m(x, y) + REFRESH_SLACK_M)
+        if sensed.searches != self._searches:
+            if self._set_path(pose):
+                self.replans += 1
+                self.sensed_replans += 1
+        else:
+            px, py = tracker.point_at(tracker.progress_m)
+            if math.hypot(x - px, y - py) > self.replan_distance_m and self._set_path(pose):
+                self.replans += 1
+        forward, turn = tracker.command(pose)
+        return driver.wheel_command(forward, turn)
+
+    def state(self) -> dict[str, Any]:
+        """Counters for run records (searches: this episode's)."""
+        return {
+            "replans": self.replans,
+            "sensed_replans": self.sensed_replans,
+            "searches": 0 if self.map is None else self.map.searches,
+        }
+
+
+class KnownSensedMapLabeller(SensedMapLabeller):
+    """:class:`SensedMapLabeller` on the a-priori map completed by the sensed grid
+    (``map_source`` ``known+sensed``): the known obstacles are blocked from the first step,
+    the sensed cells add the unknown ones as the ranges find them. It reads the known map
+    and the sensors, the labels of a ``known+sensed`` student on a partially known map; on
+    a fully known map it plans on the known obstacles (plus what it senses of them)."""
+
+    information: ClassVar[Information] = "known-map"
+    map_source: ClassVar[MapSource] = "known+sensed"
+
+
 EXPERTS: dict[str, type[OracleLabeller]] = {
     "oracle": OracleLabeller,
     "sensed-oracle": SensedOracleLabeller,
+    "sensed-map": SensedMapLabeller,
+    "known-sensed-map": KnownSensedMapLabeller,
 }
-"""DAgger's experts by name: ``oracle`` (every obstacle, known or not) and
-``sensed-oracle`` (the known map plus the obstacles met so far)."""
+"""DAgger's experts by name: ``oracle`` (every obstacle, known or not), ``sensed-oracle``
+(the known map plus the obstacles met so far) and ``sensed-map`` (a planner on the grid the
+robot builds from its own ranges, no a-priori map) and ``known-sensed-map`` (that grid on
+top of the a-priori map)."""

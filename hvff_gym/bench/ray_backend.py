@@ -26,6 +26,7 @@ Ray gives up on (the worker died on every attempt) becomes one too, with Ray's e
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import sys
@@ -119,15 +120,15 @@ def _died(task: Task, exc: BaseException) -> EpisodeRun:
     )
 
 
-def completed(
-    tasks: list[Task], jobs: int, address: str | None
-) -> Iterator[tuple[int, EpisodeRun]]:
-    """Every task's ``(index, run)`` as its Ray task finishes.
+@contextlib.contextmanager
+def session(jobs: int | None, address: str | None) -> Iterator[Any]:
+    """The ``ray`` module, initialised for the ``with`` block.
 
     Without ``address``, the Ray instance this process has initialised is used, or else a
-    local one with ``jobs`` CPUs is started (and shut down at the end); with ``address``
-    that cluster is joined (``ray.init(address=...)``; ``"auto"`` finds one started here
-    with ``ray start --head``) and its CPUs decide how many episodes run at once.
+    local one with ``jobs`` CPUs (None: all of this machine's) is started and shut down at
+    the end; with ``address`` that cluster is joined (``ray.init(address=...)``; ``"auto"``
+    finds one started here with ``ray start --head``). The caller's SIGTERM handler
+    survives ``ray.init``. ``baselines.sweep`` starts its Ray the same way.
 
     Raises:
         ImportError: without Ray installed (the message says how to install it).
@@ -149,6 +150,25 @@ def completed(
         if callable(sigterm) and threading.current_thread() is threading.main_thread():
             signal.signal(signal.SIGTERM, sigterm)
     try:
+        yield ray
+    finally:
+        if started_here:
+            ray.shutdown()
+
+
+def completed(
+    tasks: list[Task], jobs: int, address: str | None
+) -> Iterator[tuple[int, EpisodeRun]]:
+    """Every task's ``(index, run)`` as its Ray task finishes.
+
+    Ray is started or joined by :func:`session`: without ``address`` a local instance with
+    ``jobs`` CPUs (or the one this process has initialised), with ``address`` that cluster,
+    whose CPUs decide how many episodes run at once.
+
+    Raises:
+        ImportError: without Ray installed (the message says how to install it).
+    """
+    with session(jobs, address) as ray:
         episode = ray.remote(num_cpus=1, max_retries=MAX_RETRIES, retry_exceptions=False)(
             run_remote
         ).options(runtime_env=runtime_env())
@@ -164,6 +184,3 @@ def completed(
                 except ray.exceptions.RayError as exc:
                     run = _died(tasks[i], exc)
                 yield i, run
-    finally:
-        if started_here:
-            ray.shutdown()

@@ -15,6 +15,10 @@ its ``--hide-map`` and ``--unknown-fraction`` maps) for a different map. A polic
   map's obstacles unknown, DAgger of the oracle on the known map plus the obstacles met so
   far; it reads the sensors and the known part of the map); all read from
   :func:`models_dir` and need the ``rl`` extra (stable-baselines3);
+- ``il-sensed``: the shipped *sensors-only* imitation student that builds its own map (the
+  cost-to-go window of a certainty grid of its own ranges and pose, DAgger of a planner on
+  that grid; no a-priori obstacle, so ``--hide-map`` changes nothing for it), loaded like
+  ``il-general`` (``model.zip`` and ``observation.json``), sensors track;
 - ``il-sensors``: the shipped *sensors-only* imitation generalist (a GRU trained by DAgger
   of ``tangent-bug``; it reads the env's observation only, never the map:
   :data:`SENSORS_ONLY_LEARNED`), read from ``<models_dir>/il-sensors/`` (``model.pt`` and
@@ -61,6 +65,7 @@ from hvff_gym.policies.learned import (
     OBSERVATION_FILE,
     RecurrentStudentPolicy,
     SB3Policy,
+    SensedStudentPolicy,
     StudentPolicy,
     vecnormalize_beside,
 )
@@ -95,9 +100,26 @@ IL_PARTIAL = "il-partial-map"
 model.zip`` with its ``observation.json`` (:class:`hvff_gym.policies.learned.StudentPolicy`,
 known-map track)."""
 
-IL_STUDENTS: dict[str, str] = {IL_GENERALIST: "il/HVFF-Random-v0", IL_PARTIAL: IL_PARTIAL}
+IL_SENSED = "il-sensed"
+"""The shipped sensors-only imitation student that builds its own map: ``<models_dir>/
+il-sensed/model.zip`` with its ``observation.json`` (:class:`hvff_gym.policies.learned.
+SensedStudentPolicy`, sensors track: the cost-to-go window of a certainty grid of its own
+ranges, DAgger of a planner on that same grid)."""
+
+IL_STUDENTS: dict[str, str] = {
+    IL_GENERALIST: "il/HVFF-Random-v0",
+    IL_PARTIAL: IL_PARTIAL,
+    IL_SENSED: IL_SENSED,
+}
 """The shipped imitation students (``model.zip`` and ``observation.json``) by ``hvff-bench``
 name: their folder under :func:`models_dir`."""
+
+
+def _student_class(name: str) -> type[StudentPolicy]:
+    """The class that loads the shipped imitation student ``name`` (one of
+    :data:`IL_STUDENTS`)."""
+    return SensedStudentPolicy if name == IL_SENSED else StudentPolicy
+
 
 SHIPPED_LEARNED = (*SHIPPED_PPO, *IL_STUDENTS)
 """Every shipped Stable-Baselines3 policy, by its ``hvff-bench`` name."""
@@ -631,7 +653,7 @@ def make_policy(spec: str, env: gym.Env) -> Policy:
         return SCRIPTED_POLICIES[spec].from_env(env)
     unwrapped: Any = env.unwrapped
     if spec in IL_STUDENTS:
-        return StudentPolicy.load(shipped_model_path(spec), env)
+        return _student_class(spec).load(shipped_model_path(spec), env)
     if spec == IL_SENSORS:
         return RecurrentStudentPolicy.load(il_sensors_dir(), env)
     files = model_files(spec, unwrapped.workspace.name)
@@ -656,7 +678,7 @@ def policy_class(spec: str) -> type | None:
     if spec in SCRIPTED_POLICIES:
         return SCRIPTED_POLICIES[spec]
     if spec in IL_STUDENTS:
-        return StudentPolicy
+        return _student_class(spec)
     if spec == IL_SENSORS:
         return RecurrentStudentPolicy
     if spec in SHIPPED_PPO or spec.startswith(PPO_PREFIX):

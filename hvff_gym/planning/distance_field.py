@@ -72,32 +72,47 @@ class GoalDistanceField:
         blocked."""
 
     def _nearest_free(self, free: np.ndarray, gr: int, gc: int) -> tuple[int, int, float] | None:
-        rows, cols = free.shape
-        best: tuple[int, int, float] | None = None
-        k = _SOURCE_SEARCH_CELLS
-        for r in range(max(gr - k, 0), min(gr + k + 1, rows)):
-            for c in range(max(gc - k, 0), min(gc + k + 1, cols)):
-                if free[r, c]:
-                    cx, cy = cell_centre(r, c, self.cell_m)
-                    d = math.hypot(cx - self.goal_xy[0], cy - self.goal_xy[1]) / self.cell_m
-                    if best is None or d < best[2]:
-                        best = (r, c, d)
-        return best
+        return nearest_free_cell(free, self.goal_xy, self.cell_m, gr, gc)
 
     def distance_m(self, x: float, y: float) -> float:
         """Path length from ``(x, y)`` to the goal [m]; inf if no free cell is adjacent."""
-        cell = self.cell_m
-        rows, cols = self.cost_m.shape
-        col = min(max(int(x / cell), 0), cols - 1)
-        row = min(max(int(y / cell), 0), rows - 1)
-        best = math.inf
-        cost = self.cost_m
-        for r in range(max(row - 1, 0), min(row + 2, rows)):
-            cy = (r + 0.5) * cell
-            for c in range(max(col - 1, 0), min(col + 2, cols)):
-                base = cost[r, c]
-                if base < best:
-                    d = base + math.hypot((c + 0.5) * cell - x, cy - y)
-                    if d < best:
-                        best = d
-        return float(best)
+        return cost_at_m(self.cost_m, self.cell_m, x, y)
+
+
+def nearest_free_cell(
+    free: np.ndarray, goal_xy: Point2, cell_m: float, gr: int, gc: int
+) -> tuple[int, int, float] | None:
+    """The free cell within :data:`_SOURCE_SEARCH_CELLS` of the goal's cell ``(gr, gc)``
+    nearest the goal, and its distance to the goal [cells]; None if there is none (the
+    source of a cost-to-go search from the goal)."""
+    rows, cols = free.shape
+    best: tuple[int, int, float] | None = None
+    k = _SOURCE_SEARCH_CELLS
+    for r in range(max(gr - k, 0), min(gr + k + 1, rows)):
+        for c in range(max(gc - k, 0), min(gc + k + 1, cols)):
+            if free[r, c]:
+                cx, cy = cell_centre(r, c, cell_m)
+                d = math.hypot(cx - goal_xy[0], cy - goal_xy[1]) / cell_m
+                if best is None or d < best[2]:
+                    best = (r, c, d)
+    return best
+
+
+def cost_at_m(cost_m: np.ndarray, cell_m: float, x: float, y: float) -> float:
+    """Path length from ``(x, y)`` [m] over a cost-to-go array ``cost_m`` ``[row, col]``
+    of ``cell_m`` cells: the least of (a cell's cost + the distance to its centre) over the
+    3 x 3 cells around the point; inf if none of them is reached."""
+    cell = cell_m
+    rows, cols = cost_m.shape
+    col = min(max(int(x / cell), 0), cols - 1)
+    row = min(max(int(y / cell), 0), rows - 1)
+    best = math.inf
+    for r in range(max(row - 1, 0), min(row + 2, rows)):
+        cy = (r + 0.5) * cell
+        for c in range(max(col - 1, 0), min(col + 2, cols)):
+            base = cost_m[r, c]
+            if base < best:
+                d = base + math.hypot((c + 0.5) * cell - x, cy - y)
+                if d < best:
+                    best = d
+    return float(best)

@@ -63,6 +63,7 @@ __all__ = [
     "ObservationNormalizer",
     "RecurrentStudentPolicy",
     "SB3Policy",
+    "SensedStudentPolicy",
     "StudentObservation",
     "StudentPolicy",
     "actor_for",
@@ -81,7 +82,11 @@ class StudentObservation:
     """The student's observation from the env's ``obs`` and ``info``.
 
     The env's observation, optionally followed by the known-map windows of
-    :class:`hvff_gym.envs.observations.KnownMapFeatures` (the a-priori map HVFF reads),
+    :class:`hvff_gym.envs.observations.KnownMapFeatures` (the a-priori map HVFF reads) or,
+    with the layout's ``map_source`` ``sensed``, the same windows on the map the robot builds
+    from its own range readings and ``info["pose"]``
+    (:class:`~hvff_gym.envs.observations.SensedMapFeatures`, no a-priori obstacle; with
+    ``known+sensed`` that map on top of the a-priori one),
     optionally stacked over the last ``frame_stack`` steps (oldest first, zeros before the
     episode's first step, as SB3's ``VecFrameStack`` does). Its layout is saved beside the
     model as ``observation.json``.
@@ -179,7 +184,9 @@ class StudentObservation:
     # ------------------------------------------------------------------ episode
 
     def reset(self, env: gym.Env, observation: np.ndarray, info: Info) -> np.ndarray:
-        """Start an episode in ``env`` (its current known map and ``info["goal"]``)."""
+        """Start an episode in ``env`` (its current known map and ``info["goal"]``; with a
+        ``sensed`` map source, an empty sensed map, of which only the field's size, the robot
+        and the sensor are read; with ``known+sensed`` the known obstacles too)."""
         self._env = env
         if self.known_map is not None:
             known = unwrap(env).known_map
@@ -188,11 +195,13 @@ class StudentObservation:
         return self(observation, info)
 
     def __call__(self, observation: np.ndarray, info: Info) -> np.ndarray:
-        """The student's observation now (call once per step, after :meth:`reset`)."""
+        """The student's observation now (call once per step, after :meth:`reset`: a sensed
+        map takes this step's ranges in)."""
         frame = np.asarray(observation, dtype=np.float32)
         if self.known_map is not None:
             if self._features is None:
                 raise RuntimeError("StudentObservation: call reset() first")
+            self._features.update(observation, info["pose"])
             frame = np.concatenate([frame, self._features.features(info["pose"])])
         if self.frame_stack == 1:
             return frame
@@ -258,6 +267,36 @@ class StudentPolicy:
     def act(self, observation: np.ndarray, info: Info) -> np.ndarray:
         """The student's deterministic action."""
         return self.actor(self.model_input(observation, info))
+
+
+class SensedStudentPolicy(StudentPolicy):
+    """A :class:`StudentPolicy` whose window is the map it builds from its own sensors.
+
+    Its layout's ``map_source`` is ``sensed``
+    (:class:`~hvff_gym.envs.observations.SensedMapFeatures`: a certainty grid of the
+    robot's own range readings and ``info["pose"]``, the cost-to-go searched on it from
+    ``info["goal"]``), so it reads what the sensors-track policies read and no a-priori
+    obstacle: its track is ``sensors`` and its result does not change with ``--hide-map``.
+
+    Raises:
+        ValueError: if the layout reads the known map (``map_source`` other than
+            ``sensed``), or as :class:`StudentPolicy`.
+    """
+
+    information: ClassVar[Information] = "sensors"
+    """The ranges, the pose and the goal; no a-priori obstacle."""
+    planner: ClassVar[Planner] = "global"
+    """The window is a global search's result on the map sensed so far."""
+
+    def __init__(self, model: Any, observe: StudentObservation, env: gym.Env) -> None:
+        layout = observe.known_map
+        if layout is not None and layout.map_source != "sensed":
+            raise ValueError(
+                f"SensedStudentPolicy: the layout's map_source is {layout.map_source!r}, "
+                "which reads the a-priori map; a sensors-track student needs 'sensed' "
+                "(or no window); load it as a StudentPolicy instead"
+            )
+        super().__init__(model, observe, env)
 
 
 # ------------------------------------------------------------------------------ recurrent

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import re
 import shutil
 import subprocess
 import sys
@@ -323,3 +324,28 @@ def test_a_model_of_another_observation_shape_is_refused_by_name() -> None:
     model = types.SimpleNamespace(observation_space=gym.spaces.Box(0.0, 1.0, (3,)))
     with pytest.raises(ValueError, match=r"StudentPolicy: .*shape \(3,\).*gives \(29,\)"):
         StudentPolicy(model, StudentObservation(), env)
+
+
+def test_il_sensed_is_registered_in_the_sensors_track_and_refuses_a_map_layout(
+    sb3: Any, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from hvff_gym.envs.observations import KnownMapObservationConfig
+    from hvff_gym.policies.learned import SensedStudentPolicy, StudentObservation
+
+    assert registry.policy_track("il-sensed") == Track("sensors", "global")
+    assert registry.policy_class("il-sensed") is SensedStudentPolicy
+    folder = REPO / "baselines/models/il-sensed"
+    assert registry.shipped_model_path("il-sensed") == folder / "model.zip"
+    if registry.shipped_il_available("il-sensed"):
+        registry.validate_policy("il-sensed")
+        layout = StudentObservation.beside(folder / "model.zip").known_map
+        assert layout is not None and layout.map_source == "sensed"
+    # A layout that reads the a-priori map is not a sensors-track student.
+    env = gym.make("HVFF-SPSet01-v0")
+    for source in ("known", "known+sensed"):
+        observe = StudentObservation(KnownMapObservationConfig(map_source=source))
+        with pytest.raises(ValueError, match=re.escape(f"map_source is '{source}'")):
+            SensedStudentPolicy(object(), observe, env)
+    monkeypatch.setenv(registry.MODELS_DIR_ENV, str(tmp_path))
+    with pytest.raises(registry.BenchInputError, match=r"no model at .*il-sensed"):
+        registry.validate_policy("il-sensed")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 
@@ -137,3 +138,166 @@ def test_the_compiled_observation_is_bitwise_the_plain_one() -> None:
             omega_max, got,
         )  # fmt: skip
         assert got.tobytes() == expected.tobytes()
+
+
+# ------------------------------------------------------------------------------ sensed map
+
+
+def _sensed_drive(
+    ws_name: str = "SPSet05", steps: int = 250, force_search: bool = False
+) -> tuple[list[np.ndarray], list[int], int]:
+    """Drive the oracle on ``ws_name`` with every obstacle hidden; the sensed window and
+    the sensed cell count per step, and the searches run."""
+    from hvff_gym.envs.observations import SensedMapFeatures
+    from hvff_gym.policies.oracle import PathFollowerPolicy
+
+    ws = hvff_gym.load_workspace(ws_name)
+    env = gym.make("HVFF-Custom-v0", workspace=ws.with_map_hidden())
+    obs, info = env.reset(seed=0)
+    km = env.unwrapped.known_map
+    assert km.obstacles == ()  # the map is hidden
+    oracle = PathFollowerPolicy(km, env.unwrapped.workspace)
+    oracle.reset(obs, info)
+    cfg = KnownMapObservationConfig(channels=("cost", "obstacles"), map_source="sensed")
+    f = SensedMapFeatures(km, info["goal"], cfg)
+    windows: list[np.ndarray] = []
+    counts: list[int] = []
+    for _ in range(steps):
+        f.update(obs, info["pose"])
+        if force_search:
+            f._search()
+        windows.append(f.features(info["pose"]))
+        counts.append(f.sensed_cells)
+        obs, _, terminated, truncated, info = env.step(oracle.act(obs, info))
+        if terminated or truncated:
+            break
+    return windows, counts, f.searches
+
+
+@pytest.mark.slow
+def test_the_sensed_window_shows_an_empty_field_until_a_ray_hits() -> None:
+    from hvff_gym.envs.observations import SensedMapFeatures
+    from hvff_gym.workspace import GoalPoint, Obstacle, StartPose, Workspace
+
+    # A wall across the way, 8 m ahead of a start 5 m and more from the field's walls (the
+    # sensor reaches 4 m); the wall is unknown, so the known map holds nothing.
+    ws = Workspace(
+        name="wall-ahead",
+        description="one unknown wall across the way",
+        size_m=(20.0, 20.0),
+        robot_diameter_m=0.5,
+        start=StartPose(10.0, 5.0, 90.0),
+        goal=GoalPoint(10.0, 17.0),
+        obstacles=(Obstacle(((6.0, 13.0), (14.0, 13.0), (14.0, 13.4), (6.0, 13.4)), False),),
+    )
+    env = gym.make("HVFF-Custom-v0", workspace=ws)
+    obs, info = env.reset(seed=0)
+    km = env.unwrapped.known_map
+    assert km.obstacles == ()
+    cfg = KnownMapObservationConfig(channels=("cost", "obstacles"), map_source="sensed")
+    f = SensedMapFeatures(km, info["goal"], cfg)
+    empty = SensedMapFeatures(km, info["goal"], cfg)  # never updated: the empty field
+    seen_at = None
+    for k in range(400):
+        f.update(obs, info["pose"])
+        window = f.features(info["pose"])
+        y = info["pose"][1]
+        if 13.0 - y > km.sensor.max_range_m + 0.5:  # the wall out of reach: nothing sensed
+            assert f.sensed_cells == 0
+            assert window.tobytes() == empty.features(info["pose"]).tobytes()
+        elif seen_at is None and f.sensed_cells:
+            seen_at = k
+            assert 13.0 - y <= km.sensor.max_range_m + 0.5
+        obs, _, terminated, truncated, info = env.step(np.array([1.0, 1.0], dtype=np.float32))
+        if terminated or truncated or y > 11.5:
+            break
+    assert seen_at is not None and f.searches > 1
+    assert window.tobytes() != empty.features(info["pose"]).tobytes()
+    # Straight behind the wall lies farther than around it: the window's cost says so.
+    here = f.geodesic_distance_m(10.0, 12.0)
+    assert here > empty.geodesic_distance_m(10.0, 12.0) + 1.0
+
+
+def test_the_sensed_window_reads_no_obstacle_of_the_known_map() -> None:
+    from hvff_gym.envs.observations import SensedMapFeatures
+
+    ws = hvff_gym.load_workspace("SPSet05")
+    env = gym.make("HVFF-Custom-v0", workspace=ws)  # every obstacle known
+    obs, info = env.reset(seed=0)
+    km = env.unwrapped.known_map
+    assert km.obstacles
+    cfg = KnownMapObservationConfig(map_source="sensed")
+    full = SensedMapFeatures(km, info["goal"], cfg)
+    bare = SensedMapFeatures(dataclasses.replace(km, obstacles=()), info["goal"], cfg)
+    for _ in range(100):
+        full.update(obs, info["pose"])
+        bare.update(obs, info["pose"])
+        assert full.features(info["pose"]).tobytes() == bare.features(info["pose"]).tobytes()
+        obs, *_, info = env.step(np.array([0.7, 0.5], dtype=np.float32))
+
+
+@pytest.mark.slow
+def test_the_lazy_search_gives_the_windows_of_a_search_every_step() -> None:
+    lazy, counts, searches = _sensed_drive()
+    eager, _, eager_searches = _sensed_drive(force_search=True)
+    assert len(lazy) == len(eager) and counts[-1] > 0
+    assert searches < 0.8 * eager_searches  # searches skipped (167 of 251 run, measured)
+    for a, b in zip(lazy, eager, strict=True):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-5)
+
+
+def test_the_sensed_window_is_deterministic() -> None:
+    a, ca, _ = _sensed_drive(steps=120)
+    b, cb, _ = _sensed_drive(steps=120)
+    assert ca == cb
+    assert all(x.tobytes() == y.tobytes() for x, y in zip(a, b, strict=True))
+
+
+def test_map_source_round_trips_and_is_written_only_when_sensed() -> None:
+    known = KnownMapObservationConfig()
+    assert "map_source" not in known.to_dict()  # the layouts written before it, unchanged
+    sensed = KnownMapObservationConfig(map_source="sensed")
+    assert sensed.to_dict()["map_source"] == "sensed"
+    assert KnownMapObservationConfig.from_dict(sensed.to_dict()) == sensed
+    assert KnownMapObservationConfig.from_dict(known.to_dict()) == known
+    with pytest.raises(ValueError, match="map_source must be one of"):
+        KnownMapObservationConfig(map_source="lidar")  # type: ignore[arg-type]
+
+
+def test_the_wrapper_builds_the_sensed_map_step_by_step() -> None:
+    ws = hvff_gym.load_workspace("SPSet05").with_map_hidden()
+    env = KnownMapObservation(gym.make("HVFF-Custom-v0", workspace=ws), map_source="sensed")
+    obs, _ = env.reset(seed=0)
+    for _ in range(150):
+        assert env.observation_space.contains(obs)
+        obs, *_ = env.step(np.array([0.6, 0.6], dtype=np.float32))
+    assert env._features is not None and env._features.sensed_cells > 0
+
+
+def test_known_plus_sensed_starts_from_the_known_map_and_adds_what_is_sensed() -> None:
+    from hvff_gym.envs.observations import SensedMapFeatures, features_for
+
+    ws = hvff_gym.load_workspace("SPSet05")
+    env = gym.make("HVFF-Custom-v0", workspace=ws)  # every obstacle known
+    obs, info = env.reset(seed=0)
+    km = env.unwrapped.known_map
+    cfg = KnownMapObservationConfig(map_source="known+sensed")
+    both = SensedMapFeatures(km, info["goal"], cfg)
+    bare = SensedMapFeatures(km, info["goal"], dataclasses.replace(cfg, map_source="sensed"))
+    known = KnownMapFeatures(km, info["goal"], KnownMapObservationConfig())
+    x, y = ws.start.x, ws.start.y
+    # Before any scan, the known obstacles already lengthen the way (the bare field's is
+    # the straight line); the known map's own search agrees within a grid cell or two.
+    assert both.geodesic_distance_m(x, y) > bare.geodesic_distance_m(x, y) + 1.0
+    assert abs(both.geodesic_distance_m(x, y) - known.geodesic_distance_m(x, y)) < 0.5
+    # The same cells sensed in both; the known map leaves fewer cells free.
+    for _ in range(60):
+        both.update(obs, info["pose"])
+        bare.update(obs, info["pose"])
+        obs, *_, info = env.step(np.array([0.7, 0.5], dtype=np.float32))
+    assert bare.sensed_cells > 0
+    free_both = both._walls_free & ~both.blocked
+    free_bare = bare._walls_free & ~bare.blocked
+    assert (free_both <= free_bare).all() and free_both.sum() < free_bare.sum()
+    assert (both.sensed == bare.sensed).all()  # the same scans, the same cells sensed
+    assert features_for(both, km, info["goal"], cfg) is not both  # new episode, new grid

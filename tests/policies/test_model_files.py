@@ -111,7 +111,7 @@ def test_the_manifest_lists_every_shipped_file_that_loaders_read() -> None:
     assert mf.read_manifest() == files  # every file, matching, and no stale entry
     assert {n for n in files if n.endswith("/model.zip")} == {
         f"ppo/HVFF-{w}-v0/model.zip" for w in ("Random", *TABLE2_WORKSPACES)
-    } | {"il/HVFF-Random-v0/model.zip", "il-partial-map/model.zip"}
+    } | {"il/HVFF-Random-v0/model.zip", "il-partial-map/model.zip", "il-sensed/model.zip"}
     # A model trained with normalisation carries its statistics as data too.
     for name in files:
         if name.endswith("/vecnormalize.pkl"):

@@ -34,13 +34,15 @@ EXPECTED: dict[str, tuple[str, str]] = {
     "ga-sedighi": ("known-map", "global"),
     "dwa": ("sensors", "local"),
     "dwa-global": ("known-map", "global"),
+    "dwa-vo": ("sensors", "local"),
     "vfh+": ("sensors", "local"),
     "bug2": ("sensors", "none"),
     "tangent-bug": ("sensors", "local"),
 }
 """The track of every scripted policy and why (each read in its code):
 
-- vff, bug2: ranges, pose and goal, a rule (forces; the m-line); vfh+, dwa, tangent-bug the
+- vff, bug2: ranges, pose and goal, a rule (forces; the m-line); vfh+, dwa, dwa-vo (its
+  tracker too reads only the ranges and the pose), tangent-bug the
   same with a search around the robot (candidate valleys, admissible arcs, the local tangent
   graph); none reads ``known_map.obstacles``.
 - hvff, hvff-literal, hvff+ (its hidden map still a known map, however empty), vgraph-vff:
