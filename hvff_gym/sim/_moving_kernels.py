@@ -40,11 +40,13 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from hvff_gym.sim import _kernels, _stepping
+from hvff_gym.sim import _stepping
 from hvff_gym.sim._native import (
+    GET_POSITION,
     REINDEX_BODY,
     SET_POSITION,
     SET_VELOCITY,
+    call_get_vect,
     call_ptr_ptr,
     call_ptr_vect,
 )
@@ -55,6 +57,12 @@ SNAP_M = 1e-9
 """A waypoint step that ends this near [m] a waypoint ends on it (a path's legs are not
 multiples of a step in floating point: without it, the last step of a leg may stop 1e-16 m
 short and the next reach it, a step late)."""
+JOINT_MARGIN_M = 0.05
+"""Slack [m] of :func:`want_joints`' reach, beyond what robot and obstacles can cover in a
+step."""
+SETTLE_STEPS = 40
+"""Halvings with which :func:`settle` finds where a pushed obstacle meets a wall (a step's
+2^-40: below 1e-13 m)."""
 REDRAWS = 8
 """Headings a random walk tries when its next step would meet a wall or static obstacle."""
 
@@ -75,10 +83,12 @@ F_OX, F_OY, F_NX, F_NY, F_VX, F_VY, F_HEADING = range(7)
 FSTATE = 7
 
 # istate (n, ISTATE): integer state.
-I_LEG, I_DIR, I_TURN_IN, I_DRAWS, I_DWELL = range(5)
+I_LEG, I_DIR, I_TURN_IN, I_DRAWS, I_DWELL, I_HELD, I_WANT, I_JOINED = range(8)
 """Waypoint it heads to, direction along the path, steps to the next heading draw, headings
-drawn so far, steps still to dwell at a waypoint."""
-ISTATE = 5
+drawn so far, steps still to dwell at a waypoint, 1 if a contact held or pushed its body off
+its last plan (then only its joint drives it: :func:`bodies_before`), 1 if its joint should
+be on for the next step (:func:`want_joints`), 1 if the world has it on."""
+ISTATE = 8
 
 # cfg (CFG,): the world's constants.
 C_W, C_H, C_DT, C_RADIUS, C_NEAR = range(5)
@@ -86,9 +96,10 @@ C_W, C_H, C_DT, C_RADIUS, C_NEAR = range(5)
 CFG = 5
 
 # counters (COUNTERS,) int64.
-K_STEPS, K_TRAIL_HEAD, K_TRAIL_LEN = range(3)
-"""Control steps since the reset; the trails' ring buffer: next slot, positions held."""
-COUNTERS = 3
+K_STEPS, K_TRAIL_HEAD, K_TRAIL_LEN, K_JOINTS = range(4)
+"""Control steps since the reset; the trails' ring buffer: next slot, positions held; 1 if
+some obstacle's joint is to be turned on or off before the next step (:func:`want_joints`)."""
+COUNTERS = 4
 
 # The packed layout: one float64 and one int64 array per world (see the module notes).
 (
@@ -411,26 +422,6 @@ def fits(
     return True
 
 
-@njit(cache=True)
-def robot_free(
-    fa: np.ndarray, ia: np.ndarray, x: float, y: float, seg_p: np.ndarray, seg_e: np.ndarray
-) -> bool:  # pragma: no cover - compiled
-    """``World._fits_static``: the robot at ``(x, y)`` inside the field, its radius from every
-    static segment (``seg_p``, ``seg_e``), not inside a static polygon."""
-    c = ia[H_CFG]
-    r = fa[c + C_RADIUS]
-    if not (r <= x <= fa[c + C_W] - r and r <= y <= fa[c + C_H] - r):
-        return False
-    if _kernels.min_distance(x, y, seg_p, seg_e) < r:
-        return False
-    sverts = _mat(fa, ia[H_SVERTS], ia[H_S], 2)
-    sf = ia[H_SFIRST]
-    for j in range(ia[H_M]):  # noqa: SIM110 - a compiled loop, no generator
-        if inside_polygon(sverts, ia[sf + j], ia[sf + j + 1], x, y):
-            return False
-    return True
-
-
 # ------------------------------------------------------------------ motion rules
 
 
@@ -573,8 +564,6 @@ def _robot_rule(
     by: float,
     rx: float,
     ry: float,
-    seg_p: np.ndarray,
-    seg_e: np.ndarray,
 ) -> bool:  # pragma: no cover - compiled
     """Whether obstacle ``i``, its swept region known to come near the robot's box, may go
     from ``a`` to ``b`` with the robot at ``(rx, ry)``: ``on_block`` where it would come
@@ -592,7 +581,7 @@ def _robot_rule(
         return True  # already near and moving away: free to go
     on_block = int(fa[p + P_ON_BLOCK])
     if on_block == PUSH:
-        return robot_free(fa, ia, rx + (bx - ax), ry + (by - ay), seg_p, seg_e)
+        return True  # shoves the robot, with the bounded force of its joint (the world's)
     if on_block == REVERSE:
         kind = int(fa[p + P_TYPE])
         f = ia[H_FSTATE] + i * FSTATE
@@ -614,12 +603,10 @@ def _robot_rule(
 
 
 @njit(cache=True)
-def plan_step(
-    rx: float, ry: float, fa: np.ndarray, ia: np.ndarray, seg_p: np.ndarray, seg_e: np.ndarray
-) -> None:  # pragma: no cover - compiled
+def plan_step(rx: float, ry: float, fa: np.ndarray, ia: np.ndarray) -> None:  # pragma: no cover
     """Plan every obstacle's move of this control step into its planned offset
     (``F_NX``, ``F_NY``), the robot at ``(rx, ry)`` before the step (see
-    :mod:`hvff_gym.sim.moving`); ``seg_p``, ``seg_e``: the static segments."""
+    :mod:`hvff_gym.sim.moving`)."""
     c = ia[H_CFG]
     elapsed_s = ia[ia[H_COUNTERS] + K_STEPS] * fa[c + C_DT]
     near = fa[c + C_NEAR]
@@ -641,7 +628,7 @@ def plan_step(
             or rx - near > fa[p + P_BOX_X1] + max(ax, bx)
             or ry + near < fa[p + P_BOX_Y0] + min(ay, by)
             or ry - near > fa[p + P_BOX_Y1] + max(ay, by)
-        ) and not _robot_rule(fa, ia, i, ax, ay, bx, by, rx, ry, seg_p, seg_e):
+        ) and not _robot_rule(fa, ia, i, ax, ay, bx, by, rx, ry):
             continue  # not moving: a waypoint path stays on its leg (or its reversed one)
         fa[f + F_NX] = bx
         fa[f + F_NY] = by
@@ -685,34 +672,128 @@ def commit_step(fa: np.ndarray, ia: np.ndarray) -> None:  # pragma: no cover - c
 
 @njit(cache=True)
 def bodies_before(table: np.ndarray, fa: np.ndarray, ia: np.ndarray) -> None:  # pragma: no cover
-    """Give each kinematic body the velocity that covers its planned move in one control
-    step (chipmunk's ``cpBodySetVelocity``; the bodies' pointers are in ``ia``)."""
+    """Give each obstacle's kinematic guide the velocity that covers its planned move in one
+    control step (chipmunk's ``cpBodySetVelocity``; the pointers are in ``ia``'s ``bodies``
+    block: the ``n`` bodies, then the ``n`` guides), and its body the same velocity unless a
+    contact held it off its last plan (``I_HELD``): a held body keeps its own velocity and only
+    its joint's bounded force drives it, so that a blocked obstacle is never given momentum
+    into what blocks it."""
     inv_dt = 1.0 / fa[ia[H_CFG] + C_DT]
     bodies = ia[H_BODIES]
-    for i in range(ia[H_N]):
+    n = ia[H_N]
+    for i in range(n):
         f = ia[H_FSTATE] + i * FSTATE
-        call_ptr_vect(
-            table[SET_VELOCITY],
-            np.uint64(ia[bodies + i]),
-            (fa[f + F_NX] - fa[f + F_OX]) * inv_dt,
-            (fa[f + F_NY] - fa[f + F_OY]) * inv_dt,
-        )
+        vx = (fa[f + F_NX] - fa[f + F_OX]) * inv_dt
+        vy = (fa[f + F_NY] - fa[f + F_OY]) * inv_dt
+        if ia[ia[H_ISTATE] + i * ISTATE + I_HELD] == 0:
+            call_ptr_vect(table[SET_VELOCITY], np.uint64(ia[bodies + i]), vx, vy)
+        call_ptr_vect(table[SET_VELOCITY], np.uint64(ia[bodies + n + i]), vx, vy)
+
+
+@njit(cache=True)
+def settle(
+    fa: np.ndarray, ia: np.ndarray, i: int, x: float, y: float
+) -> tuple[float, float, bool]:  # pragma: no cover - compiled
+    """Where obstacle ``i``, pushed by a contact from its committed offset to ``(x, y)``,
+    may end: ``(x, y)`` itself when the region it swept fits (:func:`fits`), else the farthest
+    point toward it whose swept region does (bisection, :data:`SETTLE_STEPS` halvings), and
+    whether it was cut short.
+
+    pymunk lets a contact sink by its slop (1 mm) before it pushes back, so a robot that
+    shoves an obstacle into a wall would leave it that deep in the wall, where no swept
+    region of its own fits again: it would never move on. Cut short, it ends touching, not
+    inside, and goes on when its way is free."""
+    f = ia[H_FSTATE] + i * FSTATE
+    ox = fa[f + F_OX]
+    oy = fa[f + F_OY]
+    if fits(fa, ia, i, ox, oy, x, y):
+        return x, y, False
+    lo = 0.0
+    hi = 1.0
+    for _ in range(SETTLE_STEPS):
+        mid = 0.5 * (lo + hi)
+        if fits(fa, ia, i, ox, oy, ox + mid * (x - ox), oy + mid * (y - oy)):
+            lo = mid
+        else:
+            hi = mid
+    return ox + lo * (x - ox), oy + lo * (y - oy), True
 
 
 @njit(cache=True)
 def bodies_after(
     table: np.ndarray, space: int, fa: np.ndarray, ia: np.ndarray
 ) -> None:  # pragma: no cover - compiled
-    """Set each kinematic body exactly on its planned pose, at rest, its shapes reindexed in
-    ``space``, then commit the step (:func:`commit_step`)."""
+    """Read where each body went, then commit the step (:func:`commit_step`).
+
+    A body that ended within :data:`SNAP_M` of its planned pose (nothing pushed it: only the
+    substeps' rounding moved it off) is set exactly on it, its shapes reindexed in ``space``;
+    one that a contact pushed off its plan ends where pymunk put it, or short of it where that
+    would leave it inside a wall or static obstacle (:func:`settle`: then at rest, set there),
+    and that is its new offset (and it is ``I_HELD`` for the next step)."""
     bodies = ia[H_BODIES]
     for i in range(ia[H_N]):
         f = ia[H_FSTATE] + i * FSTATE
         body = np.uint64(ia[bodies + i])
-        call_ptr_vect(table[SET_POSITION], body, fa[f + F_NX], fa[f + F_NY])
-        call_ptr_vect(table[SET_VELOCITY], body, 0.0, 0.0)
-        call_ptr_ptr(table[REINDEX_BODY], space, body)
+        x, y = call_get_vect(table[GET_POSITION], body)
+        nx = fa[f + F_NX]
+        ny = fa[f + F_NY]
+        held = ia[H_ISTATE] + i * ISTATE + I_HELD
+        if abs(x - nx) <= SNAP_M and abs(y - ny) <= SNAP_M:
+            call_ptr_vect(table[SET_POSITION], body, nx, ny)
+            call_ptr_ptr(table[REINDEX_BODY], space, body)
+            ia[held] = 0
+        else:
+            x, y, cut = settle(fa, ia, i, x, y)
+            if cut:
+                call_ptr_vect(table[SET_POSITION], body, x, y)
+                call_ptr_vect(table[SET_VELOCITY], body, 0.0, 0.0)
+                call_ptr_ptr(table[REINDEX_BODY], space, body)
+            fa[f + F_NX] = x
+            fa[f + F_NY] = y
+            ia[held] = 1
     commit_step(fa, ia)
+
+
+@njit(cache=True)
+def want_joints(rx: float, ry: float, fa: np.ndarray, ia: np.ndarray) -> bool:  # pragma: no cover
+    """Which obstacles need their joint (and their collisions with the static world) in the
+    next step, the robot at ``(rx, ry)`` after this one: ``I_WANT``; whether that differs
+    from ``I_JOINED`` anywhere (also into the ``K_JOINTS`` counter).
+
+    A joint does nothing to a body that nothing touches: the body moves on its plan at the
+    velocity it is given, and its plan never meets a wall or static obstacle. So only an
+    obstacle that could meet the robot during the next step (its box within the robot's
+    radius, the on_block margin, its own step, the fastest obstacle's step, which bounds a
+    shoved robot's, and :data:`JOINT_MARGIN_M`), or one a contact still holds off its plan
+    (``I_HELD``), keeps its joint: the other joints would cost the solver's 20 iterations a
+    substep for nothing."""
+    c = ia[H_CFG]
+    dt = fa[c + C_DT]
+    n = ia[H_N]
+    fastest = 0.0
+    for i in range(n):
+        fastest = max(fastest, fa[ia[H_PARAMS] + i * PARAMS + P_SPEED])
+    base = fa[c + C_NEAR] + fastest * dt + JOINT_MARGIN_M
+    changed = False
+    for i in range(n):
+        p = ia[H_PARAMS] + i * PARAMS
+        f = ia[H_FSTATE] + i * FSTATE
+        s = ia[H_ISTATE] + i * ISTATE
+        ox = fa[f + F_OX]
+        oy = fa[f + F_OY]
+        r = base + fa[p + P_SPEED] * dt
+        near = not (
+            rx + r < fa[p + P_BOX_X0] + ox
+            or rx - r > fa[p + P_BOX_X1] + ox
+            or ry + r < fa[p + P_BOX_Y0] + oy
+            or ry - r > fa[p + P_BOX_Y1] + oy
+        )
+        want = 1 if near or ia[s + I_HELD] != 0 else 0
+        ia[s + I_WANT] = want
+        if want != ia[s + I_JOINED]:
+            changed = True
+    ia[ia[H_COUNTERS] + K_JOINTS] = 1 if changed else 0
+    return changed
 
 
 # fmt: off
@@ -725,14 +806,15 @@ def advance_moving_world(
 ) -> tuple[tuple[float, float, float], tuple[float, float], float, bool]:  # pragma: no cover
     """:func:`._stepping.advance_world` with moving obstacles (one world, one call).
 
-    Plans the step (the robot at ``(rx, ry)``), gives each kinematic body (chipmunk
-    pointers in ``ia``) the velocity that covers its move, runs the robot's substeps and
-    scan, sets each body exactly on its planned pose (velocity 0, shapes reindexed),
-    commits, and takes the moving edges into ``ranges`` and the nearest distance.
+    Plans the step (the robot at ``(rx, ry)``), gives each obstacle's body and guide
+    (chipmunk pointers in ``ia``) the velocity that covers its move, runs the robot's
+    substeps and scan, reads where each body went (:func:`bodies_after`), commits, takes
+    the moving edges into ``ranges`` and the nearest distance, and decides which joints the
+    next step needs (:func:`want_joints`: the world turns them on or off).
     ``moving_contact[0]`` is cleared first (the compiled pre-solve callback sets it during
     the substeps).
     """
-    plan_step(rx, ry, fa, ia, all_p, all_e)
+    plan_step(rx, ry, fa, ia)
     bodies_before(table, fa, ia)
     moving_contact[0] = 0
     pose, velocity, nearest, touched = _stepping.advance_world(
@@ -741,6 +823,7 @@ def advance_moving_world(
     )
     bodies_after(table, handles[_stepping.SPACE], fa, ia)
     x, y, heading = pose
+    want_joints(x, y, fa, ia)
     nearest = sense_moving(
         x, y, heading, ray_angles, state[_stepping.MAX_RANGE], fa, ia, ranges, nearest
     )

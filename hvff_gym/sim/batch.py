@@ -131,7 +131,8 @@ def _run_worlds(
     A world with moving obstacles (``moving[i]``; its planner's arrays ``mfloats[i]``,
     ``mints[i]``, its moving-contact flag ``moving_contact[i]``) has them planned and its
     bodies given their velocities before its substeps, set on their poses and committed
-    after, and its scan takes in their edges: ``advance_moving_world``'s calls, in its order.
+    after (and the joints its next step needs decided: the batch turns them on or off after
+    the pass), and its scan takes in their edges: ``advance_moving_world``'s calls, in its order.
 
     Without the GIL, so that threads run disjoint ranges at once (the contact callbacks
     are compiled too: no Python runs inside). (numba's own ``prange`` threads were 4-15x
@@ -144,7 +145,7 @@ def _run_worlds(
             continue
         if phases & STEP:
             if moving[i]:
-                mk.plan_step(pose[i, 0], pose[i, 1], mfloats[i], mints[i], all_p[i], all_e[i])
+                mk.plan_step(pose[i, 0], pose[i, 1], mfloats[i], mints[i])
                 mk.bodies_before(table, mfloats[i], mints[i])
                 moving_contact[i] = 0
             _step_world(
@@ -153,6 +154,7 @@ def _run_worlds(
             )
             if moving[i]:
                 mk.bodies_after(table, spaces[i], mfloats[i], mints[i])
+                mk.want_joints(pose[i, 0], pose[i, 1], mfloats[i], mints[i])
         if phases & SENSE:
             _sense_world(
                 i, pose, ray_angles, max_range_m, grid, offsets, cell_p, cell_e, all_p, all_e,
@@ -283,6 +285,7 @@ class WorldBatch:
             world.share_contact_flag(flag)
         moving = world.moving
         self._moving[i] = moving is not None
+        self._any_moving = bool(self._moving.any())
         self._mfloats[i] = _NO_FLOATS if moving is None else moving.floats
         self._mints[i] = _NO_INTS if moving is None else moving.ints
         self._moving_contact[i] = 0
@@ -328,6 +331,7 @@ class WorldBatch:
         if self.native:
             no_ranges, no_nearest = np.zeros((0, 0)), np.zeros(0)
             self._run(STEP, active, cmd_mps, no_ranges, no_nearest)
+            self._sync_joints(active)
             return self._contact.astype(bool) & active
         touched = np.zeros(self.num_worlds, dtype=bool)
         for i in np.flatnonzero(active):
@@ -351,7 +355,19 @@ class WorldBatch:
             self.sense(active, ranges, nearest)
             return touched
         self._run(STEP | SENSE, active, cmd_mps, ranges, nearest)
+        self._sync_joints(active)
         return self._contact.astype(bool) & active
+
+    def _sync_joints(self, active: np.ndarray) -> None:
+        """Turn moving obstacles' joints on or off where the step decided
+        (:func:`~._moving_kernels.want_joints`), as ``World.step`` does after its step."""
+        if not self._any_moving:
+            return
+        for i in np.flatnonzero(self._moving & active):
+            moving = self.worlds[i].moving
+            assert moving is not None
+            if moving.counters[mk.K_JOINTS]:
+                self.worlds[i].sync_joints()
 
     def sense(self, active: np.ndarray, ranges: np.ndarray, nearest: np.ndarray) -> None:
         """Noise-free ranges ``(N, rays)`` [m] and distance to the nearest segment ``(N,)``

@@ -3,30 +3,44 @@
 :class:`MovingObstacles` holds the state of a workspace's moving obstacles (each a convex
 polygon that translates, :class:`~hvff_gym.workspace.Motion`) in flat arrays and plans one
 control step at a time in compiled code (:mod:`._moving_kernels`, numba);
-:class:`~hvff_gym.sim.world.World` turns the plan into kinematic pymunk bodies, in the same
-compiled call where pymunk's C calls work (:func:`._moving_kernels.advance_moving_world`).
+:class:`~hvff_gym.sim.world.World` turns the plan into the velocities of dynamic pymunk
+bodies, in the same compiled call where pymunk's C calls work
+(:func:`._moving_kernels.advance_moving_world`).
 
-Why planned, not simulated: a pymunk kinematic body goes through everything, static shapes
-included. So every step is checked before it is taken: the region the polygon sweeps (the
+Why planned, not only simulated: a body driven at a velocity presses into whatever its way
+crosses, and a pymunk contact yields by its slop. So every step is checked before it is
+taken: the region the polygon sweeps (the
 convex hull of its two poses, exact for a convex polygon) must stay inside the field and
 clear of every static obstacle (each a simple polygon, concave allowed: a bounding-box test,
 then the rims' segment distance and a containment test, touching within
 :data:`~._moving_kernels.CONTACT_EPS_M` counting as meeting), else the motion's own rule
 applies (a velocity reflects, a random walk draws a new heading, a waypoint step that would
 cut a corner stops at the corner), and a step that still does not fit is not taken. A moving
-obstacle therefore never overlaps a wall or a static obstacle, not even by a contact's
-depth. The robot is checked next, at its pose before the step: a swept region within
+obstacle's own motion therefore never overlaps a wall or a static obstacle, not even by a
+contact's depth. The robot is checked next, at its pose before the step: a swept region within
 ``margin_m`` of the robot's rim triggers ``on_block`` (unless the obstacle is already that
-near and the step takes it farther); ``"push"`` moves anyway unless the robot, shoved by the
-step, would no longer be free (inside the field, its radius from every static edge, outside
-every static polygon), which keeps the robot from being crushed against a wall. A waypoint
-path with ``dwell_s`` stops at every waypoint it reaches and stands there for ``dwell_s``
-(rounded to whole control steps) before it goes on.
+near and the step takes it farther); ``"push"`` moves anyway. A waypoint path with
+``dwell_s`` stops at every waypoint it reaches and stands there for ``dwell_s`` (rounded to
+whole control steps) before it goes on.
 
-The robot meets a moving obstacle as pymunk resolves a kinematic body: with no force limit
-of its own. ``"wait"`` and ``"reverse"`` never drive an obstacle into the robot (only the
-robot can drive into one, as into a wall); ``"push"`` shoves it at the obstacle's speed,
-bounded by the crush test above, not by a force.
+The plan is a velocity, not a pose: :class:`~hvff_gym.sim.world.World` makes each obstacle a
+pymunk *dynamic* body of the motion's ``mass_kg`` that never turns, gives it the planned
+velocity at the start of the step and holds it there through the substeps with a pivot joint
+to a kinematic guide (``max_bias = 0``, ``max_force`` = the motion's ``max_force_n``). Where
+nothing touches it, it ends on its planned pose (within rounding, which is then dropped:
+``SNAP_M``); where the robot blocks it or pushes it, it ends where pymunk puts it, and the
+next step is planned from there. So the robot meets a moving obstacle with a bounded force:
+``"wait"`` and ``"reverse"`` never drive an obstacle into the robot (only the robot can drive
+into one, and cannot shove one whose ``max_force_n`` exceeds its drive force), ``"push"``
+shoves it with at most ``max_force_n`` plus the obstacle's momentum, and a robot pinned
+against a wall or static obstacle stops the pusher. The obstacles' shapes also collide with
+the walls and static obstacles (not with each other), so a shoved obstacle cannot pass
+through them either, and a shove that would sink it into one by pymunk's contact slop
+(1 mm) is cut short where it touches (:func:`~._moving_kernels.settle`): it never ends
+inside one, and its own next step fits again. Far from the robot the joint does
+nothing, so there the body is kinematic, without joint or static collisions: the world turns
+them on from the step after which the robot could reach it
+(:func:`~._moving_kernels.want_joints`).
 
 Time counts in control steps (an int); the only randomness is a random walk's headings, a
 counter-based stream per obstacle keyed by the reset's seed
@@ -74,9 +88,6 @@ class MovingObstacles:
         margin_m: How near the robot's rim a swept region may come before ``on_block``
             applies [m]: the robot's own travel in one step, so that a waiting obstacle is
             never run into by its own motion.
-        static_p: The static segments' starts ``(M, 2)`` [m] (walls and obstacles, the
-            sensor's ``RayCaster._p``), for the push rule's free test; None: built here.
-        static_e: Their edge vectors ``(M, 2)`` [m].
 
     Everything the kernels read or write is in two flat arrays, :attr:`floats` (float64) and
     :attr:`ints` (int64), laid out as :mod:`._moving_kernels` says (two arrays: a compiled call
@@ -90,8 +101,6 @@ class MovingObstacles:
         workspace: Workspace,
         control_dt_s: float,
         margin_m: float,
-        static_p: np.ndarray | None = None,
-        static_e: np.ndarray | None = None,
     ) -> None:
         self.obstacles: tuple[MovingObstacle, ...] = workspace.moving_obstacles
         self.size_m = workspace.size_m
@@ -126,7 +135,7 @@ class MovingObstacles:
         }  # fmt: skip
         ints = {
             "counters": mk.COUNTERS, "vfirst": n + 1, "wfirst": n + 1, "sfirst": len(sfirst),
-            "istate": n * mk.ISTATE, "keys": n, "bodies": n,
+            "istate": n * mk.ISTATE, "keys": n, "bodies": 2 * n,
         }  # fmt: skip
         self.floats = np.zeros(sum(floats.values()))
         self.ints = np.zeros(mk.HEADER + sum(ints.values()), dtype=np.int64)
@@ -179,14 +188,6 @@ class MovingObstacles:
         self.vfirst[:] = vfirst
         self.wfirst[:] = wfirst
         self.sfirst[:] = sfirst
-        if static_p is None or static_e is None:
-            from hvff_gym.sim.sensor import workspace_segments
-
-            segments = workspace_segments(workspace)
-            static_p = segments[:, 0:2]
-            static_e = segments[:, 2:4] - static_p
-        self.static_p = np.ascontiguousarray(static_p, dtype=np.float64)
-        self.static_e = np.ascontiguousarray(static_e, dtype=np.float64)
         self.reset(0)
 
     def _bind_views(self) -> None:
@@ -226,8 +227,9 @@ class MovingObstacles:
         self.istate = i(mk.H_ISTATE, n * mk.ISTATE).reshape(n, mk.ISTATE)
         self.keys = i(mk.H_KEYS, n)
         """Each random walk's stream key (a uint64's bits)."""
-        self.bodies = i(mk.H_BODIES, n)
-        """The world's kinematic bodies (chipmunk pointers), set by the world."""
+        self.bodies = i(mk.H_BODIES, 2 * n)
+        """The world's bodies of the obstacles, then their kinematic guides (chipmunk
+        pointers), set by the world."""
 
     _VIEWS = (
         "cfg", "params", "verts", "centres", "edge_e", "edge_p", "wps", "sverts", "sbox", "fstate",
@@ -322,14 +324,7 @@ class MovingObstacles:
         Args:
             robot_xy: The robot's centre before the step [m].
         """
-        mk.plan_step(
-            float(robot_xy[0]),
-            float(robot_xy[1]),
-            self.floats,
-            self.ints,
-            self.static_p,
-            self.static_e,
-        )
+        mk.plan_step(float(robot_xy[0]), float(robot_xy[1]), self.floats, self.ints)
         return self.planned
 
     def commit(self) -> None:

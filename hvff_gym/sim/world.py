@@ -18,13 +18,32 @@ distance it moves in one substep. The world therefore shortens the substep below
 quarter of its radius) in one: the overlap stays below 0.01 m at any speed (measured 0.096 m at
 5 m/s with fixed 0.02 s substeps), at the cost of more substeps for fast robots.
 
-Moving obstacles (a workspace's ``moving_obstacles``) are kinematic ``Poly`` bodies that
-collide with the robot only. Each control step :class:`~hvff_gym.sim.moving.MovingObstacles`
-plans their moves (never into a wall or static obstacle, ``on_block`` where they would meet
-the robot); each body gets the velocity that covers its move over the step's substeps, so
-that pymunk resolves the robot's contacts with it, and is set exactly on its planned pose
-afterwards. The range sensor casts against their current edges as well (an extra segment
-set, no buckets; obstacles out of range skipped); a contact with one sets
+Moving obstacles (a workspace's ``moving_obstacles``) are dynamic ``Poly`` bodies of their
+motion's ``mass_kg`` with an infinite moment (they translate, never turn), each held to its
+planned velocity by a ``PivotJoint`` to a kinematic guide (``max_bias = 0``, ``max_force`` =
+the motion's ``max_force_n``: the robot's own drive technique). Each control step
+:class:`~hvff_gym.sim.moving.MovingObstacles` plans their moves (never into a wall or static
+obstacle, ``on_block`` where they would meet the robot); body and guide get the velocity that
+covers the move, pymunk resolves the contacts with the robot through the substeps, and each
+body ends on its planned pose where nothing touched it (the substeps' rounding dropped) or
+where pymunk put it where something did (short of a wall it would sink into:
+:func:`~hvff_gym.sim._moving_kernels.settle`). The force between robot and moving obstacle
+is thus bounded (``max_force_n`` plus the obstacle's momentum,
+:class:`~hvff_gym.workspace.Motion`): a pushing obstacle cannot crush the robot into a wall,
+and a robot whose drive force (``DriveConfig.max_drive_force_n``) exceeds an obstacle's
+``max_force_n`` shoves it. Their shapes collide with the robot and with the walls and static
+obstacles, not with each other.
+
+A joint and a static collision only matter to an obstacle that the robot can reach: one far
+from it moves on its plan at the velocity it is given, and its plan never meets the static
+world. Since chipmunk solves every joint in each of its 20 iterations a substep (five joints
+cost as much as the rest of the step), an obstacle has its joint and its collisions with the
+static world only while the robot could reach it in the next step or a contact holds it off
+its plan (:func:`~hvff_gym.sim._moving_kernels.want_joints`, decided after each step and at
+reset; :meth:`World.sync_joints` turns them on or off, in a fixed order, so that the space
+is the same for the same history).
+The range sensor casts against their current edges as well (an extra segment set, no
+buckets; obstacles out of range skipped); a contact with one sets
 :attr:`World.moving_contact_flag`, not :attr:`World.contact_flag`. Natively all of it is
 one compiled call per control step (:func:`~hvff_gym.sim._moving_kernels.
 advance_moving_world`); otherwise the same kernels plan and pymunk's Python API moves the
@@ -116,6 +135,15 @@ def physics_substeps(drive: DriveConfig, radius_m: float) -> tuple[int, float]:
     return needed, drive.control_dt_s / needed
 
 
+_MOVING_FREE = pymunk.ShapeFilter(categories=MOVING_CATEGORY, mask=ROBOT_CATEGORY)
+"""A moving obstacle's shape with its joint off: it meets only the robot (its plan keeps it
+clear of the static world)."""
+_MOVING_JOINED = pymunk.ShapeFilter(
+    categories=MOVING_CATEGORY, mask=ROBOT_CATEGORY | STATIC_CATEGORY
+)
+"""With its joint on: the robot can shove it, so the walls and static obstacles stop it."""
+
+
 class World:
     """A workspace simulated in pymunk, with one robot and its range sensor.
 
@@ -175,15 +203,14 @@ class World:
         """``moving_contact_flag[0]`` is 1 after a step in which the robot touched a moving
         obstacle (as :attr:`contact_flag` for walls and static obstacles)."""
         self._moving_bodies: list[pymunk.Body] = []
+        self._moving_guides: list[pymunk.Body] = []
+        self._moving_pivots: list[pymunk.PivotJoint | None] = []
+        self._moving_polys: list[pymunk.Poly] = []
         if workspace.moving_obstacles:
             # The robot may move this far in a step toward a waiting obstacle.
             margin_m = self.drive.max_wheel_speed_mps * self.drive.control_dt_s
             self.moving = MovingObstacles(
-                workspace,
-                self.drive.control_dt_s,
-                margin_m + MAX_SUBSTEP_TRAVEL_M,
-                self.caster._p,
-                self.caster._e,
+                workspace, self.drive.control_dt_s, margin_m + MAX_SUBSTEP_TRAVEL_M
             )
             starts = shapely.union_all([o.polygon for o in workspace.moving_obstacles])
             self._moving_start_wkb = shapely.to_wkb(starts)
@@ -264,27 +291,83 @@ class World:
             self._handles[_stepping.CONTROL] = address(control._body)
 
     def _add_moving_bodies(self, space: pymunk.Space) -> None:
-        """One kinematic body per moving obstacle, at its current offset (vertices in the
-        file's coordinates: the body's position is the offset from them)."""
+        """One body per moving obstacle, at its current offset (vertices in the file's
+        coordinates: the body's position is the offset from them), and a kinematic guide
+        that holds its velocity through a pivot joint of bounded force when the joint is on
+        (see the module notes); all joints off, the bodies kinematic (:meth:`sync_joints`)."""
         assert self.moving is not None
-        # Only the robot: no narrow phase against the walls they are planned clear of.
-        moving_filter = pymunk.ShapeFilter(categories=MOVING_CATEGORY, mask=ROBOT_CATEGORY)
-        bodies = []
+        bodies, guides, polys = [], [], []
         for obstacle, offset in zip(self.moving.obstacles, self.moving.offsets, strict=True):
-            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)  # dynamic when joined
             body.position = offset
             poly = pymunk.Poly(body, obstacle.vertices, radius=0.0)
             poly.collision_type = MOVING_COLLISION_TYPE
-            poly.filter = moving_filter
+            poly.filter = _MOVING_FREE
             poly.friction = 0.3
             poly.elasticity = 0.0
-            space.add(body, poly)
+            guide = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            guide.position = offset
+            space.add(body, poly)  # the guide goes in with the joint
             bodies.append(body)
+            guides.append(guide)
+            polys.append(poly)
         install_contact_flag(
             space, ROBOT_COLLISION_TYPE, MOVING_COLLISION_TYPE, self.moving_contact_flag
         )
         self._moving_bodies = bodies
-        self.moving.bodies[:] = [address(b._body) for b in bodies]
+        self._moving_guides = guides
+        self._moving_pivots = [None] * len(bodies)
+        self._moving_polys = polys
+        self.moving.bodies[:] = [address(b._body) for b in (*bodies, *guides)]
+        self.moving.istate[:, _moving_kernels.I_JOINED] = 0
+
+    def sync_joints(self) -> None:
+        """Turn each moving obstacle's joint on or off as
+        :func:`~hvff_gym.sim._moving_kernels.want_joints` decided (``I_WANT``).
+
+        On: the body is dynamic (the motion's ``mass_kg``, an infinite moment), its guide
+        and its pivot joint to the guide in the space, its shape colliding with the static
+        world too. Off: a kinematic body (velocity zeroed:
+        :func:`~._moving_kernels.bodies_before` sets it each step), no guide nor joint in the
+        space, colliding with the robot only. Every joint that is on comes
+        off, the last first, and the wanted ones go on in the obstacles' order: chipmunk
+        removes a joint by moving the last one into its place, so this keeps its list of
+        joints (the solver's order) a function of which are on."""
+        moving = self.moving
+        if moving is None:
+            return
+        want = moving.istate[:, _moving_kernels.I_WANT]
+        joined = moving.istate[:, _moving_kernels.I_JOINED]
+        space = self.space
+        for i in range(len(joined) - 1, -1, -1):
+            pivot = self._moving_pivots[i]
+            if joined[i] and pivot is not None:
+                space.remove(pivot, self._moving_guides[i])
+                self._moving_bodies[i].body_type = pymunk.Body.KINEMATIC
+                self._moving_polys[i].filter = _MOVING_FREE
+        for i, obstacle in enumerate(moving.obstacles):
+            if want[i]:
+                body = self._moving_bodies[i]
+                body.body_type = pymunk.Body.DYNAMIC  # keeps position and velocity
+                body.mass = obstacle.motion.mass_kg
+                body.moment = math.inf
+                pivot = self._moving_pivots[i]
+                if pivot is None or not joined[i]:  # a new joint: no impulse carried over
+                    pivot = pymunk.PivotJoint(self._moving_guides[i], body, (0.0, 0.0), (0.0, 0.0))
+                    pivot.max_bias = 0.0  # hold the velocity, never pull toward the guide
+                    pivot.max_force = obstacle.motion.max_force_n
+                    self._moving_pivots[i] = pivot
+                space.add(self._moving_guides[i], pivot)
+                self._moving_polys[i].filter = _MOVING_JOINED
+        joined[:] = want
+        moving.counters[_moving_kernels.K_JOINTS] = 0
+
+    def _want_joints(self) -> None:
+        """Decide the joints for the next step from the robot's pose now, and sync them."""
+        assert self.moving is not None
+        x, y = self.pose[0], self.pose[1]
+        if _moving_kernels.want_joints(x, y, self.moving.floats, self.moving.ints):
+            self.sync_joints()
 
     @property
     def in_moving_contact(self) -> bool:
@@ -324,6 +407,8 @@ class World:
         self.set_drive_state(0.0, 0.0, 0.0)
         self.contact_flag[0] = 0
         self._update_state()
+        if self.moving is not None:
+            self._want_joints()
 
     @property
     def wheel_speeds_mps(self) -> tuple[float, float]:
@@ -381,19 +466,41 @@ class World:
                 self._scan, x, y, self.moving_contact_flag, moving.floats, moving.ints,
             )  # fmt: skip
             self._scan_pose = self.pose
+            if moving.counters[_moving_kernels.K_JOINTS]:
+                self.sync_joints()
             return touched
         # pymunk's Python API: the same plan, bodies and commit (the compiled call's reference).
-        plan = moving.plan(self.pose[:2]).tolist()
+        planned = moving.plan(self.pose[:2])
         inv_dt = 1.0 / self.drive.control_dt_s
-        for body, (ax, ay), (bx, by) in zip(self._moving_bodies, moving.offsets, plan, strict=True):
-            body.velocity = ((bx - ax) * inv_dt, (by - ay) * inv_dt)
+        held = moving.istate[:, _moving_kernels.I_HELD]
+        for i, (body, guide, (ax, ay), (bx, by)) in enumerate(
+            zip(
+                self._moving_bodies, self._moving_guides, moving.offsets, planned.tolist(),
+                strict=True,
+            )
+        ):  # fmt: skip
+            guide.velocity = ((bx - ax) * inv_dt, (by - ay) * inv_dt)
+            if not held[i]:
+                body.velocity = guide.velocity
         self.moving_contact_flag[0] = 0
         touched = self._step_python(wheel_cmd_mps)
-        for body, offset in zip(self._moving_bodies, plan, strict=True):
-            body.position = offset  # exactly the planned, checked pose
-            body.velocity = (0.0, 0.0)
-            self.space.reindex_shapes_for_body(body)
+        snap = _moving_kernels.SNAP_M
+        for i, body in enumerate(self._moving_bodies):
+            (x, y), (bx, by) = body.position, planned[i]
+            if abs(x - bx) <= snap and abs(y - by) <= snap:
+                body.position = (bx, by)  # exactly the planned, checked pose
+                self.space.reindex_shapes_for_body(body)
+                held[i] = 0
+            else:  # pushed off its plan: where pymunk put it, not inside a wall
+                x, y, cut = _moving_kernels.settle(moving.floats, moving.ints, i, x, y)
+                if cut:
+                    body.position = (x, y)
+                    body.velocity = (0.0, 0.0)
+                    self.space.reindex_shapes_for_body(body)
+                planned[i] = (x, y)
+                held[i] = 1
         moving.commit()
+        self._want_joints()
         return touched
 
     def _step_static(self, wheel_cmd_mps: tuple[float, float]) -> bool:
@@ -541,8 +648,13 @@ class World:
                 "_static",
                 "_table",
                 "_moving_bodies",
+                "_moving_guides",
+                "_moving_pivots",
+                "_moving_polys",
             )
         }
+        # A held moving obstacle keeps its body's velocity into the next step.
+        state["_moving_velocities"] = [tuple(b.velocity) for b in self._moving_bodies]
         state["_bodies"] = (
             (tuple(body.position), body.angle, tuple(body.velocity), body.angular_velocity),
             (
@@ -556,6 +668,7 @@ class World:
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         bodies = state.pop("_bodies")
+        moving_velocities = state.pop("_moving_velocities", [])
         self.__dict__.update(state)
         self.native = native_calls_work()
         self._table = function_table() if self.native else np.zeros(0, dtype=np.uint64)
@@ -563,11 +676,17 @@ class World:
         self._solid = prepared_solid(self._geometry)
         self._static = None
         self._moving_bodies = []
+        self._moving_guides = []
+        self._moving_pivots = []
+        self._moving_polys = []
         self._build_space()
         for b, (pos, angle, vel, omega) in zip((self.body, self.control), bodies, strict=True):
             b.position = pos
             b.angle = angle
             b.velocity = vel
             b.angular_velocity = omega
+        for b, vel in zip(self._moving_bodies, moving_velocities, strict=True):
+            b.velocity = vel
+        self.sync_joints()  # the joints that were on, back on in their order
         self.space.reindex_shapes_for_body(self.body)
         self._update_state()

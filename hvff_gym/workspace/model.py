@@ -170,6 +170,17 @@ MAX_START_DELAY_S = 3600.0
 """Longest accepted ``start_delay_s`` [s]."""
 MAX_WAYPOINTS = 100
 """Most waypoints one motion may have."""
+DEFAULT_MOVING_MASS_KG = 20.0
+"""A moving obstacle's mass when its motion gives none [kg] (a cart; twice the default
+robot's 10 kg)."""
+DEFAULT_MOVING_FORCE_N = 400.0
+"""The force with which a moving obstacle holds to its planned velocity when its motion gives
+none [N]: twice the default robot's drive force (200 N), so the robot cannot shove it aside,
+while a robot pinned against a wall stops it."""
+MAX_MOVING_MASS_KG = 10_000.0
+"""Heaviest accepted moving obstacle [kg]."""
+MAX_MOVING_FORCE_N = 1_000_000.0
+"""Largest accepted ``max_force_n`` [N]."""
 
 
 @dataclass(frozen=True)
@@ -205,8 +216,20 @@ class Motion:
         on_block: When its next step would meet the robot: ``"wait"`` (stand still this
             step, try again next), ``"reverse"`` (turn back: a waypoint path is run the other
             way, a velocity or heading is negated) or ``"push"`` (keep going and shove the
-            robot, unless the shove would press the robot into a wall or static obstacle:
-            then wait).
+            robot with at most ``max_force_n``: a robot pinned against a wall or static
+            obstacle stops it).
+        mass_kg: The obstacle's mass [kg] (a pymunk dynamic body that never turns).
+        max_force_n: The most force [N] with which it holds to its planned velocity during a
+            control step (a pivot joint to a kinematic guide, ``max_bias = 0``): what it can
+            push the robot with, and what the robot must exceed to push it.
+
+    Physics (:mod:`hvff_gym.sim.world`): at each control step the obstacle's velocity is set
+    to what its plan asks (so it moves as planned where nothing touches it, exactly), and the
+    joint holds it there with at most ``max_force_n``, so the force a contact with the robot
+    exerts is bounded: by ``max_force_n`` plus the momentum it brings (``mass_kg`` times its
+    speed, once per control step). Its shape collides with the robot and with the walls and
+    static obstacles (never with another moving obstacle), so even shoved it cannot pass
+    through them.
     """
 
     type: MotionType
@@ -218,9 +241,12 @@ class Motion:
     turn_every_s: float = 1.0
     start_delay_s: float = 0.0
     on_block: OnBlock = "wait"
+    mass_kg: float = DEFAULT_MOVING_MASS_KG
+    max_force_n: float = DEFAULT_MOVING_FORCE_N
 
     def to_dict(self) -> dict[str, Any]:
-        """The motion as the JSON object of a workspace file."""
+        """The motion as the JSON object of a workspace file (``mass_kg`` and
+        ``max_force_n`` only where they differ from the defaults)."""
         out: dict[str, Any] = {"type": self.type}
         if self.type == "waypoints":
             out["waypoints"] = [[x, y] for x, y in self.waypoints]
@@ -235,6 +261,10 @@ class Motion:
             out["turn_every_s"] = self.turn_every_s
         out["start_delay_s"] = self.start_delay_s
         out["on_block"] = self.on_block
+        if self.mass_kg != DEFAULT_MOVING_MASS_KG:
+            out["mass_kg"] = self.mass_kg
+        if self.max_force_n != DEFAULT_MOVING_FORCE_N:
+            out["max_force_n"] = self.max_force_n
         return out
 
 

@@ -5,15 +5,17 @@
 raises :class:`~hvff_gym.workspace.model.WorkspaceError` naming the file, the field, the
 value and the fix.
 
-The format, as a file writes it (``start_delay_s`` and ``on_block`` optional, with the
-defaults 0 and ``"wait"``; a waypoint path's ``mode`` and ``dwell_s``, the pause at each
-waypoint reached, optional too, defaults ``"loop"`` and 0)::
+The format, as a file writes it (``start_delay_s``, ``on_block``, ``mass_kg`` and
+``max_force_n`` optional, with the defaults 0, ``"wait"``, 20 kg and 400 N; a waypoint
+path's ``mode`` and ``dwell_s``, the pause at each waypoint reached, optional too, defaults
+``"loop"`` and 0)::
 
     {"vertices": [[7.0, 5.0], [9.0, 5.0], [9.0, 5.3], [7.0, 5.3]], "known": false,
      "motion": {"type": "waypoints", "waypoints": [[8.0, 5.15], [12.0, 5.15]],
                 "speed_mps": 0.3, "mode": "ping-pong", "start_delay_s": 0.0,
                 "on_block": "wait", "dwell_s": 2.0}}
-    "motion": {"type": "velocity", "velocity_mps": [0.2, 0.1]}
+    "motion": {"type": "velocity", "velocity_mps": [0.2, 0.1], "mass_kg": 70.0,
+               "max_force_n": 150.0}
     "motion": {"type": "random-walk", "speed_mps": 0.2, "turn_every_s": 2.0}
 """
 
@@ -27,6 +29,10 @@ import shapely
 from shapely.geometry import Point, Polygon
 
 from hvff_gym.workspace.model import (
+    DEFAULT_MOVING_FORCE_N,
+    DEFAULT_MOVING_MASS_KG,
+    MAX_MOVING_FORCE_N,
+    MAX_MOVING_MASS_KG,
     MAX_OBSTACLE_SPEED_MPS,
     MAX_START_DELAY_S,
     MAX_WAYPOINTS,
@@ -41,7 +47,7 @@ from hvff_gym.workspace.model import (
 )
 from hvff_gym.workspace.parse import _mapping, _number, _point, _type_name
 
-_COMMON_KEYS = ("start_delay_s", "on_block")
+_COMMON_KEYS = ("start_delay_s", "on_block", "mass_kg", "max_force_n")
 _KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "waypoints": (("type", "waypoints", "speed_mps"), ("mode", "dwell_s", *_COMMON_KEYS)),
     "velocity": (("type", "velocity_mps"), _COMMON_KEYS),
@@ -61,6 +67,16 @@ def _speed(value: Any, src: str, path: str) -> float:
             "give the speed in metres per second, e.g. 0.3",
         )
     return speed
+
+
+def _positive(value: Any, src: str, path: str, limit: float, what: str, example: str) -> float:
+    """``value`` as a number in (0, ``limit``], else an error naming ``what`` and the fix."""
+    number = _number(value, src, path)
+    if not 0.0 < number <= limit:
+        raise WorkspaceError(
+            src, path, f"{what} must be positive and at most {limit:,.0f}", number, example
+        )
+    return number
 
 
 def _dwell(value: Any, src: str, path: str) -> float:
@@ -123,7 +139,17 @@ def moving_obstacle(
             "give the delay in seconds, e.g. 0 or 2.5",
         )
     on_block = _choice(m.get("on_block", "wait"), ON_BLOCK_CHOICES, src, f"{mpath}.on_block")
-    common: dict[str, Any] = {"start_delay_s": delay, "on_block": on_block}
+    mass = _positive(
+        m.get("mass_kg", DEFAULT_MOVING_MASS_KG), src, f"{mpath}.mass_kg",
+        MAX_MOVING_MASS_KG, "mass [kg]", "give the mass in kilograms, e.g. 20",
+    )  # fmt: skip
+    force = _positive(
+        m.get("max_force_n", DEFAULT_MOVING_FORCE_N), src, f"{mpath}.max_force_n",
+        MAX_MOVING_FORCE_N, "force limit [N]", "give the force in newtons, e.g. 400",
+    )  # fmt: skip
+    common: dict[str, Any] = {
+        "start_delay_s": delay, "on_block": on_block, "mass_kg": mass, "max_force_n": force,
+    }  # fmt: skip
     if kind == "waypoints":
         motion = Motion(
             kind,

@@ -8,6 +8,7 @@ import pickle
 from typing import Any
 
 import numpy as np
+import pymunk
 import pytest
 import shapely
 
@@ -155,6 +156,110 @@ def test_push_never_crushes_the_robot_against_a_wall() -> None:
     assert world.pose[0] > 15.6
 
 
+@pytest.mark.parametrize(("max_force_n", "shoved"), [(100.0, False), (150.0, False), (250.0, True)])
+def test_a_pusher_shoves_a_still_robot_only_with_more_than_its_drive_force(
+    max_force_n: float, shoved: bool
+) -> None:
+    # The robot at rest holds its pose with its drive joint's 200 N (DriveConfig).
+    world = World(workspace(lane("push", max_force_n=max_force_n)))
+    world.reset(6.0, 5.15, 0.0)
+    assert world.drive.max_drive_force_n == 200.0
+    touched = 0
+    for _ in range(60):
+        world.step((0.0, 0.0))
+        touched += world.in_moving_contact
+    assert touched > 10  # it did come and press
+    if shoved:
+        assert world.pose[0] > 7.0
+    else:
+        assert world.pose[0] < 6.05  # held: at most the momentum of its arrival
+        assert world.moving is not None and world.moving.offsets[0][0] < 1.8  # stopped at it
+
+
+def test_only_an_obstacle_the_robot_can_reach_has_its_joint() -> None:
+    from hvff_gym.sim import _moving_kernels as mk
+
+    world = World(workspace(lane("push")))  # the bar runs from x = 3 toward the robot
+    world.reset(6.0, 5.15, 0.0)
+    assert world.moving is not None
+    joined, kinds = [], []
+    for _ in range(60):
+        world.step((0.0, 0.0))
+        joined.append(int(world.moving.istate[0, mk.I_JOINED]))
+        kinds.append(world._moving_bodies[0].body_type)
+        assert len(world.space.constraints) == 2 + joined[-1]  # the robot's two, and its
+    assert joined[0] == 0 and kinds[0] == pymunk.Body.KINEMATIC  # far: kinematic, no joint
+    assert joined[-1] == 1 and kinds[-1] == pymunk.Body.DYNAMIC  # pressing on the robot
+    # It was joined before it first touched: the reach covers both their steps.
+    world.reset(6.0, 5.15, 0.0)
+    for _ in range(60):
+        before = int(world.moving.istate[0, mk.I_JOINED])
+        world.step((0.0, 0.0))
+        if world.in_moving_contact:
+            assert before == 1
+            break
+    else:
+        raise AssertionError("it never touched the robot")
+
+
+def drifting_box(max_force_n: float) -> World:
+    """A 0.6 m box at x 13.0-13.6 drifting up (+y) at 0.05 m/s, the robot at its left
+    facing it (+x)."""
+    box = {
+        "vertices": bar(13.0, 5.0, 0.6, 0.6),
+        "motion": {
+            "type": "velocity",
+            "velocity_mps": [0.0, 0.05],
+            "mass_kg": 5.0,
+            "max_force_n": max_force_n,
+        },
+    }
+    world = World(workspace(box))
+    world.reset(12.4, 5.3, 0.0)
+    return world
+
+
+def test_the_robot_shoves_a_weak_obstacle_to_the_wall_never_into_it_and_it_goes_on() -> None:
+    world = drifting_box(20.0)
+    assert world.moving is not None
+    solid = shapely.Polygon()
+    for _ in range(300):
+        world.step((1.0, 1.0))  # full speed at it, then on into the wall at x = 16
+        assert inside_field_and_clear(world, solid)
+    right = float(world.moving.polygons()[0][:, 0].max())
+    assert 16.0 - 1e-6 < right <= 16.0  # at the wall, touching, not a slop's depth in
+    stuck_y = world.moving.offsets[0][1]
+    for _ in range(100):
+        world.step((-0.5, -0.5))
+    for _ in range(100):
+        world.step((0.0, 0.0))
+        assert inside_field_and_clear(world, solid)
+    assert world.moving.offsets[0][1] > stuck_y + 0.5  # free again, it drifts on
+
+
+def test_a_strong_obstacle_holds_against_the_robot() -> None:
+    world = drifting_box(400.0)  # the default: twice the robot's drive force
+    assert world.moving is not None
+    for _ in range(300):
+        world.step((1.0, 1.0))
+    assert world.moving.offsets[0][0] < 0.05  # the robot's momentum on arrival, no more
+    assert world.pose[0] < 12.8
+
+
+def test_a_shove_into_a_wall_is_the_same_compiled_and_in_python() -> None:
+    native, python = drifting_box(20.0), drifting_box(20.0)
+    if not native.native:
+        pytest.skip("pymunk's compiled calls do not work here")
+    python.native = False
+    for k in range(400):
+        cmd = (1.0, 1.0) if k < 300 else (-0.5, -0.5)
+        native.step(cmd)
+        python.step(cmd)
+        assert native.moving is not None and python.moving is not None
+        assert native.moving.offsets == python.moving.offsets, k
+        assert native.pose == python.pose, k
+
+
 def test_the_sensor_sees_a_moving_obstacle_as_pymunk_does() -> None:
     world = World(workspace(lane("wait", start_delay_s=100.0)))
     world.reset(3.5, 3.5, math.pi / 2)  # below the bar, facing it; walls 3.5 m away
@@ -216,6 +321,14 @@ def test_pickle_and_deepcopy_continue_identically() -> None:
         assert c.ranges().tobytes() == world.ranges().tobytes()
 
 
+def weak(*obstacles: dict[str, Any]) -> list[dict[str, Any]]:
+    """``obstacles`` light and weak enough (5 kg, 30 N) for the robot to shove them."""
+    out = copy.deepcopy(list(obstacles))
+    for o in out:
+        o["motion"].update(mass_kg=5.0, max_force_n=30.0)
+    return out
+
+
 def inside_field_and_clear(world: World, solid: Any) -> bool:
     assert world.moving is not None
     w, h = world.workspace.size_m
@@ -228,8 +341,9 @@ def inside_field_and_clear(world: World, solid: Any) -> bool:
 
 
 @pytest.mark.slow
-def test_never_inside_a_static_obstacle_over_100k_random_steps() -> None:
-    ws = workspace(*WANDERERS, statics=CLUTTER)
+@pytest.mark.parametrize("shoved", [False, True])
+def test_never_inside_a_static_obstacle_over_100k_random_steps(shoved: bool) -> None:
+    ws = workspace(*(weak(*WANDERERS) if shoved else WANDERERS), statics=CLUTTER)
     world = World(ws)
     world.reset(1.0, 1.0, 0.0, motion_seed=11)
     solid = shapely.union_all([o.polygon for o in ws.obstacles])
@@ -247,15 +361,19 @@ def test_never_inside_a_static_obstacle_over_100k_random_steps() -> None:
     assert (moved > 50_000).all(), moved  # they did move, most of the time
 
 
-def test_never_inside_a_static_obstacle_over_5k_steps_checked_each() -> None:
-    ws = workspace(*WANDERERS, statics=CLUTTER)
+@pytest.mark.parametrize("shoved", [False, True])
+def test_never_inside_a_static_obstacle_over_5k_steps_checked_each(shoved: bool) -> None:
+    ws = workspace(*(weak(*WANDERERS) if shoved else WANDERERS), statics=CLUTTER)
     world = World(ws)
     world.reset(1.0, 1.0, 0.0, motion_seed=2)
     solid = shapely.union_all([o.polygon for o in ws.obstacles])
     rng = np.random.default_rng(1)
+    touched = 0
     for a in rng.uniform(-0.5, 0.5, size=(5_000, 2)):
         world.step((float(a[0]), float(a[1])))
+        touched += world.in_moving_contact
         assert inside_field_and_clear(world, solid)
+    assert touched > (100 if shoved else -1)  # the weak ones were run into, and shoved
 
 
 def test_a_velocity_reflects_off_walls() -> None:

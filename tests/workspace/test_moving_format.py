@@ -87,6 +87,19 @@ def test_a_waypoint_dwell_loads_round_trips_and_is_written_only_when_set() -> No
     assert zero == plain
 
 
+def test_mass_and_force_load_round_trip_and_are_written_only_when_set() -> None:
+    ws = Workspace.from_dict(room({**VELOCITY, "mass_kg": 70.0, "max_force_n": 150.0}))
+    motion = ws.moving_obstacles[0].motion
+    assert (motion.mass_kg, motion.max_force_n) == (70.0, 150.0)
+    written = ws.to_dict()["obstacles"][1]["motion"]
+    assert (written["mass_kg"], written["max_force_n"]) == (70.0, 150.0)
+    assert Workspace.from_dict(ws.to_dict()) == ws
+    plain = Workspace.from_dict(room(VELOCITY)).moving_obstacles[0].motion
+    assert (plain.mass_kg, plain.max_force_n) == (20.0, 400.0)  # the documented defaults
+    written = Workspace.from_dict(room(VELOCITY)).to_dict()["obstacles"][1]["motion"]
+    assert "mass_kg" not in written and "max_force_n" not in written
+
+
 def test_a_static_workspace_writes_no_moving_key() -> None:
     ws = load_workspace("Fig2-UTrap")
     assert ws.moving_obstacles == ()
@@ -151,6 +164,13 @@ def with_motion(**changes: Any) -> dict[str, Any]:
             "obstacles[1].motion.waypoints[2]",
             "meets obstacles[0]",
         ),
+        (room(with_motion(mass_kg=0.0)), "obstacles[1].motion.mass_kg", "positive"),
+        (room(with_motion(mass_kg=-20.0)), "obstacles[1].motion.mass_kg", "positive"),
+        (room(with_motion(mass_kg=1e9)), "obstacles[1].motion.mass_kg", "at most 10,000"),
+        (room(with_motion(mass_kg="heavy")), "obstacles[1].motion.mass_kg", "number"),
+        (room(with_motion(max_force_n=0.0)), "obstacles[1].motion.max_force_n", "positive"),
+        (room(with_motion(max_force_n=1e7)), "motion.max_force_n", "at most 1,000,000"),
+        (room(with_motion(max_force_n=float("nan"))), "motion.max_force_n", "not finite"),
         (room({"type": "velocity", "velocity_mps": [0.0, 0.0]}), "velocity_mps", "positive"),
         (room({**RANDOM, "turn_every_s": 0}), "obstacles[1].motion.turn_every_s", "positive"),
         (room({**RANDOM, "seed": 3}), "obstacles[1].motion.seed", "unknown key"),
