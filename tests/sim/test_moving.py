@@ -12,6 +12,7 @@ import pymunk
 import pytest
 import shapely
 
+from hvff_gym.sim import _moving_kernels as mk
 from hvff_gym.sim.batch import WorldBatch
 from hvff_gym.sim.moving import MovingObstacles
 from hvff_gym.sim.world import World
@@ -177,8 +178,6 @@ def test_a_pusher_shoves_a_still_robot_only_with_more_than_its_drive_force(
 
 
 def test_only_an_obstacle_the_robot_can_reach_has_its_joint() -> None:
-    from hvff_gym.sim import _moving_kernels as mk
-
     world = World(workspace(lane("push")))  # the bar runs from x = 3 toward the robot
     world.reset(6.0, 5.15, 0.0)
     assert world.moving is not None
@@ -369,10 +368,17 @@ def test_never_inside_a_static_obstacle_over_5k_steps_checked_each(shoved: bool)
     solid = shapely.union_all([o.polygon for o in ws.obstacles])
     rng = np.random.default_rng(1)
     touched = 0
+    assert world.moving is not None
     for a in rng.uniform(-0.5, 0.5, size=(5_000, 2)):
+        joined = world.moving.istate[:, mk.I_JOINED].copy()
         world.step((float(a[0]), float(a[1])))
         touched += world.in_moving_contact
         assert inside_field_and_clear(world, solid)
+        # Whatever touched the robot had its joint on through the step (want_joints' reach).
+        robot = shapely.Point(world.pose[:2])
+        for i, verts in enumerate(world.moving.polygons()):
+            if shapely.Polygon(verts).distance(robot) < world.radius_m + 1e-3:
+                assert joined[i], i
     assert touched > (100 if shoved else -1)  # the weak ones were run into, and shoved
 
 
