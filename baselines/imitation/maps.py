@@ -9,7 +9,7 @@ goal, each with 1-2 gaps (1.1-1.5 m), the gaps of consecutive walls at least
 driven along), corridors 1.8-4 m wide, a few blocks in the corridors. The base
 workspace's obstacles that come too close to a wall are dropped. A draw is kept only if it
 passes the shipped workspaces' solvability check (a grid path at 0.25 m margin on the grid
-that errs toward blocked, as ``hvff_gym.procedural`` checks its own draws).
+that errs toward blocked, as ``hvff_gym.workspace.procedural`` checks its own draws).
 
 :class:`StaggeredNavigationEnv` is ``HVFF-Random-v0`` whose every workspace is so composed
 (deterministic per ``reset(seed=...)``, like the base env). Nothing here was tuned on a

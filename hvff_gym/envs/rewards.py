@@ -37,9 +37,9 @@ class RewardConfig:
         time_per_step: Reward per step (a penalty: negative; term ``time``).
         progress_metric: Which distance ``progress`` measures: ``"euclidean"`` (straight
             line, the paper's attraction, which leads into traps) or ``"geodesic"``
-            (collision-free path length, :class:`~hvff_gym.distance_field.GoalDistanceField`,
-            a potential-based shaping that points out of traps; the shipped PPO agents
-            train with it).
+            (collision-free path length,
+            :class:`~hvff_gym.planning.distance_field.GoalDistanceField`, a potential-based
+            shaping that points out of traps; the shipped PPO agents train with it).
     """
 
     progress_per_m: float = field(default=1.0, metadata={"term": "progress"})

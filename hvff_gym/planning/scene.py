@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Protocol
 
 from shapely.geometry import Polygon
 
@@ -79,12 +78,3 @@ class Scene:
     def with_obstacles(self, obstacles: Iterable[Polygon]) -> Scene:
         """The same field and robot with other obstacles."""
         return Scene(self.size_m, tuple(obstacles), self.robot_radius_m, self.source)
-
-
-class HasScene(Protocol):
-    """Anything that can give its planning scene (a ``Workspace``), for the deprecated
-    workspace-taking wrappers of :mod:`hvff_gym.planning._compat`."""
-
-    def scene(self, known_only: bool = False) -> Scene:
-        """The scene of all obstacles, or of the known ones only."""
-        ...

@@ -2,7 +2,7 @@
 
 ``survey`` (Step II), ``line_of_sight`` (Step III: ``I_LS``, ``T_nso``), ``voc`` (the
 virtual obstacle) and ``vgc`` (the virtual goals). The test-only checks ``is_visible`` and
-``clearance`` are gone: use :class:`~hvff_gym.visibility.FreeSpace`.
+``clearance`` are gone: use :class:`~hvff_gym.planning.visibility.FreeSpace`.
 """
 
 from __future__ import annotations
@@ -37,8 +37,8 @@ warnings.warn(
 )
 
 _REMOVED = {
-    "is_visible": "FreeSpace.from_known_map(known_map).is_visible(a, b)",
-    "clearance": "FreeSpace.from_known_map(known_map).clearance(p, include_walls)",
+    "is_visible": "FreeSpace.from_scene(known_map.scene()).is_visible(a, b)",
+    "clearance": "FreeSpace.from_scene(known_map.scene()).clearance(p, include_walls)",
 }
 
 

@@ -329,7 +329,7 @@ def generate_workspace(
         heading = math.degrees(math.atan2(goal[1] - start[1], goal[0] - start[0]))
         heading += rng.uniform(-0.5, 0.5) * heading_span
         description = (
-            f"Procedural workspace (hvff_gym.procedural.generate_workspace), seed "
+            f"Procedural workspace (hvff_gym.workspace.procedural.generate_workspace), seed "
             f"{seed_text}, attempt {attempt}, difficulty {params.difficulty:g}, "
             f"{len(polygons)} obstacles: U and V traps, stars, walls with gaps and convex "
             f"clutter; solvable through passages >= "

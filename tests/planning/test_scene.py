@@ -71,9 +71,8 @@ def test_planning_imports_nothing_above_it() -> None:
         "sys.modules['hvff_gym'] = pkg\n"
         "import hvff_gym.planning, hvff_gym.planning.search, hvff_gym.planning.traps\n"
         "import hvff_gym.planning.visibility, hvff_gym.planning.distance_field\n"
-        "import hvff_gym.planning._compat\n"
-        "bad = ('gymnasium', 'pymunk', 'pygame', 'hvff_gym.workspace', 'hvff_gym.known_map',\n"
-        "       'hvff_gym.envs', 'hvff_gym.policies', 'hvff_gym.sim', 'hvff_gym.bench')\n"
+        "bad = ('gymnasium', 'pymunk', 'pygame', 'hvff_gym.workspace', 'hvff_gym.envs',\n"
+        "       'hvff_gym.policies', 'hvff_gym.sim', 'hvff_gym.bench')\n"
         "print(sorted(m for m in sys.modules if m.startswith(bad)))\n"
     )
     out = subprocess.run(

@@ -69,7 +69,7 @@ def test_virtual_shim_still_works_and_points_to_free_space_for_removed_checks() 
     (pocket,) = shim.find_pockets(km)
     assert pocket.mouth == ((6.5, 6.5), (9.5, 6.5))
     for removed in ("is_visible", "clearance"):
-        with pytest.raises(AttributeError, match=r"FreeSpace\.from_known_map"):
+        with pytest.raises(AttributeError, match=r"FreeSpace\.from_scene"):
             getattr(shim, removed)
     with pytest.raises(AttributeError, match="no attribute 'nonsense'"):
         _ = shim.nonsense
