@@ -21,7 +21,10 @@ CPU time, is what a single-threaded run gets on an idle core
 Spaces (as the batched env steps them) against one Space holding all N (robots filtered so
 that they touch walls, not each other), stepped by the same compiled loop, with the same
 forward-biased commands that press robots into walls; it prints the time per robot-step and
-how many robot-steps differ, bitwise, between the two.
+how many robot-steps differ, bitwise, between the two. It is the one measurement that
+reaches below the public API: its shared-Space loop calls chipmunk through the compiled
+intrinsics of ``hvff_gym.sim._native`` and pymunk's ``_body``/``_space`` handles, as
+``WorldBatch`` does internally (nothing public in ``hvff_gym.sim`` exposes them).
 
 ``--moving`` measures the batched env on ``perf_env.py``'s workspace with five moving
 obstacles (:func:`perf_env.moving_workspace`) beside the same workspace without them, at each
@@ -236,8 +239,10 @@ def compare_spaces(n: int, steps: int, seed: int = 0) -> None:
     space, bodies, controls = _shared_space(worlds)
     table = function_table()
     handle = address(space._space)
-    params = batch._params[0].copy()
-    substeps = int(batch._substeps[0])
+    first = worlds[0]  # every world of the batch steps with the first's drive and substeps
+    dt = first.substep_dt_s
+    params = np.array([dt, first.drive.max_wheel_accel_mps2 * dt, first.wheel_base_m])
+    substeps = int(first.substeps)
     wheels, omega = np.zeros((n, 2)), np.zeros(n)
     pose, velocity = np.zeros((n, 3)), np.zeros((n, 2))
     active = np.ones(n, dtype=np.bool_)
