@@ -58,12 +58,7 @@ class Bug2Policy(BugPolicy):
     planner: ClassVar[Planner] = "none"
 
     def __init__(self, known_map: KnownMap, params: Bug2Params | None = None) -> None:
-        if params is None:
-            params = Bug2Params()
-        if not isinstance(params, Bug2Params):
-            raise TypeError(
-                f"Bug2Policy(params=...) must be a Bug2Params, got {type(params).__name__}"
-            )
+        params = self.checked_params(params, Bug2Params)
         super().__init__(known_map, params)
         self.params = params
         self.mline: tuple[Point, Point] | None = None

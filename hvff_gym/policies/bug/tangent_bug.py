@@ -108,13 +108,7 @@ class TangentBugPolicy(BugPolicy):
     planner: ClassVar[Planner] = "local"
 
     def __init__(self, known_map: KnownMap, params: TangentBugParams | None = None) -> None:
-        if params is None:
-            params = TangentBugParams()
-        if not isinstance(params, TangentBugParams):
-            raise TypeError(
-                f"TangentBugPolicy(params=...) must be a TangentBugParams, got "
-                f"{type(params).__name__}"
-            )
+        params = self.checked_params(params, TangentBugParams)
         super().__init__(known_map, params)
         self.params = params
         self.grown_m = self.radius_m + params.grow_margin_m

@@ -131,12 +131,7 @@ class HVFFPolicy(HVFFLiteralPolicy):
         params: HVFFParams | None = None,
         extensions: HVFFExtensions | None = None,
     ) -> None:
-        self.ext = extensions if extensions is not None else HVFFExtensions()
-        if not isinstance(self.ext, HVFFExtensions):
-            raise TypeError(
-                f"HVFFPolicy(extensions=...) must be an HVFFExtensions, got "
-                f"{type(self.ext).__name__}"
-            )
+        self.ext = self.checked_params(extensions, HVFFExtensions, "extensions")
         super().__init__(known_map, params)  # Step II on the map: _map_for
         dt = known_map.drive.control_dt_s
         self._stall_steps = max(1, round(self.ext.stall_s / dt))

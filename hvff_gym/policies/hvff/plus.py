@@ -161,11 +161,7 @@ class HVFFPlusPolicy(HVFFPolicy):
         extensions: HVFFExtensions | None = None,
         stall: StallParams | None = None,
     ) -> None:
-        self.stall = stall if stall is not None else StallParams()
-        if not isinstance(self.stall, StallParams):
-            raise TypeError(
-                f"HVFFPlusPolicy(stall=...) must be a StallParams, got {type(self.stall).__name__}"
-            )
+        self.stall = self.checked_params(stall, StallParams, "stall")
         self.base_map = known_map
         self._plan_serial = 0  # counts the plans adopted (HVFFLiteralPolicy._adopt)
         self._blocked_side = 0  # side of the point blocking the way ahead, 0: none

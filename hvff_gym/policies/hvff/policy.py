@@ -189,11 +189,7 @@ class HVFFLiteralPolicy(VFFPolicy):
     planner = "global"
 
     def __init__(self, known_map: KnownMap, params: HVFFParams | None = None) -> None:
-        params = params if params is not None else HVFFParams()
-        if not isinstance(params, HVFFParams):
-            raise TypeError(
-                f"HVFFPolicy(params=...) must be an HVFFParams, got {type(params).__name__}"
-            )
+        params = self.checked_params(params, HVFFParams)
         super().__init__(known_map, params.vff)
         self.hvff_params = params
         self._map_for(known_map)
