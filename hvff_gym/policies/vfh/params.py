@@ -2,33 +2,31 @@
 1998).
 
 Each field names its unit; the docstring says which are the paper's and which are ours. The
-certainty grid's defaults are VFF's (:class:`~hvff_gym.policies.vff.params.VFFParams`), so
-``vff`` and ``vfh+`` read the same grid from the same readings.
+certainty grid and the steering limits are VFF's
+(:class:`~hvff_gym.policies.vff.params.GridSteeringParams`), so ``vff`` and ``vfh+`` read
+the same grid from the same readings.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
+from typing import ClassVar
 
-from hvff_gym._config import check_finite, is_int
-from hvff_gym.policies.vff.params import VFFParams
-
-_INTS = ("window_cells", "certainty_increment", "certainty_decrement", "certainty_max")
-_OPTIONAL = ("max_speed_mps", "max_turn_rate_rad_s")
+from hvff_gym.policies.vff.params import GridSteeringParams
 
 
 @dataclass(frozen=True)
-class VFHPlusParams:
+class VFHPlusParams(GridSteeringParams):
     """Tuning of :class:`~hvff_gym.policies.vfh.policy.VFHPlusPolicy`.
 
+    The certainty grid (``cell_m``, ``window_cells``, the diameter of the circular active
+    window, ``certainty_increment``, ``certainty_decrement``, ``certainty_max``) and the
+    steering limits (``turn_gain_per_s``, ``max_turn_rate_rad_s`` = Omega_max,
+    ``max_speed_mps`` = V_max) are VFF's, :class:`GridSteeringParams`'; VFH+ also needs
+    ``window_cells >= 3`` and the speed caps, if given, ``> 0``.
+
     Attributes:
-        cell_m: Certainty grid cell [m]; VFF's (0.1 m).
-        window_cells: Diameter ``w_s`` of the circular active window [cells], odd; VFF's
-            33 (3.3 m).
-        certainty_increment: Gain of a hit cell per reading; VFF's (3).
-        certainty_decrement: Loss of a crossed cell per reading; VFF's (1).
-        certainty_max: Cap of a cell's certainty; VFF's (15).
         sector_deg: Angular resolution alpha of the polar histograms [deg]. Paper: 5 (72
             sectors).
         safety_distance_m: d_s, added to the robot radius for the enlargement angle
@@ -56,20 +54,11 @@ class VFHPlusParams:
         previous_weight: mu_3, cost of its distance to the previous chosen direction.
             Paper: 2. ``mu_1 > mu_2 + mu_3`` is required (the paper's condition for a
             goal-oriented robot).
-        turn_gain_per_s: Turn rate per radian of error to the chosen direction [1/s]. Ours,
-            2 (as VFF's): the drive's 2 rad/s is reached at 57 deg.
-        max_turn_rate_rad_s: Omega_max [rad/s]; None: the drive's ``2 v_max / b``.
-        max_speed_mps: V_max [m/s]; None: the drive's v_max.
         min_speed_mps: V_min of the speed law [m/s]. Ours, 0: the robot may stop to turn.
         density_limit: h_m of the speed law: the primary histogram's value in the direction
             of travel at which the speed falls to V_min. Ours, 8000 (twice tau_high).
     """
 
-    cell_m: float = VFFParams.cell_m
-    window_cells: int = VFFParams.window_cells
-    certainty_increment: int = VFFParams.certainty_increment
-    certainty_decrement: int = VFFParams.certainty_decrement
-    certainty_max: int = VFFParams.certainty_max
     sector_deg: float = 5.0
     safety_distance_m: float = 0.1
     near_weight: float = 5.0
@@ -80,31 +69,25 @@ class VFHPlusParams:
     target_weight: float = 5.0
     heading_weight: float = 2.0
     previous_weight: float = 2.0
-    turn_gain_per_s: float = 2.0
-    max_turn_rate_rad_s: float | None = None
-    max_speed_mps: float | None = None
     min_speed_mps: float = 0.0
     density_limit: float = 8000.0
 
+    INT_FIELDS: ClassVar[tuple[str, ...]] = (*GridSteeringParams.INT_FIELDS, "wide_valley_sectors")
+
     def __post_init__(self) -> None:
-        for name in (*_INTS, "wide_valley_sectors"):
-            value = getattr(self, name)
-            least = 0 if name == "certainty_decrement" else 1
-            if not is_int(value) or value < least:
-                raise ValueError(f"VFHPlusParams.{name} must be an int >= {least}, got {value!r}")
-        if self.window_cells % 2 == 0 or self.window_cells < 3:
+        super().__post_init__()
+        if self.window_cells < 3:
             raise ValueError(
                 f"VFHPlusParams.window_cells must be odd and >= 3 (the robot's cell is the "
                 f"centre), got {self.window_cells}"
             )
-        floats = [
-            (f.name, getattr(self, f.name))
-            for f in fields(self)
-            if f.name not in (*_INTS, "wide_valley_sectors")
-            and not (f.name in _OPTIONAL and getattr(self, f.name) is None)
-        ]
-        check_finite("VFHPlusParams.", floats, strict=False)
-        for name in ("cell_m", "sector_deg", "turn_gain_per_s", "density_limit", *_OPTIONAL):
+        for name in (
+            "sector_deg",
+            "turn_gain_per_s",
+            "density_limit",
+            "max_speed_mps",
+            "max_turn_rate_rad_s",
+        ):
             value = getattr(self, name)
             if value is not None and not value > 0.0:
                 raise ValueError(f"VFHPlusParams.{name} must be > 0, got {value!r}")

@@ -3,6 +3,7 @@ policy in a workspace, parameters and determinism."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -13,6 +14,7 @@ import pytest
 import hvff_gym  # noqa: F401 - registers the envs
 from hvff_gym.policies import SCRIPTED_POLICIES
 from hvff_gym.policies.rollout import rollout
+from hvff_gym.policies.vff import GridSteeringParams, VFFParams
 from hvff_gym.policies.vfh import VFHPlusParams, VFHPlusPolicy
 from hvff_gym.policies.vfh.histogram import (
     binary_histogram,
@@ -163,3 +165,20 @@ def test_registered_reuses_vffs_grid_and_draws() -> None:
     assert np.any(np.all(frame == (0, 114, 178), axis=-1))  # the chosen direction's arrow
     with pytest.raises(TypeError, match="VFHPlusParams"):
         VFHPlusPolicy.from_env(env, params={"sector_deg": 5.0})
+
+
+def test_vff_and_vfh_params_share_one_grid_and_steering_base() -> None:
+    assert issubclass(VFFParams, GridSteeringParams)
+    assert issubclass(VFHPlusParams, GridSteeringParams)
+    # Siblings, not one a kind of the other: each policy still refuses the other's.
+    assert not issubclass(VFHPlusParams, VFFParams) and not issubclass(VFFParams, VFHPlusParams)
+    vff, vfh = VFFParams(), VFHPlusParams()
+    for f in dataclasses.fields(GridSteeringParams):
+        assert getattr(vff, f.name) == getattr(vfh, f.name), f.name
+    # The shared checks name the class they run for.
+    with pytest.raises(ValueError, match=r"VFHPlusParams\.certainty_max must be an int >= 1"):
+        VFHPlusParams(certainty_max=0)
+    with pytest.raises(ValueError, match=r"VFFParams\.cell_m must be > 0"):
+        VFFParams(cell_m=0.0)
+    with pytest.raises(ValueError, match=r"VFHPlusParams\.window_cells must be odd and >= 3"):
+        VFHPlusParams(window_cells=1)
