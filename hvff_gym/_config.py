@@ -54,6 +54,22 @@ def coerce_config(value: Any, cls: type[_Config], where: str) -> _Config:
     raise TypeError(f"{where} must be a {cls.__name__} or a dict, got {type(value).__name__}")
 
 
+def check_ints(where: str, items: Iterable[tuple[str, Any, int]]) -> None:
+    """Check that every value is an integer (:func:`is_int`) at least its bound.
+
+    Args:
+        where: Prefix of the field names in messages, e.g. ``"VFFParams."``.
+        items: ``(field name, value, least allowed value)`` triples.
+
+    Raises:
+        ValueError: ``"<where><name> must be an int >= <least>, got <value>"`` for the first
+            value that is not.
+    """
+    for name, value, least in items:
+        if not is_int(value) or value < least:
+            raise ValueError(f"{where}{name} must be an int >= {least}, got {value!r}")
+
+
 def check_finite(
     where: str,
     items: Iterable[tuple[str, Any]],

@@ -10,18 +10,11 @@ import pytest
 
 import hvff_gym  # noqa: F401 - registers the envs
 from hvff_gym.envs.known_map import KnownMap
+from hvff_gym.policies import hvff
 from hvff_gym.policies.base import ScriptedPolicy
 from hvff_gym.policies.bug import Bug2Params, Bug2Policy, TangentBugParams, TangentBugPolicy
 from hvff_gym.policies.dwa import DWAGlobalPolicy
 from hvff_gym.policies.dwa.params import CarrotParams, DWAParams
-from hvff_gym.policies.hvff import (
-    HVFFExtensions,
-    HVFFLiteralPolicy,
-    HVFFParams,
-    HVFFPlusPolicy,
-    HVFFPolicy,
-    StallParams,
-)
 from hvff_gym.policies.vff import VFFParams, VFFPolicy
 from hvff_gym.policies.vfh import VFHPlusParams, VFHPlusPolicy
 
@@ -74,15 +67,15 @@ def test_checked_params_defaults_passes_through_and_names_the_policy(known_map: 
             r"TangentBugPolicy\(params=\.\.\.\) must be a TangentBugParams, got Bug2Params",
         ),
         (
-            lambda km: HVFFLiteralPolicy(km, VFFParams()),  # type: ignore[arg-type]
+            lambda km: hvff.HVFFLiteralPolicy(km, VFFParams()),  # type: ignore[arg-type]
             r"HVFFLiteralPolicy\(params=\.\.\.\) must be a HVFFParams, got VFFParams",
         ),
         (
-            lambda km: HVFFPolicy(km, HVFFParams(), StallParams()),  # type: ignore[arg-type]
+            lambda km: hvff.HVFFPolicy(km, hvff.HVFFParams(), hvff.StallParams()),  # type: ignore[arg-type]
             r"HVFFPolicy\(extensions=\.\.\.\) must be a HVFFExtensions, got StallParams",
         ),
         (
-            lambda km: HVFFPlusPolicy(km, None, None, HVFFExtensions()),  # type: ignore[arg-type]
+            lambda km: hvff.HVFFPlusPolicy(km, None, None, hvff.HVFFExtensions()),  # type: ignore[arg-type]
             r"HVFFPlusPolicy\(stall=\.\.\.\) must be a StallParams, got HVFFExtensions",
         ),
     ],

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 from typing import ClassVar, Literal
 
-from hvff_gym._config import check_finite, is_int
+from hvff_gym._config import check_finite, check_ints
 
 _GRID_INTS = ("window_cells", "certainty_increment", "certainty_decrement", "certainty_max")
 _SPEED_CAPS = ("max_turn_rate_rad_s", "max_speed_mps")
@@ -58,11 +58,13 @@ class GridSteeringParams:
 
     def __post_init__(self) -> None:
         name = type(self).__name__
-        for field_name in self.INT_FIELDS:
-            value = getattr(self, field_name)
-            least = 0 if field_name == "certainty_decrement" else 1
-            if not is_int(value) or value < least:
-                raise ValueError(f"{name}.{field_name} must be an int >= {least}, got {value!r}")
+        check_ints(
+            f"{name}.",
+            (
+                (f, getattr(self, f), 0 if f == "certainty_decrement" else 1)
+                for f in self.INT_FIELDS
+            ),
+        )
         if self.window_cells % 2 == 0:
             raise ValueError(
                 f"{name}.window_cells must be odd (the robot's cell is the centre), got "
