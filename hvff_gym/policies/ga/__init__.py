@@ -10,11 +10,13 @@ from __future__ import annotations
 from hvff_gym.policies.ga.evolve import (
     Encoding,
     Evolution,
+    GAParams,
     GAResult,
     GASizes,
     Pairing,
     check_ga_sizes,
     evolve,
+    evolve_path,
     tournament,
 )
 from hvff_gym.policies.ga.geisler import GeislerParams, monotone_path_exists, plan_geisler
@@ -28,10 +30,12 @@ from hvff_gym.policies.ga.hermanu import (
 )
 from hvff_gym.policies.ga.policy import GAPolicy, GeislerGAPolicy, SedighiGAPolicy
 from hvff_gym.policies.ga.sedighi import SedighiParams, plan_sedighi
+from hvff_gym.policies.ga.values import ValueParams
 
 __all__ = [
     "Encoding",
     "Evolution",
+    "GAParams",
     "GAPolicy",
     "GAResult",
     "GASizes",
@@ -44,8 +48,10 @@ __all__ = [
     "PlanningGrid",
     "SedighiGAPolicy",
     "SedighiParams",
+    "ValueParams",
     "check_ga_sizes",
     "evolve",
+    "evolve_path",
     "monotone_path_exists",
     "orientations_feasible",
     "plan_geisler",

@@ -2,11 +2,12 @@
 Sedighi et al. 2004): tournament selection, elitism, the stall stop, the generations.
 
 An encoding (:mod:`~hvff_gym.policies.ga.geisler`'s rows of columns,
-:mod:`~hvff_gym.policies.ga.sedighi`'s via points) supplies the four steps that depend on
-what a chromosome is, as an :class:`Encoding`: the initial population, the fitness
-(minimised) with the number of blocked cells of each chromosome, breeding the children of
-chosen parents (crossover and mutation), and joining the elite and the children into the
-next population. :func:`evolve` does the rest, the same for both:
+:mod:`~hvff_gym.policies.ga.hermanu`'s oriented sections, :mod:`~hvff_gym.policies.ga.sedighi`'s
+via points) supplies the steps that depend on what a chromosome is, as an
+:class:`Encoding`: the initial population, the fitness (minimised) with the number of
+blocked cells of each chromosome, breeding the children of chosen parents (crossover and
+mutation), joining the elite and the children into the next population, and decoding a
+chromosome into its path. :func:`evolve` does the rest, the same for all:
 
 1. the initial population, scored;
 2. per generation: the ``elite`` best (a stable sort, so ties keep their order) survive
@@ -18,14 +19,17 @@ next population. :func:`evolve` does the rest, the same for both:
 Every random draw comes from the run's generator in a fixed order, so a run is reproducible
 from its seed. ``pairing`` fixes how the parents' tournaments are drawn (see
 :data:`Pairing`); each encoding keeps the order it has always drawn in, so results stay
-bitwise the same as before the loop was shared.
+bitwise the same as before the loop was shared. :func:`evolve_path` runs the loop and
+decodes its best chromosome into the run's :class:`GAResult`, for every planner; the
+parameters every GA has (the counts, the crossover rate, the blocked penalty) are
+:class:`GAParams`, which each GA's parameters extend.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Generic, Literal, Protocol, TypeVar
+from typing import ClassVar, Generic, Literal, Protocol, TypeVar
 
 import numpy as np
 
@@ -125,6 +129,40 @@ class GASizes(Protocol):
         ...
 
 
+@dataclass(frozen=True)
+class GAParams:
+    """The parameters every GA baseline has: the counts :func:`evolve` reads (the
+    :class:`GASizes`), the crossover rate and the fitness' blocked penalty. The defaults
+    are Geisler and Manikas's (:class:`~hvff_gym.policies.ga.geisler.GeislerParams`); each
+    GA's parameters add their operators' and may set other defaults.
+
+    Attributes:
+        population_size: Chromosomes per generation.
+        generations: Largest number of generations.
+        stall_generations: Stop once the best chromosome is feasible and has not improved
+            for this many generations.
+        tournament_size: Chromosomes drawn per tournament selection.
+        crossover_rate: Probability that two parents are recombined.
+        elite: Best chromosomes copied unchanged into the next generation.
+        blocked_penalty: Fitness cost of one blocked cell on the path (Sedighi's: of one
+            blocked segment sample) [cells of length].
+    """
+
+    population_size: int = 60
+    generations: int = 150
+    stall_generations: int = 30
+    tournament_size: int = 3
+    crossover_rate: float = 0.9
+    elite: int = 2
+    blocked_penalty: float = 100.0
+
+    RATES: ClassVar[tuple[str, ...]] = ("crossover_rate",)
+    """The fields that must lie in ``[0, 1]`` (:func:`check_ga_params`)."""
+
+    def __post_init__(self) -> None:
+        check_ga_params(self, self.RATES)
+
+
 class Encoding(Protocol[Population]):
     """The encoding-specific steps of a GA, called by :func:`evolve`."""
 
@@ -152,6 +190,11 @@ class Encoding(Protocol[Population]):
         self, population: Population, elite: np.ndarray, children: Population
     ) -> Population:
         """The next population: ``population[elite]`` (best first), then ``children``."""
+        ...
+
+    def decode_path(self, population: Population, index: int) -> list[Cell]:
+        """The path chromosome ``index`` of ``population`` encodes, as grid cells from the
+        start cell to the goal cell."""
         ...
 
 
@@ -260,3 +303,15 @@ def evolve(
         if stall >= sizes.stall_generations and blocked[int(np.argmin(costs))] == 0:
             break
     return Evolution(population=population, costs=costs, blocked=blocked, generations_run=gen)
+
+
+def evolve_path(
+    encoding: Encoding[Population],
+    rng: np.random.Generator,
+    sizes: GASizes,
+    pairing: Pairing = "halves",
+) -> tuple[GAResult, Evolution[Population]]:
+    """Run :func:`evolve` and decode its best chromosome (:meth:`Encoding.decode_path`):
+    the run's :class:`GAResult` and its last population (the arguments of :func:`evolve`)."""
+    run = evolve(encoding, rng, sizes, pairing)
+    return run.result(encoding.decode_path(run.population, run.best)), run

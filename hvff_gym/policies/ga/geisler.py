@@ -26,53 +26,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hvff_gym.policies.ga.evolve import GAResult, check_ga_params, evolve
+from hvff_gym.policies.ga.evolve import GAResult, evolve_path
 from hvff_gym.policies.ga.grid import Cell, PlanningGrid
-from hvff_gym.policies.ga.values import Section, breed_section, check_value_operators, decode
+from hvff_gym.policies.ga.values import Section, ValueParams, breed_section, decode
 
 __all__ = ["GeislerParams", "decode", "monotone_path_exists", "plan_geisler"]
 
 
 @dataclass(frozen=True)
-class GeislerParams:
-    """Parameters of :func:`plan_geisler`.
-
-    Attributes:
-        population_size: Chromosomes per generation.
-        generations: Largest number of generations.
-        stall_generations: Stop once the best chromosome is feasible and has not improved
-            for this many generations.
-        tournament_size: Chromosomes drawn per tournament selection.
-        crossover_rate: Probability that two parents are recombined (one-point).
-        mutation_rate: Per-gene probability of a mutation.
-        shift_fraction: Share of mutations that shift the column by at most
-            ``max_shift_cells`` (the rest draw a random free column of the row).
-        max_shift_cells: Largest column shift of a shift mutation [cells].
-        line_fraction: Share of the initial population drawn as noisy straight lines
-            between the start and goal columns (the rest: random free column per row).
-        elite: Best chromosomes copied unchanged into the next generation.
-        blocked_penalty: Fitness cost of one blocked cell on the path [cells of length].
-    """
-
-    population_size: int = 60
-    generations: int = 150
-    stall_generations: int = 30
-    tournament_size: int = 3
-    crossover_rate: float = 0.9
-    mutation_rate: float = 0.04
-    shift_fraction: float = 0.7
-    max_shift_cells: int = 4
-    line_fraction: float = 0.5
-    elite: int = 2
-    blocked_penalty: float = 100.0
-
-    def __post_init__(self) -> None:
-        check_ga_params(self, _RATES)
-        check_value_operators(self)
-
-
-_RATES = ("crossover_rate", "mutation_rate", "shift_fraction", "line_fraction")
-"""The fields of :class:`GeislerParams` that must lie in ``[0, 1]``."""
+class GeislerParams(ValueParams):
+    """Parameters of :func:`plan_geisler`: :class:`~hvff_gym.policies.ga.values.ValueParams`'
+    fields (those of every GA, :class:`~hvff_gym.policies.ga.evolve.GAParams`, and the value
+    encoding's operators) at their defaults, which are Geisler and Manikas's. A class of its
+    own so that ``ga-geisler`` takes these and not Hermanu's."""
 
 
 def monotone_path_exists(grid: PlanningGrid, start: Cell, goal: Cell) -> bool:
@@ -162,6 +128,10 @@ class _GeislerEncoding:
         """The elite's rows, then the children's."""
         return np.concatenate([genes[elite].copy(), kids])
 
+    def decode_path(self, genes: np.ndarray, index: int) -> list[Cell]:
+        """The corner cells of chromosome ``index``'s path (:meth:`Section.decode`)."""
+        return self.section.decode(genes[index], transpose=False)
+
 
 def plan_geisler(
     grid: PlanningGrid,
@@ -183,5 +153,4 @@ def plan_geisler(
     step = 1 if goal[0] >= start[0] else -1
     rows = np.arange(start[0], goal[0] + step, step, dtype=np.int64)
     section = Section(grid, rows, start[1], goal[1])
-    run = evolve(_GeislerEncoding(section, p), rng, p, pairing="halves")
-    return run.result(section.decode(run.population[run.best], transpose=False))
+    return evolve_path(_GeislerEncoding(section, p), rng, p, pairing="halves")[0]

@@ -47,16 +47,11 @@ import numpy as np
 
 from hvff_gym.envs.known_map import KnownMap
 from hvff_gym.policies.base import Information, Planner
-from hvff_gym.policies.ga.evolve import GAResult, check_ga_params, evolve
-from hvff_gym.policies.ga.geisler import GeislerParams, monotone_path_exists
+from hvff_gym.policies.ga.evolve import GAResult, evolve_path
+from hvff_gym.policies.ga.geisler import monotone_path_exists
 from hvff_gym.policies.ga.grid import Cell, PlanningGrid
 from hvff_gym.policies.ga.policy import GAPolicy
-from hvff_gym.policies.ga.values import (
-    Section,
-    breed_section,
-    check_value_operators,
-    lines_between,
-)
+from hvff_gym.policies.ga.values import Section, ValueParams, breed_section, lines_between
 
 ROW_WISE = 0
 """Orientation gene of a row-wise chromosome (one gene per row, as Geisler and Manikas)."""
@@ -71,53 +66,19 @@ _ORIENTATION_NAMES: dict[int, Orientation] = {ROW_WISE: "row", COLUMN_WISE: "col
 
 
 @dataclass(frozen=True)
-class HermanuParams:
-    """Parameters of :func:`plan_hermanu`.
-
-    The defaults are :class:`~hvff_gym.policies.ga.geisler.GeislerParams`' (the encoding
-    Hermanu et al. extend), so that Table 2's two columns differ by the encoding only;
-    ``flip_rate`` is ours (the sources give no rate).
+class HermanuParams(ValueParams):
+    """Parameters of :func:`plan_hermanu`: :class:`~hvff_gym.policies.ga.values.ValueParams`'
+    at Geisler and Manikas's defaults (the encoding Hermanu et al. extend, so that Table 2's
+    two columns differ by the encoding only), crossover and mutation acting on the
+    expressed section, and ``flip_rate``, ours (the sources give no rate).
 
     Attributes:
-        population_size: Chromosomes per generation.
-        generations: Largest number of generations.
-        stall_generations: Stop once the best chromosome is feasible and has not improved
-            for this many generations.
-        tournament_size: Chromosomes drawn per tournament selection.
-        crossover_rate: Probability that a child's expressed section is recombined
-            (one-point) with its second parent's.
-        mutation_rate: Per-gene probability of a mutation (interior genes of the expressed
-            section).
-        shift_fraction: Share of mutations that shift the value by at most
-            ``max_shift_cells`` (the rest draw a random free value of that line).
-        max_shift_cells: Largest value shift of a shift mutation [cells].
-        line_fraction: Share of each section's initial genes drawn as noisy straight lines
-            from the start's value to the goal's (the rest: a random free value per line).
         flip_rate: Per-child probability that the orientation gene flips.
-        elite: Best chromosomes copied unchanged into the next generation.
-        blocked_penalty: Fitness cost of one blocked cell on the path [cells of length].
     """
 
-    population_size: int = GeislerParams.population_size
-    generations: int = GeislerParams.generations
-    stall_generations: int = GeislerParams.stall_generations
-    tournament_size: int = GeislerParams.tournament_size
-    crossover_rate: float = GeislerParams.crossover_rate
-    mutation_rate: float = GeislerParams.mutation_rate
-    shift_fraction: float = GeislerParams.shift_fraction
-    max_shift_cells: int = GeislerParams.max_shift_cells
-    line_fraction: float = GeislerParams.line_fraction
     flip_rate: float = 0.05
-    elite: int = GeislerParams.elite
-    blocked_penalty: float = GeislerParams.blocked_penalty
 
-    def __post_init__(self) -> None:
-        check_ga_params(self, _RATES)
-        check_value_operators(self)
-
-
-_RATES = ("crossover_rate", "mutation_rate", "shift_fraction", "line_fraction", "flip_rate")
-"""The fields of :class:`HermanuParams` that must lie in ``[0, 1]``."""
+    RATES: ClassVar[tuple[str, ...]] = (*ValueParams.RATES, "flip_rate")
 
 
 @dataclass(frozen=True)
@@ -207,6 +168,10 @@ class _HermanuEncoding:
             return self.cols.decode(chromosome[self.col_slice], transpose=True)
         return self.rows.decode(chromosome[self.row_slice], transpose=False)
 
+    def decode_path(self, genes: np.ndarray, index: int) -> list[Cell]:
+        """The corner cells of chromosome ``index``'s path (:meth:`decode`)."""
+        return self.decode(genes[index])
+
 
 def hermanu_encoding(
     grid: PlanningGrid, start: Cell, goal: Cell, params: HermanuParams | None = None
@@ -230,11 +195,9 @@ def plan_hermanu(
     from ``rng`` (the arguments of :func:`~hvff_gym.policies.ga.geisler.plan_geisler`; ``params``:
     :class:`HermanuParams` defaults if None)."""
     p = params or HermanuParams()
-    encoding = hermanu_encoding(grid, start, goal, p)
-    run = evolve(encoding, rng, p, pairing="halves")
-    best = run.population[run.best]
-    result = run.result(encoding.decode(best))
-    return HermanuResult(**vars(result), orientation=_ORIENTATION_NAMES[int(best[0])])
+    result, run = evolve_path(hermanu_encoding(grid, start, goal, p), rng, p, pairing="halves")
+    orientation = _ORIENTATION_NAMES[int(run.population[run.best][0])]
+    return HermanuResult(**vars(result), orientation=orientation)
 
 
 class HermanuGAPolicy(GAPolicy):

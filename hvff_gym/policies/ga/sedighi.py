@@ -25,24 +25,22 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from hvff_gym.policies.ga.evolve import GAResult, check_ga_params, evolve
+from hvff_gym.policies.ga.evolve import GAParams, GAResult, evolve_path
 from hvff_gym.policies.ga.grid import Cell, PlanningGrid
 
 
 @dataclass(frozen=True)
-class SedighiParams:
-    """Parameters of :func:`plan_sedighi`.
+class SedighiParams(GAParams):
+    """Parameters of :func:`plan_sedighi`: every GA's
+    (:class:`~hvff_gym.policies.ga.evolve.GAParams`, here with a smaller population, fewer
+    generations, ``crossover_rate`` 0.8 and ``blocked_penalty`` 20 per blocked segment
+    sample) and the via-point operators'.
 
     Attributes:
-        population_size: Chromosomes per generation.
-        generations: Largest number of generations.
-        stall_generations: Stop once the best chromosome is feasible and has not improved
-            for this many generations.
-        tournament_size: Chromosomes drawn per tournament selection.
-        crossover_rate: Probability that two parents are recombined.
         move_rate: Probability that a child has one via point moved.
         move_cells: Largest move of a via point per axis [cells].
         insert_rate: Probability that a child gets a via point inserted (a free cell within
@@ -57,8 +55,6 @@ class SedighiParams:
             hops (:func:`_walk`); the rest are 0 to ``max_initial_vias`` random free cells.
         walk_tries: Random cells tried per hop of such a walk.
         max_vias: Longest via list allowed.
-        elite: Best chromosomes copied unchanged into the next generation.
-        blocked_penalty: Cost of one blocked segment sample [cells of length].
         turn_weight: Cost of one turn [cells of length].
         turn_threshold_rad: Heading change above which a via point counts as a turn [rad].
     """
@@ -66,8 +62,8 @@ class SedighiParams:
     population_size: int = 40
     generations: int = 100
     stall_generations: int = 25
-    tournament_size: int = 3
     crossover_rate: float = 0.8
+    blocked_penalty: float = 20.0
     move_rate: float = 0.6
     move_cells: int = 4
     insert_rate: float = 0.3
@@ -78,23 +74,20 @@ class SedighiParams:
     walk_fraction: float = 0.5
     walk_tries: int = 40
     max_vias: int = 16
-    elite: int = 2
-    blocked_penalty: float = 20.0
     turn_weight: float = 1.0
     turn_threshold_rad: float = 0.1
 
+    RATES: ClassVar[tuple[str, ...]] = (
+        "crossover_rate",
+        "move_rate",
+        "insert_rate",
+        "delete_rate",
+        "repair_rate",
+        "walk_fraction",
+    )
+
     def __post_init__(self) -> None:
-        check_ga_params(
-            self,
-            (
-                "crossover_rate",
-                "move_rate",
-                "insert_rate",
-                "delete_rate",
-                "repair_rate",
-                "walk_fraction",
-            ),
-        )
+        super().__post_init__()
         if not 0 <= self.max_initial_vias <= self.max_vias:
             raise ValueError(
                 f"SedighiParams: need 0 <= max_initial_vias <= max_vias, got "
@@ -248,6 +241,16 @@ class _SedighiEncoding:
         """The elite's chromosomes, then the children."""
         return [pop[int(i)] for i in elite] + kids
 
+    def decode_path(self, pop: list[Chromosome], index: int) -> list[Cell]:
+        """Chromosome ``index``'s path: the start, its via cells and the goal, a cell equal
+        to the one before it left out."""
+        ev = self.ev
+        cells = [ev.start]
+        for c in (*pop[index], ev.goal):
+            if c != cells[-1]:
+                cells.append(c)
+        return cells
+
 
 def plan_sedighi(
     grid: PlanningGrid,
@@ -260,9 +263,5 @@ def plan_sedighi(
     (the arguments of :func:`~hvff_gym.policies.ga.geisler.plan_geisler`; ``params``:
     :class:`SedighiParams` defaults if None)."""
     p = params or SedighiParams()
-    run = evolve(_SedighiEncoding(_Evaluator(grid, start, goal, p)), rng, p, pairing="interleaved")
-    cells = [start]
-    for c in (*run.population[run.best], goal):
-        if c != cells[-1]:
-            cells.append(c)
-    return run.result(cells)
+    encoding = _SedighiEncoding(_Evaluator(grid, start, goal, p))
+    return evolve_path(encoding, rng, p, pairing="interleaved")[0]

@@ -11,7 +11,10 @@ one row-wise section; :mod:`~hvff_gym.policies.ga.hermanu` a row-wise and a colu
   length``, through per-line prefix sums), the free values of each line and decoding;
 - :func:`breed_section`: Geisler and Manikas's operators, one-point crossover and per-gene
   mutation (a shift of at most ``max_shift_cells`` or a random free value of the line);
-- :func:`check_value_operators`: the checks of the operators' parameters.
+- :func:`check_value_operators`: the checks of the operators' parameters;
+- :class:`ValueParams`: those parameters on top of every GA's
+  (:class:`~hvff_gym.policies.ga.evolve.GAParams`), which ``GeislerParams`` and
+  ``HermanuParams`` extend.
 """
 
 from __future__ import annotations
@@ -19,10 +22,11 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import Protocol
+from typing import ClassVar, Protocol
 
 import numpy as np
 
+from hvff_gym.policies.ga.evolve import GAParams
 from hvff_gym.policies.ga.grid import Cell, PlanningGrid
 
 
@@ -73,6 +77,38 @@ def check_value_operators(params: ValueOperators) -> None:
         raise ValueError(
             f"{name}: blocked_penalty must be a finite number > 0, got {params.blocked_penalty!r}"
         )
+
+
+@dataclass(frozen=True)
+class ValueParams(GAParams):
+    """Every GA's parameters (:class:`~hvff_gym.policies.ga.evolve.GAParams`) and the value
+    encoding's operators (:func:`breed_section`), at Geisler and Manikas's values.
+
+    Attributes:
+        mutation_rate: Per-gene probability of a mutation (interior genes).
+        shift_fraction: Share of mutations that shift the value by at most
+            ``max_shift_cells`` (the rest draw a random free value of that line).
+        max_shift_cells: Largest value shift of a shift mutation [cells].
+        line_fraction: Share of the initial genes (of each section) drawn as noisy straight
+            lines from the start's value to the goal's (the rest: a random free value per
+            line).
+    """
+
+    mutation_rate: float = 0.04
+    shift_fraction: float = 0.7
+    max_shift_cells: int = 4
+    line_fraction: float = 0.5
+
+    RATES: ClassVar[tuple[str, ...]] = (
+        *GAParams.RATES,
+        "mutation_rate",
+        "shift_fraction",
+        "line_fraction",
+    )
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        check_value_operators(self)
 
 
 def lines_between(a: int, b: int) -> np.ndarray:

@@ -3,13 +3,14 @@ PlanningGrid.from_free and Evolution.result."""
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
-from hvff_gym.policies.ga import GeislerParams, HermanuParams, SedighiParams
+from hvff_gym.policies.ga import GAParams, GeislerParams, HermanuParams, SedighiParams, ValueParams
 from hvff_gym.policies.ga.evolve import Evolution, GAResult, check_ga_params
 from hvff_gym.policies.ga.grid import PlanningGrid
 from hvff_gym.policies.ga.hermanu import transposed
@@ -148,8 +149,35 @@ def test_ga_params_checks_name_the_class_and_field() -> None:
 
 def test_hermanu_defaults_are_geislers() -> None:
     g, h = GeislerParams(), HermanuParams()
-    for name in GeislerParams.__dataclass_fields__:
-        assert getattr(h, name) == getattr(g, name), name
+    for f in dataclasses.fields(GeislerParams):
+        assert getattr(h, f.name) == getattr(g, f.name), f.name
+
+
+def test_the_gas_parameters_share_one_base() -> None:
+    shared = [f.name for f in dataclasses.fields(GAParams)]
+    assert shared == [
+        "population_size",
+        "generations",
+        "stall_generations",
+        "tournament_size",
+        "crossover_rate",
+        "elite",
+        "blocked_penalty",
+    ]
+    assert issubclass(GeislerParams, ValueParams) and issubclass(HermanuParams, ValueParams)
+    assert issubclass(SedighiParams, GAParams) and not issubclass(SedighiParams, ValueParams)
+    # Siblings: ga-geisler refuses Hermanu's parameters (and the other way round).
+    assert not issubclass(HermanuParams, GeislerParams)
+    assert not issubclass(GeislerParams, HermanuParams)
+    # Sedighi keeps its own defaults of the shared fields.
+    s = SedighiParams()
+    assert (s.population_size, s.generations, s.stall_generations) == (40, 100, 25)
+    assert (s.crossover_rate, s.blocked_penalty, s.elite) == (0.8, 20.0, 2)
+    # The shared checks name the class they run for.
+    with pytest.raises(ValueError, match=r"HermanuParams: crossover_rate must be in \[0, 1\]"):
+        HermanuParams(crossover_rate=1.5)
+    with pytest.raises(ValueError, match=r"SedighiParams: elite must be in"):
+        SedighiParams(elite=40)
 
 
 def test_evolution_result_reports_the_best_chromosome() -> None:
