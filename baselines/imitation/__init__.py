@@ -10,8 +10,12 @@ a-priori map, as the plugin ``baselines.imitation.student:ILStudent``.
 - :mod:`baselines.imitation.student`: what the student observes (the env's observation,
   optionally the known-map windows of :mod:`hvff_gym.envs.observations` and a frame
   stack) and the student as a benchmark policy.
-- :mod:`baselines.imitation.dagger`: data collection with a beta mixture, the BC fit, the
-  procedural evaluation splits, and the DAgger loop that writes a run folder.
+- :mod:`baselines.imitation.dagger`: the DAgger loop that writes a run folder, on
+  :mod:`baselines.imitation.episodes` (the envs and seed splits),
+  :mod:`baselines.imitation.collection` (data collection with a beta mixture),
+  :mod:`baselines.imitation.fit` (the student model and the BC fit),
+  :mod:`baselines.imitation.validation` (the procedural evaluation) and
+  :mod:`baselines.imitation.progress` (the run's log).
 - :mod:`baselines.imitation.sensors`: DAgger over sequences of a sensors-only expert
   (``tangent-bug``) into a recurrent student, ``hvff-bench``'s ``il-sensors``
   (``python -m baselines.imitation.sensors``); :mod:`baselines.imitation.sensors_card`

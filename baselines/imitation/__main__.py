@@ -55,19 +55,13 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from baselines.imitation.dagger import (
-    FAMILIES,
-    TEST_FIRST_SEED,
-    VALIDATION_FIRST_SEED,
-    DaggerConfig,
-    evaluate,
-    run_dagger,
-    student_factory,
-)
+from baselines.imitation.dagger import DaggerConfig, run_dagger
+from baselines.imitation.episodes import FAMILIES, TEST_FIRST_SEED, VALIDATION_FIRST_SEED
 from baselines.imitation.expert import EXPERTS
 from baselines.imitation.finetune import FinetuneConfig, run_finetune
 from baselines.imitation.partial import DEFAULT_ZERO_SHARE, UnknownFractions
 from baselines.imitation.student import SHIPPED_MODEL, StudentObservation, load_model
+from baselines.imitation.validation import evaluate, student_factory
 from hvff_gym.envs.observations import MAP_SOURCES, KnownMapObservationConfig
 from hvff_gym.policies import SCRIPTED_POLICIES
 

@@ -9,7 +9,7 @@ first ``value_warmup_steps`` freeze the actor (features, policy MLP, action head
 the advantages of a random value function.
 
 Every ``eval_every_steps`` the deterministic student runs on the validation sets of
-:mod:`baselines.imitation.dagger` (never the test split or a Table 2 workspace); the
+:mod:`baselines.imitation.episodes` (never the test split or a Table 2 workspace); the
 checkpoint with the best validation success (ties: fewer collisions, then the later one)
 is the run's ``model.zip``.
 """
@@ -21,10 +21,11 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from baselines.imitation.dagger import VALIDATION_FIRST_SEED, validate_student
+from baselines.imitation.episodes import VALIDATION_FIRST_SEED
 from baselines.imitation.partial import DEFAULT_ZERO_SHARE, UnknownFractions
 from baselines.imitation.progress import FIELDS, ProgressLog, training_venv
 from baselines.imitation.student import StudentObservation
+from baselines.imitation.validation import validate_student
 from hvff_gym.policies.model_files import load_sb3
 
 __all__ = ["FIELDS", "FinetuneConfig", "run_finetune"]

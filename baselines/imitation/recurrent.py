@@ -25,7 +25,7 @@ the model loads and runs from its ``model.zip`` and ``observation.json`` alone, 
 does.
 
 Every ``eval_every_steps`` the deterministic policy runs on the validation sets of
-:mod:`baselines.imitation.dagger` (the seeds the shipped student was selected on; never the
+:mod:`baselines.imitation.episodes` (the seeds the shipped student was selected on; never the
 test split nor a Table 2 workspace); the best checkpoint (validation success, then fewer
 collisions, then the later one) is the run's ``model.zip``. A run writes ``progress.csv``,
 ``run.json`` (command, seed, wall time, steps, the validation curve), ``checkpoints/``,
@@ -54,15 +54,10 @@ from sb3_contrib import RecurrentPPO
 from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 from stable_baselines3 import PPO
 
-from baselines.imitation.dagger import (
-    FAMILIES,
-    VALIDATION_FIRST_SEED,
-    Evaluation,
-    student_factory,
-    validate_student,
-)
+from baselines.imitation.episodes import FAMILIES, VALIDATION_FIRST_SEED
 from baselines.imitation.progress import ProgressLog, training_venv
 from baselines.imitation.student import StudentObservation
+from baselines.imitation.validation import Evaluation, student_factory, validate_student
 from hvff_gym.policies.base import Info, Information, Planner, Policy
 from hvff_gym.policies.model_files import load_sb3
 
@@ -120,7 +115,7 @@ class RLConfig:
         log_std_init: Initial log standard deviation of the Gaussian policy.
         eval_every_steps: Validation every this many steps.
         validation_sets: ``(family, difficulty)`` of the validation sets, in
-            ``dagger.validate_student`` seed order.
+            ``validation.validate_student`` seed order.
         validation_episodes: Episodes per validation set.
         max_wall_time_s: Stop training after this wall time (then validate once more).
         final_validation_episodes: Then run the selected ``model.zip`` on each validation
@@ -364,7 +359,7 @@ class RLStudent:
 
 
 def rl_factory(model: Any, observe: StudentObservation) -> Callable[[gym.Env], Policy]:
-    """A factory of :class:`RLStudent` for :func:`baselines.imitation.dagger.evaluate`."""
+    """A factory of :class:`RLStudent` for :func:`baselines.imitation.validation.evaluate`."""
     return student_factory(model, observe, RLStudent)
 
 
@@ -375,7 +370,7 @@ def validate_rl(
     episodes: int,
 ) -> list[Evaluation]:
     """``model`` on each validation set: set i is ``reset(seed=VALIDATION_FIRST_SEED + 1000 *
-    i + k)``, k < ``episodes`` (:func:`~baselines.imitation.dagger.validate_student` with
+    i + k)``, k < ``episodes`` (:func:`~baselines.imitation.validation.validate_student` with
     :class:`RLStudent`)."""
     return validate_student(model, observe, sets, episodes, RLStudent)
 

@@ -179,7 +179,7 @@ def family_map(family: str, seed: int) -> Workspace:
         difficulty = float(rng.uniform(0.3, 1.0))
         params = ProceduralParams(difficulty=difficulty)
         if family == "staggered":
-            from baselines.imitation.dagger import STAGGERED_OBSTACLES
+            from baselines.imitation.episodes import STAGGERED_OBSTACLES
             from baselines.imitation.maps import add_staggered_walls
 
             params = ProceduralParams(difficulty=difficulty, obstacle_count=STAGGERED_OBSTACLES)

@@ -15,7 +15,7 @@ import hvff_gym  # noqa: F401 - registers the ids
 
 pytest.importorskip("stable_baselines3")
 
-from baselines.imitation import dagger
+from baselines.imitation import collection, dagger, episodes, fit
 from baselines.imitation.expert import OracleLabeller
 from hvff_gym.envs.observations import KnownMapObservationConfig
 from hvff_gym.policies.learned import (
@@ -50,9 +50,9 @@ def test_oracle_labels_are_the_oracles_actions_in_range_and_replan_off_path() ->
 
 
 def test_collect_with_the_oracle_driving_reaches_the_goal_and_labels_every_step() -> None:
-    env = dagger.make_env(0.5)
+    env = episodes.make_env(0.5)
     observe = StudentObservation(SMALL_MAP)
-    batch = dagger.collect(env, observe, [dagger.train_seed(0, 0, 0)], max_steps=3000)
+    batch = collection.collect(env, observe, [episodes.train_seed(0, 0, 0)], max_steps=3000)
     assert batch.successes == 1 and batch.collisions == 0 and batch.student_steps == 0
     assert batch.observations.shape == (batch.steps, 29 + 9)
     assert np.all(np.abs(batch.actions) <= 1.0)
@@ -60,11 +60,11 @@ def test_collect_with_the_oracle_driving_reaches_the_goal_and_labels_every_step(
 
 
 def test_turned_starts_keep_the_position_and_draw_the_heading() -> None:
-    env = dagger.make_env(0.5)
+    env = episodes.make_env(0.5)
     observe = StudentObservation()
-    seed = dagger.train_seed(0, 0, 0)
-    plain = dagger.collect(env, observe, [seed], max_steps=1)
-    turned = dagger.collect(env, observe, [seed], max_steps=1, turned_start_share=1.0)
+    seed = episodes.train_seed(0, 0, 0)
+    plain = collection.collect(env, observe, [seed], max_steps=1)
+    turned = collection.collect(env, observe, [seed], max_steps=1, turned_start_share=1.0)
     # Same workspace and start position (the goal distance), another heading (bearing).
     assert turned.observations[0, 24] == pytest.approx(plain.observations[0, 24], abs=1e-6)
     assert abs(turned.observations[0, 26] - plain.observations[0, 26]) > 0.01
@@ -75,21 +75,21 @@ def test_bc_reduces_the_imitation_loss_and_the_model_loads_with_ppo(
 ) -> None:
     from stable_baselines3 import PPO
 
-    env = dagger.make_env(0.5)
+    env = episodes.make_env(0.5)
     observe = StudentObservation(SMALL_MAP)
-    batch = dagger.collect(
-        env, observe, [dagger.train_seed(0, 0, k) for k in range(2)], max_steps=400
+    batch = collection.collect(
+        env, observe, [episodes.train_seed(0, 0, k) for k in range(2)], max_steps=400
     )
-    model = dagger.new_student(observe, seed=0, net_arch=[32])
-    before = dagger.imitation_loss(model, batch.observations, batch.actions)
-    losses = dagger.bc_fit(
+    model = fit.new_student(observe, seed=0, net_arch=[32])
+    before = fit.imitation_loss(model, batch.observations, batch.actions)
+    losses = fit.bc_fit(
         model, batch.observations, batch.actions, epochs=15, batch_size=128, learning_rate=3e-3
     )
-    after = dagger.imitation_loss(model, batch.observations, batch.actions)
+    after = fit.imitation_loss(model, batch.observations, batch.actions)
     assert after < 0.5 * before
     assert losses[-1] < losses[0]
     # log_std follows the residual (clipped), so PPO would start near the clone.
-    assert np.all(model.policy.log_std.detach().numpy() <= dagger.LOG_STD_MAX)
+    assert np.all(model.policy.log_std.detach().numpy() <= fit.LOG_STD_MAX)
     path = tmp_path / "model.zip"
     model.save(path)
     observe.save(tmp_path)
@@ -101,20 +101,20 @@ def test_bc_reduces_the_imitation_loss_and_the_model_loads_with_ppo(
     np.testing.assert_allclose(deterministic_action(loaded, obs[0]), action[0], atol=1e-6)
     # ... and the policy rebuilds the observation from obs and info alone.
     policy = StudentPolicy.load(path, env)
-    o, info = env.reset(seed=dagger.train_seed(0, 0, 0))
+    o, info = env.reset(seed=episodes.train_seed(0, 0, 0))
     policy.reset(o, info)
     np.testing.assert_allclose(policy.act(o, info), action[0], atol=1e-6)
 
 
 def test_dagger_collect_grows_the_dataset_with_student_states() -> None:
-    env = dagger.make_env(0.5)
+    env = episodes.make_env(0.5)
     observe = StudentObservation()
-    model = dagger.new_student(observe, seed=0, net_arch=[16])  # untrained: drives badly
-    seeds = [dagger.train_seed(0, 1, 0)]
-    mixed = dagger.collect(
+    model = fit.new_student(observe, seed=0, net_arch=[16])  # untrained: drives badly
+    seeds = [episodes.train_seed(0, 1, 0)]
+    mixed = collection.collect(
         env, observe, seeds, model=model, beta=0.0, max_steps=200, rng=np.random.default_rng(0)
     )
-    expert = dagger.collect(env, observe, seeds, max_steps=200)
+    expert = collection.collect(env, observe, seeds, max_steps=200)
     assert mixed.student_steps == mixed.steps > 0  # beta 0: the student drove every step
     assert not np.array_equal(mixed.observations[-1], expert.observations[-1])
     # Labels are the oracle's: in range, and not the student's own actions.
@@ -122,7 +122,7 @@ def test_dagger_collect_grows_the_dataset_with_student_states() -> None:
     own = np.array([deterministic_action(model, o) for o in mixed.observations[:20]])
     assert not np.allclose(own, mixed.actions[:20], atol=0.05)
     with pytest.raises(ValueError, match="needs a student"):
-        dagger.collect(env, observe, seeds, beta=0.5)
+        collection.collect(env, observe, seeds, beta=0.5)
 
 
 def test_frame_stack_matches_vecframestack_layout() -> None:
@@ -141,9 +141,9 @@ def test_frame_stack_matches_vecframestack_layout() -> None:
 
 
 def test_seeds_of_the_splits_are_disjoint() -> None:
-    train = {dagger.train_seed(s, r, e) for s in (0, 5) for r in (0, 99) for e in (0, 9999)}
-    assert min(train) >= dagger.TRAIN_SEED_BASE > dagger.TEST_FIRST_SEED + 10_000
-    assert dagger.VALIDATION_FIRST_SEED + 10_000 < dagger.TEST_FIRST_SEED
+    train = {episodes.train_seed(s, r, e) for s in (0, 5) for r in (0, 99) for e in (0, 9999)}
+    assert min(train) >= episodes.TRAIN_SEED_BASE > episodes.TEST_FIRST_SEED + 10_000
+    assert episodes.VALIDATION_FIRST_SEED + 10_000 < episodes.TEST_FIRST_SEED
 
 
 @pytest.mark.slow
@@ -207,7 +207,7 @@ def test_staggered_walls_cross_the_start_goal_leg_and_stay_solvable() -> None:
     from hvff_gym import ProceduralParams, generate_workspace
     from hvff_gym.planning.search import path_exists
 
-    params = ProceduralParams(difficulty=0.5, obstacle_count=dagger.STAGGERED_OBSTACLES)
+    params = ProceduralParams(difficulty=0.5, obstacle_count=episodes.STAGGERED_OBSTACLES)
     composed = 0
     for seed in range(4):
         base = generate_workspace(seed, params)
@@ -234,7 +234,7 @@ def test_staggered_walls_cross_the_start_goal_leg_and_stay_solvable() -> None:
 
 
 def test_staggered_env_is_deterministic_per_seed_and_dagger_validates_on_it() -> None:
-    env = dagger.make_env(0.5, "staggered")
+    env = episodes.make_env(0.5, "staggered")
     env.reset(seed=7)
     first = env.unwrapped.workspace
     env.reset(seed=8)
@@ -246,7 +246,7 @@ def test_staggered_env_is_deterministic_per_seed_and_dagger_validates_on_it() ->
     assert config.training_sets() == [("procedural", 0.5), ("procedural", 0.9), ("staggered", 0.7)]
     assert config.validation_sets()[-1] == ("staggered", 0.5)
     with pytest.raises(ValueError, match="unknown family"):
-        dagger.make_env(0.5, "mazes")
+        episodes.make_env(0.5, "mazes")
 
 
 @pytest.mark.slow
@@ -259,7 +259,7 @@ def test_finetune_keeps_the_actor_during_the_value_warmup_and_writes_a_run(
     from baselines.imitation.finetune import FinetuneConfig, run_finetune
 
     observe = StudentObservation(SMALL_MAP)
-    student = dagger.new_student(observe, seed=0, net_arch=[16])
+    student = fit.new_student(observe, seed=0, net_arch=[16])
     student.save(tmp_path / "student.zip")
     observe.save(tmp_path)
     out = tmp_path / "ft"
@@ -316,7 +316,7 @@ def test_the_plugins_refuse_a_model_from_elsewhere(
 
     model = tmp_path / "model.zip"
     model.write_bytes(b"whatever it holds, it is not the shipped bytes")
-    env = dagger.make_env(0.5)
+    env = episodes.make_env(0.5)
     for variable, plugin in (
         (student.MODEL_ENV, student.ILStudent),
         (recurrent.MODEL_ENV, recurrent.RLStudent),

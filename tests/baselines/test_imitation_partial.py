@@ -16,7 +16,7 @@ import hvff_gym  # noqa: F401 - registers the ids
 
 pytest.importorskip("stable_baselines3")
 
-from baselines.imitation import dagger
+from baselines.imitation import collection, dagger, episodes, validation
 from baselines.imitation.__main__ import build_parser
 from baselines.imitation.expert import OracleLabeller, SensedOracleLabeller
 from baselines.imitation.partial import (
@@ -96,9 +96,9 @@ def _features(known_map: KnownMap, goal: tuple[float, float], pose: Any) -> np.n
 def test_the_training_window_shows_the_known_obstacles_only(family: str) -> None:
     """The first labelled state of a training episode on a map with every obstacle unknown:
     its window is that of the known map (the field walls alone), not that of the full map."""
-    env = dagger.make_env(0.5, family)
-    seed = dagger.train_seed(0, 0, 3)
-    batch = dagger.collect(
+    env = episodes.make_env(0.5, family)
+    seed = episodes.train_seed(0, 0, 3)
+    batch = collection.collect(
         env, StudentObservation(WINDOW), [seed], max_steps=1, unknown_fractions=[1.0]
     )
     _, info = env.reset(seed=seed)  # collect's first state: the fraction stays set
@@ -114,7 +114,7 @@ def test_the_training_window_shows_the_known_obstacles_only(family: str) -> None
 
 
 def test_a_partial_map_keeps_its_known_obstacles_in_the_window_and_the_rest_out() -> None:
-    env = dagger.make_env(0.5, "staggered")
+    env = episodes.make_env(0.5, "staggered")
     set_unknown_fraction(env, 0.5)
     env.reset(seed=11)
     ws, known = _inner(env).workspace, _inner(env).known_map
@@ -122,7 +122,7 @@ def test_a_partial_map_keeps_its_known_obstacles_in_the_window_and_the_rest_out(
     assert len(ws.unknown_obstacles) == unknown_count(0.5, n) and 0 < len(known.obstacles) < n
     assert known.obstacles == ws.known_obstacles
     # the staggered walls themselves can be unknown (they are added before the choice)
-    base = dagger.make_env(0.5, "procedural")
+    base = episodes.make_env(0.5, "procedural")
     base.reset(seed=11)
     assert len(ws.obstacles) > len(_inner(base).workspace.obstacles)
 
@@ -136,13 +136,13 @@ def test_validation_gives_each_episode_its_seeds_fraction() -> None:
         return oracle
 
     fractions = UnknownFractions(1.0, 1.0, 0.5)
-    dagger.evaluate(factory, 4, 500_000, unknown=fractions)
+    validation.evaluate(factory, 4, 500_000, unknown=fractions)
     hidden = [fractions.for_episode(500_000 + k) == 1.0 for k in range(4)]
     assert [n > 0 for n in seen] == hidden and any(hidden) and not all(hidden)
 
 
 def test_the_wrapper_draws_a_fraction_per_reset() -> None:
-    env = RandomUnknownFraction(dagger.make_env(0.5), UnknownFractions(0.0, 1.0, 0.0), seed=3)
+    env = RandomUnknownFraction(episodes.make_env(0.5), UnknownFractions(0.0, 1.0, 0.0), seed=3)
     fractions = []
     for k in range(3):
         _, info = env.reset(seed=k)
@@ -155,9 +155,9 @@ def test_the_wrapper_draws_a_fraction_per_reset() -> None:
 
 
 def test_the_sensed_oracle_plans_on_what_is_known_and_met() -> None:
-    env = dagger.make_env(0.5, "staggered")
+    env = episodes.make_env(0.5, "staggered")
     set_unknown_fraction(env, 1.0)
-    obs, info = env.reset(seed=dagger.train_seed(0, 0, 3))
+    obs, info = env.reset(seed=episodes.train_seed(0, 0, 3))
     ws = _inner(env).workspace
     labeller = SensedOracleLabeller(env)
     labeller.reset(obs, info)
@@ -176,8 +176,8 @@ def test_the_sensed_oracle_plans_on_what_is_known_and_met() -> None:
 
 
 def test_the_sensed_oracle_is_the_oracle_on_a_known_map() -> None:
-    env = dagger.make_env(0.5)
-    obs, info = env.reset(seed=dagger.train_seed(0, 0, 1))
+    env = episodes.make_env(0.5)
+    obs, info = env.reset(seed=episodes.train_seed(0, 0, 1))
     sensed, oracle = SensedOracleLabeller(env), OracleLabeller(env)
     sensed.reset(obs, info)
     oracle.reset(obs, info)

@@ -14,7 +14,7 @@ import hvff_gym  # noqa: F401 - registers the ids
 
 pytest.importorskip("stable_baselines3")
 
-from baselines.imitation import dagger
+from baselines.imitation import episodes
 from baselines.imitation.__main__ import build_parser, main
 from baselines.imitation.expert import EXPERTS, SensedMapLabeller
 from baselines.imitation.partial import set_unknown_fraction
@@ -36,9 +36,9 @@ def test_a_sensed_layout_round_trips_through_observation_json(tmp_path: Path) ->
 
 @pytest.mark.slow
 def test_the_student_observation_builds_its_map_from_the_ranges() -> None:
-    env = dagger.make_env(0.5)
+    env = episodes.make_env(0.5)
     set_unknown_fraction(env, 1.0)
-    obs, info = env.reset(seed=dagger.train_seed(0, 0, 2))
+    obs, info = env.reset(seed=episodes.train_seed(0, 0, 2))
     observe = StudentObservation(SENSED)
     s = observe.reset(env, obs, info)
     assert observe.space(env.observation_space).contains(s)
@@ -52,7 +52,7 @@ def test_the_student_observation_builds_its_map_from_the_ranges() -> None:
             break
     assert features.sensed_cells > 0
     # The next episode starts from an empty map.
-    obs, info = env.reset(seed=dagger.train_seed(0, 0, 3))
+    obs, info = env.reset(seed=episodes.train_seed(0, 0, 3))
     observe.reset(env, obs, info)
     assert observe._features is not features
 
@@ -62,9 +62,9 @@ def test_the_student_observation_builds_its_map_from_the_ranges() -> None:
 def test_the_sensed_map_expert_reaches_the_goal_on_a_hidden_map(
     family: str, difficulty: float
 ) -> None:
-    env = dagger.make_env(difficulty, family)
+    env = episodes.make_env(difficulty, family)
     set_unknown_fraction(env, 1.0)
-    obs, info = env.reset(seed=dagger.train_seed(0, 0, 4))
+    obs, info = env.reset(seed=episodes.train_seed(0, 0, 4))
     assert env.unwrapped.known_map.obstacles == ()  # type: ignore[attr-defined]
     labeller = EXPERTS["sensed-map"](env)
     labeller.reset(obs, info)
@@ -81,9 +81,9 @@ def test_the_sensed_map_expert_reaches_the_goal_on_a_hidden_map(
 def test_the_sensed_map_expert_reads_no_obstacle_of_the_map() -> None:
     actions = []
     for fraction in (0.0, 1.0):  # the same map, every obstacle known, then none
-        env = dagger.make_env(0.5)
+        env = episodes.make_env(0.5)
         set_unknown_fraction(env, fraction)
-        obs, info = env.reset(seed=dagger.train_seed(0, 0, 5))
+        obs, info = env.reset(seed=episodes.train_seed(0, 0, 5))
         labeller = SensedMapLabeller(env)
         labeller.reset(obs, info)
         run = []
@@ -159,9 +159,9 @@ def test_one_round_of_the_sensed_recipe_trains_and_runs_with_the_map_hidden(
     layout = json.loads((out / "observation.json").read_text())
     assert layout["known_map"]["map_source"] == "sensed"
     # The saved student loads and acts on a hidden map, as hvff-bench --hide-map runs it.
-    env = dagger.make_env(0.5)
+    env = episodes.make_env(0.5)
     set_unknown_fraction(env, 1.0)
-    obs, info = env.reset(seed=dagger.VALIDATION_FIRST_SEED)
+    obs, info = env.reset(seed=episodes.VALIDATION_FIRST_SEED)
     policy = StudentPolicy.load(out / "model.zip", env)
     policy.reset(obs, info)
     for _ in range(20):
@@ -176,9 +176,9 @@ def test_one_round_of_the_sensed_recipe_trains_and_runs_with_the_map_hidden(
 
 @pytest.mark.slow
 def test_the_known_sensed_map_expert_reaches_the_goal_on_a_partly_known_map() -> None:
-    env = dagger.make_env(0.9)
+    env = episodes.make_env(0.9)
     set_unknown_fraction(env, 0.5)
-    obs, info = env.reset(seed=dagger.train_seed(0, 0, 4))
+    obs, info = env.reset(seed=episodes.train_seed(0, 0, 4))
     known = env.unwrapped.known_map.obstacles  # type: ignore[attr-defined]
     assert known and len(known) < len(env.unwrapped.workspace.obstacles)  # type: ignore[attr-defined]
     labeller = EXPERTS["known-sensed-map"](env)

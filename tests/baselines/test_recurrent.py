@@ -20,7 +20,7 @@ from sb3_contrib import RecurrentPPO
 from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from baselines.imitation import dagger
+from baselines.imitation import episodes
 from baselines.imitation.__main__ import main
 from baselines.imitation.recurrent import (
     FastLstmPolicy,
@@ -61,7 +61,7 @@ def _tiny(out: Path, algo: str = "recurrent-ppo", **kw: object) -> RLConfig:
 
 def _model(config: RLConfig) -> object:
     observe = StudentObservation.from_dict(config.observation)
-    venv = DummyVecEnv([lambda: observe.wrap(dagger.make_env(0.5))])
+    venv = DummyVecEnv([lambda: observe.wrap(episodes.make_env(0.5))])
     return new_model(config, venv)
 
 
@@ -101,7 +101,7 @@ def test_config_rejects_bad_settings(tmp_path: Path) -> None:
 
 def test_the_policy_forgets_at_every_episode_start() -> None:
     model = _model(_tiny(Path("unused"), observation=SENSORS))
-    env = dagger.make_env(0.5)
+    env = episodes.make_env(0.5)
     observe = StudentObservation.from_dict(SENSORS)
     student = RLStudent(model, observe, env)
     obs, info = env.reset(seed=3)
@@ -139,7 +139,7 @@ def test_save_and_load_round_trip_gives_the_same_actions(
     if algo == "recurrent-ppo":
         assert isinstance(loaded, RecurrentPPO)
         assert isinstance(loaded.policy, FastLstmPolicy)
-    env = dagger.make_env(0.5)
+    env = episodes.make_env(0.5)
     actions = []
     for m in (model, loaded):
         student = RLStudent(m, StudentObservation(), env)

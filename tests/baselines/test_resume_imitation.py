@@ -76,9 +76,9 @@ def test_a_run_stopped_by_its_round_limit_resumes_as_if_never_stopped(tmp_path: 
 def test_a_crashed_run_continues_from_its_last_finished_round(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from baselines.imitation import dagger
+    from baselines.imitation import dagger, validation
 
-    real = dagger.validate_student
+    real = validation.validate_student
     calls = {"n": 0}
 
     def crash_in_round_1(*args: Any, **kwargs: Any) -> Any:
