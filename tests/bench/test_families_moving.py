@@ -22,9 +22,12 @@ from hvff_gym.bench.families import (
 )
 from hvff_gym.workspace.moving_procedural import moving_count
 
-DEFAULT_MAPS_SHA256 = "bd753545966583cbdb2e3e96ed2c70cbe57a6ef1e86e47fedef006dd27c4f4f4"
+DEFAULT_MAPS_SHA256 = "16001f031ca73dd2394bca124174832dc89902ad26d1048841bf9b17bd4bb8f8"
 """sha256 of the JSON of every default family's and ``mixed``'s maps for seeds 0, 1 and
-10^6, as drawn before the moving families were added (commit 9422997)."""
+10^6, as drawn before the moving families were added (commit 9422997). Since issue 26 the
+procedural maps' description names ``hvff_gym.workspace.procedural.generate_workspace``
+(was ``hvff_gym.procedural...``, a removed module); with the old name put back the JSON
+hashes to the digest of 9422997, bd7535459665..., so the maps themselves are unchanged."""
 
 
 def test_the_default_families_draw_the_maps_they_always_drew() -> None:
