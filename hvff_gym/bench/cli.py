@@ -1,5 +1,7 @@
 """``hvff-bench``: every policy on every workspace over seeded trials, with a report.
 
+Usage::
+
     hvff-bench [--workspaces SPSet01,SPSet02,my_room.json] [--policies hvff,vff]
                [--trials 15] [--out results/] [--jobs N] [--seed S]
                [--backend process|ray] [--address ADDR] [--trust-models]

@@ -102,9 +102,9 @@ known-map track)."""
 
 IL_SENSED = "il-sensed"
 """The shipped sensors-only imitation student that builds its own map: ``<models_dir>/
-il-sensed/model.zip`` with its ``observation.json`` (:class:`hvff_gym.policies.learned.
-SensedStudentPolicy`, sensors track: the cost-to-go window of a certainty grid of its own
-ranges, DAgger of a planner on that same grid)."""
+il-sensed/model.zip`` with its ``observation.json``
+(:class:`hvff_gym.policies.learned.SensedStudentPolicy`, sensors track: the cost-to-go
+window of a certainty grid of its own ranges, DAgger of a planner on that same grid)."""
 
 IL_STUDENTS: dict[str, str] = {
     IL_GENERALIST: "il/HVFF-Random-v0",

@@ -123,9 +123,14 @@ class EpisodeConfig:
 
         Args:
             episode: A config, a dict of its fields, or None (then the keywords apply).
-            goal_radius_m, collision, start_jitter_m, heading_jitter_deg, max_episode_steps,
-            collision_moving: The keyword arguments of ``gym.make`` (``collision`` is
-                ``on_collision``, ``collision_moving`` is ``on_collision_moving``).
+            goal_radius_m: The keyword arguments of ``gym.make``, this one and the five
+                below (``collision`` is ``on_collision``, ``collision_moving`` is
+                ``on_collision_moving``).
+            collision: See ``goal_radius_m``.
+            start_jitter_m: See ``goal_radius_m``.
+            heading_jitter_deg: See ``goal_radius_m``.
+            max_episode_steps: See ``goal_radius_m``.
+            collision_moving: See ``goal_radius_m``.
 
         Raises:
             ValueError: for a bad value (naming the field, the value and the fix), an unknown

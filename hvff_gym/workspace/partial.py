@@ -124,8 +124,8 @@ def partial_name(name: str, fraction: float, seed: int) -> str:
 
 def split_partial_name(name: str) -> tuple[str, float, int] | None:
     """``("SPSet08", 0.5, 3)`` from ``"SPSet08-u50s3"``; None for a name without that
-    suffix (``-Hidden`` is not read here: it is :data:`~hvff_gym.workspace.model.
-    HIDDEN_SUFFIX`)."""
+    suffix (``-Hidden`` is not read here: it is
+    :data:`~hvff_gym.workspace.model.HIDDEN_SUFFIX`)."""
     match = _SUFFIX.search(name)
     if match is None:
         return None
