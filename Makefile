@@ -8,7 +8,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip
 EXTRAS := rl,plot,bench,maps
-DEV_EXTRAS := $(EXTRAS),zoo,dev,video,ray
+DEV_EXTRAS := $(EXTRAS),zoo,dev,video,ray,docs
 LOCK   := constraints.txt
 # pip's constraints option for the lock; empty (`make ... CONSTRAINTS=`) installs the newest
 # releases that pyproject.toml's ranges admit.
@@ -17,7 +17,7 @@ CONSTRAINTS ?= -c $(LOCK)
 # lock pins the same version (.ci/check_lock.py checks the install against it).
 TORCH  := torch==2.13.0
 
-.PHONY: bench test test-latest lint lock check-lock perf clean
+.PHONY: bench test test-latest lint lock check-lock perf docs docs-serve docs-figures clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -44,8 +44,29 @@ bench: $(VENV)/.installed
 # the slow marker honest (2 s or more).
 TEST_WORKERS ?= 2
 
-test: $(VENV)/.installed-dev lint
+test: $(VENV)/.installed-dev lint docs
 	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup --durations=25
+
+# The documentation site (docs/, Sphinx + furo + MyST) into docs/_build/html, warnings as
+# errors: a broken link, a missing reference or a docstring that does not render fails it
+# (--keep-going lists them all first). `make test` builds it before the suite, whose
+# tests/docs/test_site.py then opens it in headless Chromium.
+DOCS_OUT := docs/_build/html
+DOCS_PORT ?= 8000
+
+docs: $(VENV)/.installed-dev
+	rm -rf docs/api/_autosummary
+	$(PY) -m sphinx -b html -W --keep-going -q docs $(DOCS_OUT)
+
+# Serve the built site on http://localhost:$(DOCS_PORT)/ (Ctrl-C stops it).
+docs-serve: docs
+	$(PY) -m http.server $(DOCS_PORT) --bind 127.0.0.1 --directory $(DOCS_OUT)
+
+# Regenerate the gallery (docs/gallery.py: every policy on a few workspaces, rgb_array,
+# headless); the PNGs and the outcome table are committed, so `make docs` needs
+# none of this.
+docs-figures: $(VENV)/.installed-dev
+	$(PY) docs/gallery.py
 
 # The lock agrees with pyproject.toml, and (with the lock in use) every installed package is
 # the locked version.
@@ -79,10 +100,11 @@ lock:
 	.venv-lock/bin/python .ci/check_lock.py --installed
 	rm -rf .venv-lock
 
-# Throughput figures for the README's Performance section.
+# Throughput figures for the Performance page (docs/performance.md).
 perf: $(VENV)/.installed
 	$(PY) benchmarks/perf_env.py
 	$(PY) benchmarks/perf_policies.py
 
 clean:
-	rm -rf $(VENV) .venv-latest .venv-lock examples/out .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) .venv-latest .venv-lock examples/out .pytest_cache .mypy_cache .ruff_cache \
+	  docs/_build docs/api/_autosummary
