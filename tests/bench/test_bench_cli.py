@@ -41,7 +41,8 @@ AGGREGATE_KEYS = {
     "counters",
     "successes_with_fallback",
 }
-"""The documented keys of one (workspace, policy) entry of summary.json (README)."""
+"""The documented keys of one (workspace, policy) entry of summary.json (docs/benchmark.md;
+tests/docs/test_pages.py checks that its schema names each)."""
 
 
 def _summary(out: Path) -> dict:

@@ -24,9 +24,10 @@ OPEN_FIELD = hvff_gym.Workspace.from_dict(
     }
 )
 
-# Overlap allowed while pressing against a wall at full speed: documented in the README and
-# the env's Notes. The world takes shorter substeps at high speed, so the bound does not grow
-# with v_max (before it did: 0.074 m at 5 m/s here, 0.096 m driving at random).
+# Overlap allowed while pressing against a wall at full speed: documented in the env's Notes and
+# docs/environments.md (Physics; tests/docs/test_pages.py checks that it states this bound).
+# The world takes shorter substeps at high speed, so the bound does not grow with v_max
+# (before it did: 0.074 m at 5 m/s here, 0.096 m driving at random).
 PENETRATION_TOL_M = {0.5: 0.01, 2.0: 0.01, 5.0: 0.01}
 
 
