@@ -2,7 +2,7 @@
 
     python examples/render_workspaces.py                      # examples/out/workspaces.png
     python examples/render_workspaces.py --out sheets/ws      # sheets/ws.png
-    python examples/render_workspaces.py --docs               # the README's image
+    python examples/render_workspaces.py --docs               # the docs' image
 
 The file is always PNG: an ``--out`` without an extension gets ``.png``, another extension is
 refused (pygame would pick the format from it, e.g. Targa). ``--docs`` regenerates the
@@ -24,7 +24,7 @@ DEFAULT_OUT = Path("examples/out/workspaces.png")
 """Where the sheet goes without ``--out`` or ``--docs`` (relative to the working directory)."""
 
 DOCS_IMAGE = Path(__file__).resolve().parents[1] / "docs" / "images" / "workspaces.png"
-"""The README's image, written with ``--docs``."""
+"""The docs' image (docs/images/workspaces.png), written with ``--docs``."""
 
 
 def contact_sheet(columns: int = 5, tile_px: int = 256) -> np.ndarray:

@@ -17,7 +17,7 @@ cluster at ``--address``; the results are the process pool's.
 An episode that raises does not end the run: it is a row with outcome ``error`` and its
 traceback in ``episodes.csv``'s ``error`` column, one line on stderr names it, every output
 is written, and the exit status is 1. Writes ``episodes.csv``, ``metrics.md``, ``summary.json``,
-``table.md`` and then ``figures/`` into ``--out`` (see the README, "Benchmark: hvff-bench");
+``table.md`` and then ``figures/`` into ``--out`` (see docs/benchmark.md);
 a figure that fails is a warning. The run writes into ``--out/incomplete/`` (``episodes.csv``
 a row per finished episode) and, once every output is there, moves them into ``--out``, an
 earlier complete run's to ``--out/previous/`` (see :mod:`hvff_gym.bench.outputs`). Ctrl-C or

@@ -191,8 +191,8 @@ def _clean(value: Any) -> Any:
 def summary_json(
     summary: dict[str, Any], config: dict[str, Any], extra: dict[str, Any] | None = None
 ) -> str:
-    """The ``summary.json`` text (format :data:`SUMMARY_FORMAT`, schema in the README,
-    "Benchmark: hvff-bench").
+    """The ``summary.json`` text (format :data:`SUMMARY_FORMAT`, schema in
+    docs/benchmark.md).
 
     Keys: ``format``; ``workspaces`` (``{workspace: {policy: aggregate}}``, see
     :func:`hvff_gym.bench.metrics.aggregate`); ``tracks`` (:func:`tracks_json`); ``config``

@@ -60,7 +60,7 @@ class Suite:
         version: Incremented (as a new name) whenever its tasks change.
         trials: Trials per (workspace, policy).
         seed: Base seed S (trial k is ``reset(seed=S + k)``).
-        description: One line for ``--help`` and the README.
+        description: One line for ``--help`` and the docs.
         workspaces: Builds the suite's workspace specs (``worlds`` for ``barn``).
         unknown_fractions: The fractions every map is run at, or None.
     """

@@ -50,8 +50,8 @@ that saw it, at most ``free_space_lookback_steps`` steps, hence the run's length
 Limits, measured: a bar that moves lengthwise, broadside to the robot, looks to the rays
 like a wall except at its two ends, which lie between rays most of the time; it is marked
 moving only after two of its ends have crossed a ray (on ``UTrap-MovingBar`` with ``dwa``,
-seeds 0-2, on 21-34 of 600 steps, and no static cluster on five static maps; see the
-README).
+seeds 0-2, on 21-34 of 600 steps, and no static cluster on five static maps; see
+docs/benchmark.md, "Moving obstacles").
 """
 
 from __future__ import annotations

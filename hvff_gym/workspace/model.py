@@ -2,7 +2,7 @@
 
 A workspace is a walled rectangle ``[0, W] x [0, H]`` (metres, origin bottom-left,
 x right, y up) with polygonal obstacles, a robot start pose and a goal. The file
-format is a contract that other tools rely on; see the README's "Workspace format".
+format is a contract that other tools rely on; see docs/workspaces.md, "Workspace format".
 
 Validation happens in :mod:`hvff_gym.workspace.io`, before anything reaches pymunk: every
 problem raises :class:`WorkspaceError` naming the file, the field path, the problem, the value
