@@ -8,6 +8,8 @@
   class behind it and the information track and planner that class declares.
 - ``hvff-policy-track NAME``: one policy's class, track and planner as a line of text, for
   the policy's own section.
+- ``hvff-suites``: every ``hvff-bench --suite`` with its version, tasks and trials, from
+  :data:`hvff_gym.bench.suites.SUITES`.
 """
 
 from __future__ import annotations
@@ -109,6 +111,22 @@ class PolicyTrackDirective(SphinxDirective):
         raise self.error(f"hvff-policy-track: no policy named {wanted!r} in the registry")
 
 
+class SuitesDirective(SphinxDirective):
+    """``.. hvff-suites::``: a table of the benchmark's suites (name, version, tasks, trials)."""
+
+    has_content = False
+
+    def run(self) -> list[nodes.Node]:
+        """Build the table node."""
+        from hvff_gym.bench.suites import SUITES
+
+        rows = [
+            (f"``{name}``", str(s.version), s.description, str(s.trials))
+            for name, s in SUITES.items()
+        ]
+        return [_table(("suite", "version", "tasks", "trials"), rows, (15, 10, 65, 10))]
+
+
 def _table(
     header: tuple[str, ...], rows: Sequence[tuple[str, ...]], widths: tuple[int, ...]
 ) -> nodes.table:
@@ -158,4 +176,5 @@ def setup(app: Sphinx) -> dict[str, Any]:
     app.add_directive("hvff-env-ids", EnvIdsDirective)
     app.add_directive("hvff-policies", PoliciesDirective)
     app.add_directive("hvff-policy-track", PolicyTrackDirective)
+    app.add_directive("hvff-suites", SuitesDirective)
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
