@@ -152,3 +152,27 @@ def test_physics_page_states_the_overlap_bound_the_world_tests_hold() -> None:
 def test_results_the_pages_include_exist(name: str) -> None:
     assert (DOCS / "results" / name).stat().st_size > 0
     assert any(f"results/{name}" in p.read_text() for p in DOCS.glob("*.md"))
+
+
+def _python_blocks(text: str) -> list[str]:
+    """The ```` ```python ```` blocks of a Markdown text."""
+    return re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)
+
+
+def test_readme_example_runs_and_does_what_it_says() -> None:
+    (example,) = _python_blocks(README.read_text())
+    assert len(example.strip().splitlines()) <= 10
+    namespace: dict[str, object] = {}
+    exec(compile(example, "README.md", "exec"), namespace)
+    run, frame = namespace["run"], namespace["frame"]
+    assert run.outcome == "success"  # type: ignore[attr-defined]
+    assert frame.shape == (512, 512, 3)  # type: ignore[attr-defined]
+
+
+def test_getting_started_first_episode_runs() -> None:
+    page = (DOCS / "getting-started.md").read_text()
+    first = page[page.index("## A first episode") : page.index("## Headless rendering")]
+    namespace: dict[str, object] = {}
+    for block in _python_blocks(first):  # the second block uses the first's env
+        exec(compile(block, "getting-started.md", "exec"), namespace)
+    assert namespace["run"].outcome == "success"  # type: ignore[attr-defined]
