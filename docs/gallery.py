@@ -3,7 +3,9 @@
     python docs/gallery.py [--out docs/images/gallery] [--workspaces SPSet05,Fig3a-Star]
 
 ``make docs-figures`` runs it. For each policy of :data:`hvff_gym.policies.SCRIPTED_POLICIES`
-it runs trial 0 (``seed=0``) on each workspace through the one episode loop
+and each shipped learned generalist (built as ``hvff-bench`` builds it,
+:func:`hvff_gym.bench.registry.make_policy`; ``ppo``'s specialists are one per workspace and
+left out) it runs trial 0 (``seed=0``) on each workspace through the one episode loop
 (:func:`hvff_gym.policies.rollout.rollout`), renders the last frame headless
 (``render_mode="rgb_array"``, no display) with the policy's own overlay and the robot's
 trail, and writes the frames side by side as ``<out>/<policy>.png``, captioned with the
@@ -41,14 +43,16 @@ def episode_frame(policy_name: str, workspace: str, seed: int = 0) -> tuple[np.n
     """The last ``rgb_array`` frame of trial ``seed`` of ``policy_name`` on ``workspace``,
     with the policy's overlay and the trail, and the episode's outcome."""
     import hvff_gym  # noqa: F401  (registers the envs)
+    from hvff_gym.bench.registry import make_policy
     from hvff_gym.envs import unwrap
-    from hvff_gym.policies import SCRIPTED_POLICIES
     from hvff_gym.policies.rollout import Step, rollout
 
     env = gym.make(f"HVFF-{workspace}-v0", render_mode="rgb_array", render_long_side_px=FRAME_PX)
-    policy = SCRIPTED_POLICIES[policy_name].from_env(env)
+    policy = make_policy(policy_name, env)
     trail: list[tuple[float, float]] = []
-    unwrap(env).add_overlay(policy.draw)
+    draw = getattr(policy, "draw", None)
+    if draw is not None:  # the learned policies draw nothing of their own
+        unwrap(env).add_overlay(draw)
     unwrap(env).add_overlay(lambda canvas: canvas.polyline(trail, TRAIL_RGB, width_px=2))
     frames: list[np.ndarray] = []
 
@@ -72,14 +76,22 @@ def save_png(frame: np.ndarray, path: Path) -> None:
     Image.fromarray(frame).save(path, optimize=True)
 
 
+def gallery_policies() -> list[str]:
+    """Every scripted policy, then the shipped learned generalists."""
+    from hvff_gym.bench.registry import PPO_SPECIALIST, SENSORS_ONLY_LEARNED, SHIPPED_LEARNED
+    from hvff_gym.policies import SCRIPTED_POLICIES
+
+    learned = [p for p in (*SHIPPED_LEARNED, *SENSORS_ONLY_LEARNED) if p != PPO_SPECIALIST]
+    return [*SCRIPTED_POLICIES, *learned]
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Write the gallery; print one line per image."""
-    from hvff_gym.policies import SCRIPTED_POLICIES
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT)
     parser.add_argument("--workspaces", default=",".join(DEFAULT_WORKSPACES))
-    parser.add_argument("--policies", default=",".join(SCRIPTED_POLICIES))
+    parser.add_argument("--policies", default=",".join(gallery_policies()))
     args = parser.parse_args(argv)
     workspaces = [w for w in args.workspaces.split(",") if w]
     policies = [p for p in args.policies.split(",") if p]
