@@ -9,6 +9,7 @@ the page it moved to.
 from __future__ import annotations
 
 import importlib.util
+import json
 import re
 import sys
 from pathlib import Path
@@ -176,3 +177,21 @@ def test_getting_started_first_episode_runs() -> None:
     for block in _python_blocks(first):  # the second block uses the first's env
         exec(compile(block, "getting-started.md", "exec"), namespace)
     assert namespace["run"].outcome == "success"  # type: ignore[attr-defined]
+
+
+def test_the_moving_table_is_what_its_script_writes_from_the_kept_run() -> None:
+    spec = importlib.util.spec_from_file_location("moving_tables", DOCS / "moving_tables.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    run = DOCS / "results" / "moving-workspaces"
+    summary = json.loads((run / "summary.json").read_text(encoding="utf-8"))
+    table = (DOCS / "results" / "moving-workspaces-table.md").read_text(encoding="utf-8")
+    assert module.moving_table(summary) == table
+    # Its success cells are the run's own table.md's, policy by policy.
+    rows = {line.split(" | ")[0].lstrip("| "): line for line in table.splitlines()[2:]}
+    assert set(rows) == set(summary["config"]["policies"])
+    for workspace, cells in summary["workspaces"].items():
+        for policy, cell in cells.items():
+            assert f" {100.0 * cell['success_rate']:.1f} " in rows[policy], (workspace, policy)
+    assert "moving-workspaces-table.md" in (DOCS / "benchmark.md").read_text(encoding="utf-8")
