@@ -72,19 +72,22 @@ def min_distance(
     """Distance from ``(x, y)`` to the nearest of the segments ``p + u e`` (inf if none)."""
     best2 = math.inf
     for s in range(p.shape[0]):
-        ex = e[s, 0]
-        ey = e[s, 1]
-        wx = x - p[s, 0]
-        wy = y - p[s, 1]
-        ee = ex * ex + ey * ey
-        u = (wx * ex + wy * ey) / ee if ee > 0.0 else 0.0
-        u = min(max(u, 0.0), 1.0)
-        qx = wx - u * ex
-        qy = wy - u * ey
-        d2 = qx * qx + qy * qy
+        d2 = offset_segment_d2(x - p[s, 0], y - p[s, 1], e[s, 0], e[s, 1])
         if d2 < best2:
             best2 = d2
     return math.sqrt(best2)
+
+
+@njit(cache=True)
+def offset_segment_d2(wx: float, wy: float, ex: float, ey: float) -> float:  # pragma: no cover
+    """Squared distance from the point ``w`` to the segment ``u e``, ``0 <= u <= 1`` (both
+    relative to the segment's start)."""
+    ee = ex * ex + ey * ey
+    u = (wx * ex + wy * ey) / ee if ee > 0.0 else 0.0
+    u = min(max(u, 0.0), 1.0)
+    qx = wx - u * ex
+    qy = wy - u * ey
+    return qx * qx + qy * qy
 
 
 @njit(cache=True)

@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from hvff_gym.sim import _stepping
+from hvff_gym.sim import _kernels, _stepping
 from hvff_gym.sim._native import (
     GET_POSITION,
     REINDEX_BODY,
@@ -171,6 +171,26 @@ def uniform01(key: np.uint64, counter: int) -> float:  # pragma: no cover - comp
 
 
 @njit(cache=True)
+def _push_hull_point(
+    out: np.ndarray, k: int, floor: int, x: float, y: float
+) -> int:  # pragma: no cover - compiled
+    """Andrew's monotone chain: drop the points of ``out[:k]`` (not below ``floor``) that
+    ``(x, y)`` makes a right turn or a straight line after, append it; the new count."""
+    while (
+        k >= floor
+        and (
+            (out[k - 1, 0] - out[k - 2, 0]) * (y - out[k - 2, 1])
+            - (out[k - 1, 1] - out[k - 2, 1]) * (x - out[k - 2, 0])
+        )
+        <= 0.0
+    ):
+        k -= 1
+    out[k, 0] = x
+    out[k, 1] = y
+    return k + 1
+
+
+@njit(cache=True)
 def swept_hull(
     verts: np.ndarray, lo: int, hi: int, ax: float, ay: float, bx: float, by: float
 ) -> np.ndarray:  # pragma: no cover - compiled
@@ -199,32 +219,10 @@ def swept_hull(
     out = np.empty((2 * m, 2))
     k = 0
     for s in range(m):
-        while (
-            k >= 2
-            and (
-                (out[k - 1, 0] - out[k - 2, 0]) * (py[s] - out[k - 2, 1])
-                - (out[k - 1, 1] - out[k - 2, 1]) * (px[s] - out[k - 2, 0])
-            )
-            <= 0.0
-        ):
-            k -= 1
-        out[k, 0] = px[s]
-        out[k, 1] = py[s]
-        k += 1
+        k = _push_hull_point(out, k, 2, px[s], py[s])
     t = k + 1
     for s in range(m - 2, -1, -1):
-        while (
-            k >= t
-            and (
-                (out[k - 1, 0] - out[k - 2, 0]) * (py[s] - out[k - 2, 1])
-                - (out[k - 1, 1] - out[k - 2, 1]) * (px[s] - out[k - 2, 0])
-            )
-            <= 0.0
-        ):
-            k -= 1
-        out[k, 0] = px[s]
-        out[k, 1] = py[s]
-        k += 1
+        k = _push_hull_point(out, k, t, px[s], py[s])
     return out[: k - 1]
 
 
@@ -232,16 +230,8 @@ def swept_hull(
 def _point_segment_d2(
     px: float, py: float, ax: float, ay: float, bx: float, by: float
 ) -> float:  # pragma: no cover - compiled
-    ex = bx - ax
-    ey = by - ay
-    wx = px - ax
-    wy = py - ay
-    ee = ex * ex + ey * ey
-    u = (wx * ex + wy * ey) / ee if ee > 0.0 else 0.0
-    u = min(max(u, 0.0), 1.0)
-    qx = wx - u * ex
-    qy = wy - u * ey
-    return qx * qx + qy * qy
+    """Squared distance from ``p`` to the segment ``ab``."""
+    return _kernels.offset_segment_d2(px - ax, py - ay, bx - ax, by - ay)
 
 
 @njit(cache=True)

@@ -10,6 +10,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from _imitation_args import tiny_train_args
 
 import hvff_gym  # noqa: F401 - registers the ids
 
@@ -154,37 +155,7 @@ def test_run_dagger_writes_a_run_folder_and_the_cli_evaluates_it(
 
     out = tmp_path / "run"
     record = main(
-        [
-            "train",
-            "--out",
-            str(out),
-            "--known-map",
-            "cost",
-            "--window-cells",
-            "3",
-            "--rounds",
-            "1",
-            "--bc-episodes",
-            "2",
-            "--episodes-per-round",
-            "1",
-            "--difficulties",
-            "0.5",
-            "--validation-episodes",
-            "1",
-            "--validation-difficulties",
-            "0.5",
-            "--net-arch",
-            "16",
-            "--bc-epochs",
-            "2",
-            "--epochs",
-            "1",
-            "--max-steps",
-            "300",
-            "--train-maps",
-            "1",
-        ]
+        tiny_train_args(out, bc_episodes="2", bc_epochs="2", max_steps="300", train_maps="1")
     )
     rows = list(csv.DictReader((out / "progress.csv").open()))
     assert [int(r["round"]) for r in rows] == [0, 1]
@@ -331,41 +302,7 @@ def test_run_dagger_stopped_by_its_wall_time_says_so_in_run_json(tmp_path: Path)
     from baselines.imitation.__main__ import main
 
     out = tmp_path / "run"
-    record = main(
-        [
-            "train",
-            "--out",
-            str(out),
-            "--known-map",
-            "cost",
-            "--window-cells",
-            "3",
-            "--rounds",
-            "3",
-            "--bc-episodes",
-            "1",
-            "--episodes-per-round",
-            "1",
-            "--difficulties",
-            "0.5",
-            "--validation-episodes",
-            "1",
-            "--validation-difficulties",
-            "0.5",
-            "--net-arch",
-            "16",
-            "--bc-epochs",
-            "1",
-            "--epochs",
-            "1",
-            "--max-steps",
-            "100",
-            "--train-maps",
-            "1",
-            "--max-wall-time-min",
-            "0",
-        ]
-    )
+    record = main(tiny_train_args(out, rounds="3", train_maps="1", max_wall_time_min="0"))
     rows = list(csv.DictReader((out / "progress.csv").open()))
     assert [int(r["round"]) for r in rows] == [0]  # no round after the limit
     run = json.loads((out / "run.json").read_text())

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _imitation_args import tiny_train_args
 
 import hvff_gym  # noqa: F401 - registers the ids
 
@@ -118,41 +119,11 @@ def test_one_round_of_the_sensed_recipe_trains_and_runs_with_the_map_hidden(
 ) -> None:
     out = tmp_path / "run"
     record = main(
-        [
-            "train",
-            "--out",
-            str(out),
-            "--known-map",
-            "cost",
-            "--map-source",
-            "sensed",
-            "--hide-map",
-            "--expert",
-            "sensed-map",
-            "--window-cells",
-            "3",
-            "--rounds",
-            "1",
-            "--bc-episodes",
-            "1",
-            "--episodes-per-round",
-            "1",
-            "--difficulties",
-            "0.5",
-            "--validation-episodes",
-            "1",
-            "--validation-difficulties",
-            "0.5",
-            "--net-arch",
-            "16",
-            "--bc-epochs",
-            "2",
-            "--epochs",
-            "1",
-            "--max-steps",
-            "250",
-        ]
-    )
+        tiny_train_args(
+            out, "--hide-map", map_source="sensed", expert="sensed-map", bc_epochs="2",
+            max_steps="250",
+        )
+    )  # fmt: skip
     assert record["config"]["expert"] == "sensed-map"
     assert tuple(record["config"]["unknown_fraction_range"]) == (1.0, 1.0)
     assert record["config"]["unknown_zero_share"] == 0.0

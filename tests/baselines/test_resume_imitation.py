@@ -8,41 +8,18 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-
-TINY = [
-    "--known-map",
-    "cost",
-    "--window-cells",
-    "3",
-    "--bc-episodes",
-    "1",
-    "--episodes-per-round",
-    "1",
-    "--difficulties",
-    "0.5",
-    "--validation-episodes",
-    "1",
-    "--validation-difficulties",
-    "0.5",
-    "--net-arch",
-    "8",
-    "--bc-epochs",
-    "1",
-    "--epochs",
-    "1",
-    "--max-steps",
-    "60",
-    "--train-maps",
-    "1",
-    "--unknown-fraction-range",
-    "0,1",
-]
+from _imitation_args import tiny_train_args
 
 
 def _train(out: Path, *extra: str) -> dict[str, Any]:
     from baselines.imitation.__main__ import main
 
-    record: dict[str, Any] = main(["train", "--out", str(out), *TINY, *extra])
+    record: dict[str, Any] = main(
+        tiny_train_args(
+            out, *extra, net_arch="8", max_steps="60", train_maps="1",
+            unknown_fraction_range="0,1",
+        )
+    )  # fmt: skip
     return record
 
 
