@@ -195,3 +195,8 @@ def test_the_moving_table_is_what_its_script_writes_from_the_kept_run() -> None:
         for policy, cell in cells.items():
             assert f" {100.0 * cell['success_rate']:.1f} " in rows[policy], (workspace, policy)
     assert "moving-workspaces-table.md" in (DOCS / "benchmark.md").read_text(encoding="utf-8")
+
+
+def test_the_readme_moving_table_is_the_file_the_script_wrote() -> None:
+    table = (DOCS / "results" / "moving-workspaces-table.md").read_text(encoding="utf-8")
+    assert table in README.read_text(encoding="utf-8")
