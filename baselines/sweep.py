@@ -393,8 +393,10 @@ def _die_with_parent() -> Callable[[], None] | None:
 def _progressed(task: SeedTask) -> bool:
     """Whether the trainer has finished a round (imitation) or written a checkpoint (PPO)."""
     run_dir = Path(task.run_dir)
-    if task.trainer == "ppo":
-        return any((run_dir / "checkpoints").glob("model_*_steps.zip"))
+    if task.trainer == "ppo":  # a whole checkpoint, not one being written
+        from baselines.train import latest_checkpoint
+
+        return latest_checkpoint(run_dir) is not None
     with contextlib.suppress(OSError, ValueError):
         return bool(json.loads((run_dir / "run.json").read_text()).get("rows"))
     return False

@@ -40,6 +40,7 @@ import platform
 import re
 import sys
 import time
+import zipfile
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -477,12 +478,15 @@ _CHECKPOINT = re.compile(r"model_(\d+)_steps\.zip")
 
 def latest_checkpoint(run_dir: str | Path) -> tuple[int, Path, Path | None] | None:
     """The latest checkpoint of a run: ``(timesteps, model.zip, vecnormalize.pkl or None)``,
-    or None without one (``CheckpointCallback``'s ``checkpoints/model_<N>_steps.zip``)."""
+    or None without one (``CheckpointCallback``'s ``checkpoints/model_<N>_steps.zip``).
+
+    A checkpoint cut short (the trainer killed while SB3 wrote it: the zip has no central
+    directory yet) is not one: the one before it is the latest."""
     folder = Path(run_dir) / "checkpoints"
     found = sorted(
         (int(m.group(1)), p)
         for p in (folder.iterdir() if folder.is_dir() else [])
-        if (m := _CHECKPOINT.fullmatch(p.name))
+        if (m := _CHECKPOINT.fullmatch(p.name)) and zipfile.is_zipfile(p)
     )
     if not found:
         return None

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -116,3 +117,16 @@ def test_a_run_killed_after_its_last_checkpoint_only_saves(tmp_path: Path) -> No
     assert result.timesteps == 256 and result.model_path.is_file()
     done = json.loads((run / "train_result.json").read_text())
     assert done["resumed_from_timesteps"] == 256 and done["timesteps"] == 256
+
+
+def test_a_checkpoint_cut_short_is_not_the_latest(tmp_path: Path) -> None:
+    folder = tmp_path / "checkpoints"
+    folder.mkdir()
+    with zipfile.ZipFile(folder / "model_128_steps.zip", "w") as z:
+        z.writestr("data", "{}")
+    whole = (folder / "model_128_steps.zip").read_bytes()
+    (folder / "model_256_steps.zip").write_bytes(whole[: len(whole) // 2])  # killed mid-write
+    found = tr.latest_checkpoint(tmp_path)
+    assert found is not None and found[0] == 128 and found[1].name == "model_128_steps.zip"
+    (folder / "model_128_steps.zip").write_bytes(b"")
+    assert tr.latest_checkpoint(tmp_path) is None
