@@ -229,7 +229,9 @@ class Motion:
     exerts is bounded: by ``max_force_n`` plus the momentum it brings (``mass_kg`` times its
     speed, once per control step). Its shape collides with the robot and with the walls and
     static obstacles (never with another moving obstacle), so even shoved it cannot pass
-    through them.
+    through them. The joint and the static collisions are on only while the robot can reach
+    the obstacle within a step (elsewhere it is a kinematic body on its plan, which nothing
+    touches).
     """
 
     type: MotionType
