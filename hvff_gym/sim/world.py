@@ -329,38 +329,46 @@ class World:
         and its pivot joint to the guide in the space, its shape colliding with the static
         world too. Off: a kinematic body (velocity zeroed:
         :func:`~._moving_kernels.bodies_before` sets it each step), no guide nor joint in the
-        space, colliding with the robot only. Every joint that is on comes
-        off, the last first, and the wanted ones go on in the obstacles' order: chipmunk
-        removes a joint by moving the last one into its place, so this keeps its list of
-        joints (the solver's order) a function of which are on."""
+        space, colliding with the robot only. chipmunk removes a joint by moving the last
+        one into its place, so from the first obstacle that changes on, every joint that is
+        on comes off (the last first) and the wanted ones go back on in the obstacles'
+        order: the solver's list of joints stays a function of which are on. A body whose
+        joint stays on stays dynamic, its velocity kept."""
         moving = self.moving
         if moving is None:
             return
         want = moving.istate[:, _moving_kernels.I_WANT]
         joined = moving.istate[:, _moving_kernels.I_JOINED]
+        moving.counters[_moving_kernels.K_JOINTS] = 0
+        changed = np.flatnonzero(want != joined)
+        if not len(changed):
+            return
+        first = int(changed[0])
         space = self.space
-        for i in range(len(joined) - 1, -1, -1):
+        for i in range(len(joined) - 1, first - 1, -1):
             pivot = self._moving_pivots[i]
             if joined[i] and pivot is not None:
                 space.remove(pivot, self._moving_guides[i])
-                self._moving_bodies[i].body_type = pymunk.Body.KINEMATIC
-                self._moving_polys[i].filter = _MOVING_FREE
-        for i, obstacle in enumerate(moving.obstacles):
-            if want[i]:
+                if not want[i]:
+                    self._moving_bodies[i].body_type = pymunk.Body.KINEMATIC
+                    self._moving_polys[i].filter = _MOVING_FREE
+        for i in range(first, len(want)):
+            if not want[i]:
+                continue
+            pivot = self._moving_pivots[i]
+            if pivot is None or not joined[i]:  # newly on: dynamic, a new joint
+                motion = moving.obstacles[i].motion
                 body = self._moving_bodies[i]
                 body.body_type = pymunk.Body.DYNAMIC  # keeps position and velocity
-                body.mass = obstacle.motion.mass_kg
+                body.mass = motion.mass_kg
                 body.moment = math.inf
-                pivot = self._moving_pivots[i]
-                if pivot is None or not joined[i]:  # a new joint: no impulse carried over
-                    pivot = pymunk.PivotJoint(self._moving_guides[i], body, (0.0, 0.0), (0.0, 0.0))
-                    pivot.max_bias = 0.0  # hold the velocity, never pull toward the guide
-                    pivot.max_force = obstacle.motion.max_force_n
-                    self._moving_pivots[i] = pivot
-                space.add(self._moving_guides[i], pivot)
+                pivot = pymunk.PivotJoint(self._moving_guides[i], body, (0.0, 0.0), (0.0, 0.0))
+                pivot.max_bias = 0.0  # hold the velocity, never pull toward the guide
+                pivot.max_force = motion.max_force_n
+                self._moving_pivots[i] = pivot
                 self._moving_polys[i].filter = _MOVING_JOINED
+            space.add(self._moving_guides[i], pivot)
         joined[:] = want
-        moving.counters[_moving_kernels.K_JOINTS] = 0
 
     def _want_joints(self) -> None:
         """Decide the joints for the next step from the robot's pose now, and sync them."""

@@ -201,6 +201,26 @@ def test_only_an_obstacle_the_robot_can_reach_has_its_joint() -> None:
         raise AssertionError("it never touched the robot")
 
 
+def test_a_joint_that_stays_on_keeps_its_body_dynamic_and_moving() -> None:
+    world = World(workspace(*WANDERERS))
+    assert world.moving is not None
+    istate = world.moving.istate
+    istate[:, mk.I_WANT] = 1
+    world.sync_joints()
+    bodies = world._moving_bodies
+    bodies[2].velocity = (0.25, -0.5)
+    robot_joints = list(world.space.constraints)[:2]
+    istate[:, mk.I_WANT] = (0, 1, 1)  # the first one off: the others come off and back on
+    world.sync_joints()
+    assert [b.body_type for b in bodies] == [
+        pymunk.Body.KINEMATIC, pymunk.Body.DYNAMIC, pymunk.Body.DYNAMIC,
+    ]  # fmt: skip
+    assert bodies[2].velocity == (0.25, -0.5)
+    assert list(world.space.constraints) == [*robot_joints, *world._moving_pivots[1:]]
+    assert istate[:, mk.I_JOINED].tolist() == [0, 1, 1]
+    assert world.moving.counters[mk.K_JOINTS] == 0
+
+
 def drifting_box(max_force_n: float) -> World:
     """A 0.6 m box at x 13.0-13.6 drifting up (+y) at 0.05 m/s, the robot at its left
     facing it (+x)."""
