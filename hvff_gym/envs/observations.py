@@ -245,10 +245,7 @@ class KnownMapFeatures:
         goal_xy: Sequence[float],
         config: KnownMapObservationConfig | None = None,
     ) -> None:
-        self.config = config if config is not None else KnownMapObservationConfig()
-        self.known_map = known_map
-        self.goal_xy = (float(goal_xy[0]), float(goal_xy[1]))
-        cfg = self.config
+        cfg = self._bind(known_map, goal_xy, config)
         ws = _known_workspace(known_map, self.goal_xy)
         try:
             field = GoalDistanceField(
@@ -268,6 +265,18 @@ class KnownMapFeatures:
             free = free_grid(ws.scene(known_only=True), cfg.field_cell_m, 0.0)
             self.occupied = (~free).astype(np.float32)
         self._init_window()
+
+    def _bind(
+        self,
+        known_map: KnownMap,
+        goal_xy: Sequence[float],
+        config: KnownMapObservationConfig | None,
+    ) -> KnownMapObservationConfig:
+        """Keep the map, the goal and the layout (the default one for None); return it."""
+        self.config = config if config is not None else KnownMapObservationConfig()
+        self.known_map = known_map
+        self.goal_xy = (float(goal_xy[0]), float(goal_xy[1]))
+        return self.config
 
     def _init_window(self) -> None:
         """The window's sample offsets in the robot frame."""
@@ -401,10 +410,7 @@ class SensedMapFeatures(KnownMapFeatures):
         goal_xy: Sequence[float],
         config: KnownMapObservationConfig | None = None,
     ) -> None:
-        self.config = config if config is not None else KnownMapObservationConfig()
-        self.known_map = known_map
-        self.goal_xy = (float(goal_xy[0]), float(goal_xy[1]))
-        cfg = self.config
+        cfg = self._bind(known_map, goal_xy, config)
         # The import here: hvff_gym.policies imports this module.
         from hvff_gym.policies.vff.certainty_grid import CertaintyGrid
 

@@ -8,43 +8,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _ppo_args import TINY_HYPERPARAMS, tiny_ppo_args
 
 from baselines import train as tr
 
 pytest.importorskip("stable_baselines3")
 
-TINY = [
-    "n_envs:2",
-    "n_steps:64",
-    "batch_size:64",
-    "n_epochs:1",
-    'policy_kwargs:"dict(net_arch=[16])"',
-]
-
 
 def _argv(log: Path, steps: int, *extra: str) -> list[str]:
-    return [
-        "--env",
-        "HVFF-SPSet01-v0",
-        "--n-timesteps",
-        str(steps),
-        "--seed",
-        "2",
-        "--log-dir",
-        str(log),
-        "--eval-freq",
-        "128",
-        "--eval-episodes",
-        "1",
-        "--save-freq",
-        "128",
-        "--verbose",
-        "0",
-        "--no-progress-bar",
-        *extra,
-        "--hyperparams",
-        *TINY,
-    ]
+    return tiny_ppo_args(
+        "HVFF-SPSet01-v0", log, steps, *extra, seed=2, eval_freq=128, eval_episodes=1,
+        save_freq=128,
+    )  # fmt: skip
 
 
 def test_a_killed_run_resumes_from_its_latest_checkpoint(tmp_path: Path) -> None:
@@ -98,7 +73,7 @@ def test_resume_refuses_other_settings_naming_them(tmp_path: Path) -> None:
             n_timesteps=256,
             seed=2,
             log_dir=tmp_path,
-            overrides={**dict(tr._parse_override(t) for t in TINY), "n_epochs": 2},
+            overrides={**dict(tr._parse_override(t) for t in TINY_HYPERPARAMS), "n_epochs": 2},
             eval_freq=128,
             n_eval_episodes=1,
             save_freq=128,

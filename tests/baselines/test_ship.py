@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _ppo_args import tiny_ppo_args
 
 import hvff_gym  # noqa: F401 - registers the ids
 from baselines import ship as sh
@@ -24,13 +25,6 @@ pytest.importorskip("stable_baselines3")
 # (two smoke trainings, module scope) is made once, not once per worker.
 pytestmark = pytest.mark.xdist_group("ship-models")
 
-TINY = [
-    "n_envs:2",
-    "n_steps:64",
-    "batch_size:64",
-    "n_epochs:1",
-    'policy_kwargs:"dict(net_arch=[16])"',
-]
 SHIPPED = Path(sh.DEFAULT_DEST) / "ppo"
 
 
@@ -38,27 +32,7 @@ def _smoke(env_id: str, log: Path) -> Path:
     # One evaluation, at the end (128 steps): the run has an evaluations.npz for the card to
     # read. An evaluation episode of a 128-step model lasts to the step limit (2,400 steps on
     # SPSet01): a second one at 64 steps doubled the cost of the run.
-    result = tr.main(
-        [
-            "--env",
-            env_id,
-            "--n-timesteps",
-            "128",
-            "--log-dir",
-            str(log),
-            "--eval-freq",
-            "128",
-            "--eval-episodes",
-            "1",
-            "--save-freq",
-            "0",
-            "--verbose",
-            "0",
-            "--no-progress-bar",
-            "--hyperparams",
-            *TINY,
-        ]
-    )
+    result = tr.main(tiny_ppo_args(env_id, log, 128, eval_freq=128, eval_episodes=1))
     return result.run_dir
 
 
@@ -218,25 +192,7 @@ def test_validate_counts_every_episode_once(models: Path, trusted_models: None) 
 
 
 def test_ship_a_checkpoint_instead_of_the_final_model(tmp_path: Path) -> None:
-    result = tr.main(
-        [
-            "--env",
-            "HVFF-SPSet01-v0",
-            "--n-timesteps",
-            "256",
-            "--log-dir",
-            str(tmp_path / "runs"),
-            "--eval-freq",
-            "0",
-            "--save-freq",
-            "128",
-            "--verbose",
-            "0",
-            "--no-progress-bar",
-            "--hyperparams",
-            *TINY,
-        ]
-    )
+    result = tr.main(tiny_ppo_args("HVFF-SPSet01-v0", tmp_path / "runs", 256, save_freq=128))
     out = sh.ship(
         result.run_dir,
         tmp_path / "dest",

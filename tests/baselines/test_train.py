@@ -11,6 +11,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from _ppo_args import TINY_HYPERPARAMS, tiny_ppo_args
 
 import hvff_gym  # noqa: F401 - registers the ids
 from baselines import hyperparams as hp
@@ -21,13 +22,6 @@ pytest.importorskip("stable_baselines3")
 
 PPO_YML = Path(tr.DEFAULT_CONF_DIR) / "ppo.yml"
 TABLE2_IDS = [f"HVFF-SPSet0{k}-v0" for k in (1, 2, 4, 5, 6, 7, 8)]
-TINY = [
-    "n_envs:2",
-    "n_steps:64",
-    "batch_size:64",
-    "n_epochs:1",
-    'policy_kwargs:"dict(net_arch=[16])"',
-]
 
 
 # ------------------------------------------------------------------------------ the file
@@ -155,30 +149,11 @@ def test_smoke_training_saves_a_model_that_loads_and_acts(tmp_path: Path) -> Non
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    result = tr.main(
-        [
-            "--algo",
-            "ppo",
-            "--env",
-            "HVFF-SPSet08-v0",
-            "--n-timesteps",
-            "256",
-            "--seed",
-            "3",
-            "--log-dir",
-            str(tmp_path),
-            "--eval-freq",
-            "128",
-            "--eval-episodes",
-            "1",
-            "--save-freq",
-            "128",
-            "--verbose",
-            "0",
-            "--hyperparams",
-            *TINY,
-        ]
-    )
+    args = tiny_ppo_args(
+        "HVFF-SPSet08-v0", tmp_path, 256, seed=3, eval_freq=128, eval_episodes=1, save_freq=128,
+        progress_bar=True,
+    )  # fmt: skip
+    result = tr.main(["--algo", "ppo", *args])
     run = tmp_path / "ppo" / "HVFF-SPSet08-v0_3"
     assert result.run_dir == run and result.timesteps == 256
     assert result.model_path == run / "model.zip" and result.model_path.exists()
@@ -226,27 +201,7 @@ def test_same_seed_same_model(tmp_path: Path) -> None:
     from stable_baselines3 import PPO
 
     def run(log: Path) -> dict:
-        r = tr.main(
-            [
-                "--env",
-                "HVFF-SPSet01-v0",
-                "--n-timesteps",
-                "128",
-                "--seed",
-                "1",
-                "--log-dir",
-                str(log),
-                "--eval-freq",
-                "0",
-                "--save-freq",
-                "0",
-                "--verbose",
-                "0",
-                "--no-progress-bar",
-                "--hyperparams",
-                *TINY,
-            ]
-        )
+        r = tr.main(tiny_ppo_args("HVFF-SPSet01-v0", log, 128, seed=1))
         return PPO.load(r.model_path, device="cpu").policy.state_dict()
 
     a, b = run(tmp_path / "a"), run(tmp_path / "b")
@@ -280,7 +235,7 @@ def test_training_stops_early_once_evaluations_succeed(tmp_path: Path) -> None:
             "HVFF-SPSet01-v0",
             n_timesteps=4096,
             log_dir=tmp_path,
-            overrides=dict(tr._parse_override(t) for t in TINY),
+            overrides=dict(tr._parse_override(t) for t in TINY_HYPERPARAMS),
             eval_freq=128,
             n_eval_episodes=2,
             save_freq=0,
@@ -306,27 +261,7 @@ def test_training_stops_early_once_evaluations_succeed(tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_generalist_trains_with_subprocess_envs(tmp_path: Path) -> None:
-    result = tr.main(
-        [
-            "--env",
-            "HVFF-Random-v0",
-            "--n-timesteps",
-            "256",
-            "--vec",
-            "subproc",
-            "--log-dir",
-            str(tmp_path),
-            "--eval-freq",
-            "0",
-            "--save-freq",
-            "0",
-            "--verbose",
-            "0",
-            "--no-progress-bar",
-            "--hyperparams",
-            *TINY,
-        ]
-    )
+    result = tr.main(tiny_ppo_args("HVFF-Random-v0", tmp_path, 256, "--vec", "subproc"))
     assert result.timesteps == 256 and result.model_path.exists()
 
 
