@@ -33,7 +33,8 @@ $(VENV)/.installed-dev: $(VENV)/.installed
 	touch $@
 
 # The main job: Table 2 reproduced (the default scripted policies, then the shipped learned ones:
-# ppo, ppo-general, il-general; 7 workspaces x 15 trials) into results/.
+# ppo, ppo-general, il-general, il-partial-map, il-sensed, il-sensors; 7 workspaces x 15
+# trials) into results/.
 bench: $(VENV)/.installed
 	$(VENV)/bin/hvff-bench
 	cat results/table.md

@@ -9,7 +9,8 @@ Usage::
     hvff-bench ... [--unknown-fraction 0,0.5,1] [--unknown-seed S] | [--hide-map]
     hvff-bench --suite {table2,barn,heldout-v1,partial-v1} [--worlds 0-299:6] [--policies ...]
 
-Defaults: the paper's Table 2 workspaces, every scripted policy, 15 trials, ``results/``,
+Defaults: the paper's Table 2 workspaces, :data:`DEFAULT_SCRIPTED` and the shipped learned
+policies that can run (:func:`default_policies`), 15 trials, ``results/``,
 one process per core, seed 0. ``--backend ray`` runs every episode as a Ray task
 (:mod:`hvff_gym.bench.ray_backend`), on a local instance with ``--jobs`` CPUs or on the
 cluster at ``--address``; the results are the process pool's.
@@ -72,7 +73,8 @@ from hvff_gym.bench.families import (
 )
 from hvff_gym.bench.metrics import ERROR_OUTCOME
 from hvff_gym.bench.registry import (
-    IL_GENERALIST,
+    IL_SENSORS,
+    IL_STUDENTS,
     PPO_GENERALIST,
     PPO_SPECIALIST,
     BenchInputError,
@@ -85,6 +87,7 @@ from hvff_gym.bench.registry import (
     partial_maps,
     resolve_workspaces,
     shipped_il_available,
+    shipped_il_sensors_available,
     shipped_ppo_available,
     validate_policy,
 )
@@ -215,17 +218,20 @@ ALL_POLICIES = "all"
 def default_policies(
     workspaces: list[WorkspaceSpec] | None = None, *, every_scripted: bool = False
 ) -> list[str]:
-    """:data:`DEFAULT_SCRIPTED` (every scripted policy with ``every_scripted``), then
-    ``ppo``, ``ppo-general`` and ``il-general`` if they can run here: SB3 installed, the
-    models present, and (for ``ppo``) a specialist for every workspace."""
+    """:data:`DEFAULT_SCRIPTED` (every scripted policy with ``every_scripted``), then the
+    shipped learned policies that can run here: ``ppo`` (only with a specialist for every
+    workspace) and ``ppo-general`` if SB3 and their models are installed, the imitation
+    students ``il-general``, ``il-partial-map`` and ``il-sensed`` if SB3 and each one's
+    model and layout are, and ``il-sensors`` if torch and its weights are."""
     names = SCRIPTED_POLICIES if every_scripted else DEFAULT_SCRIPTED
     policies = [p for p in names if p in SCRIPTED_POLICIES]
     if shipped_ppo_available():
         if workspaces is None or not missing_specialists(workspaces):
             policies.append(PPO_SPECIALIST)
         policies.append(PPO_GENERALIST)
-    if shipped_il_available():
-        policies.append(IL_GENERALIST)
+    policies += [name for name in IL_STUDENTS if shipped_il_available(name)]
+    if shipped_il_sensors_available():
+        policies.append(IL_SENSORS)
     return policies
 
 
@@ -265,8 +271,9 @@ def build_parser() -> argparse.ArgumentParser:
         + ", ".join(SCRIPTED_POLICIES)
         + "), ppo (the shipped specialist of each workspace), ppo-general "
         "(the shipped generalist), ppo:<model.zip> or <module>:<Class> "
-        "(default: " + ", ".join(DEFAULT_SCRIPTED) + ", plus ppo, ppo-general and "
-        "il-general when stable-baselines3 is installed and the models are present; "
+        "(default: " + ", ".join(DEFAULT_SCRIPTED) + ", plus ppo, ppo-general, "
+        "il-general, il-partial-map, il-sensed and il-sensors when stable-baselines3 "
+        "(torch for il-sensors) is installed and the models are present; "
         "ppo only if every workspace has a specialist; 'all': every scripted one "
         "and those)",
     )

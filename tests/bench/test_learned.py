@@ -254,7 +254,11 @@ def test_il_general_is_a_default_policy_with_clear_errors(
     if not registry.shipped_il_available():
         pytest.skip("the shipped il-general model is not here")
     registry.validate_policy("il-general")
-    assert default_policies()[-1] == "il-general"
+    learned = [n for n in registry.IL_STUDENTS if registry.shipped_il_available(n)]
+    if registry.shipped_il_sensors_available():
+        learned.append(registry.IL_SENSORS)
+    assert learned == ["il-general", "il-partial-map", "il-sensed", "il-sensors"]  # all shipped
+    assert default_policies()[-len(learned) :] == learned
     monkeypatch.setattr(registry, "rl_available", lambda: False)
     with pytest.raises(registry.BenchInputError, match="'il-general' needs stable-baselines3"):
         registry.validate_policy("il-general")
@@ -280,7 +284,7 @@ def test_il_partial_map_is_registered_from_its_own_folder_in_the_known_map_track
     assert registry.shipped_model_path("il-partial-map") == folder / "model.zip"
     if registry.shipped_il_available("il-partial-map"):
         registry.validate_policy("il-partial-map")
-        assert "il-partial-map" not in default_policies()  # named, not run by default
+        assert "il-partial-map" in default_policies()  # issue 24: in the default run
     monkeypatch.setenv(registry.MODELS_DIR_ENV, str(tmp_path))
     with pytest.raises(registry.BenchInputError, match=r"no model at .*il-partial-map"):
         registry.validate_policy("il-partial-map")
