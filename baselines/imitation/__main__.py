@@ -312,9 +312,11 @@ def build_parser() -> argparse.ArgumentParser:
         action="append",
         type=_seed_run,
         default=[],
-        metavar="RUN,TABLE2[,PARTIAL]",
+        metavar="RUN,TABLE2[,HELDOUT]",
         help="a training seed of the recipe (repeat for each, the shipped run included): "
-        "its run folder and hvff-bench summaries; tabled on the card",
+        "its run folder, its hvff-bench summary on Table 2 and optionally one on held-out "
+        "maps (--unknown-fraction ..., or --procedural N with or without --hide-map); "
+        "tabled on the card",
     )
     e = sub.add_parser("evaluate", help="a model or scripted policy on a procedural split")
     e.add_argument("policy", help="a student's model.zip, or a scripted policy's name")

@@ -24,6 +24,7 @@ from typing import Any
 from baselines.imitation.card_seeds import (
     STUDENT_COLUMN,
     SeedRun,
+    heldout_figures,
     partial_figures,
     partial_section,
     seed_figures,
@@ -249,15 +250,10 @@ def heldout_section(bench: dict[str, Any]) -> list[str]:
         f"{cfg.get('procedural_seed')}{hide} --trials {cfg.get('trials')} --jobs "
         f"{cfg.get('jobs')}"
     )
-    n = hits = late = wins = 0
-    for cols in bench["workspaces"].values():
-        c = cols[STUDENT_COLUMN]
-        t = int(c["trials"])
-        n += t
-        wins += int(c["successes"])
-        hits += round(c["collision_rate"] * t)
-        late += round(c["timeout_rate"] * t)
-    maps = len(bench["workspaces"])
+    f = heldout_figures(bench)
+    n, wins, hits, late, maps = (
+        f["trials"], f["successes"], f["collisions"], f["timeouts"], f["maps"]
+    )  # fmt: skip
     return [
         f"**Held-out procedural maps{', map hidden' if hide else ''}** (`{command}`: {maps} "
         f"maps of the families {', '.join(cfg.get('families', []))} at difficulty "

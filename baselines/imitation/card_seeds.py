@@ -1,9 +1,10 @@
 """What a model card says about more than one run: every training seed, and the held-out
 partial maps.
 
-:func:`seed_figures` reads each seed's run folder and its two ``hvff-bench`` summaries
-(Table 2, and the held-out maps at every ``--unknown-fraction``) into the figures that
-``seeds.json`` ships and :func:`seeds_section` tables; :func:`partial_section` tables the
+:func:`seed_figures` reads each seed's run folder and its ``hvff-bench`` summaries
+(Table 2, and the held-out maps: at every ``--unknown-fraction``, or ``--procedural`` ones
+with or without ``--hide-map``) into the figures that ``seeds.json`` ships and
+:func:`seeds_section` tables; :func:`partial_section` tables the
 shipped model's held-out partial maps. Everything is read from those files, nothing typed.
 """
 
@@ -26,26 +27,40 @@ class SeedRun:
         run: The run folder (``run.json``; a fine-tuning run's or a DAgger run's).
         table2: Its ``hvff-bench`` summary on Table 2 (an ILStudent column).
         partial: Its ``hvff-bench --unknown-fraction ...`` summary, or None.
+        heldout: Its ``hvff-bench --procedural N`` summary of held-out maps (one fraction:
+            the full map or ``--hide-map``), or None.
     """
 
     run: str
     table2: str
     partial: str | None = None
+    heldout: str | None = None
 
     @classmethod
     def parse(cls, text: str) -> SeedRun:
-        """``RUN,TABLE2[,PARTIAL]``.
+        """``RUN,TABLE2[,HELDOUT]``: the third file is ``partial`` if its summary has an
+        ``unknown_fraction`` section (``--unknown-fraction``), else ``heldout``.
 
         Raises:
-            ValueError: for another number of parts.
+            ValueError: for another number of parts, or a third file that is not JSON.
         """
         parts = text.split(",")
         if len(parts) not in (2, 3) or not all(parts):
             raise ValueError(
-                f"seed run {text!r}: give RUN,TABLE2[,PARTIAL] (a run folder and its "
+                f"seed run {text!r}: give RUN,TABLE2[,HELDOUT] (a run folder and its "
                 f"hvff-bench summary.json files)"
             )
-        return cls(parts[0], parts[1], parts[2] if len(parts) == 3 else None)
+        if len(parts) == 2:
+            return cls(parts[0], parts[1])
+        try:
+            by_fraction = "unknown_fraction" in json.loads(Path(parts[2]).read_text())
+        except (OSError, ValueError) as exc:
+            raise ValueError(
+                f"seed run {text!r}: {parts[2]} is not a readable hvff-bench summary.json ({exc})"
+            ) from None
+        if by_fraction:
+            return cls(parts[0], parts[1], partial=parts[2])
+        return cls(parts[0], parts[1], heldout=parts[2])
 
 
 def table2_figures(bench: dict[str, Any]) -> dict[str, Any]:
@@ -81,6 +96,20 @@ def partial_figures(bench: dict[str, Any]) -> list[dict[str, Any]]:
         }
         for e in entries
     ]
+
+
+def heldout_figures(bench: dict[str, Any]) -> dict[str, int]:
+    """Successes, trials, collisions, timeouts and maps of the ILStudent column over every
+    workspace of an ``hvff-bench --procedural`` summary."""
+    out = {"successes": 0, "trials": 0, "collisions": 0, "timeouts": 0}
+    for cols in bench["workspaces"].values():
+        c = cols[STUDENT_COLUMN]
+        t = int(c["trials"])
+        out["trials"] += t
+        out["successes"] += int(c["successes"])
+        out["collisions"] += round(c["collision_rate"] * t)
+        out["timeouts"] += round(c["timeout_rate"] * t)
+    return {**out, "maps": len(bench["workspaces"])}
 
 
 def _run_cost(run_dir: Path) -> dict[str, Any]:
@@ -148,6 +177,11 @@ def seed_figures(seeds: list[SeedRun], shipped: Path) -> list[dict[str, Any]]:
                 if s.partial is None
                 else partial_figures(json.loads(Path(s.partial).read_text()))
             ),
+            "heldout": (
+                None
+                if s.heldout is None
+                else heldout_figures(json.loads(Path(s.heldout).read_text()))
+            ),
         }
         out.append(entry)
     return out
@@ -157,10 +191,12 @@ def seeds_section(seeds: list[dict[str, Any]]) -> list[str]:
     """The card's table over training seeds (from :func:`seed_figures`)."""
     fractions = [p["unknown_fraction"] for p in (seeds[0]["partial"] or [])]
     extended = any(s["extended_validation"] for s in seeds)
+    heldout = any(s.get("heldout") for s in seeds)
     head = (
         "| seed | validation | "
         + ("more validation |" if extended else "")
         + " Table 2 | collisions |"
+        + (" held-out maps | collisions |" if heldout else "")
     ) + "".join(f" unknown {f:g} |" for f in fractions)
     lines = [
         f"**Every training seed** ({len(seeds)}; the model was chosen on validation "
@@ -173,11 +209,13 @@ def seeds_section(seeds: list[dict[str, Any]]) -> list[str]:
             if extended
             else ""
         )
-        + "; Table 2 and the held-out partial maps were measured after the choice and "
+        + "; Table 2 and the held-out maps were measured after the choice and "
         "selected nothing):",
         "",
         head + " labelled steps | PPO steps | wall time [min] |",
-        "|---:|---:|---:|---:|" + "---:|" * (len(fractions) + extended) + "---:|---:|---:|",
+        "|---:|---:|---:|---:|"
+        + "---:|" * (len(fractions) + extended + 2 * heldout)
+        + "---:|---:|---:|",
     ]
     for s in seeds:
         t = s["table2"]
@@ -194,22 +232,42 @@ def seeds_section(seeds: list[dict[str, Any]]) -> list[str]:
                 " - |" if not ev else f" {ev['successes']}/{ev['episodes']} ({ev['collisions']}) |"
             )
         )
+        h = s.get("heldout")
+        held = "" if not heldout else (" - | - |" if not h else _heldout_cells(h))
         lines.append(
             f"| {mark}{s['seed']}{mark} | {s['val_success_rate']:.3f} |{more} "
-            f"{t['successes']}/{t['trials']} | {t['collisions']} |{cells} "
+            f"{t['successes']}/{t['trials']} | {t['collisions']} |{held}{cells} "
             f"{s['labelled_steps']:,} | {s['ppo_steps']:,} | {s['wall_time_s'] / 60:.1f} |"
         )
     table2 = [100 * s["table2"]["successes"] / s["table2"]["trials"] for s in seeds]
+    measured = [s["heldout"] for s in seeds if s.get("heldout")]
+    held_rates = [100 * h["successes"] / h["trials"] for h in measured]
     lines += [
         "",
-        f"Table 2 over the seeds: mean {sum(table2) / len(table2):.1f} %, range "
-        f"{min(table2):.1f}-{max(table2):.1f} %; unknown-fraction cells: success [%] "
-        "(collisions). Commands of each seed:",
+        f"Table 2 over the seeds: {_spread(table2)}"
+        + (
+            f"; held-out maps over the {len(held_rates)} seeds measured there: "
+            f"{_spread(held_rates)}"
+            if held_rates
+            else ""
+        )
+        + "; unknown-fraction cells: success [%] (collisions). Commands of each seed:",
         "",
     ]
     for s in seeds:
         lines += [f"- seed {s['seed']}: " + "; then ".join(f"`{c}`" for c in s["commands"])]
     return lines
+
+
+def _spread(rates: list[float]) -> str:
+    """``mean M %, range A-B %`` of success rates [%]."""
+    return f"mean {sum(rates) / len(rates):.1f} %, range {min(rates):.1f}-{max(rates):.1f} %"
+
+
+def _heldout_cells(h: dict[str, int]) -> str:
+    """A seed's held-out cells: successes/trials (success [%]) and collisions."""
+    rate = 100 * h["successes"] / h["trials"]
+    return f" {h['successes']}/{h['trials']} ({rate:.1f} %) | {h['collisions']} |"
 
 
 def partial_section(bench: dict[str, Any]) -> list[str]:

@@ -90,3 +90,35 @@ def test_a_summary_without_the_student_by_fraction_is_refused(tmp_path: Path) ->
         partial_figures({"workspaces": {}})
     with pytest.raises(ValueError, match="RUN,TABLE2"):
         SeedRun.parse("only-a-run")
+
+
+def _heldout_summary(path: Path, successes: list[int]) -> Path:
+    """An ``hvff-bench --procedural`` summary.json: one trial per map, the student's column."""
+    cells = {
+        f"map-{i}": {STUDENT_COLUMN: {"trials": 1, "successes": ok, "collision_rate": 1.0 - ok,
+                                      "timeout_rate": 0.0}}
+        for i, ok in enumerate(successes)
+    }  # fmt: skip
+    path.write_text(json.dumps({"workspaces": cells, "config": {"hide_map": True}}))
+    return path
+
+
+def test_held_out_maps_of_every_seed_are_tabled_with_their_spread(tmp_path: Path) -> None:
+    other = tmp_path / "seed-1"
+    shutil.copytree(SHIPPED, other)
+    run = json.loads((other / "run.json").read_text())
+    run["config"]["seed"] = 1
+    (other / "run.json").write_text(json.dumps(run))
+    bench = SHIPPED / "bench-table2-summary.json"
+    mine = _heldout_summary(tmp_path / "h0.json", [1, 1, 1, 0])
+    theirs = _heldout_summary(tmp_path / "h1.json", [1, 0, 0, 0])
+    seeds = [SeedRun.parse(f"{SHIPPED},{bench},{mine}"), SeedRun.parse(f"{other},{bench},{theirs}")]
+    assert seeds[0].heldout == str(mine) and seeds[0].partial is None
+    card = ship(SHIPPED, bench, None, tmp_path / "il", heldout_summary=mine, seeds=seeds)
+    text = card.read_text()
+    assert "3/4 (75.0 %) | 1 |" in text and "1/4 (25.0 %) | 3 |" in text
+    assert "held-out maps over the 2 seeds measured there: mean 50.0 %, range 25.0-75.0 %" in text
+    figures = json.loads((tmp_path / "il" / SEEDS_FILE).read_text())
+    assert [f["heldout"]["successes"] for f in figures] == [3, 1]
+    with pytest.raises(ValueError, match="not a readable hvff-bench summary"):
+        SeedRun.parse(f"{other},{bench},{tmp_path / 'missing.json'}")
