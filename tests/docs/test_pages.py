@@ -200,3 +200,21 @@ def test_the_moving_table_is_what_its_script_writes_from_the_kept_run() -> None:
 def test_the_readme_moving_table_is_the_file_the_script_wrote() -> None:
     table = (DOCS / "results" / "moving-workspaces-table.md").read_text(encoding="utf-8")
     assert table in README.read_text(encoding="utf-8")
+
+
+def test_the_learned_table_is_what_its_script_writes_from_the_shipped_files() -> None:
+    spec = importlib.util.spec_from_file_location("learned_tables", DOCS / "learned_tables.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclass looks its module up there
+    spec.loader.exec_module(module)
+    table = (DOCS / "results" / "learned-table.md").read_text(encoding="utf-8")
+    assert module.learned_table() == table
+    assert table in README.read_text(encoding="utf-8")
+    assert "results/learned-table.md" in (DOCS / "learned.md").read_text(encoding="utf-8")
+    # One row per shipped imitation student, each in the track the registry gives it.
+    rows = [line.split(" | ") for line in table.splitlines()[2:]]
+    names = [r[0].strip("|` ") for r in rows]
+    assert names == [n for n in SHIPPED_LEARNED if n.startswith("il-")] + list(SENSORS_ONLY_LEARNED)
+    for name, row in zip(names, rows, strict=True):
+        assert policy_track(name).information == row[1]
