@@ -40,6 +40,18 @@ def test_the_escapes_table_is_what_the_script_writes_from_the_kept_runs(
     assert "results/escapes-table.md" in (DOCS / "policies.md").read_text(encoding="utf-8")
 
 
+def test_the_families_table_is_what_the_script_writes_from_the_kept_run(
+    tables: ModuleType,
+) -> None:
+    summary = tables.load_summary(RESULTS / "families-procedural90")
+    table = (RESULTS / "families-procedural90-table.md").read_text(encoding="utf-8")
+    assert tables.families_table(summary) == table
+    assert summary["config"]["procedural"] and summary["config"]["trials"] == 15
+    assert "results/families-procedural90-table.md" in (DOCS / "policies.md").read_text(
+        encoding="utf-8"
+    )
+
+
 def _cell(successes: int, trials: int, **values: Any) -> dict[str, Any]:
     """A ``summary.json`` cell with the keys the script reads."""
     return {
@@ -75,3 +87,23 @@ def test_an_escapes_cell_pools_trials_and_weights_efficiency_by_successes(
     other = {**summary, "config": {**summary["config"], "policies": ["q"]}}
     with pytest.raises(ValueError, match="different policies"):
         tables.escapes_table([summary, other])
+
+
+def test_the_families_table_counts_maps_with_at_most_one_failed_trial(
+    tables: ModuleType,
+) -> None:
+    summary = {
+        "config": {"policies": ["p"], "trials": 15, "procedural": True},
+        "workspaces": {
+            "convex-0": {"p": _cell(15, 15)},
+            "convex-9": {"p": _cell(14, 15)},
+            "narrow-7": {"p": _cell(13, 15)},
+        },
+        "procedural": {"policies": {"p": {"success_rate": 0.9556, "cvar10_success_rate": 0.8667}}},
+    }
+    lines = tables.families_table(summary).splitlines()
+    assert lines[2:] == [
+        "| convex | 2/2 |",
+        "| narrow | 0/1 |",
+        "| success over workspaces / CVaR-10 % [%] | 95.6 / 86.7 |",
+    ]
