@@ -529,7 +529,7 @@ class NavigationEnv(EpisodeSettings, RenderingMixin, gym.Env[np.ndarray, np.ndar
         self.known_map = KnownMap.from_workspace(
             workspace, self.sensor, self.drive, self.goal_radius_m
         )
-        self.world = World(workspace, self.drive, self.sensor)
+        self.world = World(workspace.sim_scene(), self.drive, self.sensor)
         self._scene = workspace.scene()  # all obstacles: the geodesic progress's ground truth
         self._inv_diag = 1.0 / workspace.diagonal_m
         self._goal = (workspace.goal.x, workspace.goal.y)

@@ -18,7 +18,7 @@ from hvff_gym._config import check_finite, is_int, is_real, plain_numbers
 class DriveConfig:
     """Differential drive and physics stepping.
 
-    The wheel base equals the robot's diameter (from the workspace).
+    The wheel base equals the robot's diameter (``SimScene.robot_diameter_m``).
 
     Attributes:
         max_wheel_speed_mps: Wheel speed limit v_max [m/s]; actions are fractions of it.

@@ -1,7 +1,7 @@
 """Moving obstacles: where each is, and where it goes next (no pymunk here).
 
-:class:`MovingObstacles` holds the state of a workspace's moving obstacles (each a convex
-polygon that translates, :class:`~hvff_gym.workspace.Motion`) in flat arrays and plans one
+:class:`MovingObstacles` holds the state of a scene's moving obstacles (each a convex
+polygon that translates, :class:`~hvff_gym.sim.scene.MovingBody`) in flat arrays and plans one
 control step at a time in compiled code (:mod:`._moving_kernels`, numba);
 :class:`~hvff_gym.sim.world.World` turns the plan into the velocities of dynamic pymunk
 bodies, in the same compiled call where pymunk's C calls work
@@ -55,9 +55,10 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from shapely.geometry import Polygon
 
 from hvff_gym.sim import _moving_kernels as mk
-from hvff_gym.workspace import MovingObstacle, Workspace
+from hvff_gym.sim.scene import MovingBody, SimScene
 
 TRAIL_STEPS = 20
 """Positions kept per moving obstacle for the rendered trail (2 s at 0.1 s steps)."""
@@ -83,7 +84,7 @@ class MovingObstacles:
     """The moving obstacles of one world: state, plan of a step, edges for the sensor.
 
     Args:
-        workspace: Its ``moving_obstacles`` are simulated, against its static obstacles.
+        scene: Its ``moving_obstacles`` are simulated, against its static obstacles.
         control_dt_s: Length of a control step [s].
         margin_m: How near the robot's rim a swept region may come before ``on_block``
             applies [m]: the robot's own travel in one step, so that a waiting obstacle is
@@ -98,29 +99,26 @@ class MovingObstacles:
 
     def __init__(
         self,
-        workspace: Workspace,
+        scene: SimScene,
         control_dt_s: float,
         margin_m: float,
     ) -> None:
-        self.obstacles: tuple[MovingObstacle, ...] = workspace.moving_obstacles
-        self.size_m = workspace.size_m
-        self.radius_m = workspace.robot_radius_m
+        self.obstacles: tuple[MovingBody, ...] = scene.moving_obstacles
+        """The moving obstacles as the scene describes them (start poses and motions)."""
+        self.size_m = scene.size_m
+        self.radius_m = scene.robot_radius_m
         self.dt_s = float(control_dt_s)
         self.margin_m = float(margin_m)
         n = len(self.obstacles)
         self.vertices = [np.asarray(o.vertices, dtype=np.float64) for o in self.obstacles]
-        self.centroids = [
-            (float(o.polygon.centroid.x), float(o.polygon.centroid.y)) for o in self.obstacles
-        ]
+        polygons = [Polygon(o.vertices) for o in self.obstacles]
+        self.centroids = [(float(p.centroid.x), float(p.centroid.y)) for p in polygons]
         self._centroid = np.asarray(self.centroids, dtype=np.float64).reshape(n, 2)
         verts, vfirst = _rows(self.vertices)
         wps, wfirst = _rows(
-            [
-                np.asarray(o.motion.waypoints, dtype=np.float64).reshape(-1, 2)
-                for o in self.obstacles
-            ]
+            [np.asarray(o.waypoints, dtype=np.float64).reshape(-1, 2) for o in self.obstacles]
         )
-        statics = [np.asarray(o.vertices, dtype=np.float64) for o in workspace.obstacles]
+        statics = [np.asarray(v, dtype=np.float64) for v in scene.obstacles]
         sverts, sfirst = _rows(statics)
         sbox = np.asarray(
             [(*v.min(axis=0), *v.max(axis=0)) for v in statics], dtype=np.float64
@@ -166,10 +164,9 @@ class MovingObstacles:
         self.cfg[mk.C_DT] = self.dt_s
         self.cfg[mk.C_RADIUS] = self.radius_m
         self.cfg[mk.C_NEAR] = self.radius_m + self.margin_m
-        for i, (o, v) in enumerate(zip(self.obstacles, self.vertices, strict=True)):
-            m = o.motion
+        for i, (m, v) in enumerate(zip(self.obstacles, self.vertices, strict=True)):
             row = self.params[i]
-            row[mk.P_TYPE] = _TYPES[m.type]
+            row[mk.P_TYPE] = _TYPES[m.motion_type]
             row[mk.P_SPEED] = m.speed_mps
             row[mk.P_MODE] = _MODES[m.mode]
             row[mk.P_DELAY] = m.start_delay_s

@@ -1,4 +1,4 @@
-"""Simulated range sensor: a ring of rays cast against the static segments of a workspace.
+"""Simulated range sensor: a ring of rays cast against the static segments of a scene.
 
 Two implementations answer the same question:
 
@@ -20,22 +20,24 @@ import pymunk
 
 from hvff_gym.sim import _kernels
 from hvff_gym.sim.config import RangeSensorConfig
-from hvff_gym.workspace import Workspace
+from hvff_gym.sim.scene import SimScene
 
 FloatArray = np.ndarray
 
 
-def workspace_segments(workspace: Workspace) -> FloatArray:
+def scene_segments(scene: SimScene) -> FloatArray:
     """All static segments (walls first, then every obstacle edge) as ``(M, 4)`` rows.
 
-    Each row is ``x0, y0, x1, y1`` [m]. Known and unknown obstacles are both included:
-    they are physically present.
+    Each row is ``x0, y0, x1, y1`` [m]; an obstacle's edges run from each vertex to the next,
+    the closing edge last. Known and unknown obstacles are both included: they are physically
+    present.
     """
     rows: list[tuple[float, float, float, float]] = []
-    for (x0, y0), (x1, y1) in workspace.wall_segments():
+    for (x0, y0), (x1, y1) in scene.wall_segments():
         rows.append((x0, y0, x1, y1))
-    for obstacle in workspace.obstacles:
-        for (x0, y0), (x1, y1) in obstacle.edges():
+    for v in scene.obstacles:
+        for i, (x0, y0) in enumerate(v):
+            x1, y1 = v[(i + 1) % len(v)]
             rows.append((x0, y0, x1, y1))
     return np.asarray(rows, dtype=np.float64)
 
@@ -45,7 +47,7 @@ class RayCaster:
 
     Segments are bucketed in a uniform grid: for each cell, the segments that come within
     ``max_range_m`` of any point of the cell. A cast then only tests the candidates of the
-    origin's cell, which keeps the cost flat in large workspaces.
+    origin's cell, which keeps the cost flat in large fields.
 
     The buckets are built segment by segment (each visits only the cells near it) and stored
     flat, one offset per cell, so building costs time and memory in proportion to the

@@ -18,7 +18,7 @@ distance it moves in one substep. The world therefore shortens the substep below
 quarter of its radius) in one: the overlap stays below 0.01 m at any speed (measured 0.096 m at
 5 m/s with fixed 0.02 s substeps), at the cost of more substeps for fast robots.
 
-Moving obstacles (a workspace's ``moving_obstacles``) are dynamic ``Poly`` bodies of their
+Moving obstacles (a scene's ``moving_obstacles``) are dynamic ``Poly`` bodies of their
 motion's ``mass_kg`` with an infinite moment (they translate, never turn), each held to its
 planned velocity by a ``PivotJoint`` to a kinematic guide (``max_bias = 0``, ``max_force`` =
 the motion's ``max_force_n``: the robot's own drive technique). Each control step
@@ -29,7 +29,7 @@ body ends on its planned pose where nothing touched it (the substeps' rounding d
 where pymunk put it where something did (short of a wall it would sink into:
 :func:`~hvff_gym.sim._moving_kernels.settle`). The force between robot and moving obstacle
 is thus bounded (``max_force_n`` plus the obstacle's momentum,
-:class:`~hvff_gym.workspace.Motion`): a pushing obstacle cannot crush the robot into a wall,
+:class:`~hvff_gym.sim.scene.MovingBody`): a pushing obstacle cannot crush the robot into a wall,
 and a robot whose drive force (``DriveConfig.max_drive_force_n``) exceeds an obstacle's
 ``max_force_n`` shoves it. Their shapes collide with the robot and with the walls and static
 obstacles, not with each other.
@@ -47,7 +47,7 @@ buckets; obstacles out of range skipped); a contact with one sets
 :attr:`World.moving_contact_flag`, not :attr:`World.contact_flag`. Natively all of it is
 one compiled call per control step (:func:`~hvff_gym.sim._moving_kernels.
 advance_moving_world`); otherwise the same kernels plan and pymunk's Python API moves the
-bodies, with the same results. In a workspace without moving obstacles none of this runs:
+bodies, with the same results. In a scene without moving obstacles none of this runs:
 the static path is unchanged, bit for bit.
 """
 
@@ -60,14 +60,15 @@ from typing import Any, cast
 import numpy as np
 import pymunk
 import shapely
+from shapely.geometry import Polygon
 
 from hvff_gym.sim import _kernels, _moving_kernels, _stepping
 from hvff_gym.sim._native import address, function_table, install_contact_flag, native_calls_work
 from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.sim.moving import MovingObstacles
+from hvff_gym.sim.scene import SimScene
 from hvff_gym.sim.sensor import apply_noise, pymunk_ranges
 from hvff_gym.sim.static import prepared_solid, static_geometry
-from hvff_gym.workspace import Workspace
 
 ROBOT_COLLISION_TYPE = 1
 """pymunk collision type of the robot's shape."""
@@ -145,35 +146,38 @@ _MOVING_JOINED = pymunk.ShapeFilter(
 
 
 class World:
-    """A workspace simulated in pymunk, with one robot and its range sensor.
+    """A scene simulated in pymunk, with one robot and its range sensor.
 
     Args:
-        workspace: The validated workspace.
+        scene: The field, obstacles, robot and start pose
+            (``World(workspace.sim_scene())`` for a workspace: see
+            :meth:`Workspace.sim_scene <hvff_gym.workspace.Workspace.sim_scene>`).
         drive: Drive and stepping parameters.
         sensor: Range sensor geometry and noise.
 
-    The ``Space`` is rebuilt by every :meth:`reset`, so an episode never depends on the one
-    before it; what is pure geometry is not: the segments, the sensor's buckets and the
-    obstacles' union come from :func:`~hvff_gym.sim.static.static_geometry` (built once per
-    workspace, shared by every world on it), and the static pymunk shapes are made once per
-    world and moved into each new space. Pickling stores the robot's state and rebuilds the
-    space.
+    The robot starts at rest at ``scene.start_pose``. The ``Space`` is rebuilt by every
+    :meth:`reset`, so an episode never depends on the one before it; what is pure geometry
+    is not: the segments, the sensor's buckets and the obstacles' union come from
+    :func:`~hvff_gym.sim.static.static_geometry` (built once per scene, shared by every world
+    on an equal one), and the static pymunk shapes are made once per world and moved into
+    each new space. Pickling stores the robot's state and rebuilds the space.
     """
 
     def __init__(
         self,
-        workspace: Workspace,
+        scene: SimScene,
         drive: DriveConfig | None = None,
         sensor: RangeSensorConfig | None = None,
     ) -> None:
-        self.workspace = workspace
+        self.scene = scene
+        """What this world simulates (read, never written)."""
         self.drive = drive if drive is not None else DriveConfig()
         self.sensor = sensor if sensor is not None else RangeSensorConfig()
-        self.radius_m = workspace.robot_radius_m
-        self.wheel_base_m = workspace.robot_diameter_m
+        self.radius_m = scene.robot_radius_m
+        self.wheel_base_m = scene.robot_diameter_m
         self.substeps, self.substep_dt_s = physics_substeps(self.drive, self.radius_m)
         """Physics substeps per control step, and their length [s] (see the module notes)."""
-        self._geometry = static_geometry(workspace, self.sensor.max_range_m)
+        self._geometry = static_geometry(scene, self.sensor.max_range_m)
         self.segments = self._geometry.segments
         self.caster = self._geometry.caster
         self._solid = prepared_solid(self._geometry)
@@ -198,7 +202,7 @@ class World:
         self.velocity: tuple[float, float] = (0.0, 0.0)
         """Measured forward speed [m/s] and turn rate [rad/s] of the robot body."""
         self.moving: MovingObstacles | None = None
-        """The moving obstacles' state and planner, or None for a static workspace."""
+        """The moving obstacles' state and planner, or None for a scene without them."""
         self.moving_contact_flag = np.zeros(1, dtype=np.uint8)
         """``moving_contact_flag[0]`` is 1 after a step in which the robot touched a moving
         obstacle (as :attr:`contact_flag` for walls and static obstacles)."""
@@ -206,15 +210,15 @@ class World:
         self._moving_guides: list[pymunk.Body] = []
         self._moving_pivots: list[pymunk.PivotJoint | None] = []
         self._moving_polys: list[pymunk.Poly] = []
-        if workspace.moving_obstacles:
+        if scene.moving_obstacles:
             # The robot may move this far in a step toward a waiting obstacle.
             margin_m = self.drive.max_wheel_speed_mps * self.drive.control_dt_s
             self.moving = MovingObstacles(
-                workspace, self.drive.control_dt_s, margin_m + MAX_SUBSTEP_TRAVEL_M
+                scene, self.drive.control_dt_s, margin_m + MAX_SUBSTEP_TRAVEL_M
             )
-            starts = shapely.union_all([o.polygon for o in workspace.moving_obstacles])
+            starts = shapely.union_all([Polygon(o.vertices) for o in scene.moving_obstacles])
             self._moving_start_wkb = shapely.to_wkb(starts)
-        self.reset(workspace.start.x, workspace.start.y, workspace.start.heading_rad)
+        self.reset(*scene.start_pose)
 
     # ------------------------------------------------------------------ construction
 
@@ -357,14 +361,14 @@ class World:
                 continue
             pivot = self._moving_pivots[i]
             if pivot is None or not joined[i]:  # newly on: dynamic, a new joint
-                motion = moving.obstacles[i].motion
+                obstacle = moving.obstacles[i]
                 body = self._moving_bodies[i]
                 body.body_type = pymunk.Body.DYNAMIC  # keeps position and velocity
-                body.mass = motion.mass_kg
+                body.mass = obstacle.mass_kg
                 body.moment = math.inf
                 pivot = pymunk.PivotJoint(self._moving_guides[i], body, (0.0, 0.0), (0.0, 0.0))
                 pivot.max_bias = 0.0  # hold the velocity, never pull toward the guide
-                pivot.max_force = motion.max_force_n
+                pivot.max_force = obstacle.max_force_n
                 self._moving_pivots[i] = pivot
                 self._moving_polys[i].filter = _MOVING_JOINED
             space.add(self._moving_guides[i], pivot)
@@ -512,7 +516,8 @@ class World:
         return touched
 
     def _step_static(self, wheel_cmd_mps: tuple[float, float]) -> bool:
-        """:meth:`step` of the robot alone (the whole step in a static workspace)."""
+        """:meth:`step` of the robot alone (the whole step in a scene without moving
+        obstacles)."""
         if not self.native:
             return self._step_python(wheel_cmd_mps)
         state = self._state
@@ -618,7 +623,7 @@ class World:
     def _fits_static(self, x_m: float, y_m: float) -> bool:
         """:meth:`is_free` against the walls and static obstacles only."""
         r = self.radius_m
-        w, h = self.workspace.size_m
+        w, h = self.scene.size_m
         if not (r <= x_m <= w - r and r <= y_m <= h - r):
             return False
         if self.caster.min_distance(x_m, y_m) < r:

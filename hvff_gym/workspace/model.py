@@ -20,6 +20,7 @@ from typing import Any, Literal
 from shapely.geometry import Polygon
 
 from hvff_gym.planning.scene import Scene
+from hvff_gym.sim.scene import MovingBody, SimScene
 
 FORMAT_TAG = "hvff-workspace/1"
 """The only accepted value of a workspace file's ``format`` field."""
@@ -302,6 +303,24 @@ class MovingObstacle:
             "motion": self.motion.to_dict(),
         }
 
+    def sim_body(self) -> MovingBody:
+        """The obstacle as the simulation reads it (:class:`~hvff_gym.sim.scene.MovingBody`)."""
+        m = self.motion
+        return MovingBody(
+            vertices=self.vertices,
+            motion_type=m.type,
+            speed_mps=m.speed_mps,
+            waypoints=m.waypoints,
+            mode=m.mode,
+            dwell_s=m.dwell_s,
+            velocity_mps=m.velocity_mps,
+            turn_every_s=m.turn_every_s,
+            start_delay_s=m.start_delay_s,
+            on_block=m.on_block,
+            mass_kg=m.mass_kg,
+            max_force_n=m.max_force_n,
+        )
+
 
 @dataclass(frozen=True)
 class Workspace:
@@ -366,9 +385,7 @@ class Workspace:
 
     def wall_segments(self) -> list[tuple[tuple[float, float], tuple[float, float]]]:
         """The four boundary walls as segments, counter-clockwise from the origin."""
-        w, h = self.size_m
-        c = [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]
-        return [(c[i], c[(i + 1) % 4]) for i in range(4)]
+        return self.sim_scene().wall_segments()
 
     def with_map_hidden(self) -> Workspace:
         """This workspace with every obstacle unknown (no a-priori map), named ``<name>-Hidden``.
@@ -489,3 +506,26 @@ class Workspace:
         return Scene(
             self.size_m, tuple(o.polygon for o in obstacles), self.robot_radius_m, self.source
         )
+
+    def sim_scene(self) -> SimScene:
+        """The simulation scene (:class:`~hvff_gym.sim.scene.SimScene`): field, every static
+        obstacle's vertices, robot, start pose and moving obstacles, what
+        :class:`~hvff_gym.sim.world.World` is built from.
+
+        Built at the first call and kept on the workspace (every later call returns the same
+        object), so that it lives exactly as long as the workspace: the static geometry the
+        simulation caches by scene is freed with a discarded procedural workspace, and equal
+        workspaces give equal scenes that share it. The scene trusts this workspace's
+        validation and checks nothing again.
+        """
+        scene: SimScene | None = self.__dict__.get("_sim_scene")
+        if scene is None:
+            scene = SimScene(
+                size_m=self.size_m,
+                obstacles=tuple(o.vertices for o in self.obstacles),
+                robot_diameter_m=self.robot_diameter_m,
+                start_pose=(self.start.x, self.start.y, self.start.heading_rad),
+                moving_obstacles=tuple(m.sim_body() for m in self.moving_obstacles),
+            )
+            object.__setattr__(self, "_sim_scene", scene)  # frozen: a cache, not a field
+        return scene

@@ -51,7 +51,7 @@ def test_a_shipped_id_hides_the_chosen_obstacles_from_the_known_map_only() -> No
     expected = hvff_gym.load_workspace("SPSet08").with_unknown(0.5, 0)
     assert u.workspace == expected and u.workspace.name == "SPSet08-u50s0"
     assert u.known_map.obstacles == expected.known_obstacles and len(u.known_map.obstacles) == 4
-    assert len(u.world.workspace.obstacles) == 9  # every obstacle is simulated and sensed
+    assert len(u.world.scene.obstacles) == 9  # every obstacle is simulated and sensed
     # Same actions, same seed: bitwise the same episode as the fully known map.
     a, b = _drive(env, 3), _drive(gym.make("HVFF-SPSet08-v0"), 3)
     assert len(a) == len(b)

@@ -163,10 +163,12 @@ def _run_python(code: str) -> str:
     return result.stdout.strip()
 
 
-def test_import_pulls_in_neither_pygame_nor_torch() -> None:
+def test_import_pulls_in_neither_pygame_nor_torch_nor_the_physics() -> None:
+    # pymunk and numba come with the first World (hvff_gym.sim.scene, which
+    # Workspace.sim_scene imports, holds plain dataclasses).
     out = _run_python(
         "import sys, hvff_gym; print(sorted(m for m in ('pygame', 'torch', "
-        "'stable_baselines3') if m in sys.modules))"
+        "'stable_baselines3', 'pymunk', 'numba') if m in sys.modules))"
     )
     assert out == "[]"
 

@@ -3,20 +3,13 @@ planning layer imports nothing above it."""
 
 from __future__ import annotations
 
-import ast
-import subprocess
-import sys
-from pathlib import Path
-
 import gymnasium as gym
 import pytest
+from layers import foreign_imports, modules_pulled_in  # tests/ is on sys.path
 from shapely.geometry import Polygon, box
 
-import hvff_gym
 from hvff_gym import load_workspace
 from hvff_gym.planning.scene import Scene
-
-PLANNING = Path(hvff_gym.__file__).parent / "planning"
 
 
 def test_scenes_of_equal_geometry_are_equal_and_hash_alike() -> None:
@@ -63,35 +56,14 @@ def test_workspace_and_known_map_scenes() -> None:
 
 
 def test_planning_imports_nothing_above_it() -> None:
-    # hvff_gym/__init__ registers the envs (and so imports gymnasium); load the planning
-    # package on its own, under a bare hvff_gym package, to see what IT pulls in.
-    code = (
-        "import sys, types\n"
-        f"pkg = types.ModuleType('hvff_gym'); pkg.__path__ = [{str(PLANNING.parent)!r}]\n"
-        "sys.modules['hvff_gym'] = pkg\n"
-        "import hvff_gym.planning, hvff_gym.planning.search, hvff_gym.planning.traps\n"
-        "import hvff_gym.planning.visibility, hvff_gym.planning.distance_field\n"
-        "bad = ('gymnasium', 'pymunk', 'pygame', 'hvff_gym.workspace', 'hvff_gym.envs',\n"
-        "       'hvff_gym.policies', 'hvff_gym.sim', 'hvff_gym.bench')\n"
-        "print(sorted(m for m in sys.modules if m.startswith(bad)))\n"
+    imports = (
+        "hvff_gym.planning, hvff_gym.planning.search, hvff_gym.planning.traps, "
+        "hvff_gym.planning.visibility, hvff_gym.planning.distance_field"
     )
-    out = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120
-    )
-    assert out.stdout.strip() == "[]"
+    bad = ("gymnasium", "pymunk", "pygame", "hvff_gym.workspace", "hvff_gym.envs")
+    bad += ("hvff_gym.policies", "hvff_gym.sim", "hvff_gym.bench")
+    assert modules_pulled_in(imports, bad) == []
 
 
 def test_planning_modules_import_only_planning_and_config() -> None:
-    for path in sorted(PLANNING.glob("*.py")):
-        for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.ImportFrom) and node.module:
-                names = [node.module]
-            elif isinstance(node, ast.Import):
-                names = [a.name for a in node.names]
-            else:
-                continue
-            for name in names:
-                if name.startswith("hvff_gym"):
-                    assert name.startswith(("hvff_gym.planning", "hvff_gym._config")), (
-                        f"{path.name} imports {name}"
-                    )
+    assert foreign_imports("planning", ("hvff_gym.planning", "hvff_gym._config")) == []

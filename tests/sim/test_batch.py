@@ -23,7 +23,7 @@ def _worlds() -> list[World]:
     so it is pressed into the wall within a few steps."""
     out = []
     for i in range(N):
-        world = World(SPSET08)
+        world = World(SPSET08.sim_scene())
         if i % 2:
             world.reset(2.0 + 0.5 * i, 0.75, -math.pi / 2)
         out.append(world)

@@ -71,7 +71,7 @@ WANDERERS = (
 
 
 def test_a_ping_pong_path_runs_at_its_speed_and_comes_back() -> None:
-    world = World(workspace(lane("wait")))
+    world = World(workspace(lane("wait")).sim_scene())
     assert world.moving is not None
     for _ in range(10):
         world.step((0.0, 0.0))
@@ -84,7 +84,7 @@ def test_a_ping_pong_path_runs_at_its_speed_and_comes_back() -> None:
 
 
 def test_start_delay_holds_it() -> None:
-    world = World(workspace(lane("wait", start_delay_s=1.0)))
+    world = World(workspace(lane("wait", start_delay_s=1.0)).sim_scene())
     assert world.moving is not None
     for _ in range(10):
         world.step((0.0, 0.0))
@@ -95,7 +95,7 @@ def test_start_delay_holds_it() -> None:
 
 def robot_in_lane(on_block: str) -> World:
     """A world whose robot stands in the bar's lane at (6, 5.15), facing +y."""
-    world = World(workspace(lane(on_block)))
+    world = World(workspace(lane(on_block)).sim_scene())
     world.reset(6.0, 5.15, math.pi / 2)
     return world
 
@@ -130,7 +130,7 @@ def test_reverse_turns_back_at_the_robot() -> None:
 
 
 def test_push_shoves_the_robot_and_reports_the_contact() -> None:
-    world = World(workspace(lane("push")))
+    world = World(workspace(lane("push")).sim_scene())
     world.reset(6.0, 5.15, 0.0)  # in the lane itself
     assert world.moving is not None
     touched = False
@@ -145,7 +145,7 @@ def test_push_never_crushes_the_robot_against_a_wall() -> None:
     # The lane runs to the wall at x = 16; the robot stands in it by the wall.
     data = lane("push")
     data["motion"]["waypoints"] = [[3.0, 5.0], [15.0, 5.0]]
-    world = World(workspace(data))
+    world = World(workspace(data).sim_scene())
     world.reset(15.2, 5.15, 0.0)
     assert world.moving is not None
     for _ in range(400):
@@ -162,7 +162,7 @@ def test_a_pusher_shoves_a_still_robot_only_with_more_than_its_drive_force(
     max_force_n: float, shoved: bool
 ) -> None:
     # The robot at rest holds its pose with its drive joint's 200 N (DriveConfig).
-    world = World(workspace(lane("push", max_force_n=max_force_n)))
+    world = World(workspace(lane("push", max_force_n=max_force_n)).sim_scene())
     world.reset(6.0, 5.15, 0.0)
     assert world.drive.max_drive_force_n == 200.0
     touched = 0
@@ -178,7 +178,7 @@ def test_a_pusher_shoves_a_still_robot_only_with_more_than_its_drive_force(
 
 
 def test_only_an_obstacle_the_robot_can_reach_has_its_joint() -> None:
-    world = World(workspace(lane("push")))  # the bar runs from x = 3 toward the robot
+    world = World(workspace(lane("push")).sim_scene())  # the bar runs from x = 3 to the robot
     world.reset(6.0, 5.15, 0.0)
     assert world.moving is not None
     joined, kinds = [], []
@@ -202,7 +202,7 @@ def test_only_an_obstacle_the_robot_can_reach_has_its_joint() -> None:
 
 
 def test_a_joint_that_stays_on_keeps_its_body_dynamic_and_moving() -> None:
-    world = World(workspace(*WANDERERS))
+    world = World(workspace(*WANDERERS).sim_scene())
     assert world.moving is not None
     istate = world.moving.istate
     istate[:, mk.I_WANT] = 1
@@ -233,7 +233,7 @@ def drifting_box(max_force_n: float) -> World:
             "max_force_n": max_force_n,
         },
     }
-    world = World(workspace(box))
+    world = World(workspace(box).sim_scene())
     world.reset(12.4, 5.3, 0.0)
     return world
 
@@ -280,19 +280,19 @@ def test_a_shove_into_a_wall_is_the_same_compiled_and_in_python() -> None:
 
 
 def test_the_sensor_sees_a_moving_obstacle_as_pymunk_does() -> None:
-    world = World(workspace(lane("wait", start_delay_s=100.0)))
+    world = World(workspace(lane("wait", start_delay_s=100.0)).sim_scene())
     world.reset(3.5, 3.5, math.pi / 2)  # below the bar, facing it; walls 3.5 m away
     ranges = world.ranges()
     ahead = int(np.argmin(np.abs(world.sensor.ray_angles_rad)))
     assert ranges[ahead] == pytest.approx(1.5, abs=1e-9)  # y 3.5 -> 5.0
     np.testing.assert_allclose(ranges, world.reference_ranges(), atol=1e-6)
     assert world.clearance_m() == pytest.approx(1.5 - world.radius_m)
-    static = World(load_workspace("Fig2-UTrap"))
+    static = World(load_workspace("Fig2-UTrap").sim_scene())
     assert static.moving is None
 
 
 def test_the_scan_after_a_step_follows_the_obstacle() -> None:
-    world = World(workspace(lane("wait")))
+    world = World(workspace(lane("wait")).sim_scene())
     world.reset(8.0, 2.0, math.pi / 2)
     for _ in range(50):
         world.step((0.0, 0.0))
@@ -301,7 +301,7 @@ def test_the_scan_after_a_step_follows_the_obstacle() -> None:
 
 
 def run(world: World, actions: np.ndarray, seed: int) -> bytes:
-    x, y, heading = world.workspace.start.x, world.workspace.start.y, 0.0
+    x, y, heading = world.scene.start_pose[0], world.scene.start_pose[1], 0.0
     world.reset(x, y, heading, motion_seed=seed)
     out = []
     for a in actions:
@@ -315,17 +315,17 @@ def run(world: World, actions: np.ndarray, seed: int) -> bytes:
 def test_same_seed_same_actions_bitwise_and_the_seed_matters() -> None:
     ws = workspace(*WANDERERS, statics=CLUTTER)
     actions = np.random.default_rng(0).uniform(-0.5, 0.5, size=(300, 2))
-    a = run(World(ws), actions, seed=7)
-    b = run(World(ws), actions, seed=7)
-    world = World(ws)
+    a = run(World(ws.sim_scene()), actions, seed=7)
+    b = run(World(ws.sim_scene()), actions, seed=7)
+    world = World(ws.sim_scene())
     run(world, actions[:10], seed=1)  # a used world gives the same after its reset
     assert run(world, actions, seed=7) == a == b
-    assert run(World(ws), actions, seed=8) != a
+    assert run(World(ws.sim_scene()), actions, seed=8) != a
 
 
 def test_pickle_and_deepcopy_continue_identically() -> None:
     ws = workspace(*WANDERERS, statics=CLUTTER)
-    world = World(ws)
+    world = World(ws.sim_scene())
     world.reset(1.0, 1.0, 0.0, motion_seed=3)
     for _ in range(40):
         world.step((0.0, 0.0))  # the robot at rest: no contact impulses to lose
@@ -350,7 +350,7 @@ def weak(*obstacles: dict[str, Any]) -> list[dict[str, Any]]:
 
 def inside_field_and_clear(world: World, solid: Any) -> bool:
     assert world.moving is not None
-    w, h = world.workspace.size_m
+    w, h = world.scene.size_m
     for verts in world.moving.polygons():
         if verts.min() < 0.0 or verts[:, 0].max() > w or verts[:, 1].max() > h:
             return False
@@ -363,7 +363,7 @@ def inside_field_and_clear(world: World, solid: Any) -> bool:
 @pytest.mark.parametrize("shoved", [False, True])
 def test_never_inside_a_static_obstacle_over_100k_random_steps(shoved: bool) -> None:
     ws = workspace(*(weak(*WANDERERS) if shoved else WANDERERS), statics=CLUTTER)
-    world = World(ws)
+    world = World(ws.sim_scene())
     world.reset(1.0, 1.0, 0.0, motion_seed=11)
     solid = shapely.union_all([o.polygon for o in ws.obstacles])
     rng = np.random.default_rng(5)
@@ -383,7 +383,7 @@ def test_never_inside_a_static_obstacle_over_100k_random_steps(shoved: bool) -> 
 @pytest.mark.parametrize("shoved", [False, True])
 def test_never_inside_a_static_obstacle_over_5k_steps_checked_each(shoved: bool) -> None:
     ws = workspace(*(weak(*WANDERERS) if shoved else WANDERERS), statics=CLUTTER)
-    world = World(ws)
+    world = World(ws.sim_scene())
     world.reset(1.0, 1.0, 0.0, motion_seed=2)
     solid = shapely.union_all([o.polygon for o in ws.obstacles])
     rng = np.random.default_rng(1)
@@ -404,7 +404,7 @@ def test_never_inside_a_static_obstacle_over_5k_steps_checked_each(shoved: bool)
 
 def test_a_velocity_reflects_off_walls() -> None:
     ws = workspace(WANDERERS[0])
-    world = World(ws)
+    world = World(ws.sim_scene())
     assert world.moving is not None
     for _ in range(200):
         world.step((0.0, 0.0))
@@ -422,7 +422,7 @@ def _mixed_worlds(n: int) -> list[World]:
     static = workspace(statics=CLUTTER)
     out = []
     for i in range(n):
-        world = World(static if i % 3 == 2 else moving)
+        world = World((static if i % 3 == 2 else moving).sim_scene())
         world.reset(4.0 + 0.4 * i, 2.15 if i % 2 else 1.0, 0.3 * i, motion_seed=i)
         out.append(world)
     return out
@@ -489,7 +489,7 @@ def test_the_batch_without_native_calls_moves_them_as_well(monkeypatch: pytest.M
 
 
 def test_the_planner_alone_needs_no_world_and_its_views_share_its_arrays() -> None:
-    planner = MovingObstacles(workspace(lane("wait")), 0.1, 0.06)
+    planner = MovingObstacles(workspace(lane("wait")).sim_scene(), 0.1, 0.06)
     assert len(planner) == 1 and planner.poses() == ((3.5, 5.15),)
     assert planner.edge_p.shape == planner.edge_e.shape == (4, 2)
     planner.plan((1.0, 1.0))
@@ -509,7 +509,7 @@ def test_the_planner_alone_needs_no_world_and_its_views_share_its_arrays() -> No
 
 def test_the_compiled_step_and_the_python_step_agree_bitwise() -> None:
     ws = workspace(*WANDERERS, statics=CLUTTER)
-    native, python = World(ws), World(ws)
+    native, python = World(ws.sim_scene()), World(ws.sim_scene())
     if not native.native:
         pytest.skip("pymunk's compiled calls do not work here")
     python.native = False
@@ -530,7 +530,7 @@ def test_a_step_that_would_cut_a_corner_stops_at_it_and_goes_on() -> None:
         },
     }
     ws = workspace(square, statics=[bar(5.0, 5.0, 2.0, 2.0)])
-    world = World(ws)
+    world = World(ws.sim_scene())
     solid = shapely.union_all([o.polygon for o in ws.obstacles])
     assert world.moving is not None
     corners = 0
@@ -564,7 +564,7 @@ def test_never_inside_a_concave_static_obstacle_over_5k_steps_checked_each() -> 
     # Starting inside the U's cavity and by its arm, fast: the arms' edges, their inner
     # corners and the U's box (which covers the cavity) are met again and again.
     ws = workspace(*IN_THE_U, statics=[U_TRAP])
-    world = World(ws)
+    world = World(ws.sim_scene())
     world.reset(2.0, 2.0, 0.0, motion_seed=4)
     solid = shapely.union_all([o.polygon for o in ws.obstacles])
     in_box = near = 0
@@ -585,7 +585,7 @@ def test_the_swept_test_agrees_with_shapely_on_a_concave_polygon() -> None:
     from hvff_gym.sim import _moving_kernels as mk
 
     ws = workspace(IN_THE_U[0], statics=[U_TRAP])
-    planner = MovingObstacles(ws, 0.1, 0.06)
+    planner = MovingObstacles(ws.sim_scene(), 0.1, 0.06)
     solid = shapely.Polygon(U_TRAP)
     verts = planner.vertices[0]
     rng = np.random.default_rng(0)
@@ -623,7 +623,7 @@ def dwelling_lane(mode: str, dwell_s: float) -> dict[str, Any]:
 
 @pytest.mark.parametrize("mode", ["ping-pong", "loop"])
 def test_a_waypoint_dwell_stops_it_that_long_at_each_waypoint(mode: str) -> None:
-    world = World(workspace(dwelling_lane(mode, 1.0)))  # 10 control steps
+    world = World(workspace(dwelling_lane(mode, 1.0)).sim_scene())  # 10 control steps
     assert world.moving is not None
     xs = []
     for _ in range(100):
@@ -635,7 +635,7 @@ def test_a_waypoint_dwell_stops_it_that_long_at_each_waypoint(mode: str) -> None
     assert xs[49] == 0.0 and xs[48] > 0.0
     assert xs[49:60] == [0.0] * 11 and xs[60] > 0.0
     assert xs[79] == 1.0 and xs[89] == 1.0 and xs[90] < 1.0
-    no_dwell = World(workspace(dwelling_lane(mode, 0.0)))
+    no_dwell = World(workspace(dwelling_lane(mode, 0.0)).sim_scene())
     assert no_dwell.moving is not None
     for _ in range(21):
         no_dwell.step((0.0, 0.0))
@@ -646,7 +646,7 @@ def test_a_dwell_stops_a_fast_step_at_the_waypoint_it_passes() -> None:
     # At 3 m/s a step (0.3 m) would run past the waypoint at x = 1; with a dwell it ends there.
     data = dwelling_lane("ping-pong", 0.3)
     data["motion"]["speed_mps"] = 3.0
-    world = World(workspace(data))
+    world = World(workspace(data).sim_scene())
     assert world.moving is not None
     xs = []
     for _ in range(10):

@@ -14,8 +14,8 @@ from hvff_gym.sim.config import RangeSensorConfig
 from hvff_gym.sim.sensor import (
     RayCaster,
     apply_noise,
+    scene_segments,
     segment_point_distances,
-    workspace_segments,
 )
 from hvff_gym.sim.world import World
 
@@ -43,9 +43,10 @@ def analytic_ranges(
 
 def _free_poses(world: World, count: int, seed: int) -> list[tuple[float, float, float]]:
     rng = np.random.default_rng(seed)
-    w, h = world.workspace.size_m
-    polygons = [o.polygon for o in world.workspace.obstacles]
-    from shapely.geometry import Point
+    w, h = world.scene.size_m
+    from shapely.geometry import Point, Polygon
+
+    polygons = [Polygon(v) for v in world.scene.obstacles]
 
     poses: list[tuple[float, float, float]] = []
     while len(poses) < count:
@@ -59,7 +60,7 @@ def _free_poses(world: World, count: int, seed: int) -> list[tuple[float, float,
 
 @pytest.mark.parametrize("name", hvff_gym.shipped_workspace_names())
 def test_fast_caster_matches_pymunk_and_analytic_to_1e6(name: str) -> None:
-    world = World(hvff_gym.load_workspace(name))
+    world = World(hvff_gym.load_workspace(name).sim_scene())
     hits = 0
     for x, y, heading in _free_poses(world, 60, seed=1):
         world.reset(x, y, heading)
@@ -86,7 +87,7 @@ def test_known_geometry_reads_exact_distances() -> None:
             ],
         }
     )
-    world = World(ws, sensor=RangeSensorConfig(num_rays=4, max_range_m=10.0))
+    world = World(ws.sim_scene(), sensor=RangeSensorConfig(num_rays=4, max_range_m=10.0))
     world.reset(2.0, 3.0, 0.0)
     # Ahead: the unknown box at x = 5; left: wall y = 6; behind: wall x = 0; right: y = 0.
     np.testing.assert_allclose(world.ranges(), [3.0, 3.0, 2.0, 3.0], atol=1e-12)
@@ -96,7 +97,7 @@ def test_known_geometry_reads_exact_distances() -> None:
 
 def test_rays_beyond_max_range_read_max_range_and_never_see_the_robot() -> None:
     ws = hvff_gym.load_workspace(hvff_gym.shipped_workspace_names()[0])
-    world = World(ws, sensor=RangeSensorConfig(num_rays=36, max_range_m=0.3))
+    world = World(ws.sim_scene(), sensor=RangeSensorConfig(num_rays=36, max_range_m=0.3))
     world.reset(ws.start.x, ws.start.y, 0.0)
     # The start is at least 0.75 m from everything: a 0.3 m ring sees nothing, not itself.
     np.testing.assert_array_equal(world.ranges(), 0.3)
@@ -167,7 +168,7 @@ def test_ray_caster_memory_scales_with_the_segments_not_the_field() -> None:
     ws = _large_field(1000.0)  # the loader's largest field, a million 1 m cells
     tracemalloc.start()
     try:
-        caster = RayCaster(workspace_segments(ws), ws.size_m, 4.0)
+        caster = RayCaster(scene_segments(ws.sim_scene()), ws.size_m, 4.0)
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
@@ -178,7 +179,7 @@ def test_ray_caster_memory_scales_with_the_segments_not_the_field() -> None:
 
 
 def test_fast_caster_matches_pymunk_on_a_large_field() -> None:
-    world = World(_large_field(1000.0))
+    world = World(_large_field(1000.0).sim_scene())
     rng = np.random.default_rng(0)
     hits = 0
     # Near the walls, the boxes and the bar, where the rays hit something.
@@ -240,12 +241,12 @@ def _random_segments(rng: np.random.Generator, size_m: tuple[float, float]) -> n
 def test_compiled_buckets_equal_the_plain_numpy_grid_bitwise(max_range_m: float) -> None:
 
     cases = [
-        (workspace_segments(hvff_gym.load_workspace(n)), hvff_gym.load_workspace(n).size_m)
-        for n in hvff_gym.shipped_workspace_names()
+        (scene_segments(ws.sim_scene()), ws.size_m)
+        for ws in map(hvff_gym.load_workspace, hvff_gym.shipped_workspace_names())
     ]
     rng = np.random.default_rng(int(max_range_m * 100))
     cases += [(_random_segments(rng, size), size) for size in ((16.0, 16.0), (37.5, 9.0))]
-    cases.append((workspace_segments(_large_field(200.0)), (200.0, 200.0)))
+    cases.append((scene_segments(_large_field(200.0).sim_scene()), (200.0, 200.0)))
     for segments, size in cases:
         caster = RayCaster(segments, size, max_range_m)
         for got, want in zip(

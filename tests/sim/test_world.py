@@ -38,7 +38,7 @@ def _instant_drive(v_max: float = 0.5) -> DriveConfig:
 
 
 def test_equal_wheel_speeds_cover_2v_in_2s() -> None:
-    world = World(OPEN_FIELD, _instant_drive())
+    world = World(OPEN_FIELD.sim_scene(), _instant_drive())
     world.reset(5.0, 10.0, 0.0)
     v = 0.4
     # The drive joint's bounded force needs one substep to bring the body up to speed from
@@ -55,7 +55,7 @@ def test_equal_wheel_speeds_cover_2v_in_2s() -> None:
 
 
 def test_opposite_wheel_speeds_turn_on_the_spot_at_2v_over_b() -> None:
-    world = World(OPEN_FIELD, _instant_drive())
+    world = World(OPEN_FIELD.sim_scene(), _instant_drive())
     world.reset(10.0, 10.0, 0.0)
     v = 0.3
     world.step((-v, v))
@@ -70,7 +70,7 @@ def test_opposite_wheel_speeds_turn_on_the_spot_at_2v_over_b() -> None:
 
 
 def test_acceleration_limit_ramps_the_wheels() -> None:
-    world = World(OPEN_FIELD)  # default: 1 m/s^2
+    world = World(OPEN_FIELD.sim_scene())  # default: 1 m/s^2
     world.reset(5.0, 10.0, 0.0)
     world.step((0.5, 0.5))
     assert world.wheel_speeds_mps == pytest.approx((0.1, 0.1))
@@ -80,7 +80,7 @@ def test_acceleration_limit_ramps_the_wheels() -> None:
 
 
 def test_free_motion_reports_no_contact_and_wall_contact_does() -> None:
-    world = World(OPEN_FIELD)
+    world = World(OPEN_FIELD.sim_scene())
     world.reset(10.0, 10.0, 0.0)
     assert not any(world.step((0.5, 0.5)) for _ in range(30))
     world.reset(10.0, 1.0, -math.pi / 2)
@@ -96,7 +96,7 @@ def _approach_poses(
     r = workspace.robot_radius_m
     w, h = workspace.size_m
     polygons = [o.polygon for o in workspace.obstacles]
-    world = World(workspace)
+    world = World(workspace.sim_scene())
     poses = []
     edges = [e for o in workspace.obstacles for e in o.edges()] + workspace.wall_segments()
     for (x0, y0), (x1, y1) in edges:
@@ -123,7 +123,7 @@ def test_full_speed_into_every_edge_never_tunnels(name: str, v_max: float) -> No
     polygons = [o.polygon for o in workspace.obstacles]
     w, h = workspace.size_m
     drive = DriveConfig(max_wheel_speed_mps=v_max, max_wheel_accel_mps2=max(1.0, 4 * v_max))
-    world = World(workspace, drive)
+    world = World(workspace.sim_scene(), drive)
     poses = _approach_poses(workspace, standoff_m=0.4)
     assert len(poses) >= len(workspace.wall_segments())
     worst = math.inf
@@ -141,7 +141,7 @@ def test_full_speed_into_every_edge_never_tunnels(name: str, v_max: float) -> No
 
 
 def test_pickle_round_trip_continues_identically() -> None:
-    world = World(OPEN_FIELD)
+    world = World(OPEN_FIELD.sim_scene())
     world.reset(3.0, 4.0, 0.5)
     for _ in range(7):
         world.step((0.5, 0.2))
@@ -156,7 +156,7 @@ def test_pickle_round_trip_continues_identically() -> None:
 
 
 def test_reset_rebuilds_the_space() -> None:
-    world = World(OPEN_FIELD)
+    world = World(OPEN_FIELD.sim_scene())
     first = world.space
     world.reset(5.0, 5.0, 0.0)
     assert world.space is not first
@@ -174,15 +174,16 @@ def test_drive_config_rejects_bad_values(field: str, value: float) -> None:
 
 
 def test_substeps_bound_the_travel_per_substep() -> None:
-    assert World(OPEN_FIELD).substeps == 5  # the default drive: unchanged, 0.02 s
-    assert World(OPEN_FIELD).substep_dt_s == 0.02
-    fast = World(OPEN_FIELD, DriveConfig(max_wheel_speed_mps=5.0))
+    assert World(OPEN_FIELD.sim_scene()).substeps == 5  # the default drive: unchanged, 0.02 s
+    assert World(OPEN_FIELD.sim_scene()).substep_dt_s == 0.02
+    fast = World(OPEN_FIELD.sim_scene(), DriveConfig(max_wheel_speed_mps=5.0))
     assert fast.substeps == 50 and fast.substep_dt_s == pytest.approx(0.002)
     assert 5.0 * fast.substep_dt_s <= 0.01 + 1e-12
-    tiny = hvff_gym.Workspace.from_dict({**OPEN_FIELD.to_dict(), "robot_diameter_m": 0.01})
+    tiny_ws = hvff_gym.Workspace.from_dict({**OPEN_FIELD.to_dict(), "robot_diameter_m": 0.01})
+    tiny = World(tiny_ws.sim_scene())
     # A 5 mm radius: at most a quarter of it per substep, whatever the speed.
-    assert World(tiny).substeps * World(tiny).substep_dt_s == pytest.approx(0.1)
-    assert 0.5 * World(tiny).substep_dt_s <= 0.00125 + 1e-12
+    assert tiny.substeps * tiny.substep_dt_s == pytest.approx(0.1)
+    assert 0.5 * tiny.substep_dt_s <= 0.00125 + 1e-12
 
 
 def _random_wall_runs(
@@ -191,7 +192,7 @@ def _random_wall_runs(
     """Worst clearance over ``runs`` drives at full speed from random free poses, steering a
     little and sometimes at random, so that the robot meets walls, corners and obstacles at
     every angle."""
-    world = World(workspace, drive)
+    world = World(workspace.sim_scene(), drive)
     rng = np.random.default_rng(seed)
     w, h = workspace.size_m
     v = drive.max_wheel_speed_mps
@@ -266,10 +267,11 @@ def _pressed_and_wandering(world: World, steps: int, seed: int) -> list[tuple[ob
 def test_the_compiled_step_is_bitwise_the_python_step(v_max: float) -> None:
     # World.step is one compiled call (substeps, state, scan); World._step_python, the
     # pymunk-API loop it replaced, stays as the fallback and the reference.
-    compiled = World(hvff_gym.load_workspace("SPSet08"), DriveConfig(max_wheel_speed_mps=v_max))
+    scene = hvff_gym.load_workspace("SPSet08").sim_scene()
+    compiled = World(scene, DriveConfig(max_wheel_speed_mps=v_max))
     if not compiled.native:
         pytest.skip("the compiled chipmunk calls do not work on this platform")
-    reference = World(hvff_gym.load_workspace("SPSet08"), DriveConfig(max_wheel_speed_mps=v_max))
+    reference = World(scene, DriveConfig(max_wheel_speed_mps=v_max))
     reference.native = False  # World.step takes the Python path
     fast = _pressed_and_wandering(compiled, 300, seed=5)
     slow = _pressed_and_wandering(reference, 300, seed=5)
@@ -278,7 +280,7 @@ def test_the_compiled_step_is_bitwise_the_python_step(v_max: float) -> None:
 
 
 def test_ranges_after_a_step_are_the_scan_at_the_pose_and_follow_a_moved_pose() -> None:
-    world = World(hvff_gym.load_workspace("SPSet08"))
+    world = World(hvff_gym.load_workspace("SPSet08").sim_scene())
     world.step((0.3, 0.5))
     x, y, heading = world.pose
     fresh = world.caster.cast(x, y, heading, world.sensor.ray_angles_rad)
