@@ -21,10 +21,8 @@ CPU time, is what a single-threaded run gets on an idle core
 Spaces (as the batched env steps them) against one Space holding all N (robots filtered so
 that they touch walls, not each other), stepped by the same compiled loop, with the same
 forward-biased commands that press robots into walls; it prints the time per robot-step and
-how many robot-steps differ, bitwise, between the two. It is the one measurement that
-reaches below the public API: its shared-Space loop calls chipmunk through the compiled
-intrinsics of ``hvff_gym.sim._native`` and pymunk's ``_body``/``_space`` handles, as
-``WorldBatch`` does internally (nothing public in ``hvff_gym.sim`` exposes them).
+how many robot-steps differ, bitwise, between the two (the shared Space is
+:class:`hvff_gym.sim.shared_space.SharedSpace`).
 
 ``--moving`` measures the batched env on ``perf_env.py``'s workspace with five moving
 obstacles (:func:`perf_env.moving_workspace`) beside the same workspace without them, at each
@@ -39,7 +37,6 @@ the repository root (``baselines`` is a folder there).
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import platform
 import time
@@ -47,24 +44,8 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from numba import njit
 
 import hvff_gym  # noqa: F401 - registers the ids
-from hvff_gym.sim._native import (
-    GET_ANGLE,
-    GET_ANGULAR_VELOCITY,
-    GET_POSITION,
-    GET_VELOCITY,
-    SET_ANGULAR_VELOCITY,
-    SET_VELOCITY,
-    SPACE_STEP,
-    address,
-    call_get_double,
-    call_get_vect,
-    call_ptr_double,
-    call_ptr_vect,
-    function_table,
-)
 
 REQUIRED_KWARGS: dict[str, dict[str, Any]] = {"HVFF-Custom-v0": {"workspace": "Fig2-UTrap"}}
 
@@ -131,120 +112,17 @@ def measure(
         )
 
 
-@njit(cache=True)
-def _step_shared(
-    table: np.ndarray,
-    space: int,
-    bodies: np.ndarray,
-    controls: np.ndarray,
-    cmd: np.ndarray,
-    wheels: np.ndarray,
-    omega_set: np.ndarray,
-    substeps: int,
-    params: np.ndarray,
-    pose: np.ndarray,
-    velocity: np.ndarray,
-) -> None:  # pragma: no cover - compiled
-    """``WorldBatch``'s compiled step for N robots in one Space: one cpSpaceStep a substep."""
-    dt, dv_max, base = params[0], params[1], params[2]
-    for _ in range(substeps):
-        for i in range(bodies.shape[0]):
-            left = wheels[i, 0]
-            right = wheels[i, 1]
-            d = cmd[i, 0] - left
-            left += dv_max if d > dv_max else (-dv_max if d < -dv_max else d)
-            d = cmd[i, 1] - right
-            right += dv_max if d > dv_max else (-dv_max if d < -dv_max else d)
-            wheels[i, 0] = left
-            wheels[i, 1] = right
-            v = 0.5 * (left + right)
-            angle = call_get_double(table[GET_ANGLE], bodies[i])
-            call_ptr_vect(
-                table[SET_VELOCITY], controls[i], v * math.cos(angle), v * math.sin(angle)
-            )
-            omega = (right - left) / base
-            if omega != omega_set[i]:
-                call_ptr_double(table[SET_ANGULAR_VELOCITY], controls[i], omega)
-                omega_set[i] = omega
-        call_ptr_double(table[SPACE_STEP], space, dt)
-    for i in range(bodies.shape[0]):
-        x, y = call_get_vect(table[GET_POSITION], bodies[i])
-        a = call_get_double(table[GET_ANGLE], bodies[i])
-        c = math.cos(a)
-        s = math.sin(a)
-        vx, vy = call_get_vect(table[GET_VELOCITY], bodies[i])
-        pose[i, 0] = x
-        pose[i, 1] = y
-        pose[i, 2] = math.atan2(s, c)
-        velocity[i, 0] = vx * c + vy * s
-        velocity[i, 1] = call_get_double(table[GET_ANGULAR_VELOCITY], bodies[i])
-
-
-def _shared_space(worlds: list[Any]) -> tuple[Any, np.ndarray, np.ndarray]:
-    """One Space with every world's robot at its pose: World._build_space's parts N times."""
-    import pymunk
-
-    from hvff_gym.sim import world as w
-
-    first = worlds[0]
-    space = pymunk.Space()
-    space.iterations = 20
-    space.collision_slop = 0.001
-    static_filter = pymunk.ShapeFilter(categories=w.STATIC_CATEGORY)
-    segments = []
-    for x0, y0, x1, y1 in first.segments:
-        seg = pymunk.Segment(space.static_body, (x0, y0), (x1, y1), 0.0)
-        seg.collision_type = w.STATIC_COLLISION_TYPE
-        seg.filter = static_filter
-        seg.friction = 0.3
-        segments.append(seg)
-    space.add(*segments)
-    bodies, controls = [], []
-    drive, r = first.drive, first.radius_m
-    for world in worlds:
-        body = pymunk.Body(drive.robot_mass_kg, pymunk.moment_for_circle(drive.robot_mass_kg, 0, r))
-        shape = pymunk.Circle(body, r)
-        shape.collision_type = w.ROBOT_COLLISION_TYPE
-        shape.filter = pymunk.ShapeFilter(categories=w.ROBOT_CATEGORY, mask=w.STATIC_CATEGORY)
-        shape.friction = 0.3
-        shape.elasticity = 0.0
-        control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        pivot = pymunk.PivotJoint(control, body, (0.0, 0.0), (0.0, 0.0))
-        pivot.max_bias = 0.0
-        pivot.max_force = drive.max_drive_force_n
-        gear = pymunk.GearJoint(control, body, 0.0, 1.0)
-        gear.max_bias = 0.0
-        gear.max_force = drive.max_drive_torque_nm
-        space.add(body, shape, control, pivot, gear)
-        x, y, heading = world.pose
-        body.position = (x, y)
-        body.angle = heading
-        control.position = (x, y)
-        control.angle = heading
-        space.reindex_shapes_for_body(body)
-        bodies.append(address(body._body))
-        controls.append(address(control._body))
-    return space, np.array(bodies, dtype=np.uint64), np.array(controls, dtype=np.uint64)
-
-
 def compare_spaces(n: int, steps: int, seed: int = 0) -> None:
     """Time N separate Spaces against one shared Space; count bitwise differences."""
     from hvff_gym.sim.batch import WorldBatch
+    from hvff_gym.sim.shared_space import SharedSpace
 
     envs = [gym.make("HVFF-SPSet08-v0").unwrapped for _ in range(n)]
     for i, env in enumerate(envs):
         env.reset(seed=i)
     worlds = [env.world for env in envs]  # type: ignore[attr-defined]
+    shared = SharedSpace(worlds)  # before the batch steps them: each robot at its start
     batch = WorldBatch(worlds)
-    space, bodies, controls = _shared_space(worlds)
-    table = function_table()
-    handle = address(space._space)
-    first = worlds[0]  # every world of the batch steps with the first's drive and substeps
-    dt = first.substep_dt_s
-    params = np.array([dt, first.drive.max_wheel_accel_mps2 * dt, first.wheel_base_m])
-    substeps = int(first.substeps)
-    wheels, omega = np.zeros((n, 2)), np.zeros(n)
-    pose, velocity = np.zeros((n, 3)), np.zeros((n, 2))
     active = np.ones(n, dtype=np.bool_)
     rng = np.random.default_rng(seed)
     calls = max(steps // n, 10)
@@ -252,9 +130,7 @@ def compare_spaces(n: int, steps: int, seed: int = 0) -> None:
     cmds = np.clip(rng.normal(0.6, 0.5, (calls, n, 2)), -1, 1) * worlds[0].drive.max_wheel_speed_mps
     # One untimed step of each first: compiles the shared loop (both see the same command).
     batch.step(cmds[0], active)
-    _step_shared(
-        table, handle, bodies, controls, cmds[0], wheels, omega, substeps, params, pose, velocity
-    )
+    shared.step(cmds[0])
     differ = 0
     t_separate = t_shared = 0.0
     for cmd in cmds[1:]:
@@ -262,11 +138,10 @@ def compare_spaces(n: int, steps: int, seed: int = 0) -> None:
         batch.step(cmd, active)
         t_separate += time.perf_counter() - start
         start = time.perf_counter()
-        _step_shared(
-            table, handle, bodies, controls, cmd, wheels, omega, substeps, params, pose, velocity
-        )
+        shared.step(cmd)
         t_shared += time.perf_counter() - start
-        same = (batch.pose == pose).all(axis=1) & (batch.velocity == velocity).all(axis=1)
+        same = (batch.pose == shared.pose).all(axis=1)
+        same &= (batch.velocity == shared.velocity).all(axis=1)
         differ += int((~same).sum())
     total = (calls - 1) * n
     print(

@@ -3,7 +3,8 @@ state read back, the range scan and the nearest edge (numba, ``cache=True``).
 
 One copy of each piece, used by both callers: :meth:`World.step <hvff_gym.sim.world.World.
 step>` (one world, :func:`advance_world`: a single compiled call per control step) and
-:class:`~hvff_gym.sim.batch.WorldBatch` (N worlds in one compiled loop). Each piece does,
+:class:`~hvff_gym.sim.batch.WorldBatch` (N worlds in one compiled loop), and
+:class:`~hvff_gym.sim.shared_space.SharedSpace` (N robots in one Space). Each piece does,
 operation for operation, what ``World``'s Python code does (``World._step_python``,
 ``World._update_state``, ``RayCaster.cast`` and ``RayCaster.min_distance``), so the results
 are bitwise the same (``tests/sim/test_world.py``, ``tests/sim/test_batch.py``). No
@@ -46,6 +47,30 @@ SPACE, BODY, CONTROL = 0, 1, 2
 HANDLES_SIZE = 3
 
 
+# fmt: off
+@njit(cache=True)
+def drive_control(
+    table: np.ndarray, body: int, control: int, cmd_l: float, cmd_r: float, left: float,
+    right: float, omega_set: float, dv_max: float, base: float,
+) -> tuple[float, float, float]:  # pragma: no cover - compiled
+    """One substep's drive, before ``cpSpaceStep``: the wheels ramped toward the command by at
+    most ``dv_max``, the control body given their velocity along the robot's heading and
+    (where it changed) their turn rate; the new ``(left, right, omega_set)``."""
+    d = cmd_l - left
+    left += dv_max if d > dv_max else (-dv_max if d < -dv_max else d)
+    d = cmd_r - right
+    right += dv_max if d > dv_max else (-dv_max if d < -dv_max else d)
+    v = 0.5 * (left + right)
+    angle = call_get_double(table[GET_ANGLE], body)
+    call_ptr_vect(table[SET_VELOCITY], control, v * math.cos(angle), v * math.sin(angle))
+    omega = (right - left) / base
+    if omega != omega_set:
+        call_ptr_double(table[SET_ANGULAR_VELOCITY], control, omega)
+        omega_set = omega
+    return left, right, omega_set
+# fmt: on
+
+
 @njit(cache=True)
 def drive_substeps(
     table: np.ndarray,
@@ -62,20 +87,12 @@ def drive_substeps(
     dv_max: float,
     base: float,
 ) -> tuple[float, float, float]:  # pragma: no cover - compiled
-    """``World._step_python``'s substep loop: wheels ramped toward the command, the control
-    body's velocity set, ``cpSpaceStep``; the new ``(left, right, omega_set)``."""
+    """``World._step_python``'s substep loop: :func:`drive_control`, ``cpSpaceStep``, for
+    each substep; the new ``(left, right, omega_set)``."""
     for _ in range(substeps):
-        d = cmd_l - left
-        left += dv_max if d > dv_max else (-dv_max if d < -dv_max else d)
-        d = cmd_r - right
-        right += dv_max if d > dv_max else (-dv_max if d < -dv_max else d)
-        v = 0.5 * (left + right)
-        angle = call_get_double(table[GET_ANGLE], body)
-        call_ptr_vect(table[SET_VELOCITY], control, v * math.cos(angle), v * math.sin(angle))
-        omega = (right - left) / base
-        if omega != omega_set:
-            call_ptr_double(table[SET_ANGULAR_VELOCITY], control, omega)
-            omega_set = omega
+        left, right, omega_set = drive_control(
+            table, body, control, cmd_l, cmd_r, left, right, omega_set, dv_max, base
+        )
         call_ptr_double(table[SPACE_STEP], space, dt)
     return left, right, omega_set
 

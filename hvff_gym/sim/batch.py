@@ -10,7 +10,8 @@ separate worlds.
 
 Why separate Spaces and not one Space holding all N robots (robots filtered so they touch
 walls but not each other): one shared Space was measured slower per robot and not bitwise
-equal to separate ones once robots touch walls (``benchmarks/perf_vector.py --spaces``);
+equal to separate ones once robots touch walls (``benchmarks/perf_vector.py --spaces``, on
+:class:`~hvff_gym.sim.shared_space.SharedSpace`);
 chipmunk's per-step overhead is small next to its per-robot solver work, and a procedural
 workspace per env (``HVFF-Random-v0``) needs a Space per env anyway.
 

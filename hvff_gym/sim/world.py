@@ -136,6 +136,77 @@ def physics_substeps(drive: DriveConfig, radius_m: float) -> tuple[int, float]:
     return needed, drive.control_dt_s / needed
 
 
+def new_space() -> pymunk.Space:
+    """An empty pymunk ``Space`` as every world's: 20 solver iterations, 1 mm contact slop."""
+    space = pymunk.Space()
+    space.iterations = 20
+    # Defaults are tuned for pixels; in metres they would allow 0.1 m of overlap.
+    space.collision_slop = 0.001
+    return space
+
+
+def static_shapes(segments: np.ndarray) -> list[Any]:
+    """A static body and a ``Segment`` shape for each of ``segments`` (``(M, 4)`` rows
+    ``x0, y0, x1, y1`` [m]), not yet in a space: ``[body, *shapes]``.
+
+    Built lean: the property setters called directly skip pymunk's per-attribute hook.
+    """
+    static = pymunk.Body(body_type=pymunk.Body.STATIC)
+    static_filter = pymunk.ShapeFilter(categories=STATIC_CATEGORY)
+    shapes: list[Any] = [static]
+    for x0, y0, x1, y1 in segments.tolist():
+        seg = pymunk.Segment(static, (x0, y0), (x1, y1), 0.0)
+        _SET_COLLISION_TYPE(seg, STATIC_COLLISION_TYPE)
+        _SET_FILTER(seg, static_filter)
+        _SET_FRICTION(seg, 0.3)
+        shapes.append(seg)
+    return shapes
+
+
+def add_robot(
+    space: pymunk.Space, drive: DriveConfig, radius_m: float, mask: int
+) -> tuple[pymunk.Body, pymunk.Circle, pymunk.Body]:
+    """Add a robot at the origin, at rest, to ``space``: ``(body, shape, control body)``.
+
+    A disc of ``radius_m`` [m] and ``drive.robot_mass_kg``, colliding with the shape
+    categories in ``mask``, and the kinematic control body that drives it through a pivot
+    and a gear joint of bounded force (see the module notes).
+    """
+    mass = drive.robot_mass_kg
+    body = pymunk.Body(mass, pymunk.moment_for_circle(mass, 0.0, radius_m))
+    shape = pymunk.Circle(body, radius_m)
+    shape.collision_type = ROBOT_COLLISION_TYPE
+    shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY, mask=mask)
+    shape.friction = 0.3
+    shape.elasticity = 0.0
+    control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    pivot = pymunk.PivotJoint(control, body, (0.0, 0.0), (0.0, 0.0))
+    pivot.max_bias = 0.0  # correct velocity only, never pull toward the control body
+    pivot.max_force = drive.max_drive_force_n
+    gear = pymunk.GearJoint(control, body, 0.0, 1.0)
+    gear.max_bias = 0.0
+    gear.max_force = drive.max_drive_torque_nm
+    space.add(body, shape, control, pivot, gear)
+    return body, shape, control
+
+
+def place_robot(
+    space: pymunk.Space,
+    body: pymunk.Body,
+    control: pymunk.Body,
+    x_m: float,
+    y_m: float,
+    heading_rad: float,
+) -> None:
+    """Put a robot of :func:`add_robot` and its control body at the pose ``(x_m [m], y_m [m],
+    heading_rad [rad])``, its shape reindexed there."""
+    body.position = (x_m, y_m)
+    body.angle = heading_rad
+    control.position = (x_m, y_m)
+    control.angle = heading_rad
+    space.reindex_shapes_for_body(body)
+
+
 _MOVING_FREE = pymunk.ShapeFilter(categories=MOVING_CATEGORY, mask=ROBOT_CATEGORY)
 """A moving obstacle's shape with its joint off: it meets only the robot (its plan keeps it
 clear of the static world)."""
@@ -236,52 +307,19 @@ class World:
         state[_stepping.NY] = caster._ny
         return state
 
-    def _static_shapes(self) -> list[Any]:
-        """The static body and its segment shapes, made once per world: ``[body, *shapes]``.
-
-        Built lean: the property setters called directly skip pymunk's per-attribute hook.
-        """
-        static = pymunk.Body(body_type=pymunk.Body.STATIC)
-        static_filter = pymunk.ShapeFilter(categories=STATIC_CATEGORY)
-        shapes: list[Any] = [static]
-        for x0, y0, x1, y1 in self.segments.tolist():
-            seg = pymunk.Segment(static, (x0, y0), (x1, y1), 0.0)
-            _SET_COLLISION_TYPE(seg, STATIC_COLLISION_TYPE)
-            _SET_FILTER(seg, static_filter)
-            _SET_FRICTION(seg, 0.3)
-            shapes.append(seg)
-        return shapes
-
     def _build_space(self) -> None:
         # A new space at every reset, but the same static shapes: they leave the old space
         # (a shape lives in one space at a time) and enter the new one in the same order, so
         # chipmunk numbers and indexes them as it did fresh ones.
         old = self.__dict__.get("space")
         if self._static is None:
-            self._static = self._static_shapes()
+            self._static = static_shapes(self.segments)
         elif old is not None:
             old.remove(*self._static[1:], self._static[0])
-        space = pymunk.Space()
-        space.iterations = 20
-        # Defaults are tuned for pixels; in metres they would allow 0.1 m of overlap.
-        space.collision_slop = 0.001
+        space = new_space()
         space.add(*self._static)
-        mass = self.drive.robot_mass_kg
-        body = pymunk.Body(mass, pymunk.moment_for_circle(mass, 0.0, self.radius_m))
-        shape = pymunk.Circle(body, self.radius_m)
-        shape.collision_type = ROBOT_COLLISION_TYPE
         mask = STATIC_CATEGORY if self.moving is None else STATIC_CATEGORY | MOVING_CATEGORY
-        shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY, mask=mask)
-        shape.friction = 0.3
-        shape.elasticity = 0.0
-        control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        pivot = pymunk.PivotJoint(control, body, (0.0, 0.0), (0.0, 0.0))
-        pivot.max_bias = 0.0  # correct velocity only, never pull toward the control body
-        pivot.max_force = self.drive.max_drive_force_n
-        gear = pymunk.GearJoint(control, body, 0.0, 1.0)
-        gear.max_bias = 0.0
-        gear.max_force = self.drive.max_drive_torque_nm
-        space.add(body, shape, control, pivot, gear)
+        body, shape, control = add_robot(space, self.drive, self.radius_m, mask)
         install_contact_flag(space, ROBOT_COLLISION_TYPE, STATIC_COLLISION_TYPE, self.contact_flag)
         if self.moving is not None:
             self._add_moving_bodies(space)
@@ -411,11 +449,7 @@ class World:
             self.moving.reset(motion_seed)
             self.moving_contact_flag[0] = 0
         self._build_space()
-        self.body.position = (x_m, y_m)
-        self.body.angle = heading_rad
-        self.control.position = (x_m, y_m)
-        self.control.angle = heading_rad
-        self.space.reindex_shapes_for_body(self.body)
+        place_robot(self.space, self.body, self.control, x_m, y_m, heading_rad)
         self.set_drive_state(0.0, 0.0, 0.0)
         self.contact_flag[0] = 0
         self._update_state()

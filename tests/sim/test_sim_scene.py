@@ -58,7 +58,8 @@ def test_a_hand_built_scene_simulates_without_a_workspace() -> None:
 def test_sim_imports_nothing_above_it() -> None:
     bad = ("gymnasium", "pygame", "hvff_gym.workspace", "hvff_gym.planning", "hvff_gym.envs")
     bad += ("hvff_gym.policies", "hvff_gym.render", "hvff_gym.bench")
-    assert modules_pulled_in("hvff_gym.sim.world, hvff_gym.sim.batch", bad) == []
+    imports = "hvff_gym.sim.world, hvff_gym.sim.batch, hvff_gym.sim.shared_space"
+    assert modules_pulled_in(imports, bad) == []
 
 
 def test_sim_modules_import_only_sim_and_config() -> None:
