@@ -5,7 +5,7 @@ against, kept so that the choice can be measured again.
 alternative is one Space holding every robot over one copy of the walls and obstacles, robots
 filtered so that they touch the static shapes and never each other: one ``cpSpaceStep`` a
 substep for all N instead of N. :class:`SharedSpace` builds that Space from N worlds
-(:func:`~hvff_gym.sim.world.add_robot`, the same robot) and steps it with the same compiled
+(:mod:`~hvff_gym.sim.shapes`, the same robot) and steps it with the same compiled
 pieces (:func:`~hvff_gym.sim._stepping.drive_control`,
 :func:`~hvff_gym.sim._stepping.read_state`), so that the two differ in the Space alone.
 ``benchmarks/perf_vector.py --spaces`` times both and counts the robot-steps in which they
@@ -27,14 +27,8 @@ from hvff_gym.sim._native import (
     native_calls_work,
 )
 from hvff_gym.sim._stepping import drive_control, read_state
-from hvff_gym.sim.world import (
-    STATIC_CATEGORY,
-    World,
-    add_robot,
-    new_space,
-    place_robot,
-    static_shapes,
-)
+from hvff_gym.sim.shapes import STATIC_CATEGORY, add_robot, new_space, place_robot, static_shapes
+from hvff_gym.sim.world import World
 
 __all__ = ["SharedSpace"]
 

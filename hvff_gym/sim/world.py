@@ -68,22 +68,22 @@ from hvff_gym.sim.config import DriveConfig, RangeSensorConfig
 from hvff_gym.sim.moving import MovingObstacles
 from hvff_gym.sim.scene import SimScene
 from hvff_gym.sim.sensor import apply_noise, pymunk_ranges
+from hvff_gym.sim.shapes import (
+    MOVING_CATEGORY,
+    MOVING_COLLISION_TYPE,
+    ROBOT_CATEGORY,
+    ROBOT_COLLISION_TYPE,
+    STATIC_CATEGORY,
+    STATIC_COLLISION_TYPE,
+    add_robot,
+    new_space,
+    place_robot,
+    static_shapes,
+)
 from hvff_gym.sim.static import prepared_solid, static_geometry
 
-ROBOT_COLLISION_TYPE = 1
-"""pymunk collision type of the robot's shape."""
-STATIC_COLLISION_TYPE = 2
-"""pymunk collision type of walls and obstacles."""
-ROBOT_CATEGORY = 0b01
-"""ShapeFilter category bit of the robot (so range queries can skip it)."""
-STATIC_CATEGORY = 0b10
-"""ShapeFilter category bit of walls and obstacles."""
 RAY_FILTER = pymunk.ShapeFilter(mask=STATIC_CATEGORY)
 """Query filter that sees walls and obstacles, never the robot."""
-MOVING_COLLISION_TYPE = 3
-"""pymunk collision type of moving obstacles."""
-MOVING_CATEGORY = 0b100
-"""ShapeFilter category bit of moving obstacles."""
 MOVING_RAY_FILTER = pymunk.ShapeFilter(mask=STATIC_CATEGORY | MOVING_CATEGORY)
 """Query filter that sees walls, static and moving obstacles, never the robot."""
 MAX_SUBSTEP_TRAVEL_M = 0.01
@@ -93,15 +93,6 @@ the overlap during contact; the default drive (0.5 m/s, 0.02 s substeps) just me
 _SET_VELOCITY = cast(Callable[[pymunk.Body, Any], None], cast(property, pymunk.Body.velocity).fset)
 _SET_ANGULAR_VELOCITY = cast(
     Callable[[pymunk.Body, float], None], cast(property, pymunk.Body.angular_velocity).fset
-)
-_SET_COLLISION_TYPE = cast(
-    Callable[[pymunk.Shape, int], None], cast(property, pymunk.Shape.collision_type).fset
-)
-_SET_FILTER = cast(
-    Callable[[pymunk.Shape, pymunk.ShapeFilter], None], cast(property, pymunk.Shape.filter).fset
-)
-_SET_FRICTION = cast(
-    Callable[[pymunk.Shape, float], None], cast(property, pymunk.Shape.friction).fset
 )
 
 
@@ -134,77 +125,6 @@ def physics_substeps(drive: DriveConfig, radius_m: float) -> tuple[int, float]:
     if needed <= drive.substeps:
         return drive.substeps, drive.physics_dt_s
     return needed, drive.control_dt_s / needed
-
-
-def new_space() -> pymunk.Space:
-    """An empty pymunk ``Space`` as every world's: 20 solver iterations, 1 mm contact slop."""
-    space = pymunk.Space()
-    space.iterations = 20
-    # Defaults are tuned for pixels; in metres they would allow 0.1 m of overlap.
-    space.collision_slop = 0.001
-    return space
-
-
-def static_shapes(segments: np.ndarray) -> list[Any]:
-    """A static body and a ``Segment`` shape for each of ``segments`` (``(M, 4)`` rows
-    ``x0, y0, x1, y1`` [m]), not yet in a space: ``[body, *shapes]``.
-
-    Built lean: the property setters called directly skip pymunk's per-attribute hook.
-    """
-    static = pymunk.Body(body_type=pymunk.Body.STATIC)
-    static_filter = pymunk.ShapeFilter(categories=STATIC_CATEGORY)
-    shapes: list[Any] = [static]
-    for x0, y0, x1, y1 in segments.tolist():
-        seg = pymunk.Segment(static, (x0, y0), (x1, y1), 0.0)
-        _SET_COLLISION_TYPE(seg, STATIC_COLLISION_TYPE)
-        _SET_FILTER(seg, static_filter)
-        _SET_FRICTION(seg, 0.3)
-        shapes.append(seg)
-    return shapes
-
-
-def add_robot(
-    space: pymunk.Space, drive: DriveConfig, radius_m: float, mask: int
-) -> tuple[pymunk.Body, pymunk.Circle, pymunk.Body]:
-    """Add a robot at the origin, at rest, to ``space``: ``(body, shape, control body)``.
-
-    A disc of ``radius_m`` [m] and ``drive.robot_mass_kg``, colliding with the shape
-    categories in ``mask``, and the kinematic control body that drives it through a pivot
-    and a gear joint of bounded force (see the module notes).
-    """
-    mass = drive.robot_mass_kg
-    body = pymunk.Body(mass, pymunk.moment_for_circle(mass, 0.0, radius_m))
-    shape = pymunk.Circle(body, radius_m)
-    shape.collision_type = ROBOT_COLLISION_TYPE
-    shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY, mask=mask)
-    shape.friction = 0.3
-    shape.elasticity = 0.0
-    control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-    pivot = pymunk.PivotJoint(control, body, (0.0, 0.0), (0.0, 0.0))
-    pivot.max_bias = 0.0  # correct velocity only, never pull toward the control body
-    pivot.max_force = drive.max_drive_force_n
-    gear = pymunk.GearJoint(control, body, 0.0, 1.0)
-    gear.max_bias = 0.0
-    gear.max_force = drive.max_drive_torque_nm
-    space.add(body, shape, control, pivot, gear)
-    return body, shape, control
-
-
-def place_robot(
-    space: pymunk.Space,
-    body: pymunk.Body,
-    control: pymunk.Body,
-    x_m: float,
-    y_m: float,
-    heading_rad: float,
-) -> None:
-    """Put a robot of :func:`add_robot` and its control body at the pose ``(x_m [m], y_m [m],
-    heading_rad [rad])``, its shape reindexed there."""
-    body.position = (x_m, y_m)
-    body.angle = heading_rad
-    control.position = (x_m, y_m)
-    control.angle = heading_rad
-    space.reindex_shapes_for_body(body)
 
 
 _MOVING_FREE = pymunk.ShapeFilter(categories=MOVING_CATEGORY, mask=ROBOT_CATEGORY)
