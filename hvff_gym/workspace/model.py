@@ -304,22 +304,16 @@ class MovingObstacle:
         }
 
     def sim_body(self) -> MovingBody:
-        """The obstacle as the simulation reads it (:class:`~hvff_gym.sim.scene.MovingBody`)."""
-        m = self.motion
-        return MovingBody(
-            vertices=self.vertices,
-            motion_type=m.type,
-            speed_mps=m.speed_mps,
-            waypoints=m.waypoints,
-            mode=m.mode,
-            dwell_s=m.dwell_s,
-            velocity_mps=m.velocity_mps,
-            turn_every_s=m.turn_every_s,
-            start_delay_s=m.start_delay_s,
-            on_block=m.on_block,
-            mass_kg=m.mass_kg,
-            max_force_n=m.max_force_n,
-        )
+        """The obstacle as the simulation reads it (:class:`~hvff_gym.sim.scene.MovingBody`):
+        its vertices, its motion's ``type`` as ``motion_type`` and every other field of the
+        motion under its own name."""
+        motion_fields = {f.name for f in dataclasses.fields(Motion)}
+        same = {
+            f.name: getattr(self.motion, f.name)
+            for f in dataclasses.fields(MovingBody)
+            if f.name in motion_fields
+        }
+        return MovingBody(vertices=self.vertices, motion_type=self.motion.type, **same)
 
 
 @dataclass(frozen=True)
