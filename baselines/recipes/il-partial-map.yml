@@ -6,7 +6,8 @@ trainer: imitation
 description: >-
   DAgger of the known+sensed-map planner on partially known maps, the student reading the
   cost-to-go window of the known map completed by what it senses
-  (baselines/models/il-partial-map/README.md; shipped: seed 1, the only one trained).
+  (baselines/models/il-partial-map/README.md). Budgeted by rounds (0-12, all of which seed
+  1's run finished within its 50 minutes); the wall time is a safety stop only.
 args:
   known-map: cost
   map-source: known+sensed
@@ -20,4 +21,4 @@ args:
   bc-episodes: 50
   episodes-per-round: 20
   validation-episodes: 10
-  max-wall-time-min: 50
+  max-wall-time-min: 85
