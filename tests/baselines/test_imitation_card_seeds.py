@@ -43,12 +43,18 @@ def _partial_summary(path: Path, successes: list[int], trials: int = 40) -> Path
     return path
 
 
-def test_the_card_tables_every_seed_and_the_partial_maps_from_their_files(tmp_path: Path) -> None:
+def _other_seed(tmp_path: Path) -> Path:
+    """A copy of the shipped run folder as the run of training seed 1."""
     other = tmp_path / "seed-1"
     shutil.copytree(SHIPPED, other)
     run = json.loads((other / "run.json").read_text())
     run["config"]["seed"] = 1
     (other / "run.json").write_text(json.dumps(run))
+    return other
+
+
+def test_the_card_tables_every_seed_and_the_partial_maps_from_their_files(tmp_path: Path) -> None:
+    other = _other_seed(tmp_path)
     more = [
         {"successes": 7, "collisions": 2, "episodes": 9},
         {"successes": 1, "collisions": 0, "episodes": 3},
@@ -104,11 +110,7 @@ def _heldout_summary(path: Path, successes: list[int]) -> Path:
 
 
 def test_held_out_maps_of_every_seed_are_tabled_with_their_spread(tmp_path: Path) -> None:
-    other = tmp_path / "seed-1"
-    shutil.copytree(SHIPPED, other)
-    run = json.loads((other / "run.json").read_text())
-    run["config"]["seed"] = 1
-    (other / "run.json").write_text(json.dumps(run))
+    other = _other_seed(tmp_path)
     bench = SHIPPED / "bench-table2-summary.json"
     mine = _heldout_summary(tmp_path / "h0.json", [1, 1, 1, 0])
     theirs = _heldout_summary(tmp_path / "h1.json", [1, 0, 0, 0])
