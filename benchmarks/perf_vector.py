@@ -73,10 +73,10 @@ def measure(
     make_vec "sync" and CartPole-v1's batched env; the ratios take the best batched one."""
     kwargs = REQUIRED_KWARGS.get(env_id, {})
     batched_cols = " | ".join(f"batched, {t} thread{'s' if t > 1 else ''}" for t in threads)
+    print(f"{env_id}, {steps} env-steps, best of {rounds}:\n")
     print(
         f"| N | {batched_cols} [env-steps/s] | sync [env-steps/s] | CartPole-v1 batched | "
-        f"batched / sync | batched / CartPole | batched, 1 thread [env-steps per CPU-s] |  "
-        f"({env_id}, {steps} env-steps, best of {rounds})"
+        f"batched / sync | batched / CartPole | batched, 1 thread [env-steps per CPU-s] |"
     )
     print("|---" * (6 + len(threads)) + "|")
     for n in sizes:
@@ -144,9 +144,10 @@ def compare_spaces(n: int, steps: int, seed: int = 0) -> None:
         same &= (batch.velocity == shared.velocity).all(axis=1)
         differ += int((~same).sum())
     total = (calls - 1) * n
+    print(f"{calls} control steps:\n")
     print(
-        f"| N | separate Spaces [us/robot-step] | one shared Space [us/robot-step] | "
-        f"shared / separate | robot-steps that differ bitwise |  ({calls} control steps)"
+        "| N | separate Spaces [us/robot-step] | one shared Space [us/robot-step] | "
+        "shared / separate | robot-steps that differ bitwise |"
     )
     print("|---|---|---|---|---|")
     print(
@@ -195,10 +196,8 @@ def compare_moving(sizes: list[int], steps: int, rounds: int, threads: tuple[int
 
     moving = moving_workspace()
     static = dataclasses.replace(moving, name="UTrap-Moving5-static", moving_obstacles=())
-    print(
-        f"| N | threads | static [env-steps/s] | 5 moving [env-steps/s] | moving / static |  "
-        f"(HVFF-Custom-v0, {steps} env-steps, best of {rounds})"
-    )
+    print(f"HVFF-Custom-v0, {steps} env-steps, best of {rounds}:\n")
+    print("| N | threads | static [env-steps/s] | 5 moving [env-steps/s] | moving / static |")
     print("|---" * 5 + "|")
     for n in sizes:
         for t in threads:
