@@ -151,7 +151,9 @@ def _heldout_cell(student: Student, folder: Path, seeds: list[dict[str, Any]]) -
         hidden = ", map hidden" if summary["config"].get("hide_map") else ""
         rates = [_rate(s["heldout"]["successes"], s["heldout"]["trials"]) for s in seeds]
         rates = [r for r, s in zip(rates, seeds, strict=True) if s.get("heldout")]
-        return f"{_rate(ok, n):.1f} ({hit} collisions) on {maps} maps{hidden}" + _spread(rates)
+        return f"{_rate(ok, n):.1f} ({hit} of {n} trials collide) on {maps} maps{hidden}" + _spread(
+            rates
+        )
     if student.partial is not None:
         by_fraction = _load(folder / student.partial)["unknown_fraction"]
         (entries,) = by_fraction["policies"].values()
@@ -177,7 +179,10 @@ def student_row(student: Student, models: Path = MODELS) -> str:
         seed_cell = f"**{shipped}** (one seed)"
     ok, n, hit = _pooled(_load(folder / student.table2))
     rates = [_rate(s["table2"]["successes"], s["table2"]["trials"]) for s in seeds]
-    table2 = f"{_rate(ok, n):.1f} ({hit} collisions), {student.table2_setting}" + _spread(rates)
+    table2 = (
+        f"{_rate(ok, n):.1f} ({hit} of {n} trials collide), {student.table2_setting}"
+        + _spread(rates)
+    )
     if run.get("format") == "hvff-imitation-finetune/1":
         parent = _load(folder / "dagger-run.json")
         steps_cell = (

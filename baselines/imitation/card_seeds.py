@@ -251,7 +251,8 @@ def seeds_section(seeds: list[dict[str, Any]]) -> list[str]:
             if held_rates
             else ""
         )
-        + "; unknown-fraction cells: success [%] (collisions). Commands of each seed:",
+        + ("; unknown-fraction cells: success [%] (collisions)" if fractions else "")
+        + ". Commands of each seed:",
         "",
     ]
     for s in seeds:
