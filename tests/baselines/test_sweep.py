@@ -206,10 +206,13 @@ def test_every_shipped_recipe_loads_and_builds_its_commands(tmp_path: Path) -> N
         assert recipe.name == path.stem
         task = sw.make_tasks(recipe, [4], tmp_path)[0]
         assert "--seed" in task.command and task.folder.endswith(f"{recipe.name}/s4")
-    partial = sw.load_recipe(RECIPES / "il-partial-map.yml")
-    card = (RECIPES.parent / "models/il-partial-map/README.md").read_text()
-    # The card's command is the recipe's, --out and --seed aside.
-    assert f"--seed 1 {' '.join(partial.argv())}`" in card
+    for name in ("il-partial-map", "il-sensed"):
+        recipe = sw.load_recipe(RECIPES / f"{name}.yml")
+        shipped = RECIPES.parent / "models" / name
+        card = (shipped / "README.md").read_text()
+        seed = json.loads((shipped / "run.json").read_text())["config"]["seed"]
+        # The card's command is the recipe's, --out and --seed aside.
+        assert f"--seed {seed} {' '.join(recipe.argv())}`" in card, name
     sensors = sw.make_tasks(sw.load_recipe(RECIPES / "il-sensors.yml"), [2], tmp_path)[0]
     assert f"--init-from {tmp_path.resolve()}/il-sensors-r1/s2" in " ".join(sensors.command)
     ppo = sw.make_tasks(sw.load_recipe(RECIPES / "ppo-general.yml"), [1], tmp_path)[0]
