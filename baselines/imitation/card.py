@@ -250,16 +250,14 @@ def heldout_section(bench: dict[str, Any]) -> list[str]:
         f"{cfg.get('procedural_seed')}{hide} --trials {cfg.get('trials')} --jobs "
         f"{cfg.get('jobs')}"
     )
-    f = heldout_figures(bench)
-    n, wins, hits, late, maps = (
-        f["trials"], f["successes"], f["collisions"], f["timeouts"], f["maps"]
-    )  # fmt: skip
+    h = heldout_figures(bench)
     return [
-        f"**Held-out procedural maps{', map hidden' if hide else ''}** (`{command}`: {maps} "
-        f"maps of the families {', '.join(cfg.get('families', []))} at difficulty "
+        f"**Held-out procedural maps{', map hidden' if hide else ''}** (`{command}`: "
+        f"{h['maps']} maps of the families {', '.join(cfg.get('families', []))} at difficulty "
         f"{cfg.get('difficulty')}, seeds from {cfg.get('procedural_seed')}, the held-out "
-        f"split, never trained on nor selected by): {wins}/{n} "
-        f"({100 * wins / max(n, 1):.1f} %), {hits} collisions, {late} timeouts.",
+        f"split, never trained on nor selected by): {h['successes']}/{h['trials']} "
+        f"({100 * h['successes'] / max(h['trials'], 1):.1f} %), {h['collisions']} collisions, "
+        f"{h['timeouts']} timeouts.",
     ]
 
 
