@@ -20,6 +20,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from hvff_gym.bench.registry import policy_track
+
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "baselines" / "models"
 
@@ -31,7 +33,6 @@ class Student:
     Attributes:
         name: Its ``hvff-bench`` name.
         folder: Its folder under ``baselines/models/``.
-        track: Its information track (what it may read: ``sensors`` or ``known-map``).
         recipe: Its recipe under ``baselines/recipes/``.
         table2: Its ``hvff-bench`` summary on Table 2.
         table2_setting: How Table 2 ran (``full map`` or ``map hidden``).
@@ -41,7 +42,6 @@ class Student:
 
     name: str
     folder: str
-    track: str
     recipe: str
     table2: str
     table2_setting: str
@@ -53,7 +53,6 @@ STUDENTS: tuple[Student, ...] = (
     Student(
         "il-general",
         "il/HVFF-Random-v0",
-        "known-map",
         "il-general-dagger.yml",
         "bench-table2-summary.json",
         "full map",
@@ -61,7 +60,6 @@ STUDENTS: tuple[Student, ...] = (
     Student(
         "il-partial-map",
         "il-partial-map",
-        "known-map",
         "il-partial-map.yml",
         "bench-table2-summary.json",
         "full map",
@@ -70,7 +68,6 @@ STUDENTS: tuple[Student, ...] = (
     Student(
         "il-sensed",
         "il-sensed",
-        "sensors",
         "il-sensed.yml",
         "bench-table2-summary.json",
         "map hidden",
@@ -79,7 +76,6 @@ STUDENTS: tuple[Student, ...] = (
     Student(
         "il-sensors",
         "il-sensors",
-        "sensors",
         "il-sensors.yml",
         "bench-table2-hidden-summary.json",
         "map hidden",
@@ -149,8 +145,7 @@ def _heldout_cell(student: Student, folder: Path, seeds: list[dict[str, Any]]) -
         ok, n, hit = _pooled(summary)
         maps = len(summary["workspaces"])
         hidden = ", map hidden" if summary["config"].get("hide_map") else ""
-        rates = [_rate(s["heldout"]["successes"], s["heldout"]["trials"]) for s in seeds]
-        rates = [r for r, s in zip(rates, seeds, strict=True) if s.get("heldout")]
+        rates = [_rate(h["successes"], h["trials"]) for s in seeds if (h := s.get("heldout"))]
         return f"{_rate(ok, n):.1f} ({hit} of {n} trials collide) on {maps} maps{hidden}" + _spread(
             rates
         )
@@ -194,8 +189,9 @@ def student_row(student: Student, models: Path = MODELS) -> str:
         wall_s = float(run["wall_time_s"])
         if run.get("init"):  # a second stage, started from another run's rounds
             steps_cell += " (this stage; it started from another run)"
+    track = policy_track(student.name).information  # the registry's, not typed here
     return (
-        f"| `{student.name}` | {student.track} | {reads(folder)} | "
+        f"| `{student.name}` | {track} | {reads(folder)} | "
         f"`baselines/recipes/{student.recipe}` | "
         f"{seed_cell} | {table2} | {_heldout_cell(student, folder, seeds)} | "
         f"{steps_cell} | {wall_s / 60:.0f} |"
